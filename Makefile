@@ -1,0 +1,55 @@
+# Blot: build, run and test. Every target installs missing Debian packages first.
+#   make run    build and run the main job (summarise and evaluate the bundled jug scene)
+#   make test   build and run every test, once more under ASan+UBSan, plus a bounded fuzz run
+#   make bench  build and run the benchmarks (JSON to build/bench-*.json)
+JOBS      ?= 2
+BUILD     ?= build
+ASAN      ?= build-asan
+FUZZBUILD ?= build-fuzz
+FUZZ_SECONDS ?= 45
+CMAKE     := cmake -G Ninja
+
+.PHONY: deps build run test test-release test-asan fuzz bench clean
+
+deps:
+	./scripts/install-deps.sh
+
+build: deps
+	$(CMAKE) -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release
+	cmake --build $(BUILD) -j $(JOBS)
+
+run: build
+	./$(BUILD)/app/blot info scenes/jug.json
+	./$(BUILD)/app/blot eval scenes/jug.json 0 0 0
+
+test: deps
+	$(MAKE) test-release
+	$(MAKE) test-asan
+	$(MAKE) fuzz
+
+test-release:
+	$(CMAKE) -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release
+	cmake --build $(BUILD) -j $(JOBS)
+	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
+
+# The unit tests once more under AddressSanitizer + UndefinedBehaviorSanitizer.
+test-asan:
+	$(CMAKE) -S . -B $(ASAN) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DBLOT_SANITIZE=ON -DBLOT_BUILD_BENCH=OFF
+	cmake --build $(ASAN) -j $(JOBS)
+	cd $(ASAN) && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 ctest --output-on-failure -j $(JOBS)
+
+# A bounded libFuzzer run of the scene loader (built with Debian's clang).
+fuzz:
+	CXX=clang++ $(CMAKE) -S . -B $(FUZZBUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DBLOT_SANITIZE=ON \
+	  -DBLOT_BUILD_FUZZ=ON -DBLOT_BUILD_TESTS=OFF -DBLOT_BUILD_BENCH=OFF
+	cmake --build $(FUZZBUILD) -j $(JOBS) --target fuzz_scene_loader
+	rm -rf $(FUZZBUILD)/corpus && mkdir -p $(FUZZBUILD)/corpus && cp scenes/*.json tests/data/*.json $(FUZZBUILD)/corpus/ 2>/dev/null || true
+	./$(FUZZBUILD)/fuzz/fuzz_scene_loader -seed=1 -max_total_time=$(FUZZ_SECONDS) -timeout=10 -rss_limit_mb=4096 \
+	  -max_len=65536 -print_final_stats=1 $(FUZZBUILD)/corpus 2>&1 | tail -n 15
+
+bench: build
+	./$(BUILD)/bench/bench_field --benchmark_format=json --benchmark_out=$(BUILD)/bench-field.json \
+	  --benchmark_out_format=json
+
+clean:
+	rm -rf $(BUILD) $(ASAN) $(FUZZBUILD)

@@ -1,0 +1,129 @@
+#include "commands.h"
+
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <map>
+
+#include "blot/blobtree/error.h"
+#include "blot/blobtree/eval_reference.h"
+#include "blot/blobtree/json.h"
+#include "blot/blobtree/program.h"
+#include "blot/blobtree/scene.h"
+
+namespace blot::app {
+
+using namespace blot::blobtree;
+
+namespace {
+
+json::Value vecJson(const Vec3& v) {
+  json::Value a = json::Value::makeArray();
+  for (int i = 0; i < 3; ++i) a.push(json::Value::makeNumber(v[i]));
+  return a;
+}
+
+int cmdInfo(const std::string& path, bool asJson) {
+  Scene s = loadScene(path);
+  const Tree& t = s.tree;
+  std::map<std::string, int> counts;
+  int prims = 0, ops = 0, warps = 0;
+  for (NodeId id : t.subtree(t.root())) {
+    const Node& n = t.node(id);
+    counts[std::string(nodeTypeName(n.type))]++;
+    switch (nodeClass(n.type)) {
+      case NodeClass::Primitive: ++prims; break;
+      case NodeClass::Operator: ++ops; break;
+      case NodeClass::Warp: ++warps; break;
+    }
+  }
+  Box3 b = t.worldBounds();
+  if (asJson) {
+    json::Value o = json::Value::makeObject();
+    o.set("file", json::Value::makeString(path));
+    o.set("nodes", json::Value::makeNumber(double(t.size())));
+    o.set("primitives", json::Value::makeNumber(prims));
+    o.set("operators", json::Value::makeNumber(ops));
+    o.set("warps", json::Value::makeNumber(warps));
+    o.set("depth", json::Value::makeNumber(t.depth()));
+    json::Value byType = json::Value::makeObject();
+    for (const auto& [k, v] : counts) byType.set(k, json::Value::makeNumber(v));
+    o.set("by_type", std::move(byType));
+    json::Value bounds = json::Value::makeObject();
+    bounds.set("min", vecJson(b.lo));
+    bounds.set("max", vecJson(b.hi));
+    o.set("bounds", std::move(bounds));
+    o.set("lipschitz", json::Value::makeNumber(t.lipschitz(t.root())));
+    std::fputs(json::write(o).c_str(), stdout);
+    return 0;
+  }
+  std::printf("%s: %zu nodes (%d primitives, %d operators, %d warps/transforms), depth %d\n",
+              path.c_str(), t.size(), prims, ops, warps, t.depth());
+  for (const auto& [k, v] : counts) std::printf("  %-14s %d\n", k.c_str(), v);
+  std::printf("bounds: [%g, %g, %g] .. [%g, %g, %g]\n", b.lo.x, b.lo.y, b.lo.z, b.hi.x, b.hi.y,
+              b.hi.z);
+  std::printf("lipschitz bound: %g\n", t.lipschitz(t.root()));
+  return 0;
+}
+
+int cmdEval(const std::string& path, double x, double y, double z, bool asJson, bool reference) {
+  Scene s = loadScene(path);
+  Vec3 p{x, y, z};
+  if (!isFinite(p)) throw Error("the point must be finite");
+  FieldSample fs;
+  if (reference) {
+    fs = ReferenceEvaluator(s.tree).sample(p);
+  } else {
+    Program prog = Program::compile(s.tree);
+    fs = prog.sample(p);
+  }
+  Color c = ReferenceEvaluator(s.tree).color(p);
+  const char* where = fs.value > 0.5 ? "inside" : (fs.value < 0.5 ? "outside" : "on the surface");
+  if (asJson) {
+    json::Value o = json::Value::makeObject();
+    o.set("point", vecJson(p));
+    o.set("value", json::Value::makeNumber(fs.value));
+    o.set("gradient", vecJson(fs.gradient));
+    o.set("color", vecJson(c));
+    o.set("inside", json::Value::makeBool(fs.value > 0.5));
+    std::fputs(json::write(o).c_str(), stdout);
+    return 0;
+  }
+  std::printf("value %.9g (%s)\ngradient %.9g %.9g %.9g\ncolor %.4g %.4g %.4g\n", fs.value, where,
+              fs.gradient.x, fs.gradient.y, fs.gradient.z, c.x, c.y, c.z);
+  return 0;
+}
+
+}  // namespace
+
+int run(int argc, char** argv) {
+  CLI::App app{"Blot: a sketch-based implicit modeler (BlobTree fields, meshes, pen-and-ink)"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "blot 0.1.0");
+
+  std::string scene;
+  bool asJson = false;
+  auto* info = app.add_subcommand("info", "Node counts by type, depth, bounds of a scene");
+  info->add_option("SCENE", scene, "scene file (.json)")->required();
+  info->add_flag("--json", asJson, "print JSON");
+
+  double x = 0, y = 0, z = 0;
+  bool reference = false;
+  auto* eval = app.add_subcommand("eval", "Field value and gradient at a point");
+  eval->add_option("SCENE", scene, "scene file (.json)")->required();
+  eval->add_option("X", x)->required();
+  eval->add_option("Y", y)->required();
+  eval->add_option("Z", z)->required();
+  eval->add_flag("--json", asJson, "print JSON");
+  eval->add_flag("--reference", reference, "use the recursive reference evaluator");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  if (*info) return cmdInfo(scene, asJson);
+  if (*eval) return cmdEval(scene, x, y, z, asJson, reference);
+  return 2;
+}
+
+}  // namespace blot::app

@@ -1,0 +1,197 @@
+// The BlobTree: a tree of skeletal implicit primitives joined by blend, CSG and warp nodes
+// (Wyvill, Guy & Galin, "Extending the CSG Tree", CGF 18(2) 1999). The tree is also the
+// construction history that the modeler edits.
+//
+// Field convention (DESIGN.md): every node maps a point to [0, 1]; the surface is f = 0.5 and
+// the inside is f > 0.5; every field is 0 outside the node's bounding box.
+//
+// A node's field is its raw field (primitive or operator) seen through its own optional
+// transform: f(p) = raw(T^-1 p), where T maps the node's local space into its parent's.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <variant>
+#include <vector>
+
+#include "blot/blobtree/math.h"
+
+namespace blot::blobtree {
+
+using NodeId = std::uint64_t;  // stable, positive; 0 means "none"
+inline constexpr NodeId kNoNode = 0;
+
+// Node kinds. The numeric values are stable and never reused (they may appear in saved
+// edit logs); the scene file uses the names of nodeTypeName().
+enum class NodeType : std::uint8_t {
+  Point = 1,
+  Segment = 2,
+  Disc = 3,
+  Ring = 4,
+  Polyline = 5,
+  Blend = 20,
+  Union = 21,
+  Intersection = 22,
+  Difference = 23,
+  Ricci = 24,
+  BoundedBlend = 25,
+  Transform = 40,
+  Twist = 41,
+  Taper = 42,
+  Bend = 43,
+};
+
+enum class Kernel : std::uint8_t {
+  Wyvill = 0,      // g(t) = (1 - t^2)^3; iso 0.5 at t = 0.4542
+  SoftObject = 1,  // Wyvill, McPheeters & Wyvill 1986; iso 0.5 at t = 0.5
+};
+
+enum class NodeClass : std::uint8_t { Primitive, Operator, Warp };
+
+std::string_view nodeTypeName(NodeType t);
+std::optional<NodeType> nodeTypeFromName(std::string_view name);
+NodeClass nodeClass(NodeType t);
+inline bool isPrimitive(NodeType t) { return nodeClass(t) == NodeClass::Primitive; }
+std::string_view kernelName(Kernel k);
+std::optional<Kernel> kernelFromName(std::string_view name);
+
+// Distance along t = d/R at which an isolated primitive's field is 0.5.
+double kernelIsoRadius(Kernel k);
+// max |g'(t)| over t in [0, 1]: the Lipschitz constant of g(d/R) times R.
+double kernelLipschitz(Kernel k);
+
+// A node's own placement: p_parent = translate + Rot(axis, angle) * (scale ⊙ p_local).
+struct Transform {
+  Vec3 translate{0, 0, 0};
+  Vec3 axis{0, 0, 1};     // rotation axis (normalised on use)
+  double angle = 0;       // degrees
+  Vec3 scale{1, 1, 1};    // non-zero per axis
+
+  Affine matrix() const;  // local -> parent
+  bool operator==(const Transform&) const = default;
+};
+
+using Color = Vec3;  // linear RGB in [0, 1]
+inline constexpr Color kDefaultColor{0.8, 0.8, 0.8};
+
+// One node of the tree. All parameters of all kinds live here; the ParamSpec table says
+// which apply to which kind, their scene-file names, defaults and valid ranges.
+struct Node {
+  NodeId id = kNoNode;
+  NodeType type = NodeType::Point;
+  std::string name;
+  std::optional<Color> color;          // unset: inherit (primitives: kDefaultColor)
+  std::optional<Transform> transform;  // unset: identity
+  std::vector<NodeId> children;        // operators: >= 1; warps: exactly 1; primitives: none
+
+  // Primitives: support radius R (field is 0 farther than R from the skeleton) and kernel.
+  double radius = 1.0;
+  Kernel kernel = Kernel::Wyvill;
+  Vec3 center{0, 0, 0};            // point, disc, ring
+  Vec3 a{0, 0, 0}, b{1, 0, 0};     // segment end points
+  Vec3 normal{0, 0, 1};            // disc, ring
+  double disc_radius = 0.5;        // disc
+  double ring_radius = 0.5;        // ring
+  std::vector<Vec3> points;        // polyline (>= 2 points)
+
+  // Operators.
+  double n = 2.0;                  // ricci exponent, >= 1
+  double angle = 25.0;             // bounded_blend angle in degrees, (0, 45]
+
+  // Warps (twist, taper, bend); their axes pass through the node's local origin.
+  Vec3 axis{0, 0, 1};              // twist/taper axis; bend: the long axis being bent
+  Vec3 direction{0, 0, 1};         // bend: the direction the axis curves towards
+  double rate = 0.0;               // twist: rad/unit; taper: 1/unit; bend: curvature (rad/unit)
+  double range_lo = -1.0, range_hi = 1.0;  // bend: extent along the axis that bends
+
+  bool operator==(const Node&) const = default;
+};
+
+// Scene-file parameter descriptions, one table per node type. The loader, the saver, edit
+// transactions (setParam) and the documentation all use this table.
+enum class ParamKind : std::uint8_t { Number, Vector, PointList, KernelName, Range };
+// A parameter's value: numbers, vectors, point lists, kernel names and [lo, hi] ranges.
+using ParamValue = std::variant<double, Vec3, std::vector<Vec3>, Kernel, std::pair<double, double>>;
+struct ParamSpec {
+  const char* key;
+  ParamKind kind;
+  std::variant<double Node::*, Vec3 Node::*, std::vector<Vec3> Node::*, Kernel Node::*,
+               std::monostate>
+      member;           // monostate: Range (range_lo/range_hi)
+  bool required;
+  double min, max;      // Number: valid range (inclusive unless minOpen/maxOpen)
+  bool minOpen, maxOpen;
+  ParamValue def;       // default when the key is absent (ignored when required)
+  const char* doc;
+};
+// Parameters specific to a type (not type/name/id/color/transform/children).
+const std::vector<ParamSpec>& paramSpecs(NodeType t);
+const ParamSpec* findParam(NodeType t, std::string_view key);
+
+ParamValue getParam(const Node& n, const ParamSpec& spec);
+// Sets a parameter after validating it; throws blot::Error with the reason.
+void setParam(Node& n, const ParamSpec& spec, const ParamValue& v);
+
+// A node of the given type with every parameter at its default.
+Node makeNode(NodeType t);
+
+// Checks every parameter of a node against its table and the kind-specific rules (non-zero
+// segment, unit-able normals, bend range...). Throws blot::Error naming the parameter.
+void validateNode(const Node& n);
+
+// The tree: nodes by id, one root, parent links. Structural invariants (checked by the loader
+// and kept by every edit): operators have >= 1 child, warps exactly 1, primitives none; no
+// cycles; every node reachable from the root.
+class Tree {
+ public:
+  static constexpr int kMaxDepth = 256;
+
+  bool empty() const { return root_ == kNoNode; }
+  NodeId root() const { return root_; }
+  std::size_t size() const { return nodes_.size(); }
+  const Node* find(NodeId id) const;
+  const Node& node(NodeId id) const;  // throws blot::Error for an unknown id
+  NodeId parentOf(NodeId id) const;   // kNoNode for the root or an unknown id
+  bool contains(NodeId id) const { return nodes_.count(id) != 0; }
+  // Ids of a subtree in pre-order (node first, children in order).
+  std::vector<NodeId> subtree(NodeId id) const;
+  int depth() const;  // levels from the root (a lone primitive is 1)
+  NodeId nextId() const { return next_id_; }
+
+  // Bounds of a node's field in its parent's space (its own transform applied); empty when
+  // the field is 0 everywhere.
+  Box3 bounds(NodeId id) const;
+  // The same before the node's own transform, in the node's local space.
+  Box3 localBounds(NodeId id) const;
+  // Bounds in world space: bounds() mapped through every ancestor's warp and transform.
+  Box3 worldBounds(NodeId id) const;
+  Box3 worldBounds() const { return empty() ? Box3{} : bounds(root_); }
+  // A Lipschitz bound of the node's field in its parent's space (|f(p)-f(q)| <= L|p-q|).
+  double lipschitz(NodeId id) const;
+
+  // Low-level structure changes used by the loader and the edit transactions. They keep ids
+  // and parent links consistent but do not check the operator arity invariants.
+  NodeId allocateId() { return next_id_++; }
+  void reserveId(NodeId id) { if (id >= next_id_) next_id_ = id + 1; }
+  void put(Node n);                  // insert or replace by n.id (children must exist later)
+  void erase(NodeId id);             // removes one node record (not its children)
+  void setRoot(NodeId id) { root_ = id; }
+  void relink();                     // recomputes parent links from children lists
+  Node& mutableNode(NodeId id);
+
+  bool operator==(const Tree& o) const { return root_ == o.root_ && nodes_ == o.nodes_; }
+
+  // Throws blot::Error if an invariant is broken (used after loading and in tests).
+  void checkInvariants() const;
+
+ private:
+  std::map<NodeId, Node> nodes_;
+  std::map<NodeId, NodeId> parent_;
+  NodeId root_ = kNoNode;
+  NodeId next_id_ = 1;
+};
+
+}  // namespace blot::blobtree

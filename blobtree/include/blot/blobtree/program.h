@@ -1,0 +1,98 @@
+// The compiled field program: the tree flattened into an array of nodes with integer links,
+// evaluated for batches of points in structure-of-arrays form (no virtual call per sample;
+// libfive's array evaluator is the model). Before a batch runs, the program is specialised
+// to the batch's bounding box: subtrees whose world-space bounds miss the box are dropped,
+// so with compact support a batch touches only the few primitives near it. Points given in
+// any order are first binned into cells of a grid (a counting sort) so that batches are
+// spatially coherent.
+//
+// Affine transforms that are similarities (rotation, uniform scale, translation) are folded
+// into the primitives' skeletons at compile time; other transforms and the warps push a new
+// coordinate frame for their subtree.
+//
+// Precision: float, against the double-precision ReferenceEvaluator; the conformance suite
+// checks agreement within float tolerance. Colour is not evaluated here (see
+// ReferenceEvaluator::color).
+#pragma once
+
+#include <cstddef>
+#include <memory>
+
+#include "blot/blobtree/eval_reference.h"
+#include "blot/blobtree/node.h"
+
+namespace blot::blobtree {
+
+inline constexpr std::size_t kBatchSize = 256;
+
+// Points in structure-of-arrays form.
+struct PointsSoA {
+  const float* x = nullptr;
+  const float* y = nullptr;
+  const float* z = nullptr;
+  std::size_t n = 0;
+};
+
+// Outputs: value always; the gradient when gx, gy and gz are all set.
+struct FieldSoA {
+  float* value = nullptr;
+  float* gx = nullptr;
+  float* gy = nullptr;
+  float* gz = nullptr;
+  bool wantsGradient() const { return gx && gy && gz; }
+};
+
+// Per-thread scratch memory for evaluation; reuse one per thread to avoid allocation.
+class Workspace {
+ public:
+  Workspace();
+  ~Workspace();
+  Workspace(Workspace&&) noexcept;
+  Workspace& operator=(Workspace&&) noexcept;
+  struct Impl;
+
+ private:
+  friend class Program;
+  std::unique_ptr<Impl> impl_;
+};
+
+// Counters for tests and the stats panel.
+struct ProgramStats {
+  std::size_t nodes = 0;        // compiled nodes
+  std::size_t primitives = 0;   // compiled primitive nodes (a polyline counts its segments)
+  std::size_t framePushes = 0;  // warps and non-similarity transforms
+};
+
+class Program {
+ public:
+  // Compiles a snapshot of the tree; the program does not refer to the tree afterwards and
+  // is immutable, so one program can be shared by any number of threads.
+  static Program compile(const Tree& tree);
+
+  Program();
+  ~Program();
+  Program(const Program&);
+  Program& operator=(const Program&);
+  Program(Program&&) noexcept;
+  Program& operator=(Program&&) noexcept;
+
+  // Evaluates n points in any order on the calling thread, using `ws` for scratch.
+  void evaluate(const PointsSoA& pts, const FieldSoA& out, Workspace& ws) const;
+  // The same, split across TBB's worker threads. Results do not depend on the thread count.
+  void evaluateParallel(const PointsSoA& pts, const FieldSoA& out) const;
+
+  // One point (uses a thread-local workspace); convenient, not fast.
+  FieldSample sample(const Vec3& p) const;
+  double value(const Vec3& p) const { return sample(p).value; }
+
+  Box3 bounds() const;       // world box outside which the field is 0
+  double lipschitz() const;  // Lipschitz bound of the whole field
+  ProgramStats stats() const;
+
+  struct Impl;
+
+ private:
+  std::shared_ptr<const Impl> impl_;
+};
+
+}  // namespace blot::blobtree

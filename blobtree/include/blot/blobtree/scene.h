@@ -1,0 +1,57 @@
+// Scene files: the JSON format of DESIGN.md ("format": "blot-scene", "version": 1), documented
+// for users in docs/scene-format.md. Loading checks everything (unknown keys, missing keys,
+// wrong types, non-finite numbers, out-of-range values, structure) and reports the first
+// problem with its file, line and column; a scene that fails to load is never partly built.
+// Saving is atomic: a temporary file in the target's folder is renamed over the target.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <string_view>
+
+#include "blot/blobtree/json.h"
+#include "blot/blobtree/node.h"
+
+namespace blot::blobtree {
+
+struct Camera {
+  enum class Projection : std::uint8_t { Perspective, Orthographic };
+  Vec3 eye{0, 0, 6};
+  Vec3 target{0, 0, 0};
+  Vec3 up{0, 1, 0};
+  Projection projection = Projection::Perspective;
+  double fov = 35;     // perspective: vertical field of view in degrees
+  double height = 4;   // orthographic: world units shown vertically
+  bool operator==(const Camera&) const = default;
+};
+
+struct Scene {
+  Tree tree;
+  Camera camera;
+  // Pen-and-ink style and lights: kept verbatim (objects) until the renderers define them.
+  json::Value style, lights;
+  bool operator==(const Scene& o) const {
+    return tree == o.tree && camera == o.camera && style == o.style && lights == o.lights;
+  }
+};
+
+inline constexpr int kSceneVersion = 1;
+inline constexpr std::uintmax_t kMaxSceneBytes = 64ull << 20;  // 64 MiB
+
+// Parses scene text; `file` names it in error messages. Throws blot::Error.
+Scene parseScene(std::string_view text, const std::string& file = "<scene>");
+// Reads and parses a file (at most kMaxSceneBytes). Throws blot::Error.
+Scene loadScene(const std::string& path);
+
+json::Value sceneToJson(const Scene& scene);
+std::string writeScene(const Scene& scene);
+// Writes atomically (temporary file + rename). Throws blot::Error; the target is untouched
+// on failure.
+void saveScene(const Scene& scene, const std::string& path);
+
+// Reads a whole file with a size limit; shared by the scene and stroke loaders.
+std::string readTextFile(const std::string& path, std::uintmax_t maxBytes);
+// Writes a whole file atomically.
+void writeFileAtomic(const std::string& path, std::string_view contents);
+
+}  // namespace blot::blobtree

@@ -1,0 +1,198 @@
+#include "field_math.h"
+
+#include <numbers>
+
+namespace blot::blobtree::detail {
+
+namespace {
+
+Vec3 frameCoords(const WarpFrame& f, const Vec3& p) { return {dot(f.e0, p), dot(f.e1, p), dot(f.e2, p)}; }
+
+// Whether some phi + 2*pi*m lies in [t0, t1].
+bool containsAngle(double t0, double t1, double phi) {
+  const double twoPi = 2 * std::numbers::pi;
+  double m = std::ceil((t0 - phi) / twoPi);
+  return phi + twoPi * m <= t1;
+}
+
+// Range of sin and cos over [t0, t1].
+void trigRange(double t0, double t1, double& slo, double& shi, double& clo, double& chi) {
+  const double pi = std::numbers::pi;
+  slo = std::min(std::sin(t0), std::sin(t1));
+  shi = std::max(std::sin(t0), std::sin(t1));
+  clo = std::min(std::cos(t0), std::cos(t1));
+  chi = std::max(std::cos(t0), std::cos(t1));
+  if (containsAngle(t0, t1, pi / 2)) shi = 1;
+  if (containsAngle(t0, t1, -pi / 2)) slo = -1;
+  if (containsAngle(t0, t1, 0)) chi = 1;
+  if (containsAngle(t0, t1, pi)) clo = -1;
+}
+
+double maxRadial(const WarpFrame& f, const Box3& child) {
+  double r2 = 0;
+  for (int i = 0; i < 8; ++i) {
+    Vec3 q = frameCoords(f, child.corner(i));
+    r2 = std::max(r2, q.x * q.x + q.y * q.y);
+  }
+  return std::sqrt(r2);
+}
+
+}  // namespace
+
+Box3 toFrame(const WarpFrame& f, const Box3& b) {
+  if (b.isEmpty()) return b;
+  Box3 r;
+  for (int i = 0; i < 8; ++i) r.extend(frameCoords(f, b.corner(i)));
+  return r;
+}
+
+Box3 fromFrame(const WarpFrame& f, const Box3& fb) {
+  if (fb.isEmpty()) return fb;
+  Box3 r;
+  for (int i = 0; i < 8; ++i) {
+    Vec3 c = fb.corner(i);
+    r.extend(f.e0 * c.x + f.e1 * c.y + f.e2 * c.z);
+  }
+  return r;
+}
+
+Box3 twistForwardBox(const WarpFrame& f, double /*k*/, const Box3& child) {
+  // A twist moves points around the axis at constant radius and height: the image lies in
+  // the cylinder of the child's largest radius over its axial extent.
+  if (child.isEmpty()) return child;
+  Box3 fb = toFrame(f, child);
+  double r = maxRadial(f, child);
+  Box3 out;
+  for (int i = 0; i < 3; ++i) {
+    double ai = f.e2[i];
+    double ext = r * std::sqrt(std::max(0.0, 1 - ai * ai));
+    double c0 = fb.lo.z * ai, c1 = fb.hi.z * ai;
+    out.lo[i] = std::min(c0, c1) - ext;
+    out.hi[i] = std::max(c0, c1) + ext;
+  }
+  return out;
+}
+
+Box3 taperForwardBox(const WarpFrame& f, double k, const Box3& child) {
+  // World point q shows the child at (q0 s, q1 s, q2), so q0 = p0 / s; s is monotone in q2,
+  // so the extremes are at the corners of (p0, s).
+  if (child.isEmpty()) return child;
+  Box3 fb = toFrame(f, child);
+  double smin = kTaperMinScale();
+  double s0 = std::max(1 + k * fb.lo.z, smin), s1 = std::max(1 + k * fb.hi.z, smin);
+  double sl = std::min(s0, s1), sh = std::max(s0, s1);
+  Box3 out;
+  out.lo.z = fb.lo.z, out.hi.z = fb.hi.z;
+  for (int i = 0; i < 2; ++i) {
+    double a[4] = {fb.lo[i] / sl, fb.lo[i] / sh, fb.hi[i] / sl, fb.hi[i] / sh};
+    out.lo[i] = *std::min_element(a, a + 4);
+    out.hi[i] = *std::max_element(a, a + 4);
+  }
+  return fromFrame(f, out);
+}
+
+Box3 bendForwardBox(const WarpFrame& f, double k, double lo, double hi, const Box3& child) {
+  if (child.isEmpty()) return child;
+  Box3 fb = toFrame(f, child);
+  double invk = 1 / k;
+  Box3 out;  // in frame coordinates
+  auto addYZ = [&](double Y, double Z) {
+    out.extend(Vec3{fb.lo.x, Y, Z});
+    out.extend(Vec3{fb.hi.x, Y, Z});
+  };
+  // Rigid continuation beyond an end of the range, at end angle th and end position y_end.
+  auto rigid = [&](double y0, double y1, double yEnd) {
+    double th = k * yEnd, C = std::cos(th), S = std::sin(th);
+    for (double y : {y0, y1})
+      for (double z : {fb.lo.z, fb.hi.z}) {
+        double al = z - invk, be = y - yEnd;
+        addYZ(-S * al + C * be, C * al + S * be + invk);
+      }
+  };
+  if (fb.lo.y < lo) rigid(fb.lo.y, std::min(fb.hi.y, lo), lo);
+  if (fb.hi.y > hi) rigid(std::max(fb.lo.y, hi), fb.hi.y, hi);
+  double y0 = std::max(fb.lo.y, lo), y1 = std::min(fb.hi.y, hi);
+  if (y0 <= y1) {
+    // The bent part is an annular sector: (Y, Z) = (rho sin th, 1/k - rho cos th) with
+    // rho = 1/k - z and th = k y. Its box is the box of its two bounding arcs.
+    double slo, shi, clo, chi;
+    trigRange(k * y0, k * y1, slo, shi, clo, chi);
+    for (double rho : {invk - fb.hi.z, invk - fb.lo.z}) {
+      double ya = rho * slo, yb = rho * shi;
+      double za = invk - rho * clo, zb = invk - rho * chi;
+      addYZ(ya, za);
+      addYZ(yb, zb);
+      addYZ(ya, zb);
+      addYZ(yb, za);
+    }
+  }
+  return fromFrame(f, out);
+}
+
+double twistLipschitzFactor(const WarpFrame& f, double k, const Box3& child) {
+  // J = rotation + a column k*(q1, -q0, 0): |J| <= 1 + |k| r.
+  if (child.isEmpty()) return 1;
+  return 1 + std::abs(k) * maxRadial(f, child);
+}
+
+double taperLipschitzFactor(const WarpFrame& f, double k, const Box3& child) {
+  // J = diag(s, s, 1) + a column k*(p0, p1, 0) over the world region that reaches the child.
+  if (child.isEmpty()) return 1;
+  Box3 fb = toFrame(f, child);
+  double smin = kTaperMinScale();
+  double s0 = std::max(1 + k * fb.lo.z, smin), s1 = std::max(1 + k * fb.hi.z, smin);
+  double rWorld = maxRadial(f, child) / std::min(s0, s1);
+  return std::max(1.0, std::max(s0, s1)) + std::abs(k) * rWorld;
+}
+
+double bendLipschitzFactor(const WarpFrame& f, double k, const Box3& child) {
+  // In the bent region the rows of J have norms 1/(k rho) and 1 and are orthogonal, with
+  // k rho = 1 - k z >= 1 - k zmax over the child.
+  if (child.isEmpty()) return 1;
+  Box3 fb = toFrame(f, child);
+  double m = 1 - k * fb.hi.z;
+  return std::max(1.0, 1 / std::max(m, 0.01));
+}
+
+WarpSetup warpSetup(const Node& n) {
+  WarpSetup w;
+  if (n.type == NodeType::Twist || n.type == NodeType::Taper) {
+    w.frame.e2 = normalize(n.axis);
+    orthonormalFrame(w.frame.e2, w.frame.e0, w.frame.e1);
+    w.k = n.rate;
+    w.identity = std::abs(n.rate) < 1e-12;
+  } else if (n.type == NodeType::Bend) {
+    Vec3 e1 = normalize(n.axis);
+    Vec3 e2 = normalize(n.direction - e1 * dot(n.direction, e1));
+    if (n.rate < 0) e2 = -e2;  // bend towards -direction with k > 0
+    w.frame = {cross(e1, e2), e1, e2};
+    w.k = std::abs(n.rate);
+    w.lo = n.range_lo, w.hi = n.range_hi;
+    w.identity = w.k < 1e-9;
+  }
+  return w;
+}
+
+Box3 warpForwardBox(const Node& n, const Box3& child) {
+  WarpSetup w = warpSetup(n);
+  if (w.identity || child.isEmpty()) return child;
+  switch (n.type) {
+    case NodeType::Twist: return twistForwardBox(w.frame, w.k, child);
+    case NodeType::Taper: return taperForwardBox(w.frame, w.k, child);
+    case NodeType::Bend: return bendForwardBox(w.frame, w.k, w.lo, w.hi, child);
+    default: return child;
+  }
+}
+
+double warpLipschitzFactor(const Node& n, const Box3& child) {
+  WarpSetup w = warpSetup(n);
+  if (w.identity) return 1;
+  switch (n.type) {
+    case NodeType::Twist: return twistLipschitzFactor(w.frame, w.k, child);
+    case NodeType::Taper: return taperLipschitzFactor(w.frame, w.k, child);
+    case NodeType::Bend: return bendLipschitzFactor(w.frame, w.k, child);
+    default: return 1;
+  }
+}
+
+}  // namespace blot::blobtree::detail

@@ -1,0 +1,506 @@
+#include "blot/blobtree/node.h"
+
+#include <cstdio>
+#include <functional>
+#include <numbers>
+
+#include "blot/blobtree/error.h"
+#include "field_math.h"
+
+namespace blot::blobtree {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+// Coordinates and lengths beyond this are rejected: they are typing mistakes, and float
+// evaluation loses all precision there.
+constexpr double kMaxCoord = 1e6;
+
+struct TypeName {
+  NodeType type;
+  const char* name;
+  NodeClass cls;
+};
+constexpr TypeName kTypes[] = {
+    {NodeType::Point, "point", NodeClass::Primitive},
+    {NodeType::Segment, "segment", NodeClass::Primitive},
+    {NodeType::Disc, "disc", NodeClass::Primitive},
+    {NodeType::Ring, "ring", NodeClass::Primitive},
+    {NodeType::Polyline, "polyline", NodeClass::Primitive},
+    {NodeType::Blend, "blend", NodeClass::Operator},
+    {NodeType::Union, "union", NodeClass::Operator},
+    {NodeType::Intersection, "intersection", NodeClass::Operator},
+    {NodeType::Difference, "difference", NodeClass::Operator},
+    {NodeType::Ricci, "ricci", NodeClass::Operator},
+    {NodeType::BoundedBlend, "bounded_blend", NodeClass::Operator},
+    {NodeType::Transform, "transform", NodeClass::Warp},
+    {NodeType::Twist, "twist", NodeClass::Warp},
+    {NodeType::Taper, "taper", NodeClass::Warp},
+    {NodeType::Bend, "bend", NodeClass::Warp},
+};
+
+ParamSpec num(const char* key, double Node::*m, bool req, double lo, double hi, bool loOpen,
+              bool hiOpen, double def, const char* doc) {
+  return {key, ParamKind::Number, m, req, lo, hi, loOpen, hiOpen, def, doc};
+}
+ParamSpec vec(const char* key, Vec3 Node::*m, bool req, Vec3 def, const char* doc) {
+  return {key, ParamKind::Vector, m, req, -kMaxCoord, kMaxCoord, false, false, def, doc};
+}
+
+std::vector<ParamSpec> primitiveCommon() {
+  return {num("radius", &Node::radius, false, 0, kMaxCoord, true, false, 1.0,
+              "support radius R: the field is 0 farther than R from the skeleton"),
+          {"kernel", ParamKind::KernelName, &Node::kernel, false, 0, 0, false, false,
+           Kernel::Wyvill, "falloff: \"wyvill\" (1-t^2)^3 or \"soft\" (soft objects)"}};
+}
+
+std::map<NodeType, std::vector<ParamSpec>> buildSpecs() {
+  std::map<NodeType, std::vector<ParamSpec>> s;
+  for (const auto& t : kTypes) s[t.type] = {};
+  auto prim = [&](NodeType t, std::vector<ParamSpec> extra) {
+    auto v = primitiveCommon();
+    v.insert(v.end(), extra.begin(), extra.end());
+    s[t] = v;
+  };
+  prim(NodeType::Point, {vec("center", &Node::center, false, {0, 0, 0}, "the skeleton point")});
+  prim(NodeType::Segment, {vec("a", &Node::a, true, {0, 0, 0}, "first end point"),
+                           vec("b", &Node::b, true, {1, 0, 0}, "second end point")});
+  prim(NodeType::Disc,
+       {vec("center", &Node::center, false, {0, 0, 0}, "centre of the disc"),
+        vec("normal", &Node::normal, false, {0, 0, 1}, "normal of the disc's plane (non-zero)"),
+        num("disc_radius", &Node::disc_radius, true, 0, kMaxCoord, true, false, 0.5,
+            "radius of the skeletal disc")});
+  prim(NodeType::Ring,
+       {vec("center", &Node::center, false, {0, 0, 0}, "centre of the ring"),
+        vec("normal", &Node::normal, false, {0, 0, 1}, "normal of the ring's plane (non-zero)"),
+        num("ring_radius", &Node::ring_radius, true, 0, kMaxCoord, true, false, 0.5,
+            "radius of the skeletal circle")});
+  prim(NodeType::Polyline,
+       {{"points", ParamKind::PointList, &Node::points, true, -kMaxCoord, kMaxCoord, false, false,
+         std::vector<Vec3>{}, "the tube's centre line, at least 2 points"}});
+  s[NodeType::Ricci] = {num("n", &Node::n, false, 1, 64, false, false, 2.0,
+                            "exponent: 1 is the sum, large n approaches union")};
+  s[NodeType::BoundedBlend] = {num("angle", &Node::angle, false, 0, 45, true, false, 25.0,
+                                   "blend angle in degrees: small is a wide blend, 45 a union")};
+  s[NodeType::Twist] = {
+      vec("axis", &Node::axis, false, {0, 0, 1}, "twist axis through the local origin"),
+      num("rate", &Node::rate, true, -1e3, 1e3, false, false, 0.0,
+          "twist in radians per unit length along the axis")};
+  s[NodeType::Taper] = {
+      vec("axis", &Node::axis, false, {0, 0, 1}, "taper axis through the local origin"),
+      num("rate", &Node::rate, true, -1e3, 1e3, false, false, 0.0,
+          "the cross-section at height h is scaled by 1/(1 + rate*h)")};
+  s[NodeType::Bend] = {
+      vec("axis", &Node::axis, false, {0, 1, 0}, "the axis that is bent"),
+      vec("direction", &Node::direction, false, {0, 0, 1},
+          "the direction the axis curves towards (not parallel to axis)"),
+      num("rate", &Node::rate, true, -1e3, 1e3, false, false, 0.0,
+          "curvature in radians per unit length (1/radius of the bend)"),
+      {"range", ParamKind::Range, std::monostate{}, false, -kMaxCoord, kMaxCoord, false, false,
+       std::pair<double, double>{-1.0, 1.0},
+       "[lo, hi] along the axis that bends; beyond it the shape follows rigidly"}};
+  return s;
+}
+
+const std::map<NodeType, std::vector<ParamSpec>>& specs() {
+  static const auto s = buildSpecs();
+  return s;
+}
+
+[[noreturn]] void fail(const Node& n, const std::string& what) {
+  std::string who = std::string(nodeTypeName(n.type));
+  if (!n.name.empty()) who += " \"" + n.name + "\"";
+  if (n.id != kNoNode) who += " (id " + std::to_string(n.id) + ")";
+  throw Error(who + ": " + what);
+}
+
+std::string fmt(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
+void checkNumber(const Node& n, const char* key, double v, double lo, double hi, bool loOpen,
+                 bool hiOpen) {
+  if (!std::isfinite(v)) fail(n, std::string(key) + " must be a finite number");
+  bool bad = loOpen ? v <= lo : v < lo;
+  bad = bad || (hiOpen ? v >= hi : v > hi);
+  if (bad)
+    fail(n, std::string(key) + " = " + fmt(v) + " is out of range " + (loOpen ? "(" : "[") +
+                fmt(lo) + ", " + fmt(hi) + (hiOpen ? ")" : "]"));
+}
+
+void checkVec(const Node& n, const char* key, const Vec3& v) {
+  for (int i = 0; i < 3; ++i) checkNumber(n, key, v[i], -kMaxCoord, kMaxCoord, false, false);
+}
+
+}  // namespace
+
+std::string_view nodeTypeName(NodeType t) {
+  for (const auto& e : kTypes)
+    if (e.type == t) return e.name;
+  return "unknown";
+}
+
+std::optional<NodeType> nodeTypeFromName(std::string_view name) {
+  for (const auto& e : kTypes)
+    if (name == e.name) return e.type;
+  return std::nullopt;
+}
+
+NodeClass nodeClass(NodeType t) {
+  for (const auto& e : kTypes)
+    if (e.type == t) return e.cls;
+  return NodeClass::Operator;
+}
+
+std::string_view kernelName(Kernel k) { return k == Kernel::Wyvill ? "wyvill" : "soft"; }
+
+std::optional<Kernel> kernelFromName(std::string_view name) {
+  if (name == "wyvill") return Kernel::Wyvill;
+  if (name == "soft") return Kernel::SoftObject;
+  return std::nullopt;
+}
+
+double kernelIsoRadius(Kernel k) {
+  return k == Kernel::Wyvill ? std::sqrt(1 - std::pow(2.0, -1.0 / 3.0)) : 0.5;
+}
+
+double kernelLipschitz(Kernel k) {
+  // max |g'(t)|: Wyvill 6t(1-t^2)^2 peaks at t = 1/sqrt(5) (1.7173); the soft-object
+  // polynomial's derivative peaks at 1.58343 (found numerically, rounded up).
+  return k == Kernel::Wyvill ? 1.7174 : 1.5835;
+}
+
+Affine Transform::matrix() const {
+  Mat3 r = angle == 0 ? Mat3::identity()
+                      : Mat3::rotation(axis, angle * std::numbers::pi / 180.0);
+  return {r * Mat3::diagonal(scale), translate};
+}
+
+const std::vector<ParamSpec>& paramSpecs(NodeType t) { return specs().at(t); }
+
+const ParamSpec* findParam(NodeType t, std::string_view key) {
+  for (const auto& p : paramSpecs(t))
+    if (key == p.key) return &p;
+  return nullptr;
+}
+
+ParamValue getParam(const Node& n, const ParamSpec& spec) {
+  return std::visit(
+      [&](auto m) -> ParamValue {
+        if constexpr (std::is_same_v<decltype(m), std::monostate>)
+          return std::pair<double, double>{n.range_lo, n.range_hi};
+        else
+          return n.*m;
+      },
+      spec.member);
+}
+
+void setParam(Node& n, const ParamSpec& spec, const ParamValue& v) {
+  Node next = n;
+  std::visit(
+      [&](auto m) {
+        using M = decltype(m);
+        if constexpr (std::is_same_v<M, std::monostate>) {
+          auto* r = std::get_if<std::pair<double, double>>(&v);
+          if (!r) fail(n, std::string(spec.key) + " expects [lo, hi]");
+          next.range_lo = r->first, next.range_hi = r->second;
+        } else {
+          using V = std::remove_reference_t<decltype(next.*m)>;
+          auto* x = std::get_if<V>(&v);
+          if (!x) fail(n, std::string(spec.key) + " has the wrong kind of value");
+          next.*m = *x;
+        }
+      },
+      spec.member);
+  validateNode(next);
+  n = std::move(next);
+}
+
+Node makeNode(NodeType t) {
+  Node n;
+  n.type = t;
+  for (const auto& p : paramSpecs(t)) {
+    std::visit(
+        [&](auto m) {
+          using M = decltype(m);
+          if constexpr (std::is_same_v<M, std::monostate>) {
+            auto r = std::get<std::pair<double, double>>(p.def);
+            n.range_lo = r.first, n.range_hi = r.second;
+          } else {
+            using V = std::remove_reference_t<decltype(n.*m)>;
+            n.*m = std::get<V>(p.def);
+          }
+        },
+        p.member);
+  }
+  return n;
+}
+
+void validateNode(const Node& n) {
+  // Generic checks from the table.
+  for (const auto& p : paramSpecs(n.type)) {
+    switch (p.kind) {
+      case ParamKind::Number:
+        checkNumber(n, p.key, n.*std::get<double Node::*>(p.member), p.min, p.max, p.minOpen,
+                    p.maxOpen);
+        break;
+      case ParamKind::Vector: checkVec(n, p.key, n.*std::get<Vec3 Node::*>(p.member)); break;
+      case ParamKind::PointList:
+        for (const auto& q : n.*std::get<std::vector<Vec3> Node::*>(p.member)) checkVec(n, p.key, q);
+        break;
+      case ParamKind::KernelName: break;
+      case ParamKind::Range:
+        checkNumber(n, "range", n.range_lo, -kMaxCoord, kMaxCoord, false, false);
+        checkNumber(n, "range", n.range_hi, -kMaxCoord, kMaxCoord, false, false);
+        break;
+    }
+  }
+  if (n.color) {
+    for (int i = 0; i < 3; ++i) checkNumber(n, "color", (*n.color)[i], 0, 1, false, false);
+  }
+  if (n.transform) {
+    const Transform& t = *n.transform;
+    checkVec(n, "transform.translate", t.translate);
+    checkVec(n, "transform.rotate axis", t.axis);
+    checkNumber(n, "transform.rotate angle", t.angle, -1e6, 1e6, false, false);
+    checkVec(n, "transform.scale", t.scale);
+    for (int i = 0; i < 3; ++i)
+      if (std::abs(t.scale[i]) < 1e-6) fail(n, "transform.scale must be non-zero on every axis");
+    if (t.angle != 0 && length(t.axis) < 1e-12) fail(n, "transform.rotate axis must be non-zero");
+  }
+  // Kind-specific rules.
+  switch (n.type) {
+    case NodeType::Disc:
+    case NodeType::Ring:
+      if (length(n.normal) < 1e-12) fail(n, "normal must be non-zero");
+      break;
+    case NodeType::Polyline:
+      if (n.points.size() < 2) fail(n, "points needs at least 2 points");
+      break;
+    case NodeType::Twist:
+    case NodeType::Taper:
+      if (length(n.axis) < 1e-12) fail(n, "axis must be non-zero");
+      break;
+    case NodeType::Bend: {
+      if (length(n.axis) < 1e-12) fail(n, "axis must be non-zero");
+      Vec3 a = normalize(n.axis);
+      if (length(n.direction - a * dot(n.direction, a)) < 1e-6)
+        fail(n, "direction must not be parallel to axis");
+      if (!(n.range_lo < n.range_hi)) fail(n, "range must be [lo, hi] with lo < hi");
+      if (std::abs(n.rate) * (n.range_hi - n.range_lo) > std::numbers::pi + 1e-9)
+        fail(n, "|rate| * (hi - lo) = " + fmt(std::abs(n.rate) * (n.range_hi - n.range_lo)) +
+                    " bends more than half a turn (pi); shorten the range or lower the rate");
+      break;
+    }
+    default: break;
+  }
+  if (isPrimitive(n.type) && !n.children.empty()) fail(n, "a primitive has no children");
+}
+
+// ---- Tree --------------------------------------------------------------------------------
+
+const Node* Tree::find(NodeId id) const {
+  auto it = nodes_.find(id);
+  return it == nodes_.end() ? nullptr : &it->second;
+}
+
+const Node& Tree::node(NodeId id) const {
+  const Node* n = find(id);
+  if (!n) throw Error("no node with id " + std::to_string(id));
+  return *n;
+}
+
+Node& Tree::mutableNode(NodeId id) {
+  auto it = nodes_.find(id);
+  if (it == nodes_.end()) throw Error("no node with id " + std::to_string(id));
+  return it->second;
+}
+
+NodeId Tree::parentOf(NodeId id) const {
+  auto it = parent_.find(id);
+  return it == parent_.end() ? kNoNode : it->second;
+}
+
+void Tree::put(Node n) {
+  reserveId(n.id);
+  NodeId id = n.id;
+  // Keep parent links of the (new) children list current.
+  if (auto it = nodes_.find(id); it != nodes_.end())
+    for (NodeId c : it->second.children)
+      if (parentOf(c) == id) parent_.erase(c);
+  for (NodeId c : n.children) parent_[c] = id;
+  nodes_[id] = std::move(n);
+}
+
+void Tree::erase(NodeId id) {
+  auto it = nodes_.find(id);
+  if (it == nodes_.end()) return;
+  for (NodeId c : it->second.children)
+    if (parentOf(c) == id) parent_.erase(c);
+  nodes_.erase(it);
+  parent_.erase(id);
+  if (root_ == id) root_ = kNoNode;
+}
+
+void Tree::relink() {
+  parent_.clear();
+  for (const auto& [id, n] : nodes_)
+    for (NodeId c : n.children) parent_[c] = id;
+}
+
+std::vector<NodeId> Tree::subtree(NodeId id) const {
+  std::vector<NodeId> out, stack{id};
+  while (!stack.empty()) {
+    NodeId cur = stack.back();
+    stack.pop_back();
+    const Node* n = find(cur);
+    if (!n) continue;
+    out.push_back(cur);
+    for (auto it = n->children.rbegin(); it != n->children.rend(); ++it) stack.push_back(*it);
+  }
+  return out;
+}
+
+int Tree::depth() const {
+  if (empty()) return 0;
+  std::function<int(NodeId)> rec = [&](NodeId id) {
+    int d = 0;
+    for (NodeId c : node(id).children) d = std::max(d, rec(c));
+    return d + 1;
+  };
+  return rec(root_);
+}
+
+Box3 Tree::bounds(NodeId id) const {
+  const Node& n = node(id);
+  Box3 raw = localBounds(id);
+  if (n.transform && !raw.isEmpty()) raw = transformBox(n.transform->matrix(), raw);
+  return raw;
+}
+
+Box3 Tree::localBounds(NodeId id) const {
+  const Node& n = node(id);
+  Box3 raw;
+  switch (n.type) {
+    case NodeType::Point: raw = Box3::of(n.center, n.center).grown(n.radius); break;
+    case NodeType::Segment: raw = Box3::of(n.a, n.b).grown(n.radius); break;
+    case NodeType::Disc:
+    case NodeType::Ring: {
+      // A circle of radius rho with unit normal m spans rho*sqrt(1 - m_i^2) along axis i.
+      double rho = n.type == NodeType::Disc ? n.disc_radius : n.ring_radius;
+      Vec3 m = normalize(n.normal), e;
+      for (int i = 0; i < 3; ++i) e[i] = rho * std::sqrt(std::max(0.0, 1 - m[i] * m[i]));
+      raw = Box3{n.center - e, n.center + e}.grown(n.radius);
+      break;
+    }
+    case NodeType::Polyline:
+      for (const auto& p : n.points) raw.extend(p);
+      raw = raw.grown(n.radius);
+      break;
+    case NodeType::Blend:
+    case NodeType::Union:
+    case NodeType::Ricci:
+    case NodeType::BoundedBlend:
+      for (NodeId c : n.children) raw.extend(bounds(c));
+      break;
+    case NodeType::Intersection:
+      for (std::size_t i = 0; i < n.children.size(); ++i)
+        raw = i == 0 ? bounds(n.children[i]) : raw.intersected(bounds(n.children[i]));
+      break;
+    case NodeType::Difference:
+    case NodeType::Transform:
+      if (!n.children.empty()) raw = bounds(n.children[0]);
+      break;
+    case NodeType::Twist:
+    case NodeType::Taper:
+    case NodeType::Bend:
+      if (!n.children.empty()) raw = detail::warpForwardBox(n, bounds(n.children[0]));
+      break;
+  }
+  return raw;
+}
+
+Box3 Tree::worldBounds(NodeId id) const {
+  Box3 b = bounds(id);
+  for (NodeId p = parentOf(id); p != kNoNode && !b.isEmpty(); p = parentOf(p)) {
+    const Node& n = node(p);
+    if (nodeClass(n.type) == NodeClass::Warp) b = detail::warpForwardBox(n, b);
+    if (n.transform) b = transformBox(n.transform->matrix(), b);
+  }
+  return b;
+}
+
+double Tree::lipschitz(NodeId id) const {
+  const Node& n = node(id);
+  double L = 0;
+  switch (n.type) {
+    case NodeType::Point:
+    case NodeType::Segment:
+    case NodeType::Disc:
+    case NodeType::Ring:
+    case NodeType::Polyline: L = kernelLipschitz(n.kernel) / n.radius; break;
+    case NodeType::Blend:
+    case NodeType::Ricci:
+      // Sum: sum of the bounds. Ricci: an l_n norm of the children, bounded by the l_1 sum.
+      for (NodeId c : n.children) L += lipschitz(c);
+      break;
+    case NodeType::Union:
+    case NodeType::Intersection:
+    case NodeType::Difference:
+      for (NodeId c : n.children) L = std::max(L, lipschitz(c));
+      break;
+    case NodeType::BoundedBlend:
+      // |dC/df1| + |dC/df2| <= sqrt(2) on the blend wedge (1 on its edges); 1.5 with margin.
+      for (std::size_t i = 0; i < n.children.size(); ++i) {
+        double Lc = lipschitz(n.children[i]);
+        L = i == 0 ? Lc : 1.5 * std::max(L, Lc);
+      }
+      break;
+    case NodeType::Transform:
+      if (!n.children.empty()) L = lipschitz(n.children[0]);
+      break;
+    case NodeType::Twist:
+    case NodeType::Taper:
+    case NodeType::Bend:
+      if (!n.children.empty())
+        L = lipschitz(n.children[0]) * detail::warpLipschitzFactor(n, bounds(n.children[0]));
+      break;
+  }
+  if (n.transform) {
+    // f(T^-1 p) with T = R S: |T^-1| = 1 / min |s_i|.
+    const Vec3& s = n.transform->scale;
+    L /= std::min({std::abs(s.x), std::abs(s.y), std::abs(s.z)});
+  }
+  return L;
+}
+
+void Tree::checkInvariants() const {
+  if (root_ == kNoNode) {
+    if (!nodes_.empty()) throw Error("tree has nodes but no root");
+    return;
+  }
+  if (!find(root_)) throw Error("root id " + std::to_string(root_) + " is not a node");
+  std::map<NodeId, int> seen;
+  std::function<void(NodeId, int)> visit = [&](NodeId id, int depth) {
+    const Node* n = find(id);
+    if (!n) throw Error("child id " + std::to_string(id) + " is not a node");
+    if (depth > kMaxDepth)
+      throw Error("tree is deeper than " + std::to_string(kMaxDepth) + " levels");
+    if (seen[id]++) throw Error("node id " + std::to_string(id) + " appears twice in the tree");
+    if (n->id != id) throw Error("node record id mismatch");
+    NodeClass c = nodeClass(n->type);
+    if (c == NodeClass::Operator && n->children.empty()) fail(*n, "an operator needs at least one child");
+    if (c == NodeClass::Warp && n->children.size() != 1) fail(*n, "needs exactly one child");
+    validateNode(*n);
+    for (NodeId ch : n->children) {
+      if (parentOf(ch) != id) throw Error("parent link of node " + std::to_string(ch) + " is stale");
+      visit(ch, depth + 1);
+    }
+  };
+  visit(root_, 1);
+  if (seen.size() != nodes_.size()) throw Error("tree has nodes that the root does not reach");
+}
+
+}  // namespace blot::blobtree

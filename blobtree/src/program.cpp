@@ -1,0 +1,737 @@
+#include "blot/blobtree/program.h"
+
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+
+#include <cstdint>
+#include <functional>
+#include <numbers>
+
+#include "field_math.h"
+
+namespace blot::blobtree {
+
+namespace {
+
+constexpr std::size_t kB = kBatchSize;
+
+enum class Op : std::uint8_t {
+  Point, Segment, Disc, Ring,                                  // primitives
+  Blend, Union, Intersection, Difference, Ricci, Bounded,      // n-ary operators
+  Frame,                                                       // coordinate push/pop
+};
+
+enum class Warp : std::uint8_t { None, Twist, Taper, Bend };
+
+// One compiled node. Children are kids[first .. first + count).
+struct CNode {
+  Op op = Op::Point;
+  Kernel kernel = Kernel::Wyvill;
+  Warp warp = Warp::None;
+  std::uint32_t first = 0, count = 0;
+  float lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};  // world-space bounds, for pruning
+  // Primitives: p0 = centre or end a, p1 = b - a or the unit normal; invR2 = 1/R^2;
+  // aux = 1/|b - a|^2 (segment) or the disc/ring radius. Operators: aux = n or tan(angle).
+  float p0[3] = {0, 0, 0}, p1[3] = {0, 0, 0};
+  float invR2 = 1, aux = 0;
+  // Frame: child = F^T warp(F (A p + b)), in double for accuracy of large bend radii.
+  double A[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1}, b[3] = {0, 0, 0};
+  double F[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+  double k = 0, wlo = 0, whi = 0;
+};
+
+enum class StepKind : std::uint8_t { Exec, Push, Pop };
+struct Step {
+  const CNode* node;
+  StepKind kind;
+  std::uint32_t nargs;
+};
+
+struct alignas(64) Slot {
+  float v[kB], gx[kB], gy[kB], gz[kB];
+};
+struct alignas(64) Frame {
+  float x[kB], y[kB], z[kB];
+  float J[9][kB];  // d(child coords)/d(parent coords), row-major, per point
+};
+
+}  // namespace
+
+struct Program::Impl {
+  std::vector<CNode> nodes;
+  std::vector<std::uint32_t> kids;
+  std::int64_t root = -1;
+  std::size_t maxSlots = 1, maxFrames = 1;
+  Box3 bounds;
+  double lipschitz = 0;
+  ProgramStats stats;
+};
+
+struct Workspace::Impl {
+  std::vector<Slot> slots;
+  std::vector<Frame> frames;
+  std::vector<Step> tape;
+  // Binning scratch.
+  std::vector<std::uint32_t> cell, order, start;
+  alignas(64) float bx[kB], by[kB], bz[kB], bv[kB], bgx[kB], bgy[kB], bgz[kB];
+};
+
+Workspace::Workspace() : impl_(std::make_unique<Impl>()) {}
+Workspace::~Workspace() = default;
+Workspace::Workspace(Workspace&&) noexcept = default;
+Workspace& Workspace::operator=(Workspace&&) noexcept = default;
+
+Program::Program() : impl_(std::make_shared<Impl>()) {}
+Program::~Program() = default;
+Program::Program(const Program&) = default;
+Program& Program::operator=(const Program&) = default;
+Program::Program(Program&&) noexcept = default;
+Program& Program::operator=(Program&&) noexcept = default;
+
+// ---- Compilation ---------------------------------------------------------------------------
+
+namespace {
+
+// Whether an affine map is a similarity s*R + t; returns s.
+bool similarityScale(const Affine& a, double& s) {
+  const Mat3& m = a.linear;
+  Mat3 mtm = m.transposed() * m;
+  double s2 = mtm(0, 0);
+  if (!(s2 > 0)) return false;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j)
+      if (std::abs(mtm(i, j) - (i == j ? s2 : 0.0)) > 1e-9 * s2) return false;
+  s = std::sqrt(s2);
+  return true;
+}
+
+class Compiler {
+ public:
+  Compiler(const Tree& t, Program::Impl& out) : tree_(t), out_(out) {}
+
+  void run() {
+    if (tree_.empty()) return;
+    out_.root = compile(tree_.root(), Affine{}, {});
+    out_.bounds = tree_.worldBounds();
+    out_.lipschitz = tree_.lipschitz(tree_.root());
+    out_.stats.nodes = out_.nodes.size();
+    // Upper bounds for the evaluation stacks.
+    out_.maxSlots = out_.stats.primitives + 1;
+    out_.maxFrames = out_.stats.framePushes + 1;
+  }
+
+ private:
+  // Ancestors from the nearest up, for mapping a box into world space.
+  using Chain = std::vector<const Node*>;
+
+  static Box3 toWorld(Box3 b, const Chain& chain) {
+    for (const Node* n : chain) {
+      if (b.isEmpty()) break;
+      if (nodeClass(n->type) == NodeClass::Warp) b = detail::warpForwardBox(*n, b);
+      if (n->transform) b = transformBox(n->transform->matrix(), b);
+    }
+    return b;
+  }
+
+  std::uint32_t emit(CNode c, const Box3& world, const std::vector<std::uint32_t>& children) {
+    for (int i = 0; i < 3; ++i) {
+      // Round the pruning box outwards so float rounding never prunes a contributing node.
+      c.lo[i] = std::nextafter(float(world.lo[i]), -INFINITY);
+      c.hi[i] = std::nextafter(float(world.hi[i]), INFINITY);
+    }
+    if (world.isEmpty()) c.lo[0] = 1, c.hi[0] = -1;  // never overlaps
+    c.first = std::uint32_t(out_.kids.size());
+    c.count = std::uint32_t(children.size());
+    out_.kids.insert(out_.kids.end(), children.begin(), children.end());
+    out_.nodes.push_back(c);
+    return std::uint32_t(out_.nodes.size() - 1);
+  }
+
+  static void set3(float* d, const Vec3& v) { d[0] = float(v.x), d[1] = float(v.y), d[2] = float(v.z); }
+
+  // A frame push: child coordinates = F^T warp(F (A p + b)).
+  std::uint32_t emitFrame(const Affine& acc, const Node* warpNode, std::uint32_t child,
+                          const Box3& world) {
+    CNode c;
+    c.op = Op::Frame;
+    for (int i = 0; i < 9; ++i) c.A[i] = acc.linear.m[i];
+    for (int i = 0; i < 3; ++i) c.b[i] = acc.offset[i];
+    if (warpNode) {
+      detail::WarpSetup w = detail::warpSetup(*warpNode);
+      c.warp = warpNode->type == NodeType::Twist ? Warp::Twist
+               : warpNode->type == NodeType::Taper ? Warp::Taper : Warp::Bend;
+      const Vec3 rows[3] = {w.frame.e0, w.frame.e1, w.frame.e2};
+      for (int r = 0; r < 3; ++r)
+        for (int k = 0; k < 3; ++k) c.F[r * 3 + k] = rows[r][k];
+      c.k = w.k, c.wlo = w.lo, c.whi = w.hi;
+    }
+    out_.stats.framePushes++;
+    return emit(c, world, {child});
+  }
+
+  // Compiles one primitive given in the node-local space `local` seen from the current
+  // coordinate frame through `localFromCur`.
+  std::uint32_t primitive(const Node& n, NodeType type, const Vec3& pa, const Vec3& pb,
+                          const Affine& localFromCur, const Box3& world) {
+    double s = 1;
+    bool folded = similarityScale(localFromCur, s);
+    // Folded: bake the skeleton into current coordinates (radius R/s). Otherwise the
+    // primitive keeps local coordinates and a frame push feeds it.
+    Affine curFromLocal = folded ? localFromCur.inverse() : Affine{};
+    double scale = folded ? s : 1;
+    CNode c;
+    c.kernel = n.kernel;
+    double R = n.radius / scale;
+    c.invR2 = float(1 / (R * R));
+    switch (type) {
+      case NodeType::Point:
+        c.op = Op::Point;
+        set3(c.p0, curFromLocal.apply(pa));
+        break;
+      case NodeType::Segment: {
+        c.op = Op::Segment;
+        Vec3 a = curFromLocal.apply(pa), ab = curFromLocal.apply(pb) - a;
+        set3(c.p0, a);
+        set3(c.p1, ab);
+        double l2 = dot(ab, ab);
+        c.aux = l2 > 0 ? float(1 / l2) : 0.f;
+        break;
+      }
+      case NodeType::Disc:
+      case NodeType::Ring: {
+        c.op = type == NodeType::Disc ? Op::Disc : Op::Ring;
+        set3(c.p0, curFromLocal.apply(n.center));
+        set3(c.p1, normalize(curFromLocal.linear * normalize(n.normal)));
+        c.aux = float((type == NodeType::Disc ? n.disc_radius : n.ring_radius) / scale);
+        break;
+      }
+      default: break;
+    }
+    out_.stats.primitives++;
+    std::uint32_t id = emit(c, world, {});
+    if (!folded) id = emitFrame(localFromCur, nullptr, id, world);
+    return id;
+  }
+
+  std::uint32_t compile(NodeId id, const Affine& acc, const Chain& chain) {
+    const Node& n = tree_.node(id);
+    Affine localFromCur = n.transform ? n.transform->matrix().inverse() * acc : acc;
+    Box3 world = toWorld(tree_.bounds(id), chain);
+    Chain inner{&n};
+    inner.insert(inner.end(), chain.begin(), chain.end());
+    switch (n.type) {
+      case NodeType::Point:
+      case NodeType::Segment:
+      case NodeType::Disc:
+      case NodeType::Ring:
+        return primitive(n, n.type, n.type == NodeType::Point ? n.center : n.a, n.b,
+                         localFromCur, world);
+      case NodeType::Polyline: {
+        // A tube along a polyline is the union of its segments' fields (same kernel and
+        // radius), so joints don't bulge and each segment is pruned on its own.
+        std::vector<std::uint32_t> segs;
+        Chain self{&n};
+        self.insert(self.end(), chain.begin(), chain.end());
+        for (std::size_t i = 0; i + 1 < n.points.size(); ++i) {
+          Box3 sb = Box3::of(n.points[i], n.points[i + 1]).grown(n.radius);
+          if (n.transform) sb = transformBox(n.transform->matrix(), sb);
+          segs.push_back(primitive(n, NodeType::Segment, n.points[i], n.points[i + 1],
+                                   localFromCur, toWorld(sb, chain)));
+        }
+        if (segs.size() == 1) return segs[0];
+        CNode u;
+        u.op = Op::Union;
+        return emit(u, world, segs);
+      }
+      case NodeType::Blend:
+      case NodeType::Union:
+      case NodeType::Intersection:
+      case NodeType::Difference:
+      case NodeType::Ricci:
+      case NodeType::BoundedBlend: {
+        std::vector<std::uint32_t> ch;
+        for (NodeId c : n.children) ch.push_back(compile(c, localFromCur, inner));
+        CNode c;
+        c.op = n.type == NodeType::Blend          ? Op::Blend
+               : n.type == NodeType::Union        ? Op::Union
+               : n.type == NodeType::Intersection ? Op::Intersection
+               : n.type == NodeType::Difference   ? Op::Difference
+               : n.type == NodeType::Ricci        ? Op::Ricci
+                                                  : Op::Bounded;
+        if (c.op == Op::Ricci) c.aux = float(n.n);
+        if (c.op == Op::Bounded) c.aux = float(std::tan(n.angle * std::numbers::pi / 180.0));
+        return emit(c, world, ch);
+      }
+      case NodeType::Transform: return compile(n.children[0], localFromCur, inner);
+      case NodeType::Twist:
+      case NodeType::Taper:
+      case NodeType::Bend: {
+        if (detail::warpSetup(n).identity) return compile(n.children[0], localFromCur, inner);
+        std::uint32_t child = compile(n.children[0], Affine{}, inner);
+        return emitFrame(localFromCur, &n, child, world);
+      }
+    }
+    return 0;
+  }
+
+  const Tree& tree_;
+  Program::Impl& out_;
+};
+
+}  // namespace
+
+Program Program::compile(const Tree& tree) {
+  auto impl = std::make_shared<Impl>();
+  Compiler(tree, *impl).run();
+  Program p;
+  p.impl_ = std::move(impl);
+  return p;
+}
+
+Box3 Program::bounds() const { return impl_->bounds; }
+double Program::lipschitz() const { return impl_->lipschitz; }
+ProgramStats Program::stats() const { return impl_->stats; }
+
+// ---- Specialisation ------------------------------------------------------------------------
+
+namespace {
+
+struct BatchBox {
+  float lo[3], hi[3];
+};
+
+inline bool overlaps(const CNode& n, const BatchBox& b) {
+  return n.lo[0] <= b.hi[0] && n.hi[0] >= b.lo[0] && n.lo[1] <= b.hi[1] && n.hi[1] >= b.lo[1] &&
+         n.lo[2] <= b.hi[2] && n.hi[2] >= b.lo[2];
+}
+
+// Appends the steps of node `ni` restricted to the batch box; false if the node's field is
+// identically 0 there (nothing appended).
+bool specialise(const Program::Impl& p, std::uint32_t ni, const BatchBox& box, std::vector<Step>& tape) {
+  const CNode& n = p.nodes[ni];
+  if (!overlaps(n, box)) return false;
+  std::size_t mark = tape.size();
+  switch (n.op) {
+    case Op::Point:
+    case Op::Segment:
+    case Op::Disc:
+    case Op::Ring: tape.push_back({&n, StepKind::Exec, 0}); return true;
+    case Op::Frame:
+      tape.push_back({&n, StepKind::Push, 0});
+      if (!specialise(p, p.kids[n.first], box, tape)) {
+        tape.resize(mark);
+        return false;
+      }
+      tape.push_back({&n, StepKind::Pop, 0});
+      return true;
+    default: break;
+  }
+  std::uint32_t active = 0;
+  for (std::uint32_t i = 0; i < n.count; ++i) {
+    bool live = specialise(p, p.kids[n.first + i], box, tape);
+    if (live) {
+      ++active;
+    } else if (n.op == Op::Intersection || (n.op == Op::Difference && i == 0)) {
+      // min(..., 0, ...) = 0, and A - B is 0 where A is.
+      tape.resize(mark);
+      return false;
+    }
+  }
+  if (active == 0) return false;
+  // One live child: every operator reduces to that child (sum, max, min, l_n norm and the
+  // bounded blend of a single field are the field itself, which is already in [0, 1]).
+  if (active > 1) tape.push_back({&n, StepKind::Exec, active});
+  return true;
+}
+
+// ---- Batch kernels ---------------------------------------------------------------------------
+
+template <bool G, Kernel K>
+inline void finishPrimitive(Slot& s, std::size_t i, float d2, float dx, float dy, float dz, float invR2) {
+  float dg;
+  s.v[i] = K == Kernel::Wyvill ? detail::wyvillKernel(d2 * invR2, dg) : detail::softKernel(d2 * invR2, dg);
+  if constexpr (G) {
+    float f = 2 * dg * invR2;
+    s.gx[i] = f * dx, s.gy[i] = f * dy, s.gz[i] = f * dz;
+  }
+}
+
+template <bool G, Kernel K>
+void runPrimitive(const CNode& n, const Frame& fr, Slot& s, std::size_t m) {
+  const float* __restrict X = fr.x;
+  const float* __restrict Y = fr.y;
+  const float* __restrict Z = fr.z;
+  const float ax = n.p0[0], ay = n.p0[1], az = n.p0[2];
+  const float bx = n.p1[0], by = n.p1[1], bz = n.p1[2];
+  const float invR2 = n.invR2, aux = n.aux;
+  switch (n.op) {
+    case Op::Point:
+      for (std::size_t i = 0; i < m; ++i) {
+        float dx = X[i] - ax, dy = Y[i] - ay, dz = Z[i] - az;
+        finishPrimitive<G, K>(s, i, dx * dx + dy * dy + dz * dz, dx, dy, dz, invR2);
+      }
+      break;
+    case Op::Segment:
+      for (std::size_t i = 0; i < m; ++i) {
+        float px = X[i] - ax, py = Y[i] - ay, pz = Z[i] - az;
+        float t = std::min(1.f, std::max(0.f, (px * bx + py * by + pz * bz) * aux));
+        float dx = px - t * bx, dy = py - t * by, dz = pz - t * bz;
+        finishPrimitive<G, K>(s, i, dx * dx + dy * dy + dz * dz, dx, dy, dz, invR2);
+      }
+      break;
+    case Op::Disc:
+    case Op::Ring: {
+      // Height h along the normal and radial offset r; the disc's distance is 0 radially
+      // inside its radius, the ring's is |r - rho| (rho on its axis).
+      const bool disc = n.op == Op::Disc;
+      for (std::size_t i = 0; i < m; ++i) {
+        float wx = X[i] - ax, wy = Y[i] - ay, wz = Z[i] - az;
+        float h = wx * bx + wy * by + wz * bz;
+        float rx = wx - h * bx, ry = wy - h * by, rz = wz - h * bz;
+        float r = std::sqrt(rx * rx + ry * ry + rz * rz);
+        float e = disc ? std::max(0.f, r - aux) : r - aux;
+        float q = r > 1e-20f ? e / r : 0.f;
+        finishPrimitive<G, K>(s, i, h * h + e * e, h * bx + q * rx, h * by + q * ry, h * bz + q * rz, invR2);
+      }
+      break;
+    }
+    default: break;
+  }
+}
+
+template <bool G>
+void runOperator(const CNode& n, Slot* base, std::uint32_t nargs, std::size_t m) {
+  Slot& d = base[0];
+  switch (n.op) {
+    case Op::Blend:
+      for (std::uint32_t j = 1; j < nargs; ++j) {
+        const Slot& s = base[j];
+        for (std::size_t i = 0; i < m; ++i) d.v[i] += s.v[i];
+        if constexpr (G)
+          for (std::size_t i = 0; i < m; ++i) d.gx[i] += s.gx[i], d.gy[i] += s.gy[i], d.gz[i] += s.gz[i];
+      }
+      // Clamp the sum to 1 (the gradient vanishes where it saturates).
+      for (std::size_t i = 0; i < m; ++i) {
+        bool sat = d.v[i] >= 1.f;
+        d.v[i] = sat ? 1.f : d.v[i];
+        if constexpr (G)
+          if (sat) d.gx[i] = d.gy[i] = d.gz[i] = 0.f;
+      }
+      break;
+    case Op::Union:
+    case Op::Intersection: {
+      const bool un = n.op == Op::Union;
+      for (std::uint32_t j = 1; j < nargs; ++j) {
+        const Slot& s = base[j];
+        for (std::size_t i = 0; i < m; ++i) {
+          bool take = un ? s.v[i] > d.v[i] : s.v[i] < d.v[i];
+          d.v[i] = take ? s.v[i] : d.v[i];
+          if constexpr (G) {
+            d.gx[i] = take ? s.gx[i] : d.gx[i];
+            d.gy[i] = take ? s.gy[i] : d.gy[i];
+            d.gz[i] = take ? s.gz[i] : d.gz[i];
+          }
+        }
+      }
+      break;
+    }
+    case Op::Difference:
+      for (std::uint32_t j = 1; j < nargs; ++j) {
+        const Slot& s = base[j];
+        for (std::size_t i = 0; i < m; ++i) {
+          float c = 1.f - s.v[i];
+          bool take = c < d.v[i];
+          d.v[i] = take ? c : d.v[i];
+          if constexpr (G) {
+            d.gx[i] = take ? -s.gx[i] : d.gx[i];
+            d.gy[i] = take ? -s.gy[i] : d.gy[i];
+            d.gz[i] = take ? -s.gz[i] : d.gz[i];
+          }
+        }
+      }
+      break;
+    case Op::Ricci: {
+      // (sum f^n)^(1/n), clamped to 1.
+      const float e = n.aux;
+      for (std::size_t i = 0; i < m; ++i) {
+        float sum = 0, gx = 0, gy = 0, gz = 0;
+        for (std::uint32_t j = 0; j < nargs; ++j) {
+          float f = base[j].v[i];
+          if (f <= 0.f) continue;
+          float fe1 = std::pow(f, e - 1.f);
+          sum += fe1 * f;
+          if constexpr (G) gx += fe1 * base[j].gx[i], gy += fe1 * base[j].gy[i], gz += fe1 * base[j].gz[i];
+        }
+        float v = sum > 0.f ? std::pow(sum, 1.f / e) : 0.f;
+        if constexpr (G) {
+          float scale = (sum > 0.f && v < 1.f) ? v / sum : 0.f;  // sum^(1/n - 1)
+          d.gx[i] = gx * scale, d.gy[i] = gy * scale, d.gz[i] = gz * scale;
+        }
+        d.v[i] = std::min(v, 1.f);
+      }
+      break;
+    }
+    case Op::Bounded: {
+      const float k = n.aux;
+      for (std::uint32_t j = 1; j < nargs; ++j) {
+        const Slot& s = base[j];
+        for (std::size_t i = 0; i < m; ++i) {
+          float d1, d2;
+          float c = detail::boundedBlend(k, d.v[i], s.v[i], d1, d2);
+          d.v[i] = c;
+          if constexpr (G) {
+            d.gx[i] = d1 * d.gx[i] + d2 * s.gx[i];
+            d.gy[i] = d1 * d.gy[i] + d2 * s.gy[i];
+            d.gz[i] = d1 * d.gz[i] + d2 * s.gz[i];
+          }
+        }
+      }
+      break;
+    }
+    default: break;
+  }
+}
+
+// Child coordinates (and the Jacobian) of a frame push.
+template <bool G>
+void runPush(const CNode& n, const Frame& in, Frame& out, std::size_t m) {
+  const double* A = n.A;
+  const double* F = n.F;
+  for (std::size_t i = 0; i < m; ++i) {
+    double px = in.x[i], py = in.y[i], pz = in.z[i];
+    // Affine part: a = A p + b.
+    double a0 = A[0] * px + A[1] * py + A[2] * pz + n.b[0];
+    double a1 = A[3] * px + A[4] * py + A[5] * pz + n.b[1];
+    double a2 = A[6] * px + A[7] * py + A[8] * pz + n.b[2];
+    if (n.warp == Warp::None) {
+      out.x[i] = float(a0), out.y[i] = float(a1), out.z[i] = float(a2);
+      if constexpr (G)
+        for (int r = 0; r < 9; ++r) out.J[r][i] = float(A[r]);
+      continue;
+    }
+    // Warp in its frame: f = F a, q = w(f), child = F^T q.
+    double f0 = F[0] * a0 + F[1] * a1 + F[2] * a2;
+    double f1 = F[3] * a0 + F[4] * a1 + F[5] * a2;
+    double f2 = F[6] * a0 + F[7] * a1 + F[8] * a2;
+    double q0, q1, q2, Jw[9];
+    double* J = G ? Jw : nullptr;
+    if (n.warp == Warp::Twist) detail::twistInverse(n.k, f0, f1, f2, q0, q1, q2, J);
+    else if (n.warp == Warp::Taper) detail::taperInverse(n.k, f0, f1, f2, q0, q1, q2, J);
+    else detail::bendInverse(n.k, n.wlo, n.whi, f0, f1, f2, q0, q1, q2, J);
+    out.x[i] = float(F[0] * q0 + F[3] * q1 + F[6] * q2);
+    out.y[i] = float(F[1] * q0 + F[4] * q1 + F[7] * q2);
+    out.z[i] = float(F[2] * q0 + F[5] * q1 + F[8] * q2);
+    if constexpr (G) {
+      // Total Jacobian F^T Jw F A.
+      double T1[9], T2[9];
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) T1[r * 3 + c] = Jw[r * 3] * F[c] + Jw[r * 3 + 1] * F[3 + c] + Jw[r * 3 + 2] * F[6 + c];
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) T2[r * 3 + c] = F[r] * T1[c] + F[3 + r] * T1[3 + c] + F[6 + r] * T1[6 + c];
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c)
+          out.J[r * 3 + c][i] = float(T2[r * 3] * A[c] + T2[r * 3 + 1] * A[3 + c] + T2[r * 3 + 2] * A[6 + c]);
+    }
+  }
+}
+
+// Pulls the gradient back through a frame: grad_parent = J^T grad_child.
+void runPop(const Frame& fr, Slot& s, std::size_t m) {
+  for (std::size_t i = 0; i < m; ++i) {
+    float gx = s.gx[i], gy = s.gy[i], gz = s.gz[i];
+    s.gx[i] = fr.J[0][i] * gx + fr.J[3][i] * gy + fr.J[6][i] * gz;
+    s.gy[i] = fr.J[1][i] * gx + fr.J[4][i] * gy + fr.J[7][i] * gz;
+    s.gz[i] = fr.J[2][i] * gx + fr.J[5][i] * gy + fr.J[8][i] * gz;
+  }
+}
+
+template <bool G>
+void runTape(const std::vector<Step>& tape, Workspace::Impl& ws, std::size_t m) {
+  std::size_t sp = 0, fp = 0;
+  for (const Step& st : tape) {
+    const CNode& n = *st.node;
+    switch (st.kind) {
+      case StepKind::Push: runPush<G>(n, ws.frames[fp], ws.frames[fp + 1], m); ++fp; break;
+      case StepKind::Pop:
+        if constexpr (G) runPop(ws.frames[fp], ws.slots[sp - 1], m);
+        --fp;
+        break;
+      case StepKind::Exec:
+        if (st.nargs == 0) {
+          if (n.kernel == Kernel::Wyvill) runPrimitive<G, Kernel::Wyvill>(n, ws.frames[fp], ws.slots[sp], m);
+          else runPrimitive<G, Kernel::SoftObject>(n, ws.frames[fp], ws.slots[sp], m);
+          ++sp;
+        } else {
+          sp -= st.nargs;
+          runOperator<G>(n, &ws.slots[sp], st.nargs, m);
+          ++sp;
+        }
+        break;
+    }
+  }
+}
+
+void ensureCapacity(const Program::Impl& p, Workspace::Impl& ws) {
+  if (ws.slots.size() < p.maxSlots) ws.slots.resize(p.maxSlots);
+  if (ws.frames.size() < p.maxFrames + 1) ws.frames.resize(p.maxFrames + 1);
+}
+
+// Evaluates m <= kB points already in ws.frames[0] with the current tape; writes outputs.
+void runBatch(Workspace::Impl& ws, std::size_t m, bool grad, float* v, float* gx, float* gy, float* gz) {
+  if (ws.tape.empty()) {
+    for (std::size_t i = 0; i < m; ++i) v[i] = 0;
+    if (grad)
+      for (std::size_t i = 0; i < m; ++i) gx[i] = gy[i] = gz[i] = 0;
+    return;
+  }
+  if (grad) runTape<true>(ws.tape, ws, m);
+  else runTape<false>(ws.tape, ws, m);
+  const Slot& s = ws.slots[0];
+  for (std::size_t i = 0; i < m; ++i) v[i] = s.v[i];
+  if (grad)
+    for (std::size_t i = 0; i < m; ++i) gx[i] = s.gx[i], gy[i] = s.gy[i], gz[i] = s.gz[i];
+}
+
+}  // namespace
+
+// ---- Evaluation entry points ---------------------------------------------------------------
+
+void Program::evaluate(const PointsSoA& pts, const FieldSoA& out, Workspace& wsOuter) const {
+  const Impl& p = *impl_;
+  Workspace::Impl& ws = *wsOuter.impl_;
+  const bool grad = out.wantsGradient();
+  const std::size_t n = pts.n;
+  if (n == 0) return;
+  auto zero = [&](std::size_t i) {
+    out.value[i] = 0;
+    if (grad) out.gx[i] = out.gy[i] = out.gz[i] = 0;
+  };
+  if (p.root < 0) {
+    for (std::size_t i = 0; i < n; ++i) zero(i);
+    return;
+  }
+  ensureCapacity(p, ws);
+  const CNode& root = p.nodes[std::size_t(p.root)];
+
+  // Small inputs: one batch over their own bounding box.
+  if (n <= kB) {
+    BatchBox box{{INFINITY, INFINITY, INFINITY}, {-INFINITY, -INFINITY, -INFINITY}};
+    for (std::size_t i = 0; i < n; ++i) {
+      const float q[3] = {pts.x[i], pts.y[i], pts.z[i]};
+      for (int a = 0; a < 3; ++a) box.lo[a] = std::min(box.lo[a], q[a]), box.hi[a] = std::max(box.hi[a], q[a]);
+      ws.frames[0].x[i] = q[0], ws.frames[0].y[i] = q[1], ws.frames[0].z[i] = q[2];
+    }
+    ws.tape.clear();
+    specialise(p, std::uint32_t(p.root), box, ws.tape);
+    runBatch(ws, n, grad, out.value, out.gx, out.gy, out.gz);
+    return;
+  }
+
+  // Bin the points that lie in the root's box into a grid of cells of about 192 points
+  // (a counting sort), so that each batch is spatially coherent and prunes well. Points
+  // outside the root's box are 0.
+  float lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+  std::size_t inside = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const float q[3] = {pts.x[i], pts.y[i], pts.z[i]};
+    bool in = q[0] >= root.lo[0] && q[0] <= root.hi[0] && q[1] >= root.lo[1] && q[1] <= root.hi[1] &&
+              q[2] >= root.lo[2] && q[2] <= root.hi[2];
+    if (!in) continue;
+    ++inside;
+    for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], q[a]), hi[a] = std::max(hi[a], q[a]);
+  }
+  double ext[3], vol = 1;
+  for (int a = 0; a < 3; ++a) ext[a] = std::max(double(hi[a]) - double(lo[a]), 1e-6), vol *= ext[a];
+  double cells = std::max(1.0, double(inside) / 192.0);
+  double h = std::cbrt(vol / cells);
+  std::uint32_t G[3];
+  for (int a = 0; a < 3; ++a) G[a] = std::uint32_t(std::clamp(std::ceil(ext[a] / h), 1.0, 64.0));
+  const std::uint32_t total = G[0] * G[1] * G[2];
+  const std::uint32_t kOutside = total;
+  float invH[3];
+  for (int a = 0; a < 3; ++a) invH[a] = float(G[a] / ext[a]);
+
+  ws.cell.resize(n);
+  ws.order.resize(n);
+  ws.start.assign(total + 2, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    const float q[3] = {pts.x[i], pts.y[i], pts.z[i]};
+    bool in = q[0] >= root.lo[0] && q[0] <= root.hi[0] && q[1] >= root.lo[1] && q[1] <= root.hi[1] &&
+              q[2] >= root.lo[2] && q[2] <= root.hi[2];
+    std::uint32_t c = kOutside;
+    if (in) {
+      std::uint32_t ix[3];
+      for (int a = 0; a < 3; ++a)
+        ix[a] = std::min(G[a] - 1, std::uint32_t(std::max(0.f, (q[a] - lo[a]) * invH[a])));
+      c = (ix[2] * G[1] + ix[1]) * G[0] + ix[0];
+    }
+    ws.cell[i] = c;
+    ws.start[c + 1]++;
+  }
+  for (std::uint32_t c = 0; c <= total; ++c) ws.start[c + 1] += ws.start[c];
+  {
+    // Scatter indices into cell order (start[] is restored afterwards by the shift trick).
+    for (std::size_t i = 0; i < n; ++i) ws.order[ws.start[ws.cell[i]]++] = std::uint32_t(i);
+    for (std::uint32_t c = total + 1; c > 0; --c) ws.start[c] = ws.start[c - 1];
+    ws.start[0] = 0;
+  }
+  for (std::uint32_t i = ws.start[kOutside]; i < ws.start[kOutside + 1]; ++i) zero(ws.order[i]);
+
+  for (std::uint32_t c = 0; c < total; ++c) {
+    std::uint32_t b = ws.start[c], e = ws.start[c + 1];
+    if (b == e) continue;
+    // The cell's box, rounded outwards.
+    std::uint32_t ix = c % G[0], iy = (c / G[0]) % G[1], iz = c / (G[0] * G[1]);
+    const std::uint32_t cix[3] = {ix, iy, iz};
+    BatchBox box;
+    for (int a = 0; a < 3; ++a) {
+      double l = lo[a] + ext[a] * cix[a] / G[a], u = lo[a] + ext[a] * (cix[a] + 1) / G[a];
+      box.lo[a] = std::nextafter(float(l), -INFINITY);
+      box.hi[a] = std::nextafter(float(u), INFINITY);
+      if (cix[a] == 0) box.lo[a] = std::min(box.lo[a], lo[a]);
+      if (cix[a] + 1 == G[a]) box.hi[a] = std::max(box.hi[a], hi[a]);
+    }
+    ws.tape.clear();
+    specialise(p, std::uint32_t(p.root), box, ws.tape);
+    for (std::uint32_t s = b; s < e; s += std::uint32_t(kB)) {
+      std::size_t m = std::min<std::size_t>(kB, e - s);
+      for (std::size_t i = 0; i < m; ++i) {
+        std::uint32_t k = ws.order[s + i];
+        ws.frames[0].x[i] = pts.x[k], ws.frames[0].y[i] = pts.y[k], ws.frames[0].z[i] = pts.z[k];
+      }
+      runBatch(ws, m, grad, ws.bv, ws.bgx, ws.bgy, ws.bgz);
+      for (std::size_t i = 0; i < m; ++i) {
+        std::uint32_t k = ws.order[s + i];
+        out.value[k] = ws.bv[i];
+        if (grad) out.gx[k] = ws.bgx[i], out.gy[k] = ws.bgy[i], out.gz[k] = ws.bgz[i];
+      }
+    }
+  }
+}
+
+void Program::evaluateParallel(const PointsSoA& pts, const FieldSoA& out) const {
+  // Fixed chunks, so that the binning (and hence every result) is independent of the number
+  // of threads; each thread keeps its own workspace.
+  constexpr std::size_t kChunk = 1 << 16;
+  static tbb::enumerable_thread_specific<Workspace> workspaces;
+  std::size_t chunks = (pts.n + kChunk - 1) / kChunk;
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, chunks, 1), [&](const tbb::blocked_range<std::size_t>& r) {
+    Workspace& ws = workspaces.local();
+    for (std::size_t c = r.begin(); c != r.end(); ++c) {
+      std::size_t b = c * kChunk, e = std::min(pts.n, b + kChunk);
+      PointsSoA sub{pts.x + b, pts.y + b, pts.z + b, e - b};
+      FieldSoA o{out.value + b, out.gx ? out.gx + b : nullptr, out.gy ? out.gy + b : nullptr,
+                 out.gz ? out.gz + b : nullptr};
+      evaluate(sub, o, ws);
+    }
+  });
+}
+
+FieldSample Program::sample(const Vec3& p) const {
+  thread_local Workspace ws;
+  float x = float(p.x), y = float(p.y), z = float(p.z), v, gx, gy, gz;
+  evaluate({&x, &y, &z, 1}, {&v, &gx, &gy, &gz}, ws);
+  return {v, {gx, gy, gz}};
+}
+
+}  // namespace blot::blobtree

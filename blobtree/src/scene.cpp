@@ -1,0 +1,426 @@
+#include "blot/blobtree/scene.h"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <set>
+#include <sstream>
+
+namespace blot::blobtree {
+
+namespace {
+
+using json::Type;
+using json::Value;
+
+// Reads typed values out of JSON, reporting problems at the value's location.
+class Reader {
+ public:
+  explicit Reader(std::string file) : file_(std::move(file)) {}
+
+  [[noreturn]] void fail(const Value& at, const std::string& msg) const {
+    throw Error(msg, FileLoc{file_, at.line, at.column});
+  }
+
+  void expectType(const Value& v, Type t, const std::string& what) const {
+    if (v.type != t)
+      fail(v, what + " must be " + std::string(json::typeName(t)) + ", not " +
+                  std::string(json::typeName(v.type)));
+  }
+
+  double number(const Value& v, const std::string& what) const {
+    expectType(v, Type::Number, what);
+    return v.number;
+  }
+
+  Vec3 vec3(const Value& v, const std::string& what) const {
+    if (v.type != Type::Array || v.array.size() != 3)
+      fail(v, what + " must be an array of 3 numbers [x, y, z]");
+    return {number(v.array[0], what + "[0]"), number(v.array[1], what + "[1]"),
+            number(v.array[2], what + "[2]")};
+  }
+
+  std::string str(const Value& v, const std::string& what) const {
+    expectType(v, Type::String, what);
+    return v.string;
+  }
+
+  // Reports the first key of `obj` not in `allowed`.
+  void onlyKeys(const Value& obj, const std::set<std::string>& allowed, const std::string& what) const {
+    for (const auto& [k, v] : obj.object) {
+      if (allowed.count(k)) continue;
+      std::string known;
+      for (const auto& a : allowed) known += (known.empty() ? "" : ", ") + a;
+      fail(v, "unknown key \"" + k + "\" in " + what + " (known keys: " + known + ")");
+    }
+  }
+
+  const Value& require(const Value& obj, const char* key, const std::string& what) const {
+    const Value* v = obj.find(key);
+    if (!v) fail(obj, what + " is missing the required key \"" + key + "\"");
+    return *v;
+  }
+
+  const std::string& file() const { return file_; }
+
+ private:
+  std::string file_;
+};
+
+// A parsed node before ids are final: explicit ids are kept, the rest assigned afterwards.
+struct Pending {
+  Node node;
+  std::vector<Pending> children;
+  const Value* where = nullptr;
+};
+
+Transform readTransform(const Reader& r, const Value& v) {
+  r.expectType(v, Type::Object, "transform");
+  r.onlyKeys(v, {"translate", "rotate", "scale"}, "transform");
+  Transform t;
+  if (const Value* x = v.find("translate")) t.translate = r.vec3(*x, "transform.translate");
+  if (const Value* x = v.find("rotate")) {
+    r.expectType(*x, Type::Object, "transform.rotate");
+    r.onlyKeys(*x, {"axis", "angle"}, "transform.rotate");
+    t.axis = r.vec3(r.require(*x, "axis", "transform.rotate"), "transform.rotate.axis");
+    t.angle = r.number(r.require(*x, "angle", "transform.rotate"), "transform.rotate.angle");
+  }
+  if (const Value* x = v.find("scale")) {
+    if (x->type == Type::Number) t.scale = {x->number, x->number, x->number};
+    else t.scale = r.vec3(*x, "transform.scale");
+  }
+  return t;
+}
+
+void readParam(const Reader& r, Node& n, const ParamSpec& p, const Value& v) {
+  std::string what = std::string(p.key);
+  switch (p.kind) {
+    case ParamKind::Number: n.*std::get<double Node::*>(p.member) = r.number(v, what); break;
+    case ParamKind::Vector: n.*std::get<Vec3 Node::*>(p.member) = r.vec3(v, what); break;
+    case ParamKind::PointList: {
+      r.expectType(v, Type::Array, what);
+      auto& pts = n.*std::get<std::vector<Vec3> Node::*>(p.member);
+      pts.clear();
+      for (std::size_t i = 0; i < v.array.size(); ++i)
+        pts.push_back(r.vec3(v.array[i], what + "[" + std::to_string(i) + "]"));
+      break;
+    }
+    case ParamKind::KernelName: {
+      auto k = kernelFromName(r.str(v, what));
+      if (!k) r.fail(v, "kernel must be \"wyvill\" or \"soft\"");
+      n.*std::get<Kernel Node::*>(p.member) = *k;
+      break;
+    }
+    case ParamKind::Range:
+      if (v.type != Type::Array || v.array.size() != 2)
+        r.fail(v, what + " must be an array of 2 numbers [lo, hi]");
+      n.range_lo = r.number(v.array[0], what + "[0]");
+      n.range_hi = r.number(v.array[1], what + "[1]");
+      break;
+  }
+}
+
+Pending readNode(const Reader& r, const Value& v, int depth) {
+  if (depth > Tree::kMaxDepth)
+    r.fail(v, "the tree is deeper than " + std::to_string(Tree::kMaxDepth) + " levels");
+  r.expectType(v, Type::Object, "a node");
+  const Value& typeV = r.require(v, "type", "a node");
+  std::string typeName = r.str(typeV, "type");
+  auto type = nodeTypeFromName(typeName);
+  if (!type) {
+    std::string known;
+    for (int t = 0; t < 64; ++t)
+      if (auto nm = nodeTypeName(NodeType(t)); nm != "unknown") known += (known.empty() ? "" : ", ") + std::string(nm);
+    r.fail(typeV, "unknown node type \"" + typeName + "\" (known types: " + known + ")");
+  }
+  Pending out;
+  out.where = &v;
+  Node& n = out.node;
+  n = makeNode(*type);
+  NodeClass cls = nodeClass(*type);
+
+  std::set<std::string> allowed{"type", "name", "id", "transform", "color"};
+  if (cls != NodeClass::Primitive) allowed.insert("children");
+  for (const auto& p : paramSpecs(*type)) allowed.insert(p.key);
+  r.onlyKeys(v, allowed, "a " + typeName + " node");
+
+  if (const Value* x = v.find("name")) n.name = r.str(*x, "name");
+  if (const Value* x = v.find("id")) {
+    double id = r.number(*x, "id");
+    if (!(id >= 1 && id <= 9007199254740992.0 && std::floor(id) == id))
+      r.fail(*x, "id must be a positive integer");
+    n.id = NodeId(id);
+  }
+  if (const Value* x = v.find("transform")) n.transform = readTransform(r, *x);
+  if (const Value* x = v.find("color")) n.color = r.vec3(*x, "color");
+  for (const auto& p : paramSpecs(*type)) {
+    const Value* x = v.find(p.key);
+    if (!x) {
+      if (p.required)
+        r.fail(v, "a " + typeName + " node is missing the required key \"" + p.key + "\"");
+      continue;
+    }
+    readParam(r, n, p, *x);
+  }
+  if (cls != NodeClass::Primitive) {
+    const Value* ch = v.find("children");
+    if (!ch) r.fail(v, "a " + typeName + " node is missing the required key \"children\"");
+    r.expectType(*ch, Type::Array, "children");
+    if (ch->array.empty()) r.fail(*ch, "a " + typeName + " node needs at least one child");
+    if (cls == NodeClass::Warp && ch->array.size() != 1)
+      r.fail(*ch, "a " + typeName + " node takes exactly one child (got " +
+                      std::to_string(ch->array.size()) + "); put several under a blend");
+    for (const auto& c : ch->array) out.children.push_back(readNode(r, c, depth + 1));
+  }
+  try {
+    Node probe = n;
+    probe.children.clear();
+    validateNode(probe);
+  } catch (const Error& e) {
+    r.fail(v, e.message());
+  }
+  return out;
+}
+
+void collectIds(const Reader& r, const Pending& p, std::set<NodeId>& ids) {
+  if (p.node.id != kNoNode && !ids.insert(p.node.id).second)
+    r.fail(*p.where->find("id"), "duplicate node id " + std::to_string(p.node.id));
+  for (const auto& c : p.children) collectIds(r, c, ids);
+}
+
+NodeId flatten(Pending& p, Tree& tree) {
+  if (p.node.id == kNoNode) p.node.id = tree.allocateId();
+  else tree.reserveId(p.node.id);
+  Node n = p.node;
+  n.children.clear();
+  for (auto& c : p.children) n.children.push_back(flatten(c, tree));
+  NodeId id = n.id;
+  tree.put(std::move(n));
+  return id;
+}
+
+// Assign fresh ids only after every explicit id is known, so none collides.
+void reserveAll(const Pending& p, Tree& tree) {
+  if (p.node.id != kNoNode) tree.reserveId(p.node.id);
+  for (const auto& c : p.children) reserveAll(c, tree);
+}
+
+Camera readCamera(const Reader& r, const Value& v) {
+  r.expectType(v, Type::Object, "camera");
+  r.onlyKeys(v, {"eye", "target", "up", "projection", "fov", "height"}, "camera");
+  Camera c;
+  if (const Value* x = v.find("eye")) c.eye = r.vec3(*x, "camera.eye");
+  if (const Value* x = v.find("target")) c.target = r.vec3(*x, "camera.target");
+  if (const Value* x = v.find("up")) c.up = r.vec3(*x, "camera.up");
+  if (const Value* x = v.find("projection")) {
+    std::string p = r.str(*x, "camera.projection");
+    if (p == "perspective") c.projection = Camera::Projection::Perspective;
+    else if (p == "orthographic") c.projection = Camera::Projection::Orthographic;
+    else r.fail(*x, "camera.projection must be \"perspective\" or \"orthographic\"");
+  }
+  if (const Value* x = v.find("fov")) {
+    c.fov = r.number(*x, "camera.fov");
+    if (!(c.fov > 0 && c.fov < 180)) r.fail(*x, "camera.fov must be in (0, 180) degrees");
+  }
+  if (const Value* x = v.find("height")) {
+    c.height = r.number(*x, "camera.height");
+    if (!(c.height > 0)) r.fail(*x, "camera.height must be positive");
+  }
+  if (length(c.eye - c.target) <= 0) r.fail(v, "camera.eye and camera.target must differ");
+  if (length(cross(c.up, c.target - c.eye)) <= 1e-12 * length(c.eye - c.target))
+    r.fail(v, "camera.up must not be parallel to the view direction (or zero)");
+  return c;
+}
+
+Value vecJson(const Vec3& v) {
+  Value a = Value::makeArray();
+  for (int i = 0; i < 3; ++i) a.push(Value::makeNumber(v[i]));
+  return a;
+}
+
+Value nodeJson(const Tree& tree, NodeId id) {
+  const Node& n = tree.node(id);
+  Value o = Value::makeObject();
+  o.set("type", Value::makeString(std::string(nodeTypeName(n.type))));
+  o.set("id", Value::makeNumber(double(n.id)));
+  if (!n.name.empty()) o.set("name", Value::makeString(n.name));
+  if (n.color) o.set("color", vecJson(*n.color));
+  if (n.transform) {
+    const Transform& t = *n.transform;
+    Value tj = Value::makeObject();
+    if (t.translate != Vec3{}) tj.set("translate", vecJson(t.translate));
+    if (t.angle != 0) {
+      Value rj = Value::makeObject();
+      rj.set("axis", vecJson(t.axis));
+      rj.set("angle", Value::makeNumber(t.angle));
+      tj.set("rotate", std::move(rj));
+    }
+    if (t.scale != Vec3{1, 1, 1}) {
+      if (t.scale.x == t.scale.y && t.scale.y == t.scale.z) tj.set("scale", Value::makeNumber(t.scale.x));
+      else tj.set("scale", vecJson(t.scale));
+    }
+    o.set("transform", std::move(tj));
+  }
+  // Parameters: required ones always, the rest where they differ from the default.
+  Node defaults = makeNode(n.type);
+  for (const auto& p : paramSpecs(n.type)) {
+    ParamValue v = getParam(n, p);
+    if (!p.required && v == getParam(defaults, p)) continue;
+    Value x;
+    std::visit(
+        [&](const auto& val) {
+          using V = std::decay_t<decltype(val)>;
+          if constexpr (std::is_same_v<V, double>) x = Value::makeNumber(val);
+          else if constexpr (std::is_same_v<V, Vec3>) x = vecJson(val);
+          else if constexpr (std::is_same_v<V, std::vector<Vec3>>) {
+            x = Value::makeArray();
+            for (const auto& q : val) x.push(vecJson(q));
+          } else if constexpr (std::is_same_v<V, Kernel>) {
+            x = Value::makeString(std::string(kernelName(val)));
+          } else {
+            x = Value::makeArray();
+            x.push(Value::makeNumber(val.first));
+            x.push(Value::makeNumber(val.second));
+          }
+        },
+        v);
+    o.set(p.key, std::move(x));
+  }
+  if (!isPrimitive(n.type)) {
+    Value ch = Value::makeArray();
+    for (NodeId c : n.children) ch.push(nodeJson(tree, c));
+    o.set("children", std::move(ch));
+  }
+  return o;
+}
+
+}  // namespace
+
+Scene parseScene(std::string_view text, const std::string& file) {
+  Value doc = json::parse(text, file);
+  Reader r(file);
+  r.expectType(doc, Type::Object, "a scene file");
+  r.onlyKeys(doc, {"format", "version", "camera", "root", "style", "lights"}, "the scene");
+  const Value& format = r.require(doc, "format", "the scene");
+  if (r.str(format, "format") != "blot-scene")
+    r.fail(format, "format must be \"blot-scene\" (is this a stroke file?)");
+  const Value& version = r.require(doc, "version", "the scene");
+  double ver = r.number(version, "version");
+  if (ver != kSceneVersion) {
+    if (ver > kSceneVersion && std::floor(ver) == ver)
+      r.fail(version, "scene version " + json::formatNumber(ver) +
+                          " was written by a newer Blot; this one reads version 1");
+    r.fail(version, "version must be 1");
+  }
+  Scene scene;
+  if (const Value* c = doc.find("camera")) scene.camera = readCamera(r, *c);
+  for (const char* k : {"style", "lights"}) {
+    if (const Value* x = doc.find(k)) {
+      if (std::string(k) == "style") r.expectType(*x, Type::Object, k);
+      else if (x->type != Type::Array && x->type != Type::Object)
+        r.fail(*x, "lights must be an array or an object");
+      (std::string(k) == "style" ? scene.style : scene.lights) = *x;
+    }
+  }
+  const Value& rootV = r.require(doc, "root", "the scene");
+  Pending root = readNode(r, rootV, 1);
+  std::set<NodeId> ids;
+  collectIds(r, root, ids);
+  reserveAll(root, scene.tree);
+  scene.tree.setRoot(flatten(root, scene.tree));
+  scene.tree.relink();
+  try {
+    scene.tree.checkInvariants();
+  } catch (const Error& e) {
+    r.fail(rootV, e.message());
+  }
+  return scene;
+}
+
+std::string readTextFile(const std::string& path, std::uintmax_t maxBytes) {
+  std::error_code ec;
+  auto status = std::filesystem::status(path, ec);
+  if (ec || !std::filesystem::exists(status))
+    throw Error("cannot open: no such file", FileLoc{path});
+  if (std::filesystem::is_directory(status)) throw Error("cannot open: is a directory", FileLoc{path});
+  auto size = std::filesystem::file_size(path, ec);
+  if (!ec && size > maxBytes)
+    throw Error("file is too large (" + std::to_string(size >> 20) + " MiB; the limit is " +
+                    std::to_string(maxBytes >> 20) + " MiB)",
+                FileLoc{path});
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(std::string("cannot open: ") + std::strerror(errno), FileLoc{path});
+  std::string text;
+  text.resize(std::size_t(size));
+  in.read(text.data(), std::streamsize(text.size()));
+  if (std::uintmax_t(in.gcount()) != size) throw Error("cannot read the whole file", FileLoc{path});
+  return text;
+}
+
+Scene loadScene(const std::string& path) {
+  return parseScene(readTextFile(path, kMaxSceneBytes), path);
+}
+
+json::Value sceneToJson(const Scene& scene) {
+  Value doc = Value::makeObject();
+  doc.set("format", Value::makeString("blot-scene"));
+  doc.set("version", Value::makeNumber(kSceneVersion));
+  const Camera& c = scene.camera;
+  Value cam = Value::makeObject();
+  cam.set("eye", vecJson(c.eye));
+  cam.set("target", vecJson(c.target));
+  cam.set("up", vecJson(c.up));
+  bool persp = c.projection == Camera::Projection::Perspective;
+  cam.set("projection", Value::makeString(persp ? "perspective" : "orthographic"));
+  cam.set("fov", Value::makeNumber(c.fov));
+  cam.set("height", Value::makeNumber(c.height));
+  doc.set("camera", std::move(cam));
+  if (!scene.style.isNull()) doc.set("style", scene.style);
+  if (!scene.lights.isNull()) doc.set("lights", scene.lights);
+  if (!scene.tree.empty()) doc.set("root", nodeJson(scene.tree, scene.tree.root()));
+  return doc;
+}
+
+std::string writeScene(const Scene& scene) { return json::write(sceneToJson(scene)); }
+
+void writeFileAtomic(const std::string& path, std::string_view contents) {
+  namespace fs = std::filesystem;
+  fs::path target(path);
+  fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
+  // A unique temporary name in the same folder, so that rename() is atomic.
+  std::random_device rd;
+  std::string tmp = (dir / ("." + target.filename().string() + ".tmp" + std::to_string(rd()))).string();
+  int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+  if (fd < 0) throw Error(std::string("cannot write: ") + std::strerror(errno), FileLoc{path});
+  std::size_t done = 0;
+  while (done < contents.size()) {
+    ssize_t w = ::write(fd, contents.data() + done, contents.size() - done);
+    if (w < 0) {
+      if (errno == EINTR) continue;
+      int err = errno;
+      ::close(fd);
+      ::unlink(tmp.c_str());
+      throw Error(std::string("cannot write: ") + std::strerror(err), FileLoc{path});
+    }
+    done += std::size_t(w);
+  }
+  if (::fsync(fd) != 0 || ::close(fd) != 0) {
+    int err = errno;
+    ::unlink(tmp.c_str());
+    throw Error(std::string("cannot write: ") + std::strerror(err), FileLoc{path});
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    int err = errno;
+    ::unlink(tmp.c_str());
+    throw Error(std::string("cannot replace the file: ") + std::strerror(err), FileLoc{path});
+  }
+}
+
+void saveScene(const Scene& scene, const std::string& path) { writeFileAtomic(path, writeScene(scene)); }
+
+}  // namespace blot::blobtree

@@ -1,0 +1,31 @@
+#!/usr/bin/env bash
+# Installs the Debian packages Blot needs to build and test, only those missing.
+# Idempotent: a second run installs nothing. Run as root (or with sudo available).
+set -euo pipefail
+
+# Packages the current build uses. Later modules add theirs here (Embree, OpenVDB, GLFW, ...).
+packages=(
+  build-essential cmake ninja-build pkg-config
+  libtbb-dev libeigen3-dev libcli11-dev
+  libgtest-dev libgmock-dev libbenchmark-dev
+  clang libclang-rt-14-dev   # libFuzzer target and its bounded run
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install-deps: all ${#packages[@]} packages present"
+  exit 0
+fi
+
+echo "install-deps: installing ${missing[*]}"
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
