@@ -126,12 +126,20 @@ inline void bendInverse(T k, T lo, T hi, T p0, T p1, T p2, T& q0, T& q1, T& q2, 
   T cmin = std::cos(k * lo), smin = std::sin(k * lo);
   T upper = dY * cmax + dZ * smax;  // distance past the upper end, in its rigid frame
   T lower = dY * cmin + dZ * smin;  // distance before the lower end (negative = before)
+  // A rigid piece owns a point only on the near side of the bend centre (child z < 1/k);
+  // there the three pieces do not overlap for bends of up to half a turn. Points on the far
+  // side (where Barr's map folds) go to whichever rigid piece they are past.
+  bool upOK = upper > T(0) && -dY * smax + dZ * cmax <= T(0);
+  bool loOK = lower < T(0) && -dY * smin + dZ * cmin <= T(0);
+  bool inWedge = !(upper > T(0)) && !(lower < T(0));
+  bool useUpper = upOK || (!loOK && !inWedge && upper > T(0));
+  bool useLower = !useUpper && (loOK || (!inWedge && lower < T(0)));
   q0 = p0;
-  if (upper > T(0)) {
+  if (useUpper) {
     q1 = hi + upper;
     q2 = invk - dY * smax + dZ * cmax;
     if (J) J[3] = 0, J[4] = cmax, J[5] = smax, J[6] = 0, J[7] = -smax, J[8] = cmax;
-  } else if (lower < T(0)) {
+  } else if (useLower) {
     q1 = lo + lower;
     q2 = invk - dY * smin + dZ * cmin;
     if (J) J[3] = 0, J[4] = cmin, J[5] = smin, J[6] = 0, J[7] = -smin, J[8] = cmin;

@@ -1,0 +1,286 @@
+#include "blot/blobtree/edit.h"
+
+#include <algorithm>
+
+#include "blot/blobtree/error.h"
+
+namespace blot::blobtree {
+
+namespace {
+
+std::string nodeRef(NodeId id) { return "node " + std::to_string(id); }
+
+}  // namespace
+
+void EditHistory::open(const char* label) {
+  if (!current_) {
+    current_ = Transaction{};
+    current_->label = label;
+    current_->rootBefore = tree_.root();
+  }
+}
+
+EditResult EditHistory::close(EditResult r) {
+  current_->dirty.extend(r.dirty);
+  if (groupDepth_ > 0) return r;
+  // Finish the transaction: record every touched node's state after the edit.
+  Transaction t = std::move(*current_);
+  current_.reset();
+  for (Change& c : t.changes)
+    if (const Node* n = tree_.find(c.id)) c.after = *n;
+  t.rootAfter = tree_.root();
+  if (!t.changes.empty() || t.rootBefore != t.rootAfter) {
+    undo_.push_back(std::move(t));
+    redo_.clear();
+  }
+  return r;
+}
+
+void EditHistory::touch(NodeId id) {
+  for (const Change& c : current_->changes)
+    if (c.id == id) return;
+  Change c{id, std::nullopt, std::nullopt};
+  if (const Node* n = tree_.find(id)) c.before = *n;
+  current_->changes.push_back(std::move(c));
+}
+
+void EditHistory::detach(NodeId id) {
+  NodeId p = tree_.parentOf(id);
+  if (p == kNoNode) {
+    if (tree_.root() == id) tree_.setRoot(kNoNode);
+    return;
+  }
+  touch(p);
+  Node& pn = tree_.mutableNode(p);
+  pn.children.erase(std::remove(pn.children.begin(), pn.children.end(), id), pn.children.end());
+  tree_.put(pn);  // refresh parent links
+  if (pn.children.empty()) {
+    // An operator without children has no meaning: remove it as well.
+    detach(p);
+    touch(p);
+    tree_.erase(p);
+  }
+}
+
+EditResult EditHistory::add(NodeId parent, Node node, std::size_t index) {
+  // Validate everything before changing anything.
+  if (!isPrimitive(node.type))
+    throw Error("add: " + std::string(nodeTypeName(node.type)) +
+                " is an operator; insert operators with wrap() so they always have a child");
+  node.children.clear();
+  validateNode(node);
+  if (node.id != kNoNode && tree_.contains(node.id))
+    throw Error("add: id " + std::to_string(node.id) + " is already used");
+  if (parent == kNoNode) {
+    if (!tree_.empty()) throw Error("add: the tree has a root; give a parent");
+  } else {
+    const Node& pn = tree_.node(parent);
+    NodeClass c = nodeClass(pn.type);
+    if (c == NodeClass::Primitive) throw Error("add: " + nodeRef(parent) + " is a primitive");
+    if (c == NodeClass::Warp && !pn.children.empty())
+      throw Error("add: " + nodeRef(parent) + " is a warp and already has its one child");
+  }
+  if (tree_.depth() >= Tree::kMaxDepth && parent != kNoNode)
+    throw Error("add: the tree would be deeper than " + std::to_string(Tree::kMaxDepth) + " levels");
+
+  open("add");
+  if (node.id == kNoNode) node.id = tree_.allocateId();
+  else tree_.reserveId(node.id);
+  NodeId id = node.id;
+  touch(id);
+  tree_.put(node);
+  if (parent == kNoNode) {
+    tree_.setRoot(id);
+  } else {
+    touch(parent);
+    Node pn = tree_.node(parent);
+    std::size_t at = std::min(index, pn.children.size());
+    pn.children.insert(pn.children.begin() + std::ptrdiff_t(at), id);
+    tree_.put(pn);
+  }
+  return close({tree_.worldBounds(id), id});
+}
+
+EditResult EditHistory::wrap(NodeId target, Node op) {
+  const Node& t = tree_.node(target);
+  (void)t;
+  if (isPrimitive(op.type)) throw Error("wrap: " + std::string(nodeTypeName(op.type)) + " is a primitive");
+  op.children.clear();
+  validateNode(op);
+  if (op.id != kNoNode && tree_.contains(op.id))
+    throw Error("wrap: id " + std::to_string(op.id) + " is already used");
+  if (tree_.depth() >= Tree::kMaxDepth)
+    throw Error("wrap: the tree would be deeper than " + std::to_string(Tree::kMaxDepth) + " levels");
+
+  open("wrap");
+  Box3 before = tree_.worldBounds(target);
+  if (op.id == kNoNode) op.id = tree_.allocateId();
+  else tree_.reserveId(op.id);
+  NodeId id = op.id;
+  NodeId parent = tree_.parentOf(target);
+  touch(id);
+  op.children = {target};
+  if (parent == kNoNode) {
+    tree_.put(op);
+    tree_.setRoot(id);
+  } else {
+    touch(parent);
+    Node pn = tree_.node(parent);
+    std::replace(pn.children.begin(), pn.children.end(), target, id);
+    tree_.put(op);
+    tree_.put(pn);
+  }
+  Box3 dirty = before;
+  dirty.extend(tree_.worldBounds(id));
+  return close({dirty, id});
+}
+
+EditResult EditHistory::remove(NodeId id) {
+  tree_.node(id);  // throws for an unknown id
+  open("remove");
+  Box3 dirty = tree_.worldBounds(id);
+  for (NodeId n : tree_.subtree(id)) touch(n);
+  detach(id);
+  for (NodeId n : tree_.subtree(id)) tree_.erase(n);
+  return close({dirty, id});
+}
+
+EditResult EditHistory::reparent(NodeId id, NodeId newParent, std::size_t index) {
+  tree_.node(id);
+  const Node& np = tree_.node(newParent);
+  if (tree_.parentOf(id) == kNoNode) throw Error("reparent: the root has no parent to leave");
+  auto sub = tree_.subtree(id);
+  if (std::find(sub.begin(), sub.end(), newParent) != sub.end())
+    throw Error("reparent: " + nodeRef(newParent) + " is inside the subtree being moved");
+  NodeClass c = nodeClass(np.type);
+  if (c == NodeClass::Primitive) throw Error("reparent: " + nodeRef(newParent) + " is a primitive");
+  if (c == NodeClass::Warp && !np.children.empty() && tree_.parentOf(id) != newParent)
+    throw Error("reparent: " + nodeRef(newParent) + " is a warp and already has its one child");
+  // The old parent must not be removed by the move (it would be if id were its only child
+  // and it is also an ancestor of the new parent).
+  NodeId old = tree_.parentOf(id);
+  if (tree_.node(old).children.size() == 1) {
+    for (NodeId a = newParent; a != kNoNode; a = tree_.parentOf(a))
+      if (a == old) throw Error("reparent: would leave " + nodeRef(old) + " without children");
+  }
+
+  open("reparent");
+  Box3 dirty = tree_.worldBounds(id);
+  detach(id);
+  if (!tree_.contains(newParent)) {
+    // Collapsing removed the new parent too; this cannot happen given the check above.
+    throw Error("reparent: internal error, new parent vanished");
+  }
+  touch(newParent);
+  Node pn = tree_.node(newParent);
+  std::size_t at = std::min(index, pn.children.size());
+  pn.children.insert(pn.children.begin() + std::ptrdiff_t(at), id);
+  tree_.put(pn);
+  dirty.extend(tree_.worldBounds(id));
+  return close({dirty, id});
+}
+
+EditResult EditHistory::setParam(NodeId id, std::string_view key, const ParamValue& value) {
+  Node n = tree_.node(id);
+  const ParamSpec* spec = findParam(n.type, key);
+  if (!spec)
+    throw Error("setParam: a " + std::string(nodeTypeName(n.type)) + " node has no parameter \"" +
+                std::string(key) + "\"");
+  blobtree::setParam(n, *spec, value);  // validates; throws before any change
+  open("set parameter");
+  Box3 dirty = tree_.worldBounds(id);
+  touch(id);
+  tree_.put(n);
+  dirty.extend(tree_.worldBounds(id));
+  return close({dirty, id});
+}
+
+EditResult EditHistory::setColor(NodeId id, std::optional<Color> color) {
+  Node n = tree_.node(id);
+  n.color = color;
+  validateNode(n);
+  open("set colour");
+  touch(id);
+  tree_.put(n);
+  return close({tree_.worldBounds(id), id});
+}
+
+EditResult EditHistory::setName(NodeId id, std::string name) {
+  Node n = tree_.node(id);
+  n.name = std::move(name);
+  open("rename");
+  touch(id);
+  tree_.put(n);
+  return close({Box3{}, id});  // the field does not change
+}
+
+EditResult EditHistory::setTransform(NodeId id, std::optional<Transform> t) {
+  Node n = tree_.node(id);
+  n.transform = t;
+  validateNode(n);
+  open("set transform");
+  Box3 dirty = tree_.worldBounds(id);
+  touch(id);
+  tree_.put(n);
+  dirty.extend(tree_.worldBounds(id));
+  return close({dirty, id});
+}
+
+void EditHistory::beginGroup(std::string label) {
+  if (groupDepth_++ == 0) {
+    open("group");
+    current_->label = std::move(label);
+  }
+}
+
+EditResult EditHistory::endGroup() {
+  if (groupDepth_ == 0) throw Error("endGroup without beginGroup");
+  EditResult r{current_->dirty, kNoNode};
+  --groupDepth_;
+  close({});
+  return r;
+}
+
+void EditHistory::cancelGroup() {
+  if (groupDepth_ == 0) throw Error("cancelGroup without beginGroup");
+  groupDepth_ = 0;
+  Transaction t = std::move(*current_);
+  current_.reset();
+  for (Change& c : t.changes)
+    if (const Node* n = tree_.find(c.id)) c.after = *n;
+  apply(t, false);
+}
+
+void EditHistory::apply(const Transaction& t, bool forward) {
+  for (const Change& c : t.changes) {
+    const std::optional<Node>& s = forward ? c.after : c.before;
+    if (s) tree_.put(*s);
+    else tree_.erase(c.id);
+  }
+  tree_.setRoot(forward ? t.rootAfter : t.rootBefore);
+  tree_.relink();
+}
+
+EditResult EditHistory::undo() {
+  if (groupDepth_ > 0) throw Error("undo inside an edit group");
+  if (undo_.empty()) throw Error("nothing to undo");
+  Transaction t = std::move(undo_.back());
+  undo_.pop_back();
+  apply(t, false);
+  EditResult r{t.dirty, kNoNode};
+  redo_.push_back(std::move(t));
+  return r;
+}
+
+EditResult EditHistory::redo() {
+  if (groupDepth_ > 0) throw Error("redo inside an edit group");
+  if (redo_.empty()) throw Error("nothing to redo");
+  Transaction t = std::move(redo_.back());
+  redo_.pop_back();
+  apply(t, true);
+  EditResult r{t.dirty, kNoNode};
+  undo_.push_back(std::move(t));
+  return r;
+}
+
+}  // namespace blot::blobtree

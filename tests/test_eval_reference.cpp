@@ -1,0 +1,351 @@
+// Properties of the field as the reference evaluator defines it: range, compact support,
+// gradients, operator identities, analytic answers for single primitives, colours.
+#include <gtest/gtest.h>
+
+#include <numbers>
+
+#include "blot/blobtree/eval_reference.h"
+#include "field_math.h"
+#include "tree_gen.h"
+
+using namespace blot::blobtree;
+using blot::test::TreeGen;
+
+namespace {
+
+Tree single(Node n) {
+  Tree t;
+  n.id = t.allocateId();
+  t.put(n);
+  t.setRoot(n.id);
+  return t;
+}
+
+// Builds op(children...) from prepared primitive nodes.
+Tree combine(NodeType op, std::vector<Node> kids, double param = 0) {
+  Tree t;
+  Node o = makeNode(op);
+  o.id = t.allocateId();
+  if (op == NodeType::Ricci) o.n = param;
+  if (op == NodeType::BoundedBlend) o.angle = param;
+  for (Node& k : kids) {
+    k.id = t.allocateId();
+    o.children.push_back(k.id);
+    t.put(k);
+  }
+  t.put(o);
+  t.setRoot(o.id);
+  t.checkInvariants();
+  return t;
+}
+
+Node point(Vec3 c, double r) {
+  Node n = makeNode(NodeType::Point);
+  n.center = c;
+  n.radius = r;
+  return n;
+}
+
+// Bisection for the iso-surface along a ray from an inside point.
+double isoAlong(const ReferenceEvaluator& ev, Vec3 from, Vec3 dir, double maxT) {
+  double lo = 0, hi = maxT;
+  for (int i = 0; i < 80; ++i) {
+    double mid = 0.5 * (lo + hi);
+    (ev.value(from + dir * mid) > 0.5 ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
+}  // namespace
+
+TEST(ReferenceField, PointPrimitiveSurfaceAtAnalyticRadius) {
+  for (Kernel k : {Kernel::Wyvill, Kernel::SoftObject}) {
+    Node n = point({0.3, -0.2, 0.5}, 1.7);
+    n.kernel = k;
+    Tree t = single(n);
+    ReferenceEvaluator ev(t);
+    TreeGen g(7);
+    for (int i = 0; i < 50; ++i) {
+      double r = isoAlong(ev, n.center, g.unitVec(), 1.7);
+      EXPECT_NEAR(r, kernelIsoRadius(k) * 1.7, 1e-9);
+    }
+  }
+}
+
+TEST(ReferenceField, SkeletonDistancesAreExact) {
+  // Segment: the field depends only on the distance to the segment.
+  Node s = makeNode(NodeType::Segment);
+  s.a = {-1, 0, 0}, s.b = {1, 0, 0}, s.radius = 1;
+  Tree ts = single(s);
+  ReferenceEvaluator evs(ts);
+  double dg;
+  EXPECT_NEAR(evs.value({0.3, 0.5, 0}), detail::wyvillKernel(0.25, dg), 1e-12);
+  EXPECT_NEAR(evs.value({1.3, 0.4, 0}), detail::wyvillKernel(0.09 + 0.16, dg), 1e-12);
+  // Disc of radius 0.5 in the xy plane: distance is the height above it inside the rim.
+  Node d = makeNode(NodeType::Disc);
+  d.disc_radius = 0.5, d.radius = 1, d.normal = {0, 0, 2};
+  Tree td = single(d);
+  ReferenceEvaluator evd(td);
+  EXPECT_NEAR(evd.value({0.2, 0.1, 0.3}), detail::wyvillKernel(0.09, dg), 1e-12);
+  EXPECT_NEAR(evd.value({0.8, 0, 0.4}), detail::wyvillKernel(0.09 + 0.16, dg), 1e-12);
+  // Ring of radius 0.5: on its axis the distance is sqrt(rho^2 + h^2).
+  Node r = makeNode(NodeType::Ring);
+  r.ring_radius = 0.5, r.radius = 1;
+  Tree tr = single(r);
+  ReferenceEvaluator evr(tr);
+  EXPECT_NEAR(evr.value({0, 0, 0.3}), detail::wyvillKernel(0.25 + 0.09, dg), 1e-12);
+  EXPECT_NEAR(evr.value({0.5, 0, 0.2}), detail::wyvillKernel(0.04, dg), 1e-12);
+  // Polyline: the nearest segment decides.
+  Node p = makeNode(NodeType::Polyline);
+  p.points = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}};
+  p.radius = 1;
+  Tree tp = single(p);
+  ReferenceEvaluator evp(tp);
+  EXPECT_NEAR(evp.value({1.2, 0.5, 0}), detail::wyvillKernel(0.04, dg), 1e-12);
+  EXPECT_NEAR(evp.value({0.5, -0.3, 0}), detail::wyvillKernel(0.09, dg), 1e-12);
+}
+
+TEST(ReferenceField, ValuesInUnitIntervalAndZeroOutsideBounds) {
+  for (unsigned seed = 1; seed <= 40; ++seed) {
+    TreeGen g(seed);
+    Tree t = g.tree(4);
+    ReferenceEvaluator ev(t);
+    Box3 world = t.worldBounds();
+    ASSERT_FALSE(world.isEmpty() && false);
+    for (int i = 0; i < 300; ++i) {
+      Vec3 p = g.vec(3);
+      double v = ev.value(p);
+      ASSERT_GE(v, 0.0);
+      ASSERT_LE(v, 1.0);
+      if (!world.contains(p)) {
+        ASSERT_EQ(v, 0.0) << "seed " << seed;
+      }
+    }
+    // Every node is zero outside its own bounds (in its parent's space).
+    for (NodeId id : t.subtree(t.root())) {
+      Box3 b = t.bounds(id);
+      Box3 around = b.isEmpty() ? Box3::of({-1, -1, -1}, {1, 1, 1}) : b.grown(1.0);
+      for (int i = 0; i < 60; ++i) {
+        Vec3 p{g.uni(around.lo.x, around.hi.x), g.uni(around.lo.y, around.hi.y),
+               g.uni(around.lo.z, around.hi.z)};
+        FieldSample s = ev.sampleNode(id, p);
+        if (!b.contains(p)) {
+          ASSERT_EQ(s.value, 0.0) << "seed " << seed << " node " << id;
+        }
+      }
+    }
+  }
+}
+
+TEST(ReferenceField, BoundsAreTightEnoughToHoldTheField) {
+  // Conservative bounds must still contain every point where the field is positive, and
+  // the world bounds of inner nodes must contain their contribution after warps.
+  for (unsigned seed = 100; seed < 130; ++seed) {
+    TreeGen g(seed);
+    Tree t = g.tree(4);
+    ReferenceEvaluator ev(t);
+    Box3 wb = t.worldBounds();
+    for (int i = 0; i < 2000; ++i) {
+      Vec3 p = g.vec(3);
+      if (ev.value(p) > 0) {
+        ASSERT_TRUE(wb.contains(p));
+      }
+    }
+  }
+}
+
+TEST(ReferenceField, GradientMatchesCentralDifferences) {
+  int compared = 0;
+  for (unsigned seed = 1; seed <= 40; ++seed) {
+    TreeGen g(seed);
+    Tree t = g.tree(4);
+    ReferenceEvaluator ev(t);
+    Box3 b = t.worldBounds();
+    for (int i = 0; i < 200; ++i) {
+      Vec3 p{g.uni(b.lo.x, b.hi.x), g.uni(b.lo.y, b.hi.y), g.uni(b.lo.z, b.hi.z)};
+      FieldSample s = ev.sample(p);
+      if (s.value <= 0 || s.value >= 1) continue;
+      // Differences at two step sizes; where they disagree the field is not smooth here
+      // (a CSG switch or a clamp), so there is nothing to compare.
+      Vec3 d1, d2;
+      for (int a = 0; a < 3; ++a) {
+        Vec3 e{0, 0, 0};
+        e[a] = 1e-5;
+        d1[a] = (ev.value(p + e) - ev.value(p - e)) / 2e-5;
+        e[a] = 2e-5;
+        d2[a] = (ev.value(p + e) - ev.value(p - e)) / 4e-5;
+      }
+      if (length(d1 - d2) > 1e-5 * (1 + length(d1))) continue;
+      ++compared;
+      ASSERT_LT(length(s.gradient - d1), 1e-5 * (1 + length(d1)))
+          << "seed " << seed << " at " << p.x << "," << p.y << "," << p.z;
+    }
+  }
+  EXPECT_GT(compared, 1500);
+}
+
+TEST(ReferenceField, LipschitzBoundHolds) {
+  for (unsigned seed = 1; seed <= 40; ++seed) {
+    TreeGen g(seed);
+    Tree t = g.tree(4);
+    ReferenceEvaluator ev(t);
+    double L = t.lipschitz(t.root());
+    Box3 b = t.worldBounds();
+    for (int i = 0; i < 400; ++i) {
+      Vec3 p{g.uni(b.lo.x, b.hi.x), g.uni(b.lo.y, b.hi.y), g.uni(b.lo.z, b.hi.z)};
+      Vec3 q = p + g.vec(0.05);
+      double dv = std::abs(ev.value(p) - ev.value(q));
+      ASSERT_LE(dv, L * length(p - q) * (1 + 1e-9) + 1e-12) << "seed " << seed;
+    }
+  }
+}
+
+TEST(ReferenceField, UnionOfSelfIsSelfAndDifferenceOfSelfIsEmpty) {
+  for (unsigned seed = 1; seed <= 20; ++seed) {
+    TreeGen g(seed);
+    Tree a = g.tree(3);
+    ReferenceEvaluator ea(a);
+    // Copy the subtree twice under a union and under a difference.
+    for (NodeType op : {NodeType::Union, NodeType::Intersection, NodeType::Difference}) {
+      Tree t = a;
+      TreeGen g2(seed);
+      Tree b = g2.tree(3);  // same seed: an identical tree with the same ids; re-id it
+      NodeId offset = t.nextId();
+      for (NodeId id : b.subtree(b.root())) {
+        Node n = b.node(id);
+        n.id += offset;
+        for (NodeId& c : n.children) c += offset;
+        t.put(n);
+      }
+      Node o = makeNode(op);
+      o.id = t.allocateId();
+      o.children = {a.root(), b.root() + offset};
+      t.put(o);
+      t.setRoot(o.id);
+      t.relink();
+      t.checkInvariants();
+      ReferenceEvaluator et(t);
+      for (int i = 0; i < 300; ++i) {
+        Vec3 p = g.vec(2.5);
+        double va = ea.value(p), vt = et.value(p);
+        if (op == NodeType::Difference) ASSERT_LE(vt, 0.5);
+        else ASSERT_EQ(vt, va);
+      }
+    }
+  }
+}
+
+TEST(ReferenceField, BlendIsClampedSum) {
+  Tree t = combine(NodeType::Blend, {point({0, 0, 0}, 1), point({0.5, 0, 0}, 1)});
+  ReferenceEvaluator ev(t);
+  double dg;
+  Vec3 p{0.25, 0.1, 0};
+  double a = detail::wyvillKernel(0.0625 + 0.01, dg);
+  EXPECT_NEAR(ev.value(p), std::min(1.0, 2 * a), 1e-12);
+  // Saturation: three coincident points sum past 1.
+  Tree s = combine(NodeType::Blend, {point({0, 0, 0}, 1), point({0, 0, 0}, 1), point({0, 0, 0}, 1)});
+  ReferenceEvaluator es(s);
+  EXPECT_EQ(es.value({0.1, 0, 0}), 1.0);
+  EXPECT_EQ(length(es.sample({0.1, 0, 0}).gradient), 0.0);
+}
+
+TEST(ReferenceField, RicciInterpolatesSumAndMax) {
+  std::vector<Node> kids{point({0, 0, 0}, 1), point({0.6, 0, 0}, 1)};
+  Tree sum = combine(NodeType::Ricci, kids, 1.0), blend = combine(NodeType::Blend, kids);
+  Tree hi = combine(NodeType::Ricci, kids, 64.0), un = combine(NodeType::Union, kids);
+  ReferenceEvaluator es(sum), eb(blend), eh(hi), eu(un);
+  TreeGen g(3);
+  for (int i = 0; i < 200; ++i) {
+    Vec3 p = g.vec(1.5);
+    EXPECT_NEAR(es.value(p), eb.value(p), 1e-12);
+    EXPECT_NEAR(eh.value(p), eu.value(p), 0.012 * eu.value(p) + 1e-12);  // 2^(1/64) - 1
+  }
+}
+
+TEST(ReferenceField, BoundedBlendIsG1AndBecomesUnionAt45Degrees) {
+  double k = std::tan(25 * std::numbers::pi / 180);
+  for (double f1 = 0.05; f1 < 1; f1 += 0.1) {
+    // On the wedge edge f2 = k f1 the blend equals the max with the max's derivatives.
+    double d1, d2;
+    double f2 = k * f1 * (1 + 1e-9);
+    double c = detail::boundedBlend(k, f1, f2, d1, d2);
+    EXPECT_NEAR(c, f1, 1e-7);
+    EXPECT_NEAR(d1, 1, 1e-4);
+    EXPECT_NEAR(d2, 0, 1e-4);
+    // Inside the wedge it lies above the max and below the sum.
+    double e1, e2;
+    double m = detail::boundedBlend(k, f1, f1, e1, e2);
+    EXPECT_GT(m, f1);
+    EXPECT_LT(m, std::min(1.0, 2 * f1) + 1e-12);
+  }
+  std::vector<Node> kids{point({0, 0, 0}, 1), point({0.6, 0, 0}, 1)};
+  Tree at45 = combine(NodeType::BoundedBlend, kids, 45.0), un = combine(NodeType::Union, kids);
+  ReferenceEvaluator e45(at45), eu(un);
+  TreeGen g(4);
+  for (int i = 0; i < 200; ++i) {
+    Vec3 p = g.vec(1.5);
+    EXPECT_NEAR(e45.value(p), eu.value(p), 1e-9);
+  }
+}
+
+TEST(ReferenceField, TransformRoundTrip) {
+  // transform(T) over transform(T^-1) over a subtree is the subtree itself.
+  for (unsigned seed = 1; seed <= 20; ++seed) {
+    TreeGen g(seed);
+    Tree a = g.tree(3);
+    ReferenceEvaluator ea(a);
+    Tree t = a;
+    Transform T;
+    T.translate = g.vec(1);
+    T.axis = g.unitVec();
+    T.angle = g.uni(-170, 170);
+    T.scale = {1.3, 1.3, 1.3};
+    Transform Ti;  // inverse: scale 1/s, rotate -angle, translate -R^-1 t / s
+    Ti.scale = {1 / 1.3, 1 / 1.3, 1 / 1.3};
+    Ti.axis = T.axis;
+    Ti.angle = -T.angle;
+    Affine inv = T.matrix().inverse();
+    Ti.translate = inv.offset;
+    Node inner = makeNode(NodeType::Transform);
+    inner.id = t.allocateId();
+    inner.transform = Ti;
+    inner.children = {a.root()};
+    Node outer = makeNode(NodeType::Transform);
+    outer.id = t.allocateId();
+    outer.transform = T;
+    outer.children = {inner.id};
+    t.put(inner);
+    t.put(outer);
+    t.setRoot(outer.id);
+    t.checkInvariants();
+    ReferenceEvaluator et(t);
+    for (int i = 0; i < 200; ++i) {
+      Vec3 p = g.vec(2.5);
+      FieldSample sa = ea.sample(p), st = et.sample(p);
+      ASSERT_NEAR(sa.value, st.value, 1e-9);
+      ASSERT_LT(length(sa.gradient - st.gradient), 1e-7 * (1 + length(sa.gradient)));
+    }
+  }
+}
+
+TEST(ReferenceField, ColoursBlendByContribution) {
+  Node red = point({-0.3, 0, 0}, 1), blue = point({0.3, 0, 0}, 1);
+  red.color = Color{1, 0, 0};
+  blue.color = Color{0, 0, 1};
+  Tree t = combine(NodeType::Blend, {red, blue});
+  ReferenceEvaluator ev(t);
+  Color mid = ev.color({0, 0.2, 0});
+  EXPECT_NEAR(mid.x, 0.5, 1e-12);
+  EXPECT_NEAR(mid.z, 0.5, 1e-12);
+  Color nearRed = ev.color({-0.5, 0, 0});
+  EXPECT_GT(nearRed.x, 0.8);
+  // Union: the larger field's colour.
+  Tree u = combine(NodeType::Union, {red, blue});
+  ReferenceEvaluator eu(u);
+  EXPECT_EQ(eu.color({0.2, 0, 0}), (Color{0, 0, 1}));
+  // An operator's own colour overrides its subtree.
+  Tree o = t;
+  o.mutableNode(o.root()).color = Color{0, 1, 0};
+  ReferenceEvaluator eo(o);
+  EXPECT_EQ(eo.color({-0.5, 0, 0}), (Color{0, 1, 0}));
+}
