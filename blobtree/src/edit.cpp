@@ -1,6 +1,7 @@
 #include "blot/blobtree/edit.h"
 
 #include <algorithm>
+#include <exception>
 
 #include "blot/blobtree/error.h"
 
@@ -11,6 +12,20 @@ namespace {
 std::string nodeRef(NodeId id) { return "node " + std::to_string(id); }
 
 }  // namespace
+
+EditHistory::Guard::Guard(EditHistory& hist) : h(hist), exceptions(std::uncaught_exceptions()) {}
+EditHistory::Guard::~Guard() {
+  if (std::uncaught_exceptions() > exceptions) h.abortCurrent();
+}
+
+void EditHistory::abortCurrent() {
+  if (!current_) return;
+  Transaction t = std::move(*current_);
+  current_.reset();
+  groupDepth_ = 0;
+  for (Change& c : t.changes) c.after = tree_.find(c.id) ? std::optional<Node>(tree_.node(c.id)) : std::nullopt;
+  apply(t, false);
+}
 
 void EditHistory::open(const char* label) {
   if (!current_) {
@@ -44,21 +59,29 @@ void EditHistory::touch(NodeId id) {
   current_->changes.push_back(std::move(c));
 }
 
-void EditHistory::detach(NodeId id) {
+void EditHistory::structureDirty(NodeId parent, Box3& dirty) const {
+  const Node* n = tree_.find(parent);
+  if (n && (n->type == NodeType::Intersection || n->type == NodeType::Difference))
+    dirty.extend(tree_.worldBounds(parent));
+}
+
+void EditHistory::detach(NodeId id, Box3& dirty) {
   NodeId p = tree_.parentOf(id);
   if (p == kNoNode) {
     if (tree_.root() == id) tree_.setRoot(kNoNode);
     return;
   }
   touch(p);
-  Node& pn = tree_.mutableNode(p);
+  structureDirty(p, dirty);
+  Node pn = tree_.node(p);
   pn.children.erase(std::remove(pn.children.begin(), pn.children.end(), id), pn.children.end());
   tree_.put(pn);  // refresh parent links
   if (pn.children.empty()) {
     // An operator without children has no meaning: remove it as well.
-    detach(p);
-    touch(p);
+    detach(p, dirty);
     tree_.erase(p);
+  } else {
+    structureDirty(p, dirty);
   }
 }
 
@@ -84,21 +107,26 @@ EditResult EditHistory::add(NodeId parent, Node node, std::size_t index) {
     throw Error("add: the tree would be deeper than " + std::to_string(Tree::kMaxDepth) + " levels");
 
   open("add");
+  Guard guard(*this);
   if (node.id == kNoNode) node.id = tree_.allocateId();
   else tree_.reserveId(node.id);
   NodeId id = node.id;
+  Box3 dirty;
   touch(id);
   tree_.put(node);
   if (parent == kNoNode) {
     tree_.setRoot(id);
   } else {
     touch(parent);
+    structureDirty(parent, dirty);
     Node pn = tree_.node(parent);
     std::size_t at = std::min(index, pn.children.size());
     pn.children.insert(pn.children.begin() + std::ptrdiff_t(at), id);
     tree_.put(pn);
+    structureDirty(parent, dirty);
   }
-  return close({tree_.worldBounds(id), id});
+  dirty.extend(tree_.worldBounds(id));
+  return close({dirty, id});
 }
 
 EditResult EditHistory::wrap(NodeId target, Node op) {
@@ -113,6 +141,7 @@ EditResult EditHistory::wrap(NodeId target, Node op) {
     throw Error("wrap: the tree would be deeper than " + std::to_string(Tree::kMaxDepth) + " levels");
 
   open("wrap");
+  Guard guard(*this);
   Box3 before = tree_.worldBounds(target);
   if (op.id == kNoNode) op.id = tree_.allocateId();
   else tree_.reserveId(op.id);
@@ -138,9 +167,10 @@ EditResult EditHistory::wrap(NodeId target, Node op) {
 EditResult EditHistory::remove(NodeId id) {
   tree_.node(id);  // throws for an unknown id
   open("remove");
+  Guard guard(*this);
   Box3 dirty = tree_.worldBounds(id);
   for (NodeId n : tree_.subtree(id)) touch(n);
-  detach(id);
+  detach(id, dirty);
   for (NodeId n : tree_.subtree(id)) tree_.erase(n);
   return close({dirty, id});
 }
@@ -156,26 +186,25 @@ EditResult EditHistory::reparent(NodeId id, NodeId newParent, std::size_t index)
   if (c == NodeClass::Primitive) throw Error("reparent: " + nodeRef(newParent) + " is a primitive");
   if (c == NodeClass::Warp && !np.children.empty() && tree_.parentOf(id) != newParent)
     throw Error("reparent: " + nodeRef(newParent) + " is a warp and already has its one child");
-  // The old parent must not be removed by the move (it would be if id were its only child
-  // and it is also an ancestor of the new parent).
-  NodeId old = tree_.parentOf(id);
-  if (tree_.node(old).children.size() == 1) {
-    for (NodeId a = newParent; a != kNoNode; a = tree_.parentOf(a))
-      if (a == old) throw Error("reparent: would leave " + nodeRef(old) + " without children");
-  }
+  // Moving id away collapses the chain of single-child ancestors above it; the new parent
+  // must not be one of them.
+  for (NodeId a = tree_.parentOf(id); a != kNoNode && tree_.node(a).children.size() == 1;
+       a = tree_.parentOf(a))
+    for (NodeId b = newParent; b != kNoNode; b = tree_.parentOf(b))
+      if (a == b) throw Error("reparent: would leave " + nodeRef(a) + " without children");
 
   open("reparent");
+  Guard guard(*this);
   Box3 dirty = tree_.worldBounds(id);
-  detach(id);
-  if (!tree_.contains(newParent)) {
-    // Collapsing removed the new parent too; this cannot happen given the check above.
-    throw Error("reparent: internal error, new parent vanished");
-  }
+  detach(id, dirty);
+  // (The checks above guarantee that collapsing did not remove the new parent.)
   touch(newParent);
+  structureDirty(newParent, dirty);
   Node pn = tree_.node(newParent);
   std::size_t at = std::min(index, pn.children.size());
   pn.children.insert(pn.children.begin() + std::ptrdiff_t(at), id);
   tree_.put(pn);
+  structureDirty(newParent, dirty);
   dirty.extend(tree_.worldBounds(id));
   return close({dirty, id});
 }
@@ -188,6 +217,7 @@ EditResult EditHistory::setParam(NodeId id, std::string_view key, const ParamVal
                 std::string(key) + "\"");
   blobtree::setParam(n, *spec, value);  // validates; throws before any change
   open("set parameter");
+  Guard guard(*this);
   Box3 dirty = tree_.worldBounds(id);
   touch(id);
   tree_.put(n);
@@ -200,6 +230,7 @@ EditResult EditHistory::setColor(NodeId id, std::optional<Color> color) {
   n.color = color;
   validateNode(n);
   open("set colour");
+  Guard guard(*this);
   touch(id);
   tree_.put(n);
   return close({tree_.worldBounds(id), id});
@@ -209,6 +240,7 @@ EditResult EditHistory::setName(NodeId id, std::string name) {
   Node n = tree_.node(id);
   n.name = std::move(name);
   open("rename");
+  Guard guard(*this);
   touch(id);
   tree_.put(n);
   return close({Box3{}, id});  // the field does not change
@@ -219,6 +251,7 @@ EditResult EditHistory::setTransform(NodeId id, std::optional<Transform> t) {
   n.transform = t;
   validateNode(n);
   open("set transform");
+  Guard guard(*this);
   Box3 dirty = tree_.worldBounds(id);
   touch(id);
   tree_.put(n);

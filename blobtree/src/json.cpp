@@ -1,5 +1,6 @@
 #include "blot/blobtree/json.h"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstring>
@@ -88,12 +89,13 @@ class Parser {
   }
 
   Value value(int depth) {
-    if (depth > opt_.maxDepth)
-      fail("nesting is deeper than " + std::to_string(opt_.maxDepth) + " levels");
     if (atEnd()) fail("unexpected end of file: expected a value");
     Value v;
     v.line = line_, v.column = col_;
     char c = peek();
+    // `depth` objects and arrays enclose this value; it may open at most one more level.
+    if ((c == '{' || c == '[') && depth >= opt_.maxDepth)
+      fail("nesting is deeper than " + std::to_string(opt_.maxDepth) + " levels");
     if (c == '{') {
       v.type = Type::Object;
       advance();
@@ -148,7 +150,7 @@ class Parser {
     if (word("false")) { v.type = Type::Bool; return v; }
     if (word("null")) return v;
     if (word("NaN") || word("Infinity"))
-      fail("NaN and Infinity are not JSON numbers; write a finite number");
+      fail("NaN and Infinity are not JSON numbers; write a finite number", v.line, v.column);
     fail("expected a value (object, array, string, number, true, false or null)");
   }
 
@@ -168,7 +170,11 @@ class Parser {
       while (!atEnd() && peek() >= '0' && peek() <= '9') advance(), ++n;
       return n;
     };
-    if (peek() == '-') advance();
+    if (peek() == '-') {
+      advance();
+      if (peek() == 'I' || peek() == 'N')
+        fail("NaN and Infinity are not JSON numbers; write a finite number", l, c);
+    }
     if (peek() == '0') advance();
     else if (digits() == 0) fail("malformed number", l, c);
     if (peek() == '.') {
@@ -184,17 +190,41 @@ class Parser {
     auto r = std::from_chars(s_.data() + start, s_.data() + pos_, v);
     if (r.ec == std::errc::result_out_of_range) {
       // Underflow reads as 0; overflow would be infinite, which no parameter accepts.
-      if (std::abs(v) >= 1 || v == 0) {
-        std::string_view text = s_.substr(start, pos_ - start);
-        bool tiny = text.find("e-") != std::string_view::npos || text.find("E-") != std::string_view::npos;
-        if (!tiny) fail("number " + std::string(text) + " is too large (not finite)", l, c);
-        v = 0;
-      }
+      // (from_chars leaves v unchanged here, so tell them apart by the decimal exponent.)
+      std::string_view text = s_.substr(start, pos_ - start);
+      if (decimalExponent(text) >= 0)
+        fail("number " + std::string(text) + " is too large (not finite)", l, c);
+      v = 0;
     } else if (r.ec != std::errc()) {
       fail("malformed number", l, c);
     }
     if (!std::isfinite(v)) fail("number is not finite", l, c);
     return v;
+  }
+
+  // The power of ten of the first significant digit of a well-formed JSON number with a
+  // non-zero digit ("1.5e3" -> 3, "0.001" -> -3), saturating far outside the double range.
+  static long decimalExponent(std::string_view t) {
+    std::size_t i = 0;
+    if (i < t.size() && t[i] == '-') ++i;
+    long intDigits = 0, leadingZeros = 0;
+    bool seenNonZero = false, fraction = false;
+    for (; i < t.size() && t[i] != 'e' && t[i] != 'E'; ++i) {
+      if (t[i] == '.') { fraction = true; continue; }
+      if (!fraction) ++intDigits;
+      if (!seenNonZero) {
+        if (t[i] != '0') seenNonZero = true;
+        else ++leadingZeros;
+      }
+    }
+    long exp = 0, sign = 1;
+    if (i < t.size()) {
+      ++i;
+      if (i < t.size() && (t[i] == '+' || t[i] == '-')) sign = t[i++] == '-' ? -1 : 1;
+      for (; i < t.size(); ++i) exp = std::min(exp * 10 + (t[i] - '0'), 1000000000L);
+    }
+    long digitsExp = std::clamp(intDigits - leadingZeros - 1, -1000000000L, 1000000000L);
+    return digitsExp + sign * exp;
   }
 
   static void appendUtf8(std::string& out, unsigned cp) {

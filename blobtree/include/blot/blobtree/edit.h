@@ -75,10 +75,23 @@ class EditHistory {
     Box3 dirty;
   };
 
+  // Rolls back the open transaction if an edit fails half-way (defence in depth: edits
+  // validate before they change anything). Inside a group this abandons the whole group.
+  struct Guard {
+    EditHistory& h;
+    int exceptions;
+    explicit Guard(EditHistory& hist);
+    ~Guard();
+  };
+  void abortCurrent();
   void open(const char* label);
   EditResult close(EditResult r);
   void touch(NodeId id);  // snapshot a node before it changes (first time per transaction)
-  void detach(NodeId id); // unlink id from its parent, collapsing childless operators
+  // Unlinks id from its parent, collapsing childless operators; extends `dirty`.
+  void detach(NodeId id, Box3& dirty);
+  // Children of an intersection, or the first child of a difference, shape the whole
+  // operator: a change of its children list dirties the operator's whole box.
+  void structureDirty(NodeId parent, Box3& dirty) const;
   void apply(const Transaction& t, bool forward);
 
   Tree& tree_;

@@ -1,0 +1,150 @@
+// Conformance of the compiled program with the reference evaluator, on random trees and on
+// every bundled scene, over uniform and near-surface points; plus determinism across batch
+// layouts and thread counts, and the effect of pruning.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <tbb/global_control.h>
+
+#include "blot/blobtree/program.h"
+#include "blot/blobtree/scene.h"
+#include "tree_gen.h"
+
+using namespace blot::blobtree;
+using blot::test::TreeGen;
+
+namespace {
+
+struct Points {
+  std::vector<float> x, y, z;
+  std::size_t size() const { return x.size(); }
+  void add(const Vec3& p) { x.push_back(float(p.x)), y.push_back(float(p.y)), z.push_back(float(p.z)); }
+  Vec3 at(std::size_t i) const { return {x[i], y[i], z[i]}; }
+  PointsSoA soa() const { return {x.data(), y.data(), z.data(), x.size()}; }
+};
+
+struct Results {
+  std::vector<float> v, gx, gy, gz;
+  explicit Results(std::size_t n) : v(n), gx(n), gy(n), gz(n) {}
+  FieldSoA soa() { return {v.data(), gx.data(), gy.data(), gz.data()}; }
+};
+
+// Uniform points in the (slightly grown) bounds, and points near the surface found by
+// rejection with the reference field in [0.3, 0.7].
+Points samplePoints(const Tree& t, unsigned seed, std::size_t uniform, std::size_t nearSurface) {
+  ReferenceEvaluator ev(t);
+  TreeGen g(seed);
+  Box3 b = t.worldBounds().grown(0.2);
+  Points pts;
+  auto rnd = [&] { return Vec3{g.uni(b.lo.x, b.hi.x), g.uni(b.lo.y, b.hi.y), g.uni(b.lo.z, b.hi.z)}; };
+  for (std::size_t i = 0; i < uniform; ++i) pts.add(rnd());
+  std::size_t found = 0;
+  for (std::size_t tries = 0; found < nearSurface && tries < nearSurface * 400; ++tries) {
+    Vec3 p = rnd();
+    double v = ev.value(p);
+    if (v > 0.3 && v < 0.7) pts.add(p), ++found;
+  }
+  return pts;
+}
+
+// Compares the program with the reference at every point (the points are floats, so both
+// see the same positions). Gradients may differ at a CSG switch or a clamp, where float and
+// double can pick different branches; those are counted, and must be rare.
+void expectConforms(const Tree& t, const Points& pts, const std::string& what) {
+  ReferenceEvaluator ref(t);
+  Program prog = Program::compile(t);
+  Workspace ws;
+  Results r(pts.size());
+  prog.evaluate(pts.soa(), r.soa(), ws);
+  std::size_t gradMismatch = 0;
+  double worst = 0;
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    FieldSample s = ref.sample(pts.at(i));
+    double dv = std::abs(s.value - r.v[i]);
+    worst = std::max(worst, dv);
+    ASSERT_LT(dv, 2e-5) << what << " point " << i;
+    Vec3 g{r.gx[i], r.gy[i], r.gz[i]};
+    if (length(g - s.gradient) > 2e-3 * (1 + length(s.gradient))) ++gradMismatch;
+  }
+  EXPECT_LE(gradMismatch, pts.size() / 500 + 1) << what << ": worst value error " << worst;
+}
+
+}  // namespace
+
+TEST(Program, ConformsOnRandomTrees) {
+  for (unsigned seed = 1; seed <= 60; ++seed) {
+    TreeGen g(seed);
+    Tree t = g.tree(5);
+    expectConforms(t, samplePoints(t, seed, 1500, 500), "random tree seed " + std::to_string(seed));
+  }
+}
+
+TEST(Program, ConformsOnEveryBundledScene) {
+  int scenes = 0;
+  for (const auto& e : std::filesystem::directory_iterator(std::string(BLOT_SOURCE_DIR) + "/scenes")) {
+    if (e.path().extension() != ".json") continue;
+    Scene s = loadScene(e.path().string());
+    expectConforms(s.tree, samplePoints(s.tree, 5, 4000, 2000), e.path().filename().string());
+    ++scenes;
+  }
+  EXPECT_GE(scenes, 1);
+}
+
+TEST(Program, SameResultsForAnyBatchLayoutAndThreadCount) {
+  TreeGen g(77);
+  Tree t = g.tree(5);
+  Program prog = Program::compile(t);
+  Points pts = samplePoints(t, 77, 150000, 0);
+  Results all(pts.size()), par1(pts.size()), par2(pts.size());
+  Workspace ws;
+  prog.evaluate(pts.soa(), all.soa(), ws);
+  {
+    tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
+    prog.evaluateParallel(pts.soa(), par1.soa());
+  }
+  prog.evaluateParallel(pts.soa(), par2.soa());
+  for (std::size_t i = 0; i < pts.size(); i += 7) {
+    FieldSample s = prog.sample(pts.at(i));
+    ASSERT_EQ(float(s.value), all.v[i]);
+    ASSERT_EQ(float(s.gradient.x), all.gx[i]);
+  }
+  EXPECT_EQ(all.v, par1.v);
+  EXPECT_EQ(all.v, par2.v);
+  EXPECT_EQ(all.gz, par2.gz);
+  // Value-only evaluation gives the same values.
+  std::vector<float> vOnly(pts.size());
+  prog.evaluate(pts.soa(), {vOnly.data()}, ws);
+  EXPECT_EQ(vOnly, all.v);
+}
+
+TEST(Program, EmptyTreeAndFarPointsAreZero) {
+  Program empty = Program::compile(Tree{});
+  EXPECT_EQ(empty.value({0, 0, 0}), 0.0);
+  TreeGen g(5);
+  Tree t = g.tree(3);
+  Program prog = Program::compile(t);
+  EXPECT_EQ(prog.value({100, 100, 100}), 0.0);
+  EXPECT_EQ(prog.bounds(), t.worldBounds());
+}
+
+TEST(Program, FoldsSimilarityTransformsIntoSkeletons) {
+  // A rotated, uniformly scaled primitive compiles to one node; a non-uniform scale needs a
+  // frame push. Both conform.
+  Tree t;
+  Node p = makeNode(NodeType::Segment);
+  p.id = 1;
+  p.a = {0, 0, 0}, p.b = {1, 0, 0};
+  Transform tr;
+  tr.axis = {0, 1, 1}, tr.angle = 30, tr.scale = {2, 2, 2}, tr.translate = {0.1, 0.2, 0.3};
+  p.transform = tr;
+  t.put(p);
+  t.setRoot(1);
+  Program a = Program::compile(t);
+  EXPECT_EQ(a.stats().nodes, 1u);
+  EXPECT_EQ(a.stats().framePushes, 0u);
+  expectConforms(t, samplePoints(t, 1, 2000, 500), "similarity");
+  t.mutableNode(1).transform->scale = {2, 1, 0.5};
+  Program b = Program::compile(t);
+  EXPECT_EQ(b.stats().framePushes, 1u);
+  expectConforms(t, samplePoints(t, 2, 2000, 500), "non-uniform scale");
+}
