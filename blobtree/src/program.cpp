@@ -356,6 +356,27 @@ inline void finishPrimitive(Slot& s, std::size_t i, float d2, float dx, float dy
   }
 }
 
+// Height h along the normal and radial offset r; the disc's distance is 0 radially inside
+// its radius, the ring's is |r - rho| (rho on its axis, where the radial part is 0).
+template <bool G, Kernel K, bool Disc>
+void discOrRing(const CNode& n, const float* __restrict X, const float* __restrict Y,
+                const float* __restrict Z, Slot& s, std::size_t m) {
+  const float ax = n.p0[0], ay = n.p0[1], az = n.p0[2];
+  const float bx = n.p1[0], by = n.p1[1], bz = n.p1[2];
+  const float invR2 = n.invR2, rho = n.aux;
+  for (std::size_t i = 0; i < m; ++i) {
+    float wx = X[i] - ax, wy = Y[i] - ay, wz = Z[i] - az;
+    float h = wx * bx + wy * by + wz * bz;
+    float rx = wx - h * bx, ry = wy - h * by, rz = wz - h * bz;
+    float r = std::sqrt(rx * rx + ry * ry + rz * rz);
+    float e = r - rho;
+    if constexpr (Disc) e = e > 0.f ? e : 0.f;
+    float rs = r > 1e-20f ? r : 1e-20f;  // where r is 0 so is the radial part: q * 0 = 0
+    float q = e / rs;
+    finishPrimitive<G, K>(s, i, h * h + e * e, h * bx + q * rx, h * by + q * ry, h * bz + q * rz, invR2);
+  }
+}
+
 template <bool G, Kernel K>
 void runPrimitive(const CNode& n, const Frame& fr, Slot& s, std::size_t m) {
   const float* __restrict X = fr.x;
@@ -379,22 +400,8 @@ void runPrimitive(const CNode& n, const Frame& fr, Slot& s, std::size_t m) {
         finishPrimitive<G, K>(s, i, dx * dx + dy * dy + dz * dz, dx, dy, dz, invR2);
       }
       break;
-    case Op::Disc:
-    case Op::Ring: {
-      // Height h along the normal and radial offset r; the disc's distance is 0 radially
-      // inside its radius, the ring's is |r - rho| (rho on its axis).
-      const bool disc = n.op == Op::Disc;
-      for (std::size_t i = 0; i < m; ++i) {
-        float wx = X[i] - ax, wy = Y[i] - ay, wz = Z[i] - az;
-        float h = wx * bx + wy * by + wz * bz;
-        float rx = wx - h * bx, ry = wy - h * by, rz = wz - h * bz;
-        float r = std::sqrt(rx * rx + ry * ry + rz * rz);
-        float e = disc ? std::max(0.f, r - aux) : r - aux;
-        float q = r > 1e-20f ? e / r : 0.f;
-        finishPrimitive<G, K>(s, i, h * h + e * e, h * bx + q * rx, h * by + q * ry, h * bz + q * rz, invR2);
-      }
-      break;
-    }
+    case Op::Disc: discOrRing<G, K, true>(n, X, Y, Z, s, m); break;
+    case Op::Ring: discOrRing<G, K, false>(n, X, Y, Z, s, m); break;
     default: break;
   }
 }

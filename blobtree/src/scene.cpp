@@ -125,6 +125,28 @@ void readParam(const Reader& r, Node& n, const ParamSpec& p, const Value& v) {
   }
 }
 
+// Where a node that fails validateNode() went wrong: the value of the key its message names
+// ("<type>: radius = -1 is out of range ...", "<type>: transform.scale must ..."), or the
+// node itself for rules that involve several keys.
+const Value& offendingValue(const Node& n, const Value& v) {
+  Node anonymous = n;  // without name and id the message starts with "<type>: <key>"
+  anonymous.name.clear();
+  anonymous.id = kNoNode;
+  anonymous.children.clear();
+  try {
+    validateNode(anonymous);
+  } catch (const Error& e) {
+    std::string prefix = std::string(nodeTypeName(n.type)) + ": ";
+    const std::string& m = e.message();
+    if (m.rfind(prefix, 0) == 0) {
+      std::size_t end = m.find_first_of(" .[", prefix.size());
+      std::string key = m.substr(prefix.size(), end == std::string::npos ? end : end - prefix.size());
+      if (const Value* x = v.find(key)) return *x;
+    }
+  }
+  return v;
+}
+
 Pending readNode(const Reader& r, const Value& v, int depth) {
   if (depth > Tree::kMaxDepth)
     r.fail(v, "the tree is deeper than " + std::to_string(Tree::kMaxDepth) + " levels");
@@ -152,8 +174,10 @@ Pending readNode(const Reader& r, const Value& v, int depth) {
   if (const Value* x = v.find("name")) n.name = r.str(*x, "name");
   if (const Value* x = v.find("id")) {
     double id = r.number(*x, "id");
-    if (!(id >= 1 && id <= 9007199254740992.0 && std::floor(id) == id))
-      r.fail(*x, "id must be a positive integer");
+    // At most 2^52, so that ids allocated after the largest one stay below 2^53 and are
+    // still written exactly (JSON numbers are doubles).
+    if (!(id >= 1 && id <= 4503599627370496.0 && std::floor(id) == id))
+      r.fail(*x, "id must be a positive integer (at most 2^52)");
     n.id = NodeId(id);
   }
   if (const Value* x = v.find("transform")) n.transform = readTransform(r, *x);
@@ -182,7 +206,7 @@ Pending readNode(const Reader& r, const Value& v, int depth) {
     probe.children.clear();
     validateNode(probe);
   } catch (const Error& e) {
-    r.fail(v, e.message());
+    r.fail(offendingValue(n, v), e.message());
   }
   return out;
 }
@@ -254,7 +278,7 @@ Value nodeJson(const Tree& tree, NodeId id) {
     const Transform& t = *n.transform;
     Value tj = Value::makeObject();
     if (t.translate != Vec3{}) tj.set("translate", vecJson(t.translate));
-    if (t.angle != 0) {
+    if (t.angle != 0 || t.axis != Transform{}.axis) {
       Value rj = Value::makeObject();
       rj.set("axis", vecJson(t.axis));
       rj.set("angle", Value::makeNumber(t.angle));
@@ -305,10 +329,11 @@ Scene parseScene(std::string_view text, const std::string& file) {
   Value doc = json::parse(text, file);
   Reader r(file);
   r.expectType(doc, Type::Object, "a scene file");
-  r.onlyKeys(doc, {"format", "version", "camera", "root", "style", "lights"}, "the scene");
+  // The format first, so that another kind of file is named as such.
   const Value& format = r.require(doc, "format", "the scene");
   if (r.str(format, "format") != "blot-scene")
     r.fail(format, "format must be \"blot-scene\" (is this a stroke file?)");
+  r.onlyKeys(doc, {"format", "version", "camera", "root", "style", "lights"}, "the scene");
   const Value& version = r.require(doc, "version", "the scene");
   double ver = r.number(version, "version");
   if (ver != kSceneVersion) {
@@ -348,8 +373,25 @@ std::string readTextFile(const std::string& path, std::uintmax_t maxBytes) {
   if (ec || !std::filesystem::exists(status))
     throw Error("cannot open: no such file", FileLoc{path});
   if (std::filesystem::is_directory(status)) throw Error("cannot open: is a directory", FileLoc{path});
+  if (!std::filesystem::is_regular_file(status)) {
+    // Pipes and devices (e.g. process substitution's /dev/fd/N) have no size up front.
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw Error(std::string("cannot open: ") + std::strerror(errno), FileLoc{path});
+    std::string text;
+    char buf[65536];
+    while (in.read(buf, sizeof buf) || in.gcount() > 0) {
+      text.append(buf, std::size_t(in.gcount()));
+      if (text.size() > maxBytes)
+        throw Error("file is too large (more than the limit of " + std::to_string(maxBytes >> 20) +
+                        " MiB)",
+                    FileLoc{path});
+    }
+    if (in.bad()) throw Error("cannot read the whole file", FileLoc{path});
+    return text;
+  }
   auto size = std::filesystem::file_size(path, ec);
-  if (!ec && size > maxBytes)
+  if (ec) throw Error("cannot open: " + ec.message(), FileLoc{path});
+  if (size > maxBytes)
     throw Error("file is too large (" + std::to_string(size >> 20) + " MiB; the limit is " +
                     std::to_string(maxBytes >> 20) + " MiB)",
                 FileLoc{path});

@@ -1,0 +1,133 @@
+// Field evaluation throughput: the compiled program against the recursive reference
+// evaluator, value and value+gradient, 1 and 2 threads, on the gremlin scene (points uniform
+// in its bounds, and points near its surface) and on the 64-blob shape of issue 2.
+// Run: build/bench/bench_field --benchmark_format=json. Counter "samples" is per second.
+#include <benchmark/benchmark.h>
+#include <tbb/global_control.h>
+
+#include <random>
+
+#include "blot/blobtree/eval_reference.h"
+#include "blot/blobtree/program.h"
+#include "blot/blobtree/scene.h"
+
+using namespace blot::blobtree;
+
+namespace {
+
+struct Cloud {
+  std::vector<float> x, y, z;
+  std::size_t size() const { return x.size(); }
+  PointsSoA soa() const { return {x.data(), y.data(), z.data(), x.size()}; }
+};
+
+// The 64-blob shape: a blend of 64 point primitives of radius 0.5, centres uniform in
+// [-1, 1]^3 (std::mt19937 seed 1, uniform_real_distribution<double>(-1, 1), x, y, z).
+Tree blob64() {
+  Tree t;
+  std::mt19937 rng(1);
+  std::uniform_real_distribution<double> u(-1, 1);
+  Node blend = makeNode(NodeType::Blend);
+  blend.id = t.allocateId();
+  for (int i = 0; i < 64; ++i) {
+    Node p = makeNode(NodeType::Point);
+    p.id = t.allocateId();
+    p.radius = 0.5;
+    double x = u(rng), y = u(rng), z = u(rng);
+    p.center = {x, y, z};
+    blend.children.push_back(p.id);
+    t.put(p);
+  }
+  t.put(blend);
+  t.setRoot(blend.id);
+  return t;
+}
+
+// 1,048,576 points uniform in [-1.5, 1.5]^3 (mt19937 seed 2).
+const Cloud& blobPoints() {
+  static Cloud c = [] {
+    Cloud k;
+    std::mt19937 rng(2);
+    std::uniform_real_distribution<float> u(-1.5f, 1.5f);
+    for (int i = 0; i < (1 << 20); ++i) k.x.push_back(u(rng)), k.y.push_back(u(rng)), k.z.push_back(u(rng));
+    return k;
+  }();
+  return c;
+}
+
+const Scene& gremlin() {
+  static Scene s = loadScene(std::string(BLOT_SOURCE_DIR) + "/scenes/gremlin.json");
+  return s;
+}
+
+// Uniform points in the gremlin's bounds, or points near its surface (reference field in
+// [0.25, 0.75], found by rejection), 2^20 of them, mt19937 seed 3.
+const Cloud& gremlinPoints(bool nearSurface) {
+  static Cloud clouds[2];
+  Cloud& c = clouds[nearSurface];
+  if (c.size()) return c;
+  const Tree& t = gremlin().tree;
+  Program prog = Program::compile(t);
+  Box3 b = t.worldBounds();
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<float> ux(float(b.lo.x), float(b.hi.x)), uy(float(b.lo.y), float(b.hi.y)),
+      uz(float(b.lo.z), float(b.hi.z));
+  while (c.size() < (1u << 20)) {
+    Cloud cand;
+    for (int i = 0; i < (1 << 16); ++i) cand.x.push_back(ux(rng)), cand.y.push_back(uy(rng)), cand.z.push_back(uz(rng));
+    std::vector<float> v(cand.size());
+    Workspace ws;
+    prog.evaluate(cand.soa(), {v.data()}, ws);
+    for (std::size_t i = 0; i < cand.size() && c.size() < (1u << 20); ++i)
+      if (!nearSurface || (v[i] > 0.25f && v[i] < 0.75f))
+        c.x.push_back(cand.x[i]), c.y.push_back(cand.y[i]), c.z.push_back(cand.z[i]);
+  }
+  return c;
+}
+
+void runProgram(benchmark::State& state, const Tree& tree, const Cloud& pts, bool grad, int threads) {
+  Program prog = Program::compile(tree);
+  tbb::global_control limit(tbb::global_control::max_allowed_parallelism, std::size_t(threads));
+  std::vector<float> v(pts.size()), gx(pts.size()), gy(pts.size()), gz(pts.size());
+  FieldSoA out{v.data()};
+  if (grad) out = {v.data(), gx.data(), gy.data(), gz.data()};
+  for (auto _ : state) {
+    prog.evaluateParallel(pts.soa(), out);
+    benchmark::DoNotOptimize(v.data());
+    benchmark::ClobberMemory();
+  }
+  state.counters["samples"] = benchmark::Counter(double(pts.size()), benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["threads"] = threads;
+}
+
+void runReference(benchmark::State& state, const Tree& tree, const Cloud& pts, bool grad) {
+  ReferenceEvaluator ref(tree);
+  const std::size_t n = pts.size() / 16;  // the reference is slow: a 1/16 subset
+  for (auto _ : state) {
+    double acc = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      Vec3 p{pts.x[i], pts.y[i], pts.z[i]};
+      acc += grad ? ref.sample(p).gradient.x : ref.value(p);
+    }
+    benchmark::DoNotOptimize(acc);
+  }
+  state.counters["samples"] = benchmark::Counter(double(n), benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["threads"] = 1;
+}
+
+void BM_Blob64_Program(benchmark::State& s) { runProgram(s, blob64(), blobPoints(), s.range(0), int(s.range(1))); }
+void BM_Blob64_Reference(benchmark::State& s) { runReference(s, blob64(), blobPoints(), s.range(0)); }
+void BM_Gremlin_Program(benchmark::State& s) {
+  runProgram(s, gremlin().tree, gremlinPoints(s.range(2)), s.range(0), int(s.range(1)));
+}
+void BM_Gremlin_Reference(benchmark::State& s) { runReference(s, gremlin().tree, gremlinPoints(s.range(1)), s.range(0)); }
+
+}  // namespace
+
+// Args: gradient (0/1), threads (1/2) [, near surface (0 = uniform in bounds, 1 = near)].
+BENCHMARK(BM_Blob64_Program)->ArgsProduct({{0, 1}, {1, 2}})->ArgNames({"grad", "threads"})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_Blob64_Reference)->Arg(0)->Arg(1)->ArgNames({"grad"})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Gremlin_Program)->ArgsProduct({{0, 1}, {1, 2}, {0, 1}})->ArgNames({"grad", "threads", "near"})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_Gremlin_Reference)->ArgsProduct({{0, 1}, {0, 1}})->ArgNames({"grad", "near"})->Unit(benchmark::kMillisecond);
+
+BENCHMARK_MAIN();
