@@ -1,3 +1,3 @@
-# Field cache, marching cubes, incremental re-meshing, export (filled by the polygonizer issue).
-blot_interface_module(polygonize)
-target_link_libraries(blot_polygonize INTERFACE blot_sketch)
+# Field cache, marching cubes, incremental re-meshing, mesh and VDB export.
+blot_module(polygonize)
+target_link_libraries(blot_polygonize PUBLIC blot_sketch blot_blobtree TBB::tbb)

@@ -1,13 +1,19 @@
 #!/usr/bin/env bash
 # End-to-end checks of the blot command line: exit codes, messages with locations, outputs.
+# Usage: cli_test.sh BLOT_BINARY REPOSITORY_ROOT. The exit status is the number of failures.
 set -u
 blot="$1"; src="$2"
 tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
 fails=0
-check() {  # check NAME EXPECTED_STATUS PATTERN -- command...
+fail() { echo "FAIL $1"; fails=$((fails+1)); }
+
+# check NAME EXPECTED_STATUS PATTERN -- command...
+# EXPECTED_STATUS is a number or "nz" (any non-zero status); PATTERN is an extended regular
+# expression that some line of the combined stdout and stderr must match.
+check() {
   local name="$1" want="$2" pat="$3"; shift 4
   local out; out=$("$@" 2>&1); local st=$?
-  if [ "$st" -ne "$want" ] && ! { [ "$want" = "nz" ] && [ "$st" -ne 0 ]; }; then
+  if { [ "$want" = "nz" ] && [ "$st" -eq 0 ]; } || { [ "$want" != "nz" ] && [ "$st" -ne "$want" ]; }; then
     echo "FAIL $name: exit $st, wanted $want"; echo "$out" | head -5; fails=$((fails+1)); return
   fi
   if ! grep -qE -- "$pat" <<<"$out"; then
@@ -15,6 +21,115 @@ check() {  # check NAME EXPECTED_STATUS PATTERN -- command...
   fi
   echo "ok   $name"
 }
-[ "$(echo 'x' | wc -l)" = 1 ] || exit 1
-echo "placeholder" >/dev/null
+
+# check_stderr NAME PATTERN -- command...: fails (non-zero), stdout stays empty, and a line
+# of stderr matches PATTERN.
+check_stderr() {
+  local name="$1" pat="$2"; shift 3
+  "$@" >"$tmp/out" 2>"$tmp/err"; local st=$?
+  if [ "$st" -eq 0 ]; then fail "$name: exit 0, wanted non-zero"; return; fi
+  if [ -s "$tmp/out" ]; then fail "$name: wrote to stdout on failure"; head -3 "$tmp/out"; return; fi
+  if ! grep -qE -- "$pat" "$tmp/err"; then
+    fail "$name: stderr does not match /$pat/"; head -5 "$tmp/err"; return
+  fi
+  echo "ok   $name"
+}
+
+json_ok() { python3 -c 'import json,sys; json.load(sys.stdin)'; }
+# json_get EXPR: evaluates EXPR with d = the JSON document on stdin and prints it.
+json_get() { python3 -c "import json,sys; d=json.load(sys.stdin); print($1)"; }
+
+[ -x "$blot" ] || { echo "FAIL: $blot is not an executable"; exit 1; }
+cd "$src" || { echo "FAIL: cannot cd to $src"; exit 1; }
+sphere=scenes/sphere.json
+
+# ---- info --------------------------------------------------------------------------------
+check "info prints the node count" 0 '^scenes/sphere\.json: 1 nodes \(1 primitives' -- "$blot" info "$sphere"
+check "info lists the types" 0 '^ +point +1$' -- "$blot" info "$sphere"
+check "info prints bounds" 0 '^bounds: \[-2, -2, -2\] \.\. \[2, 2, 2\]' -- "$blot" info "$sphere"
+
+if out=$("$blot" info "$sphere" --json) && json_ok <<<"$out"; then
+  echo "ok   info --json parses"
+  nodes=$(json_get 'd["nodes"]' <<<"$out")
+  [ "$nodes" = 1 ] && echo "ok   info --json node count" || fail "info --json: nodes = $nodes, wanted 1"
+  bt=$(json_get 'd["by_type"]["point"], d["depth"], d["bounds"]["max"]' <<<"$out")
+  [ "$bt" = "1 1 [2, 2, 2]" ] && echo "ok   info --json types, depth, bounds" || fail "info --json: got $bt"
+else
+  fail "info --json does not print JSON"; echo "${out:-}" | head -5
+fi
+
+# Every bundled scene (the stroke files there excepted) loads and reports itself as JSON.
+# (One python3 for all of them: it starts slowly.)
+scenes=$(python3 -c '
+import glob, json
+for f in sorted(glob.glob("scenes/*.json")):
+    if json.load(open(f)).get("format") == "blot-scene": print(f)')
+n=0
+for f in $scenes; do
+  n=$((n+1))
+  "$blot" info "$f" --json >"$tmp/info$n.json" 2>"$tmp/info$n.err" || { fail "info --json $f"; head -3 "$tmp/info$n.err"; }
+done
+bad=$(python3 -c '
+import json, sys
+for i, f in enumerate(sys.argv[2:], 1):
+    try:
+        d = json.load(open(sys.argv[1] + "/info%d.json" % i))
+        assert d["nodes"] >= 1 and d["depth"] >= 1 and sum(d["by_type"].values()) == d["nodes"]
+    except Exception as e:
+        print(f, repr(e))' "$tmp" $scenes 2>&1)
+if [ "$n" -ge 1 ] && [ -z "$bad" ]; then echo "ok   info --json for all $n bundled scenes"
+else fail "info --json of the bundled scenes ($n): $bad"; fi
+
+# ---- eval --------------------------------------------------------------------------------
+gt_half() { awk -v v="$1" 'BEGIN { exit !(v > 0.5) }'; }
+centre=$("$blot" eval "$sphere" 0 0 0 --json | json_get 'd["value"]')
+if [ -n "$centre" ] && gt_half "$centre"; then echo "ok   eval at the centre is inside ($centre)"
+else fail "eval at the centre: value '$centre', wanted > 0.5"; fi
+far=$("$blot" eval "$sphere" 10 10 10 --json | json_get 'd["value"], d["inside"], d["gradient"]')
+[ "$far" = "0 False [0, 0, 0]" ] && echo "ok   eval far away is 0" || fail "eval far away: '$far', wanted value 0"
+check "eval prints the value" 0 '^value 1 \(inside\)$' -- "$blot" eval "$sphere" 0 0 0
+check "eval far point in text" 0 '^value 0 \(outside\)$' -- "$blot" eval "$sphere" 10 10 10
+check "eval --reference agrees" 0 '^value 1 \(inside\)$' -- "$blot" eval "$sphere" 0 0 0 --reference
+# Negative coordinates are numbers, not options.
+check "eval negative coordinates" 0 '^value 0 \(outside\)$' -- "$blot" eval "$sphere" -3 0 0
+check "eval near the surface" 0 '^value 0\.8' -- "$blot" eval "$sphere" -0.5 0 0
+# The surface of an isolated point of radius 2 is at 0.4542 * 2 (DESIGN.md).
+v=$("$blot" eval "$sphere" 0.9084 0 0 --json | json_get 'd["value"]')
+awk -v v="$v" 'BEGIN { exit !(v > 0.49 && v < 0.51) }' && echo "ok   eval on the surface ($v)" \
+  || fail "eval on the surface: value '$v', wanted 0.5"
+
+# ---- errors ------------------------------------------------------------------------------
+loc='^blot: .*:[0-9]+:[0-9]+: '
+printf '{"format": "blot-scene", "version": 1,\n "root": {"type": "point", "radius": }}\n' >"$tmp/malformed.json"
+check_stderr "malformed scene: located message" "$loc" -- "$blot" info "$tmp/malformed.json"
+check_stderr "malformed scene: exact location" '^blot: .*/malformed\.json:2:38: expected a value' -- "$blot" info "$tmp/malformed.json"
+check_stderr "malformed scene with eval" "$loc" -- "$blot" eval "$tmp/malformed.json" 0 0 0
+printf '{"format": "blot-scene", "version": 1,\n "root": {"type": "point", "radius": -1}}\n' >"$tmp/negative.json"
+check_stderr "negative radius: located message" "${loc}.*radius" -- "$blot" info "$tmp/negative.json"
+printf '{"format": "blot-scene", "version": 1,\n "root": {"type": "sphere"}}\n' >"$tmp/unknown.json"
+check_stderr "unknown node type" "${loc}unknown node type \"sphere\"" -- "$blot" info "$tmp/unknown.json"
+printf '{"format": "blot-scene", "version": 1, "root": {"type": "point"' >"$tmp/truncated.json"
+check_stderr "truncated scene" "${loc}unexpected end of file" -- "$blot" info "$tmp/truncated.json"
+printf 'not json at all\n' >"$tmp/text.json"
+check_stderr "not JSON" "^blot: .*text\.json:1:1: " -- "$blot" info "$tmp/text.json"
+
+check_stderr "missing file: names the file" '^blot: .*does-not-exist\.json' -- "$blot" info "$tmp/does-not-exist.json"
+check_stderr "missing file with eval" 'does-not-exist\.json' -- "$blot" eval "$tmp/does-not-exist.json" 0 0 0
+check_stderr "a directory" '^blot: .*is a directory' -- "$blot" info "$tmp"
+check_stderr "an empty stream" '^blot: /dev/null' -- "$blot" info /dev/null
+# A scene read through a pipe (process substitution).
+check "scene through a pipe" 0 ' 1 nodes ' -- "$blot" info <(cat "$sphere")
+
+check "bad subcommand" nz '.' -- "$blot" frobnicate "$sphere"
+check "no subcommand" nz '.' -- "$blot"
+check "info without a scene" nz '.' -- "$blot" info
+check "eval without coordinates" nz '.' -- "$blot" eval "$sphere"
+check "eval with two coordinates" nz '.' -- "$blot" eval "$sphere" 0 0
+check "eval with a word for a coordinate" nz '.' -- "$blot" eval "$sphere" 0 x 0
+check "eval with a half number" nz '.' -- "$blot" eval "$sphere" 1.5abc 0 0
+check "eval with nan" nz '.' -- "$blot" eval "$sphere" nan 0 0
+check "unknown option" nz '.' -- "$blot" info "$sphere" --frobnicate
+check "--version" 0 '^blot [0-9]+\.[0-9]+' -- "$blot" --version
+
+echo "$fails failure(s)"
 exit $fails

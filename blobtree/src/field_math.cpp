@@ -56,21 +56,33 @@ Box3 fromFrame(const WarpFrame& f, const Box3& fb) {
   return r;
 }
 
-Box3 twistForwardBox(const WarpFrame& f, double /*k*/, const Box3& child) {
-  // A twist moves points around the axis at constant radius and height: the image lies in
-  // the cylinder of the child's largest radius over its axial extent.
+Box3 twistForwardBox(const WarpFrame& f, double k, const Box3& child) {
+  // A twist turns each slice about the axis by k * height. Over the child's axial extent the
+  // angle stays in [k amin, k amax]; the image of the child's (frame-aligned) box is inside
+  // the union of its cross-section turned by every angle in that range, whose box is the box
+  // of the arcs its four corners sweep. A full turn or more gives the enclosing cylinder.
   if (child.isEmpty()) return child;
   Box3 fb = toFrame(f, child);
-  double r = maxRadial(f, child);
+  double t0 = k * fb.lo.z, t1 = k * fb.hi.z;
+  if (t0 > t1) std::swap(t0, t1);
   Box3 out;
-  for (int i = 0; i < 3; ++i) {
-    double ai = f.e2[i];
-    double ext = r * std::sqrt(std::max(0.0, 1 - ai * ai));
-    double c0 = fb.lo.z * ai, c1 = fb.hi.z * ai;
-    out.lo[i] = std::min(c0, c1) - ext;
-    out.hi[i] = std::max(c0, c1) + ext;
+  out.lo.z = fb.lo.z, out.hi.z = fb.hi.z;
+  if (t1 - t0 >= 2 * std::numbers::pi) {
+    double r = maxRadial(f, child);
+    out.lo.x = out.lo.y = -r;
+    out.hi.x = out.hi.y = r;
+    return fromFrame(f, out);
   }
-  return out;
+  for (double x : {fb.lo.x, fb.hi.x})
+    for (double y : {fb.lo.y, fb.hi.y}) {
+      // The corner (x, y) = rho (cos phi, sin phi) sweeps angles phi + [t0, t1].
+      double rho = std::hypot(x, y), phi = std::atan2(y, x);
+      double slo, shi, clo, chi;
+      trigRange(phi + t0, phi + t1, slo, shi, clo, chi);
+      out.lo.x = std::min(out.lo.x, rho * clo), out.hi.x = std::max(out.hi.x, rho * chi);
+      out.lo.y = std::min(out.lo.y, rho * slo), out.hi.y = std::max(out.hi.y, rho * shi);
+    }
+  return fromFrame(f, out);
 }
 
 Box3 taperForwardBox(const WarpFrame& f, double k, const Box3& child) {

@@ -118,12 +118,21 @@ inline void taperInverse(T k, T p0, T p1, T p2, T& q0, T& q1, T& q2, T* J) {
 // Forward map for lo <= y <= hi: the point (y, z) goes to angle theta = k y on the circle of
 // radius 1/k - z about (0, 1/k); beyond the range the map continues rigidly. The inverse picks
 // the region by the two half-planes through the end rays, then inverts that piece.
+// The per-node constants of a bend: its end angles' sines and cosines.
 template <class T>
-inline void bendInverse(T k, T lo, T hi, T p0, T p1, T p2, T& q0, T& q1, T& q2, T* J) {
-  T invk = T(1) / k;
+struct BendConsts {
+  T k = 1, lo = 0, hi = 0, invk = 1, cmax = 1, smax = 0, cmin = 1, smin = 0;
+  BendConsts() = default;
+  BendConsts(T k_, T lo_, T hi_)
+      : k(k_), lo(lo_), hi(hi_), invk(T(1) / k_), cmax(std::cos(k_ * hi_)), smax(std::sin(k_ * hi_)),
+        cmin(std::cos(k_ * lo_)), smin(std::sin(k_ * lo_)) {}
+};
+
+template <class T>
+inline void bendInverse(const BendConsts<T>& b, T p0, T p1, T p2, T& q0, T& q1, T& q2, T* J) {
+  const T k = b.k, lo = b.lo, hi = b.hi, invk = b.invk;
+  const T cmax = b.cmax, smax = b.smax, cmin = b.cmin, smin = b.smin;
   T dY = p1, dZ = p2 - invk;
-  T cmax = std::cos(k * hi), smax = std::sin(k * hi);
-  T cmin = std::cos(k * lo), smin = std::sin(k * lo);
   T upper = dY * cmax + dZ * smax;  // distance past the upper end, in its rigid frame
   T lower = dY * cmin + dZ * smin;  // distance before the lower end (negative = before)
   // A rigid piece owns a point only on the near side of the bend centre (child z < 1/k);
@@ -154,6 +163,11 @@ inline void bendInverse(T k, T lo, T hi, T p0, T p1, T p2, T& q0, T& q1, T& q2, 
     }
   }
   if (J) J[0] = 1, J[1] = 0, J[2] = 0;
+}
+
+template <class T>
+inline void bendInverse(T k, T lo, T hi, T p0, T p1, T p2, T& q0, T& q1, T& q2, T* J) {
+  bendInverse(BendConsts<T>(k, lo, hi), p0, p1, p2, q0, q1, q2, J);
 }
 
 // ---- Boxes through warps (conservative forward images of a child's box) -------------------

@@ -11,7 +11,6 @@ namespace blot::blobtree {
 
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
 // Coordinates and lengths beyond this are rejected: they are typing mistakes, and float
 // evaluation loses all precision there.
 constexpr double kMaxCoord = 1e6;

@@ -37,7 +37,8 @@ struct CNode {
   // Frame: child = F^T warp(F (A p + b)), in double for accuracy of large bend radii.
   double A[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1}, b[3] = {0, 0, 0};
   double F[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
-  double k = 0, wlo = 0, whi = 0;
+  double k = 0;
+  detail::BendConsts<double> bend;
 };
 
 enum class StepKind : std::uint8_t { Exec, Push, Pop };
@@ -71,8 +72,7 @@ struct Workspace::Impl {
   std::vector<Slot> slots;
   std::vector<Frame> frames;
   std::vector<Step> tape;
-  // Binning scratch.
-  std::vector<std::uint32_t> cell, order, start;
+  std::vector<std::uint32_t> start;  // binning scratch
   alignas(64) float bx[kB], by[kB], bz[kB], bv[kB], bgx[kB], bgy[kB], bgz[kB];
 };
 
@@ -163,7 +163,8 @@ class Compiler {
       const Vec3 rows[3] = {w.frame.e0, w.frame.e1, w.frame.e2};
       for (int r = 0; r < 3; ++r)
         for (int k = 0; k < 3; ++k) c.F[r * 3 + k] = rows[r][k];
-      c.k = w.k, c.wlo = w.lo, c.whi = w.hi;
+      c.k = w.k;
+      if (c.warp == Warp::Bend) c.bend = detail::BendConsts<double>(w.k, w.lo, w.hi);
     }
     out_.stats.framePushes++;
     return emit(c, world, {child});
@@ -524,7 +525,7 @@ void runPush(const CNode& n, const Frame& in, Frame& out, std::size_t m) {
     double* J = G ? Jw : nullptr;
     if (n.warp == Warp::Twist) detail::twistInverse(n.k, f0, f1, f2, q0, q1, q2, J);
     else if (n.warp == Warp::Taper) detail::taperInverse(n.k, f0, f1, f2, q0, q1, q2, J);
-    else detail::bendInverse(n.k, n.wlo, n.whi, f0, f1, f2, q0, q1, q2, J);
+    else detail::bendInverse(n.bend, f0, f1, f2, q0, q1, q2, J);
     out.x[i] = float(F[0] * q0 + F[3] * q1 + F[6] * q2);
     out.y[i] = float(F[1] * q0 + F[4] * q1 + F[7] * q2);
     out.z[i] = float(F[2] * q0 + F[5] * q1 + F[8] * q2);
@@ -603,22 +604,139 @@ void runBatch(Workspace::Impl& ws, std::size_t m, bool grad, float* v, float* gx
 
 // ---- Evaluation entry points ---------------------------------------------------------------
 
+namespace {
+
+// Points binned into a grid of cells over the bounding box of the points that lie in the
+// root's box (a counting sort), so that each batch is spatially coherent and prunes well.
+// Cell `total` collects the points outside the root's box, whose field is 0.
+struct Bins {
+  std::uint32_t G[3] = {1, 1, 1}, total = 1;
+  float lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
+  float rootLo[3] = {0, 0, 0}, rootHi[3] = {0, 0, 0};
+  double ext[3] = {1, 1, 1};
+  float invH[3] = {1, 1, 1};
+  std::vector<std::uint32_t> start;  // total + 2 entries: cell c is order[start[c] .. start[c+1])
+  std::vector<std::uint32_t> order;  // point indices in cell order
+  std::vector<std::uint32_t> cell;   // cell of each point
+
+  static constexpr double kPointsPerCell = 192;
+
+  void setup(const CNode& root, const float lo_[3], const float hi_[3], std::size_t inside) {
+    double vol = 1;
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = lo_[a], hi[a] = hi_[a];
+      rootLo[a] = root.lo[a], rootHi[a] = root.hi[a];
+      ext[a] = std::max(double(hi[a]) - double(lo[a]), 1e-6);
+      vol *= ext[a];
+    }
+    double h = std::cbrt(vol / std::max(1.0, double(inside) / kPointsPerCell));
+    for (int a = 0; a < 3; ++a) {
+      G[a] = std::uint32_t(std::clamp(std::ceil(ext[a] / h), 1.0, 32.0));
+      invH[a] = float(G[a] / ext[a]);
+    }
+    total = G[0] * G[1] * G[2];
+  }
+
+  // The cell's box, rounded outwards.
+  BatchBox box(std::uint32_t c) const {
+    const std::uint32_t cix[3] = {c % G[0], (c / G[0]) % G[1], c / (G[0] * G[1])};
+    BatchBox b;
+    for (int a = 0; a < 3; ++a) {
+      double l = lo[a] + ext[a] * cix[a] / G[a], u = lo[a] + ext[a] * (cix[a] + 1) / G[a];
+      b.lo[a] = std::nextafter(float(l), -INFINITY);
+      b.hi[a] = std::nextafter(float(u), INFINITY);
+      // Edge cells also hold the points clamped into them: extend them to the root's box.
+      if (cix[a] == 0) b.lo[a] = std::min(b.lo[a], rootLo[a]);
+      if (cix[a] + 1 == G[a]) b.hi[a] = std::max(b.hi[a], rootHi[a]);
+    }
+    return b;
+  }
+};
+
+// Approximate bounding box of the points in [b, e), from about 4096 of them, clipped to the
+// root's box. Points outside it are clamped into the edge cells, whose boxes reach the root's
+// box, so an approximate box only costs pruning, never correctness.
+void pointBounds(const CNode& root, const PointsSoA& pts, std::size_t b, std::size_t e, float lo[3],
+                 float hi[3]) {
+  const std::size_t stride = std::max<std::size_t>(1, (e - b) / 4096);
+  const float* P[3] = {pts.x, pts.y, pts.z};
+  for (int a = 0; a < 3; ++a) {
+    float l = lo[a], h = hi[a];
+    for (std::size_t i = b; i < e; i += stride) l = std::min(l, P[a][i]), h = std::max(h, P[a][i]);
+    lo[a] = std::max(l, root.lo[a]);
+    hi[a] = std::min(h, root.hi[a]);
+  }
+}
+
+// Cell index of each point in [b, e) (branch-free); `total` marks points outside the root.
+void cellsOf(const Bins& bins, const CNode& root, const PointsSoA& pts, std::size_t b, std::size_t e,
+             std::uint32_t* __restrict cell) {
+  const float* __restrict X = pts.x;
+  const float* __restrict Y = pts.y;
+  const float* __restrict Z = pts.z;
+  const float lx = bins.lo[0], ly = bins.lo[1], lz = bins.lo[2];
+  const float sx = bins.invH[0], sy = bins.invH[1], sz = bins.invH[2];
+  const float mx = float(bins.G[0] - 1), my = float(bins.G[1] - 1), mz = float(bins.G[2] - 1);
+  const std::uint32_t g0 = bins.G[0], g01 = bins.G[0] * bins.G[1], total = bins.total;
+  for (std::size_t i = b; i < e; ++i) {
+    float x = X[i], y = Y[i], z = Z[i];
+    bool in = (x >= root.lo[0]) & (x <= root.hi[0]) & (y >= root.lo[1]) & (y <= root.hi[1]) &
+              (z >= root.lo[2]) & (z <= root.hi[2]);
+    float fx = (x - lx) * sx, fy = (y - ly) * sy, fz = (z - lz) * sz;
+    fx = fx < 0.f ? 0.f : (fx > mx ? mx : fx);
+    fy = fy < 0.f ? 0.f : (fy > my ? my : fy);
+    fz = fz < 0.f ? 0.f : (fz > mz ? mz : fz);
+    std::uint32_t c = std::uint32_t(int(fz)) * g01 + std::uint32_t(int(fy)) * g0 + std::uint32_t(int(fx));
+    cell[i] = in ? c : total;
+  }
+}
+
+void zeroOut(const FieldSoA& out, std::size_t k, bool grad) {
+  out.value[k] = 0;
+  if (grad) out.gx[k] = out.gy[k] = out.gz[k] = 0;
+}
+
+// Evaluates the points of one cell, in batches of kB, with one specialised tape.
+void evaluateCell(const Program::Impl& p, const Bins& bins, std::uint32_t c, const PointsSoA& pts,
+                  const FieldSoA& out, Workspace::Impl& ws) {
+  const bool grad = out.wantsGradient();
+  std::uint32_t b = bins.start[c], e = bins.start[c + 1];
+  if (b == e) return;
+  ws.tape.clear();
+  specialise(p, std::uint32_t(p.root), bins.box(c), ws.tape);
+  for (std::uint32_t s = b; s < e; s += std::uint32_t(kB)) {
+    std::size_t m = std::min<std::size_t>(kB, e - s);
+    for (std::size_t i = 0; i < m; ++i) {
+      std::uint32_t k = bins.order[s + i];
+      ws.frames[0].x[i] = pts.x[k], ws.frames[0].y[i] = pts.y[k], ws.frames[0].z[i] = pts.z[k];
+    }
+    runBatch(ws, m, grad, ws.bv, ws.bgx, ws.bgy, ws.bgz);
+    for (std::size_t i = 0; i < m; ++i) {
+      std::uint32_t k = bins.order[s + i];
+      out.value[k] = ws.bv[i];
+      if (grad) out.gx[k] = ws.bgx[i], out.gy[k] = ws.bgy[i], out.gz[k] = ws.bgz[i];
+    }
+  }
+}
+
+tbb::enumerable_thread_specific<Workspace>& threadWorkspaces() {
+  static tbb::enumerable_thread_specific<Workspace> ws;
+  return ws;
+}
+
+}  // namespace
+
 void Program::evaluate(const PointsSoA& pts, const FieldSoA& out, Workspace& wsOuter) const {
   const Impl& p = *impl_;
   Workspace::Impl& ws = *wsOuter.impl_;
   const bool grad = out.wantsGradient();
   const std::size_t n = pts.n;
   if (n == 0) return;
-  auto zero = [&](std::size_t i) {
-    out.value[i] = 0;
-    if (grad) out.gx[i] = out.gy[i] = out.gz[i] = 0;
-  };
   if (p.root < 0) {
-    for (std::size_t i = 0; i < n; ++i) zero(i);
+    for (std::size_t i = 0; i < n; ++i) zeroOut(out, i, grad);
     return;
   }
   ensureCapacity(p, ws);
-  const CNode& root = p.nodes[std::size_t(p.root)];
 
   // Small inputs: one batch over their own bounding box.
   if (n <= kB) {
@@ -634,103 +752,92 @@ void Program::evaluate(const PointsSoA& pts, const FieldSoA& out, Workspace& wsO
     return;
   }
 
-  // Bin the points that lie in the root's box into a grid of cells of about 192 points
-  // (a counting sort), so that each batch is spatially coherent and prunes well. Points
-  // outside the root's box are 0.
+  const CNode& root = p.nodes[std::size_t(p.root)];
+  thread_local Bins bins;
   float lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
-  std::size_t inside = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    const float q[3] = {pts.x[i], pts.y[i], pts.z[i]};
-    bool in = q[0] >= root.lo[0] && q[0] <= root.hi[0] && q[1] >= root.lo[1] && q[1] <= root.hi[1] &&
-              q[2] >= root.lo[2] && q[2] <= root.hi[2];
-    if (!in) continue;
-    ++inside;
-    for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], q[a]), hi[a] = std::max(hi[a], q[a]);
-  }
-  double ext[3], vol = 1;
-  for (int a = 0; a < 3; ++a) ext[a] = std::max(double(hi[a]) - double(lo[a]), 1e-6), vol *= ext[a];
-  double cells = std::max(1.0, double(inside) / 192.0);
-  double h = std::cbrt(vol / cells);
-  std::uint32_t G[3];
-  for (int a = 0; a < 3; ++a) G[a] = std::uint32_t(std::clamp(std::ceil(ext[a] / h), 1.0, 64.0));
-  const std::uint32_t total = G[0] * G[1] * G[2];
-  const std::uint32_t kOutside = total;
-  float invH[3];
-  for (int a = 0; a < 3; ++a) invH[a] = float(G[a] / ext[a]);
+  pointBounds(root, pts, 0, n, lo, hi);
+  bins.setup(root, lo, hi, n);
+  // Counting sort of the points by cell.
+  bins.cell.resize(n);
+  bins.order.resize(n);
+  bins.start.assign(bins.total + 2, 0);
+  cellsOf(bins, root, pts, 0, n, bins.cell.data());
+  for (std::size_t i = 0; i < n; ++i) bins.start[bins.cell[i] + 1]++;
+  for (std::uint32_t c = 0; c <= bins.total; ++c) bins.start[c + 1] += bins.start[c];
+  std::vector<std::uint32_t>& next = ws.start;
+  next.assign(bins.start.begin(), bins.start.end());
+  for (std::size_t i = 0; i < n; ++i) bins.order[next[bins.cell[i]]++] = std::uint32_t(i);
 
-  ws.cell.resize(n);
-  ws.order.resize(n);
-  ws.start.assign(total + 2, 0);
-  for (std::size_t i = 0; i < n; ++i) {
-    const float q[3] = {pts.x[i], pts.y[i], pts.z[i]};
-    bool in = q[0] >= root.lo[0] && q[0] <= root.hi[0] && q[1] >= root.lo[1] && q[1] <= root.hi[1] &&
-              q[2] >= root.lo[2] && q[2] <= root.hi[2];
-    std::uint32_t c = kOutside;
-    if (in) {
-      std::uint32_t ix[3];
-      for (int a = 0; a < 3; ++a)
-        ix[a] = std::min(G[a] - 1, std::uint32_t(std::max(0.f, (q[a] - lo[a]) * invH[a])));
-      c = (ix[2] * G[1] + ix[1]) * G[0] + ix[0];
-    }
-    ws.cell[i] = c;
-    ws.start[c + 1]++;
-  }
-  for (std::uint32_t c = 0; c <= total; ++c) ws.start[c + 1] += ws.start[c];
-  {
-    // Scatter indices into cell order (start[] is restored afterwards by the shift trick).
-    for (std::size_t i = 0; i < n; ++i) ws.order[ws.start[ws.cell[i]]++] = std::uint32_t(i);
-    for (std::uint32_t c = total + 1; c > 0; --c) ws.start[c] = ws.start[c - 1];
-    ws.start[0] = 0;
-  }
-  for (std::uint32_t i = ws.start[kOutside]; i < ws.start[kOutside + 1]; ++i) zero(ws.order[i]);
-
-  for (std::uint32_t c = 0; c < total; ++c) {
-    std::uint32_t b = ws.start[c], e = ws.start[c + 1];
-    if (b == e) continue;
-    // The cell's box, rounded outwards.
-    std::uint32_t ix = c % G[0], iy = (c / G[0]) % G[1], iz = c / (G[0] * G[1]);
-    const std::uint32_t cix[3] = {ix, iy, iz};
-    BatchBox box;
-    for (int a = 0; a < 3; ++a) {
-      double l = lo[a] + ext[a] * cix[a] / G[a], u = lo[a] + ext[a] * (cix[a] + 1) / G[a];
-      box.lo[a] = std::nextafter(float(l), -INFINITY);
-      box.hi[a] = std::nextafter(float(u), INFINITY);
-      if (cix[a] == 0) box.lo[a] = std::min(box.lo[a], lo[a]);
-      if (cix[a] + 1 == G[a]) box.hi[a] = std::max(box.hi[a], hi[a]);
-    }
-    ws.tape.clear();
-    specialise(p, std::uint32_t(p.root), box, ws.tape);
-    for (std::uint32_t s = b; s < e; s += std::uint32_t(kB)) {
-      std::size_t m = std::min<std::size_t>(kB, e - s);
-      for (std::size_t i = 0; i < m; ++i) {
-        std::uint32_t k = ws.order[s + i];
-        ws.frames[0].x[i] = pts.x[k], ws.frames[0].y[i] = pts.y[k], ws.frames[0].z[i] = pts.z[k];
-      }
-      runBatch(ws, m, grad, ws.bv, ws.bgx, ws.bgy, ws.bgz);
-      for (std::size_t i = 0; i < m; ++i) {
-        std::uint32_t k = ws.order[s + i];
-        out.value[k] = ws.bv[i];
-        if (grad) out.gx[k] = ws.bgx[i], out.gy[k] = ws.bgy[i], out.gz[k] = ws.bgz[i];
-      }
-    }
-  }
+  for (std::uint32_t i = bins.start[bins.total]; i < bins.start[bins.total + 1]; ++i) zeroOut(out, bins.order[i], grad);
+  for (std::uint32_t c = 0; c < bins.total; ++c) evaluateCell(p, bins, c, pts, out, ws);
 }
 
 void Program::evaluateParallel(const PointsSoA& pts, const FieldSoA& out) const {
-  // Fixed chunks, so that the binning (and hence every result) is independent of the number
-  // of threads; each thread keeps its own workspace.
-  constexpr std::size_t kChunk = 1 << 16;
-  static tbb::enumerable_thread_specific<Workspace> workspaces;
-  std::size_t chunks = (pts.n + kChunk - 1) / kChunk;
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, chunks, 1), [&](const tbb::blocked_range<std::size_t>& r) {
-    Workspace& ws = workspaces.local();
-    for (std::size_t c = r.begin(); c != r.end(); ++c) {
-      std::size_t b = c * kChunk, e = std::min(pts.n, b + kChunk);
-      PointsSoA sub{pts.x + b, pts.y + b, pts.z + b, e - b};
-      FieldSoA o{out.value + b, out.gx ? out.gx + b : nullptr, out.gy ? out.gy + b : nullptr,
-                 out.gz ? out.gz + b : nullptr};
-      evaluate(sub, o, ws);
+  const Impl& p = *impl_;
+  const std::size_t n = pts.n;
+  const bool grad = out.wantsGradient();
+  if (n <= 4 * kB || p.root < 0) {
+    evaluate(pts, out, threadWorkspaces().local());
+    return;
+  }
+  const CNode& root = p.nodes[std::size_t(p.root)];
+  // The same binning as evaluate(), built in parallel over a fixed number of chunks (so the
+  // work split, though not the results, which are exact regardless, is thread-independent).
+  constexpr std::size_t kChunks = 16;
+  const std::size_t chunk = (n + kChunks - 1) / kChunks;
+  auto chunkRange = [&](std::size_t k) { return std::pair{k * chunk, std::min(n, (k + 1) * chunk)}; };
+
+  float clo[kChunks][3], chi[kChunks][3];
+  tbb::parallel_for(std::size_t(0), kChunks, [&](std::size_t k) {
+    for (int a = 0; a < 3; ++a) clo[k][a] = INFINITY, chi[k][a] = -INFINITY;
+    auto [b, e] = chunkRange(k);
+    pointBounds(root, pts, b, e, clo[k], chi[k]);
+  });
+  float lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+  for (std::size_t k = 0; k < kChunks; ++k)
+    for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], clo[k][a]), hi[a] = std::max(hi[a], chi[k][a]);
+  const std::size_t inside = n;  // an estimate is enough to size the cells
+  // Thread-local storage reused across calls; the lambdas below must use these references
+  // (a lambda does not capture a thread_local: on a worker it would name the worker's own).
+  thread_local Bins tlBins;
+  thread_local std::vector<std::uint32_t> tlHist;
+  Bins& bins = tlBins;
+  std::vector<std::uint32_t>& hist = tlHist;
+  bins.setup(root, lo, hi, inside);
+  const std::uint32_t cells = bins.total + 1;
+  bins.cell.resize(n);
+  bins.order.resize(n);
+  hist.assign(kChunks * cells, 0);
+  // Cell of every point and per-chunk histograms.
+  tbb::parallel_for(std::size_t(0), kChunks, [&](std::size_t k) {
+    auto [b, e] = chunkRange(k);
+    std::uint32_t* h = hist.data() + k * cells;
+    cellsOf(bins, root, pts, b, e, bins.cell.data());
+    for (std::size_t i = b; i < e; ++i) h[bins.cell[i]]++;
+  });
+  // Exclusive prefix over (cell, chunk): each chunk writes its points of a cell after the
+  // earlier chunks' points of that cell.
+  bins.start.assign(cells + 1, 0);
+  std::uint32_t run = 0;
+  for (std::uint32_t c = 0; c < cells; ++c) {
+    bins.start[c] = run;
+    for (std::size_t k = 0; k < kChunks; ++k) {
+      std::uint32_t cnt = hist[k * cells + c];
+      hist[k * cells + c] = run;
+      run += cnt;
     }
+  }
+  bins.start[cells] = run;
+  tbb::parallel_for(std::size_t(0), kChunks, [&](std::size_t k) {
+    auto [b, e] = chunkRange(k);
+    std::uint32_t* h = hist.data() + k * cells;
+    for (std::size_t i = b; i < e; ++i) bins.order[h[bins.cell[i]]++] = std::uint32_t(i);
+  });
+  for (std::uint32_t i = bins.start[bins.total]; i < bins.start[bins.total + 1]; ++i) zeroOut(out, bins.order[i], grad);
+  tbb::parallel_for(tbb::blocked_range<std::uint32_t>(0, bins.total, 16), [&](const tbb::blocked_range<std::uint32_t>& r) {
+    Workspace& w = threadWorkspaces().local();
+    ensureCapacity(p, *w.impl_);
+    for (std::uint32_t c = r.begin(); c != r.end(); ++c) evaluateCell(p, bins, c, pts, out, *w.impl_);
   });
 }
 

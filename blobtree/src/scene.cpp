@@ -72,6 +72,9 @@ class Reader {
   std::string file_;
 };
 
+// Ids are written as JSON numbers (doubles), exact up to 2^53.
+constexpr double kMaxFileId = 9007199254740992.0;
+
 // A parsed node before ids are final: explicit ids are kept, the rest assigned afterwards.
 struct Pending {
   Node node;
@@ -174,10 +177,8 @@ Pending readNode(const Reader& r, const Value& v, int depth) {
   if (const Value* x = v.find("name")) n.name = r.str(*x, "name");
   if (const Value* x = v.find("id")) {
     double id = r.number(*x, "id");
-    // At most 2^52, so that ids allocated after the largest one stay below 2^53 and are
-    // still written exactly (JSON numbers are doubles).
-    if (!(id >= 1 && id <= 4503599627370496.0 && std::floor(id) == id))
-      r.fail(*x, "id must be a positive integer (at most 2^52)");
+    if (!(id >= 1 && id <= kMaxFileId && std::floor(id) == id))
+      r.fail(*x, "id must be a positive integer (at most 2^53)");
     n.id = NodeId(id);
   }
   if (const Value* x = v.find("transform")) n.transform = readTransform(r, *x);
@@ -211,10 +212,18 @@ Pending readNode(const Reader& r, const Value& v, int depth) {
   return out;
 }
 
-void collectIds(const Reader& r, const Pending& p, std::set<NodeId>& ids) {
-  if (p.node.id != kNoNode && !ids.insert(p.node.id).second)
+void collectIds(const Reader& r, const Pending& p, std::set<NodeId>& ids, std::size_t& missing) {
+  if (p.node.id == kNoNode) ++missing;
+  else if (!ids.insert(p.node.id).second)
     r.fail(*p.where->find("id"), "duplicate node id " + std::to_string(p.node.id));
-  for (const auto& c : p.children) collectIds(r, c, ids);
+  for (const auto& c : p.children) collectIds(r, c, ids, missing);
+}
+
+const Pending* findId(const Pending& p, NodeId id) {
+  if (p.node.id == id) return &p;
+  for (const auto& c : p.children)
+    if (const Pending* f = findId(c, id)) return f;
+  return nullptr;
 }
 
 NodeId flatten(Pending& p, Tree& tree) {
@@ -355,7 +364,13 @@ Scene parseScene(std::string_view text, const std::string& file) {
   const Value& rootV = r.require(doc, "root", "the scene");
   Pending root = readNode(r, rootV, 1);
   std::set<NodeId> ids;
-  collectIds(r, root, ids);
+  std::size_t missing = 0;
+  collectIds(r, root, ids, missing);
+  // Fresh ids follow the largest explicit one; they too must be written exactly.
+  if (missing > 0 && !ids.empty() && *ids.rbegin() + missing > NodeId(kMaxFileId))
+    r.fail(*findId(root, *ids.rbegin())->where->find("id"),
+           "id " + std::to_string(*ids.rbegin()) + " leaves no room for the ids of the " +
+               std::to_string(missing) + " nodes without one (ids go up to 2^53); use smaller ids");
   reserveAll(root, scene.tree);
   scene.tree.setRoot(flatten(root, scene.tree));
   scene.tree.relink();

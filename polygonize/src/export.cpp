@@ -1,0 +1,466 @@
+#include "blot/polygonize/export.h"
+
+#include <algorithm>
+#include <array>
+#include <bit>
+#include <cctype>
+#include <charconv>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <string_view>
+
+#include "blot/blobtree/error.h"
+#include "blot/blobtree/json.h"
+#include "blot/blobtree/scene.h"
+
+namespace blot::polygonize {
+
+namespace {
+
+// ---- Checks and conversions shared by the encoders ------------------------------------------
+
+bool finite(const Vec3f& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
+
+// The mesh invariants every encoder relies on; a broken mesh must not become a broken file.
+void checkMesh(const Mesh& mesh) {
+  const std::size_t n = mesh.positions.size();
+  if (!mesh.normals.empty() && mesh.normals.size() != n)
+    throw Error("cannot export the mesh: " + std::to_string(mesh.normals.size()) + " normals for " +
+                std::to_string(n) + " vertices (need none or one per vertex)");
+  if (!mesh.colors.empty() && mesh.colors.size() != n)
+    throw Error("cannot export the mesh: " + std::to_string(mesh.colors.size()) + " colours for " +
+                std::to_string(n) + " vertices (need none or one per vertex)");
+  if (n > std::numeric_limits<std::uint32_t>::max())
+    throw Error("cannot export the mesh: more than 2^32 vertices");
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!finite(mesh.positions[i]))
+      throw Error("cannot export the mesh: vertex " + std::to_string(i) + " has a non-finite position");
+    if (!mesh.normals.empty() && !finite(mesh.normals[i]))
+      throw Error("cannot export the mesh: vertex " + std::to_string(i) + " has a non-finite normal");
+    if (!mesh.colors.empty() && !finite(mesh.colors[i]))
+      throw Error("cannot export the mesh: vertex " + std::to_string(i) + " has a non-finite colour");
+  }
+  for (std::size_t t = 0; t < mesh.triangles.size(); ++t)
+    for (std::uint32_t v : mesh.triangles[t])
+      if (v >= n)
+        throw Error("cannot export the mesh: triangle " + std::to_string(t) + " uses vertex " +
+                    std::to_string(v) + " of " + std::to_string(n));
+}
+
+// Normals are unit by the Mesh contract, and glTF validators reject ones that are not. A
+// normal whose length is off by more than float rounding is renormalised; a zero one (a
+// vanishing field gradient) becomes the area-weighted normal of the triangles around its
+// vertex, or +z for a vertex no triangle uses. Unit normals are kept bit for bit.
+bool unitLength(const Vec3f& n) {
+  double l2 = double(n.x) * n.x + double(n.y) * n.y + double(n.z) * n.z;
+  return std::abs(l2 - 1) <= 2e-5;
+}
+
+Vec3f normalizedOr(double x, double y, double z, Vec3f fallback) {
+  double len = std::sqrt(x * x + y * y + z * z);
+  if (!(len > 0) || !std::isfinite(len)) return fallback;
+  return {float(x / len), float(y / len), float(z / len)};
+}
+
+Mesh withUnitNormals(const Mesh& mesh) {
+  Mesh m = mesh;
+  std::vector<std::array<double, 3>> faceSum;  // filled on the first zero normal
+  for (std::size_t i = 0; i < m.normals.size(); ++i) {
+    Vec3f& n = m.normals[i];
+    if (unitLength(n)) continue;
+    constexpr Vec3f kUnset{0, 0, 0};
+    n = normalizedOr(n.x, n.y, n.z, kUnset);
+    if (!(n == kUnset)) continue;
+    if (faceSum.empty()) {
+      // Twice the area times the unit normal of each triangle, summed at its corners.
+      faceSum.assign(m.positions.size(), {0, 0, 0});
+      for (const auto& t : m.triangles) {
+        const Vec3f &a = m.positions[t[0]], &b = m.positions[t[1]], &c = m.positions[t[2]];
+        double ux = double(b.x) - a.x, uy = double(b.y) - a.y, uz = double(b.z) - a.z;
+        double vx = double(c.x) - a.x, vy = double(c.y) - a.y, vz = double(c.z) - a.z;
+        std::array<double, 3> cross{uy * vz - uz * vy, uz * vx - ux * vz, ux * vy - uy * vx};
+        for (std::uint32_t v : t)
+          for (int k = 0; k < 3; ++k) faceSum[v][std::size_t(k)] += cross[std::size_t(k)];
+      }
+    }
+    n = normalizedOr(faceSum[i][0], faceSum[i][1], faceSum[i][2], Vec3f{0, 0, 1});
+  }
+  return m;
+}
+
+float clamp01(float c) { return std::clamp(c, 0.0f, 1.0f); }
+
+// The sRGB transfer function (IEC 61966-2-1) of a linear value in [0, 1].
+float linearToSrgb(float linear) {
+  double c = clamp01(linear);
+  double s = c <= 0.0031308 ? 12.92 * c : 1.055 * std::pow(c, 1.0 / 2.4) - 0.055;
+  return float(std::clamp(s, 0.0, 1.0));
+}
+
+std::uint8_t linearToSrgb8(float linear) {
+  return std::uint8_t(std::lround(double(linearToSrgb(linear)) * 255.0));
+}
+
+// Little-endian binary output, independent of the host's byte order.
+void putU8(std::string& out, std::uint8_t v) { out.push_back(char(v)); }
+void putU16(std::string& out, std::uint16_t v) {
+  out.push_back(char(v & 0xFFu));
+  out.push_back(char(v >> 8));
+}
+void putU32(std::string& out, std::uint32_t v) {
+  for (int shift = 0; shift < 32; shift += 8) out.push_back(char((v >> shift) & 0xFFu));
+}
+void putF32(std::string& out, float v) { putU32(out, std::bit_cast<std::uint32_t>(v)); }
+void putVec3(std::string& out, const Vec3f& v) {
+  putF32(out, v.x);
+  putF32(out, v.y);
+  putF32(out, v.z);
+}
+
+// The shortest decimal text that reads back as exactly `v` (at most 9 significant digits, like
+// %.9g, but locale-independent and without trailing noise: 0.1f prints as "0.1").
+void putText(std::string& out, float v) {
+  char buf[32];
+  auto r = std::to_chars(buf, buf + sizeof buf, v);
+  out.append(buf, r.ptr);
+}
+void putText(std::string& out, std::uint64_t v) {
+  char buf[32];
+  auto r = std::to_chars(buf, buf + sizeof buf, v);
+  out.append(buf, r.ptr);
+}
+
+// ---- Wavefront OBJ --------------------------------------------------------------------------
+// Layout (Wavefront "Object Files (.obj)", Advanced Visualizer manual, Appendix B1):
+//   # comment lines
+//   v x y z [r g b]     one per vertex; the colour triple is the de-facto extension read by
+//                       MeshLab, Blender and Open3D, in sRGB [0, 1]
+//   vn nx ny nz         one per vertex when the mesh has normals
+//   f a//a b//b c//c    1-based indices, counter-clockwise seen from outside ("f a b c"
+//                       without normals)
+std::string encodeObj(const Mesh& mesh) {
+  std::string out;
+  out.reserve(64 + mesh.positions.size() * 80 + mesh.triangles.size() * 40);
+  out += "# Blot mesh: ";
+  putText(out, std::uint64_t(mesh.positions.size()));
+  out += " vertices, ";
+  putText(out, std::uint64_t(mesh.triangles.size()));
+  out += " triangles\n";
+  if (!mesh.colors.empty()) out += "# vertex colours: v x y z r g b, sRGB in [0, 1]\n";
+  const bool colors = !mesh.colors.empty();
+  for (std::size_t i = 0; i < mesh.positions.size(); ++i) {
+    const Vec3f& p = mesh.positions[i];
+    out += "v ";
+    putText(out, p.x);
+    out += ' ';
+    putText(out, p.y);
+    out += ' ';
+    putText(out, p.z);
+    if (colors) {
+      const Vec3f& c = mesh.colors[i];
+      for (float channel : {c.x, c.y, c.z}) {
+        out += ' ';
+        putText(out, linearToSrgb(channel));
+      }
+    }
+    out += '\n';
+  }
+  for (const Vec3f& n : mesh.normals) {
+    out += "vn ";
+    putText(out, n.x);
+    out += ' ';
+    putText(out, n.y);
+    out += ' ';
+    putText(out, n.z);
+    out += '\n';
+  }
+  const bool normals = !mesh.normals.empty();
+  for (const auto& t : mesh.triangles) {
+    out += 'f';
+    for (std::uint32_t v : t) {
+      out += ' ';
+      putText(out, std::uint64_t(v) + 1);
+      if (normals) {
+        out += "//";
+        putText(out, std::uint64_t(v) + 1);
+      }
+    }
+    out += '\n';
+  }
+  return out;
+}
+
+// ---- PLY ------------------------------------------------------------------------------------
+// Layout (Greg Turk, "The PLY Polygon File Format", 1994; binary as written by the Stanford
+// 3D Scanning Repository tools): an ASCII header ending in "end_header\n", then for each
+// vertex its properties in header order, then for each face a uchar count (3) and three uint
+// indices, all little-endian:
+//   ply / format binary_little_endian 1.0 / comment ...
+//   element vertex N: float x y z [float nx ny nz] [uchar red green blue]   (colours sRGB)
+//   element face M: property list uchar uint vertex_indices
+std::string encodePly(const Mesh& mesh) {
+  const bool normals = !mesh.normals.empty(), colors = !mesh.colors.empty();
+  std::string out = "ply\nformat binary_little_endian 1.0\ncomment Blot mesh\nelement vertex ";
+  putText(out, std::uint64_t(mesh.positions.size()));
+  out += "\nproperty float x\nproperty float y\nproperty float z\n";
+  if (normals) out += "property float nx\nproperty float ny\nproperty float nz\n";
+  if (colors) out += "property uchar red\nproperty uchar green\nproperty uchar blue\n";
+  out += "element face ";
+  putText(out, std::uint64_t(mesh.triangles.size()));
+  out += "\nproperty list uchar uint vertex_indices\nend_header\n";
+
+  const std::size_t vertexBytes = 12 + (normals ? 12 : 0) + (colors ? 3 : 0);
+  out.reserve(out.size() + mesh.positions.size() * vertexBytes + mesh.triangles.size() * 13);
+  for (std::size_t i = 0; i < mesh.positions.size(); ++i) {
+    putVec3(out, mesh.positions[i]);
+    if (normals) putVec3(out, mesh.normals[i]);
+    if (colors) {
+      const Vec3f& c = mesh.colors[i];
+      putU8(out, linearToSrgb8(c.x));
+      putU8(out, linearToSrgb8(c.y));
+      putU8(out, linearToSrgb8(c.z));
+    }
+  }
+  for (const auto& t : mesh.triangles) {
+    putU8(out, 3);
+    for (std::uint32_t v : t) putU32(out, v);
+  }
+  return out;
+}
+
+// ---- STL ------------------------------------------------------------------------------------
+// Layout (3D Systems, "StereoLithography Interface Specification", 1989, binary form), all
+// little-endian:
+//   80-byte header (must not begin with "solid", which marks the ASCII form)
+//   uint32 triangle count
+//   per triangle: float normal[3], float v1[3], v2[3], v3[3] (counter-clockwise seen from
+//   outside, the normal pointing outwards), uint16 attribute byte count (0)
+Vec3f facetNormal(const Vec3f& a, const Vec3f& b, const Vec3f& c) {
+  double ux = double(b.x) - a.x, uy = double(b.y) - a.y, uz = double(b.z) - a.z;
+  double vx = double(c.x) - a.x, vy = double(c.y) - a.y, vz = double(c.z) - a.z;
+  double nx = uy * vz - uz * vy, ny = uz * vx - ux * vz, nz = ux * vy - uy * vx;
+  double len = std::sqrt(nx * nx + ny * ny + nz * nz);
+  if (!(len > 0) || !std::isfinite(len)) return {};  // degenerate: the zero normal
+  return {float(nx / len), float(ny / len), float(nz / len)};
+}
+
+std::string encodeStl(const Mesh& mesh) {
+  if (mesh.triangles.size() > std::numeric_limits<std::uint32_t>::max())
+    throw Error("cannot export the mesh as STL: more than 2^32 triangles");
+  std::string out;
+  out.reserve(84 + mesh.triangles.size() * 50);
+  std::string header = "Blot binary STL";
+  header.resize(80, '\0');
+  out += header;
+  putU32(out, std::uint32_t(mesh.triangles.size()));
+  for (const auto& t : mesh.triangles) {
+    const Vec3f& a = mesh.positions[t[0]];
+    const Vec3f& b = mesh.positions[t[1]];
+    const Vec3f& c = mesh.positions[t[2]];
+    putVec3(out, facetNormal(a, b, c));
+    putVec3(out, a);
+    putVec3(out, b);
+    putVec3(out, c);
+    putU16(out, 0);
+  }
+  return out;
+}
+
+// ---- glTF 2.0 binary (GLB) ------------------------------------------------------------------
+// Layout (Khronos, "glTF 2.0 Specification", section 4.4 "Binary glTF Layout"), little-endian:
+//   header: uint32 magic "glTF", uint32 version 2, uint32 total length
+//   chunk 0: uint32 length, uint32 type "JSON", UTF-8 JSON padded with spaces to 4 bytes
+//   chunk 1: uint32 length, uint32 type "BIN\0", the buffer padded with zeros to 4 bytes
+// The BIN chunk holds, tightly packed and each 4-byte aligned: positions (VEC3 float),
+// normals (VEC3 float), colours (VEC3 float, linear, section 3.7.2.1 "COLOR_n") and indices
+// (SCALAR uint32). One bufferView per attribute (target 34962 ARRAY_BUFFER, 34963
+// ELEMENT_ARRAY_BUFFER for the indices), one accessor per bufferView, one primitive (mode 4,
+// triangles, counter-clockwise front faces as glTF requires), one mesh, one node, one scene.
+constexpr std::uint32_t kGlbMagic = 0x46546C67;      // "glTF"
+constexpr std::uint32_t kChunkJson = 0x4E4F534A;     // "JSON"
+constexpr std::uint32_t kChunkBin = 0x004E4942;      // "BIN\0"
+constexpr int kFloat = 5126, kUnsignedInt = 5125;    // accessor componentType
+constexpr int kArrayBuffer = 34962, kElementArrayBuffer = 34963;
+constexpr int kTriangles = 4;
+
+json::Value number(double v) { return json::Value::makeNumber(v); }
+
+json::Value vec3Array(const Vec3f& v) {
+  json::Value a = json::Value::makeArray();
+  a.push(number(v.x));
+  a.push(number(v.y));
+  a.push(number(v.z));
+  return a;
+}
+
+std::string encodeGlb(const Mesh& mesh) {
+  using json::Value;
+  Value doc = Value::makeObject();
+  Value asset = Value::makeObject();
+  asset.set("version", Value::makeString("2.0"));
+  asset.set("generator", Value::makeString("Blot"));
+  doc.set("asset", std::move(asset));
+  // Without triangles there is nothing to draw and glTF allows no empty accessor, so the file
+  // is just the default scene, empty (the validator reports no issue for it; an empty node
+  // would draw an info message, an empty "nodes" array an error).
+  const bool hasMesh = !mesh.triangles.empty();
+  doc.set("scene", number(0));
+  Value scene = Value::makeObject();
+  if (hasMesh) scene.set("nodes", Value::makeArray()).push(number(0));
+  doc.set("scenes", Value::makeArray()).push(std::move(scene));
+
+  std::string bin;
+  if (hasMesh) {
+    const std::size_t n = mesh.positions.size();
+    Value views = Value::makeArray(), accessors = Value::makeArray();
+    Value attributes = Value::makeObject();
+    // Appends one tightly packed bufferView and the accessor that reads all of it.
+    auto addView = [&](std::size_t begin, int target) {
+      Value view = Value::makeObject();
+      view.set("buffer", number(0));
+      view.set("byteOffset", number(double(begin)));
+      view.set("byteLength", number(double(bin.size() - begin)));
+      view.set("target", number(target));
+      views.push(std::move(view));
+      return double(views.array.size() - 1);
+    };
+    auto addVec3 = [&](const char* semantic, const std::vector<Vec3f>& data, bool clamp,
+                       bool bounds) {
+      const std::size_t begin = bin.size();
+      Vec3f lo = data[0], hi = data[0];
+      for (Vec3f v : data) {
+        if (clamp) v = {clamp01(v.x), clamp01(v.y), clamp01(v.z)};
+        putVec3(bin, v);
+        lo = {std::min(lo.x, v.x), std::min(lo.y, v.y), std::min(lo.z, v.z)};
+        hi = {std::max(hi.x, v.x), std::max(hi.y, v.y), std::max(hi.z, v.z)};
+      }
+      Value accessor = Value::makeObject();
+      accessor.set("bufferView", number(addView(begin, kArrayBuffer)));
+      accessor.set("componentType", number(kFloat));
+      accessor.set("count", number(double(data.size())));
+      accessor.set("type", Value::makeString("VEC3"));
+      if (bounds) {  // required for POSITION (glTF 2.0 section 3.7.2.1)
+        accessor.set("min", vec3Array(lo));
+        accessor.set("max", vec3Array(hi));
+      }
+      accessors.push(std::move(accessor));
+      attributes.set(semantic, number(double(accessors.array.size() - 1)));
+    };
+    bin.reserve(n * 36 + mesh.triangles.size() * 12);
+    addVec3("POSITION", mesh.positions, false, true);
+    if (!mesh.normals.empty()) addVec3("NORMAL", mesh.normals, false, false);
+    if (!mesh.colors.empty()) addVec3("COLOR_0", mesh.colors, true, false);
+
+    const std::size_t indexBegin = bin.size();
+    for (const auto& t : mesh.triangles)
+      for (std::uint32_t v : t) putU32(bin, v);
+    Value indices = Value::makeObject();
+    indices.set("bufferView", number(addView(indexBegin, kElementArrayBuffer)));
+    indices.set("componentType", number(kUnsignedInt));
+    indices.set("count", number(double(mesh.triangles.size() * 3)));
+    indices.set("type", Value::makeString("SCALAR"));
+    accessors.push(std::move(indices));
+
+    Value primitive = Value::makeObject();
+    primitive.set("attributes", std::move(attributes));
+    primitive.set("indices", number(double(accessors.array.size() - 1)));
+    primitive.set("mode", number(kTriangles));
+    Value gltfMesh = Value::makeObject();
+    gltfMesh.set("name", Value::makeString("blot"));
+    gltfMesh.set("primitives", Value::makeArray()).push(std::move(primitive));
+    Value node = Value::makeObject();
+    node.set("name", Value::makeString("blot"));
+    node.set("mesh", number(0));
+    doc.set("nodes", Value::makeArray()).push(std::move(node));
+
+    doc.set("meshes", Value::makeArray()).push(std::move(gltfMesh));
+    doc.set("accessors", std::move(accessors));
+    doc.set("bufferViews", std::move(views));
+    Value buffer = Value::makeObject();
+    buffer.set("byteLength", number(double(bin.size())));
+    doc.set("buffers", Value::makeArray()).push(std::move(buffer));
+  }
+
+  // Chunks: JSON padded with spaces, BIN with zeros, each to a multiple of 4 bytes.
+  std::string text = json::write(doc);
+  text.resize((text.size() + 3) & ~std::size_t(3), ' ');
+  bin.resize((bin.size() + 3) & ~std::size_t(3), '\0');
+  const std::size_t total = 12 + 8 + text.size() + (bin.empty() ? 0 : 8 + bin.size());
+  if (total > std::numeric_limits<std::uint32_t>::max())
+    throw Error("cannot export the mesh as GLB: the file would exceed 4 GiB");
+
+  std::string out;
+  out.reserve(total);
+  putU32(out, kGlbMagic);
+  putU32(out, 2);
+  putU32(out, std::uint32_t(total));
+  putU32(out, std::uint32_t(text.size()));
+  putU32(out, kChunkJson);
+  out += text;
+  if (!bin.empty()) {
+    putU32(out, std::uint32_t(bin.size()));
+    putU32(out, kChunkBin);
+    out += bin;
+  }
+  return out;
+}
+
+}  // namespace
+
+std::optional<MeshFormat> meshFormatFromPath(const std::string& path) {
+  // The extension is what follows the last dot of the last path component.
+  const std::size_t slash = path.find_last_of('/');
+  const std::size_t dot = path.find_last_of('.');
+  if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return std::nullopt;
+  std::string ext = path.substr(dot + 1);
+  for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+  if (ext == "obj") return MeshFormat::Obj;
+  if (ext == "ply") return MeshFormat::Ply;
+  if (ext == "stl") return MeshFormat::Stl;
+  if (ext == "glb") return MeshFormat::Glb;
+  return std::nullopt;
+}
+
+const char* meshFormatExtension(MeshFormat format) {
+  switch (format) {
+    case MeshFormat::Obj: return "obj";
+    case MeshFormat::Ply: return "ply";
+    case MeshFormat::Stl: return "stl";
+    case MeshFormat::Glb: return "glb";
+  }
+  return "";
+}
+
+std::string encodeMesh(const Mesh& mesh, MeshFormat format) {
+  checkMesh(mesh);
+  // A copy only when some normal needs repair.
+  Mesh repaired;
+  const Mesh* m = &mesh;
+  if (!std::all_of(mesh.normals.begin(), mesh.normals.end(), unitLength)) {
+    repaired = withUnitNormals(mesh);
+    m = &repaired;
+  }
+  switch (format) {
+    case MeshFormat::Obj: return encodeObj(*m);
+    case MeshFormat::Ply: return encodePly(*m);
+    case MeshFormat::Stl: return encodeStl(*m);
+    case MeshFormat::Glb: return encodeGlb(*m);
+  }
+  throw Error("unknown mesh format");
+}
+
+void writeMesh(const Mesh& mesh, const std::string& path) {
+  std::optional<MeshFormat> format = meshFormatFromPath(path);
+  if (!format)
+    throw Error("unknown mesh file extension; use .obj, .ply, .stl or .glb", FileLoc{path});
+  std::string bytes;
+  try {
+    bytes = encodeMesh(mesh, *format);
+  } catch (const Error& e) {
+    throw Error(e.message(), FileLoc{path});  // say which output failed
+  }
+  blobtree::writeFileAtomic(path, bytes);
+}
+
+}  // namespace blot::polygonize
