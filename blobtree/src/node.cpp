@@ -5,6 +5,7 @@
 #include <numbers>
 
 #include "blot/blobtree/error.h"
+#include "blot/blobtree/json.h"
 #include "field_math.h"
 
 namespace blot::blobtree {
@@ -113,11 +114,7 @@ const std::map<NodeType, std::vector<ParamSpec>>& specs() {
   throw Error(who + ": " + what);
 }
 
-std::string fmt(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%g", v);
-  return buf;
-}
+std::string fmt(double v) { return json::formatNumber(v); }
 
 void checkNumber(const Node& n, const char* key, double v, double lo, double hi, bool loOpen,
                  bool hiOpen) {
@@ -441,10 +438,22 @@ double Tree::lipschitz(NodeId id) const {
     case NodeType::Ring:
     case NodeType::Polyline: L = kernelLipschitz(n.kernel) / n.radius; break;
     case NodeType::Blend:
-    case NodeType::Ricci:
+    case NodeType::Ricci: {
       // Sum: sum of the bounds. Ricci: an l_n norm of the children, bounded by the l_1 sum.
-      for (NodeId c : n.children) L += lipschitz(c);
+      // Only the children whose support contains a point change the sum near it, and those
+      // supports' boxes all overlap the box of any one of them; so the bound is the largest,
+      // over children i, of the sum of L_j over the children j whose boxes meet i's.
+      std::vector<Box3> boxes;
+      std::vector<double> Ls;
+      for (NodeId c : n.children) boxes.push_back(bounds(c)), Ls.push_back(lipschitz(c));
+      for (std::size_t i = 0; i < boxes.size(); ++i) {
+        double sum = 0;
+        for (std::size_t j = 0; j < boxes.size(); ++j)
+          if (i == j || boxes[i].overlaps(boxes[j])) sum += Ls[j];
+        L = std::max(L, sum);
+      }
       break;
+    }
     case NodeType::Union:
     case NodeType::Intersection:
     case NodeType::Difference:

@@ -264,6 +264,9 @@ Camera readCamera(const Reader& r, const Value& v) {
     c.height = r.number(*x, "camera.height");
     if (!(c.height > 0)) r.fail(*x, "camera.height must be positive");
   }
+  for (const Vec3* p : {&c.eye, &c.target, &c.up})
+    for (int i = 0; i < 3; ++i)
+      if (std::abs((*p)[i]) > 1e6) r.fail(v, "camera coordinates must be within [-1e6, 1e6]");
   if (length(c.eye - c.target) <= 0) r.fail(v, "camera.eye and camera.target must differ");
   if (length(cross(c.up, c.target - c.eye)) <= 1e-12 * length(c.eye - c.target))
     r.fail(v, "camera.up must not be parallel to the view direction (or zero)");
@@ -335,6 +338,8 @@ Value nodeJson(const Tree& tree, NodeId id) {
 }  // namespace
 
 Scene parseScene(std::string_view text, const std::string& file) {
+  // A UTF-8 byte-order mark (some editors write one) is not part of the JSON.
+  if (text.substr(0, 3) == "\xEF\xBB\xBF") text.remove_prefix(3);
   Value doc = json::parse(text, file);
   Reader r(file);
   r.expectType(doc, Type::Object, "a scene file");
@@ -362,6 +367,7 @@ Scene parseScene(std::string_view text, const std::string& file) {
     }
   }
   const Value& rootV = r.require(doc, "root", "the scene");
+  if (rootV.isNull()) return scene;  // "root": null is an empty scene
   Pending root = readNode(r, rootV, 1);
   std::set<NodeId> ids;
   std::size_t missing = 0;
@@ -439,7 +445,7 @@ json::Value sceneToJson(const Scene& scene) {
   doc.set("camera", std::move(cam));
   if (!scene.style.isNull()) doc.set("style", scene.style);
   if (!scene.lights.isNull()) doc.set("lights", scene.lights);
-  if (!scene.tree.empty()) doc.set("root", nodeJson(scene.tree, scene.tree.root()));
+  doc.set("root", scene.tree.empty() ? Value{} : nodeJson(scene.tree, scene.tree.root()));
   return doc;
 }
 

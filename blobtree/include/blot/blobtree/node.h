@@ -139,7 +139,8 @@ void setParam(Node& n, const ParamSpec& spec, const ParamValue& v);
 Node makeNode(NodeType t);
 
 // Checks every parameter of a node against its table and the kind-specific rules (non-zero
-// segment, unit-able normals, bend range...). Throws blot::Error naming the parameter.
+// normals and axes, polyline length, bend range...). Throws blot::Error naming the parameter.
+// A segment with a == b is allowed: it is a point.
 void validateNode(const Node& n);
 
 // The tree: nodes by id, one root, parent links. Structural invariants (checked by the loader
