@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "blot/blobtree/error.h"
+#include "test_files.h"
 #include "blot/blobtree/json.h"
 #include "blot/polygonize/export.h"
 #include "blot/polygonize/mesh.h"
@@ -39,6 +40,11 @@ using blot::polygonize::writeMesh;
 using blot::test::Triangle;
 
 namespace {
+
+using blot::test::listDir;
+using blot::test::readFile;
+using blot::test::TempDir;
+using blot::test::writeFile;
 
 constexpr MeshFormat kAllFormats[] = {MeshFormat::Obj, MeshFormat::Ply, MeshFormat::Stl,
                                       MeshFormat::Glb};
@@ -203,38 +209,6 @@ std::vector<Triangle> trianglesFromFlat(const std::vector<std::uint32_t>& idx) {
   return out;
 }
 
-std::string readFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
-
-std::vector<std::string> listDir(const fs::path& dir) {
-  std::vector<std::string> names;
-  for (const auto& e : fs::directory_iterator(dir)) names.push_back(e.path().filename().string());
-  std::sort(names.begin(), names.end());
-  return names;
-}
-
-// A fresh empty folder, removed with its contents at the end of the test.
-class TempDir {
- public:
-  TempDir() {
-    static int counter = 0;
-    path_ = fs::temp_directory_path() /
-            ("blot_test_export_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
-    fs::remove_all(path_);
-    fs::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  const fs::path& path() const { return path_; }
-  std::string operator/(const std::string& name) const { return (path_ / name).string(); }
-
- private:
-  fs::path path_;
-};
 
 }  // namespace
 

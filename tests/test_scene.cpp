@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "blot/blobtree/error.h"
+#include "test_files.h"
 #include "blot/blobtree/json.h"
 #include "blot/blobtree/node.h"
 #include "blot/blobtree/scene.h"
@@ -27,6 +28,11 @@ using blot::Error;
 namespace fs = std::filesystem;
 
 namespace {
+
+using blot::test::listDir;
+using blot::test::readFile;
+using blot::test::TempDir;
+using blot::test::writeFile;
 
 // ---- helpers ---------------------------------------------------------------------------
 
@@ -89,45 +95,6 @@ void expectSceneError(const std::string& withMarker, std::vector<std::string> ke
 // The first line of every test scene; the node under test follows on the next lines.
 const std::string K = "{\"format\": \"blot-scene\", \"version\": 1,\n";
 
-std::string readFile(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-void writeFile(const fs::path& p, const std::string& s) {
-  std::ofstream out(p, std::ios::binary);
-  out << s;
-}
-
-std::vector<std::string> listDir(const fs::path& dir) {
-  std::vector<std::string> names;
-  for (const auto& e : fs::directory_iterator(dir)) names.push_back(e.path().filename().string());
-  std::sort(names.begin(), names.end());
-  return names;
-}
-
-// A fresh empty folder, removed with its contents at the end of the test.
-class TempDir {
- public:
-  TempDir() {
-    static int counter = 0;
-    path_ = fs::temp_directory_path() /
-            ("blot_test_scene_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
-    fs::remove_all(path_);
-    fs::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  const fs::path& path() const { return path_; }
-  std::string operator/(const std::string& name) const { return (path_ / name).string(); }
-
- private:
-  fs::path path_;
-};
 
 const Node* byName(const Tree& t, const std::string& name) {
   for (NodeId id : t.subtree(t.root()))

@@ -85,6 +85,16 @@ void EditHistory::detach(NodeId id, Box3& dirty) {
   }
 }
 
+void EditHistory::attach(NodeId id, NodeId parent, std::size_t index, Box3& dirty) {
+  touch(parent);
+  structureDirty(parent, dirty);
+  Node pn = tree_.node(parent);
+  std::size_t at = std::min(index, pn.children.size());
+  pn.children.insert(pn.children.begin() + std::ptrdiff_t(at), id);
+  tree_.put(pn);
+  structureDirty(parent, dirty);
+}
+
 EditResult EditHistory::add(NodeId parent, Node node, std::size_t index) {
   // Validate everything before changing anything.
   if (!isPrimitive(node.type))
@@ -117,13 +127,7 @@ EditResult EditHistory::add(NodeId parent, Node node, std::size_t index) {
   if (parent == kNoNode) {
     tree_.setRoot(id);
   } else {
-    touch(parent);
-    structureDirty(parent, dirty);
-    Node pn = tree_.node(parent);
-    std::size_t at = std::min(index, pn.children.size());
-    pn.children.insert(pn.children.begin() + std::ptrdiff_t(at), id);
-    tree_.put(pn);
-    structureDirty(parent, dirty);
+    attach(id, parent, index, dirty);
   }
   dirty.extend(tree_.worldBounds(id));
   return close({dirty, id});
@@ -198,13 +202,7 @@ EditResult EditHistory::reparent(NodeId id, NodeId newParent, std::size_t index)
   Box3 dirty = tree_.worldBounds(id);
   detach(id, dirty);
   // (The checks above guarantee that collapsing did not remove the new parent.)
-  touch(newParent);
-  structureDirty(newParent, dirty);
-  Node pn = tree_.node(newParent);
-  std::size_t at = std::min(index, pn.children.size());
-  pn.children.insert(pn.children.begin() + std::ptrdiff_t(at), id);
-  tree_.put(pn);
-  structureDirty(newParent, dirty);
+  attach(id, newParent, index, dirty);
   dirty.extend(tree_.worldBounds(id));
   return close({dirty, id});
 }

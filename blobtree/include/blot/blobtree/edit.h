@@ -89,6 +89,8 @@ class EditHistory {
   void touch(NodeId id);  // snapshot a node before it changes (first time per transaction)
   // Unlinks id from its parent, collapsing childless operators; extends `dirty`.
   void detach(NodeId id, Box3& dirty);
+  // Links id under parent at index; extends `dirty`.
+  void attach(NodeId id, NodeId parent, std::size_t index, Box3& dirty);
   // Children of an intersection, or the first child of a difference, shape the whole
   // operator: a change of its children list dirties the operator's whole box.
   void structureDirty(NodeId parent, Box3& dirty) const;
