@@ -1,6 +1,5 @@
 #include "commands.h"
 
-#include <CLI/CLI.hpp>
 #include <cstdio>
 #include <map>
 
@@ -95,35 +94,44 @@ int cmdEval(const std::string& path, double x, double y, double z, bool asJson, 
 
 }  // namespace
 
+void addInfoCommands(CLI::App& app, Action& action) {
+  struct Args {
+    std::string scene;
+    bool asJson = false, reference = false;
+    double x = 0, y = 0, z = 0;
+  };
+  auto a = std::make_shared<Args>();
+  auto* info = app.add_subcommand("info", "Node counts by type, depth, bounds of a scene");
+  info->add_option("SCENE", a->scene, "scene file (.json)")->required();
+  info->add_flag("--json", a->asJson, "print JSON");
+  info->callback([a, &action] { action = [a] { return cmdInfo(a->scene, a->asJson); }; });
+
+  auto* eval = app.add_subcommand("eval", "Field value and gradient at a point");
+  eval->add_option("SCENE", a->scene, "scene file (.json)")->required();
+  eval->add_option("X", a->x)->required();
+  eval->add_option("Y", a->y)->required();
+  eval->add_option("Z", a->z)->required();
+  eval->add_flag("--json", a->asJson, "print JSON");
+  eval->add_flag("--reference", a->reference, "use the recursive reference evaluator");
+  eval->callback([a, &action] {
+    action = [a] { return cmdEval(a->scene, a->x, a->y, a->z, a->asJson, a->reference); };
+  });
+}
+
 int run(int argc, char** argv) {
   CLI::App app{"Blot: a sketch-based implicit modeler (BlobTree fields, meshes, pen-and-ink)"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "blot 0.1.0");
-
-  std::string scene;
-  bool asJson = false;
-  auto* info = app.add_subcommand("info", "Node counts by type, depth, bounds of a scene");
-  info->add_option("SCENE", scene, "scene file (.json)")->required();
-  info->add_flag("--json", asJson, "print JSON");
-
-  double x = 0, y = 0, z = 0;
-  bool reference = false;
-  auto* eval = app.add_subcommand("eval", "Field value and gradient at a point");
-  eval->add_option("SCENE", scene, "scene file (.json)")->required();
-  eval->add_option("X", x)->required();
-  eval->add_option("Y", y)->required();
-  eval->add_option("Z", z)->required();
-  eval->add_flag("--json", asJson, "print JSON");
-  eval->add_flag("--reference", reference, "use the recursive reference evaluator");
-
+  Action action;
+  addInfoCommands(app, action);
+  addMeshCommand(app, action);
+  addVdbCommand(app, action);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
   }
-  if (*info) return cmdInfo(scene, asJson);
-  if (*eval) return cmdEval(scene, x, y, z, asJson, reference);
-  return 2;
+  return action ? action() : 2;
 }
 
 }  // namespace blot::app

@@ -1,6 +1,17 @@
+// The blot subcommands. Each command file adds its subcommand to the CLI11 app and, through a
+// callback, sets `action` to the work to run once parsing succeeds.
 #pragma once
 
+#include <CLI/CLI.hpp>
+#include <functional>
+
 namespace blot::app {
+
+using Action = std::function<int()>;
+
+void addInfoCommands(CLI::App& app, Action& action);  // info, eval (commands.cpp)
+void addMeshCommand(CLI::App& app, Action& action);   // mesh (cmd_mesh.cpp)
+void addVdbCommand(CLI::App& app, Action& action);    // vdb (cmd_vdb.cpp)
 
 // Parses the command line and runs a subcommand; returns the process exit status.
 int run(int argc, char** argv);

@@ -484,6 +484,30 @@ double Tree::lipschitz(NodeId id) const {
   return L;
 }
 
+Tree Tree::worldSubtree(NodeId id) const {
+  Tree out;
+  for (NodeId n : subtree(id)) out.put(node(n));
+  out.reserveId(next_id_);
+  NodeId top = id;
+  for (NodeId a = parentOf(id); a != kNoNode; a = parentOf(a)) {
+    const Node& an = node(a);
+    if (nodeClass(an.type) == NodeClass::Warp && an.type != NodeType::Transform &&
+        !detail::warpSetup(an).identity)
+      throw Error("worldSubtree: node " + std::to_string(id) + " lies under a " +
+                  std::string(nodeTypeName(an.type)));
+    if (!an.transform) continue;
+    Node t = makeNode(NodeType::Transform);
+    t.id = out.allocateId();
+    t.transform = an.transform;
+    t.children = {top};
+    out.put(t);
+    top = t.id;
+  }
+  out.setRoot(top);
+  out.relink();
+  return out;
+}
+
 void Tree::checkInvariants() const {
   if (root_ == kNoNode) {
     if (!nodes_.empty()) throw Error("tree has nodes but no root");

@@ -19,6 +19,7 @@ enum class Op : std::uint8_t {
   Point, Segment, Disc, Ring,                                  // primitives
   Blend, Union, Intersection, Difference, Ricci, Bounded,      // n-ary operators
   Frame,                                                       // coordinate push/pop
+  External,                                                    // a FieldSource
 };
 
 enum class Warp : std::uint8_t { None, Twist, Taper, Bend };
@@ -39,6 +40,7 @@ struct CNode {
   double F[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
   double k = 0;
   detail::BendConsts<double> bend;
+  const FieldSource* source = nullptr;  // External
 };
 
 enum class StepKind : std::uint8_t { Exec, Push, Pop };
@@ -107,7 +109,7 @@ bool similarityScale(const Affine& a, double& s) {
 
 class Compiler {
  public:
-  Compiler(const Tree& t, Program::Impl& out) : tree_(t), out_(out) {}
+  Compiler(const Tree& t, const CompileOptions& o, Program::Impl& out) : tree_(t), opt_(o), out_(out) {}
 
   void run() {
     if (tree_.empty()) return;
@@ -220,6 +222,13 @@ class Compiler {
     Box3 world = toWorld(tree_.bounds(id), chain);
     Chain inner{&n};
     inner.insert(inner.end(), chain.begin(), chain.end());
+    if (auto it = opt_.sources.find(id); it != opt_.sources.end() && Program::canReplace(tree_, id)) {
+      CNode c;
+      c.op = Op::External;
+      c.source = it->second;
+      out_.stats.primitives++;  // takes a stack slot like a primitive
+      return emit(c, world, {});
+    }
     switch (n.type) {
       case NodeType::Point:
       case NodeType::Segment:
@@ -276,17 +285,30 @@ class Compiler {
   }
 
   const Tree& tree_;
+  const CompileOptions& opt_;
   Program::Impl& out_;
 };
 
 }  // namespace
 
-Program Program::compile(const Tree& tree) {
+Program Program::compile(const Tree& tree, const CompileOptions& options) {
   auto impl = std::make_shared<Impl>();
-  Compiler(tree, *impl).run();
+  Compiler(tree, options, *impl).run();
   Program p;
   p.impl_ = std::move(impl);
   return p;
+}
+
+bool Program::canReplace(const Tree& tree, NodeId id) {
+  // Transforms above a node never start a frame for an operator (they are folded into its
+  // primitives, or pushed just above each one), so without warps the frame is the world's.
+  for (NodeId a = tree.parentOf(id); a != kNoNode; a = tree.parentOf(a)) {
+    const Node& n = tree.node(a);
+    if (nodeClass(n.type) == NodeClass::Warp && n.type != NodeType::Transform &&
+        !detail::warpSetup(n).identity)
+      return false;
+  }
+  return true;
 }
 
 Box3 Program::bounds() const { return impl_->bounds; }
@@ -316,7 +338,8 @@ bool specialise(const Program::Impl& p, std::uint32_t ni, const BatchBox& box, s
     case Op::Point:
     case Op::Segment:
     case Op::Disc:
-    case Op::Ring: tape.push_back({&n, StepKind::Exec, 0}); return true;
+    case Op::Ring:
+    case Op::External: tape.push_back({&n, StepKind::Exec, 0}); return true;
     case Op::Frame:
       tape.push_back({&n, StepKind::Push, 0});
       if (!specialise(p, p.kids[n.first], box, tape)) {
@@ -565,7 +588,11 @@ void runTape(const std::vector<Step>& tape, Workspace::Impl& ws, std::size_t m) 
         --fp;
         break;
       case StepKind::Exec:
-        if (st.nargs == 0) {
+        if (n.op == Op::External) {
+          const Frame& f = ws.frames[fp];
+          Slot& out = ws.slots[sp++];
+          n.source->evaluate(f.x, f.y, f.z, m, out.v, G ? out.gx : nullptr, out.gy, out.gz);
+        } else if (st.nargs == 0) {
           if (n.kernel == Kernel::Wyvill) runPrimitive<G, Kernel::Wyvill>(n, ws.frames[fp], ws.slots[sp], m);
           else runPrimitive<G, Kernel::SoftObject>(n, ws.frames[fp], ws.slots[sp], m);
           ++sp;

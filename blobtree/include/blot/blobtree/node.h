@@ -185,6 +185,11 @@ class Tree {
 
   bool operator==(const Tree& o) const { return root_ == o.root_ && nodes_ == o.nodes_; }
 
+  // A tree whose field is node `id`'s contribution seen in world space: a copy of the subtree
+  // (same ids) under transform nodes that repeat the transforms of id's ancestors (fresh ids
+  // above nextId()). Throws blot::Error if a warp other than a transform lies above id.
+  Tree worldSubtree(NodeId id) const;
+
   // Throws blot::Error if an invariant is broken (used after loading and in tests).
   void checkInvariants() const;
 

@@ -16,6 +16,7 @@
 #pragma once
 
 #include <cstddef>
+#include <map>
 #include <memory>
 
 #include "blot/blobtree/eval_reference.h"
@@ -56,6 +57,25 @@ class Workspace {
   std::unique_ptr<Impl> impl_;
 };
 
+// A field computed elsewhere that the program can call for a whole subtree (the field cache
+// of polygonize/ is one). It is called once per batch, never per point, and must be
+// thread-safe. Points are in world coordinates.
+class FieldSource {
+ public:
+  virtual ~FieldSource() = default;
+  // Values (and gradients when gx is not null) at n points.
+  virtual void evaluate(const float* x, const float* y, const float* z, std::size_t n, float* v,
+                        float* gx, float* gy, float* gz) const = 0;
+};
+
+// Compile-time options: subtrees to take from external sources instead of compiling them.
+struct CompileOptions {
+  // Node id -> source. The source replaces the node's whole field as seen in world space
+  // (Tree::worldSubtree(id)'s field): it receives world coordinates. Only nodes with no warp
+  // (other than transforms) above them may be replaced (Program::canReplace).
+  std::map<NodeId, const FieldSource*> sources;
+};
+
 // Counters for tests and the stats panel.
 struct ProgramStats {
   std::size_t nodes = 0;        // compiled nodes
@@ -67,7 +87,10 @@ class Program {
  public:
   // Compiles a snapshot of the tree; the program does not refer to the tree afterwards and
   // is immutable, so one program can be shared by any number of threads.
-  static Program compile(const Tree& tree);
+  static Program compile(const Tree& tree, const CompileOptions& options = {});
+  // Whether a FieldSource may replace node `id` (no twist, taper or bend above it, so the
+  // program's coordinates there are world coordinates).
+  static bool canReplace(const Tree& tree, NodeId id);
 
   Program();
   ~Program();
