@@ -45,7 +45,8 @@ fuzz:
 	cmake --build $(FUZZBUILD) -j $(JOBS) --target fuzz_scene_loader
 	rm -rf $(FUZZBUILD)/corpus && mkdir -p $(FUZZBUILD)/corpus && cp scenes/*.json tests/data/*.json $(FUZZBUILD)/corpus/ 2>/dev/null || true
 	./$(FUZZBUILD)/fuzz/fuzz_scene_loader -seed=1 -max_total_time=$(FUZZ_SECONDS) -timeout=10 -rss_limit_mb=4096 \
-	  -max_len=65536 -print_final_stats=1 $(FUZZBUILD)/corpus 2>&1 | tail -n 15
+	  -max_len=65536 -print_final_stats=1 -artifact_prefix=$(FUZZBUILD)/ $(FUZZBUILD)/corpus > $(FUZZBUILD)/fuzz.log 2>&1; \
+	  status=$$?; tail -n 15 $(FUZZBUILD)/fuzz.log; exit $$status
 
 bench: build
 	./$(BUILD)/bench/bench_field --benchmark_format=json --benchmark_out=$(BUILD)/bench-field.json \
