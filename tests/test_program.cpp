@@ -63,6 +63,8 @@ void expectConforms(const Tree& t, const Points& pts, const std::string& what) {
     double dv = std::abs(s.value - r.v[i]);
     worst = std::max(worst, dv);
     ASSERT_LT(dv, 2e-5) << what << " point " << i;
+    ASSERT_GE(r.v[i], 0.f);
+    ASSERT_LE(r.v[i], 1.f);
     Vec3 g{r.gx[i], r.gy[i], r.gz[i]};
     if (length(g - s.gradient) > 2e-3 * (1 + length(s.gradient))) ++gradMismatch;
   }
@@ -147,4 +149,39 @@ TEST(Program, FoldsSimilarityTransformsIntoSkeletons) {
   Program b = Program::compile(t);
   EXPECT_EQ(b.stats().framePushes, 1u);
   expectConforms(t, samplePoints(t, 2, 2000, 500), "non-uniform scale");
+}
+
+TEST(Program, IntervalContainsEveryValueInTheBox) {
+  int straddling = 0, culled = 0;
+  for (unsigned seed = 1; seed <= 60; ++seed) {
+    TreeGen g(seed + 500);
+    Tree t = g.tree(5);
+    Program prog = Program::compile(t);
+    Workspace ws;
+    Box3 world = t.worldBounds().grown(0.3);
+    for (int b = 0; b < 20; ++b) {
+      Vec3 c{g.uni(world.lo.x, world.hi.x), g.uni(world.lo.y, world.hi.y), g.uni(world.lo.z, world.hi.z)};
+      double r = g.uni(0.02, 0.6);
+      Box3 box = Box3::of(c - Vec3{r, r, r}, c + Vec3{r, r, r});
+      auto [lo, hi] = prog.interval(box, ws);
+      ASSERT_LE(lo, hi);
+      Points pts;
+      for (int i = 0; i < 300; ++i)
+        pts.add({g.uni(box.lo.x, box.hi.x), g.uni(box.lo.y, box.hi.y), g.uni(box.lo.z, box.hi.z)});
+      for (int i = 0; i < 8; ++i) pts.add(box.corner(i));
+      Results res(pts.size());
+      prog.evaluateInBox(pts.soa(), res.soa(), box, ws);
+      std::vector<float> check(pts.size());
+      prog.evaluate(pts.soa(), {check.data()}, ws);
+      for (std::size_t i = 0; i < pts.size(); ++i) {
+        ASSERT_EQ(res.v[i], check[i]);  // the box path gives the same values
+        ASSERT_GE(res.v[i], lo) << "seed " << seed << " box " << b;
+        ASSERT_LE(res.v[i], hi) << "seed " << seed << " box " << b;
+      }
+      (lo <= 0.5f && hi >= 0.5f ? straddling : culled)++;
+    }
+  }
+  // The bound is useful: many boxes are decided without sampling.
+  EXPECT_GT(culled, 300);
+  EXPECT_GT(straddling, 100);
 }

@@ -31,6 +31,7 @@ inline T softKernel(T t2, T& dg_dt2) {
   T inside = t2 < T(1) ? T(1) : T(0);
   dg_dt2 = inside * (T(-4.0 / 3.0) * s * s + T(34.0 / 9.0) * s - T(22.0 / 9.0));
   T g = T(1) + s * (T(-22.0 / 9.0) + s * (T(17.0 / 9.0) + s * T(-4.0 / 9.0)));
+  g = g > T(0) ? g : T(0);  // the polynomial's root at t = 1 rounds to slightly below 0
   return inside * g;
 }
 

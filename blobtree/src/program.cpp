@@ -868,6 +868,238 @@ void Program::evaluateParallel(const PointsSoA& pts, const FieldSoA& out) const 
   });
 }
 
+namespace {
+
+BatchBox toBatchBox(const Box3& b) {
+  BatchBox r;
+  for (int a = 0; a < 3; ++a) {
+    r.lo[a] = std::nextafter(float(b.lo[a]), -INFINITY);
+    r.hi[a] = std::nextafter(float(b.hi[a]), INFINITY);
+  }
+  return r;
+}
+
+// ---- Interval arithmetic over boxes --------------------------------------------------------
+
+struct Iv {
+  float lo = 0, hi = 0;
+};
+
+// Range of a kernel over a range of squared distances (kernels decrease with distance).
+Iv kernelRange(Kernel k, double d2lo, double d2hi, double invR2) {
+  double dg;
+  double a = detail::kernel(k, d2hi * invR2, dg), b = detail::kernel(k, d2lo * invR2, dg);
+  // Round outwards: the batch kernels run in float.
+  return {std::max(0.f, float(a) - 1e-6f), std::min(1.f, float(b) + 1e-6f)};
+}
+
+double boxDist2(const Box3& b, const Vec3& p) {
+  double s = 0;
+  for (int a = 0; a < 3; ++a) {
+    double d = std::max({b.lo[a] - p[a], 0.0, p[a] - b.hi[a]});
+    s += d * d;
+  }
+  return s;
+}
+
+double boxBoxDist2(const Box3& a, const Box3& b) {
+  double s = 0;
+  for (int i = 0; i < 3; ++i) {
+    double d = std::max({a.lo[i] - b.hi[i], 0.0, b.lo[i] - a.hi[i]});
+    s += d * d;
+  }
+  return s;
+}
+
+Vec3 v3(const float* f) { return {f[0], f[1], f[2]}; }
+
+Iv primitiveInterval(const CNode& n, const Box3& b) {
+  Vec3 a = v3(n.p0), d = v3(n.p1);
+  double lo2 = 0, hi2 = 0;
+  switch (n.op) {
+    case Op::Point:
+      lo2 = boxDist2(b, a);
+      for (int c = 0; c < 8; ++c) hi2 = std::max(hi2, dot(b.corner(c) - a, b.corner(c) - a));
+      break;
+    case Op::Segment: {
+      // Lower: distance between the box and the segment's box. Upper: the distance to a
+      // convex set is convex, so its maximum over the box is at a corner.
+      lo2 = boxBoxDist2(b, Box3::of(a, a + d));
+      double inv = n.aux;
+      for (int c = 0; c < 8; ++c) {
+        Vec3 q = b.corner(c) - a;
+        double t = std::clamp(dot(q, d) * inv, 0.0, 1.0);
+        Vec3 e = q - d * t;
+        hi2 = std::max(hi2, dot(e, e));
+      }
+      break;
+    }
+    case Op::Disc:
+    case Op::Ring: {
+      double rho = n.aux;
+      Vec3 e;
+      for (int i = 0; i < 3; ++i) e[i] = rho * std::sqrt(std::max(0.0, 1 - d[i] * d[i]));
+      lo2 = boxBoxDist2(b, Box3{a - e, a + e});
+      // Upper bound: |p - closest| <= |p - c| + rho for both (the ring is not convex).
+      for (int c = 0; c < 8; ++c) {
+        double r = length(b.corner(c) - a) + rho;
+        hi2 = std::max(hi2, r * r);
+      }
+      break;
+    }
+    default: return {0, 1};
+  }
+  return kernelRange(n.kernel, lo2 * (1 - 1e-6), hi2 * (1 + 1e-6), n.invR2);
+}
+
+// The box of child coordinates reached from the box `b` through a frame push.
+Box3 pushBox(const CNode& n, const Box3& b) {
+  Affine A;
+  for (int i = 0; i < 9; ++i) A.linear.m[i] = n.A[i];
+  A.offset = {n.b[0], n.b[1], n.b[2]};
+  Box3 a = transformBox(A, b);
+  if (n.warp == Warp::None) return a.grown(1e-6 * (1 + length(a.size())));
+  detail::WarpFrame f{{n.F[0], n.F[1], n.F[2]}, {n.F[3], n.F[4], n.F[5]}, {n.F[6], n.F[7], n.F[8]}};
+  Box3 out;
+  if (n.warp == Warp::Twist) {
+    out = detail::twistForwardBox(f, -n.k, a);  // the inverse of a twist is the opposite twist
+  } else if (n.warp == Warp::Taper) {
+    // q = (x s, y s, z) with s = max(1 + k z, smin) monotone in z.
+    Box3 fb = detail::toFrame(f, a);
+    double smin = detail::kTaperMinScale();
+    double s0 = std::max(1 + n.k * fb.lo.z, smin), s1 = std::max(1 + n.k * fb.hi.z, smin);
+    Box3 q;
+    q.lo.z = fb.lo.z, q.hi.z = fb.hi.z;
+    for (int i = 0; i < 2; ++i) {
+      double c[4] = {fb.lo[i] * s0, fb.lo[i] * s1, fb.hi[i] * s0, fb.hi[i] * s1};
+      q.lo[i] = *std::min_element(c, c + 4), q.hi[i] = *std::max_element(c, c + 4);
+    }
+    out = detail::fromFrame(f, q);
+  } else {
+    // Bend: the union of the three pieces' inverses applied to the whole box (each point
+    // uses one of them). Rigid pieces are rotations; the bent piece maps polar coordinates
+    // about the bend centre (0, 1/k) to (theta / k, 1/k - rho).
+    const detail::BendConsts<double>& c = n.bend;
+    Box3 fb = detail::toFrame(f, a);
+    Box3 q;
+    for (int corner = 0; corner < 8; ++corner) {
+      Vec3 p = fb.corner(corner);
+      double dY = p.y, dZ = p.z - c.invk;
+      q.extend(Vec3{p.x, c.hi + dY * c.cmax + dZ * c.smax, c.invk - dY * c.smax + dZ * c.cmax});
+      q.extend(Vec3{p.x, c.lo + dY * c.cmin + dZ * c.smin, c.invk - dY * c.smin + dZ * c.cmin});
+    }
+    // Bent piece: theta is clamped to the bent range, rho spans the box's distances from the
+    // centre's axis line.
+    Box3 yz = Box3::of({0, fb.lo.y, fb.lo.z - c.invk}, {0, fb.hi.y, fb.hi.z - c.invk});
+    double rmin = std::sqrt(boxDist2(yz, {0, 0, 0})), rmax = 0;
+    for (int corner = 0; corner < 8; ++corner) rmax = std::max(rmax, length(yz.corner(corner)));
+    q.extend(Vec3{fb.lo.x, c.lo, c.invk - rmax});
+    q.extend(Vec3{fb.hi.x, c.hi, c.invk - rmin});
+    out = detail::fromFrame(f, q);
+  }
+  return out.grown(1e-6 * (1 + length(out.size())));
+}
+
+Iv opInterval(const CNode& n, const Iv* args, std::uint32_t k) {
+  Iv r = args[0];
+  switch (n.op) {
+    case Op::Blend:
+      for (std::uint32_t j = 1; j < k; ++j) r.lo += args[j].lo, r.hi += args[j].hi;
+      r.lo = std::min(r.lo, 1.f), r.hi = std::min(r.hi, 1.f);
+      break;
+    case Op::Union:
+      for (std::uint32_t j = 1; j < k; ++j) r.lo = std::max(r.lo, args[j].lo), r.hi = std::max(r.hi, args[j].hi);
+      break;
+    case Op::Intersection:
+      for (std::uint32_t j = 1; j < k; ++j) r.lo = std::min(r.lo, args[j].lo), r.hi = std::min(r.hi, args[j].hi);
+      break;
+    case Op::Difference:
+      for (std::uint32_t j = 1; j < k; ++j)
+        r.lo = std::min(r.lo, 1.f - args[j].hi), r.hi = std::min(r.hi, 1.f - args[j].lo);
+      break;
+    case Op::Ricci:
+    case Op::Bounded: {
+      // Both are non-decreasing in every argument: evaluate at the low and high ends.
+      auto at = [&](bool high) {
+        float v = high ? args[0].hi : args[0].lo;
+        if (n.op == Op::Ricci) {
+          float sum = 0;
+          for (std::uint32_t j = 0; j < k; ++j) {
+            float f = high ? args[j].hi : args[j].lo;
+            if (f > 0) sum += std::pow(f, n.aux);
+          }
+          return sum > 0 ? std::min(1.f, std::pow(sum, 1.f / n.aux)) : 0.f;
+        }
+        for (std::uint32_t j = 1; j < k; ++j) {
+          float d1, d2;
+          v = detail::boundedBlend(n.aux, v, high ? args[j].hi : args[j].lo, d1, d2);
+        }
+        return v;
+      };
+      r = {std::max(0.f, at(false) - 1e-6f), std::min(1.f, at(true) + 1e-6f)};
+      break;
+    }
+    default: break;
+  }
+  return r;
+}
+
+}  // namespace
+
+void Program::evaluateInBox(const PointsSoA& pts, const FieldSoA& out, const Box3& box, Workspace& wsOuter) const {
+  const Impl& p = *impl_;
+  Workspace::Impl& ws = *wsOuter.impl_;
+  const bool grad = out.wantsGradient();
+  if (pts.n == 0) return;
+  if (p.root < 0) {
+    for (std::size_t i = 0; i < pts.n; ++i) zeroOut(out, i, grad);
+    return;
+  }
+  ensureCapacity(p, ws);
+  ws.tape.clear();
+  specialise(p, std::uint32_t(p.root), toBatchBox(box), ws.tape);
+  for (std::size_t s = 0; s < pts.n; s += kB) {
+    std::size_t m = std::min(kB, pts.n - s);
+    std::copy_n(pts.x + s, m, ws.frames[0].x);
+    std::copy_n(pts.y + s, m, ws.frames[0].y);
+    std::copy_n(pts.z + s, m, ws.frames[0].z);
+    runBatch(ws, m, grad, out.value + s, grad ? out.gx + s : nullptr, grad ? out.gy + s : nullptr,
+             grad ? out.gz + s : nullptr);
+  }
+}
+
+std::pair<float, float> Program::interval(const Box3& box, Workspace& wsOuter) const {
+  const Impl& p = *impl_;
+  Workspace::Impl& ws = *wsOuter.impl_;
+  if (p.root < 0 || box.isEmpty()) return {0.f, 0.f};
+  ws.tape.clear();
+  if (!specialise(p, std::uint32_t(p.root), toBatchBox(box), ws.tape)) return {0.f, 0.f};
+  // Run the tape on intervals: a stack of field ranges and a stack of coordinate boxes.
+  thread_local std::vector<Iv> stack;
+  thread_local std::vector<Box3> frames;
+  stack.clear();
+  frames.assign(1, box);
+  for (const Step& st : ws.tape) {
+    const CNode& n = *st.node;
+    switch (st.kind) {
+      case StepKind::Push: frames.push_back(pushBox(n, frames.back())); break;
+      case StepKind::Pop: frames.pop_back(); break;
+      case StepKind::Exec:
+        if (n.op == Op::External) {
+          stack.push_back({0.f, 1.f});  // unknown: never prunes
+        } else if (st.nargs == 0) {
+          stack.push_back(primitiveInterval(n, frames.back()));
+        } else {
+          Iv r = opInterval(n, &stack[stack.size() - st.nargs], st.nargs);
+          stack.resize(stack.size() - st.nargs);
+          stack.push_back(r);
+        }
+        break;
+    }
+  }
+  return {stack.back().lo, stack.back().hi};
+}
+
 FieldSample Program::sample(const Vec3& p) const {
   thread_local Workspace ws;
   float x = float(p.x), y = float(p.y), z = float(p.z), v, gx, gy, gz;

@@ -104,6 +104,16 @@ class Program {
   // The same, split across TBB's worker threads. Results do not depend on the thread count.
   void evaluateParallel(const PointsSoA& pts, const FieldSoA& out) const;
 
+  // Evaluates points that all lie in `box` (world space): the program is specialised to the
+  // box once and the points run in batches, without binning. Points outside the box get
+  // wrong answers. For spatially coherent work such as meshing a brick.
+  void evaluateInBox(const PointsSoA& pts, const FieldSoA& out, const Box3& box, Workspace& ws) const;
+
+  // A conservative range [lo, hi] of the field over a world-space box, by interval
+  // arithmetic on the specialised program (Lipschitz-free; exact for bounds, loose for sums).
+  // Used to skip empty and full space when meshing.
+  std::pair<float, float> interval(const Box3& box, Workspace& ws) const;
+
   // One point (uses a thread-local workspace); convenient, not fast.
   FieldSample sample(const Vec3& p) const;
   double value(const Vec3& p) const { return sample(p).value; }
