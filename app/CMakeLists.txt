@@ -1,7 +1,7 @@
 find_package(CLI11 CONFIG QUIET)
 file(GLOB app_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_executable(blot ${app_srcs})
-target_link_libraries(blot PRIVATE blot_npr blot_blobtree blot_warnings blot_options)
+target_link_libraries(blot PRIVATE blot_npr blot_polygonize blot_blobtree blot_warnings blot_options)
 if(TARGET CLI11::CLI11)
   target_link_libraries(blot PRIVATE CLI11::CLI11)
 endif()

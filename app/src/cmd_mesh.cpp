@@ -1,8 +1,73 @@
-// blot mesh: polygonize a scene and write OBJ, PLY, STL or glTF binary.
+// blot mesh: polygonize a scene and write OBJ, PLY, STL or glTF binary (DESIGN.md, "Command
+// line"). N is the number of cells along the longest side of the scene's bounds.
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+
+#include "blot/blobtree/error.h"
+#include "blot/blobtree/scene.h"
+#include "blot/polygonize/export.h"
+#include "blot/polygonize/mesh_checks.h"
+#include "blot/polygonize/mesher.h"
 #include "commands.h"
+#include "progress.h"
 
 namespace blot::app {
 
-void addMeshCommand(CLI::App&, Action&) {}
+namespace {
+
+struct MeshArgs {
+  std::string scene, out;
+  int resolution = 128;
+  double cell = 0;
+  bool quiet = false;
+};
+
+int cmdMesh(const MeshArgs& a) {
+  using namespace blot::polygonize;
+  auto format = meshFormatFromPath(a.out);
+  if (!format) throw Error("unknown mesh file extension; use .obj, .ply, .stl or .glb", FileLoc{a.out});
+  if (a.cell == 0 && (a.resolution < 2 || a.resolution > 4096))
+    throw Error("--resolution must be between 2 and 4096 (got " + std::to_string(a.resolution) + ")");
+  if (a.cell < 0 || !std::isfinite(a.cell)) throw Error("--cell must be a positive size");
+  auto start = std::chrono::steady_clock::now();
+  blobtree::Scene scene = blobtree::loadScene(a.scene);
+  MeshOptions opt;
+  opt.resolution = a.resolution;
+  opt.cellSize = a.cell;
+  // Colours only where the format stores them.
+  opt.colors = *format == MeshFormat::Ply || *format == MeshFormat::Glb || *format == MeshFormat::Obj;
+  ProgressBar bar("meshing", !a.quiet);
+  opt.progress = [&](double f) {
+    bar.update(f);
+    return true;
+  };
+  Mesher mesher(scene.tree, opt);
+  const Mesh& mesh = mesher.remesh(scene.tree);
+  bar.finish();
+  writeMesh(mesh, a.out);
+  double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  TopologyReport topo = analyzeTopology(mesh);
+  if (!a.quiet)
+    std::printf("%s: %zu vertices, %zu triangles, %zu components, %s, cell %.4g, %zu bricks, %.3f s\n",
+                a.out.c_str(), mesh.vertexCount(), mesh.triangleCount(), topo.components,
+                topo.watertight() ? "watertight" : "NOT watertight", mesher.cellSize(), mesher.stats().bricks, secs);
+  return 0;
+}
+
+}  // namespace
+
+void addMeshCommand(CLI::App& app, Action& action) {
+  auto a = std::make_shared<MeshArgs>();
+  auto* cmd = app.add_subcommand("mesh", "Polygonize a scene into OBJ, PLY, STL or GLB");
+  cmd->add_option("SCENE", a->scene, "scene file (.json)")->required();
+  cmd->add_option("-o,--output", a->out, "output mesh (.obj, .ply, .stl or .glb)")->required();
+  auto* res = cmd->add_option("--resolution", a->resolution, "cells along the longest side (default 128)");
+  cmd->add_option("--cell", a->cell, "cell size in world units (instead of --resolution)")->excludes(res);
+  cmd->add_flag("-q,--quiet", a->quiet, "print nothing on success");
+  cmd->callback([a, &action] { action = [a] { return cmdMesh(*a); }; });
+}
 
 }  // namespace blot::app

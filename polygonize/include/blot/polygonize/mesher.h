@@ -1,0 +1,83 @@
+// Surface-bound marching cubes over a BlobTree's compiled field, kept per brick so that edits
+// re-mesh only what they change.
+//
+// The lattice is fixed in world space (points i*h, i integer) and cut into bricks of 8^3
+// cells. Bricks that can hold surface are found by recursive subdivision of the scene's box
+// with interval bounds of the field (Program::interval), so the work grows with the surface's
+// area, not the volume. Each brick samples its 9^3 corners in one batch, extracts triangles
+// with a generated, face-consistent case table (mc_table.h), places every vertex on its edge
+// by Illinois steps on the true field, and takes normals from the field gradient and colours
+// from the field's colour. Bricks are meshed in parallel with TBB; assembly welds the vertices
+// shared between bricks by the lattice edge they lie on, in brick order, so the mesh is the
+// same for any thread count and for any sequence of incremental updates.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <memory>
+
+#include "blot/blobtree/node.h"
+#include "blot/blobtree/program.h"
+#include "blot/polygonize/mesh.h"
+
+namespace blot::polygonize {
+
+struct MeshOptions {
+  int resolution = 128;       // cells along the longest side of the scene's bounds
+  double cellSize = 0;        // if > 0, overrides resolution (world units)
+  int refineSteps = 8;        // Illinois steps per vertex on the true field
+  bool normals = true;        // per-vertex normals from the gradient
+  bool colors = true;         // per-vertex colours from the field
+  // Called with the fraction done (0..1); returning false cancels (blot::Error "cancelled").
+  std::function<bool(double)> progress;
+};
+
+struct MesherStats {
+  std::size_t bricks = 0;          // bricks holding surface
+  std::size_t bricksMeshed = 0;    // bricks (re)meshed by the last call
+  std::size_t regionsTested = 0;   // interval tests in the last discovery
+  std::size_t seamMisses = 0;      // shared vertices whose owner brick lacked them (should be 0)
+};
+
+class Mesher {
+ public:
+  static constexpr int kBrick = 8;  // cells per brick side
+
+  // Fixes the lattice from the tree's bounds and the options; call remesh() to build.
+  Mesher(const blobtree::Tree& tree, const MeshOptions& options = {});
+  ~Mesher();
+
+  double cellSize() const { return h_; }
+  const Mesh& mesh() const { return mesh_; }
+  const MesherStats& stats() const { return stats_; }
+
+  // Meshes everything from scratch.
+  const Mesh& remesh(const blobtree::Tree& tree);
+  // After an edit: re-meshes only the bricks that meet `dirty` (world space, e.g.
+  // EditResult::dirty) and re-assembles. The result equals remesh(tree).
+  const Mesh& update(const blobtree::Tree& tree, const blobtree::Box3& dirty);
+
+  struct BrickMesh;
+  using BrickKey = std::array<std::int32_t, 3>;
+
+ private:
+  void compile(const blobtree::Tree& tree);
+  std::vector<BrickKey> discover(const BrickKey& lo, const BrickKey& hi);
+  void meshBricks(const std::vector<BrickKey>& keys);
+  void assemble();
+
+  MeshOptions opt_;
+  double h_ = 0;
+  blobtree::Program program_;
+  std::unique_ptr<blobtree::ReferenceEvaluator> colorEval_;
+  const blobtree::Tree* tree_ = nullptr;
+  std::map<BrickKey, std::shared_ptr<const BrickMesh>> bricks_;
+  Mesh mesh_;
+  MesherStats stats_;
+};
+
+// One call: meshes the whole tree.
+Mesh polygonize(const blobtree::Tree& tree, const MeshOptions& options = {});
+
+}  // namespace blot::polygonize

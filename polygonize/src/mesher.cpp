@@ -1,0 +1,435 @@
+#include "blot/polygonize/mesher.h"
+
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_invoke.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+
+#include "blot/blobtree/error.h"
+#include "blot/blobtree/eval_reference.h"
+#include "mc_table.h"
+
+namespace blot::polygonize {
+
+using blobtree::Box3;
+using blobtree::Vec3;
+
+namespace {
+
+constexpr int kB = Mesher::kBrick;
+constexpr int kP = kB + 1;                 // lattice points per brick side
+constexpr int kEdges = kP * kP * kP * 3;   // local edge ids
+constexpr float kIso = 0.5f;
+
+inline int pointIndex(int i, int j, int k) { return (k * kP + j) * kP + i; }
+inline int edgeId(int i, int j, int k, int axis) { return pointIndex(i, j, k) * 3 + axis; }
+inline void decodeEdge(int id, int& i, int& j, int& k, int& axis) {
+  axis = id % 3;
+  int p = id / 3;
+  i = p % kP, j = (p / kP) % kP, k = p / (kP * kP);
+}
+
+// Per-thread scratch for meshing one brick.
+struct Scratch {
+  blobtree::Workspace ws;
+  std::vector<float> x, y, z, v, gx, gy, gz;
+  std::vector<std::int32_t> vertexOfEdge = std::vector<std::int32_t>(kEdges, -1);
+};
+
+}  // namespace
+
+struct Mesher::BrickMesh {
+  std::vector<std::uint16_t> edge;  // local edge id of each vertex
+  std::vector<Vec3f> pos, nrm, col;
+  std::vector<std::array<std::uint32_t, 3>> tris;  // local vertex indices
+  std::vector<std::pair<std::uint16_t, std::uint32_t>> byEdge;  // sorted: edge -> vertex
+};
+
+Mesher::Mesher(const blobtree::Tree& tree, const MeshOptions& options) : opt_(options) {
+  if (!(opt_.resolution >= 2 && opt_.resolution <= 8192) && !(opt_.cellSize > 0))
+    throw Error("mesh resolution must be in [2, 8192]");
+  Box3 b = tree.worldBounds();
+  double longest = b.isEmpty() ? 1.0 : std::max({b.size().x, b.size().y, b.size().z});
+  h_ = opt_.cellSize > 0 ? opt_.cellSize : longest / opt_.resolution;
+  if (!(h_ > 0) || !std::isfinite(h_)) throw Error("mesh cell size must be positive and finite");
+}
+
+Mesher::~Mesher() = default;
+
+void Mesher::compile(const blobtree::Tree& tree) {
+  tree_ = &tree;
+  program_ = blobtree::Program::compile(tree);
+  colorEval_ = opt_.colors ? std::make_unique<blobtree::ReferenceEvaluator>(tree) : nullptr;
+}
+
+// ---- Discovery: bricks whose interval straddles the iso-value ------------------------------
+
+std::vector<Mesher::BrickKey> Mesher::discover(const BrickKey& lo, const BrickKey& hi) {
+  static tbb::enumerable_thread_specific<blobtree::Workspace> workspaces;
+  std::atomic<std::size_t> tested{0};
+  const double bs = kB * h_;
+  // Recursive subdivision of the brick range [lo, hi]; halves run in parallel when large.
+  // The output order (left half before right half) does not depend on the threads.
+  std::function<std::vector<BrickKey>(BrickKey, BrickKey)> rec = [&](BrickKey a, BrickKey b) {
+    Box3 box{{a[0] * bs, a[1] * bs, a[2] * bs}, {(b[0] + 1) * bs, (b[1] + 1) * bs, (b[2] + 1) * bs}};
+    ++tested;
+    auto [flo, fhi] = program_.interval(box, workspaces.local());
+    std::vector<BrickKey> out;
+    // Skip boxes entirely outside (f < iso) or entirely inside (f >= iso).
+    if (fhi < kIso || flo >= kIso) return out;
+    int axis = 0;
+    for (int i = 1; i < 3; ++i)
+      if (b[i] - a[i] > b[axis] - a[axis]) axis = i;
+    if (b[axis] == a[axis]) {
+      out.push_back(a);
+      return out;
+    }
+    std::int32_t mid = a[axis] + (b[axis] - a[axis]) / 2;
+    BrickKey b1 = b, a2 = a;
+    b1[axis] = mid, a2[axis] = mid + 1;
+    std::vector<BrickKey> left, right;
+    long volume = long(b[0] - a[0] + 1) * (b[1] - a[1] + 1) * (b[2] - a[2] + 1);
+    if (volume > 64) tbb::parallel_invoke([&] { left = rec(a, b1); }, [&] { right = rec(a2, b); });
+    else left = rec(a, b1), right = rec(a2, b);
+    left.insert(left.end(), right.begin(), right.end());
+    return left;
+  };
+  std::vector<BrickKey> keys = rec(lo, hi);
+  stats_.regionsTested = tested;
+  return keys;
+}
+
+// ---- Meshing one brick -----------------------------------------------------------------------
+
+namespace {
+
+std::shared_ptr<const Mesher::BrickMesh> meshBrick(const Mesher::BrickKey& key, double h,
+                                                   const blobtree::Program& prog,
+                                                   const blobtree::ReferenceEvaluator* colors,
+                                                   const MeshOptions& opt, Scratch& s) {
+  auto out = std::make_shared<Mesher::BrickMesh>();
+  const double ox = key[0] * kB * h, oy = key[1] * kB * h, oz = key[2] * kB * h;
+  Box3 box{{ox, oy, oz}, {ox + kB * h, oy + kB * h, oz + kB * h}};
+
+  // 1. Sample the 9^3 lattice points of the brick in one batch.
+  const int np = kP * kP * kP;
+  s.x.resize(np), s.y.resize(np), s.z.resize(np), s.v.resize(np);
+  for (int k = 0; k < kP; ++k)
+    for (int j = 0; j < kP; ++j)
+      for (int i = 0; i < kP; ++i) {
+        int p = pointIndex(i, j, k);
+        s.x[p] = float(ox + i * h), s.y[p] = float(oy + j * h), s.z[p] = float(oz + k * h);
+      }
+  prog.evaluateInBox({s.x.data(), s.y.data(), s.z.data(), std::size_t(np)}, {s.v.data()}, box, s.ws);
+  std::vector<float> corner(s.v.begin(), s.v.end());
+  std::vector<float> px(s.x.begin(), s.x.end()), py(s.y.begin(), s.y.end()), pz(s.z.begin(), s.z.end());
+
+  // 2. Triangles of every cell from the case table, with one vertex per crossed lattice edge.
+  const auto& table = detail::mcTable();
+  for (int k = 0; k < kB; ++k)
+    for (int j = 0; j < kB; ++j)
+      for (int i = 0; i < kB; ++i) {
+        int mask = 0;
+        for (int c = 0; c < 8; ++c)
+          if (corner[pointIndex(i + (c & 1), j + ((c >> 1) & 1), k + ((c >> 2) & 1))] >= kIso) mask |= 1 << c;
+        if (mask == 0 || mask == 255) continue;
+        for (const auto& t : table[mask].triangles) {
+          std::array<std::uint32_t, 3> tri;
+          for (int q = 0; q < 3; ++q) {
+            auto ec = detail::edgeCorners(t[q]);
+            int c0 = ec[0], axis = t[q] / 4;
+            int id = edgeId(i + (c0 & 1), j + ((c0 >> 1) & 1), k + ((c0 >> 2) & 1), axis);
+            std::int32_t& vi = s.vertexOfEdge[id];
+            if (vi < 0) {
+              vi = std::int32_t(out->edge.size());
+              out->edge.push_back(std::uint16_t(id));
+            }
+            tri[q] = std::uint32_t(vi);
+          }
+          out->tris.push_back(tri);
+        }
+      }
+  for (std::uint16_t id : out->edge) s.vertexOfEdge[id] = -1;  // reset the scratch table
+
+  // 3. Place each vertex on its edge by Illinois steps (regula falsi that halves the stale
+  //    end's value) on the true field, safeguarded by bisection whenever a step fails to
+  //    halve the bracket (regula falsi crawls at CSG creases, where the field has a kink).
+  //    All unconverged edges of the brick are evaluated together in one batch per step.
+  const std::size_t nv = out->edge.size();
+  std::vector<float> ta(nv), ga(nv), tb(nv), gb(nv), ax(nv), ay(nv), az(nv), dx(nv), dy(nv), dz(nv), t(nv);
+  std::vector<char> bisect(nv, 0), aInside(nv, 0);
+  std::vector<std::uint32_t> active(nv), still;
+  for (std::size_t v = 0; v < nv; ++v) {
+    int i, j, k, axis;
+    decodeEdge(out->edge[v], i, j, k, axis);
+    int a = pointIndex(i, j, k);
+    int b = pointIndex(i + (axis == 0), j + (axis == 1), k + (axis == 2));
+    ax[v] = px[a], ay[v] = py[a], az[v] = pz[a];
+    dx[v] = px[b] - px[a], dy[v] = py[b] - py[a], dz[v] = pz[b] - pz[a];
+    ta[v] = 0, ga[v] = corner[a] - kIso, tb[v] = 1, gb[v] = corner[b] - kIso;
+    aInside[v] = corner[a] >= kIso;
+    // Start from the linear guess.
+    t[v] = ga[v] / (ga[v] - gb[v]);
+    active[v] = std::uint32_t(v);
+  }
+  s.x.resize(nv), s.y.resize(nv), s.z.resize(nv), s.v.resize(nv);
+  const int maxSteps = std::max(opt.refineSteps, 0) * 3;
+  for (int step = 0; step < maxSteps && !active.empty(); ++step) {
+    const std::size_t na = active.size();
+    for (std::size_t q = 0; q < na; ++q) {
+      std::uint32_t v = active[q];
+      s.x[q] = ax[v] + t[v] * dx[v], s.y[q] = ay[v] + t[v] * dy[v], s.z[q] = az[v] + t[v] * dz[v];
+    }
+    prog.evaluateInBox({s.x.data(), s.y.data(), s.z.data(), na}, {s.v.data()}, box, s.ws);
+    still.clear();
+    for (std::size_t q = 0; q < na; ++q) {
+      std::uint32_t v = active[q];
+      float g = s.v[q] - kIso, width = tb[v] - ta[v];
+      // Keep the bracket: the end with the same sign as g moves to t.
+      bool sameAsA = (g >= 0) == (ga[v] >= 0);
+      if (sameAsA) ta[v] = t[v], ga[v] = g, gb[v] *= 0.5f;  // Illinois: halve the stale end
+      else tb[v] = t[v], gb[v] = g, ga[v] *= 0.5f;
+      if (std::abs(g) <= 1e-7f || tb[v] - ta[v] <= 1e-5f) continue;
+      bisect[v] = (tb[v] - ta[v]) > 0.5f * width;
+      float den = ga[v] - gb[v];
+      float tn = den != 0 ? ta[v] + ga[v] / den * (tb[v] - ta[v]) : 0.5f * (ta[v] + tb[v]);
+      t[v] = bisect[v] || !(tn > ta[v] && tn < tb[v]) ? 0.5f * (ta[v] + tb[v]) : tn;
+      still.push_back(v);
+    }
+    active.swap(still);
+  }
+  // Keep vertices strictly inside their edges so no triangle collapses onto a lattice point.
+  for (std::size_t v = 0; v < nv; ++v) t[v] = std::clamp(t[v], 1e-3f, 1 - 1e-3f);
+  for (std::size_t v = 0; v < nv; ++v)
+    s.x[v] = ax[v] + t[v] * dx[v], s.y[v] = ay[v] + t[v] * dy[v], s.z[v] = az[v] + t[v] * dz[v];
+  out->pos.resize(nv);
+  for (std::size_t v = 0; v < nv; ++v) out->pos[v] = {s.x[v], s.y[v], s.z[v]};
+
+  // 4. Normals from the gradient (the field increases inwards), colours from the field.
+  if (opt.normals) {
+    s.gx.resize(nv), s.gy.resize(nv), s.gz.resize(nv);
+    prog.evaluateInBox({s.x.data(), s.y.data(), s.z.data(), nv}, {s.v.data(), s.gx.data(), s.gy.data(), s.gz.data()},
+                       box, s.ws);
+    out->nrm.resize(nv);
+    for (std::size_t v = 0; v < nv; ++v) {
+      float nx = -s.gx[v], ny = -s.gy[v], nz = -s.gz[v];
+      float l = std::sqrt(nx * nx + ny * ny + nz * nz);
+      if (!(l > 1e-20f)) {
+        // No gradient (a saturated or flat spot): point along the edge, inside to outside.
+        float sign = aInside[v] ? 1.f : -1.f;
+        nx = dx[v] * sign, ny = dy[v] * sign, nz = dz[v] * sign;
+        l = std::sqrt(nx * nx + ny * ny + nz * nz);
+      }
+      out->nrm[v] = {nx / l, ny / l, nz / l};
+    }
+  }
+  if (colors) {
+    out->col.resize(nv);
+    for (std::size_t v = 0; v < nv; ++v) {
+      blobtree::Color c = colors->color({out->pos[v].x, out->pos[v].y, out->pos[v].z});
+      out->col[v] = {float(c.x), float(c.y), float(c.z)};
+    }
+  }
+  out->byEdge.resize(nv);
+  for (std::size_t v = 0; v < nv; ++v) out->byEdge[v] = {out->edge[v], std::uint32_t(v)};
+  std::sort(out->byEdge.begin(), out->byEdge.end());
+  return out;
+}
+
+}  // namespace
+
+void Mesher::meshBricks(const std::vector<BrickKey>& keys) {
+  static tbb::enumerable_thread_specific<Scratch> scratch;
+  std::vector<std::shared_ptr<const BrickMesh>> results(keys.size());
+  // Chunks, so that progress is reported (and cancellation checked) on the calling thread.
+  const std::size_t chunks = opt_.progress ? 20 : 1;
+  for (std::size_t c = 0; c < chunks; ++c) {
+    std::size_t b = keys.size() * c / chunks, e = keys.size() * (c + 1) / chunks;
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(b, e, 4), [&](const tbb::blocked_range<std::size_t>& r) {
+      Scratch& s = scratch.local();
+      for (std::size_t i = r.begin(); i != r.end(); ++i)
+        results[i] = meshBrick(keys[i], h_, program_, colorEval_.get(), opt_, s);
+    });
+    if (opt_.progress && !opt_.progress(double(c + 1) / double(chunks))) throw Error("cancelled");
+  }
+  for (std::size_t i = 0; i < keys.size(); ++i) {
+    if (results[i]->tris.empty()) bricks_.erase(keys[i]);
+    else bricks_[keys[i]] = results[i];
+  }
+  stats_.bricksMeshed = keys.size();
+}
+
+// ---- Assembly: weld shared vertices by lattice edge, in brick order ---------------------------
+
+void Mesher::assemble() {
+  std::vector<const BrickKey*> keys;
+  std::vector<const BrickMesh*> meshes;
+  for (const auto& [k, m] : bricks_) keys.push_back(&k), meshes.push_back(m.get());
+  const std::size_t nb = keys.size();
+  // A vertex belongs to the brick holding its edge's lower end, unless the edge lies on the
+  // brick's upper face in another axis: then it belongs to the neighbour across that face.
+  std::vector<std::vector<std::int32_t>> rank(nb);
+  std::vector<std::uint32_t> vOffset(nb + 1, 0), tOffset(nb + 1, 0);
+  tbb::parallel_for(std::size_t(0), nb, [&](std::size_t b) {
+    const BrickMesh& m = *meshes[b];
+    rank[b].assign(m.edge.size(), -1);
+    std::int32_t r = 0;
+    for (std::size_t v = 0; v < m.edge.size(); ++v) {
+      int i, j, k, axis;
+      decodeEdge(m.edge[v], i, j, k, axis);
+      if (i < kB && j < kB && k < kB) rank[b][v] = r++;
+    }
+  });
+  for (std::size_t b = 0; b < nb; ++b) {
+    std::int32_t owned = 0;
+    for (std::int32_t r : rank[b]) owned += r >= 0;
+    vOffset[b + 1] = vOffset[b] + std::uint32_t(owned);
+    tOffset[b + 1] = tOffset[b] + std::uint32_t(meshes[b]->tris.size());
+  }
+  auto brickIndex = [&](const BrickKey& k) -> std::int64_t {
+    auto it = std::lower_bound(keys.begin(), keys.end(), k, [](const BrickKey* a, const BrickKey& x) { return *a < x; });
+    return (it != keys.end() && **it == k) ? std::int64_t(it - keys.begin()) : -1;
+  };
+  std::vector<std::vector<std::uint32_t>> global(nb);
+  std::atomic<std::size_t> misses{0};
+  std::vector<std::vector<std::size_t>> missing(nb);
+  tbb::parallel_for(std::size_t(0), nb, [&](std::size_t b) {
+    const BrickMesh& m = *meshes[b];
+    global[b].resize(m.edge.size());
+    for (std::size_t v = 0; v < m.edge.size(); ++v) {
+      if (rank[b][v] >= 0) {
+        global[b][v] = vOffset[b] + std::uint32_t(rank[b][v]);
+        continue;
+      }
+      int i, j, k, axis;
+      decodeEdge(m.edge[v], i, j, k, axis);
+      BrickKey ok = *keys[b];
+      if (i == kB) ok[0]++, i = 0;
+      if (j == kB) ok[1]++, j = 0;
+      if (k == kB) ok[2]++, k = 0;
+      std::int64_t ob = brickIndex(ok);
+      std::uint16_t oe = std::uint16_t(edgeId(i, j, k, axis));
+      bool found = false;
+      if (ob >= 0) {
+        const auto& be = meshes[std::size_t(ob)]->byEdge;
+        auto it = std::lower_bound(be.begin(), be.end(), std::pair<std::uint16_t, std::uint32_t>{oe, 0});
+        if (it != be.end() && it->first == oe) {
+          global[b][v] = vOffset[std::size_t(ob)] + std::uint32_t(rank[std::size_t(ob)][it->second]);
+          found = true;
+        }
+      }
+      if (!found) ++misses, missing[b].push_back(v);
+    }
+  });
+  Mesh m;
+  std::size_t nv = vOffset[nb];
+  m.positions.resize(nv);
+  if (opt_.normals) m.normals.resize(nv);
+  if (opt_.colors) m.colors.resize(nv);
+  m.triangles.resize(tOffset[nb]);
+  tbb::parallel_for(std::size_t(0), nb, [&](std::size_t b) {
+    const BrickMesh& bm = *meshes[b];
+    for (std::size_t v = 0; v < bm.edge.size(); ++v) {
+      if (rank[b][v] < 0) continue;
+      std::uint32_t g = global[b][v];
+      m.positions[g] = bm.pos[v];
+      if (opt_.normals) m.normals[g] = bm.nrm[v];
+      if (opt_.colors) m.colors[g] = bm.col[v];
+    }
+  });
+  // A vertex whose owner lacks it (should not happen) gets its own copy, so nothing dangles.
+  for (std::size_t b = 0; b < nb; ++b)
+    for (std::size_t v : missing[b]) {
+      global[b][v] = std::uint32_t(m.positions.size());
+      m.positions.push_back(meshes[b]->pos[v]);
+      if (opt_.normals) m.normals.push_back(meshes[b]->nrm[v]);
+      if (opt_.colors) m.colors.push_back(meshes[b]->col[v]);
+    }
+  tbb::parallel_for(std::size_t(0), nb, [&](std::size_t b) {
+    const BrickMesh& bm = *meshes[b];
+    for (std::size_t t = 0; t < bm.tris.size(); ++t) {
+      const auto& tr = bm.tris[t];
+      m.triangles[tOffset[b] + t] = {global[b][tr[0]], global[b][tr[1]], global[b][tr[2]]};
+    }
+  });
+  stats_.seamMisses = misses;
+  stats_.bricks = nb;
+  mesh_ = std::move(m);
+}
+
+// ---- Entry points ------------------------------------------------------------------------------
+
+namespace {
+
+Mesher::BrickKey brickOf(const Vec3& p, double bs, bool upper) {
+  Mesher::BrickKey k;
+  for (int a = 0; a < 3; ++a) {
+    double f = std::floor(p[a] / bs);
+    if (!upper && f * bs == p[a]) f -= 1;  // a box starting on a brick face also touches the brick below
+    k[a] = std::int32_t(std::clamp(f, -1e9, 1e9));
+  }
+  return k;
+}
+
+}  // namespace
+
+const Mesh& Mesher::remesh(const blobtree::Tree& tree) {
+  compile(tree);
+  bricks_.clear();
+  Box3 b = tree.worldBounds();
+  if (b.isEmpty()) {
+    mesh_ = Mesh{};
+    if (opt_.normals) mesh_.normals.clear();
+    stats_ = {};
+    return mesh_;
+  }
+  // One cell of padding: the support's edge is where the field reaches 0, and the lattice
+  // must close the surface beyond it.
+  b = b.grown(h_);
+  const double bs = kB * h_;
+  std::vector<BrickKey> keys = discover(brickOf(b.lo, bs, false), brickOf(b.hi, bs, true));
+  meshBricks(keys);
+  assemble();
+  return mesh_;
+}
+
+const Mesh& Mesher::update(const blobtree::Tree& tree, const Box3& dirty) {
+  compile(tree);
+  if (dirty.isEmpty()) {
+    stats_.bricksMeshed = 0;
+    return mesh_;
+  }
+  const double bs = kB * h_;
+  // Every brick whose closed box meets the dirty box may change; the new field's bounds
+  // limit where new bricks can appear.
+  Box3 region = dirty.grown(1e-9 * (1 + bs));
+  Box3 wb = tree.worldBounds();
+  BrickKey lo = brickOf(region.lo, bs, false), hi = brickOf(region.hi, bs, true);
+  for (auto it = bricks_.begin(); it != bricks_.end();) {
+    const BrickKey& k = it->first;
+    bool in = k[0] >= lo[0] && k[0] <= hi[0] && k[1] >= lo[1] && k[1] <= hi[1] && k[2] >= lo[2] && k[2] <= hi[2];
+    it = in ? bricks_.erase(it) : std::next(it);
+  }
+  std::vector<BrickKey> keys;
+  if (!wb.isEmpty()) {
+    Box3 clip = region.intersected(wb.grown(h_));
+    if (!clip.isEmpty()) {
+      BrickKey a = brickOf(clip.lo, bs, false), b = brickOf(clip.hi, bs, true);
+      for (int i = 0; i < 3; ++i) a[i] = std::max(a[i], lo[i]), b[i] = std::min(b[i], hi[i]);
+      if (a[0] <= b[0] && a[1] <= b[1] && a[2] <= b[2]) keys = discover(a, b);
+    }
+  }
+  meshBricks(keys);
+  assemble();
+  return mesh_;
+}
+
+Mesh polygonize(const blobtree::Tree& tree, const MeshOptions& options) {
+  Mesher m(tree, options);
+  return m.remesh(tree);
+}
+
+}  // namespace blot::polygonize
