@@ -185,3 +185,29 @@ TEST(Program, IntervalContainsEveryValueInTheBox) {
   EXPECT_GT(culled, 300);
   EXPECT_GT(straddling, 100);
 }
+
+TEST(Program, ColoursMatchTheReferenceOnTheSurface) {
+  int compared = 0;
+  for (unsigned seed = 1; seed <= 40; ++seed) {
+    TreeGen g(seed + 700);
+    Tree t = g.tree(4);
+    if (g.pick(2)) t.mutableNode(t.root()).color.reset();
+    ReferenceEvaluator ref(t);
+    Program prog = Program::compile(t);
+    Workspace ws;
+    Points pts = samplePoints(t, seed, 0, 300);
+    if (pts.size() == 0) continue;
+    Box3 box;
+    for (std::size_t i = 0; i < pts.size(); ++i) box.extend(pts.at(i));
+    std::vector<float> r(pts.size()), gg(pts.size()), b(pts.size());
+    prog.colorsInBox(pts.soa(), r.data(), gg.data(), b.data(), box.grown(1e-3), ws);
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+      Color c = ref.color(pts.at(i));
+      ASSERT_NEAR(r[i], c.x, 1e-4) << "seed " << seed;
+      ASSERT_NEAR(gg[i], c.y, 1e-4) << "seed " << seed;
+      ASSERT_NEAR(b[i], c.z, 1e-4) << "seed " << seed;
+      ++compared;
+    }
+  }
+  EXPECT_GT(compared, 3000);
+}

@@ -41,6 +41,9 @@ struct CNode {
   double k = 0;
   detail::BendConsts<double> bend;
   const FieldSource* source = nullptr;  // External
+  // Colour: a primitive's own (or the default); an operator's override when hasColor.
+  float color[3] = {0.8f, 0.8f, 0.8f};
+  bool hasColor = false;
 };
 
 enum class StepKind : std::uint8_t { Exec, Push, Pop };
@@ -52,6 +55,9 @@ struct Step {
 
 struct alignas(64) Slot {
   float v[kB], gx[kB], gy[kB], gz[kB];
+};
+struct alignas(64) ColorSlot {
+  float r[kB], g[kB], b[kB];
 };
 struct alignas(64) Frame {
   float x[kB], y[kB], z[kB];
@@ -72,6 +78,7 @@ struct Program::Impl {
 
 struct Workspace::Impl {
   std::vector<Slot> slots;
+  std::vector<ColorSlot> colors;
   std::vector<Frame> frames;
   std::vector<Step> tape;
   std::vector<std::uint32_t> start;  // binning scratch
@@ -184,6 +191,8 @@ class Compiler {
     double scale = folded ? s : 1;
     CNode c;
     c.kernel = n.kernel;
+    set3(c.color, n.color.value_or(kDefaultColor));
+    c.hasColor = true;
     double R = n.radius / scale;
     c.invR2 = float(1 / (R * R));
     switch (type) {
@@ -268,6 +277,7 @@ class Compiler {
                : n.type == NodeType::Difference   ? Op::Difference
                : n.type == NodeType::Ricci        ? Op::Ricci
                                                   : Op::Bounded;
+        if (n.color) set3(c.color, *n.color), c.hasColor = true;
         if (c.op == Op::Ricci) c.aux = float(n.n);
         if (c.op == Op::Bounded) c.aux = float(std::tan(n.angle * std::numbers::pi / 180.0));
         return emit(c, world, ch);
@@ -364,7 +374,8 @@ bool specialise(const Program::Impl& p, std::uint32_t ni, const BatchBox& box, s
   if (active == 0) return false;
   // One live child: every operator reduces to that child (sum, max, min, l_n norm and the
   // bounded blend of a single field are the field itself, which is already in [0, 1]).
-  if (active > 1) tape.push_back({&n, StepKind::Exec, active});
+  // An operator with its own colour stays, even over one child, to paint its subtree.
+  if (active > 1 || n.hasColor) tape.push_back({&n, StepKind::Exec, active});
   return true;
 }
 
@@ -486,6 +497,19 @@ void runOperator(const CNode& n, Slot* base, std::uint32_t nargs, std::size_t m)
       const float e = n.aux;
       for (std::size_t i = 0; i < m; ++i) {
         float sum = 0, gx = 0, gy = 0, gz = 0;
+        // One positive child: the result is that child exactly, as when the others are pruned.
+        std::uint32_t positive = 0, last = 0;
+        for (std::uint32_t j = 0; j < nargs; ++j)
+          if (base[j].v[i] > 0.f) ++positive, last = j;
+        if (positive <= 1) {
+          d.v[i] = positive ? base[last].v[i] : 0.f;
+          if constexpr (G) {
+            d.gx[i] = positive ? base[last].gx[i] : 0.f;
+            d.gy[i] = positive ? base[last].gy[i] : 0.f;
+            d.gz[i] = positive ? base[last].gz[i] : 0.f;
+          }
+          continue;
+        }
         for (std::uint32_t j = 0; j < nargs; ++j) {
           float f = base[j].v[i];
           if (f <= 0.f) continue;
@@ -602,6 +626,66 @@ void runTape(const std::vector<Step>& tape, Workspace::Impl& ws, std::size_t m) 
           ++sp;
         }
         break;
+    }
+  }
+}
+
+// The colour at each point, alongside the values: primitives carry their colour, blends mix
+// their children's colours weighted by the children's values, CSG operators take the colour
+// of the child that decides the value, and an operator's own colour overrides its subtree
+// (the same rules as ReferenceEvaluator::color).
+void runColorTape(const std::vector<Step>& tape, Workspace::Impl& ws, std::size_t m) {
+  std::size_t sp = 0, fp = 0;
+  if (ws.colors.size() < ws.slots.size()) ws.colors.resize(ws.slots.size());
+  for (const Step& st : tape) {
+    const CNode& n = *st.node;
+    switch (st.kind) {
+      case StepKind::Push: runPush<false>(n, ws.frames[fp], ws.frames[fp + 1], m); ++fp; break;
+      case StepKind::Pop: --fp; break;
+      case StepKind::Exec: {
+        if (n.op == Op::External || st.nargs == 0) {
+          ColorSlot& c = ws.colors[sp];
+          if (n.op == Op::External) {
+            const Frame& f = ws.frames[fp];
+            n.source->evaluate(f.x, f.y, f.z, m, ws.slots[sp].v, nullptr, nullptr, nullptr);
+          } else if (n.kernel == Kernel::Wyvill) {
+            runPrimitive<false, Kernel::Wyvill>(n, ws.frames[fp], ws.slots[sp], m);
+          } else {
+            runPrimitive<false, Kernel::SoftObject>(n, ws.frames[fp], ws.slots[sp], m);
+          }
+          for (std::size_t i = 0; i < m; ++i) c.r[i] = n.color[0], c.g[i] = n.color[1], c.b[i] = n.color[2];
+          ++sp;
+          break;
+        }
+        sp -= st.nargs;
+        const Slot* v = &ws.slots[sp];
+        ColorSlot* c = &ws.colors[sp];
+        const std::uint32_t k = st.nargs;
+        if (n.op == Op::Blend || n.op == Op::Ricci || n.op == Op::Bounded) {
+          for (std::size_t i = 0; i < m; ++i) {
+            float w = 0, r = 0, g = 0, b = 0;
+            for (std::uint32_t j = 0; j < k; ++j) {
+              float f = v[j].v[i];
+              w += f, r += f * c[j].r[i], g += f * c[j].g[i], b += f * c[j].b[i];
+            }
+            if (w > 0) c[0].r[i] = r / w, c[0].g[i] = g / w, c[0].b[i] = b / w;
+          }
+        } else {
+          for (std::size_t i = 0; i < m; ++i) {
+            float best = v[0].v[i];
+            for (std::uint32_t j = 1; j < k; ++j) {
+              float key = n.op == Op::Difference ? 1.f - v[j].v[i] : v[j].v[i];
+              bool take = n.op == Op::Union ? key > best : key < best;
+              if (take) best = key, c[0].r[i] = c[j].r[i], c[0].g[i] = c[j].g[i], c[0].b[i] = c[j].b[i];
+            }
+          }
+        }
+        if (n.hasColor)
+          for (std::size_t i = 0; i < m; ++i) c[0].r[i] = n.color[0], c[0].g[i] = n.color[1], c[0].b[i] = n.color[2];
+        runOperator<false>(n, &ws.slots[sp], st.nargs, m);
+        ++sp;
+        break;
+      }
     }
   }
 }
@@ -1065,6 +1149,30 @@ void Program::evaluateInBox(const PointsSoA& pts, const FieldSoA& out, const Box
     std::copy_n(pts.z + s, m, ws.frames[0].z);
     runBatch(ws, m, grad, out.value + s, grad ? out.gx + s : nullptr, grad ? out.gy + s : nullptr,
              grad ? out.gz + s : nullptr);
+  }
+}
+
+void Program::colorsInBox(const PointsSoA& pts, float* r, float* g, float* b, const Box3& box,
+                          Workspace& wsOuter) const {
+  const Impl& p = *impl_;
+  Workspace::Impl& ws = *wsOuter.impl_;
+  const Color d = kDefaultColor;
+  ws.tape.clear();
+  if (p.root >= 0) {
+    ensureCapacity(p, ws);
+    specialise(p, std::uint32_t(p.root), toBatchBox(box), ws.tape);
+  }
+  for (std::size_t s = 0; s < pts.n; s += kB) {
+    std::size_t m = std::min(kB, pts.n - s);
+    if (ws.tape.empty()) {
+      std::fill_n(r + s, m, float(d.x)), std::fill_n(g + s, m, float(d.y)), std::fill_n(b + s, m, float(d.z));
+      continue;
+    }
+    std::copy_n(pts.x + s, m, ws.frames[0].x);
+    std::copy_n(pts.y + s, m, ws.frames[0].y);
+    std::copy_n(pts.z + s, m, ws.frames[0].z);
+    runColorTape(ws.tape, ws, m);
+    std::copy_n(ws.colors[0].r, m, r + s), std::copy_n(ws.colors[0].g, m, g + s), std::copy_n(ws.colors[0].b, m, b + s);
   }
 }
 

@@ -9,7 +9,6 @@
 #include <cmath>
 
 #include "blot/blobtree/error.h"
-#include "blot/blobtree/eval_reference.h"
 #include "mc_table.h"
 
 namespace blot::polygonize {
@@ -62,7 +61,6 @@ Mesher::~Mesher() = default;
 void Mesher::compile(const blobtree::Tree& tree) {
   tree_ = &tree;
   program_ = blobtree::Program::compile(tree);
-  colorEval_ = opt_.colors ? std::make_unique<blobtree::ReferenceEvaluator>(tree) : nullptr;
 }
 
 // ---- Discovery: bricks whose interval straddles the iso-value ------------------------------
@@ -108,7 +106,6 @@ namespace {
 
 std::shared_ptr<const Mesher::BrickMesh> meshBrick(const Mesher::BrickKey& key, double h,
                                                    const blobtree::Program& prog,
-                                                   const blobtree::ReferenceEvaluator* colors,
                                                    const MeshOptions& opt, Scratch& s) {
   auto out = std::make_shared<Mesher::BrickMesh>();
   const double ox = key[0] * kB * h, oy = key[1] * kB * h, oz = key[2] * kB * h;
@@ -226,12 +223,11 @@ std::shared_ptr<const Mesher::BrickMesh> meshBrick(const Mesher::BrickKey& key, 
       out->nrm[v] = {nx / l, ny / l, nz / l};
     }
   }
-  if (colors) {
+  if (opt.colors) {
     out->col.resize(nv);
-    for (std::size_t v = 0; v < nv; ++v) {
-      blobtree::Color c = colors->color({out->pos[v].x, out->pos[v].y, out->pos[v].z});
-      out->col[v] = {float(c.x), float(c.y), float(c.z)};
-    }
+    s.gx.resize(nv), s.gy.resize(nv), s.gz.resize(nv);
+    prog.colorsInBox({s.x.data(), s.y.data(), s.z.data(), nv}, s.gx.data(), s.gy.data(), s.gz.data(), box, s.ws);
+    for (std::size_t v = 0; v < nv; ++v) out->col[v] = {s.gx[v], s.gy[v], s.gz[v]};
   }
   out->byEdge.resize(nv);
   for (std::size_t v = 0; v < nv; ++v) out->byEdge[v] = {out->edge[v], std::uint32_t(v)};
@@ -251,7 +247,7 @@ void Mesher::meshBricks(const std::vector<BrickKey>& keys) {
     tbb::parallel_for(tbb::blocked_range<std::size_t>(b, e, 4), [&](const tbb::blocked_range<std::size_t>& r) {
       Scratch& s = scratch.local();
       for (std::size_t i = r.begin(); i != r.end(); ++i)
-        results[i] = meshBrick(keys[i], h_, program_, colorEval_.get(), opt_, s);
+        results[i] = meshBrick(keys[i], h_, program_, opt_, s);
     });
     if (opt_.progress && !opt_.progress(double(c + 1) / double(chunks))) throw Error("cancelled");
   }

@@ -11,8 +11,7 @@
 // coordinate frame for their subtree.
 //
 // Precision: float, against the double-precision ReferenceEvaluator; the conformance suite
-// checks agreement within float tolerance. Colour is not evaluated here (see
-// ReferenceEvaluator::color).
+// checks agreement within float tolerance. Surface colours come from colorsInBox().
 #pragma once
 
 #include <cstddef>
@@ -108,6 +107,11 @@ class Program {
   // box once and the points run in batches, without binning. Points outside the box get
   // wrong answers. For spatially coherent work such as meshing a brick.
   void evaluateInBox(const PointsSoA& pts, const FieldSoA& out, const Box3& box, Workspace& ws) const;
+
+  // Surface colours (linear RGB) at points that all lie in `box`, by the rules of
+  // ReferenceEvaluator::color: blends mix by field contribution, CSG takes the deciding
+  // child's colour, an operator's own colour overrides its subtree.
+  void colorsInBox(const PointsSoA& pts, float* r, float* g, float* b, const Box3& box, Workspace& ws) const;
 
   // A conservative range [lo, hi] of the field over a world-space box, by interval
   // arithmetic on the specialised program (Lipschitz-free; exact for bounds, loose for sums).

@@ -70,7 +70,6 @@ class Mesher {
   MeshOptions opt_;
   double h_ = 0;
   blobtree::Program program_;
-  std::unique_ptr<blobtree::ReferenceEvaluator> colorEval_;
   const blobtree::Tree* tree_ = nullptr;
   std::map<BrickKey, std::shared_ptr<const BrickMesh>> bricks_;
   Mesh mesh_;
