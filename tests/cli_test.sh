@@ -131,5 +131,23 @@ check "eval with nan" nz '.' -- "$blot" eval "$sphere" nan 0 0
 check "unknown option" nz '.' -- "$blot" info "$sphere" --frobnicate
 check "--version" 0 '^blot [0-9]+\.[0-9]+' -- "$blot" --version
 
+# blot mesh: a file in each format, a topology check, and the errors (nothing written on failure).
+jug="$src/scenes/jug.json"
+for ext in obj ply stl glb; do
+  check "mesh to .$ext" 0 "triangles" -- "$blot" mesh "$jug" -o "$tmp/jug.$ext" --resolution 32
+  [ -s "$tmp/jug.$ext" ] || { echo "FAIL mesh to .$ext: no file"; fails=$((fails+1)); }
+done
+check "mesh --check: a closed manifold of genus 1 (the handle)" 0 "genus 1, 0 boundary edges, 0 non-manifold" -- \
+  "$blot" mesh "$jug" -o "$tmp/check.ply" --resolution 48 --check
+check "mesh --cell" 0 "cell 0.1," -- "$blot" mesh "$sphere" -o "$tmp/cell.stl" --cell 0.1
+check "mesh -q prints nothing" 0 '^$' -- "$blot" mesh "$sphere" -o "$tmp/quiet.stl" -q
+check_stderr "mesh: unknown extension" 'unknown mesh file extension' -- "$blot" mesh "$jug" -o "$tmp/jug.xyz"
+check_stderr "mesh: resolution out of range" 'resolution must be between' -- "$blot" mesh "$jug" -o "$tmp/r.obj" --resolution 1
+check_stderr "mesh: missing folder" '^blot: ' -- "$blot" mesh "$jug" -o "$tmp/no/such/dir/x.obj"
+check_stderr "mesh: bad scene" "$loc" -- "$blot" mesh "$tmp/malformed.json" -o "$tmp/bad.obj"
+for f in jug.xyz r.obj bad.obj; do
+  [ ! -e "$tmp/$f" ] || { echo "FAIL mesh wrote $f after an error"; fails=$((fails+1)); }
+done
+
 echo "$fails failure(s)"
 exit $fails

@@ -22,7 +22,7 @@ struct MeshArgs {
   std::string scene, out;
   int resolution = 128;
   double cell = 0;
-  bool quiet = false;
+  bool quiet = false, check = false;
 };
 
 int cmdMesh(const MeshArgs& a) {
@@ -49,11 +49,19 @@ int cmdMesh(const MeshArgs& a) {
   bar.finish();
   writeMesh(mesh, a.out);
   double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  TopologyReport topo = analyzeTopology(mesh);
   if (!a.quiet)
-    std::printf("%s: %zu vertices, %zu triangles, %zu components, %s, cell %.4g, %zu bricks, %.3f s\n",
-                a.out.c_str(), mesh.vertexCount(), mesh.triangleCount(), topo.components,
-                topo.watertight() ? "watertight" : "NOT watertight", mesher.cellSize(), mesher.stats().bricks, secs);
+    std::printf("%s: %zu vertices, %zu triangles, cell %.4g, %zu bricks, %.3f s\n", a.out.c_str(),
+                mesh.vertexCount(), mesh.triangleCount(), mesher.cellSize(), mesher.stats().bricks, secs);
+  if (a.check) {
+    // Topology of the mesh: the properties the polygonizer promises for closed surfaces.
+    TopologyReport t = analyzeTopology(mesh);
+    std::printf("check: %zu components, Euler characteristic %ld, genus %ld, %zu boundary edges, "
+                "%zu non-manifold edges, %zu misoriented edges, %zu degenerate triangles, volume %.6g\n",
+                t.components, t.euler, t.genus(), t.boundaryEdges, t.nonManifoldEdges, t.misorientedEdges,
+                t.degenerateTriangles, enclosedVolume(mesh));
+    if (!t.watertight() || !t.consistentlyOriented() || t.degenerateTriangles)
+      throw Error("the mesh is not a closed, consistently oriented manifold", FileLoc{a.out});
+  }
   return 0;
 }
 
@@ -67,6 +75,7 @@ void addMeshCommand(CLI::App& app, Action& action) {
   auto* res = cmd->add_option("--resolution", a->resolution, "cells along the longest side (default 128)");
   cmd->add_option("--cell", a->cell, "cell size in world units (instead of --resolution)")->excludes(res);
   cmd->add_flag("-q,--quiet", a->quiet, "print nothing on success");
+  cmd->add_flag("--check", a->check, "also check and print the mesh's topology (fails if not watertight)");
   cmd->callback([a, &action] { action = [a] { return cmdMesh(*a); }; });
 }
 

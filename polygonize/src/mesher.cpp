@@ -34,7 +34,11 @@ inline void decodeEdge(int id, int& i, int& j, int& k, int& axis) {
 // Per-thread scratch for meshing one brick.
 struct Scratch {
   blobtree::Workspace ws;
-  std::vector<float> x, y, z, v, gx, gy, gz;
+  std::vector<float> x, y, z, v, gx, gy, gz, corner;
+  std::vector<std::uint8_t> inside;
+  std::vector<float> ta, ga, tb, gb, t, ax, ay, az, dx, dy, dz;
+  std::vector<char> bisect, aInside;
+  std::vector<std::uint32_t> active, still;
   std::vector<std::int32_t> vertexOfEdge = std::vector<std::int32_t>(kEdges, -1);
 };
 
@@ -107,38 +111,49 @@ namespace {
 std::shared_ptr<const Mesher::BrickMesh> meshBrick(const Mesher::BrickKey& key, double h,
                                                    const blobtree::Program& prog,
                                                    const MeshOptions& opt, Scratch& s) {
-  auto out = std::make_shared<Mesher::BrickMesh>();
   const double ox = key[0] * kB * h, oy = key[1] * kB * h, oz = key[2] * kB * h;
   Box3 box{{ox, oy, oz}, {ox + kB * h, oy + kB * h, oz + kB * h}};
+  // Lattice coordinates as floats, exactly as every brick sharing them computes them.
+  float lx[kP], ly[kP], lz[kP];
+  for (int i = 0; i < kP; ++i) lx[i] = float(ox + i * h), ly[i] = float(oy + i * h), lz[i] = float(oz + i * h);
 
   // 1. Sample the 9^3 lattice points of the brick in one batch.
   const int np = kP * kP * kP;
-  s.x.resize(np), s.y.resize(np), s.z.resize(np), s.v.resize(np);
+  s.x.resize(np), s.y.resize(np), s.z.resize(np), s.corner.resize(np), s.inside.resize(np);
   for (int k = 0; k < kP; ++k)
     for (int j = 0; j < kP; ++j)
       for (int i = 0; i < kP; ++i) {
         int p = pointIndex(i, j, k);
-        s.x[p] = float(ox + i * h), s.y[p] = float(oy + j * h), s.z[p] = float(oz + k * h);
+        s.x[p] = lx[i], s.y[p] = ly[j], s.z[p] = lz[k];
       }
-  prog.evaluateInBox({s.x.data(), s.y.data(), s.z.data(), std::size_t(np)}, {s.v.data()}, box, s.ws);
-  std::vector<float> corner(s.v.begin(), s.v.end());
-  std::vector<float> px(s.x.begin(), s.x.end()), py(s.y.begin(), s.y.end()), pz(s.z.begin(), s.z.end());
+  prog.evaluateInBox({s.x.data(), s.y.data(), s.z.data(), std::size_t(np)}, {s.corner.data()}, box, s.ws);
+  int insideCount = 0;
+  for (int p = 0; p < np; ++p) insideCount += s.inside[p] = s.corner[p] >= kIso;
+  auto out = std::make_shared<Mesher::BrickMesh>();
+  if (insideCount == 0 || insideCount == np) return out;  // no sign change: no surface here
+  const float* corner = s.corner.data();
 
   // 2. Triangles of every cell from the case table, with one vertex per crossed lattice edge.
+  //    Corner and edge offsets relative to a cell's lower corner, in lattice indices.
+  static const auto deltas = [] {
+    std::array<int, 8 + 12> d{};
+    for (int c = 0; c < 8; ++c) d[c] = (c & 1) + kP * ((c >> 1) & 1) + kP * kP * ((c >> 2) & 1);
+    for (int e = 0; e < 12; ++e) d[8 + e] = d[detail::edgeCorners(e)[0]] * 3 + e / 4;
+    return d;
+  }();
   const auto& table = detail::mcTable();
+  const std::uint8_t* in = s.inside.data();
   for (int k = 0; k < kB; ++k)
     for (int j = 0; j < kB; ++j)
       for (int i = 0; i < kB; ++i) {
+        const int base = pointIndex(i, j, k);
         int mask = 0;
-        for (int c = 0; c < 8; ++c)
-          if (corner[pointIndex(i + (c & 1), j + ((c >> 1) & 1), k + ((c >> 2) & 1))] >= kIso) mask |= 1 << c;
+        for (int c = 0; c < 8; ++c) mask |= in[base + deltas[c]] << c;
         if (mask == 0 || mask == 255) continue;
         for (const auto& t : table[mask].triangles) {
           std::array<std::uint32_t, 3> tri;
           for (int q = 0; q < 3; ++q) {
-            auto ec = detail::edgeCorners(t[q]);
-            int c0 = ec[0], axis = t[q] / 4;
-            int id = edgeId(i + (c0 & 1), j + ((c0 >> 1) & 1), k + ((c0 >> 2) & 1), axis);
+            int id = base * 3 + deltas[8 + t[q]];
             std::int32_t& vi = s.vertexOfEdge[id];
             if (vi < 0) {
               vi = std::int32_t(out->edge.size());
@@ -156,23 +171,29 @@ std::shared_ptr<const Mesher::BrickMesh> meshBrick(const Mesher::BrickKey& key, 
   //    halve the bracket (regula falsi crawls at CSG creases, where the field has a kink).
   //    All unconverged edges of the brick are evaluated together in one batch per step.
   const std::size_t nv = out->edge.size();
-  std::vector<float> ta(nv), ga(nv), tb(nv), gb(nv), ax(nv), ay(nv), az(nv), dx(nv), dy(nv), dz(nv), t(nv);
-  std::vector<char> bisect(nv, 0), aInside(nv, 0);
-  std::vector<std::uint32_t> active(nv), still;
+  s.ta.resize(nv), s.ga.resize(nv), s.tb.resize(nv), s.gb.resize(nv), s.t.resize(nv);
+  s.ax.resize(nv), s.ay.resize(nv), s.az.resize(nv), s.dx.resize(nv), s.dy.resize(nv), s.dz.resize(nv);
+  s.bisect.assign(nv, 0), s.aInside.resize(nv), s.active.resize(nv);
+  float *ta = s.ta.data(), *ga = s.ga.data(), *tb = s.tb.data(), *gb = s.gb.data(), *t = s.t.data();
+  float *ax = s.ax.data(), *ay = s.ay.data(), *az = s.az.data(), *dx = s.dx.data(), *dy = s.dy.data(), *dz = s.dz.data();
+  char *bisect = s.bisect.data(), *aInside = s.aInside.data();
+  std::vector<std::uint32_t>& active = s.active;
+  std::vector<std::uint32_t>& still = s.still;
   for (std::size_t v = 0; v < nv; ++v) {
     int i, j, k, axis;
     decodeEdge(out->edge[v], i, j, k, axis);
-    int a = pointIndex(i, j, k);
-    int b = pointIndex(i + (axis == 0), j + (axis == 1), k + (axis == 2));
-    ax[v] = px[a], ay[v] = py[a], az[v] = pz[a];
-    dx[v] = px[b] - px[a], dy[v] = py[b] - py[a], dz[v] = pz[b] - pz[a];
-    ta[v] = 0, ga[v] = corner[a] - kIso, tb[v] = 1, gb[v] = corner[b] - kIso;
-    aInside[v] = corner[a] >= kIso;
+    int bi = i + (axis == 0), bj = j + (axis == 1), bk = k + (axis == 2);
+    ax[v] = lx[i], ay[v] = ly[j], az[v] = lz[k];
+    dx[v] = lx[bi] - lx[i], dy[v] = ly[bj] - ly[j], dz[v] = lz[bk] - lz[k];
+    float fa = corner[pointIndex(i, j, k)], fb = corner[pointIndex(bi, bj, bk)];
+    ta[v] = 0, ga[v] = fa - kIso, tb[v] = 1, gb[v] = fb - kIso;
+    aInside[v] = fa >= kIso;
     // Start from the linear guess.
     t[v] = ga[v] / (ga[v] - gb[v]);
     active[v] = std::uint32_t(v);
   }
-  s.x.resize(nv), s.y.resize(nv), s.z.resize(nv), s.v.resize(nv);
+  s.x.resize(std::max<std::size_t>(nv, s.x.size())), s.y.resize(s.x.size()), s.z.resize(s.x.size());
+  s.v.resize(s.x.size());
   const int maxSteps = std::max(opt.refineSteps, 0) * 3;
   for (int step = 0; step < maxSteps && !active.empty(); ++step) {
     const std::size_t na = active.size();
