@@ -1130,38 +1130,38 @@ Iv opInterval(const CNode& n, const Iv* args, std::uint32_t k) {
 
 }  // namespace
 
-void Program::evaluateInBox(const PointsSoA& pts, const FieldSoA& out, const Box3& box, Workspace& wsOuter) const {
+void Program::prepareBox(const Box3& box, Workspace& wsOuter) const {
   const Impl& p = *impl_;
   Workspace::Impl& ws = *wsOuter.impl_;
-  const bool grad = out.wantsGradient();
-  if (pts.n == 0) return;
-  if (p.root < 0) {
-    for (std::size_t i = 0; i < pts.n; ++i) zeroOut(out, i, grad);
-    return;
-  }
-  ensureCapacity(p, ws);
   ws.tape.clear();
+  if (p.root < 0) return;
+  ensureCapacity(p, ws);
   specialise(p, std::uint32_t(p.root), toBatchBox(box), ws.tape);
+}
+
+void Program::evaluatePrepared(const PointsSoA& pts, const FieldSoA& out, Workspace& wsOuter) const {
+  Workspace::Impl& ws = *wsOuter.impl_;
+  const bool grad = out.wantsGradient();
   for (std::size_t s = 0; s < pts.n; s += kB) {
     std::size_t m = std::min(kB, pts.n - s);
-    std::copy_n(pts.x + s, m, ws.frames[0].x);
-    std::copy_n(pts.y + s, m, ws.frames[0].y);
-    std::copy_n(pts.z + s, m, ws.frames[0].z);
+    if (!ws.tape.empty()) {
+      std::copy_n(pts.x + s, m, ws.frames[0].x);
+      std::copy_n(pts.y + s, m, ws.frames[0].y);
+      std::copy_n(pts.z + s, m, ws.frames[0].z);
+    }
     runBatch(ws, m, grad, out.value + s, grad ? out.gx + s : nullptr, grad ? out.gy + s : nullptr,
              grad ? out.gz + s : nullptr);
   }
 }
 
-void Program::colorsInBox(const PointsSoA& pts, float* r, float* g, float* b, const Box3& box,
-                          Workspace& wsOuter) const {
-  const Impl& p = *impl_;
+void Program::evaluateInBox(const PointsSoA& pts, const FieldSoA& out, const Box3& box, Workspace& ws) const {
+  prepareBox(box, ws);
+  evaluatePrepared(pts, out, ws);
+}
+
+void Program::colorsPrepared(const PointsSoA& pts, float* r, float* g, float* b, Workspace& wsOuter) const {
   Workspace::Impl& ws = *wsOuter.impl_;
   const Color d = kDefaultColor;
-  ws.tape.clear();
-  if (p.root >= 0) {
-    ensureCapacity(p, ws);
-    specialise(p, std::uint32_t(p.root), toBatchBox(box), ws.tape);
-  }
   for (std::size_t s = 0; s < pts.n; s += kB) {
     std::size_t m = std::min(kB, pts.n - s);
     if (ws.tape.empty()) {
@@ -1174,6 +1174,12 @@ void Program::colorsInBox(const PointsSoA& pts, float* r, float* g, float* b, co
     runColorTape(ws.tape, ws, m);
     std::copy_n(ws.colors[0].r, m, r + s), std::copy_n(ws.colors[0].g, m, g + s), std::copy_n(ws.colors[0].b, m, b + s);
   }
+}
+
+void Program::colorsInBox(const PointsSoA& pts, float* r, float* g, float* b, const Box3& box,
+                          Workspace& ws) const {
+  prepareBox(box, ws);
+  colorsPrepared(pts, r, g, b, ws);
 }
 
 std::pair<float, float> Program::interval(const Box3& box, Workspace& wsOuter) const {

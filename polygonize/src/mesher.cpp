@@ -37,7 +37,7 @@ struct Scratch {
   std::vector<float> x, y, z, v, gx, gy, gz, corner;
   std::vector<std::uint8_t> inside;
   std::vector<float> ta, ga, tb, gb, t, ax, ay, az, dx, dy, dz;
-  std::vector<char> bisect, aInside;
+  std::vector<char> bisect, aInside, lastA;
   std::vector<std::uint32_t> active, still;
   std::vector<std::int32_t> vertexOfEdge = std::vector<std::int32_t>(kEdges, -1);
 };
@@ -126,7 +126,9 @@ std::shared_ptr<const Mesher::BrickMesh> meshBrick(const Mesher::BrickKey& key, 
         int p = pointIndex(i, j, k);
         s.x[p] = lx[i], s.y[p] = ly[j], s.z[p] = lz[k];
       }
-  prog.evaluateInBox({s.x.data(), s.y.data(), s.z.data(), std::size_t(np)}, {s.corner.data()}, box, s.ws);
+  // The program is specialised to the brick once, for all of the brick's evaluations.
+  prog.prepareBox(box, s.ws);
+  prog.evaluatePrepared({s.x.data(), s.y.data(), s.z.data(), std::size_t(np)}, {s.corner.data()}, s.ws);
   int insideCount = 0;
   for (int p = 0; p < np; ++p) insideCount += s.inside[p] = s.corner[p] >= kIso;
   auto out = std::make_shared<Mesher::BrickMesh>();
@@ -173,10 +175,10 @@ std::shared_ptr<const Mesher::BrickMesh> meshBrick(const Mesher::BrickKey& key, 
   const std::size_t nv = out->edge.size();
   s.ta.resize(nv), s.ga.resize(nv), s.tb.resize(nv), s.gb.resize(nv), s.t.resize(nv);
   s.ax.resize(nv), s.ay.resize(nv), s.az.resize(nv), s.dx.resize(nv), s.dy.resize(nv), s.dz.resize(nv);
-  s.bisect.assign(nv, 0), s.aInside.resize(nv), s.active.resize(nv);
+  s.bisect.assign(nv, 0), s.aInside.resize(nv), s.active.resize(nv), s.lastA.assign(nv, 2);
   float *ta = s.ta.data(), *ga = s.ga.data(), *tb = s.tb.data(), *gb = s.gb.data(), *t = s.t.data();
   float *ax = s.ax.data(), *ay = s.ay.data(), *az = s.az.data(), *dx = s.dx.data(), *dy = s.dy.data(), *dz = s.dz.data();
-  char *bisect = s.bisect.data(), *aInside = s.aInside.data();
+  char *bisect = s.bisect.data(), *aInside = s.aInside.data(), *lastA = s.lastA.data();
   std::vector<std::uint32_t>& active = s.active;
   std::vector<std::uint32_t>& still = s.still;
   for (std::size_t v = 0; v < nv; ++v) {
@@ -201,16 +203,25 @@ std::shared_ptr<const Mesher::BrickMesh> meshBrick(const Mesher::BrickKey& key, 
       std::uint32_t v = active[q];
       s.x[q] = ax[v] + t[v] * dx[v], s.y[q] = ay[v] + t[v] * dy[v], s.z[q] = az[v] + t[v] * dz[v];
     }
-    prog.evaluateInBox({s.x.data(), s.y.data(), s.z.data(), na}, {s.v.data()}, box, s.ws);
+    prog.evaluatePrepared({s.x.data(), s.y.data(), s.z.data(), na}, {s.v.data()}, s.ws);
     still.clear();
     for (std::size_t q = 0; q < na; ++q) {
       std::uint32_t v = active[q];
       float g = s.v[q] - kIso, width = tb[v] - ta[v];
-      // Keep the bracket: the end with the same sign as g moves to t.
-      bool sameAsA = (g >= 0) == (ga[v] >= 0);
-      if (sameAsA) ta[v] = t[v], ga[v] = g, gb[v] *= 0.5f;  // Illinois: halve the stale end
-      else tb[v] = t[v], gb[v] = g, ga[v] *= 0.5f;
-      if (std::abs(g) <= 1e-7f || tb[v] - ta[v] <= 1e-5f) continue;
+      // Keep the bracket: the end with the same sign as g moves to t. When the same end
+      // moves twice in a row, halve the other end's value (Illinois), so the stale end
+      // cannot hold the secant back.
+      bool moveA = (g >= 0) == (ga[v] >= 0);
+      if (moveA) {
+        ta[v] = t[v], ga[v] = g;
+        if (lastA[v] == 1) gb[v] *= 0.5f;
+      } else {
+        tb[v] = t[v], gb[v] = g;
+        if (lastA[v] == 0) ga[v] *= 0.5f;
+      }
+      lastA[v] = moveA;
+      // Converged: on the surface to 1e-6 in value, or within 1e-3 of a cell.
+      if (std::abs(g) <= 1e-6f || tb[v] - ta[v] <= 1e-3f) continue;
       bisect[v] = (tb[v] - ta[v]) > 0.5f * width;
       float den = ga[v] - gb[v];
       float tn = den != 0 ? ta[v] + ga[v] / den * (tb[v] - ta[v]) : 0.5f * (ta[v] + tb[v]);
@@ -229,8 +240,8 @@ std::shared_ptr<const Mesher::BrickMesh> meshBrick(const Mesher::BrickKey& key, 
   // 4. Normals from the gradient (the field increases inwards), colours from the field.
   if (opt.normals) {
     s.gx.resize(nv), s.gy.resize(nv), s.gz.resize(nv);
-    prog.evaluateInBox({s.x.data(), s.y.data(), s.z.data(), nv}, {s.v.data(), s.gx.data(), s.gy.data(), s.gz.data()},
-                       box, s.ws);
+    prog.evaluatePrepared({s.x.data(), s.y.data(), s.z.data(), nv}, {s.v.data(), s.gx.data(), s.gy.data(), s.gz.data()},
+                          s.ws);
     out->nrm.resize(nv);
     for (std::size_t v = 0; v < nv; ++v) {
       float nx = -s.gx[v], ny = -s.gy[v], nz = -s.gz[v];
@@ -247,7 +258,7 @@ std::shared_ptr<const Mesher::BrickMesh> meshBrick(const Mesher::BrickKey& key, 
   if (opt.colors) {
     out->col.resize(nv);
     s.gx.resize(nv), s.gy.resize(nv), s.gz.resize(nv);
-    prog.colorsInBox({s.x.data(), s.y.data(), s.z.data(), nv}, s.gx.data(), s.gy.data(), s.gz.data(), box, s.ws);
+    prog.colorsPrepared({s.x.data(), s.y.data(), s.z.data(), nv}, s.gx.data(), s.gy.data(), s.gz.data(), s.ws);
     for (std::size_t v = 0; v < nv; ++v) out->col[v] = {s.gx[v], s.gy[v], s.gz[v]};
   }
   out->byEdge.resize(nv);

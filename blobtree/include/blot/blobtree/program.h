@@ -108,6 +108,13 @@ class Program {
   // wrong answers. For spatially coherent work such as meshing a brick.
   void evaluateInBox(const PointsSoA& pts, const FieldSoA& out, const Box3& box, Workspace& ws) const;
 
+  // The same in two steps, for many calls on one box: prepareBox() specialises the program
+  // to the box and keeps the result in `ws`; the *Prepared calls then skip that step. Any
+  // other evaluation on `ws` discards the prepared box.
+  void prepareBox(const Box3& box, Workspace& ws) const;
+  void evaluatePrepared(const PointsSoA& pts, const FieldSoA& out, Workspace& ws) const;
+  void colorsPrepared(const PointsSoA& pts, float* r, float* g, float* b, Workspace& ws) const;
+
   // Surface colours (linear RGB) at points that all lie in `box`, by the rules of
   // ReferenceEvaluator::color: blends mix by field contribution, CSG takes the deciding
   // child's colour, an operator's own colour overrides its subtree.
