@@ -7,6 +7,7 @@ set -euo pipefail
 packages=(
   build-essential cmake ninja-build pkg-config
   libtbb-dev libeigen3-dev libcli11-dev
+  libopenvdb-dev libboost-iostreams-dev   # VDB export (OpenVDB's CMake module needs Boost iostreams)
   libgtest-dev libgmock-dev libbenchmark-dev
   clang libclang-rt-14-dev   # libFuzzer target and its bounded run
 )

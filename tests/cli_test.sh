@@ -149,5 +149,11 @@ for f in jug.xyz r.obj bad.obj; do
   [ ! -e "$tmp/$f" ] || { echo "FAIL mesh wrote $f after an error"; fails=$((fails+1)); }
 done
 
+# blot vdb: a narrow-band level set; errors write nothing.
+check "vdb writes a level set" 0 '/s\.vdb: [0-9]+ active voxels in [0-9]+ leaves, voxel size 0\.125, resolution 32, ' -- "$blot" vdb "$sphere" -o "$tmp/s.vdb" --resolution 32
+check_stderr "vdb rejects a bad resolution" '^blot: --resolution must be between 8 and 2048' -- "$blot" vdb "$sphere" -o "$tmp/r.vdb" --resolution 4
+check_stderr "vdb rejects other extensions" '^blot: .*/x\.obj: the output of blot vdb must be a \.vdb file$' -- "$blot" vdb "$sphere" -o "$tmp/x.obj"
+if [ -s "$tmp/s.vdb" ] && [ ! -e "$tmp/r.vdb" ] && [ ! -e "$tmp/x.obj" ]; then echo "ok   vdb writes only successful outputs"; else echo "FAIL vdb outputs"; fails=$((fails+1)); fi
+
 echo "$fails failure(s)"
 exit $fails

@@ -82,6 +82,7 @@ struct Workspace::Impl {
   std::vector<Frame> frames;
   std::vector<Step> tape;
   std::vector<std::uint32_t> start;  // binning scratch
+  std::shared_ptr<void> bins;        // the Bins of evaluate() (defined with the binning code)
   alignas(64) float bx[kB], by[kB], bz[kB], bv[kB], bgx[kB], bgy[kB], bgz[kB];
 };
 
@@ -864,7 +865,9 @@ void Program::evaluate(const PointsSoA& pts, const FieldSoA& out, Workspace& wsO
   }
 
   const CNode& root = p.nodes[std::size_t(p.root)];
-  thread_local Bins bins;
+  // Per workspace, not per thread: a FieldSource may evaluate another program re-entrantly.
+  if (!ws.bins) ws.bins = std::make_shared<Bins>();
+  Bins& bins = *static_cast<Bins*>(ws.bins.get());
   float lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
   pointBounds(root, pts, 0, n, lo, hi);
   bins.setup(root, lo, hi, n);
@@ -908,12 +911,10 @@ void Program::evaluateParallel(const PointsSoA& pts, const FieldSoA& out) const 
   for (std::size_t k = 0; k < kChunks; ++k)
     for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], clo[k][a]), hi[a] = std::max(hi[a], chi[k][a]);
   const std::size_t inside = n;  // an estimate is enough to size the cells
-  // Thread-local storage reused across calls; the lambdas below must use these references
-  // (a lambda does not capture a thread_local: on a worker it would name the worker's own).
-  thread_local Bins tlBins;
-  thread_local std::vector<std::uint32_t> tlHist;
-  Bins& bins = tlBins;
-  std::vector<std::uint32_t>& hist = tlHist;
+  // Fresh per call (re-entrant: TBB may run a nested evaluation on this thread while it
+  // waits, e.g. through a FieldSource).
+  Bins bins;
+  std::vector<std::uint32_t> hist;
   bins.setup(root, lo, hi, inside);
   const std::uint32_t cells = bins.total + 1;
   bins.cell.resize(n);
