@@ -211,6 +211,46 @@ TEST(Mesher, IncrementalUpdatesEqualAFullRemesh) {
   }
 }
 
+TEST(Mesher, CachedIncrementalUpdatesEqualAFreshCachedRemesh) {
+  // Through field caches the mesh follows the cached field; invalidation must leave the
+  // caches exactly as a fresh build would, so incremental and fresh meshes are equal.
+  blot::test::TreeGen g(33);
+  Scene s = loadScene(std::string(BLOT_SOURCE_DIR) + "/scenes/gremlin.json");
+  Tree& tree = s.tree;
+  EditHistory h(tree);
+  MeshOptions o;
+  o.resolution = 48;
+  o.cache = true;
+  Mesher inc(tree, o);
+  expectClosedManifold(inc.remesh(tree), "cached gremlin");
+  ReferenceEvaluator ref0(tree);
+  // The cached surface stays close to the true one: most vertices within a tenth of a cell
+  // (first-order distance), all within one (the largest errors sit at creases).
+  std::vector<double> dist;
+  for (std::size_t i = 0; i < inc.mesh().vertexCount(); i += 3) {
+    const auto& p = inc.mesh().positions[i];
+    FieldSample fs = ref0.sample({p.x, p.y, p.z});
+    if (length(fs.gradient) > 1e-3) dist.push_back(std::abs(fs.value - 0.5) / length(fs.gradient));
+  }
+  std::sort(dist.begin(), dist.end());
+  ASSERT_GT(dist.size(), 1000u);
+  EXPECT_LT(dist[dist.size() * 99 / 100], 0.1 * inc.cellSize());
+  EXPECT_LT(dist.back(), inc.cellSize());
+  std::vector<NodeId> prims;
+  for (NodeId id : tree.subtree(tree.root()))
+    if (isPrimitive(tree.node(id).type)) prims.push_back(id);
+  for (int step = 0; step < 4; ++step) {
+    NodeId id = prims[g.pick(int(prims.size()))];
+    Transform t = tree.node(id).transform.value_or(Transform{});
+    t.translate += g.vec(0.2);
+    EditResult r = h.setTransform(id, t);
+    const Mesh& m = inc.update(tree, r.dirty);
+    Mesher fresh(tree, o);
+    if (fresh.cellSize() != inc.cellSize()) continue;
+    ASSERT_TRUE(m == fresh.remesh(tree)) << "step " << step;
+  }
+}
+
 TEST(Mesher, CancelAndProgress) {
   Scene s = loadScene(std::string(BLOT_SOURCE_DIR) + "/scenes/gremlin.json");
   MeshOptions o;

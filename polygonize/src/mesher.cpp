@@ -64,6 +64,11 @@ Mesher::~Mesher() = default;
 
 void Mesher::compile(const blobtree::Tree& tree) {
   tree_ = &tree;
+  if (opt_.cache) {
+    if (!caches_) caches_ = std::make_unique<CacheSet>(tree, h_);
+    program_ = blobtree::Program::compile(tree, caches_->options());
+    return;
+  }
   program_ = blobtree::Program::compile(tree);
 }
 
@@ -405,6 +410,7 @@ Mesher::BrickKey brickOf(const Vec3& p, double bs, bool upper) {
 }  // namespace
 
 const Mesh& Mesher::remesh(const blobtree::Tree& tree) {
+  caches_.reset();  // a full re-mesh starts from empty caches
   compile(tree);
   bricks_.clear();
   Box3 b = tree.worldBounds();
@@ -425,6 +431,8 @@ const Mesh& Mesher::remesh(const blobtree::Tree& tree) {
 }
 
 const Mesh& Mesher::update(const blobtree::Tree& tree, const Box3& dirty) {
+  // Caches first: they drop the bricks the edit touched and recompile their subtrees.
+  if (opt_.cache && caches_) caches_->update(tree, dirty);
   compile(tree);
   if (dirty.isEmpty()) {
     stats_.bricksMeshed = 0;

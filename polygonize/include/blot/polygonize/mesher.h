@@ -19,6 +19,7 @@
 
 #include "blot/blobtree/node.h"
 #include "blot/blobtree/program.h"
+#include "blot/polygonize/field_cache.h"
 #include "blot/polygonize/mesh.h"
 
 namespace blot::polygonize {
@@ -29,6 +30,12 @@ struct MeshOptions {
   int refineSteps = 8;        // Illinois steps per vertex on the true field
   bool normals = true;        // per-vertex normals from the gradient
   bool colors = true;         // per-vertex colours from the field
+  // Evaluate the tree through field caches (field_cache.h, automatic placement, voxels half
+  // a cell) that persist across update() calls, so re-meshing after an edit re-samples only
+  // the cached bricks the edit touched. Vertices are then refined on the cached field, which
+  // is within a small fraction of a voxel of the true one. Off by default: filling a cache
+  // costs more than it saves for a single mesh (docs/performance.md).
+  bool cache = false;
   // Called with the fraction done (0..1); returning false cancels (blot::Error "cancelled").
   std::function<bool(double)> progress;
 };
@@ -70,6 +77,7 @@ class Mesher {
   MeshOptions opt_;
   double h_ = 0;
   blobtree::Program program_;
+  std::unique_ptr<CacheSet> caches_;
   const blobtree::Tree* tree_ = nullptr;
   std::map<BrickKey, std::shared_ptr<const BrickMesh>> bricks_;
   Mesh mesh_;
