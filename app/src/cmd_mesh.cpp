@@ -22,7 +22,7 @@ struct MeshArgs {
   std::string scene, out;
   int resolution = 128;
   double cell = 0;
-  bool quiet = false, check = false;
+  bool quiet = false, check = false, timings = false;
 };
 
 int cmdMesh(const MeshArgs& a) {
@@ -33,12 +33,20 @@ int cmdMesh(const MeshArgs& a) {
     throw Error("--resolution must be between 2 and 4096 (got " + std::to_string(a.resolution) + ")");
   if (a.cell < 0 || !std::isfinite(a.cell)) throw Error("--cell must be a positive size");
   auto start = std::chrono::steady_clock::now();
+  auto lap = [last = start]() mutable {
+    auto t = std::chrono::steady_clock::now();
+    double ms = std::chrono::duration<double, std::milli>(t - last).count();
+    last = t;
+    return ms;
+  };
   blobtree::Scene scene = blobtree::loadScene(a.scene);
+  double tLoad = lap();
   MeshOptions opt;
   opt.resolution = a.resolution;
   opt.cellSize = a.cell;
-  // Colours only where the format stores them.
-  opt.colors = *format == MeshFormat::Ply || *format == MeshFormat::Glb || *format == MeshFormat::Obj;
+  // Colours and vertex normals only where the format stores them (STL has facet normals).
+  opt.colors = *format != MeshFormat::Stl;
+  opt.normals = *format != MeshFormat::Stl;
   ProgressBar bar("meshing", !a.quiet);
   opt.progress = [&](double f) {
     bar.update(f);
@@ -47,7 +55,11 @@ int cmdMesh(const MeshArgs& a) {
   Mesher mesher(scene.tree, opt);
   const Mesh& mesh = mesher.remesh(scene.tree);
   bar.finish();
+  double tMesh = lap();
   writeMesh(mesh, a.out);
+  double tWrite = lap();
+  if (a.timings)
+    std::printf("timings: load %.1f ms, mesh %.1f ms, encode+write %.1f ms\n", tLoad, tMesh, tWrite);
   double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (!a.quiet)
     std::printf("%s: %zu vertices, %zu triangles, cell %.4g, %zu bricks, %.3f s\n", a.out.c_str(),
@@ -75,6 +87,7 @@ void addMeshCommand(CLI::App& app, Action& action) {
   auto* res = cmd->add_option("--resolution", a->resolution, "cells along the longest side (default 128)");
   cmd->add_option("--cell", a->cell, "cell size in world units (instead of --resolution)")->excludes(res);
   cmd->add_flag("-q,--quiet", a->quiet, "print nothing on success");
+  cmd->add_flag("--timings", a->timings, "print the time of each phase");
   cmd->add_flag("--check", a->check, "also check and print the mesh's topology (fails if not watertight)");
   cmd->callback([a, &action] { action = [a] { return cmdMesh(*a); }; });
 }

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <bit>
+#include <cstring>
 #include <cctype>
 #include <charconv>
 #include <cmath>
@@ -104,18 +105,32 @@ std::uint8_t linearToSrgb8(float linear) {
 
 // Little-endian binary output, independent of the host's byte order.
 void putU8(std::string& out, std::uint8_t v) { out.push_back(char(v)); }
-void putU16(std::string& out, std::uint16_t v) {
-  out.push_back(char(v & 0xFFu));
-  out.push_back(char(v >> 8));
+template <class T>
+T byteswap(T v) {
+  T r = 0;
+  for (std::size_t i = 0; i < sizeof(T); ++i) r = T((r << 8) | ((v >> (8 * i)) & 0xFF));
+  return r;
 }
-void putU32(std::string& out, std::uint32_t v) {
-  for (int shift = 0; shift < 32; shift += 8) out.push_back(char((v >> shift) & 0xFFu));
+
+// Little-endian integers: the bytes as they are on a little-endian host (one append instead
+// of a push_back per byte: the encoders write hundreds of megabytes at high resolutions).
+template <class T>
+void putLE(std::string& out, T v) {
+  if constexpr (std::endian::native != std::endian::little) v = byteswap(v);
+  char bytes[sizeof(T)];
+  std::memcpy(bytes, &v, sizeof(T));
+  out.append(bytes, sizeof(T));
 }
+void putU16(std::string& out, std::uint16_t v) { putLE(out, v); }
+void putU32(std::string& out, std::uint32_t v) { putLE(out, v); }
 void putF32(std::string& out, float v) { putU32(out, std::bit_cast<std::uint32_t>(v)); }
 void putVec3(std::string& out, const Vec3f& v) {
-  putF32(out, v.x);
-  putF32(out, v.y);
-  putF32(out, v.z);
+  if constexpr (std::endian::native == std::endian::little) {
+    static_assert(sizeof(Vec3f) == 12);
+    out.append(reinterpret_cast<const char*>(&v), 12);
+  } else {
+    putF32(out, v.x), putF32(out, v.y), putF32(out, v.z);
+  }
 }
 
 // The shortest decimal text that reads back as exactly `v` (at most 9 significant digits, like
