@@ -7,6 +7,7 @@
 
 #include <random>
 
+#include "blob64.h"
 #include "blot/blobtree/eval_reference.h"
 #include "blot/blobtree/program.h"
 #include "blot/blobtree/scene.h"
@@ -21,27 +22,7 @@ struct Cloud {
   PointsSoA soa() const { return {x.data(), y.data(), z.data(), x.size()}; }
 };
 
-// The 64-blob shape: a blend of 64 point primitives of radius 0.5, centres uniform in
-// [-1, 1]^3 (std::mt19937 seed 1, uniform_real_distribution<double>(-1, 1), x, y, z).
-Tree blob64() {
-  Tree t;
-  std::mt19937 rng(1);
-  std::uniform_real_distribution<double> u(-1, 1);
-  Node blend = makeNode(NodeType::Blend);
-  blend.id = t.allocateId();
-  for (int i = 0; i < 64; ++i) {
-    Node p = makeNode(NodeType::Point);
-    p.id = t.allocateId();
-    p.radius = 0.5;
-    double x = u(rng), y = u(rng), z = u(rng);
-    p.center = {x, y, z};
-    blend.children.push_back(p.id);
-    t.put(p);
-  }
-  t.put(blend);
-  t.setRoot(blend.id);
-  return t;
-}
+Tree blob64() { return blot::bench::makeBlob64(); }
 
 // 1,048,576 points uniform in [-1.5, 1.5]^3 (mt19937 seed 2).
 const Cloud& blobPoints() {

@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <random>
 
+#include "blob64.h"
 #include "blot/blobtree/program.h"
 #include "blot/blobtree/scene.h"
 #include "blot/polygonize/field_cache.h"
@@ -218,26 +219,7 @@ void BM_Body_Direct(benchmark::State& state) {
 // centres uniform in [-1, 1]^3, mt19937 seed 1): every point meets dozens of primitives, so
 // the exact cost is O(N) where the cache's is O(1). The automatic plan never caches a root,
 // so an explicit plan caches the blend.
-Tree blob64() {
-  Tree t;
-  std::mt19937 rng(1);
-  std::uniform_real_distribution<double> u(-1, 1);
-  Node blend = makeNode(NodeType::Blend);
-  blend.id = t.allocateId();
-  for (int i = 0; i < 64; ++i) {
-    Node p = makeNode(NodeType::Point);
-    p.id = t.allocateId();
-    p.radius = 0.5;
-    double x = u(rng), y = u(rng), z = u(rng);
-    p.center = {x, y, z};
-    blend.children.push_back(p.id);
-    t.put(p);
-  }
-  t.put(blend);
-  t.setRoot(blend.id);
-  t.relink();
-  return t;
-}
+Tree blob64() { return blot::bench::makeBlob64(); }
 
 // 2^18 points near the 64-blob's surface (field in [0.25, 0.75]; mt19937 seed 4).
 const Cloud& blobPoints() {

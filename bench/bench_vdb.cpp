@@ -26,6 +26,7 @@
 #include <string>
 #include <vector>
 
+#include "blob64.h"
 #include "blot/blobtree/program.h"
 #include "blot/blobtree/scene.h"
 #include "blot/polygonize/vdb_export.h"
@@ -47,25 +48,7 @@ const Scene& gremlin() {
 
 // The 64-blob shape (same construction as bench_field.cpp).
 const Tree& blob64() {
-  static Tree t = [] {
-    Tree k;
-    std::mt19937 rng(1);
-    std::uniform_real_distribution<double> u(-1, 1);
-    Node blend = makeNode(NodeType::Blend);
-    blend.id = k.allocateId();
-    for (int i = 0; i < 64; ++i) {
-      Node p = makeNode(NodeType::Point);
-      p.id = k.allocateId();
-      p.radius = 0.5;
-      double x = u(rng), y = u(rng), z = u(rng);
-      p.center = {x, y, z};
-      blend.children.push_back(p.id);
-      k.put(p);
-    }
-    k.put(blend);
-    k.setRoot(blend.id);
-    return k;
-  }();
+  static const Tree t = blot::bench::makeBlob64();
   return t;
 }
 

@@ -3,8 +3,8 @@
 // uniform_real_distribution<double>(-1, 1), x, y, z per centre), so that `blot mesh` can be
 // timed on it as a whole process. Usage: make_blob64_scene OUT.json
 #include <cstdio>
-#include <random>
 
+#include "blob64.h"
 #include "blot/blobtree/error.h"
 #include "blot/blobtree/scene.h"
 
@@ -15,23 +15,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   Scene s;
-  Tree& t = s.tree;
-  std::mt19937 rng(1);
-  std::uniform_real_distribution<double> u(-1, 1);
-  Node blend = makeNode(NodeType::Blend);
-  blend.id = t.allocateId();
-  blend.name = "64 blobs";
-  for (int i = 0; i < 64; ++i) {
-    Node p = makeNode(NodeType::Point);
-    p.id = t.allocateId();
-    p.radius = 0.5;
-    double x = u(rng), y = u(rng), z = u(rng);
-    p.center = {x, y, z};
-    blend.children.push_back(p.id);
-    t.put(p);
-  }
-  t.put(blend);
-  t.setRoot(blend.id);
+  s.tree = blot::bench::makeBlob64();
   try {
     saveScene(s, argv[1]);
   } catch (const blot::Error& e) {

@@ -21,22 +21,8 @@ Tree single(Node n) {
   return t;
 }
 
-// Builds op(children...) from prepared primitive nodes.
 Tree combine(NodeType op, std::vector<Node> kids, double param = 0) {
-  Tree t;
-  Node o = makeNode(op);
-  o.id = t.allocateId();
-  if (op == NodeType::Ricci) o.n = param;
-  if (op == NodeType::BoundedBlend) o.angle = param;
-  for (Node& k : kids) {
-    k.id = t.allocateId();
-    o.children.push_back(k.id);
-    t.put(k);
-  }
-  t.put(o);
-  t.setRoot(o.id);
-  t.checkInvariants();
-  return t;
+  return blot::test::combineNodes(op, std::move(kids), param);
 }
 
 Node point(Vec3 c, double r) {

@@ -19,26 +19,7 @@ using namespace blot::polygonize;
 
 namespace {
 
-Tree fromNodes(NodeType op, std::vector<Node> kids) {
-  Tree t;
-  if (kids.size() == 1) {
-    kids[0].id = t.allocateId();
-    t.put(kids[0]);
-    t.setRoot(kids[0].id);
-    return t;
-  }
-  Node o = makeNode(op);
-  o.id = t.allocateId();
-  for (Node& k : kids) {
-    k.id = t.allocateId();
-    o.children.push_back(k.id);
-    t.put(k);
-  }
-  t.put(o);
-  t.setRoot(o.id);
-  t.checkInvariants();
-  return t;
-}
+Tree fromNodes(NodeType op, std::vector<Node> kids) { return blot::test::combineNodes(op, std::move(kids)); }
 
 Node point(Vec3 c, double r) {
   Node n = makeNode(NodeType::Point);

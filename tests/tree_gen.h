@@ -10,6 +10,30 @@ namespace blot::test {
 
 using namespace blot::blobtree;
 
+// A tree op(kids...) with fresh ids (a lone kid is the root itself when op is Blend).
+inline Tree combineNodes(NodeType op, std::vector<Node> kids, double param = 0) {
+  Tree t;
+  if (kids.size() == 1 && op == NodeType::Blend) {
+    kids[0].id = t.allocateId();
+    t.put(kids[0]);
+    t.setRoot(kids[0].id);
+    return t;
+  }
+  Node o = makeNode(op);
+  o.id = t.allocateId();
+  if (op == NodeType::Ricci) o.n = param;
+  if (op == NodeType::BoundedBlend) o.angle = param;
+  for (Node& k : kids) {
+    k.id = t.allocateId();
+    o.children.push_back(k.id);
+    t.put(k);
+  }
+  t.put(o);
+  t.setRoot(o.id);
+  t.checkInvariants();
+  return t;
+}
+
 class TreeGen {
  public:
   explicit TreeGen(unsigned seed) : rng_(seed) {}
