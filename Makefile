@@ -1,5 +1,5 @@
 # Blot: build, run and test. Every target installs missing Debian packages first.
-#   make run    build and run the main job (summarise and evaluate the bundled jug scene)
+#   make run    build and run the main job (summarise, evaluate and mesh bundled scenes into out/)
 #   make test   build and run every test, once more under ASan+UBSan, plus a bounded fuzz run
 #   make bench  build and run the benchmarks (JSON to build/bench-*.json)
 JOBS      ?= 2
@@ -19,8 +19,13 @@ build: deps
 	cmake --build $(BUILD) -j $(JOBS)
 
 run: build
-	./$(BUILD)/app/blot info scenes/jug.json
-	./$(BUILD)/app/blot eval scenes/jug.json 0 0 0
+	./$(BUILD)/app/blot info scenes/gremlin.json
+	./$(BUILD)/app/blot eval scenes/jug.json 0 -1.4 0
+	mkdir -p out
+	./$(BUILD)/app/blot mesh scenes/gremlin.json -o out/gremlin.glb --resolution 256 --check
+	./$(BUILD)/app/blot mesh scenes/jug.json -o out/jug.ply --check
+	./$(BUILD)/app/blot vdb scenes/jug.json -o out/jug.vdb
+	@echo "run: meshes and a VDB level set written to out/ (gremlin.glb, jug.ply, jug.vdb)"
 
 test: deps
 	$(MAKE) test-release
