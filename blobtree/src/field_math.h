@@ -81,11 +81,13 @@ struct WarpFrame {
 
 inline double kTaperMinScale() { return 0.05; }
 
-// Twist about e2 by rate k rad/unit: the child is seen rotated by -k * p2.
-template <class T>
+// Twist about e2 by rate k rad/unit: the child is seen rotated by -k * p2. Trig is the type
+// the sine and cosine are computed in (the compiled program uses float: they dominate the
+// cost of a warp, and float's 1e-7 is far inside its tolerance).
+template <class T, class Trig = T>
 inline void twistInverse(T k, T p0, T p1, T p2, T& q0, T& q1, T& q2, T* J) {
-  T th = k * p2;
-  T c = std::cos(th), s = std::sin(th);
+  Trig th = Trig(k * p2);
+  T c = T(std::cos(th)), s = T(std::sin(th));
   q0 = c * p0 + s * p1;
   q1 = -s * p0 + c * p1;
   q2 = p2;
@@ -129,7 +131,7 @@ struct BendConsts {
         cmin(std::cos(k_ * lo_)), smin(std::sin(k_ * lo_)) {}
 };
 
-template <class T>
+template <class T, class Trig = T>
 inline void bendInverse(const BendConsts<T>& b, T p0, T p1, T p2, T& q0, T& q1, T& q2, T* J) {
   const T k = b.k, lo = b.lo, hi = b.hi, invk = b.invk;
   const T cmax = b.cmax, smax = b.smax, cmin = b.cmin, smin = b.smin;
@@ -156,7 +158,7 @@ inline void bendInverse(const BendConsts<T>& b, T p0, T p1, T p2, T& q0, T& q1, 
   } else {
     T rho2 = std::max(dY * dY + dZ * dZ, T(1e-24));
     T rho = std::sqrt(rho2);
-    q1 = std::atan2(dY, -dZ) * invk;
+    q1 = T(std::atan2(Trig(dY), Trig(-dZ))) * invk;
     q2 = invk - rho;
     if (J) {
       J[3] = 0, J[4] = -dZ / (k * rho2), J[5] = dY / (k * rho2);

@@ -38,6 +38,7 @@ struct CNode {
   // Frame: child = F^T warp(F (A p + b)), in double for accuracy of large bend radii.
   double A[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1}, b[3] = {0, 0, 0};
   double F[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+  double FA[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1}, Fb[3] = {0, 0, 0};  // F A and F b, precomputed
   double k = 0;
   detail::BendConsts<double> bend;
   const FieldSource* source = nullptr;  // External
@@ -175,6 +176,11 @@ class Compiler {
         for (int k = 0; k < 3; ++k) c.F[r * 3 + k] = rows[r][k];
       c.k = w.k;
       if (c.warp == Warp::Bend) c.bend = detail::BendConsts<double>(w.k, w.lo, w.hi);
+      for (int r = 0; r < 3; ++r) {
+        for (int col = 0; col < 3; ++col)
+          c.FA[r * 3 + col] = c.F[r * 3] * c.A[col] + c.F[r * 3 + 1] * c.A[3 + col] + c.F[r * 3 + 2] * c.A[6 + col];
+        c.Fb[r] = c.F[r * 3] * c.b[0] + c.F[r * 3 + 1] * c.b[1] + c.F[r * 3 + 2] * c.b[2];
+      }
     }
     out_.stats.framePushes++;
     return emit(c, world, {child});
@@ -548,46 +554,56 @@ void runOperator(const CNode& n, Slot* base, std::uint32_t nargs, std::size_t m)
   }
 }
 
-// Child coordinates (and the Jacobian) of a frame push.
-template <bool G>
-void runPush(const CNode& n, const Frame& in, Frame& out, std::size_t m) {
+// Child coordinates (and the Jacobian) of a frame push: child = F^T w(FA p + Fb), with the
+// frame rotation F folded into the affine part at compile time. Coordinates are computed in
+// double (large translations, large bend radii) with float trigonometry, the same way for
+// values and gradients so both give identical coordinates.
+template <bool G, Warp W>
+void runPushWarp(const CNode& n, const Frame& in, Frame& out, std::size_t m) {
   const double* A = n.A;
   const double* F = n.F;
+  const double* FA = n.FA;
   for (std::size_t i = 0; i < m; ++i) {
     double px = in.x[i], py = in.y[i], pz = in.z[i];
-    // Affine part: a = A p + b.
-    double a0 = A[0] * px + A[1] * py + A[2] * pz + n.b[0];
-    double a1 = A[3] * px + A[4] * py + A[5] * pz + n.b[1];
-    double a2 = A[6] * px + A[7] * py + A[8] * pz + n.b[2];
-    if (n.warp == Warp::None) {
-      out.x[i] = float(a0), out.y[i] = float(a1), out.z[i] = float(a2);
+    if constexpr (W == Warp::None) {
+      // Affine only: a = A p + b.
+      out.x[i] = float(A[0] * px + A[1] * py + A[2] * pz + n.b[0]);
+      out.y[i] = float(A[3] * px + A[4] * py + A[5] * pz + n.b[1]);
+      out.z[i] = float(A[6] * px + A[7] * py + A[8] * pz + n.b[2]);
       if constexpr (G)
         for (int r = 0; r < 9; ++r) out.J[r][i] = float(A[r]);
-      continue;
+    } else {
+      // Warp in its frame: f = F (A p + b), q = w(f), child = F^T q.
+      double f0 = FA[0] * px + FA[1] * py + FA[2] * pz + n.Fb[0];
+      double f1 = FA[3] * px + FA[4] * py + FA[5] * pz + n.Fb[1];
+      double f2 = FA[6] * px + FA[7] * py + FA[8] * pz + n.Fb[2];
+      double q0, q1, q2, Jw[9];
+      double* J = G ? Jw : nullptr;
+      if constexpr (W == Warp::Twist) detail::twistInverse<double, float>(n.k, f0, f1, f2, q0, q1, q2, J);
+      else if constexpr (W == Warp::Taper) detail::taperInverse(n.k, f0, f1, f2, q0, q1, q2, J);
+      else detail::bendInverse<double, float>(n.bend, f0, f1, f2, q0, q1, q2, J);
+      out.x[i] = float(F[0] * q0 + F[3] * q1 + F[6] * q2);
+      out.y[i] = float(F[1] * q0 + F[4] * q1 + F[7] * q2);
+      out.z[i] = float(F[2] * q0 + F[5] * q1 + F[8] * q2);
+      if constexpr (G) {
+        // Total Jacobian F^T Jw (F A).
+        double T1[9];
+        for (int r = 0; r < 3; ++r)
+          for (int c = 0; c < 3; ++c) T1[r * 3 + c] = Jw[r * 3] * FA[c] + Jw[r * 3 + 1] * FA[3 + c] + Jw[r * 3 + 2] * FA[6 + c];
+        for (int r = 0; r < 3; ++r)
+          for (int c = 0; c < 3; ++c) out.J[r * 3 + c][i] = float(F[r] * T1[c] + F[3 + r] * T1[3 + c] + F[6 + r] * T1[6 + c]);
+      }
     }
-    // Warp in its frame: f = F a, q = w(f), child = F^T q.
-    double f0 = F[0] * a0 + F[1] * a1 + F[2] * a2;
-    double f1 = F[3] * a0 + F[4] * a1 + F[5] * a2;
-    double f2 = F[6] * a0 + F[7] * a1 + F[8] * a2;
-    double q0, q1, q2, Jw[9];
-    double* J = G ? Jw : nullptr;
-    if (n.warp == Warp::Twist) detail::twistInverse(n.k, f0, f1, f2, q0, q1, q2, J);
-    else if (n.warp == Warp::Taper) detail::taperInverse(n.k, f0, f1, f2, q0, q1, q2, J);
-    else detail::bendInverse(n.bend, f0, f1, f2, q0, q1, q2, J);
-    out.x[i] = float(F[0] * q0 + F[3] * q1 + F[6] * q2);
-    out.y[i] = float(F[1] * q0 + F[4] * q1 + F[7] * q2);
-    out.z[i] = float(F[2] * q0 + F[5] * q1 + F[8] * q2);
-    if constexpr (G) {
-      // Total Jacobian F^T Jw F A.
-      double T1[9], T2[9];
-      for (int r = 0; r < 3; ++r)
-        for (int c = 0; c < 3; ++c) T1[r * 3 + c] = Jw[r * 3] * F[c] + Jw[r * 3 + 1] * F[3 + c] + Jw[r * 3 + 2] * F[6 + c];
-      for (int r = 0; r < 3; ++r)
-        for (int c = 0; c < 3; ++c) T2[r * 3 + c] = F[r] * T1[c] + F[3 + r] * T1[3 + c] + F[6 + r] * T1[6 + c];
-      for (int r = 0; r < 3; ++r)
-        for (int c = 0; c < 3; ++c)
-          out.J[r * 3 + c][i] = float(T2[r * 3] * A[c] + T2[r * 3 + 1] * A[3 + c] + T2[r * 3 + 2] * A[6 + c]);
-    }
+  }
+}
+
+template <bool G>
+void runPush(const CNode& n, const Frame& in, Frame& out, std::size_t m) {
+  switch (n.warp) {
+    case Warp::None: runPushWarp<G, Warp::None>(n, in, out, m); break;
+    case Warp::Twist: runPushWarp<G, Warp::Twist>(n, in, out, m); break;
+    case Warp::Taper: runPushWarp<G, Warp::Taper>(n, in, out, m); break;
+    case Warp::Bend: runPushWarp<G, Warp::Bend>(n, in, out, m); break;
   }
 }
 
@@ -911,10 +927,24 @@ void Program::evaluateParallel(const PointsSoA& pts, const FieldSoA& out) const 
   for (std::size_t k = 0; k < kChunks; ++k)
     for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], clo[k][a]), hi[a] = std::max(hi[a], chi[k][a]);
   const std::size_t inside = n;  // an estimate is enough to size the cells
-  // Fresh per call (re-entrant: TBB may run a nested evaluation on this thread while it
-  // waits, e.g. through a FieldSource).
-  Bins bins;
-  std::vector<std::uint32_t> hist;
+  // Scratch reused across calls from a per-thread stack indexed by nesting depth: TBB may
+  // run a nested evaluation on this thread while it waits (e.g. through a FieldSource), and
+  // each level needs its own buffers.
+  struct Scratch {
+    Bins bins;
+    std::vector<std::uint32_t> hist;
+  };
+  thread_local std::vector<std::unique_ptr<Scratch>> pool;
+  thread_local std::size_t depth = 0;
+  if (pool.size() <= depth) pool.push_back(std::make_unique<Scratch>());
+  Scratch& scratch = *pool[depth];
+  struct DepthGuard {
+    std::size_t& d;
+    explicit DepthGuard(std::size_t& x) : d(++x) {}
+    ~DepthGuard() { --d; }
+  } guard(depth);
+  Bins& bins = scratch.bins;
+  std::vector<std::uint32_t>& hist = scratch.hist;
   bins.setup(root, lo, hi, inside);
   const std::uint32_t cells = bins.total + 1;
   bins.cell.resize(n);

@@ -2,7 +2,6 @@
 
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
-#include <tbb/parallel_invoke.h>
 
 #include <algorithm>
 #include <atomic>
@@ -87,22 +86,32 @@ std::vector<Mesher::BrickKey> Mesher::discover(const BrickKey& lo, const BrickKe
     std::vector<BrickKey> out;
     // Skip boxes entirely outside (f < iso) or entirely inside (f >= iso).
     if (fhi < kIso || flo >= kIso) return out;
-    int axis = 0;
-    for (int i = 1; i < 3; ++i)
-      if (b[i] - a[i] > b[axis] - a[axis]) axis = i;
-    if (b[axis] == a[axis]) {
+    if (a == b) {
       out.push_back(a);
       return out;
     }
-    std::int32_t mid = a[axis] + (b[axis] - a[axis]) / 2;
-    BrickKey b1 = b, a2 = a;
-    b1[axis] = mid, a2[axis] = mid + 1;
-    std::vector<BrickKey> left, right;
+    // Split every axis longer than one brick in half (an octree step: fewer interval tests
+    // than halving one axis at a time), children in a fixed order.
+    std::vector<std::pair<BrickKey, BrickKey>> kids{{a, b}};
+    for (int axis = 0; axis < 3; ++axis) {
+      if (b[axis] == a[axis]) continue;
+      std::int32_t mid = a[axis] + (b[axis] - a[axis]) / 2;
+      std::vector<std::pair<BrickKey, BrickKey>> next;
+      for (auto [ka, kb] : kids) {
+        BrickKey kb1 = kb, ka2 = ka;
+        kb1[axis] = mid, ka2[axis] = mid + 1;
+        next.push_back({ka, kb1});
+        next.push_back({ka2, kb});
+      }
+      kids.swap(next);
+    }
+    std::vector<std::vector<BrickKey>> parts(kids.size());
     long volume = long(b[0] - a[0] + 1) * (b[1] - a[1] + 1) * (b[2] - a[2] + 1);
-    if (volume > 64) tbb::parallel_invoke([&] { left = rec(a, b1); }, [&] { right = rec(a2, b); });
-    else left = rec(a, b1), right = rec(a2, b);
-    left.insert(left.end(), right.begin(), right.end());
-    return left;
+    auto run = [&](std::size_t i) { parts[i] = rec(kids[i].first, kids[i].second); };
+    if (volume > 64) tbb::parallel_for(std::size_t(0), kids.size(), run);
+    else for (std::size_t i = 0; i < kids.size(); ++i) run(i);
+    for (auto& p : parts) out.insert(out.end(), p.begin(), p.end());
+    return out;
   };
   std::vector<BrickKey> keys = rec(lo, hi);
   stats_.regionsTested = tested;
