@@ -19,6 +19,7 @@
 #include <set>
 #include <thread>
 
+#include "tree_gen.h"
 #include "blot/blobtree/edit.h"
 #include "blot/blobtree/error.h"
 #include "blot/blobtree/program.h"
@@ -51,13 +52,7 @@ NodeId byName(const Tree& t, const std::string& name) {
   return found;
 }
 
-struct Points {
-  std::vector<float> x, y, z;
-  std::size_t size() const { return x.size(); }
-  void add(const Vec3& p) { x.push_back(float(p.x)), y.push_back(float(p.y)), z.push_back(float(p.z)); }
-  Vec3 at(std::size_t i) const { return {x[i], y[i], z[i]}; }
-  PointsSoA soa() const { return {x.data(), y.data(), z.data(), x.size()}; }
-};
+using blot::test::Points;
 
 struct Field {
   std::vector<float> v, gx, gy, gz;

@@ -15,13 +15,7 @@ using blot::test::TreeGen;
 
 namespace {
 
-struct Points {
-  std::vector<float> x, y, z;
-  std::size_t size() const { return x.size(); }
-  void add(const Vec3& p) { x.push_back(float(p.x)), y.push_back(float(p.y)), z.push_back(float(p.z)); }
-  Vec3 at(std::size_t i) const { return {x[i], y[i], z[i]}; }
-  PointsSoA soa() const { return {x.data(), y.data(), z.data(), x.size()}; }
-};
+using blot::test::Points;
 
 struct Results {
   std::vector<float> v, gx, gy, gz;

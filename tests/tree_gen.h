@@ -5,10 +5,20 @@
 #include <random>
 
 #include "blot/blobtree/node.h"
+#include "blot/blobtree/program.h"
 
 namespace blot::test {
 
 using namespace blot::blobtree;
+
+// Points as float structure-of-arrays, for the compiled program.
+struct Points {
+  std::vector<float> x, y, z;
+  std::size_t size() const { return x.size(); }
+  void add(const Vec3& p) { x.push_back(float(p.x)), y.push_back(float(p.y)), z.push_back(float(p.z)); }
+  Vec3 at(std::size_t i) const { return {x[i], y[i], z[i]}; }
+  PointsSoA soa() const { return {x.data(), y.data(), z.data(), x.size()}; }
+};
 
 // A tree op(kids...) with fresh ids (a lone kid is the root itself when op is Blend).
 inline Tree combineNodes(NodeType op, std::vector<Node> kids, double param = 0) {

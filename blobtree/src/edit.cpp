@@ -292,25 +292,17 @@ void EditHistory::apply(const Transaction& t, bool forward) {
   tree_.relink();
 }
 
-EditResult EditHistory::undo() {
-  if (groupDepth_ > 0) throw Error("undo inside an edit group");
-  if (undo_.empty()) throw Error("nothing to undo");
-  Transaction t = std::move(undo_.back());
-  undo_.pop_back();
-  apply(t, false);
+EditResult EditHistory::step(bool forward) {
+  const char* what = forward ? "redo" : "undo";
+  if (groupDepth_ > 0) throw Error(std::string(what) + " inside an edit group");
+  auto& from = forward ? redo_ : undo_;
+  auto& to = forward ? undo_ : redo_;
+  if (from.empty()) throw Error(std::string("nothing to ") + what);
+  Transaction t = std::move(from.back());
+  from.pop_back();
+  apply(t, forward);
   EditResult r{t.dirty, kNoNode};
-  redo_.push_back(std::move(t));
-  return r;
-}
-
-EditResult EditHistory::redo() {
-  if (groupDepth_ > 0) throw Error("redo inside an edit group");
-  if (redo_.empty()) throw Error("nothing to redo");
-  Transaction t = std::move(redo_.back());
-  redo_.pop_back();
-  apply(t, true);
-  EditResult r{t.dirty, kNoNode};
-  undo_.push_back(std::move(t));
+  to.push_back(std::move(t));
   return r;
 }
 

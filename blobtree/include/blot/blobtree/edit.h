@@ -59,8 +59,8 @@ class EditHistory {
   std::size_t undoCount() const { return undo_.size(); }
   std::size_t redoCount() const { return redo_.size(); }
   // Throws blot::Error when there is nothing to undo/redo.
-  EditResult undo();
-  EditResult redo();
+  EditResult undo() { return step(false); }
+  EditResult redo() { return step(true); }
   void clear() { undo_.clear(), redo_.clear(); }
 
  private:
@@ -95,6 +95,7 @@ class EditHistory {
   // operator: a change of its children list dirties the operator's whole box.
   void structureDirty(NodeId parent, Box3& dirty) const;
   void apply(const Transaction& t, bool forward);
+  EditResult step(bool forward);  // undo (false) or redo (true)
 
   Tree& tree_;
   std::vector<Transaction> undo_, redo_;
