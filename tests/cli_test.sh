@@ -143,6 +143,7 @@ check "mesh --cell" 0 "cell 0.1," -- "$blot" mesh "$sphere" -o "$tmp/cell.stl" -
 check "mesh -q prints nothing" 0 '^$' -- "$blot" mesh "$sphere" -o "$tmp/quiet.stl" -q
 check_stderr "mesh: unknown extension" 'unknown mesh file extension' -- "$blot" mesh "$jug" -o "$tmp/jug.xyz"
 check_stderr "mesh: resolution out of range" 'resolution must be between' -- "$blot" mesh "$jug" -o "$tmp/r.obj" --resolution 1
+check_stderr "mesh: a cell size far too small" 'cells along the scene.s longest side; the limit is' -- "$blot" mesh "$jug" -o "$tmp/tiny.obj" --cell 1e-9
 check_stderr "mesh: missing folder" '^blot: ' -- "$blot" mesh "$jug" -o "$tmp/no/such/dir/x.obj"
 check_stderr "mesh: bad scene" "$loc" -- "$blot" mesh "$tmp/malformed.json" -o "$tmp/bad.obj"
 for f in jug.xyz r.obj bad.obj; do
@@ -154,6 +155,13 @@ check "vdb writes a level set" 0 '/s\.vdb: [0-9]+ active voxels in [0-9]+ leaves
 check_stderr "vdb rejects a bad resolution" '^blot: --resolution must be between 8 and 2048' -- "$blot" vdb "$sphere" -o "$tmp/r.vdb" --resolution 4
 check_stderr "vdb rejects other extensions" '^blot: .*/x\.obj: the output of blot vdb must be a \.vdb file$' -- "$blot" vdb "$sphere" -o "$tmp/x.obj"
 if [ -s "$tmp/s.vdb" ] && [ ! -e "$tmp/r.vdb" ] && [ ! -e "$tmp/x.obj" ]; then echo "ok   vdb writes only successful outputs"; else echo "FAIL vdb outputs"; fails=$((fails+1)); fi
+
+# An empty scene ("root": null) is a valid document with no surface.
+printf '{"format": "blot-scene", "version": 1, "root": null}\n' >"$tmp/empty.json"
+check "info on an empty scene" 0 'bounds: empty' -- "$blot" info "$tmp/empty.json"
+check "info --json on an empty scene" 0 '"bounds": null' -- "$blot" info "$tmp/empty.json" --json
+check "eval on an empty scene" 0 '^value 0 ' -- "$blot" eval "$tmp/empty.json" 0 0 0
+check "mesh of an empty scene" 0 ' 0 triangles' -- "$blot" mesh "$tmp/empty.json" -o "$tmp/empty.obj"
 
 echo "$fails failure(s)"
 exit $fails

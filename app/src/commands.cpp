@@ -26,7 +26,7 @@ int cmdInfo(const std::string& path, bool asJson) {
   const Tree& t = s.tree;
   std::map<std::string, int> counts;
   int prims = 0, ops = 0, warps = 0;
-  for (NodeId id : t.subtree(t.root())) {
+  for (NodeId id : t.empty() ? std::vector<NodeId>{} : t.subtree(t.root())) {
     const Node& n = t.node(id);
     counts[std::string(nodeTypeName(n.type))]++;
     switch (nodeClass(n.type)) {
@@ -35,7 +35,9 @@ int cmdInfo(const std::string& path, bool asJson) {
       case NodeClass::Warp: ++warps; break;
     }
   }
+  // An empty scene has no bounds and a zero field.
   Box3 b = t.worldBounds();
+  double lipschitz = t.empty() ? 0.0 : t.lipschitz(t.root());
   if (asJson) {
     json::Value o = json::Value::makeObject();
     o.set("file", json::Value::makeString(path));
@@ -47,20 +49,25 @@ int cmdInfo(const std::string& path, bool asJson) {
     json::Value byType = json::Value::makeObject();
     for (const auto& [k, v] : counts) byType.set(k, json::Value::makeNumber(v));
     o.set("by_type", std::move(byType));
-    json::Value bounds = json::Value::makeObject();
-    bounds.set("min", vecJson(b.lo));
-    bounds.set("max", vecJson(b.hi));
-    o.set("bounds", std::move(bounds));
-    o.set("lipschitz", json::Value::makeNumber(t.lipschitz(t.root())));
+    if (b.isEmpty()) {
+      o.set("bounds", json::Value{});
+    } else {
+      json::Value bounds = json::Value::makeObject();
+      bounds.set("min", vecJson(b.lo));
+      bounds.set("max", vecJson(b.hi));
+      o.set("bounds", std::move(bounds));
+    }
+    o.set("lipschitz", json::Value::makeNumber(lipschitz));
     std::fputs(json::write(o).c_str(), stdout);
     return 0;
   }
   std::printf("%s: %zu nodes (%d primitives, %d operators, %d warps/transforms), depth %d\n",
               path.c_str(), t.size(), prims, ops, warps, t.depth());
   for (const auto& [k, v] : counts) std::printf("  %-14s %d\n", k.c_str(), v);
-  std::printf("bounds: [%g, %g, %g] .. [%g, %g, %g]\n", b.lo.x, b.lo.y, b.lo.z, b.hi.x, b.hi.y,
-              b.hi.z);
-  std::printf("lipschitz bound: %g\n", t.lipschitz(t.root()));
+  if (b.isEmpty()) std::printf("bounds: empty (the field is 0 everywhere)\n");
+  else
+    std::printf("bounds: [%g, %g, %g] .. [%g, %g, %g]\n", b.lo.x, b.lo.y, b.lo.z, b.hi.x, b.hi.y, b.hi.z);
+  std::printf("lipschitz bound: %g\n", lipschitz);
   return 0;
 }
 

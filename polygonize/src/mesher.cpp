@@ -8,6 +8,7 @@
 #include <cmath>
 
 #include "blot/blobtree/error.h"
+#include "blot/blobtree/json.h"
 #include "mc_table.h"
 
 namespace blot::polygonize {
@@ -51,12 +52,16 @@ struct Mesher::BrickMesh {
 };
 
 Mesher::Mesher(const blobtree::Tree& tree, const MeshOptions& options) : opt_(options) {
-  if (!(opt_.resolution >= 2 && opt_.resolution <= 8192) && !(opt_.cellSize > 0))
-    throw Error("mesh resolution must be in [2, 8192]");
+  if (!(opt_.resolution >= 2 && opt_.resolution <= kMaxCells) && !(opt_.cellSize > 0))
+    throw Error("mesh resolution must be in [2, " + std::to_string(kMaxCells) + "]");
   Box3 b = tree.worldBounds();
   double longest = b.isEmpty() ? 1.0 : std::max({b.size().x, b.size().y, b.size().z});
   h_ = opt_.cellSize > 0 ? opt_.cellSize : longest / opt_.resolution;
   if (!(h_ > 0) || !std::isfinite(h_)) throw Error("mesh cell size must be positive and finite");
+  // A cell size far below the scene's size would mean billions of cells: refuse it.
+  if (longest / h_ > kMaxCells)
+    throw Error("mesh cell size " + blot::json::formatNumber(h_) + " gives " + std::to_string(std::llround(longest / h_)) +
+                " cells along the scene's longest side; the limit is " + std::to_string(kMaxCells));
 }
 
 Mesher::~Mesher() = default;

@@ -49,7 +49,8 @@ struct MesherStats {
 
 class Mesher {
  public:
-  static constexpr int kBrick = 8;  // cells per brick side
+  static constexpr int kBrick = 8;       // cells per brick side
+  static constexpr int kMaxCells = 8192;  // cells along the longest side, at most
 
   // Fixes the lattice from the tree's bounds and the options; call remesh() to build.
   Mesher(const blobtree::Tree& tree, const MeshOptions& options = {});
