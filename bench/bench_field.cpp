@@ -7,7 +7,7 @@
 
 #include <random>
 
-#include "blob64.h"
+#include "bench_common.h"
 #include "blot/blobtree/eval_reference.h"
 #include "blot/blobtree/program.h"
 #include "blot/blobtree/scene.h"
@@ -16,11 +16,7 @@ using namespace blot::blobtree;
 
 namespace {
 
-struct Cloud {
-  std::vector<float> x, y, z;
-  std::size_t size() const { return x.size(); }
-  PointsSoA soa() const { return {x.data(), y.data(), z.data(), x.size()}; }
-};
+using blot::bench::Cloud;
 
 Tree blob64() { return blot::bench::makeBlob64(); }
 
@@ -48,21 +44,8 @@ const Cloud& gremlinPoints(bool nearSurface) {
   Cloud& c = clouds[nearSurface];
   if (c.size()) return c;
   const Tree& t = gremlin().tree;
-  Program prog = Program::compile(t);
-  Box3 b = t.worldBounds();
-  std::mt19937 rng(3);
-  std::uniform_real_distribution<float> ux(float(b.lo.x), float(b.hi.x)), uy(float(b.lo.y), float(b.hi.y)),
-      uz(float(b.lo.z), float(b.hi.z));
-  while (c.size() < (1u << 20)) {
-    Cloud cand;
-    for (int i = 0; i < (1 << 16); ++i) cand.x.push_back(ux(rng)), cand.y.push_back(uy(rng)), cand.z.push_back(uz(rng));
-    std::vector<float> v(cand.size());
-    Workspace ws;
-    prog.evaluate(cand.soa(), {v.data()}, ws);
-    for (std::size_t i = 0; i < cand.size() && c.size() < (1u << 20); ++i)
-      if (!nearSurface || (v[i] > 0.25f && v[i] < 0.75f))
-        c.x.push_back(cand.x[i]), c.y.push_back(cand.y[i]), c.z.push_back(cand.z[i]);
-  }
+  c = nearSurface ? blot::bench::sampleCloud(Program::compile(t), t.worldBounds(), 1u << 20, 3, 0.25f, 0.75f)
+                  : blot::bench::sampleCloud(Program::compile(t), t.worldBounds(), 1u << 20, 3);
   return c;
 }
 

@@ -11,7 +11,7 @@
 #include <algorithm>
 #include <random>
 
-#include "blob64.h"
+#include "bench_common.h"
 #include "blot/blobtree/program.h"
 #include "blot/blobtree/scene.h"
 #include "blot/polygonize/field_cache.h"
@@ -24,11 +24,7 @@ namespace {
 // The mesher cell the caches are planned for; the voxel is half of it.
 constexpr double kMeshCell = 0.05;
 
-struct Cloud {
-  std::vector<float> x, y, z;
-  std::size_t size() const { return x.size(); }
-  PointsSoA soa() const { return {x.data(), y.data(), z.data(), x.size()}; }
-};
+using blot::bench::Cloud;
 
 const Tree& gremlin() {
   static Scene s = loadScene(std::string(BLOT_SOURCE_DIR) + "/scenes/gremlin.json");
@@ -38,25 +34,8 @@ const Tree& gremlin() {
 // 2^18 points near the gremlin's surface (exact field in [0.25, 0.75], by rejection from
 // uniform points in its bounds; mt19937 seed 3).
 const Cloud& nearSurface() {
-  static Cloud c = [] {
-    Cloud k;
-    const Tree& t = gremlin();
-    Program prog = Program::compile(t);
-    Box3 b = t.worldBounds();
-    std::mt19937 rng(3);
-    std::uniform_real_distribution<float> ux(float(b.lo.x), float(b.hi.x)), uy(float(b.lo.y), float(b.hi.y)),
-        uz(float(b.lo.z), float(b.hi.z));
-    Workspace ws;
-    while (k.size() < (1u << 18)) {
-      Cloud cand;
-      for (int i = 0; i < (1 << 16); ++i) cand.x.push_back(ux(rng)), cand.y.push_back(uy(rng)), cand.z.push_back(uz(rng));
-      std::vector<float> v(cand.size());
-      prog.evaluate(cand.soa(), {v.data()}, ws);
-      for (std::size_t i = 0; i < cand.size() && k.size() < (1u << 18); ++i)
-        if (v[i] > 0.25f && v[i] < 0.75f) k.x.push_back(cand.x[i]), k.y.push_back(cand.y[i]), k.z.push_back(cand.z[i]);
-    }
-    return k;
-  }();
+  static const Cloud c =
+      blot::bench::sampleCloud(Program::compile(gremlin()), gremlin().worldBounds(), 1u << 18, 3, 0.25f, 0.75f);
   return c;
 }
 
@@ -223,22 +202,9 @@ Tree blob64() { return blot::bench::makeBlob64(); }
 
 // 2^18 points near the 64-blob's surface (field in [0.25, 0.75]; mt19937 seed 4).
 const Cloud& blobPoints() {
-  static Cloud c = [] {
-    Cloud k;
-    Program prog = Program::compile(blob64());
-    std::mt19937 rng(4);
-    std::uniform_real_distribution<float> u(-1.6f, 1.6f);
-    Workspace ws;
-    while (k.size() < (1u << 18)) {
-      Cloud cand;
-      for (int i = 0; i < (1 << 16); ++i) cand.x.push_back(u(rng)), cand.y.push_back(u(rng)), cand.z.push_back(u(rng));
-      std::vector<float> v(cand.size());
-      prog.evaluate(cand.soa(), {v.data()}, ws);
-      for (std::size_t i = 0; i < cand.size() && k.size() < (1u << 18); ++i)
-        if (v[i] > 0.25f && v[i] < 0.75f) k.x.push_back(cand.x[i]), k.y.push_back(cand.y[i]), k.z.push_back(cand.z[i]);
-    }
-    return k;
-  }();
+  static const Cloud c = blot::bench::sampleCloud(Program::compile(blob64()),
+                                                  Box3::of({-1.6, -1.6, -1.6}, {1.6, 1.6, 1.6}), 1u << 18, 4,
+                                                  0.25f, 0.75f);
   return c;
 }
 

@@ -26,7 +26,7 @@
 #include <string>
 #include <vector>
 
-#include "blob64.h"
+#include "bench_common.h"
 #include "blot/blobtree/program.h"
 #include "blot/blobtree/scene.h"
 #include "blot/polygonize/vdb_export.h"

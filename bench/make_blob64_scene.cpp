@@ -4,7 +4,7 @@
 // timed on it as a whole process. Usage: make_blob64_scene OUT.json
 #include <cstdio>
 
-#include "blob64.h"
+#include "bench_common.h"
 #include "blot/blobtree/error.h"
 #include "blot/blobtree/scene.h"
 

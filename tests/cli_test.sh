@@ -139,6 +139,8 @@ for ext in obj ply stl glb; do
 done
 check "mesh --check: a closed manifold of genus 1 (the handle)" 0 "genus 1, 0 boundary edges, 0 non-manifold" -- \
   "$blot" mesh "$jug" -o "$tmp/check.ply" --resolution 48 --check
+check "mesh --cache: through field caches, still closed" 0 "genus 1, 0 boundary edges, 0 non-manifold" -- \
+  "$blot" mesh "$jug" -o "$tmp/cached.ply" --resolution 48 --cache --check
 check "mesh --cell" 0 "cell 0.1," -- "$blot" mesh "$sphere" -o "$tmp/cell.stl" --cell 0.1
 check "mesh -q prints nothing" 0 '^$' -- "$blot" mesh "$sphere" -o "$tmp/quiet.stl" -q
 check_stderr "mesh: unknown extension" 'unknown mesh file extension' -- "$blot" mesh "$jug" -o "$tmp/jug.xyz"

@@ -22,7 +22,7 @@ struct MeshArgs {
   std::string scene, out;
   int resolution = 128;
   double cell = 0;
-  bool quiet = false, check = false, timings = false;
+  bool quiet = false, check = false, timings = false, cache = false;
 };
 
 int cmdMesh(const MeshArgs& a) {
@@ -44,6 +44,7 @@ int cmdMesh(const MeshArgs& a) {
   MeshOptions opt;
   opt.resolution = a.resolution;
   opt.cellSize = a.cell;
+  opt.cache = a.cache;
   // Colours and vertex normals only where the format stores them (STL has facet normals).
   opt.colors = *format != MeshFormat::Stl;
   opt.normals = *format != MeshFormat::Stl;
@@ -88,6 +89,7 @@ void addMeshCommand(CLI::App& app, Action& action) {
   cmd->add_option("--cell", a->cell, "cell size in world units (instead of --resolution)")->excludes(res);
   cmd->add_flag("-q,--quiet", a->quiet, "print nothing on success");
   cmd->add_flag("--timings", a->timings, "print the time of each phase");
+  cmd->add_flag("--cache", a->cache, "evaluate through field caches (for comparison; slower for one mesh)");
   cmd->add_flag("--check", a->check, "also check and print the mesh's topology (fails if not watertight)");
   cmd->callback([a, &action] { action = [a] { return cmdMesh(*a); }; });
 }

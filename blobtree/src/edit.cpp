@@ -207,6 +207,18 @@ EditResult EditHistory::reparent(NodeId id, NodeId newParent, std::size_t index)
   return close({dirty, id});
 }
 
+EditResult EditHistory::replace(const char* label, Node n, bool fieldChanges) {
+  validateNode(n);  // throws before any change
+  open(label);
+  Guard guard(*this);
+  NodeId id = n.id;
+  Box3 dirty = fieldChanges ? tree_.worldBounds(id) : Box3{};
+  touch(id);
+  tree_.put(std::move(n));
+  if (fieldChanges) dirty.extend(tree_.worldBounds(id));
+  return close({dirty, id});
+}
+
 EditResult EditHistory::setParam(NodeId id, std::string_view key, const ParamValue& value) {
   Node n = tree_.node(id);
   const ParamSpec* spec = findParam(n.type, key);
@@ -214,47 +226,25 @@ EditResult EditHistory::setParam(NodeId id, std::string_view key, const ParamVal
     throw Error("setParam: a " + std::string(nodeTypeName(n.type)) + " node has no parameter \"" +
                 std::string(key) + "\"");
   blobtree::setParam(n, *spec, value);  // validates; throws before any change
-  open("set parameter");
-  Guard guard(*this);
-  Box3 dirty = tree_.worldBounds(id);
-  touch(id);
-  tree_.put(n);
-  dirty.extend(tree_.worldBounds(id));
-  return close({dirty, id});
+  return replace("set parameter", std::move(n), true);
 }
 
 EditResult EditHistory::setColor(NodeId id, std::optional<Color> color) {
   Node n = tree_.node(id);
   n.color = color;
-  validateNode(n);
-  open("set colour");
-  Guard guard(*this);
-  touch(id);
-  tree_.put(n);
-  return close({tree_.worldBounds(id), id});
+  return replace("set colour", std::move(n), true);
 }
 
 EditResult EditHistory::setName(NodeId id, std::string name) {
   Node n = tree_.node(id);
   n.name = std::move(name);
-  open("rename");
-  Guard guard(*this);
-  touch(id);
-  tree_.put(n);
-  return close({Box3{}, id});  // the field does not change
+  return replace("rename", std::move(n), false);  // the field does not change
 }
 
 EditResult EditHistory::setTransform(NodeId id, std::optional<Transform> t) {
   Node n = tree_.node(id);
   n.transform = t;
-  validateNode(n);
-  open("set transform");
-  Guard guard(*this);
-  Box3 dirty = tree_.worldBounds(id);
-  touch(id);
-  tree_.put(n);
-  dirty.extend(tree_.worldBounds(id));
-  return close({dirty, id});
+  return replace("set transform", std::move(n), true);
 }
 
 void EditHistory::beginGroup(std::string label) {

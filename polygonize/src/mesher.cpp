@@ -67,7 +67,6 @@ Mesher::Mesher(const blobtree::Tree& tree, const MeshOptions& options) : opt_(op
 Mesher::~Mesher() = default;
 
 void Mesher::compile(const blobtree::Tree& tree) {
-  tree_ = &tree;
   if (opt_.cache) {
     if (!caches_) caches_ = std::make_unique<CacheSet>(tree, h_);
     program_ = blobtree::Program::compile(tree, caches_->options());

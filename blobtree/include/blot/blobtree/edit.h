@@ -85,6 +85,9 @@ class EditHistory {
   };
   void abortCurrent();
   void open(const char* label);
+  // Replaces a node's record (same id, same children) as one transaction; the dirty box is
+  // its world bounds before and after when `fieldChanges`.
+  EditResult replace(const char* label, Node n, bool fieldChanges);
   EditResult close(EditResult r);
   void touch(NodeId id);  // snapshot a node before it changes (first time per transaction)
   // Unlinks id from its parent, collapsing childless operators; extends `dirty`.

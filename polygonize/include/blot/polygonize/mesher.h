@@ -79,7 +79,6 @@ class Mesher {
   double h_ = 0;
   blobtree::Program program_;
   std::unique_ptr<CacheSet> caches_;
-  const blobtree::Tree* tree_ = nullptr;
   std::map<BrickKey, std::shared_ptr<const BrickMesh>> bricks_;
   Mesh mesh_;
   MesherStats stats_;
