@@ -1,5 +1,8 @@
 blot_module(blobtree)
-target_link_libraries(blot_blobtree PUBLIC TBB::tbb Threads::Threads)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+# Eigen (the variational curve's linear solve) stays out of the public headers: a private
+# dependency of the sources.
+target_link_libraries(blot_blobtree PUBLIC TBB::tbb Threads::Threads PRIVATE Eigen3::Eigen)
 # The batch kernels clamp with compares; without -fno-trapping-math GCC will not if-convert
 # (and so not vectorise) them. It changes no results, only floating-point exception flags.
 set_source_files_properties(src/program.cpp PROPERTIES COMPILE_OPTIONS "-fno-trapping-math")

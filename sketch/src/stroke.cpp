@@ -74,15 +74,6 @@ bool enclosesArea(const std::vector<Vec2>& loop) {
 
 }  // namespace
 
-double signedArea(std::span<const Vec2> polygon) {
-  double a = 0;
-  std::size_t n = polygon.size();
-  if (n < 3) return 0;
-  // Shoelace about the first point, to keep precision away from the origin.
-  const Vec2 o = polygon[0];
-  for (std::size_t i = 1; i + 1 < n; ++i) a += cross(polygon[i] - o, polygon[i + 1] - o);
-  return 0.5 * a;
-}
 
 std::vector<SelfIntersection> findSelfIntersections(std::span<const Vec2> points, bool closed,
                                                     std::size_t max_reported) {
@@ -233,6 +224,27 @@ std::vector<FilteredStroke> filterStrokes(std::span<const std::vector<StrokeSamp
   for (std::size_t i = 0; i < strokes.size(); ++i)
     out.push_back(filterStroke(strokes[i], options, i));
   return out;
+}
+
+VariationalCurve fitCurve(std::span<const FilteredStroke> strokes, const CurveFitOptions& options) {
+  // Check that every stroke is a simple closed contour.
+  if (strokes.empty()) throw Error("no strokes to fit a curve to; draw a closed stroke");
+  std::vector<std::vector<Vec2>> contours;
+  for (std::size_t i = 0; i < strokes.size(); ++i) {
+    const FilteredStroke& s = strokes[i];
+    if (!s.closed)
+      throw Error("stroke " + std::to_string(i) +
+                  " is open; a curve needs a closed contour (end the stroke near its start)");
+    if (s.selfIntersecting()) {
+      const SelfIntersection& x = s.self_intersections.front();
+      throw Error("stroke " + std::to_string(i) + " crosses itself (segments " +
+                  std::to_string(x.segment_a) + " and " + std::to_string(x.segment_b) +
+                  " near x = " + num(x.point.x) + ", y = " + num(x.point.y) +
+                  "); draw a contour that does not cross itself");
+    }
+    contours.push_back(s.points);
+  }
+  return VariationalCurve::fitContours(contours, options);
 }
 
 }  // namespace blot::sketch

@@ -17,9 +17,15 @@
 #include <span>
 #include <vector>
 
-#include "blot/sketch/vec2.h"
+#include "blot/blobtree/curve2d.h"
+#include "blot/blobtree/vec2.h"
 
 namespace blot::sketch {
+
+using blobtree::Box2;
+using blobtree::Vec2;
+using blobtree::VariationalCurve;
+using blobtree::CurveFitOptions;
 
 // One raw input sample: window pixels and a time stamp in milliseconds.
 struct StrokeSample {
@@ -90,12 +96,17 @@ FilteredStroke filterStroke(std::span<const StrokeSample> samples,
 std::vector<FilteredStroke> filterStrokes(std::span<const std::vector<StrokeSample>> strokes,
                                           const StrokeFilterOptions& options = {});
 
-// Shoelace signed area of a closed polygon (positive when counter-clockwise in y-up).
-double signedArea(std::span<const Vec2> polygon);
+using blobtree::signedArea;
 
 // Crossings of non-adjacent segments of a polyline (closed: the last point joins the first).
 // At most max_reported are returned.
 std::vector<SelfIntersection> findSelfIntersections(std::span<const Vec2> points, bool closed,
                                                     std::size_t max_reported = 64);
+
+// Fits a variational curve to filtered strokes, all of which must be closed and not cross
+// themselves. Throws blot::Error (naming the stroke) for an open or self-crossing stroke, for
+// no strokes, and when the linear system cannot be solved.
+VariationalCurve fitCurve(std::span<const FilteredStroke> strokes,
+                          const CurveFitOptions& options = {});
 
 }  // namespace blot::sketch

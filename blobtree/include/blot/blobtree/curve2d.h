@@ -12,7 +12,7 @@
 // depth are outer boundaries (counter-clockwise), odd depth are holes (clockwise), so the
 // region between an outer and an inner contour is inside and a hole is outside.
 //
-// Coordinates: the sketch frame of stroke.h (x right, y up, pixels). Internally the samples
+// Coordinates: a 2D frame (x right, y up; sketch pixels, or world units in a sketch primitive's plane). Internally the samples
 // are normalised to the unit box before the solve. Thread-safety: a fitted curve is immutable;
 // evaluate it from any number of threads.
 #pragma once
@@ -21,10 +21,9 @@
 #include <span>
 #include <vector>
 
-#include "blot/sketch/stroke.h"
-#include "blot/sketch/vec2.h"
+#include "blot/blobtree/vec2.h"
 
-namespace blot::sketch {
+namespace blot::blobtree {
 
 struct CurveFitOptions {
   // Inward offset of the h = +1 constraints, as a fraction of the contour's sample spacing.
@@ -38,12 +37,6 @@ struct CurveFitOptions {
 class VariationalCurve {
  public:
   VariationalCurve() = default;
-
-  // Fit to filtered strokes, all of which must be closed and not cross themselves.
-  // Throws blot::Error (naming the stroke) for an open or self-crossing stroke, for no
-  // strokes, and when the linear system cannot be solved.
-  static VariationalCurve fit(std::span<const FilteredStroke> strokes,
-                              const CurveFitOptions& options = {});
 
   // Fit to closed polygons in the sketch frame (first point not repeated), any orientation:
   // nesting decides which are holes. Duplicate and coincident points are merged.
@@ -95,4 +88,4 @@ std::vector<int> contourDepths(std::span<const std::vector<Vec2>> contours);
 // Even-odd point-in-polygon test.
 bool pointInPolygon(const Vec2& p, std::span<const Vec2> polygon);
 
-}  // namespace blot::sketch
+}  // namespace blot::blobtree

@@ -1,4 +1,4 @@
-#include "blot/sketch/curve.h"
+#include "blot/blobtree/curve2d.h"
 
 #include <Eigen/Dense>
 #include <chrono>
@@ -8,7 +8,7 @@
 
 #include "blot/blobtree/error.h"
 
-namespace blot::sketch {
+namespace blot::blobtree {
 
 namespace {
 
@@ -48,28 +48,6 @@ std::vector<int> contourDepths(std::span<const std::vector<Vec2>> contours) {
           pointInPolygon(contours[i][0], contours[j]))
         ++depth[i];
   return depth;
-}
-
-VariationalCurve VariationalCurve::fit(std::span<const FilteredStroke> strokes,
-                                       const CurveFitOptions& options) {
-  // Check that every stroke is a simple closed contour.
-  if (strokes.empty()) throw Error("no strokes to fit a curve to; draw a closed stroke");
-  std::vector<std::vector<Vec2>> contours;
-  for (std::size_t i = 0; i < strokes.size(); ++i) {
-    const FilteredStroke& s = strokes[i];
-    if (!s.closed)
-      throw Error("stroke " + std::to_string(i) +
-                  " is open; a curve needs a closed contour (end the stroke near its start)");
-    if (s.selfIntersecting()) {
-      const SelfIntersection& x = s.self_intersections.front();
-      throw Error("stroke " + std::to_string(i) + " crosses itself (segments " +
-                  std::to_string(x.segment_a) + " and " + std::to_string(x.segment_b) +
-                  " near x = " + num(x.point.x) + ", y = " + num(x.point.y) +
-                  "); draw a contour that does not cross itself");
-    }
-    contours.push_back(s.points);
-  }
-  return fitContours(contours, options);
 }
 
 VariationalCurve VariationalCurve::fitContours(std::span<const std::vector<Vec2>> input,
@@ -284,4 +262,4 @@ void VariationalCurve::values(std::span<const Vec2> p, std::span<double> out) co
   for (std::size_t i = 0; i < p.size() && i < out.size(); ++i) out[i] = value(p[i]);
 }
 
-}  // namespace blot::sketch
+}  // namespace blot::blobtree

@@ -1,4 +1,4 @@
-#include "blot/sketch/template.h"
+#include "blot/blobtree/template2d.h"
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -9,7 +9,7 @@
 
 #include "blot/blobtree/error.h"
 
-namespace blot::sketch {
+namespace blot::blobtree {
 
 namespace {
 
@@ -282,4 +282,4 @@ Vec2 Template2D::gradient(const Vec2& p) const {
   return g;
 }
 
-}  // namespace blot::sketch
+}  // namespace blot::blobtree

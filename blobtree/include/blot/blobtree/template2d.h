@@ -21,10 +21,10 @@
 #include <cstddef>
 #include <vector>
 
-#include "blot/sketch/curve.h"
-#include "blot/sketch/vec2.h"
+#include "blot/blobtree/curve2d.h"
+#include "blot/blobtree/vec2.h"
 
-namespace blot::sketch {
+namespace blot::blobtree {
 
 struct TemplateOptions {
   // Grid nodes along the longer side of the grid box (cells are square); at least 16.
@@ -89,4 +89,4 @@ class Template2D {
   double build_ms_ = 0;
 };
 
-}  // namespace blot::sketch
+}  // namespace blot::blobtree

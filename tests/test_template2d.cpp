@@ -8,9 +8,9 @@
 #include <random>
 
 #include "blot/blobtree/error.h"
-#include "blot/sketch/template.h"
+#include "blot/blobtree/template2d.h"
 
-using namespace blot::sketch;
+using namespace blot::blobtree;
 
 namespace {
 

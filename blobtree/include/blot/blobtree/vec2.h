@@ -6,8 +6,9 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <span>
 
-namespace blot::sketch {
+namespace blot::blobtree {
 
 struct Vec2 {
   double x = 0, y = 0;
@@ -59,6 +60,17 @@ inline double pointSegmentDistance(const Vec2& p, const Vec2& a, const Vec2& b) 
   return length(p - (a + ab * s));
 }
 
+// Shoelace signed area of a closed polygon (positive when counter-clockwise in y-up).
+inline double signedArea(std::span<const Vec2> polygon) {
+  double a = 0;
+  std::size_t n = polygon.size();
+  if (n < 3) return 0;
+  // Shoelace about the first point, to keep precision away from the origin.
+  const Vec2 o = polygon[0];
+  for (std::size_t i = 1; i + 1 < n; ++i) a += cross(polygon[i] - o, polygon[i + 1] - o);
+  return 0.5 * a;
+}
+
 struct Box2 {
   Vec2 lo{std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity()};
   Vec2 hi{-std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()};
@@ -77,4 +89,4 @@ struct Box2 {
   Box2 grown(double m) const { return {lo - Vec2{m, m}, hi + Vec2{m, m}}; }
 };
 
-}  // namespace blot::sketch
+}  // namespace blot::blobtree

@@ -9,8 +9,10 @@
 #include <random>
 
 #include "blot/blobtree/error.h"
-#include "blot/sketch/curve.h"
+#include "blot/blobtree/curve2d.h"
+#include "blot/sketch/stroke.h"
 
+using namespace blot::blobtree;
 using namespace blot::sketch;
 
 namespace {
@@ -45,7 +47,7 @@ double zeroAlongRay(const VariationalCurve& h, Vec2 c, Vec2 d, double lo, double
 
 VariationalCurve fitStrokes(const std::vector<std::vector<StrokeSample>>& strokes) {
   std::vector<FilteredStroke> f = filterStrokes(strokes);
-  return VariationalCurve::fit(f);
+  return fitCurve(f);
 }
 
 }  // namespace
@@ -212,20 +214,20 @@ TEST(Curve, ErrorsForUnusableStrokes) {
     return std::string();
   };
   std::vector<FilteredStroke> none;
-  EXPECT_NE(message([&] { VariationalCurve::fit(none); }).find("no strokes"), std::string::npos);
+  EXPECT_NE(message([&] { fitCurve(none); }).find("no strokes"), std::string::npos);
   // An open arc.
   std::vector<StrokeSample> arc;
   for (int i = 0; i < 50; ++i)
     arc.push_back({100 * std::cos(i * 0.05), 100 * std::sin(i * 0.05), 1.0 * i});
   std::vector<FilteredStroke> open{filterStroke(arc)};
-  EXPECT_NE(message([&] { VariationalCurve::fit(open); }).find("stroke 0 is open"),
+  EXPECT_NE(message([&] { fitCurve(open); }).find("stroke 0 is open"),
             std::string::npos);
   // A self-crossing closed contour.
   FilteredStroke bow = filterStroke(circleStroke({0, 0}, 100, 100));
   std::swap(bow.points[5], bow.points[30]);
   bow.self_intersections = findSelfIntersections(bow.points, true);
   std::vector<FilteredStroke> bad{bow};
-  EXPECT_NE(message([&] { VariationalCurve::fit(bad); }).find("crosses itself"), std::string::npos);
+  EXPECT_NE(message([&] { fitCurve(bad); }).find("crosses itself"), std::string::npos);
   // A collinear contour.
   std::vector<std::vector<Vec2>> flat{{{0, 0}, {1, 0}, {2, 0}, {3, 0}}};
   EXPECT_NE(message([&] { VariationalCurve::fitContours(flat); }).find("encloses no area"),
