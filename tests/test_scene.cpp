@@ -112,6 +112,8 @@ std::string paramText(const ParamValue& v) {
         else if constexpr (std::is_same_v<V, Vec3>) os << x.x << "," << x.y << "," << x.z;
         else if constexpr (std::is_same_v<V, std::vector<Vec3>>) os << x.size() << " points";
         else if constexpr (std::is_same_v<V, Kernel>) os << kernelName(x);
+        else if constexpr (std::is_same_v<V, Caps>) os << capsName(x);
+        else if constexpr (std::is_same_v<V, Contours>) os << x.size() << " contours";
         else os << x.first << ".." << x.second;
         return os.str();
       },
@@ -198,7 +200,7 @@ Scene richScene() {
   taper.rate = -0.2;
   Node& xf = add(NodeType::Transform, 4, "transform caf\xC3\xA9", {5});
   xf.transform = Transform{{0.1, 0.2, 0.3}, {1, 1, 0}, 33.3, {2, 2, 2}};
-  add(NodeType::Blend, 5, "blend", {6, 9, 12, 15, 17});
+  add(NodeType::Blend, 5, "blend", {6, 9, 12, 15, 17, 20});
   Node& uni = add(NodeType::Union, 6, "union", {7, 8});
   uni.color = Color{0, 0, 1};
   Node& point = prim(NodeType::Point, 7, "point");
@@ -231,6 +233,23 @@ Scene richScene() {
   Node& p18 = prim(NodeType::Point, 18, "p18");
   p18.center = {0, 2, 0};
   prim(NodeType::Point, 19, "p19").center = {0, 2.5, 0};
+  // The sketch primitives: a square with a square hole (two contours), off-axis for the
+  // revolution (a torus-like solid), in a tilted plane.
+  add(NodeType::Union, 20, "sketches", {21, 22, 23});
+  auto sketch = [&](NodeType type, NodeId id, const char* name) -> Node& {
+    Node& n = prim(type, id, name);
+    n.curve = {{{1, 0}, {2, 0}, {2, 1}, {1, 1}}, {{1.25, 0.25}, {1.25, 0.75}, {1.75, 0.75}, {1.75, 0.25}}};
+    n.center = {0, 0, -1};
+    n.plane_x = {1, 0, 1e-3};
+    n.plane_y = {0, 1, 1};
+    n.grid = 64;
+    return n;
+  };
+  sketch(NodeType::Inflation, 21, "inflation").width = 0.5;
+  Node& sweep = sketch(NodeType::Sweep, 22, "sweep");
+  sweep.length = 2.5;
+  sweep.caps = Caps::Sharp;
+  sketch(NodeType::Revolution, 23, "revolution");
   t.setRoot(1);
   t.relink();
   t.checkInvariants();

@@ -3,6 +3,7 @@
 #include <numbers>
 
 #include "field_math.h"
+#include "sketch_primitive.h"
 
 namespace blot::blobtree {
 
@@ -15,6 +16,7 @@ struct ReferenceEvaluator::Record {
   Box3 localBox;      // support of the raw field, in local space
   detail::WarpSetup warp;
   double tanAngle = 0;  // bounded blend
+  std::unique_ptr<detail::SketchPrimitive> sketch;  // inflation, sweep, revolution
 };
 
 ReferenceEvaluator::ReferenceEvaluator(const Tree& tree) : tree_(tree) {
@@ -31,6 +33,7 @@ ReferenceEvaluator::ReferenceEvaluator(const Tree& tree) : tree_(tree) {
     r->localBox = tree.localBounds(id);
     r->warp = detail::warpSetup(n);
     r->tanAngle = std::tan(n.angle * std::numbers::pi / 180.0);
+    if (isSketchPrimitive(n.type)) r->sketch = std::make_unique<detail::SketchPrimitive>(n);
     records_[id] = std::move(r);
   }
 }
@@ -108,6 +111,13 @@ FieldSample ReferenceEvaluator::evalRaw(const Record& r, const Vec3& q, bool gra
         if (d2 < best) best = d2, bestD = d;
       }
       return primitiveSample(n, best, bestD);
+    }
+    case NodeType::Inflation:
+    case NodeType::Sweep:
+    case NodeType::Revolution: {
+      FieldSample s;
+      s.value = r.sketch->value(q, grad ? &s.gradient : nullptr);
+      return s;
     }
     case NodeType::Blend: {
       FieldSample s;

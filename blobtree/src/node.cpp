@@ -7,6 +7,7 @@
 #include "blot/blobtree/error.h"
 #include "blot/blobtree/json.h"
 #include "field_math.h"
+#include "sketch_primitive.h"
 
 namespace blot::blobtree {
 
@@ -27,6 +28,9 @@ constexpr TypeName kTypes[] = {
     {NodeType::Disc, "disc", NodeClass::Primitive},
     {NodeType::Ring, "ring", NodeClass::Primitive},
     {NodeType::Polyline, "polyline", NodeClass::Primitive},
+    {NodeType::Inflation, "inflation", NodeClass::Primitive},
+    {NodeType::Sweep, "sweep", NodeClass::Primitive},
+    {NodeType::Revolution, "revolution", NodeClass::Primitive},
     {NodeType::Blend, "blend", NodeClass::Operator},
     {NodeType::Union, "union", NodeClass::Operator},
     {NodeType::Intersection, "intersection", NodeClass::Operator},
@@ -78,6 +82,28 @@ std::map<NodeType, std::vector<ParamSpec>> buildSpecs() {
   prim(NodeType::Polyline,
        {{"points", ParamKind::PointList, &Node::points, true, -kMaxCoord, kMaxCoord, false, false,
          std::vector<Vec3>{}, "the tube's centre line, at least 2 points"}});
+  // Sketch primitives: the curve and its plane, then the kind's own parameters.
+  auto sketch = [&](NodeType t, std::vector<ParamSpec> extra) {
+    std::vector<ParamSpec> v = {
+        {"curve", ParamKind::Contours, &Node::curve, true, -kMaxCoord, kMaxCoord, false, false,
+         Contours{}, "closed contours [[[x, y], ...], ...] in the plane's frame; nested ones are holes"},
+        vec("origin", &Node::center, false, {0, 0, 0}, "a point of the sketch plane, the frame's origin"),
+        vec("x_axis", &Node::plane_x, false, {1, 0, 0}, "the plane's x direction (the view's right)"),
+        vec("y_axis", &Node::plane_y, false, {0, 1, 0}, "the plane's y direction (the view's up)"),
+        num("grid", &Node::grid, false, 16, 1024, false, false, 128,
+            "template grid nodes along its longer side (128 interactive, 256 for export)")};
+    v.insert(v.end(), extra.begin(), extra.end());
+    prim(t, v);
+  };
+  sketch(NodeType::Inflation,
+         {num("width", &Node::width, false, 0, 100, true, false, 1.0,
+              "thickness scale: 1 inflates a circle into a sphere")});
+  sketch(NodeType::Sweep,
+         {num("length", &Node::length, false, 0, kMaxCoord, true, false, 1.0,
+              "extent along the plane's normal, centred on the plane"),
+          {"caps", ParamKind::CapsName, &Node::caps, false, 0, 0, false, false, Caps::Round,
+           "end caps: \"round\" or \"sharp\" (creased rims)"}});
+  sketch(NodeType::Revolution, {});
   s[NodeType::Ricci] = {num("n", &Node::n, false, 1, 64, false, false, 2.0,
                             "exponent: 1 is the sum, large n approaches union")};
   s[NodeType::BoundedBlend] = {num("angle", &Node::angle, false, 0, 45, true, false, 25.0,
@@ -155,6 +181,14 @@ std::string_view kernelName(Kernel k) { return k == Kernel::Wyvill ? "wyvill" : 
 std::optional<Kernel> kernelFromName(std::string_view name) {
   if (name == "wyvill") return Kernel::Wyvill;
   if (name == "soft") return Kernel::SoftObject;
+  return std::nullopt;
+}
+
+std::string_view capsName(Caps c) { return c == Caps::Round ? "round" : "sharp"; }
+
+std::optional<Caps> capsFromName(std::string_view name) {
+  if (name == "round") return Caps::Round;
+  if (name == "sharp") return Caps::Sharp;
   return std::nullopt;
 }
 
@@ -246,7 +280,15 @@ void validateNode(const Node& n) {
       case ParamKind::PointList:
         for (const auto& q : n.*std::get<std::vector<Vec3> Node::*>(p.member)) checkVec(n, p.key, q);
         break;
-      case ParamKind::KernelName: break;
+      case ParamKind::Contours:
+        for (const auto& c : n.*std::get<Contours Node::*>(p.member))
+          for (const auto& q : c) {
+            checkNumber(n, p.key, q.x, -kMaxCoord, kMaxCoord, false, false);
+            checkNumber(n, p.key, q.y, -kMaxCoord, kMaxCoord, false, false);
+          }
+        break;
+      case ParamKind::KernelName:
+      case ParamKind::CapsName: break;
       case ParamKind::Range:
         checkNumber(n, "range", n.range_lo, -kMaxCoord, kMaxCoord, false, false);
         checkNumber(n, "range", n.range_hi, -kMaxCoord, kMaxCoord, false, false);
@@ -279,6 +321,29 @@ void validateNode(const Node& n) {
     case NodeType::Taper:
       if (length(n.axis) < 1e-12) fail(n, "axis must be non-zero");
       break;
+    case NodeType::Inflation:
+    case NodeType::Sweep:
+    case NodeType::Revolution: {
+      if (n.curve.empty()) fail(n, "curve needs at least one closed contour");
+      for (std::size_t i = 0; i < n.curve.size(); ++i)
+        if (n.curve[i].size() < 3)
+          fail(n, "curve contour " + std::to_string(i) + " has " + std::to_string(n.curve[i].size()) +
+                      " points; a closed contour needs at least 3");
+      if (length(n.plane_x) < 1e-12 || length(n.plane_y) < 1e-12)
+        fail(n, "x_axis and y_axis must be non-zero");
+      Vec3 ex = normalize(n.plane_x);
+      if (length(n.plane_y - ex * dot(n.plane_y, ex)) < 1e-6 * length(n.plane_y))
+        fail(n, "y_axis must not be parallel to x_axis");
+      if (n.grid != std::floor(n.grid)) fail(n, "grid = " + fmt(n.grid) + " must be a whole number");
+      // Build (and cache) the template now, so a curve without an interior is reported
+      // where the node is defined, not when the field is first evaluated.
+      try {
+        detail::sketchTemplate(n);
+      } catch (const Error& e) {
+        fail(n, std::string("curve: ") + e.what());
+      }
+      break;
+    }
     case NodeType::Bend: {
       if (length(n.axis) < 1e-12) fail(n, "axis must be non-zero");
       Vec3 a = normalize(n.axis);
@@ -395,6 +460,9 @@ Box3 Tree::localBounds(NodeId id) const {
       for (const auto& p : n.points) raw.extend(p);
       raw = raw.grown(n.radius);
       break;
+    case NodeType::Inflation:
+    case NodeType::Sweep:
+    case NodeType::Revolution: raw = detail::SketchPrimitive(n).bounds(); break;
     case NodeType::Blend:
     case NodeType::Union:
     case NodeType::Ricci:
@@ -437,6 +505,9 @@ double Tree::lipschitz(NodeId id) const {
     case NodeType::Disc:
     case NodeType::Ring:
     case NodeType::Polyline: L = kernelLipschitz(n.kernel) / n.radius; break;
+    case NodeType::Inflation:
+    case NodeType::Sweep:
+    case NodeType::Revolution: L = detail::SketchPrimitive(n).lipschitz(); break;
     case NodeType::Blend:
     case NodeType::Ricci: {
       // Sum: sum of the bounds. Ricci: an l_n norm of the children, bounded by the l_1 sum.

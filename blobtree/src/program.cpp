@@ -8,6 +8,7 @@
 #include <numbers>
 
 #include "field_math.h"
+#include "sketch_primitive.h"
 
 namespace blot::blobtree {
 
@@ -16,7 +17,7 @@ namespace {
 constexpr std::size_t kB = kBatchSize;
 
 enum class Op : std::uint8_t {
-  Point, Segment, Disc, Ring,                                  // primitives
+  Point, Segment, Disc, Ring, Sketch,                          // primitives
   Blend, Union, Intersection, Difference, Ricci, Bounded,      // n-ary operators
   Frame,                                                       // coordinate push/pop
   External,                                                    // a FieldSource
@@ -42,6 +43,10 @@ struct CNode {
   double k = 0;
   detail::BendConsts<double> bend;
   const FieldSource* source = nullptr;  // External
+  // Sketch: the primitive (owned by Program::Impl), fed local = A p + b; Lipschitz bound
+  // in current coordinates for intervals.
+  const detail::SketchPrimitive* sketch = nullptr;
+  double sketchL = 0;
   // Colour: a primitive's own (or the default); an operator's override when hasColor.
   float color[3] = {0.8f, 0.8f, 0.8f};
   bool hasColor = false;
@@ -75,6 +80,7 @@ struct Program::Impl {
   Box3 bounds;
   double lipschitz = 0;
   ProgramStats stats;
+  std::vector<std::shared_ptr<const detail::SketchPrimitive>> sketches;
 };
 
 struct Workspace::Impl {
@@ -252,6 +258,28 @@ class Compiler {
       case NodeType::Ring:
         return primitive(n, n.type, n.type == NodeType::Point ? n.center : n.a, n.b,
                          localFromCur, world);
+      case NodeType::Inflation:
+      case NodeType::Sweep:
+      case NodeType::Revolution: {
+        // Evaluated in double by the primitive itself, through the full affine map from
+        // the current frame to node-local coordinates (no frame push needed).
+        CNode c;
+        c.op = Op::Sketch;
+        c.kernel = n.kernel;
+        set3(c.color, n.color.value_or(kDefaultColor));
+        c.hasColor = true;
+        for (int i = 0; i < 9; ++i) c.A[i] = localFromCur.linear.m[i];
+        for (int i = 0; i < 3; ++i) c.b[i] = localFromCur.offset[i];
+        auto sp = std::make_shared<const detail::SketchPrimitive>(n);
+        // |A| (Frobenius, >= the operator norm) scales the local Lipschitz bound.
+        double a2 = 0;
+        for (double v : c.A) a2 += v * v;
+        c.sketchL = sp->lipschitz() * std::sqrt(a2);
+        c.sketch = sp.get();
+        out_.sketches.push_back(std::move(sp));
+        out_.stats.primitives++;
+        return emit(c, world, {});
+      }
       case NodeType::Polyline: {
         // A tube along a polyline is the union of its segments' fields (same kernel and
         // radius), so joints don't bulge and each segment is pruned on its own.
@@ -356,6 +384,7 @@ bool specialise(const Program::Impl& p, std::uint32_t ni, const BatchBox& box, s
     case Op::Segment:
     case Op::Disc:
     case Op::Ring:
+    case Op::Sketch:
     case Op::External: tape.push_back({&n, StepKind::Exec, 0}); return true;
     case Op::Frame:
       tape.push_back({&n, StepKind::Push, 0});
@@ -445,6 +474,25 @@ void runPrimitive(const CNode& n, const Frame& fr, Slot& s, std::size_t m) {
     case Op::Disc: discOrRing<G, K, true>(n, X, Y, Z, s, m); break;
     case Op::Ring: discOrRing<G, K, false>(n, X, Y, Z, s, m); break;
     default: break;
+  }
+}
+
+// A sketch primitive, point by point in double: map to node-local coordinates, evaluate,
+// and take the gradient back through the transpose of the map.
+template <bool G>
+void runSketch(const CNode& n, const Frame& fr, Slot& s, std::size_t m) {
+  const double* A = n.A;
+  for (std::size_t i = 0; i < m; ++i) {
+    const double x = fr.x[i], y = fr.y[i], z = fr.z[i];
+    const Vec3 p{A[0] * x + A[1] * y + A[2] * z + n.b[0], A[3] * x + A[4] * y + A[5] * z + n.b[1],
+                 A[6] * x + A[7] * y + A[8] * z + n.b[2]};
+    Vec3 g;
+    s.v[i] = float(n.sketch->value(p, G ? &g : nullptr));
+    if constexpr (G) {
+      s.gx[i] = float(A[0] * g.x + A[3] * g.y + A[6] * g.z);
+      s.gy[i] = float(A[1] * g.x + A[4] * g.y + A[7] * g.z);
+      s.gz[i] = float(A[2] * g.x + A[5] * g.y + A[8] * g.z);
+    }
   }
 }
 
@@ -633,6 +681,9 @@ void runTape(const std::vector<Step>& tape, Workspace::Impl& ws, std::size_t m) 
           const Frame& f = ws.frames[fp];
           Slot& out = ws.slots[sp++];
           n.source->evaluate(f.x, f.y, f.z, m, out.v, G ? out.gx : nullptr, out.gy, out.gz);
+        } else if (n.op == Op::Sketch) {
+          runSketch<G>(n, ws.frames[fp], ws.slots[sp], m);
+          ++sp;
         } else if (st.nargs == 0) {
           if (n.kernel == Kernel::Wyvill) runPrimitive<G, Kernel::Wyvill>(n, ws.frames[fp], ws.slots[sp], m);
           else runPrimitive<G, Kernel::SoftObject>(n, ws.frames[fp], ws.slots[sp], m);
@@ -665,6 +716,8 @@ void runColorTape(const std::vector<Step>& tape, Workspace::Impl& ws, std::size_
           if (n.op == Op::External) {
             const Frame& f = ws.frames[fp];
             n.source->evaluate(f.x, f.y, f.z, m, ws.slots[sp].v, nullptr, nullptr, nullptr);
+          } else if (n.op == Op::Sketch) {
+            runSketch<false>(n, ws.frames[fp], ws.slots[sp], m);
           } else if (n.kernel == Kernel::Wyvill) {
             runPrimitive<false, Kernel::Wyvill>(n, ws.frames[fp], ws.slots[sp], m);
           } else {
@@ -1029,6 +1082,15 @@ double boxBoxDist2(const Box3& a, const Box3& b) {
 Vec3 v3(const float* f) { return {f[0], f[1], f[2]}; }
 
 Iv primitiveInterval(const CNode& n, const Box3& b) {
+  if (n.op == Op::Sketch) {
+    // The value at the box centre, widened by the Lipschitz bound over half the diagonal.
+    const Vec3 c = (b.lo + b.hi) * 0.5;
+    const double* A = n.A;
+    const Vec3 p{A[0] * c.x + A[1] * c.y + A[2] * c.z + n.b[0], A[3] * c.x + A[4] * c.y + A[5] * c.z + n.b[1],
+                 A[6] * c.x + A[7] * c.y + A[8] * c.z + n.b[2]};
+    const double f = n.sketch->value(p, nullptr), r = n.sketchL * 0.5 * length(b.hi - b.lo);
+    return {float(std::max(0.0, f - r) * (1 - 1e-6)), float(std::min(1.0, f + r + 1e-6))};
+  }
   Vec3 a = v3(n.p0), d = v3(n.p1);
   double lo2 = 0, hi2 = 0;
   switch (n.op) {

@@ -113,6 +113,32 @@ void readParam(const Reader& r, Node& n, const ParamSpec& p, const Value& v) {
         pts.push_back(r.vec3(v.array[i], what + "[" + std::to_string(i) + "]"));
       break;
     }
+    case ParamKind::Contours: {
+      // [[[x, y], ...], ...]: a list of contours, each a list of 2D points.
+      r.expectType(v, Type::Array, what);
+      auto& cs = n.*std::get<Contours Node::*>(p.member);
+      cs.clear();
+      for (std::size_t i = 0; i < v.array.size(); ++i) {
+        const Value& c = v.array[i];
+        std::string wc = what + "[" + std::to_string(i) + "]";
+        r.expectType(c, Type::Array, wc);
+        std::vector<Vec2> pts;
+        for (std::size_t j = 0; j < c.array.size(); ++j) {
+          const Value& q = c.array[j];
+          std::string wq = wc + "[" + std::to_string(j) + "]";
+          if (q.type != Type::Array || q.array.size() != 2) r.fail(q, wq + " must be a 2D point [x, y]");
+          pts.push_back({r.number(q.array[0], wq + "[0]"), r.number(q.array[1], wq + "[1]")});
+        }
+        cs.push_back(std::move(pts));
+      }
+      break;
+    }
+    case ParamKind::CapsName: {
+      auto c = capsFromName(r.str(v, what));
+      if (!c) r.fail(v, "caps must be \"round\" or \"sharp\"");
+      n.*std::get<Caps Node::*>(p.member) = *c;
+      break;
+    }
     case ParamKind::KernelName: {
       auto k = kernelFromName(r.str(v, what));
       if (!k) r.fail(v, "kernel must be \"wyvill\" or \"soft\"");
@@ -318,6 +344,20 @@ Value nodeJson(const Tree& tree, NodeId id) {
             for (const auto& q : val) x.push(vecJson(q));
           } else if constexpr (std::is_same_v<V, Kernel>) {
             x = Value::makeString(std::string(kernelName(val)));
+          } else if constexpr (std::is_same_v<V, Caps>) {
+            x = Value::makeString(std::string(capsName(val)));
+          } else if constexpr (std::is_same_v<V, Contours>) {
+            x = Value::makeArray();
+            for (const auto& c : val) {
+              Value cj = Value::makeArray();
+              for (const auto& q : c) {
+                Value pj = Value::makeArray();
+                pj.push(Value::makeNumber(q.x));
+                pj.push(Value::makeNumber(q.y));
+                cj.push(std::move(pj));
+              }
+              x.push(std::move(cj));
+            }
           } else {
             x = Value::makeArray();
             x.push(Value::makeNumber(val.first));

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "blot/blobtree/math.h"
+#include "blot/blobtree/vec2.h"
 
 namespace blot::blobtree {
 
@@ -32,6 +33,9 @@ enum class NodeType : std::uint8_t {
   Disc = 3,
   Ring = 4,
   Polyline = 5,
+  Inflation = 6,   // sketch primitives: a 2D curve in a plane made into a volume
+  Sweep = 7,
+  Revolution = 8,
   Blend = 20,
   Union = 21,
   Intersection = 22,
@@ -49,6 +53,9 @@ enum class Kernel : std::uint8_t {
   SoftObject = 1,  // Wyvill, McPheeters & Wyvill 1986; iso 0.5 at t = 0.5
 };
 
+// End caps of a sweep: creased rims, or rims rounded with radius about t0 R.
+enum class Caps : std::uint8_t { Sharp = 0, Round = 1 };
+
 enum class NodeClass : std::uint8_t { Primitive, Operator, Warp };
 
 std::string_view nodeTypeName(NodeType t);
@@ -57,6 +64,11 @@ NodeClass nodeClass(NodeType t);
 inline bool isPrimitive(NodeType t) { return nodeClass(t) == NodeClass::Primitive; }
 std::string_view kernelName(Kernel k);
 std::optional<Kernel> kernelFromName(std::string_view name);
+std::string_view capsName(Caps c);
+std::optional<Caps> capsFromName(std::string_view name);
+inline bool isSketchPrimitive(NodeType t) {
+  return t == NodeType::Inflation || t == NodeType::Sweep || t == NodeType::Revolution;
+}
 
 // Distance along t = d/R at which an isolated primitive's field is 0.5.
 double kernelIsoRadius(Kernel k);
@@ -97,6 +109,18 @@ struct Node {
   double ring_radius = 0.5;        // ring
   std::vector<Vec3> points;        // polyline (>= 2 points)
 
+  // Sketch primitives (inflation, sweep, revolution): closed contours in a plane, given in
+  // the plane's 2D frame (world units): the plane passes through `center` (scene key
+  // "origin") and is spanned by plane_x and plane_y (orthonormalised on use; the third axis
+  // plane_x x plane_y points towards the viewer who drew it). Contours nested at odd depth
+  // are holes. For a revolution the axis is the plane's y axis through the origin.
+  std::vector<std::vector<Vec2>> curve;
+  Vec3 plane_x{1, 0, 0}, plane_y{0, 1, 0};
+  double width = 1.0;              // inflation: thickness scale (1 turns a disc into a sphere)
+  double length = 1.0;             // sweep: extent along the plane normal, centred on the plane
+  Caps caps = Caps::Round;         // sweep end caps
+  double grid = 128;               // template grid nodes along its longer side
+
   // Operators.
   double n = 2.0;                  // ricci exponent, >= 1
   double angle = 25.0;             // bounded_blend angle in degrees, (0, 45]
@@ -112,14 +136,17 @@ struct Node {
 
 // Scene-file parameter descriptions, one table per node type. The loader, the saver, edit
 // transactions (setParam) and the documentation all use this table.
-enum class ParamKind : std::uint8_t { Number, Vector, PointList, KernelName, Range };
-// A parameter's value: numbers, vectors, point lists, kernel names and [lo, hi] ranges.
-using ParamValue = std::variant<double, Vec3, std::vector<Vec3>, Kernel, std::pair<double, double>>;
+enum class ParamKind : std::uint8_t { Number, Vector, PointList, KernelName, Range, Contours, CapsName };
+using Contours = std::vector<std::vector<Vec2>>;
+// A parameter's value: numbers, vectors, point lists, kernel names, [lo, hi] ranges, 2D
+// contour lists and cap styles.
+using ParamValue = std::variant<double, Vec3, std::vector<Vec3>, Kernel, std::pair<double, double>,
+                                Contours, Caps>;
 struct ParamSpec {
   const char* key;
   ParamKind kind;
   std::variant<double Node::*, Vec3 Node::*, std::vector<Vec3> Node::*, Kernel Node::*,
-               std::monostate>
+               std::monostate, Contours Node::*, Caps Node::*>
       member;           // monostate: Range (range_lo/range_hi)
   bool required;
   double min, max;      // Number: valid range (inclusive unless minOpen/maxOpen)

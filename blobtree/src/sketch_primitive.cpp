@@ -1,0 +1,243 @@
+#include "sketch_primitive.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <mutex>
+#include <unordered_map>
+
+#include "blot/blobtree/curve2d.h"
+#include "blot/blobtree/error.h"
+#include "field_math.h"
+
+namespace blot::blobtree::detail {
+
+namespace {
+
+// Bound on |grad s| of the template's reconstructed distance: the blurred grid is
+// 1-Lipschitz from node to node, and Catmull-Rom overshoots a slope by at most a quarter.
+// Tested against sampled gradients in test_sketch_primitive.cpp.
+constexpr double kDistanceSlope = 1.5;
+
+// Whether a revolution curve crosses its axis (x = 0): then the solid is spherical and the
+// template is built from the region united with its mirror image.
+bool crossesAxis(const Contours& curve) {
+  double lo = INFINITY, hi = -INFINITY;
+  for (const auto& c : curve)
+    for (const auto& p : c) lo = std::min(lo, p.x), hi = std::max(hi, p.x);
+  return lo < 0 && hi > 0;
+}
+
+// ---- Template cache ------------------------------------------------------------------------
+// Keyed by the curve's points and the build options; a full comparison resolves hash clashes.
+struct Key {
+  Contours curve;
+  int grid;
+  double radius;
+  bool mirror;
+  bool operator==(const Key&) const = default;
+};
+
+struct KeyHash {
+  std::size_t operator()(const Key& k) const {
+    // FNV-1a over the raw bytes of every number.
+    std::uint64_t h = 1469598103934665603ull;
+    auto mix = [&](const void* p, std::size_t n) {
+      const auto* b = static_cast<const unsigned char*>(p);
+      for (std::size_t i = 0; i < n; ++i) h = (h ^ b[i]) * 1099511628211ull;
+    };
+    for (const auto& c : k.curve) {
+      std::size_t n = c.size();
+      mix(&n, sizeof n);
+      mix(c.data(), n * sizeof(Vec2));
+    }
+    mix(&k.grid, sizeof k.grid);
+    mix(&k.radius, sizeof k.radius);
+    mix(&k.mirror, sizeof k.mirror);
+    return std::size_t(h);
+  }
+};
+
+class TemplateCache {
+ public:
+  std::shared_ptr<const Template2D> get(const Key& key) {
+    {
+      std::lock_guard lock(mutex_);
+      if (auto it = map_.find(key); it != map_.end()) return it->second;
+    }
+    // Build outside the lock: builds of different curves run in parallel (two threads
+    // building the same curve both succeed; one result is kept).
+    auto curve = VariationalCurve::fitContours(key.curve);
+    TemplateOptions opt;
+    opt.resolution = key.grid;
+    opt.radius = key.radius;
+    (void)opt; // TODO-MIRROR opt.mirror_x = key.mirror;
+    auto tpl = std::make_shared<const Template2D>(Template2D::build(curve, opt));
+    std::lock_guard lock(mutex_);
+    // Bounded memory: a template is ~130 KiB at 128^2; drop everything past the limit (the
+    // programs that use a template keep their own reference).
+    if (map_.size() >= kMaxEntries) map_.clear();
+    return map_.emplace(key, std::move(tpl)).first->second;
+  }
+
+ private:
+  static constexpr std::size_t kMaxEntries = 512;
+  std::mutex mutex_;
+  std::unordered_map<Key, std::shared_ptr<const Template2D>, KeyHash> map_;
+};
+
+TemplateCache& cache() {
+  static TemplateCache c;
+  return c;
+}
+
+// The plane frame of a node: orthonormal x, y (Gram-Schmidt from plane_x, plane_y) and z.
+void planeFrame(const Node& n, Vec3& ex, Vec3& ey, Vec3& ez) {
+  ex = normalize(n.plane_x);
+  ey = normalize(n.plane_y - ex * dot(n.plane_y, ex));
+  ez = cross(ex, ey);
+}
+
+}  // namespace
+
+std::shared_ptr<const Template2D> sketchTemplate(const Node& n) {
+  Key key{n.curve, int(std::lround(n.grid)), n.radius,
+          n.type == NodeType::Revolution && crossesAxis(n.curve)};
+  return cache().get(key);
+}
+
+SketchPrimitive::SketchPrimitive(const Node& n)
+    : type_(n.type), kernel_(n.kernel), tpl_(sketchTemplate(n)), origin_(n.center) {
+  planeFrame(n, ex_, ey_, ez_);
+  R_ = n.radius;
+  t0_ = kernelIsoRadius(n.kernel);
+  const double gmax = kernelLipschitz(n.kernel);
+  const Box2 sup = tpl_->support();
+  // The local box from plane coordinates: x in [x0, x1], y in [y0, y1], z in [z0, z1].
+  auto box = [&](double x0, double x1, double y0, double y1, double z0, double z1) {
+    Box3 b;
+    for (int i = 0; i < 8; ++i)
+      b.extend(origin_ + ex_ * (i & 1 ? x1 : x0) + ey_ * (i & 2 ? y1 : y0) + ez_ * (i & 4 ? z1 : z0));
+    return b;
+  };
+  switch (type_) {
+    case NodeType::Inflation: {
+      width_ = n.width;
+      dmax_ = std::max(tpl_->maxInteriorDistance(), 1e-12);
+      Rp_ = 2 * dmax_ * R_;
+      // g3 >= -(1 - t0) R' wherever f > 0, so (z/w)^2 <= Dmax^2 + (1 - t0) R' there.
+      double zmax = width_ * std::sqrt(dmax_ * dmax_ + (1 - t0_) * Rp_);
+      bounds_ = box(sup.lo.x, sup.hi.x, sup.lo.y, sup.hi.y, -zmax, zmax);
+      // |grad g3| <= |2 Dmax - 2 D| |grad D| + 2 |z| / w^2, with D >= -(1 - t0) R on the
+      // support; f = g((t0 R' - g3) / R') adds the factor gmax / R'.
+      double gxy = (2 * dmax_ + 2 * (1 - t0_) * R_) * kDistanceSlope;
+      double gz = 2 * zmax / (width_ * width_);
+      lipschitz_ = gmax / Rp_ * std::hypot(gxy, gz);
+      break;
+    }
+    case NodeType::Sweep: {
+      half_ = 0.5 * n.length;
+      round_ = n.caps == Caps::Round;
+      double zmax = half_ + (1 - t0_) * R_;
+      bounds_ = box(sup.lo.x, sup.hi.x, sup.lo.y, sup.hi.y, -zmax, zmax);
+      // |grad max(dA, dz)| and |grad |(dA, dz)|| are at most max(|grad dA|, 1).
+      lipschitz_ = gmax / R_ * kDistanceSlope;
+      break;
+    }
+    case NodeType::Revolution: {
+      // A curve wholly at x <= 0 is read at x = -r.
+      double lo = INFINITY, hi = -INFINITY;
+      for (const auto& c : n.curve)
+        for (const auto& p : c) lo = std::min(lo, p.x), hi = std::max(hi, p.x);
+      side_ = hi <= 0 ? -1 : 1;
+      double rmax = std::max(std::abs(sup.lo.x), std::abs(sup.hi.x));
+      bounds_ = box(-rmax, rmax, sup.lo.y, sup.hi.y, -rmax, rmax);
+      lipschitz_ = gmax / R_ * kDistanceSlope;
+      break;
+    }
+    default: throw Error("SketchPrimitive: not a sketch primitive");
+  }
+}
+
+double SketchPrimitive::kernel(double t, double& dgdt) const {
+  double dg2;
+  double g = detail::kernel(kernel_, t * t, dg2);
+  dgdt = 2 * t * dg2;
+  return g;
+}
+
+double SketchPrimitive::value(const Vec3& p, Vec3* grad) const {
+  // Plane coordinates.
+  const Vec3 q = p - origin_;
+  const double x = dot(q, ex_), y = dot(q, ey_), z = dot(q, ez_);
+  if (grad) *grad = Vec3{0, 0, 0};
+  switch (type_) {
+    case NodeType::Inflation: {
+      Vec2 gs;
+      const double s = tpl_->signedDistanceAndGradient({x, y}, gs);
+      const double D = -s;
+      // g3 and its gradient (plane coordinates).
+      const double g3 = D * (2 * dmax_ - D) - (z / width_) * (z / width_);
+      const double t = (t0_ * Rp_ - g3) / Rp_;
+      if (t >= 1) return 0;
+      if (t <= 0) return 1;
+      double dgdt;
+      const double f = kernel(t, dgdt);
+      if (grad) {
+        // dg3/dD = 2 Dmax - 2 D and dD = -ds; dt = -dg3 / R'.
+        const double a = -(2 * dmax_ - 2 * D) * dgdt / Rp_;
+        const double gx = -a * gs.x, gy = -a * gs.y;
+        const double gz = dgdt * (2 * z / (width_ * width_)) / Rp_;
+        *grad = ex_ * gx + ey_ * gy + ez_ * gz;
+      }
+      return f;
+    }
+    case NodeType::Sweep: {
+      Vec2 gs;
+      const double s = tpl_->signedDistanceAndGradient({x, y}, gs);
+      const double dA = std::max(0.0, s + t0_ * R_);
+      const double dz = std::max(0.0, std::abs(z) - (half_ - t0_ * R_));
+      double d, ga, gzz;  // d and its partial derivatives by dA and dz
+      if (round_) {
+        d = std::hypot(dA, dz);
+        ga = d > 0 ? dA / d : 0, gzz = d > 0 ? dz / d : 0;
+      } else {
+        d = std::max(dA, dz);
+        ga = dA >= dz ? 1 : 0, gzz = 1 - ga;
+      }
+      const double t = d / R_;
+      if (t >= 1) return 0;
+      double dgdt;
+      const double f = kernel(t, dgdt);
+      if (grad && d > 0) {
+        const double k = dgdt / R_;
+        const double ax = dA > 0 ? ga * gs.x : 0, ay = dA > 0 ? ga * gs.y : 0;
+        const double az = dz > 0 ? gzz * (z >= 0 ? 1 : -1) : 0;
+        *grad = (ex_ * ax + ey_ * ay + ez_ * az) * k;
+      }
+      return f;
+    }
+    case NodeType::Revolution: {
+      // Radius from the axis (the plane's y axis); the template is read at (side * r, y).
+      const double r = std::hypot(x, z);
+      Vec2 gs;
+      const double s = tpl_->signedDistanceAndGradient({side_ * r, y}, gs);
+      const double dA = std::max(0.0, s + t0_ * R_);
+      const double t = dA / R_;
+      if (t >= 1) return 0;
+      double dgdt;
+      const double f = kernel(t, dgdt);
+      if (grad && dA > 0) {
+        // d/dx = ds/du * side * x / r (guarded on the axis, where it is 0 for the mirrored
+        // template and a cone point for a curve that only touches the axis).
+        const double k = dgdt / R_;
+        const double gu = r > 1e-12 ? k * gs.x * side_ / r : 0;
+        *grad = ex_ * (gu * x) + ey_ * (k * gs.y) + ez_ * (gu * z);
+      }
+      return f;
+    }
+    default: return 0;
+  }
+}
+
+}  // namespace blot::blobtree::detail

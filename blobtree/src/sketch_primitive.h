@@ -1,0 +1,70 @@
+// The sketch primitives of ShapeShop (Schmidt, Wyvill, Sousa & Jorge, "ShapeShop: sketch-
+// based solid modeling with BlobTrees", SBIM 2005; Schmidt & Wyvill, "Generalized sweep
+// templates for implicit modeling", GRAPHITE 2005): a closed 2D curve in a plane, made into a
+// bounded 3D field. ALGORITHMS.md §2.2-2.5. The curve's bounded 2D template (template2d.h)
+// supplies the smoothed signed distance s (negative inside) to the contour; R is the node's
+// radius, g its kernel and t0 the kernel's iso radius (g(t0) = 0.5).
+//
+// Plane frame: (x, y) in the plane, z along x_axis x y_axis (towards the viewer).
+//
+//   inflation   g3 = D (2 Dmax - D) - (z / w)^2 with D = -s and Dmax = max D;
+//               f = g(clamp((t0 R' - g3) / R', 0, 1)), R' = 2 Dmax R.
+//               The surface is |z| = w sqrt(D (2 Dmax - D)): a disc of radius r gives the
+//               sphere of radius r when w = 1, and grad g3 is horizontal where D = 0, so the
+//               contour is exactly the silhouette seen along z. Near the contour the
+//               falloff is about R wide, as for the other primitives.
+//   sweep       dA = max(0, s + t0 R) (distance to the contour inset by t0 R) and
+//               dz = max(0, |z| - (h/2 - t0 R)); f = g(max(dA, dz) / R) for sharp caps,
+//               g(|(dA, dz)| / R) for round caps (distance to a product set, exact).
+//               The surface spans |z| <= h/2: h is the slab's length.
+//   revolution  f = f_C(sqrt(x^2 + z^2), y) about the plane's y axis, f_C = g(dA / R).
+//               A curve on one side of the axis gives a toroidal solid; a curve crossing it
+//               uses the template of the region united with its mirror image (even in x,
+//               so the surface is smooth where it meets the axis): a spherical solid.
+//
+// Templates are built once per distinct (curve, grid, radius, mirror) and shared through a
+// process-wide cache, so compiling a program or validating a node again costs nothing.
+// Thread-safety: SketchPrimitive is immutable after construction.
+#pragma once
+
+#include <memory>
+
+#include "blot/blobtree/math.h"
+#include "blot/blobtree/node.h"
+#include "blot/blobtree/template2d.h"
+
+namespace blot::blobtree::detail {
+
+// The template of a sketch node's curve (cached). Throws blot::Error if it cannot be built.
+std::shared_ptr<const Template2D> sketchTemplate(const Node& n);
+
+class SketchPrimitive {
+ public:
+  // Throws blot::Error (from the template build) for a curve that has no interior.
+  explicit SketchPrimitive(const Node& n);
+
+  // The field at p (node-local coordinates); the gradient too when grad is not null.
+  double value(const Vec3& p, Vec3* grad) const;
+  // Node-local box outside which the field is 0.
+  Box3 bounds() const { return bounds_; }
+  // Lipschitz bound of the field in node-local coordinates.
+  double lipschitz() const { return lipschitz_; }
+  const Template2D& shape() const { return *tpl_; }
+
+ private:
+  // The kernel g at t in [0, 1] and its derivative dg/dt.
+  double kernel(double t, double& dgdt) const;
+
+  NodeType type_;
+  Kernel kernel_;
+  std::shared_ptr<const Template2D> tpl_;
+  Vec3 origin_, ex_, ey_, ez_;
+  double R_ = 1, t0_ = 0.5;
+  double width_ = 1, half_ = 0.5, dmax_ = 1, Rp_ = 1;
+  bool round_ = true;
+  double side_ = 1;  // revolution: +1 curve at x >= 0 (or mirrored), -1 curve at x <= 0
+  Box3 bounds_;
+  double lipschitz_ = 0;
+};
+
+}  // namespace blot::blobtree::detail
