@@ -133,6 +133,7 @@ int run(int argc, char** argv) {
   addInfoCommands(app, action);
   addMeshCommand(app, action);
   addVdbCommand(app, action);
+  addSketchCommand(app, action);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -12,6 +12,7 @@ using Action = std::function<int()>;
 void addInfoCommands(CLI::App& app, Action& action);  // info, eval (commands.cpp)
 void addMeshCommand(CLI::App& app, Action& action);   // mesh (cmd_mesh.cpp)
 void addVdbCommand(CLI::App& app, Action& action);    // vdb (cmd_vdb.cpp)
+void addSketchCommand(CLI::App& app, Action& action); // sketch (cmd_sketch.cpp)
 
 // Parses the command line and runs a subcommand; returns the process exit status.
 int run(int argc, char** argv);

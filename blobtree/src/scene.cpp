@@ -15,62 +15,9 @@ namespace blot::blobtree {
 
 namespace {
 
+using json::Reader;
 using json::Type;
 using json::Value;
-
-// Reads typed values out of JSON, reporting problems at the value's location.
-class Reader {
- public:
-  explicit Reader(std::string file) : file_(std::move(file)) {}
-
-  [[noreturn]] void fail(const Value& at, const std::string& msg) const {
-    throw Error(msg, FileLoc{file_, at.line, at.column});
-  }
-
-  void expectType(const Value& v, Type t, const std::string& what) const {
-    if (v.type != t)
-      fail(v, what + " must be " + std::string(json::typeName(t)) + ", not " +
-                  std::string(json::typeName(v.type)));
-  }
-
-  double number(const Value& v, const std::string& what) const {
-    expectType(v, Type::Number, what);
-    return v.number;
-  }
-
-  Vec3 vec3(const Value& v, const std::string& what) const {
-    if (v.type != Type::Array || v.array.size() != 3)
-      fail(v, what + " must be an array of 3 numbers [x, y, z]");
-    return {number(v.array[0], what + "[0]"), number(v.array[1], what + "[1]"),
-            number(v.array[2], what + "[2]")};
-  }
-
-  std::string str(const Value& v, const std::string& what) const {
-    expectType(v, Type::String, what);
-    return v.string;
-  }
-
-  // Reports the first key of `obj` not in `allowed`.
-  void onlyKeys(const Value& obj, const std::set<std::string>& allowed, const std::string& what) const {
-    for (const auto& [k, v] : obj.object) {
-      if (allowed.count(k)) continue;
-      std::string known;
-      for (const auto& a : allowed) known += (known.empty() ? "" : ", ") + a;
-      fail(v, "unknown key \"" + k + "\" in " + what + " (known keys: " + known + ")");
-    }
-  }
-
-  const Value& require(const Value& obj, const char* key, const std::string& what) const {
-    const Value* v = obj.find(key);
-    if (!v) fail(obj, what + " is missing the required key \"" + key + "\"");
-    return *v;
-  }
-
-  const std::string& file() const { return file_; }
-
- private:
-  std::string file_;
-};
 
 // Ids are written as JSON numbers (doubles), exact up to 2^53.
 constexpr double kMaxFileId = 9007199254740992.0;
@@ -269,7 +216,9 @@ void reserveAll(const Pending& p, Tree& tree) {
   for (const auto& c : p.children) reserveAll(c, tree);
 }
 
-Camera readCamera(const Reader& r, const Value& v) {
+}  // namespace
+
+Camera readCamera(const json::Reader& r, const json::Value& v) {
   r.expectType(v, Type::Object, "camera");
   r.onlyKeys(v, {"eye", "target", "up", "projection", "fov", "height"}, "camera");
   Camera c;
@@ -298,6 +247,8 @@ Camera readCamera(const Reader& r, const Value& v) {
     r.fail(v, "camera.up must not be parallel to the view direction (or zero)");
   return c;
 }
+
+namespace {
 
 Value vecJson(const Vec3& v) {
   Value a = Value::makeArray();

@@ -226,23 +226,27 @@ std::vector<FilteredStroke> filterStrokes(std::span<const std::vector<StrokeSamp
   return out;
 }
 
+void requireClosedContour(const FilteredStroke& s, std::size_t i) {
+  if (!s.closed)
+    throw Error("stroke " + std::to_string(i) +
+                " is open; a curve needs a closed contour (end the stroke near its start)");
+  if (s.selfIntersecting()) {
+    const SelfIntersection& x = s.self_intersections.front();
+    // The sketch frame is y-up; report window pixels (y down), where the person drew.
+    throw Error("stroke " + std::to_string(i) + " crosses itself (segments " +
+                std::to_string(x.segment_a) + " and " + std::to_string(x.segment_b) +
+                " near window x = " + num(x.point.x) + ", y = " + num(-x.point.y) +
+                "); draw a contour that does not cross itself");
+  }
+}
+
 VariationalCurve fitCurve(std::span<const FilteredStroke> strokes, const CurveFitOptions& options) {
   // Check that every stroke is a simple closed contour.
   if (strokes.empty()) throw Error("no strokes to fit a curve to; draw a closed stroke");
   std::vector<std::vector<Vec2>> contours;
   for (std::size_t i = 0; i < strokes.size(); ++i) {
-    const FilteredStroke& s = strokes[i];
-    if (!s.closed)
-      throw Error("stroke " + std::to_string(i) +
-                  " is open; a curve needs a closed contour (end the stroke near its start)");
-    if (s.selfIntersecting()) {
-      const SelfIntersection& x = s.self_intersections.front();
-      throw Error("stroke " + std::to_string(i) + " crosses itself (segments " +
-                  std::to_string(x.segment_a) + " and " + std::to_string(x.segment_b) +
-                  " near x = " + num(x.point.x) + ", y = " + num(x.point.y) +
-                  "); draw a contour that does not cross itself");
-    }
-    contours.push_back(s.points);
+    requireClosedContour(strokes[i], i);
+    contours.push_back(strokes[i].points);
   }
   return VariationalCurve::fitContours(contours, options);
 }

@@ -10,6 +10,7 @@
 #include <string_view>
 
 #include "blot/blobtree/json.h"
+#include "blot/blobtree/json_reader.h"
 #include "blot/blobtree/node.h"
 
 namespace blot::blobtree {
@@ -48,6 +49,10 @@ std::string writeScene(const Scene& scene);
 // Writes atomically (temporary file + rename). Throws blot::Error; the target is untouched
 // on failure.
 void saveScene(const Scene& scene, const std::string& path);
+
+// Reads a camera object ("eye", "target", "up", "projection", "fov", "height"), with errors
+// at their location; shared with the stroke-file loader.
+Camera readCamera(const json::Reader& r, const json::Value& v);
 
 // Reads a whole file with a size limit; shared by the scene and stroke loaders.
 std::string readTextFile(const std::string& path, std::uintmax_t maxBytes);

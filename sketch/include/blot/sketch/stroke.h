@@ -103,6 +103,9 @@ using blobtree::signedArea;
 std::vector<SelfIntersection> findSelfIntersections(std::span<const Vec2> points, bool closed,
                                                     std::size_t max_reported = 64);
 
+// Throws blot::Error naming stroke `index` if it is open or crosses itself.
+void requireClosedContour(const FilteredStroke& stroke, std::size_t index);
+
 // Fits a variational curve to filtered strokes, all of which must be closed and not cross
 // themselves. Throws blot::Error (naming the stroke) for an open or self-crossing stroke, for
 // no strokes, and when the linear system cannot be solved.

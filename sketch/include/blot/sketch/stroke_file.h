@@ -1,0 +1,82 @@
+// Stroke files (DESIGN.md "Stroke files"; docs/stroke-format.md): a recorded sketching
+// session, the strokes in window pixels with the view they were drawn in and the action the
+// person chose for each. `blot sketch` and the app's replay play them through Sketcher.
+//
+//   {"format": "blot-strokes", "version": 1,
+//    "view": {"width": 1280, "height": 800, "camera": {...as in scenes...}},
+//    "strokes": [{"points": [[x, y, t_ms], ...], "action": "inflate", ...options}]}
+#pragma once
+
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "blot/blobtree/error.h"
+#include "blot/blobtree/node.h"
+#include "blot/sketch/stroke.h"
+#include "blot/sketch/view.h"
+
+namespace blot::sketch {
+
+enum class Action : std::uint8_t {
+  Inflate,  // a blobby inflation, united with the model
+  Sweep,    // a linear sweep along the view direction, united with the model
+  Revolve,  // a surface of revolution about an axis in the view plane, united with the model
+  Blend,    // a new primitive (`primitive`) blended with the part under the stroke
+  Cut,      // a sweep through the part under the stroke, subtracted from it
+  Contour,  // another contour of the previous stroke's primitive (a hole or a second piece)
+};
+std::string_view actionName(Action a);
+std::optional<Action> actionFromName(std::string_view name);
+
+// Which plane a stroke is drawn on (all face the viewer).
+enum class Placement : std::uint8_t {
+  Auto,     // the surface under the stroke, else the plane through the origin; cut: Middle
+  Surface,  // the depth of the surface under the stroke (an error over empty space)
+  Middle,   // the middle depth of the part under the stroke (an error over empty space)
+  Origin,   // the plane through the world origin
+};
+std::string_view placementName(Placement p);
+std::optional<Placement> placementFromName(std::string_view name);
+
+// One stroke and its options; unset options take the defaults of docs/stroke-format.md.
+struct SketchStroke {
+  std::vector<StrokeSample> points;
+  Action action = Action::Inflate;
+  Action primitive = Action::Inflate;    // blend: which primitive to blend in
+  std::optional<double> width;           // inflation thickness scale
+  std::optional<double> length;          // sweep length (world units)
+  std::optional<blobtree::Caps> caps;    // sweep caps
+  std::optional<double> radius;          // field falloff R (world units)
+  std::optional<std::pair<Vec2, Vec2>> axis;  // revolve: two window points on the axis
+  std::optional<blobtree::Color> color;
+  Placement place = Placement::Auto;
+  // Overrides `place`: the view plane at this signed distance from the world origin along
+  // the view direction (positive is away from the viewer).
+  std::optional<double> depth;
+  // The view camera from this stroke on (the person orbited before drawing it).
+  std::optional<blobtree::Camera> camera;
+  std::string name;
+  FileLoc where;                         // the stroke object in the file
+};
+
+struct StrokeFile {
+  View view;
+  std::vector<SketchStroke> strokes;
+};
+
+inline constexpr int kStrokeFileVersion = 1;
+inline constexpr std::uintmax_t kMaxStrokeFileBytes = 64ull << 20;
+// At most this many samples in one stroke (a minute of 1 kHz pen input).
+inline constexpr std::size_t kMaxStrokeSamples = 100000;
+
+// Parses stroke-file text; `file` names it in errors. Throws blot::Error at the location of
+// the first problem (unknown keys, wrong types, non-finite numbers, bad actions).
+StrokeFile parseStrokeFile(std::string_view text, const std::string& file = "<strokes>");
+StrokeFile loadStrokeFile(const std::string& path);
+
+// Writes a stroke file (for recording sessions); reads back equal.
+std::string writeStrokeFile(const StrokeFile& f);
+
+}  // namespace blot::sketch

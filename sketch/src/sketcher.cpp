@@ -1,0 +1,292 @@
+#include "blot/sketch/sketcher.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "blot/blobtree/error.h"
+#include "blot/blobtree/program.h"
+
+namespace blot::sketch {
+
+namespace {
+
+using blobtree::EditHistory;
+using blobtree::Node;
+using blobtree::NodeId;
+using blobtree::NodeType;
+using blobtree::Program;
+using blobtree::Tree;
+using blobtree::kNoNode;
+
+// Rays cast per stroke for placement: the bounding-box centre and up to this many samples.
+constexpr std::size_t kPlacementRays = 48;
+
+// Rounds plane coordinates to 6 significant digits of the curve's size, so saved files stay
+// short and read back exactly (k / 10^d is the double nearest the decimal).
+void roundCurve(blobtree::Contours& curve) {
+  Box2 b;
+  for (const auto& c : curve)
+    for (const auto& p : c) b.extend(p);
+  const double side = std::max({b.size().x, b.size().y, 1e-300});
+  const double inv = std::pow(10.0, 5 - std::floor(std::log10(side)));
+  for (auto& c : curve)
+    for (auto& p : c) p = {std::round(p.x * inv) / inv, std::round(p.y * inv) / inv};
+}
+
+// The filtered stroke as window pixels (the filter's sketch frame is y-up).
+std::vector<Vec2> windowPoints(const FilteredStroke& f) {
+  std::vector<Vec2> out;
+  out.reserve(f.points.size());
+  for (const auto& p : f.points) out.push_back({p.x, -p.y});
+  return out;
+}
+
+// A plane in 3D with an orthonormal in-plane frame (the node's origin, x_axis, y_axis).
+struct PlaneFrame {
+  Vec3 origin, x, y;
+  Vec3 normal() const { return blobtree::cross(x, y); }
+  Vec2 coords(const Vec3& w) const { return {blobtree::dot(w - origin, x), blobtree::dot(w - origin, y)}; }
+};
+
+// Where a pixel's ray meets a plane (any orientation); nothing if parallel or behind.
+std::optional<Vec3> hitPlane(const ViewRays& rays, const Vec2& px, const PlaneFrame& f) {
+  Ray r = rays.ray(px.x, px.y);
+  const Vec3 n = f.normal();
+  double den = blobtree::dot(r.dir, n);
+  if (std::abs(den) < 1e-9) return std::nullopt;
+  double t = blobtree::dot(f.origin - r.origin, n) / den;
+  if (!(t > 0)) return std::nullopt;
+  return r.at(t);
+}
+
+// The top-level part of the model under a world point: the child of a root union (or
+// the root itself) whose field there is largest.
+NodeId partAt(const Tree& tree, const Vec3& p) {
+  const Node& root = tree.node(tree.root());
+  if (root.type != NodeType::Union || root.transform) return tree.root();
+  NodeId best = root.children.front();
+  double bestValue = -1;
+  for (NodeId c : root.children) {
+    double v = Program::compile(tree.worldSubtree(c)).value(p);
+    if (v > bestValue) bestValue = v, best = c;
+  }
+  return best;
+}
+
+// Adds `prim` under an operator of type `op` that holds `target`: into target itself when it
+// is already such an operator (without a transform of its own), else by wrapping target.
+NodeId joinUnder(EditHistory& h, NodeId target, NodeType op, Node prim) {
+  const Tree& t = h.tree();
+  if (target == kNoNode) return h.add(kNoNode, std::move(prim)).id;
+  const Node& tn = t.node(target);
+  NodeId parent = target;
+  if (tn.type != op || tn.transform) parent = h.wrap(target, blobtree::makeNode(op)).id;
+  return h.add(parent, std::move(prim)).id;
+}
+
+}  // namespace
+
+Sketcher::Sketcher(EditHistory& history, const View& view, SketchOptions options)
+    : history_(history), rays_(view), options_(options) {}
+
+SketchResult Sketcher::apply(const SketchStroke& stroke, std::size_t index) {
+  history_.beginGroup(std::string(actionName(stroke.action)));
+  try {
+    SketchResult r = run(stroke, index);
+    r.dirty = history_.endGroup().dirty;
+    return r;
+  } catch (const Error& e) {
+    history_.cancelGroup();
+    // Name the stroke and point at it in the file.
+    std::string msg = e.message();
+    const std::string label = "stroke " + std::to_string(index);
+    if (msg.rfind(label, 0) != 0) msg = label + " (" + std::string(actionName(stroke.action)) + "): " + msg;
+    throw Error(msg, stroke.where);
+  }
+}
+
+SketchResult Sketcher::run(const SketchStroke& s, std::size_t index) {
+  if (s.camera) {
+    View v = rays_.view();
+    v.camera = *s.camera;
+    rays_ = ViewRays(v);
+  }
+  // 1. Filter: resample, smooth, close, orient; a sketch primitive needs a simple closed
+  //    contour.
+  FilteredStroke f = filterStroke(s.points, {}, index);
+  requireClosedContour(f, index);
+  const std::vector<Vec2> px = windowPoints(f);
+  Box2 pb;
+  for (const auto& p : px) pb.extend(p);
+  const Vec2 centrePx = pb.center();
+  const Tree& tree = history_.tree();
+  SketchResult result;
+
+  // 2. A further contour of the previous primitive: the stroke goes into that node's plane.
+  if (s.action == Action::Contour) {
+    if (last_ == kNoNode || !tree.contains(last_))
+      throw Error("a contour stroke adds a hole or piece to the previous stroke's primitive, "
+                  "and there is none; draw the outer contour first");
+    const Node& prev = tree.node(last_);
+    if (prev.transform || tree.parentOf(last_) != kNoNode) {
+      // Only world-placed primitives (the sketcher makes no others) take contours.
+      for (NodeId a = tree.parentOf(last_); a != kNoNode; a = tree.parentOf(a))
+        if (blobtree::nodeClass(tree.node(a).type) == blobtree::NodeClass::Warp)
+          throw Error("the previous primitive lies under a warp; a contour cannot be added to it");
+    }
+    Vec3 ex = blobtree::normalize(prev.plane_x);
+    PlaneFrame frame{prev.center, ex, blobtree::normalize(prev.plane_y - ex * blobtree::dot(prev.plane_y, ex))};
+    blobtree::Contours curve = prev.curve;
+    std::vector<Vec2> contour;
+    for (const auto& p : px) {
+      auto w = hitPlane(rays_, p, frame);
+      if (!w) throw Error("the previous primitive's plane is edge-on to this view; draw the contour in its view");
+      contour.push_back(frame.coords(*w));
+    }
+    curve.push_back(std::move(contour));
+    roundCurve(curve);
+    result.primitive = history_.setParam(last_, "curve", curve).id;
+    return result;
+  }
+
+  // 3. Placement: cast rays against the current model.
+  std::optional<Vec3> hit;
+  std::vector<double> depths;
+  std::optional<Program> program;
+  if (!tree.empty()) {
+    program = Program::compile(tree);
+    const Vec3& fw = rays_.forward();
+    if (auto t = castRay(*program, rays_.ray(centrePx.x, centrePx.y))) {
+      Ray r = rays_.ray(centrePx.x, centrePx.y);
+      hit = r.at(*t);
+    }
+    const std::size_t stride = std::max<std::size_t>(1, px.size() / kPlacementRays);
+    for (std::size_t i = 0; i < px.size(); i += stride) {
+      Ray r = rays_.ray(px[i].x, px[i].y);
+      if (auto t = castRay(*program, r)) depths.push_back(blobtree::dot(r.at(*t) - rays_.eye(), fw));
+    }
+    if (!hit && !depths.empty()) {
+      // No surface under the centre: the median depth of the samples that hit, at the point
+      // of the centre ray at that depth.
+      std::nth_element(depths.begin(), depths.begin() + depths.size() / 2, depths.end());
+      double d = depths[depths.size() / 2];
+      Ray r = rays_.ray(centrePx.x, centrePx.y);
+      hit = r.at(d / blobtree::dot(r.dir, fw));
+    }
+  }
+  Placement place = s.place;
+  if (place == Placement::Auto) place = s.action == Action::Cut ? Placement::Middle : Placement::Surface;
+  if (s.depth) place = Placement::Origin;  // the explicit depth is applied below
+  const bool needsPart = s.action == Action::Blend || s.action == Action::Cut || place == Placement::Middle;
+  if (!hit && (needsPart || s.place == Placement::Surface))
+    throw Error(std::string("this stroke must be drawn over the model (") + std::string(actionName(s.action)) +
+                ", place \"" + std::string(placementName(place)) + "\"), and no part of the model lies under it");
+  const NodeId part = hit && needsPart ? partAt(tree, *hit) : kNoNode;
+  if (place == Placement::Origin) hit.reset();
+  result.overSurface = hit.has_value();
+
+  // 4. The plane: through the surface point; through the middle of the part (a cut's
+  //    sweep then passes right through it); or through the world origin.
+  const Vec3& fw = rays_.forward();
+  Vec3 planePoint = hit.value_or(fw * s.depth.value_or(0));
+  double cutLength = 0;
+  if (place == Placement::Middle) {
+    // Halfway between where the centre ray enters and leaves the model; when the centre
+    // ray misses, the middle depth of the part's box.
+    Ray r = rays_.ray(centrePx.x, centrePx.y);
+    std::optional<double> tin = castRay(*program, r), tout;
+    if (tin) {
+      const double far = *tin + 4 * blobtree::length(tree.worldBounds().hi - tree.worldBounds().lo) + 1;
+      if (auto back = castRay(*program, Ray{r.at(far), -r.dir})) tout = far - *back;
+    }
+    if (tin && tout) {
+      planePoint = r.at(0.5 * (*tin + *tout));
+    } else {
+      Box3 b = tree.worldBounds(part);
+      double dmin = INFINITY, dmax = -INFINITY;
+      for (int c = 0; c < 8; ++c) {
+        double d = blobtree::dot(b.corner(c) - rays_.eye(), fw);
+        dmin = std::min(dmin, d), dmax = std::max(dmax, d);
+      }
+      planePoint = r.at(0.5 * (dmin + dmax) / blobtree::dot(r.dir, fw));
+    }
+  }
+  if (s.action == Action::Cut) {
+    // A cut passes right through the part whatever plane it is drawn on.
+    Box3 b = tree.worldBounds(part);
+    double dp = blobtree::dot(planePoint - rays_.eye(), fw);
+    for (int c = 0; c < 8; ++c)
+      cutLength = std::max(cutLength, 2 * std::abs(blobtree::dot(b.corner(c) - rays_.eye(), fw) - dp));
+  }
+  const Vec3 centre = rays_.onViewPlane(centrePx.x, centrePx.y, planePoint);
+  PlaneFrame frame{centre, rays_.right(), rays_.up()};
+  const Action kind = s.action == Action::Blend ? s.primitive : s.action == Action::Cut ? Action::Sweep : s.action;
+  if (kind == Action::Revolve) {
+    // The axis: two window points (default: the vertical through the stroke's centre),
+    // as a direction in the plane pointing up the screen, through the origin nearest the
+    // stroke's centre.
+    Vec2 a = s.axis ? s.axis->first : Vec2{centrePx.x, centrePx.y + 1};
+    Vec2 b = s.axis ? s.axis->second : Vec2{centrePx.x, centrePx.y - 1};
+    Vec3 wa = rays_.onViewPlane(a.x, a.y, planePoint), wb = rays_.onViewPlane(b.x, b.y, planePoint);
+    Vec3 d = blobtree::normalize(wb - wa);
+    if (blobtree::dot(d, rays_.up()) < -1e-9 ||
+        (std::abs(blobtree::dot(d, rays_.up())) <= 1e-9 && blobtree::dot(d, rays_.right()) < 0))
+      d = -d;
+    Vec3 o = wa + d * blobtree::dot(centre - wa, d);
+    frame = PlaneFrame{o, blobtree::cross(d, -fw), d};
+  }
+
+  // 5. The curve in the plane's frame.
+  blobtree::Contours curve(1);
+  for (const auto& p : px) curve[0].push_back(frame.coords(rays_.onViewPlane(p.x, p.y, planePoint)));
+  roundCurve(curve);
+  Box2 cb;
+  for (const auto& p : curve[0]) cb.extend(p);
+  const double side = std::max(cb.size().x, cb.size().y);
+
+  // 6. The primitive.
+  Node n = blobtree::makeNode(kind == Action::Inflate ? NodeType::Inflation
+                              : kind == Action::Sweep ? NodeType::Sweep
+                                                      : NodeType::Revolution);
+  n.curve = std::move(curve);
+  n.center = frame.origin;
+  n.plane_x = frame.x;
+  n.plane_y = frame.y;
+  n.grid = options_.grid;
+  n.radius = s.radius.value_or(options_.radius_fraction * side);
+  n.name = s.name;
+  n.color = s.color;
+  if (s.width) n.width = *s.width;
+  if (kind == Action::Sweep) {
+    // ShapeShop: the initial sweep length is proportional to the screen area of the curve's
+    // bounding box; here its square root (a length: the geometric mean of the box's sides),
+    // and for a cut, long enough to pass through the part.
+    n.length = s.length.value_or(s.action == Action::Cut ? cutLength + 4 * n.radius
+                                                         : std::sqrt(cb.size().x * cb.size().y));
+    n.caps = s.caps.value_or(s.action == Action::Cut ? blobtree::Caps::Sharp : blobtree::Caps::Round);
+  }
+  blobtree::validateNode(n);
+
+  // 7. Join the model: inflate, sweep and revolve unite with it; blend and cut act on the
+  //    part under the stroke.
+  switch (s.action) {
+    case Action::Blend: result.primitive = joinUnder(history_, part, NodeType::Blend, std::move(n)); break;
+    case Action::Cut: result.primitive = joinUnder(history_, part, NodeType::Difference, std::move(n)); break;
+    default:
+      result.primitive = joinUnder(history_, tree.empty() ? kNoNode : tree.root(), NodeType::Union, std::move(n));
+      break;
+  }
+  last_ = result.primitive;
+  return result;
+}
+
+void playStrokes(const StrokeFile& file, blobtree::Scene& scene, SketchOptions options) {
+  blobtree::Tree tree = scene.tree;
+  EditHistory history(tree);
+  Sketcher sketcher(history, file.view, options);
+  for (std::size_t i = 0; i < file.strokes.size(); ++i) sketcher.apply(file.strokes[i], i);
+  scene.tree = std::move(tree);
+  scene.camera = file.view.camera;
+}
+
+}  // namespace blot::sketch

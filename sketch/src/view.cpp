@@ -1,0 +1,104 @@
+#include "blot/sketch/view.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <vector>
+
+namespace blot::sketch {
+
+ViewRays::ViewRays(const View& v) : view_(v), eye_(v.camera.eye) {
+  // An orthonormal camera basis from eye, target and up (the loader rejects degenerate ones).
+  forward_ = blobtree::normalize(v.camera.target - v.camera.eye);
+  right_ = blobtree::normalize(blobtree::cross(forward_, v.camera.up));
+  up_ = blobtree::cross(right_, forward_);
+  tanHalf_ = std::tan(v.camera.fov * std::numbers::pi / 360.0);
+  aspect_ = double(v.width) / double(v.height);
+}
+
+Ray ViewRays::ray(double px, double py) const {
+  // Normalised device coordinates in [-1, 1], y up.
+  const double nx = 2 * px / view_.width - 1, ny = 1 - 2 * py / view_.height;
+  if (view_.camera.projection == Camera::Projection::Orthographic) {
+    const double h = 0.5 * view_.camera.height;
+    return {eye_ + right_ * (nx * aspect_ * h) + up_ * (ny * h), forward_};
+  }
+  Vec3 d = forward_ + right_ * (nx * aspect_ * tanHalf_) + up_ * (ny * tanHalf_);
+  return {eye_, blobtree::normalize(d)};
+}
+
+Vec3 ViewRays::onViewPlane(double px, double py, const Vec3& p) const {
+  // Intersect the pixel's ray with the plane {x : (x - p) . forward = 0}.
+  Ray r = ray(px, py);
+  double t = blobtree::dot(p - r.origin, forward_) / blobtree::dot(r.dir, forward_);
+  return r.at(t);
+}
+
+Vec2 ViewRays::project(const Vec3& p) const {
+  Vec3 q = p - eye_;
+  double x = blobtree::dot(q, right_), y = blobtree::dot(q, up_), z = blobtree::dot(q, forward_);
+  double nx, ny;
+  if (view_.camera.projection == Camera::Projection::Orthographic) {
+    const double h = 0.5 * view_.camera.height;
+    nx = x / (aspect_ * h), ny = y / h;
+  } else {
+    nx = x / (z * aspect_ * tanHalf_), ny = y / (z * tanHalf_);
+  }
+  return {(nx + 1) * 0.5 * view_.width, (1 - ny) * 0.5 * view_.height};
+}
+
+double ViewRays::pixelSize(const Vec3& p) const {
+  if (view_.camera.projection == Camera::Projection::Orthographic)
+    return view_.camera.height / view_.height;
+  double depth = blobtree::dot(p - eye_, forward_);
+  return 2 * depth * tanHalf_ / view_.height;
+}
+
+namespace {
+
+// Where the ray is inside the box: [t0, t1] (slab method), empty when t0 > t1.
+void clipRay(const Ray& r, const Box3& b, double& t0, double& t1) {
+  t0 = 0, t1 = INFINITY;
+  for (int i = 0; i < 3; ++i) {
+    if (std::abs(r.dir[i]) < 1e-300) {
+      if (r.origin[i] < b.lo[i] || r.origin[i] > b.hi[i]) t0 = 1, t1 = 0;
+      continue;
+    }
+    double a = (b.lo[i] - r.origin[i]) / r.dir[i], c = (b.hi[i] - r.origin[i]) / r.dir[i];
+    if (a > c) std::swap(a, c);
+    t0 = std::max(t0, a), t1 = std::min(t1, c);
+  }
+}
+
+}  // namespace
+
+std::optional<double> castRay(const blobtree::Program& program, const Ray& ray, int steps) {
+  const Box3 b = program.bounds();
+  if (b.isEmpty()) return std::nullopt;
+  double t0, t1;
+  clipRay(ray, b, t0, t1);
+  if (!(t0 < t1)) return std::nullopt;
+  // Sample the whole segment in one batch, then bisect the first sign change.
+  const int n = std::max(steps, 2) + 1;
+  std::vector<float> x(n), y(n), z(n), v(n);
+  const double dt = (t1 - t0) / (n - 1);
+  for (int i = 0; i < n; ++i) {
+    Vec3 p = ray.at(t0 + dt * i);
+    x[i] = float(p.x), y[i] = float(p.y), z[i] = float(p.z);
+  }
+  blobtree::Workspace ws;
+  program.evaluate({x.data(), y.data(), z.data(), std::size_t(n)}, {v.data()}, ws);
+  for (int i = 0; i < n; ++i) {
+    if (v[i] < 0.5f) continue;
+    if (i == 0) return t0;
+    double lo = t0 + dt * (i - 1), hi = t0 + dt * i;
+    for (int k = 0; k < 40; ++k) {
+      double mid = 0.5 * (lo + hi);
+      (program.value(ray.at(mid)) >= 0.5 ? hi : lo) = mid;
+    }
+    return hi;
+  }
+  return std::nullopt;
+}
+
+}  // namespace blot::sketch
