@@ -71,7 +71,7 @@ class TemplateCache {
     TemplateOptions opt;
     opt.resolution = key.grid;
     opt.radius = key.radius;
-    (void)opt; // TODO-MIRROR opt.mirror_x = key.mirror;
+    opt.mirror_x = key.mirror;
     auto tpl = std::make_shared<const Template2D>(Template2D::build(curve, opt));
     std::lock_guard lock(mutex_);
     // Bounded memory: a template is ~130 KiB at 128^2; drop everything past the limit (the

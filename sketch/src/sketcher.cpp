@@ -151,27 +151,27 @@ SketchResult Sketcher::run(const SketchStroke& s, std::size_t index) {
 
   // 3. Placement: cast rays against the current model.
   std::optional<Vec3> hit;
-  std::vector<double> depths;
   std::optional<Program> program;
   if (!tree.empty()) {
     program = Program::compile(tree);
     const Vec3& fw = rays_.forward();
-    if (auto t = castRay(*program, rays_.ray(centrePx.x, centrePx.y))) {
-      Ray r = rays_.ray(centrePx.x, centrePx.y);
-      hit = r.at(*t);
-    }
-    const std::size_t stride = std::max<std::size_t>(1, px.size() / kPlacementRays);
-    for (std::size_t i = 0; i < px.size(); i += stride) {
-      Ray r = rays_.ray(px[i].x, px[i].y);
-      if (auto t = castRay(*program, r)) depths.push_back(blobtree::dot(r.at(*t) - rays_.eye(), fw));
-    }
-    if (!hit && !depths.empty()) {
-      // No surface under the centre: the median depth of the samples that hit, at the point
-      // of the centre ray at that depth.
-      std::nth_element(depths.begin(), depths.begin() + depths.size() / 2, depths.end());
-      double d = depths[depths.size() / 2];
-      Ray r = rays_.ray(centrePx.x, centrePx.y);
-      hit = r.at(d / blobtree::dot(r.dir, fw));
+    Ray centreRay = rays_.ray(centrePx.x, centrePx.y);
+    if (auto t = castRay(*program, centreRay)) hit = centreRay.at(*t);
+    if (!hit) {
+      // No surface under the centre: the sample ray hit of median depth (a real surface
+      // point, so that the part it lies on can be found).
+      std::vector<std::pair<double, Vec3>> hits;
+      const std::size_t stride = std::max<std::size_t>(1, px.size() / kPlacementRays);
+      for (std::size_t i = 0; i < px.size(); i += stride) {
+        Ray r = rays_.ray(px[i].x, px[i].y);
+        if (auto t = castRay(*program, r)) hits.push_back({blobtree::dot(r.at(*t) - rays_.eye(), fw), r.at(*t)});
+      }
+      if (!hits.empty()) {
+        auto mid = hits.begin() + std::ptrdiff_t(hits.size() / 2);
+        std::nth_element(hits.begin(), mid, hits.end(),
+                         [](const auto& a, const auto& b) { return a.first < b.first; });
+        hit = mid->second;
+      }
     }
   }
   Placement place = s.place;

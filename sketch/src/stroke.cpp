@@ -170,7 +170,20 @@ FilteredStroke filterStroke(std::span<const StrokeSample> samples, const StrokeF
     bool small = gap < opt.close_gap_px || gap < opt.close_gap_fraction * len;
     if (small && gap < 0.5 * diag && enclosesArea(raw)) {
       r.closed = true;
-      if (gap < opt.duplicate_px) raw.pop_back();
+      // An end that runs on along the start without crossing it (a retrace, as scripted or
+      // very steady strokes do) is cut where the tail comes closest to the start point.
+      double arcFromEnd = 0, best = gap;
+      std::size_t cut = raw.size() - 1;
+      for (std::size_t j = raw.size() - 1; j > 2 && arcFromEnd <= 0.1 * len; --j) {
+        double d = length(raw[j] - raw.front());
+        if (d < best) best = d, cut = j;
+        arcFromEnd += length(raw[j] - raw[j - 1]);
+      }
+      if (cut + 1 < raw.size()) {
+        raw.resize(cut + 1);
+        r.overshoot_trimmed = true;
+      }
+      if (best < opt.duplicate_px) raw.pop_back();
     }
   }
 
@@ -227,9 +240,8 @@ std::vector<FilteredStroke> filterStrokes(std::span<const std::vector<StrokeSamp
 }
 
 void requireClosedContour(const FilteredStroke& s, std::size_t i) {
-  if (!s.closed)
-    throw Error("stroke " + std::to_string(i) +
-                " is open; a curve needs a closed contour (end the stroke near its start)");
+  // Crossings first: a figure eight encloses no net area, so closure calls it open, but
+  // what the person needs to hear is that it crosses itself.
   if (s.selfIntersecting()) {
     const SelfIntersection& x = s.self_intersections.front();
     // The sketch frame is y-up; report window pixels (y down), where the person drew.
@@ -238,6 +250,9 @@ void requireClosedContour(const FilteredStroke& s, std::size_t i) {
                 " near window x = " + num(x.point.x) + ", y = " + num(-x.point.y) +
                 "); draw a contour that does not cross itself");
   }
+  if (!s.closed)
+    throw Error("stroke " + std::to_string(i) +
+                " is open; a curve needs a closed contour (end the stroke near its start)");
 }
 
 VariationalCurve fitCurve(std::span<const FilteredStroke> strokes, const CurveFitOptions& options) {

@@ -1,0 +1,332 @@
+// The sketch pipeline end to end (sketch/sketcher.h): strokes in window pixels become
+// primitives placed in the view — on the origin plane over empty space, at the surface depth
+// over the model — and join the model by their action; each stroke is one undo step; bad
+// strokes fail with their location and change nothing.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "blot/blobtree/edit.h"
+#include "blot/blobtree/error.h"
+#include "blot/blobtree/eval_reference.h"
+#include "blot/blobtree/program.h"
+#include "blot/blobtree/scene.h"
+#include "blot/polygonize/mesh_checks.h"
+#include "blot/polygonize/mesher.h"
+#include "blot/sketch/sketcher.h"
+#include "blot/sketch/stroke_file.h"
+
+using namespace blot::blobtree;
+using namespace blot::sketch;
+using blot::polygonize::analyzeTopology;
+using blot::polygonize::enclosedVolume;
+using blot::polygonize::TopologyReport;
+
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+View orthoView() {
+  View v;
+  v.width = 1000, v.height = 800;
+  v.camera.projection = Camera::Projection::Orthographic;
+  v.camera.height = 4;  // 200 px per world unit
+  return v;
+}
+
+SketchStroke ellipseStroke(Action action, double cx, double cy, double rx, double ry, int n = 150) {
+  SketchStroke s;
+  s.action = action;
+  for (int i = 0; i <= n + 3; ++i) {  // a little overshoot past the start, as people draw
+    double a = 2 * kPi * i / n;
+    s.points.push_back({cx + rx * std::cos(a), cy + ry * std::sin(a), 8.0 * i});
+  }
+  s.where = blot::FileLoc{"test.json", 3 + int(n % 7), 5};
+  return s;
+}
+
+SketchStroke polygonStroke(Action action, std::vector<Vec2> corners, int perSide = 40) {
+  SketchStroke s;
+  s.action = action;
+  for (std::size_t k = 0; k <= corners.size(); ++k)
+    for (int i = 0; i < perSide && (k < corners.size() || i == 0); ++i) {
+      Vec2 a = corners[k % corners.size()], b = corners[(k + 1) % corners.size()];
+      Vec2 p = a + (b - a) * (double(i) / perSide);
+      s.points.push_back({p.x, p.y, double(s.points.size())});
+    }
+  s.where = blot::FileLoc{"test.json", 9, 2};
+  return s;
+}
+
+struct Session {
+  Tree tree;
+  EditHistory history{tree};
+  Sketcher sketcher;
+  explicit Session(const View& v) : sketcher(history, v) {}
+  NodeId draw(const SketchStroke& s, std::size_t i = 0) { return sketcher.apply(s, i).primitive; }
+};
+
+blot::polygonize::Mesh meshOf(const Tree& t, int resolution = 96) {
+  blot::polygonize::MeshOptions o;
+  o.resolution = resolution;
+  return blot::polygonize::polygonize(t, o);
+}
+
+// Whether the ray through a window pixel hits the model.
+bool hits(const Tree& t, const ViewRays& rays, double px, double py) {
+  Program p = Program::compile(t);
+  return castRay(p, rays.ray(px, py)).has_value();
+}
+
+std::string errorOf(const std::function<void()>& f, blot::FileLoc* where = nullptr) {
+  try {
+    f();
+  } catch (const blot::Error& e) {
+    if (where) *where = e.location();
+    return e.message();
+  }
+  return "";
+}
+
+}  // namespace
+
+TEST(Sketcher, CircleOverEmptySpaceInflatesOnTheOriginPlane) {
+  Session s(orthoView());
+  NodeId id = s.draw(ellipseStroke(Action::Inflate, 500, 400, 200, 200));
+  const Node& n = s.tree.node(id);
+  EXPECT_EQ(n.type, NodeType::Inflation);
+  EXPECT_NEAR(dot(n.center, Vec3{0, 0, 1}), 0.0, 1e-9) << "the plane through the origin";
+  EXPECT_EQ(n.plane_x, (Vec3{1, 0, 0}));
+  EXPECT_EQ(n.plane_y, (Vec3{0, 1, 0}));
+  // A sphere of radius 1 (200 px): its outline seen from the view is the stroke.
+  ReferenceEvaluator e(s.tree);
+  const ViewRays& rays = s.sketcher.rays();
+  for (int k = 0; k < 16; ++k) {
+    double a = 2 * kPi * k / 16;
+    EXPECT_TRUE(hits(s.tree, rays, 500 + 196 * std::cos(a), 400 + 196 * std::sin(a))) << k;
+    EXPECT_FALSE(hits(s.tree, rays, 500 + 204 * std::cos(a), 400 + 204 * std::sin(a))) << k;
+  }
+  Program p = Program::compile(s.tree);
+  auto t = castRay(p, rays.ray(500, 400));
+  ASSERT_TRUE(t.has_value());
+  EXPECT_NEAR(rays.ray(500, 400).at(*t).z, 1.0, 0.02) << "width 1: as thick as it is wide";
+}
+
+TEST(Sketcher, StrokeOverTheModelLandsAtTheSurfaceDepth) {
+  Session s(orthoView());
+  s.draw(ellipseStroke(Action::Inflate, 500, 400, 200, 200));
+  // A small stroke over the sphere's front: its plane passes through the surface under the
+  // stroke's centre (z = sqrt(1 - 0.3^2) at x = 0.3).
+  SketchResult r = s.sketcher.apply(ellipseStroke(Action::Inflate, 560, 400, 30, 30), 1);
+  EXPECT_TRUE(r.overSurface);
+  const Node& n = s.tree.node(r.primitive);
+  EXPECT_NEAR(n.center.z, std::sqrt(1 - 0.09), 0.02);
+  EXPECT_NEAR(n.center.x, 0.3, 1e-3);
+  // Inflate unites with the model: a union at the root holding both.
+  const Node& root = s.tree.node(s.tree.root());
+  EXPECT_EQ(root.type, NodeType::Union);
+  EXPECT_EQ(root.children.size(), 2u);
+  // Explicit placements.
+  SketchStroke far = ellipseStroke(Action::Inflate, 560, 400, 30, 30);
+  far.place = Placement::Origin;
+  EXPECT_NEAR(s.tree.node(s.draw(far, 2)).center.z, 0.0, 1e-9);
+  SketchStroke deep = far;
+  deep.depth = 0.5;  // away from the viewer
+  EXPECT_NEAR(s.tree.node(s.draw(deep, 3)).center.z, -0.5, 1e-9);
+  // Middle: halfway through the model along the centre ray (here the sphere alone).
+  Session m(orthoView());
+  m.draw(ellipseStroke(Action::Inflate, 500, 400, 200, 200));
+  SketchStroke mid = far;
+  mid.place = Placement::Middle;
+  EXPECT_NEAR(m.tree.node(m.draw(mid, 1)).center.z, 0.0, 0.02);
+}
+
+TEST(Sketcher, BlendJoinsOnlyThePartUnderTheStroke) {
+  Session s(orthoView());
+  NodeId left = s.draw(ellipseStroke(Action::Inflate, 250, 400, 120, 120));
+  NodeId right = s.draw(ellipseStroke(Action::Inflate, 750, 400, 120, 120), 1);
+  SketchStroke b = ellipseStroke(Action::Blend, 750, 280, 60, 60);
+  NodeId arm = s.draw(b, 2);
+  NodeId blend = s.tree.parentOf(arm);
+  EXPECT_EQ(s.tree.node(blend).type, NodeType::Blend);
+  EXPECT_EQ(s.tree.parentOf(right), blend);
+  EXPECT_EQ(s.tree.node(s.tree.parentOf(left)).type, NodeType::Union);
+  TopologyReport r = analyzeTopology(meshOf(s.tree));
+  EXPECT_TRUE(r.watertight());
+  EXPECT_EQ(r.components, 2u);
+  // A second blend over the same part joins the same blend node.
+  EXPECT_EQ(s.tree.parentOf(s.draw(ellipseStroke(Action::Blend, 850, 400, 50, 50), 3)), blend);
+  // The blend primitive option.
+  SketchStroke sw = ellipseStroke(Action::Blend, 250, 300, 50, 50);
+  sw.primitive = Action::Sweep;
+  EXPECT_EQ(s.tree.node(s.draw(sw, 4)).type, NodeType::Sweep);
+}
+
+TEST(Sketcher, CutsMakeAHoleThroughAndANotchAcrossTheSilhouette) {
+  Session s(orthoView());
+  SketchStroke block = polygonStroke(Action::Sweep, {{300, 250}, {700, 250}, {700, 550}, {300, 550}});
+  block.length = 1.0;
+  block.caps = Caps::Sharp;
+  NodeId b = s.draw(block);
+  EXPECT_NEAR(s.tree.node(b).length, 1.0, 0.0);
+  double before = enclosedVolume(meshOf(s.tree));
+  EXPECT_NEAR(before, 2 * 1.5 * 1.0, 0.05 * 3.0);
+  NodeId hole = s.draw(ellipseStroke(Action::Cut, 450, 400, 60, 60), 1);
+  const Node& diff = s.tree.node(s.tree.parentOf(hole));
+  EXPECT_EQ(diff.type, NodeType::Difference);
+  EXPECT_EQ(diff.children.front(), b);
+  EXPECT_EQ(s.tree.node(hole).caps, Caps::Sharp);
+  EXPECT_GT(s.tree.node(hole).length, 1.0) << "a cut passes right through";
+  TopologyReport r = analyzeTopology(meshOf(s.tree));
+  EXPECT_TRUE(r.watertight());
+  EXPECT_EQ(r.genus(), 1);
+  EXPECT_FALSE(hits(s.tree, s.sketcher.rays(), 450, 400)) << "one can see through the hole";
+  // A notch across the corner: more volume goes, the hole stays.
+  s.draw(polygonStroke(Action::Cut, {{640, 200}, {760, 200}, {760, 300}, {640, 300}}), 2);
+  EXPECT_EQ(s.tree.node(s.tree.root()).children.size(), 3u) << "same difference node";
+  EXPECT_FALSE(hits(s.tree, s.sketcher.rays(), 690, 260));
+  blot::polygonize::Mesh m = meshOf(s.tree);
+  EXPECT_LT(enclosedVolume(m), before - kPi * 0.09 * 1.0 * 0.9);
+  EXPECT_EQ(analyzeTopology(m).genus(), 1);
+}
+
+TEST(Sketcher, ContourStrokeAddsAHole) {
+  Session s(orthoView());
+  NodeId ring = s.draw(ellipseStroke(Action::Inflate, 500, 400, 240, 200));
+  EXPECT_EQ(s.draw(ellipseStroke(Action::Contour, 500, 400, 90, 80), 1), ring);
+  EXPECT_EQ(s.tree.node(ring).curve.size(), 2u);
+  TopologyReport r = analyzeTopology(meshOf(s.tree));
+  EXPECT_EQ(r.components, 1u);
+  EXPECT_EQ(r.genus(), 1);
+  EXPECT_FALSE(hits(s.tree, s.sketcher.rays(), 500, 400));
+}
+
+TEST(Sketcher, RevolveAboutTheAxisGivesATorusOrASphere) {
+  Session s(orthoView());
+  SketchStroke torus = ellipseStroke(Action::Revolve, 400, 400, 60, 60);
+  torus.axis = std::pair{Vec2{250, 100}, Vec2{250, 700}};  // 150 px to the left
+  NodeId t = s.draw(torus);
+  const Node& n = s.tree.node(t);
+  EXPECT_NEAR(n.center.x, -1.25, 1e-6) << "the frame's origin lies on the axis";
+  EXPECT_EQ(n.plane_y, (Vec3{0, 1, 0}));
+  TopologyReport r = analyzeTopology(meshOf(s.tree));
+  EXPECT_EQ(r.genus(), 1);
+  // The default axis is the vertical through the stroke's centre: a spherical solid.
+  Session o(orthoView());
+  o.draw(ellipseStroke(Action::Revolve, 500, 400, 100, 160));
+  r = analyzeTopology(meshOf(o.tree));
+  EXPECT_EQ(r.components, 1u);
+  EXPECT_EQ(r.genus(), 0);
+  // A tilted axis: the primitive's axis follows it in the view plane.
+  Session q(orthoView());
+  SketchStroke tilted = ellipseStroke(Action::Revolve, 600, 400, 60, 60);
+  tilted.axis = std::pair{Vec2{400, 600}, Vec2{500, 500}};
+  EXPECT_NEAR(dot(q.tree.node(q.draw(tilted)).plane_y, normalize(Vec3{1, 1, 0})), 1.0, 1e-9);
+}
+
+TEST(Sketcher, SweepLengthDefaultsToTheSquareRootOfTheBoxArea) {
+  Session s(orthoView());
+  NodeId id = s.draw(polygonStroke(Action::Sweep, {{300, 300}, {600, 300}, {600, 500}, {300, 500}}));
+  // 300 x 200 px = 1.5 x 1 world units.
+  EXPECT_NEAR(s.tree.node(id).length, std::sqrt(1.5 * 1.0), 0.02);
+  EXPECT_EQ(s.tree.node(id).caps, Caps::Round);
+}
+
+TEST(Sketcher, PerspectiveStrokesScaleWithDepth) {
+  View v;  // the default perspective camera at z = 6
+  Session s(v);
+  NodeId id = s.draw(ellipseStroke(Action::Inflate, 640, 400, 100, 100));
+  const ViewRays& rays = s.sketcher.rays();
+  Box2 b;
+  for (const auto& p : s.tree.node(id).curve[0]) b.extend(p);
+  EXPECT_NEAR(0.5 * b.size().x, 100 * rays.pixelSize({0, 0, 0}), 0.01);
+  EXPECT_NEAR(rays.project(rays.onViewPlane(123, 456, {0, 0, -2})).x, 123, 1e-9);
+  EXPECT_NEAR(rays.project(rays.onViewPlane(123, 456, {0, 0, -2})).y, 456, 1e-9);
+}
+
+TEST(Sketcher, EachStrokeIsOneUndoStep) {
+  Session s(orthoView());
+  s.draw(ellipseStroke(Action::Inflate, 300, 400, 120, 120));
+  Tree one = s.tree;
+  s.draw(ellipseStroke(Action::Blend, 300, 280, 50, 50), 1);
+  s.draw(ellipseStroke(Action::Cut, 300, 450, 30, 30), 2);
+  EXPECT_EQ(s.history.undoCount(), 3u);
+  s.history.undo();
+  s.history.undo();
+  EXPECT_TRUE(s.tree == one);
+  s.history.redo();
+  EXPECT_EQ(s.tree.node(s.tree.root()).type, NodeType::Blend);
+}
+
+TEST(Sketcher, BadStrokesFailAtTheirLocationAndChangeNothing) {
+  Session s(orthoView());
+  s.draw(ellipseStroke(Action::Inflate, 300, 400, 100, 100));
+  const Tree before = s.tree;
+  const std::size_t undo = s.history.undoCount();
+  auto expectError = [&](const SketchStroke& st, const std::string& part) {
+    blot::FileLoc where;
+    std::string msg = errorOf([&] { s.sketcher.apply(st, 4); }, &where);
+    EXPECT_NE(msg.find("stroke 4"), std::string::npos) << msg;
+    EXPECT_NE(msg.find(part), std::string::npos) << msg;
+    EXPECT_EQ(where.file, st.where.file);
+    EXPECT_EQ(where.line, st.where.line);
+    EXPECT_TRUE(s.tree == before) << msg;
+    EXPECT_EQ(s.history.undoCount(), undo);
+  };
+  SketchStroke single;
+  single.points = {{10, 10, 0}};
+  single.where = {"test.json", 7, 3};
+  expectError(single, "single sample");
+  SketchStroke dot = single;
+  dot.points = {{10, 10, 0}, {10.1, 10, 1}, {10, 10.1, 2}};
+  expectError(dot, "");
+  SketchStroke empty = single;
+  empty.points.clear();
+  expectError(empty, "no samples");
+  SketchStroke nan = ellipseStroke(Action::Inflate, 300, 400, 50, 50);
+  nan.points[7].x = std::nan("");
+  expectError(nan, "not finite");
+  SketchStroke huge = ellipseStroke(Action::Inflate, 300, 400, 50, 50);
+  huge.points[3].y = 1e12;
+  expectError(huge, "beyond");
+  SketchStroke arc = ellipseStroke(Action::Inflate, 700, 400, 100, 100);
+  arc.points.resize(arc.points.size() / 2);
+  expectError(arc, "is open");
+  // A figure eight crosses itself.
+  SketchStroke eight;
+  eight.action = Action::Inflate;
+  eight.where = {"test.json", 11, 1};
+  for (int i = 0; i <= 160; ++i) {
+    double a = 2 * kPi * i / 160;
+    eight.points.push_back({700 + 150 * std::cos(a), 400 + 80 * std::sin(2 * a), double(i)});
+  }
+  expectError(eight, "crosses itself");
+  expectError(ellipseStroke(Action::Blend, 800, 400, 50, 50), "over the model");
+  expectError(ellipseStroke(Action::Cut, 800, 400, 50, 50), "over the model");
+  SketchStroke surf = ellipseStroke(Action::Inflate, 800, 400, 50, 50);
+  surf.place = Placement::Surface;
+  expectError(surf, "over the model");
+  Session fresh(orthoView());
+  blot::FileLoc where;
+  EXPECT_NE(errorOf([&] { fresh.sketcher.apply(ellipseStroke(Action::Contour, 300, 400, 50, 50), 0); }, &where)
+                .find("draw the outer contour first"),
+            std::string::npos);
+  EXPECT_TRUE(fresh.tree.empty());
+}
+
+TEST(Sketcher, PlayingAStrokeFileIsDeterministic) {
+  StrokeFile f = loadStrokeFile(std::string(BLOT_SOURCE_DIR) + "/scenes/strokes/dog.json");
+  Scene a, b;
+  playStrokes(f, a);
+  playStrokes(f, b);
+  EXPECT_EQ(writeScene(a), writeScene(b));
+  EXPECT_TRUE(a.camera == f.view.camera);
+  // The dog is one closed piece.
+  TopologyReport r = analyzeTopology(meshOf(a.tree, 128));
+  EXPECT_TRUE(r.watertight());
+  EXPECT_EQ(r.components, 1u);
+  EXPECT_EQ(r.genus(), 0);
+  // A saved sketch reloads to the same tree (so it stays editable).
+  EXPECT_TRUE(parseScene(writeScene(a), "dog").tree == a.tree);
+}
