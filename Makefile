@@ -25,7 +25,9 @@ run: build
 	./$(BUILD)/app/blot mesh scenes/gremlin.json -o out/gremlin.glb --resolution 256 --check
 	./$(BUILD)/app/blot mesh scenes/jug.json -o out/jug.ply --check
 	./$(BUILD)/app/blot vdb scenes/jug.json -o out/jug.vdb
-	@echo "run: meshes and a VDB level set written to out/ (gremlin.glb, jug.ply, jug.vdb)"
+	./$(BUILD)/app/blot sketch scenes/strokes/dog.json -o out/dog.json
+	./$(BUILD)/app/blot mesh out/dog.json -o out/dog.glb --check
+	@echo "run: meshes, a VDB level set and a sketched scene written to out/ (gremlin.glb, jug.ply, jug.vdb, dog.json, dog.glb)"
 
 test: deps
 	$(MAKE) test-release
@@ -47,11 +49,15 @@ test-asan:
 fuzz:
 	CXX=clang++ $(CMAKE) -S . -B $(FUZZBUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DBLOT_SANITIZE=ON \
 	  -DBLOT_BUILD_FUZZ=ON -DBLOT_BUILD_TESTS=OFF -DBLOT_BUILD_BENCH=OFF
-	cmake --build $(FUZZBUILD) -j $(JOBS) --target fuzz_scene_loader
+	cmake --build $(FUZZBUILD) -j $(JOBS) --target fuzz_scene_loader fuzz_stroke_file
 	rm -rf $(FUZZBUILD)/corpus && mkdir -p $(FUZZBUILD)/corpus && cp scenes/*.json tests/data/*.json $(FUZZBUILD)/corpus/ 2>/dev/null || true
 	./$(FUZZBUILD)/fuzz/fuzz_scene_loader -seed=1 -max_total_time=$(FUZZ_SECONDS) -timeout=10 -rss_limit_mb=4096 \
 	  -max_len=65536 -print_final_stats=1 -artifact_prefix=$(FUZZBUILD)/ $(FUZZBUILD)/corpus > $(FUZZBUILD)/fuzz.log 2>&1; \
 	  status=$$?; tail -n 15 $(FUZZBUILD)/fuzz.log; exit $$status
+	rm -rf $(FUZZBUILD)/strokes && mkdir -p $(FUZZBUILD)/strokes && cp scenes/strokes/*.json $(FUZZBUILD)/strokes/
+	./$(FUZZBUILD)/fuzz/fuzz_stroke_file -seed=1 -max_total_time=$(FUZZ_SECONDS) -timeout=20 -rss_limit_mb=4096 \
+	  -max_len=65536 -print_final_stats=1 -artifact_prefix=$(FUZZBUILD)/strokes- $(FUZZBUILD)/strokes > $(FUZZBUILD)/fuzz_strokes.log 2>&1; \
+	  status=$$?; tail -n 15 $(FUZZBUILD)/fuzz_strokes.log; exit $$status
 
 bench: build
 	./$(BUILD)/bench/bench_field --benchmark_format=json --benchmark_out=$(BUILD)/bench-field.json \
