@@ -165,5 +165,128 @@ check "info --json on an empty scene" 0 '"bounds": null' -- "$blot" info "$tmp/e
 check "eval on an empty scene" 0 '^value 0 ' -- "$blot" eval "$tmp/empty.json" 0 0 0
 check "mesh of an empty scene" 0 ' 0 triangles' -- "$blot" mesh "$tmp/empty.json" -o "$tmp/empty.obj"
 
+
+# ---- sketch ------------------------------------------------------------------------------
+# Every bundled stroke file replays into a scene that loads and meshes as a closed manifold;
+# "EXPECTED" is the topology of the bundled drawing (components, Euler characteristic, genus).
+sketch_topology() {
+  case "$1" in
+    inflate) echo "2 components, Euler characteristic 4, genus 0" ;;   # a ball and a peanut
+    inflate_hole) echo "1 components, Euler characteristic 0, genus 1" ;;  # a contour hole
+    sweep) echo "2 components, Euler characteristic 4, genus 0" ;;
+    revolve) echo "2 components, Euler characteristic 2, genus 1" ;;   # a torus and a top
+    blend|dog) echo "1 components, Euler characteristic 2, genus 0" ;;
+    cut) echo "1 components, Euler characteristic 0, genus 1" ;;       # a hole through a block
+    *) echo "components" ;;
+  esac
+}
+nstrokes=0
+for f in scenes/strokes/*.json; do
+  b=$(basename "$f" .json); nstrokes=$((nstrokes+1))
+  check "sketch $b" 0 "^$tmp/sk_$b\.json: [0-9]+ strokes, [0-9]+ nodes, " -- "$blot" sketch "$f" -o "$tmp/sk_$b.json"
+  check "sketch $b: the scene loads" 0 "^$tmp/sk_$b\.json: [0-9]+ nodes \([0-9]+ primitives" -- "$blot" info "$tmp/sk_$b.json"
+  check "sketch $b: a closed manifold" 0 "$(sketch_topology "$b"), 0 boundary edges, 0 non-manifold edges, 0 misoriented" -- \
+    "$blot" mesh "$tmp/sk_$b.json" -o "$tmp/sk_$b.ply" --resolution 64 --check
+done
+[ "$nstrokes" -ge 7 ] && echo "ok   sketch: $nstrokes bundled stroke files" || fail "sketch: only $nstrokes bundled stroke files"
+# The revolve torus on its own: one component of genus 1.
+python3 -c '
+import json, sys
+d = json.load(open("scenes/strokes/revolve.json"))
+d["strokes"] = [s for s in d["strokes"] if s.get("name") == "torus"]
+assert len(d["strokes"]) == 1
+json.dump(d, open(sys.argv[1], "w"))' "$tmp/torus_strokes.json"
+check "sketch: a revolved circle beside its axis" 0 ' 1 strokes, 1 nodes' -- "$blot" sketch "$tmp/torus_strokes.json" -o "$tmp/torus.json"
+check "sketch: the revolved circle is a torus" 0 "1 components, Euler characteristic 0, genus 1, 0 boundary edges, 0 non-manifold edges" -- \
+  "$blot" mesh "$tmp/torus.json" -o "$tmp/torus.ply" --resolution 64 --check
+check "sketch: the revolution node" 0 '^ +revolution +1$' -- "$blot" info "$tmp/torus.json"
+# The scene takes the stroke file's view camera and the --grid of every new primitive.
+check "sketch --grid 64" 0 ' 3 strokes, ' -- "$blot" sketch scenes/strokes/blend.json -o "$tmp/grid64.json" --grid 64
+grids=$(json_get 'sorted({n.get("grid") for n in [d["root"]] + d["root"].get("children", [])} - {None}), d["camera"]["fov"]' <"$tmp/grid64.json")
+[ "$grids" = "[64] 35" ] && echo "ok   sketch: --grid reaches the nodes, the camera is the view's" || fail "sketch --grid: got '$grids'"
+check "sketch -q prints nothing" 0 '^$' -- "$blot" sketch scenes/strokes/inflate.json -o "$tmp/quiet.json" -q
+[ -s "$tmp/quiet.json" ] && echo "ok   sketch -q still writes" || fail "sketch -q wrote nothing"
+
+# Errors: located, non-zero, and the output file is left as it was.
+sk_header='{"format": "blot-strokes", "version": 1, "view": {"width": 1280, "height": 800},'
+sentinel="sentinel: not a scene"
+sk_fails() {  # sk_fails NAME PATTERN -- blot sketch arguments...: fails with PATTERN, output untouched
+  local name="$1" pat="$2"; shift 3
+  printf '%s\n' "$sentinel" >"$tmp/sk_out.json"
+  check_stderr "$name" "$pat" -- "$blot" sketch "$@" -o "$tmp/sk_out.json"
+  [ "$(cat "$tmp/sk_out.json")" = "$sentinel" ] || fail "$name: the existing output was changed"
+  [ -z "$(ls -A "$tmp" | grep -F 'sk_out.json.')" ] || fail "$name: left a temporary file: $(ls -A "$tmp" | grep -F 'sk_out.json.')"
+}
+printf '%s\n "strokes": [\n  {"action": "puff", "points": [[1, 2], [3, 4]]}]}\n' "$sk_header" >"$tmp/bad_action.json"
+sk_fails "sketch: unknown action, located" '^blot: .*/bad_action\.json:3:14: stroke 0\.action must be one of "inflate", ' -- "$tmp/bad_action.json"
+printf '{"format": "blot-strokes", "version": 3, "view": {"width": 1280, "height": 800}, "strokes": []}\n' >"$tmp/bad_version.json"
+sk_fails "sketch: unsupported version" "${loc}version 3 is not supported" -- "$tmp/bad_version.json"
+printf '%s\n "strokes": [\n  {"action": "inflate", "points": [[1, 2], [3, 4]], "colour": [1, 0, 0]}]}\n' "$sk_header" >"$tmp/bad_key.json"
+sk_fails "sketch: unknown key" "${loc}unknown key \"colour\" in stroke 0 \(known keys: .*color" -- "$tmp/bad_key.json"
+printf '%s\n "strokes": [\n  {"action": "inflate", "points": [[1, 2], [3, 4]],\n' "$sk_header" >"$tmp/truncated_strokes.json"
+sk_fails "sketch: truncated file" "${loc}" -- "$tmp/truncated_strokes.json"
+sk_fails "sketch: a scene given as the stroke file" "^blot: scenes/sphere\.json:[0-9]+:[0-9]+: .*(stroke file|blot-strokes)" -- "$sphere"
+sk_fails "sketch: a stroke file given as --base" "^blot: scenes/strokes/inflate\.json:[0-9]+:[0-9]+: .*stroke file" -- scenes/strokes/blend.json --base scenes/strokes/inflate.json
+sk_fails "sketch: a missing stroke file" '^blot: .*no-such-strokes\.json' -- "$tmp/no-such-strokes.json"
+sk_fails "sketch: a missing base scene" '^blot: .*no-such-scene\.json' -- scenes/strokes/blend.json --base "$tmp/no-such-scene.json"
+sk_fails "sketch: --grid too small" '^blot: --grid must be between 16 and 1024' -- scenes/strokes/blend.json --grid 8
+sk_fails "sketch: --grid too large" '^blot: --grid must be between 16 and 1024' -- scenes/strokes/blend.json --grid 1025
+check "sketch: --grid that is not a number" nz '.' -- "$blot" sketch scenes/strokes/blend.json -o "$tmp/g.json" --grid many
+check "sketch: no output" nz '.' -- "$blot" sketch scenes/strokes/blend.json
+[ ! -e "$tmp/g.json" ] && echo "ok   sketch: a refused --grid writes nothing" || fail "sketch --grid many wrote its output"
+
+# Degenerate strokes: the message names the stroke, at the stroke object's location.
+python3 - "$tmp" <<'PY'
+import json, math, sys
+head = '{"format": "blot-strokes", "version": 1, "view": {"width": 1280, "height": 800},\n "strokes": [\n'
+def loop(cx, cy, r, n=100, a1=2 * math.pi):
+    m = n if a1 >= 2 * math.pi else n + 1
+    return [[round(cx + r * math.cos(a1 * i / n), 2), round(cy + r * math.sin(a1 * i / n), 2), 8 * i] for i in range(m)]
+def write(name, strokes):
+    with open(sys.argv[1] + "/" + name, "w") as f:
+        f.write(head + ",\n".join("  " + json.dumps(s) for s in strokes) + "\n]}\n")
+write("deg_single.json", [{"action": "inflate", "points": [[640, 400, 0]]}])
+write("deg_arc.json", [{"action": "inflate", "points": loop(640, 400, 150, 60, math.pi)}])
+write("deg_blend.json", [{"action": "blend", "points": loop(640, 400, 100)}])
+write("deg_cut.json", [{"action": "cut", "points": loop(640, 400, 100)}])
+write("deg_second.json", [{"action": "inflate", "points": loop(640, 400, 100)},
+                          {"action": "blend", "points": loop(100, 100, 30)}])
+write("deg_contour.json", [{"action": "contour", "points": loop(640, 400, 100)}])
+def eight(i, n=120):  # a figure eight with unequal lobes, starting away from the crossing
+    a = 2 * math.pi * (i / n + 0.1)
+    return [round(640 + 150 * math.sin(a) * (1.5 if math.sin(a) > 0 else 1), 2), round(400 + 60 * math.sin(2 * a), 2)]
+write("deg_eight.json", [{"action": "sweep", "points": [eight(i) for i in range(120)]}])
+write("base_blend.json", [{"action": "blend", "name": "bump", "points": loop(740, 400, 60)}])
+PY
+sk_fails "sketch: a single point" '^blot: .*/deg_single\.json:3:3: stroke 0 .*single sample' -- "$tmp/deg_single.json"
+sk_fails "sketch: an open arc to inflate" '^blot: .*/deg_arc\.json:3:3: stroke 0 .*open' -- "$tmp/deg_arc.json"
+sk_fails "sketch: a stroke that crosses itself" '^blot: .*/deg_eight\.json:3:3: stroke 0 .*crosses itself' -- "$tmp/deg_eight.json"
+sk_fails "sketch: a blend over empty space" '^blot: .*/deg_blend\.json:3:3: stroke 0 \(blend\): .*over the model' -- "$tmp/deg_blend.json"
+sk_fails "sketch: a cut over empty space" '^blot: .*/deg_cut\.json:3:3: stroke 0 \(cut\): .*over the model' -- "$tmp/deg_cut.json"
+sk_fails "sketch: the second stroke fails" '^blot: .*/deg_second\.json:4:3: stroke 1 \(blend\): ' -- "$tmp/deg_second.json"
+sk_fails "sketch: a contour with nothing before it" '^blot: .*/deg_contour\.json:3:3: stroke 0 \(contour\): .*previous' -- "$tmp/deg_contour.json"
+
+# The complete example of docs/stroke-format.md replays as described there.
+python3 -c '
+import sys
+text = open("docs/stroke-format.md").read()
+start = text.index("```json", text.index("<!-- example:")) + len("```json")
+open(sys.argv[1], "w").write(text[start:text.index("```", start)])' "$tmp/doc_example.json"
+check "sketch: the documented example" 0 ' 3 strokes, 5 nodes, ' -- "$blot" sketch "$tmp/doc_example.json" -o "$tmp/doc_example_scene.json"
+check "sketch: the documented example is a ball with a tunnel" 0 "1 components, Euler characteristic 0, genus 1, 0 boundary edges, 0 non-manifold" -- \
+  "$blot" mesh "$tmp/doc_example_scene.json" -o "$tmp/doc_example.ply" --resolution 64 --check
+
+# --base: sketching onto an existing scene. The blend stroke lies over the sphere of
+# scenes/sphere.json, so it blends with it; without the base it has nothing to blend with.
+check "sketch --base: a blend onto the sphere" 0 ' 1 strokes, 3 nodes' -- "$blot" sketch "$tmp/base_blend.json" --base "$sphere" -o "$tmp/based.json"
+check "sketch --base: the blend node" 0 '^ +blend +1$' -- "$blot" info "$tmp/based.json"
+check "sketch --base: the sphere is kept" 0 '^ +point +1$' -- "$blot" info "$tmp/based.json"
+check "sketch --base: the stroke's inflation" 0 '^ +inflation +1$' -- "$blot" info "$tmp/based.json"
+check "sketch --base: closed" 0 "1 components, Euler characteristic 2, genus 0, 0 boundary edges, 0 non-manifold" -- \
+  "$blot" mesh "$tmp/based.json" -o "$tmp/based.ply" --resolution 64 --check
+named=$(json_get '[c.get("name") for c in d["root"]["children"]] if d["root"]["type"] == "blend" else d["root"]["type"]' <"$tmp/based.json")
+[ "$named" = "['ball', 'bump']" ] && echo "ok   sketch --base: the sphere and the bump under the blend" || fail "sketch --base: root children $named"
+sk_fails "sketch: the same blend without a base" '^blot: .*/base_blend\.json:3:3: stroke 0 \(blend\): ' -- "$tmp/base_blend.json"
+
 echo "$fails failure(s)"
 exit $fails
