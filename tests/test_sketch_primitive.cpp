@@ -123,7 +123,8 @@ TEST(SketchPrimitive, InflatedCircleIsNearlyASphere) {
 TEST(SketchPrimitive, InflationWidthScalesOnlyTheThickness) {
   Node n = sketchNode(NodeType::Inflation, {circle({0, 0}, 1)}, 0.3);
   n.width = 0.4;
-  ReferenceEvaluator e(single(n));
+  Tree t = single(n);
+  ReferenceEvaluator e(t);
   EXPECT_NEAR(rootAlong(e, {0, 0, 0}, {0, 0, 1}, 2), 0.4, 0.01);
   EXPECT_NEAR(rootAlong(e, {0, 0, 0}, {1, 0, 0}, 2), 1.0, 0.01);
 }
@@ -377,4 +378,24 @@ TEST(SketchPrimitive, BadCurvesAndFramesAreReportedAtTheNode) {
   EXPECT_NE(load("{\"type\": \"sweep\", \"curve\": " + sq + ", \"caps\": \"flat\"}").find("caps must be"), std::string::npos);
   EXPECT_NE(load("{\"type\": \"sweep\", \"curve\": " + sq + ", \"grid\": 100.5}").find("whole number"), std::string::npos);
   EXPECT_NE(load("{\"type\": \"revolution\", \"curve\": [[[0,0],[1,0],[1,1e400]]]}"), "");
+  // Contours must be simple and apart (or nested).
+  EXPECT_NE(load("{\"type\": \"inflation\", \"curve\": [[[0,0],[2,0],[2,2],[0,2]], [[1,1],[3,1],[3,1.5],[1,1.5]]]}")
+                .find("contours 0 and 1 cross each other"),
+            std::string::npos);
+  EXPECT_NE(load("{\"type\": \"inflation\", \"curve\": [[[0,0],[2,2],[2,0],[0,2]]]}").find("crosses itself"),
+            std::string::npos);
+}
+
+TEST(SketchPrimitive, SparsePolygonsFitLikeDenseOnes) {
+  // A rectangle given by its four corners sweeps to the same slab as a densely sampled one.
+  Node sparse = sketchNode(NodeType::Sweep, {{{-1, -0.5}, {1, -0.5}, {1, 0.5}, {-1, 0.5}}}, 0.25);
+  sparse.length = 0.4;
+  Tree t = single(sparse);
+  ReferenceEvaluator e(t);
+  EXPECT_EQ(e.value({0, 0.9, 0}), 0.0);
+  EXPECT_NEAR(rootAlong(e, {0, 0, 0}, {0, 1, 0}, 2), 0.5, 0.01);
+  EXPECT_NEAR(rootAlong(e, {0, 0, 0}, {1, 0, 0}, 2), 1.0, 0.01);
+  TopologyReport r = analyzeTopology(meshOf(t));
+  EXPECT_TRUE(r.watertight());
+  EXPECT_EQ(r.genus(), 0);
 }

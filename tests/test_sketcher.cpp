@@ -307,6 +307,12 @@ TEST(Sketcher, BadStrokesFailAtTheirLocationAndChangeNothing) {
   SketchStroke surf = ellipseStroke(Action::Inflate, 800, 400, 50, 50);
   surf.place = Placement::Surface;
   expectError(surf, "over the model");
+  // A contour that crosses the outer one.
+  s.draw(ellipseStroke(Action::Inflate, 600, 400, 100, 100), 5);
+  const Tree withTwo = s.tree;
+  std::string msg = errorOf([&] { s.sketcher.apply(ellipseStroke(Action::Contour, 700, 400, 60, 60), 6); });
+  EXPECT_NE(msg.find("cross each other"), std::string::npos) << msg;
+  EXPECT_TRUE(s.tree == withTwo);
   Session fresh(orthoView());
   blot::FileLoc where;
   EXPECT_NE(errorOf([&] { fresh.sketcher.apply(ellipseStroke(Action::Contour, 300, 400, 50, 50), 0); }, &where)

@@ -28,6 +28,65 @@ bool crossesAxis(const Contours& curve) {
   return lo < 0 && hi > 0;
 }
 
+// Whether segments [a, b] and [c, d] cross at a point inside both (touching ends excluded).
+bool segmentsCross(const Vec2& a, const Vec2& b, const Vec2& c, const Vec2& d) {
+  const double d1 = cross(b - a, c - a), d2 = cross(b - a, d - a);
+  const double d3 = cross(d - c, a - c), d4 = cross(d - c, b - c);
+  return ((d1 > 0 && d2 < 0) || (d1 < 0 && d2 > 0)) && ((d3 > 0 && d4 < 0) || (d3 < 0 && d4 > 0));
+}
+
+// A curve's contours must be simple and must not cross one another (nested contours are
+// holes, disjoint ones pieces): crossing contours have no consistent inside. Checked per
+// pair of segments with a bounding-box reject; curves are a few hundred points.
+void checkContours(const Contours& curve) {
+  struct Seg {
+    Vec2 a, b;
+    Box2 box;
+    std::size_t contour, index;
+  };
+  std::vector<Seg> segs;
+  for (std::size_t k = 0; k < curve.size(); ++k)
+    for (std::size_t i = 0; i < curve[k].size(); ++i) {
+      Seg s{curve[k][i], curve[k][(i + 1) % curve[k].size()], {}, k, i};
+      s.box.extend(s.a), s.box.extend(s.b);
+      segs.push_back(s);
+    }
+  for (std::size_t i = 0; i < segs.size(); ++i)
+    for (std::size_t j = i + 1; j < segs.size(); ++j) {
+      const Seg &s = segs[i], &t = segs[j];
+      if (s.box.hi.x < t.box.lo.x || t.box.hi.x < s.box.lo.x || s.box.hi.y < t.box.lo.y || t.box.hi.y < s.box.lo.y)
+        continue;
+      if (!segmentsCross(s.a, s.b, t.a, t.b)) continue;
+      if (s.contour == t.contour)
+        throw Error("contour " + std::to_string(s.contour) + " crosses itself (segments " + std::to_string(s.index) +
+                    " and " + std::to_string(t.index) + ")");
+      throw Error("contours " + std::to_string(s.contour) + " and " + std::to_string(t.contour) +
+                  " cross each other; a hole must lie inside its contour and pieces apart");
+    }
+}
+
+// Sparse polygons (a rectangle given by its 4 corners) leave the thin-plate fit too few
+// constraints to follow the sides: subdivide every edge longer than 1/48 of the curve's
+// diagonal, so any polygon fits like a densely drawn stroke.
+Contours densify(const Contours& curve) {
+  Box2 b;
+  for (const auto& c : curve)
+    for (const auto& p : c) b.extend(p);
+  const double h = b.diagonal() / 48;
+  if (!(h > 0)) return curve;
+  Contours out;
+  for (const auto& c : curve) {
+    std::vector<Vec2> d;
+    for (std::size_t i = 0; i < c.size(); ++i) {
+      const Vec2 a = c[i], e = c[(i + 1) % c.size()];
+      const int n = std::max(1, int(std::ceil(length(e - a) / h)));
+      for (int k = 0; k < n; ++k) d.push_back(a + (e - a) * (double(k) / n));
+    }
+    out.push_back(std::move(d));
+  }
+  return out;
+}
+
 // ---- Template cache ------------------------------------------------------------------------
 // Keyed by the curve's points and the build options; a full comparison resolves hash clashes.
 struct Key {
@@ -67,7 +126,8 @@ class TemplateCache {
     }
     // Build outside the lock: builds of different curves run in parallel (two threads
     // building the same curve both succeed; one result is kept).
-    auto curve = VariationalCurve::fitContours(key.curve);
+    checkContours(key.curve);
+    auto curve = VariationalCurve::fitContours(densify(key.curve));
     TemplateOptions opt;
     opt.resolution = key.grid;
     opt.radius = key.radius;

@@ -128,11 +128,13 @@ SketchResult Sketcher::run(const SketchStroke& s, std::size_t index) {
       throw Error("a contour stroke adds a hole or piece to the previous stroke's primitive, "
                   "and there is none; draw the outer contour first");
     const Node& prev = tree.node(last_);
-    if (prev.transform || tree.parentOf(last_) != kNoNode) {
-      // Only world-placed primitives (the sketcher makes no others) take contours.
-      for (NodeId a = tree.parentOf(last_); a != kNoNode; a = tree.parentOf(a))
-        if (blobtree::nodeClass(tree.node(a).type) == blobtree::NodeClass::Warp)
-          throw Error("the previous primitive lies under a warp; a contour cannot be added to it");
+    // The plane frame is world space only while neither the primitive nor an ancestor has
+    // been moved or warped since it was drawn.
+    for (NodeId a = last_; a != kNoNode; a = tree.parentOf(a)) {
+      const Node& an = tree.node(a);
+      if (an.transform || (an.type != NodeType::Transform && blobtree::nodeClass(an.type) == blobtree::NodeClass::Warp))
+        throw Error("the previous primitive has been moved or warped since it was drawn; a contour "
+                    "can only be added to a primitive in its sketch plane");
     }
     Vec3 ex = blobtree::normalize(prev.plane_x);
     PlaneFrame frame{prev.center, ex, blobtree::normalize(prev.plane_y - ex * blobtree::dot(prev.plane_y, ex))};

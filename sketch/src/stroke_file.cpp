@@ -144,10 +144,11 @@ StrokeFile parseStrokeFile(std::string_view text, const std::string& file) {
   Value doc = json::parse(text, file);
   Reader r(file);
   r.expectType(doc, Type::Object, "the stroke file");
-  r.onlyKeys(doc, {"format", "version", "view", "strokes"}, "the stroke file");
+  // The format first: a scene file given by mistake gets the hint, not an unknown key.
   const Value& fmt = r.require(doc, "format", "the stroke file");
   if (r.str(fmt, "format") != "blot-strokes")
     r.fail(fmt, "format must be \"blot-strokes\" (is this a scene file? use it with --base)");
+  r.onlyKeys(doc, {"format", "version", "view", "strokes"}, "the stroke file");
   const Value& ver = r.require(doc, "version", "the stroke file");
   if (r.number(ver, "version") != kStrokeFileVersion)
     r.fail(ver, "version " + json::formatNumber(ver.number) + " is not supported (this is version " +
@@ -215,7 +216,7 @@ std::string writeStrokeFile(const StrokeFile& f) {
     }
     if (s.color) o.set("color", vec({s.color->x, s.color->y, s.color->z}));
     if (!s.name.empty()) o.set("name", Value::makeString(s.name));
-    if (s.place != Placement::Auto) o.set("place", Value::makeString(std::string(placementName(s.place))));
+    if (s.place != Placement::Auto && !s.depth) o.set("place", Value::makeString(std::string(placementName(s.place))));
     if (s.depth) o.set("depth", Value::makeNumber(*s.depth));
     if (s.camera) o.set("camera", cameraJson(*s.camera));
     strokes.push(std::move(o));

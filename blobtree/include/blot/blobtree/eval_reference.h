@@ -21,6 +21,8 @@ class ReferenceEvaluator {
   // Keeps a reference to the tree, which must outlive the evaluator and not change while it
   // is used (build a new evaluator after an edit). Thread-safe for concurrent queries.
   explicit ReferenceEvaluator(const Tree& tree);
+  // The evaluator refers to the tree, which must outlive it: a temporary would dangle.
+  explicit ReferenceEvaluator(const Tree&&) = delete;
 
   double value(const Vec3& p) const { return sample(p, false).value; }
   FieldSample sample(const Vec3& p) const { return sample(p, true); }
