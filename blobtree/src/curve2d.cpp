@@ -1,8 +1,13 @@
 #include "blot/blobtree/curve2d.h"
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 #include <Eigen/Dense>
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <limits>
 #include <numeric>
 #include <string>
 
@@ -171,38 +176,114 @@ VariationalCurve VariationalCurve::fitContours(std::span<const std::vector<Vec2>
     if (!removed[i]) kept.push_back(centres[i]);
   c.merged_ += centres.size() - kept.size();
 
-  // Assemble the saddle-point system [A Q; Q^T 0][w; p] = [h; 0].
+  // Solve the saddle-point system [A P; P^T 0][w; p] = [h; 0] (A_ij = phi(|c_i - c_j|),
+  // P_i = (1, x_i, y_i)) by the null-space method. The thin-plate kernel is conditionally
+  // positive definite of order 2: w^T A w > 0 for every w != 0 with P^T w = 0. With the QR
+  // factorisation P = Q [R; 0] (three Householder reflections), w = Q [0; g] satisfies
+  // P^T w = 0 for any g, and the system reduces to
+  //   (Q^T A Q)_22 g = (Q^T h)_2       (symmetric positive definite: Cholesky),
+  //   R p = (Q^T h)_1 - (Q^T A Q)_12 g.
+  // This is half the flops of LU on the full system, and is done in place in one matrix
+  // (a second m x m matrix costs as much again in first-touch page faults).
   auto t_start = std::chrono::steady_clock::now();
   const Eigen::Index m = static_cast<Eigen::Index>(kept.size());
-  Eigen::MatrixXd K = Eigen::MatrixXd::Zero(m + 3, m + 3);
-  Eigen::VectorXd rhs = Eigen::VectorXd::Zero(m + 3);
+  Eigen::VectorXd rhs(m);
+  Eigen::MatrixXd P(m, 3);
   for (Eigen::Index i = 0; i < m; ++i) {
     const Vec2& qi = kept[static_cast<std::size_t>(i)].q;
-    for (Eigen::Index j = 0; j < i; ++j) {
-      Vec2 d = qi - kept[static_cast<std::size_t>(j)].q;
-      double v = phiSq(dot(d, d));
-      K(i, j) = v;
-      K(j, i) = v;
-    }
-    K(i, m) = K(m, i) = 1.0;
-    K(i, m + 1) = K(m + 1, i) = qi.x;
-    K(i, m + 2) = K(m + 2, i) = qi.y;
+    P(i, 0) = 1.0;
+    P(i, 1) = qi.x;
+    P(i, 2) = qi.y;
     rhs(i) = kept[static_cast<std::size_t>(i)].h;
   }
+  // The kernel matrix, lower triangle only (the diagonal phi(0) = 0); column j holds
+  // phi(|c_i - c_j|) for i >= j, filled in parallel by columns.
+  Eigen::MatrixXd A(m, m);
+  tbb::parallel_for(tbb::blocked_range<Eigen::Index>(0, m, 16),
+                    [&](const tbb::blocked_range<Eigen::Index>& r) {
+                      for (Eigen::Index j = r.begin(); j < r.end(); ++j) {
+                        const Vec2 qj = kept[static_cast<std::size_t>(j)].q;
+                        double* col = A.col(j).data();
+                        col[j] = 0.0;
+                        for (Eigen::Index i = j + 1; i < m; ++i) {
+                          const Vec2 d = kept[static_cast<std::size_t>(i)].q - qj;
+                          col[i] = phiSq(dot(d, d));
+                        }
+                      }
+                    });
 
-  // Solve with partial-pivoting LU (the matrix is symmetric indefinite, so not Cholesky);
-  // fall back to full pivoting if the residual is poor.
-  Eigen::VectorXd sol = K.partialPivLu().solve(rhs);
-  auto residual = [&](const Eigen::VectorXd& x) {
-    return (K * x - rhs).norm() / std::max(rhs.norm(), 1e-300);
-  };
-  double res = sol.allFinite() ? residual(sol) : std::numeric_limits<double>::infinity();
+  Eigen::VectorXd sol;
+  double res = std::numeric_limits<double>::infinity();
+  Eigen::HouseholderQR<Eigen::MatrixXd> qr(P);
+  const Eigen::MatrixXd& qrm = qr.matrixQR();
+  const double rmin = std::min({std::abs(qrm(0, 0)), std::abs(qrm(1, 1)), std::abs(qrm(2, 2))});
+  if (m > 3 && rmin > 1e-10 * std::sqrt(static_cast<double>(m))) {
+    // A <- H_k A H_k for the reflections H_k = I - tau v v^T (v_k = 1 below k zeros): with
+    // a = A v, H A H = A - v p^T - p v^T where p = tau a - (tau^2 v.a / 2) v, a symmetric
+    // rank-2 update of the lower triangle.
+    auto sym = A.selfadjointView<Eigen::Lower>();
+    Eigen::VectorXd v(m), av(m);
+    for (Eigen::Index k = 0; k < 3; ++k) {
+      const double tau = qr.hCoeffs()(k);
+      v.setZero();
+      v(k) = 1.0;
+      v.tail(m - k - 1) = qrm.col(k).tail(m - k - 1);
+      av.noalias() = sym * v;
+      const Eigen::VectorXd pk = tau * av - (0.5 * tau * tau * v.dot(av)) * v;
+      sym.rankUpdate(v, pk, -1.0);
+    }
+    const Eigen::VectorXd g = qr.householderQ().adjoint() * rhs;
+    const Eigen::Index n = m - 3;
+    auto B22 = A.bottomRightCorner(n, n);
+    // Keep B22 for the residual check: mirror its lower triangle into the (unused) strict
+    // upper triangle and save the diagonal, which the in-place Cholesky overwrites.
+    B22.triangularView<Eigen::StrictlyUpper>() = B22.transpose();
+    const Eigen::VectorXd diag = B22.diagonal();
+    Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>, Eigen::Lower> llt(B22);
+    if (llt.info() == Eigen::Success) {
+      Eigen::VectorXd gamma = llt.solve(g.tail(n));
+      // Relative residual of the reduced system (the Q-rotated residual of the full one).
+      Eigen::VectorXd r = diag.cwiseProduct(gamma) - g.tail(n);
+      r.noalias() += B22.triangularView<Eigen::StrictlyUpper>() * gamma;
+      r.noalias() += B22.triangularView<Eigen::StrictlyUpper>().transpose() * gamma;
+      res = r.norm() / std::max(rhs.norm(), 1e-300);
+      // The affine part: R p = g_1 - B_12 gamma (B_12 is the lower-left block transposed).
+      Eigen::Vector3d p = g.head(3) - A.bottomLeftCorner(n, 3).transpose() * gamma;
+      qrm.topLeftCorner(3, 3).triangularView<Eigen::Upper>().solveInPlace(p);
+      Eigen::VectorXd z = Eigen::VectorXd::Zero(m);
+      z.tail(n) = gamma;
+      sol.resize(m + 3);
+      sol.head(m) = qr.householderQ() * z;
+      sol.tail(3) = p;
+      if (!sol.allFinite()) res = std::numeric_limits<double>::infinity();
+    }
+  }
   if (!(res < 1e-8)) {
-    sol = K.fullPivLu().solve(rhs);
+    // Not positive definite in floating point, or inaccurate: the full system with pivoting
+    // LU (it is symmetric indefinite, so not Cholesky).
+    Eigen::MatrixXd K = Eigen::MatrixXd::Zero(m + 3, m + 3);
+    for (Eigen::Index i = 0; i < m; ++i) {
+      const Vec2& qi = kept[static_cast<std::size_t>(i)].q;
+      for (Eigen::Index j = 0; j < i; ++j) {
+        Vec2 d = qi - kept[static_cast<std::size_t>(j)].q;
+        K(i, j) = K(j, i) = phiSq(dot(d, d));
+      }
+      for (Eigen::Index k = 0; k < 3; ++k) K(i, m + k) = K(m + k, i) = P(i, k);
+    }
+    Eigen::VectorXd full_rhs = Eigen::VectorXd::Zero(m + 3);
+    full_rhs.head(m) = rhs;
+    auto residual = [&](const Eigen::VectorXd& x) {
+      return (K * x - full_rhs).norm() / std::max(full_rhs.norm(), 1e-300);
+    };
+    sol = K.partialPivLu().solve(full_rhs);
     res = sol.allFinite() ? residual(sol) : std::numeric_limits<double>::infinity();
-    if (!(res < 1e-6))
-      throw Error("the variational curve system is singular (relative residual " + num(res) +
-                  "); the contour samples are degenerate (collinear or coincident)");
+    if (!(res < 1e-8)) {
+      sol = K.fullPivLu().solve(full_rhs);
+      res = sol.allFinite() ? residual(sol) : std::numeric_limits<double>::infinity();
+      if (!(res < 1e-6))
+        throw Error("the variational curve system is singular (relative residual " + num(res) +
+                    "); the contour samples are degenerate (collinear or coincident)");
+    }
   }
   c.solve_ms_ =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_start).count();

@@ -3,10 +3,14 @@
 // that ShapeShop (Schmidt et al., SBIM 2005; "Implicit sweep surfaces", 2005) sweeps and
 // inflates. The variational function is not a distance, so it is sampled and rebuilt:
 //
-//   1. sample h on a grid over the curve's bounds plus the support margin (128^2 default);
+//   1. sample h on a grid over the curve's bounds plus the support margin (128^2 default),
+//      coarse to fine: h on every 8th node, then only at the corners of the cells that the
+//      zero set cuts, found by tracing it from the cells along the curve's samples (and from
+//      crossings of the coarse lattice); elsewhere only the sign of h is needed, and it is
+//      that of the neighbouring nodes;
 //   2. extract the zero contour with marching squares as polylines;
 //   3. at each node take the exact point-to-segment distance to those polylines, signed by h
-//      (negative inside);
+//      (negative inside), testing only the segments (from a bucket grid) that can be nearest;
 //   4. blur by 1-2 cells to round off the medial-axis ridge (no spine crease after inflation);
 //   5. reconstruct with C1 Catmull-Rom bicubic interpolation;
 //   6. map to f_C = g(max(0, s + t0 R) / R), g(t) = (1 - t^2)^3 (Wyvill), t0 = sqrt(1 - 2^-1/3):
@@ -34,6 +38,18 @@ struct TemplateOptions {
   double radius = 0;
   // Gaussian blur of the signed-distance grid, standard deviation in cells (0 = none).
   double blur_cells = 1.5;
+  // Template of the region united with its mirror image in the line x = 0 (h sampled as
+  // max(h(x, y), h(-x, y))), for a surface of revolution whose contour crosses its axis
+  // (ALGORITHMS.md §2.5, spherical case). The grid is then symmetric about x = 0 (an odd
+  // node count with a node column on x = 0), so the field is even in x and its x derivative
+  // vanishes on the axis; the bounds (and the default radius) are those of the union.
+  bool mirror_x = false;
+  // Evaluate h at every node and measure every node's distance against every contour
+  // segment: the slow reference that the default (coarse-to-fine h, bucketed distances) is
+  // tested against. Both give the same contour and distances, except that the default can
+  // miss a piece of the zero set smaller than 8 cells that lies away from the curve's
+  // samples and holds no node it evaluates (only spurious loops of a poor fit are so small).
+  bool exhaustive = false;
 };
 
 // A polyline of the extracted zero contour (sketch frame); closed ones do not repeat the
