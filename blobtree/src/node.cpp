@@ -325,6 +325,12 @@ void validateNode(const Node& n) {
     case NodeType::Sweep:
     case NodeType::Revolution: {
       if (n.curve.empty()) fail(n, "curve needs at least one closed contour");
+      std::size_t total = 0;
+      for (const auto& c : n.curve) total += c.size();
+      // The fit subsamples beyond a few hundred points anyway; this bounds the crossing
+      // checks and the file's size.
+      if (total > 20000)
+        fail(n, "curve has " + std::to_string(total) + " points; at most 20000 are accepted");
       for (std::size_t i = 0; i < n.curve.size(); ++i)
         if (n.curve[i].size() < 3)
           fail(n, "curve contour " + std::to_string(i) + " has " + std::to_string(n.curve[i].size()) +

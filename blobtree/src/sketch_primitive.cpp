@@ -19,6 +19,9 @@ namespace {
 // Tested against sampled gradients in test_sketch_primitive.cpp.
 constexpr double kDistanceSlope = 1.5;
 
+// The largest variational system a sketch primitive solves (see TemplateCache::get).
+constexpr std::size_t kMaxCentres = 800;
+
 // Whether a revolution curve crosses its axis (x = 0): then the solid is spherical and the
 // template is built from the region united with its mirror image.
 bool crossesAxis(const Contours& curve) {
@@ -127,7 +130,12 @@ class TemplateCache {
     // Build outside the lock: builds of different curves run in parallel (two threads
     // building the same curve both succeed; one result is kept).
     checkContours(key.curve);
-    auto curve = VariationalCurve::fitContours(densify(key.curve));
+    // At most kMaxCentres RBF centres (on-curve plus offset): the dense LU costs n^3, and
+    // 800 keeps a primitive of any stroke within ~0.1 s (a long wild stroke filters to
+    // 1000 samples, which would be 2000 centres and seconds).
+    CurveFitOptions fit;
+    fit.max_centres = kMaxCentres;
+    auto curve = VariationalCurve::fitContours(densify(key.curve), fit);
     TemplateOptions opt;
     opt.resolution = key.grid;
     opt.radius = key.radius;
