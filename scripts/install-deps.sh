@@ -8,6 +8,7 @@ packages=(
   build-essential cmake ninja-build pkg-config
   libtbb-dev libeigen3-dev libcli11-dev
   libopenvdb-dev libboost-iostreams-dev   # VDB export (OpenVDB's CMake module needs Boost iostreams)
+  libembree-dev libpng-dev   # ray-traced rendering (Embree 3) and PNG output
   libgtest-dev libgmock-dev libbenchmark-dev
   clang libclang-rt-14-dev   # libFuzzer target and its bounded run
 )

@@ -134,6 +134,7 @@ int run(int argc, char** argv) {
   addMeshCommand(app, action);
   addVdbCommand(app, action);
   addSketchCommand(app, action);
+  addRenderCommand(app, action);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -13,6 +13,7 @@ void addInfoCommands(CLI::App& app, Action& action);  // info, eval (commands.cp
 void addMeshCommand(CLI::App& app, Action& action);   // mesh (cmd_mesh.cpp)
 void addVdbCommand(CLI::App& app, Action& action);    // vdb (cmd_vdb.cpp)
 void addSketchCommand(CLI::App& app, Action& action); // sketch (cmd_sketch.cpp)
+void addRenderCommand(CLI::App& app, Action& action); // render (cmd_render.cpp)
 
 // Parses the command line and runs a subcommand; returns the process exit status.
 int run(int argc, char** argv);

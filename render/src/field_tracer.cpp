@@ -1,0 +1,114 @@
+#include "field_tracer.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace blot::render {
+
+namespace {
+
+// Ray-box clip (slab method); false when the ray misses the box within [t0, t1].
+bool clip(const Vec3& o, const Vec3& d, const Box3& b, double& t0, double& t1) {
+  for (int i = 0; i < 3; ++i) {
+    if (std::abs(d[i]) < 1e-300) {
+      if (o[i] < b.lo[i] || o[i] > b.hi[i]) return false;
+      continue;
+    }
+    double a = (b.lo[i] - o[i]) / d[i], c = (b.hi[i] - o[i]) / d[i];
+    if (a > c) std::swap(a, c);
+    t0 = std::max(t0, a), t1 = std::min(t1, c);
+  }
+  return t0 <= t1;
+}
+
+// Field values at a set of points (SoA, float), on the calling thread.
+struct Batch {
+  std::vector<float> x, y, z, v, gx, gy, gz;
+  void resize(std::size_t n) { x.resize(n), y.resize(n), z.resize(n), v.resize(n); }
+  void set(std::size_t i, const Vec3& p) { x[i] = float(p.x), y[i] = float(p.y), z[i] = float(p.z); }
+};
+
+}  // namespace
+
+std::uint64_t FieldTracer::trace(const std::vector<TraceRay>& rays, std::vector<TraceHit>& out, bool wantSurface) const {
+  out.assign(rays.size(), {});
+  std::uint64_t samples = 0;
+  // 1. Clip to the field's box; rays that miss it are done.
+  std::vector<double> t(rays.size()), tend(rays.size()), tprev(rays.size());
+  std::vector<std::uint32_t> active;
+  for (std::size_t i = 0; i < rays.size(); ++i) {
+    double t0 = rays[i].tmin, t1 = rays[i].tmax;
+    if (clip(rays[i].origin, rays[i].dir, bounds_, t0, t1)) {
+      t[i] = tprev[i] = t0, tend[i] = t1;
+      active.push_back(std::uint32_t(i));
+    }
+  }
+  blobtree::Workspace ws;
+  Batch b;
+  std::vector<std::uint32_t> crossed, next;
+  // 2. March all active rays together: one batched evaluation per step.
+  for (int iter = 0; !active.empty() && iter < 200000; ++iter) {
+    b.resize(active.size());
+    for (std::size_t k = 0; k < active.size(); ++k) b.set(k, rays[active[k]].origin + rays[active[k]].dir * t[active[k]]);
+    program_.evaluate({b.x.data(), b.y.data(), b.z.data(), active.size()}, {b.v.data()}, ws);
+    samples += active.size();
+    next.clear();
+    for (std::size_t k = 0; k < active.size(); ++k) {
+      const std::uint32_t i = active[k];
+      const double f = b.v[k];
+      if (f >= 0.5) {
+        crossed.push_back(i);  // the surface lies in [tprev, t]
+        continue;
+      }
+      const double step = std::max((0.5 - f) / L_, minStep_);
+      tprev[i] = t[i];
+      t[i] += step;
+      if (t[i] <= tend[i]) next.push_back(i);
+    }
+    active.swap(next);
+  }
+  // 3. Bisect each crossing (the field is >= 0.5 at t and < 0.5 at tprev, or the ray started
+  //    inside), all rays together.
+  std::vector<double> lo(rays.size()), hi(rays.size());
+  for (std::uint32_t i : crossed) lo[i] = tprev[i], hi[i] = t[i];
+  for (int it = 0; it < 24 && !crossed.empty(); ++it) {
+    b.resize(crossed.size());
+    for (std::size_t k = 0; k < crossed.size(); ++k) {
+      const std::uint32_t i = crossed[k];
+      b.set(k, rays[i].origin + rays[i].dir * (0.5 * (lo[i] + hi[i])));
+    }
+    program_.evaluate({b.x.data(), b.y.data(), b.z.data(), crossed.size()}, {b.v.data()}, ws);
+    samples += crossed.size();
+    for (std::size_t k = 0; k < crossed.size(); ++k) {
+      const std::uint32_t i = crossed[k];
+      (b.v[k] >= 0.5 ? hi[i] : lo[i]) = 0.5 * (lo[i] + hi[i]);
+    }
+  }
+  for (std::uint32_t i : crossed) {
+    out[i].hit = true;
+    out[i].t = hi[i];
+    out[i].point = rays[i].origin + rays[i].dir * hi[i];
+  }
+  // 4. Normals (the field grows inwards, so the outward normal is -grad f) and colours.
+  if (wantSurface && !crossed.empty()) {
+    const std::size_t n = crossed.size();
+    b.resize(n);
+    b.gx.resize(n), b.gy.resize(n), b.gz.resize(n);
+    Box3 box;
+    for (std::size_t k = 0; k < n; ++k) b.set(k, out[crossed[k]].point), box.extend(out[crossed[k]].point);
+    program_.evaluate({b.x.data(), b.y.data(), b.z.data(), n}, {b.v.data(), b.gx.data(), b.gy.data(), b.gz.data()}, ws);
+    std::vector<float> r(n), g(n), bl(n);
+    program_.colorsInBox({b.x.data(), b.y.data(), b.z.data(), n}, r.data(), g.data(), bl.data(), box.grown(1e-6), ws);
+    samples += 2 * n;
+    for (std::size_t k = 0; k < n; ++k) {
+      TraceHit& h = out[crossed[k]];
+      Vec3 grad{b.gx[k], b.gy[k], b.gz[k]};
+      double len = blobtree::length(grad);
+      h.normal = len > 0 ? grad * (-1 / len) : -rays[crossed[k]].dir;
+      h.color = {r[k], g[k], bl[k]};
+    }
+  }
+  return samples;
+}
+
+}  // namespace blot::render

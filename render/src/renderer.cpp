@@ -1,0 +1,534 @@
+#include "blot/render/renderer.h"
+
+#include <embree3/rtcore.h>
+#include <tbb/blocked_range2d.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <mutex>
+#include <numbers>
+
+#include "blot/blobtree/error.h"
+#include "blot/blobtree/json_reader.h"
+#include "blot/blobtree/program.h"
+#include "blot/polygonize/mesher.h"
+#include "field_tracer.h"
+
+namespace blot::render {
+
+using blobtree::Box3;
+using blobtree::Node;
+using blobtree::NodeId;
+using blobtree::Program;
+using blobtree::Tree;
+using sketch::Ray;
+
+// ---- Lights --------------------------------------------------------------------------------
+
+std::vector<Light> defaultLights(const blobtree::Camera& camera) {
+  sketch::View v;
+  v.camera = camera;
+  sketch::ViewRays rays(v);
+  // Camera space (x right, y up, z towards the viewer) to world.
+  auto world = [&](Vec3 d) { return blobtree::normalize(rays.right() * d.x + rays.up() * d.y - rays.forward() * d.z); };
+  return {{world({-0.5, 0.7, 0.55}), {1.0, 0.97, 0.92}, 0.85, true},   // key: upper left, front
+          {world({0.8, 0.1, 0.45}), {0.85, 0.9, 1.0}, 0.30, false},    // fill: right
+          {world({0.1, 0.4, -0.9}), {1.0, 1.0, 1.0}, 0.35, false}};   // rim: behind
+}
+
+std::vector<Light> readLights(const json::Value& v, const blobtree::Camera& camera, const std::string& file) {
+  if (v.isNull()) return defaultLights(camera);
+  json::Reader r(file);
+  r.expectType(v, json::Type::Array, "lights");
+  sketch::View view;
+  view.camera = camera;
+  sketch::ViewRays rays(view);
+  std::vector<Light> out;
+  for (std::size_t i = 0; i < v.array.size(); ++i) {
+    const json::Value& l = v.array[i];
+    const std::string what = "lights[" + std::to_string(i) + "]";
+    r.expectType(l, json::Type::Object, what);
+    r.onlyKeys(l, {"direction", "color", "intensity", "shadows", "space"}, what);
+    Light light;
+    const json::Value& dv = r.require(l, "direction", what);
+    Vec3 d = r.vec3(dv, what + ".direction");
+    if (!(blobtree::length(d) > 0) || !std::isfinite(blobtree::length(d))) r.fail(dv, what + ".direction must be a non-zero vector");
+    if (const json::Value* s = l.find("space")) {
+      std::string sp = r.str(*s, what + ".space");
+      if (sp == "camera") d = rays.right() * d.x + rays.up() * d.y - rays.forward() * d.z;
+      else if (sp != "world") r.fail(*s, what + ".space must be \"world\" or \"camera\"");
+    }
+    light.direction = blobtree::normalize(d);
+    if (const json::Value* c = l.find("color")) {
+      light.color = r.vec3(*c, what + ".color");
+      for (int k = 0; k < 3; ++k)
+        if (!(light.color[k] >= 0 && light.color[k] <= 1)) r.fail(*c, what + ".color components must be in [0, 1]");
+    }
+    if (const json::Value* k = l.find("intensity")) {
+      light.intensity = r.number(*k, what + ".intensity");
+      if (!(light.intensity >= 0 && light.intensity <= 100)) r.fail(*k, what + ".intensity must be in [0, 100]");
+    }
+    if (const json::Value* s = l.find("shadows")) {
+      r.expectType(*s, json::Type::Bool, what + ".shadows");
+      light.shadows = s->boolean;
+    }
+    out.push_back(light);
+  }
+  return out;
+}
+
+// ---- Embree device and scene ---------------------------------------------------------------
+
+namespace {
+
+// Embree reports errors through a callback; keep the first message and turn it into ours.
+struct Device {
+  RTCDevice device = nullptr;
+  std::mutex mutex;
+  std::string error;
+
+  Device() {
+    device = rtcNewDevice(nullptr);
+    if (!device) throw Error("Embree: cannot create a device (error " + std::to_string(int(rtcGetDeviceError(nullptr))) + ")");
+    rtcSetDeviceErrorFunction(
+        device,
+        [](void* self, RTCError code, const char* str) {
+          auto* d = static_cast<Device*>(self);
+          std::lock_guard lock(d->mutex);
+          if (d->error.empty()) d->error = "Embree error " + std::to_string(int(code)) + (str ? std::string(": ") + str : "");
+        },
+        this);
+  }
+  ~Device() { rtcReleaseDevice(device); }
+  void check(const char* what) {
+    std::lock_guard lock(mutex);
+    if (!error.empty()) throw Error(std::string(what) + ": " + error);
+  }
+};
+
+// Where a ray meets a box: [t0, t1] clipped to [tmin, tmax]; false when it misses.
+bool rayBox(const Vec3& o, const Vec3& d, const Box3& b, double tmin, double tmax, double& t0, double& t1) {
+  t0 = tmin, t1 = tmax;
+  for (int i = 0; i < 3; ++i) {
+    if (std::abs(d[i]) < 1e-300) {
+      if (o[i] < b.lo[i] || o[i] > b.hi[i]) return false;
+      continue;
+    }
+    double a = (b.lo[i] - o[i]) / d[i], c = (b.hi[i] - o[i]) / d[i];
+    if (a > c) std::swap(a, c);
+    t0 = std::max(t0, a), t1 = std::min(t1, c);
+  }
+  return t0 <= t1;
+}
+
+// Splitmix64: per-pixel random streams, independent of the tile order and thread count.
+std::uint64_t mix(std::uint64_t x) {
+  x += 0x9e3779b97f4a7c15ull;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ull;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebull;
+  return x ^ (x >> 31);
+}
+double uniform(std::uint64_t& s) { return double((s = mix(s)) >> 11) * 0x1.0p-53; }
+
+// An orthonormal basis around n (Duff et al. 2017, "Building an orthonormal basis, revisited").
+void basis(const Vec3& n, Vec3& t, Vec3& b) {
+  double sign = std::copysign(1.0, n.z);
+  double a = -1 / (sign + n.z), c = n.x * n.y * a;
+  t = {1 + sign * n.x * n.x * a, sign * c, -sign * n.x};
+  b = {c, sign + n.y * n.y * a, -n.y};
+}
+
+}  // namespace
+
+// A hit record shared by both geometry paths.
+struct SurfaceHit {
+  bool hit = false;
+  double t = 0;
+  Vec3 point, normal, albedo;
+};
+
+struct Renderer::Impl {
+  RenderOptions options;
+  Device device;
+  RTCScene scene = nullptr;
+  const Tree* tree = nullptr;
+  Program program;
+  Box3 bounds;
+  double diag = 1;
+  // Mesh path.
+  polygonize::Mesh mesh;
+  // Exact path: leaf boxes and the field tracer.
+  std::vector<Box3> leaves;
+  std::unique_ptr<FieldTracer> tracer;
+  std::atomic<std::uint64_t> fieldSamples{0};
+
+  ~Impl() {
+    if (scene) rtcReleaseScene(scene);
+  }
+
+  double bias() const { return 2e-4 * diag; }
+
+  void buildMesh() {
+    polygonize::MeshOptions mo;
+    mo.resolution = options.meshResolution;
+    mesh = polygonize::polygonize(*tree, mo);
+    RTCGeometry g = rtcNewGeometry(device.device, RTC_GEOMETRY_TYPE_TRIANGLE);
+    auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                                                          3 * sizeof(float), std::max<std::size_t>(mesh.vertexCount(), 1)));
+    auto* ix = static_cast<unsigned*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                                              3 * sizeof(unsigned), mesh.triangleCount()));
+    device.check("building the mesh scene");
+    for (std::size_t i = 0; i < mesh.vertexCount(); ++i)
+      v[3 * i] = mesh.positions[i].x, v[3 * i + 1] = mesh.positions[i].y, v[3 * i + 2] = mesh.positions[i].z;
+    for (std::size_t i = 0; i < mesh.triangleCount(); ++i)
+      for (int k = 0; k < 3; ++k) ix[3 * i + k] = mesh.triangles[i][k];
+    rtcCommitGeometry(g);
+    rtcAttachGeometry(scene, g);
+    rtcReleaseGeometry(g);
+  }
+
+  // Exact path: one user primitive per world box of a primitive node; the intersect callback
+  // reports where a ray enters the box, so the BVH answers "where does this ray first meet
+  // any primitive's support".
+  void buildLeaves() {
+    for (NodeId id : tree->subtree(tree->root()))
+      if (blobtree::isPrimitive(tree->node(id).type)) {
+        Box3 b = tree->worldBounds(id).intersected(bounds);
+        if (!b.isEmpty()) leaves.push_back(b);
+      }
+    if (leaves.empty()) return;
+    RTCGeometry g = rtcNewGeometry(device.device, RTC_GEOMETRY_TYPE_USER);
+    rtcSetGeometryUserPrimitiveCount(g, unsigned(leaves.size()));
+    rtcSetGeometryUserData(g, this);
+    rtcSetGeometryBoundsFunction(
+        g,
+        [](const RTCBoundsFunctionArguments* a) {
+          const Box3& b = static_cast<Impl*>(a->geometryUserPtr)->leaves[a->primID];
+          *a->bounds_o = RTCBounds{float(b.lo.x), float(b.lo.y), float(b.lo.z), 0,
+                                   float(b.hi.x), float(b.hi.y), float(b.hi.z), 0};
+        },
+        nullptr);
+    rtcSetGeometryIntersectFunction(g, [](const RTCIntersectFunctionNArguments* a) {
+      if (a->N != 1 || !a->valid[0]) return;
+      auto* rh = reinterpret_cast<RTCRayHit*>(a->rayhit);
+      const Box3& b = static_cast<Impl*>(a->geometryUserPtr)->leaves[a->primID];
+      double t0, t1;
+      Vec3 o{rh->ray.org_x, rh->ray.org_y, rh->ray.org_z}, d{rh->ray.dir_x, rh->ray.dir_y, rh->ray.dir_z};
+      if (!rayBox(o, d, b, rh->ray.tnear, rh->ray.tfar, t0, t1) || !(t0 < rh->ray.tfar)) return;
+      rh->ray.tfar = float(t0);
+      rh->hit.geomID = a->geomID;
+      rh->hit.primID = a->primID;
+      rh->hit.u = rh->hit.v = 0;
+      rh->hit.Ng_x = rh->hit.Ng_y = 0, rh->hit.Ng_z = 1;
+    });
+    rtcCommitGeometry(g);
+    rtcAttachGeometry(scene, g);
+    rtcReleaseGeometry(g);
+  }
+
+  // Mesh path: one ray through Embree.
+  SurfaceHit intersectMesh(const Ray& r) const {
+    RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    RTCRayHit rh{};
+    rh.ray.org_x = float(r.origin.x), rh.ray.org_y = float(r.origin.y), rh.ray.org_z = float(r.origin.z);
+    rh.ray.dir_x = float(r.dir.x), rh.ray.dir_y = float(r.dir.y), rh.ray.dir_z = float(r.dir.z);
+    rh.ray.tnear = 0, rh.ray.tfar = INFINITY, rh.ray.mask = ~0u;
+    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+    rtcIntersect1(scene, &ctx, &rh);
+    SurfaceHit h;
+    if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return h;
+    h.hit = true;
+    h.t = rh.ray.tfar;
+    h.point = r.at(h.t);
+    const auto& tri = mesh.triangles[rh.hit.primID];
+    const double u = rh.hit.u, v = rh.hit.v, w = 1 - u - v;
+    auto lerp = [&](const std::vector<polygonize::Vec3f>& a) {
+      const auto &p0 = a[tri[0]], &p1 = a[tri[1]], &p2 = a[tri[2]];
+      return Vec3{w * p0.x + u * p1.x + v * p2.x, w * p0.y + u * p1.y + v * p2.y, w * p0.z + u * p1.z + v * p2.z};
+    };
+    Vec3 ng = blobtree::normalize(Vec3{rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z});
+    h.normal = mesh.normals.empty() ? ng : blobtree::normalize(lerp(mesh.normals));
+    h.albedo = mesh.colors.empty() ? blobtree::kDefaultColor : lerp(mesh.colors);
+    return h;
+  }
+
+  bool occludedMesh(const Vec3& o, const Vec3& d, double tmax) const {
+    RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    RTCRay ray{};
+    ray.org_x = float(o.x), ray.org_y = float(o.y), ray.org_z = float(o.z);
+    ray.dir_x = float(d.x), ray.dir_y = float(d.y), ray.dir_z = float(d.z);
+    ray.tnear = 0, ray.tfar = float(tmax), ray.mask = ~0u;
+    rtcOccluded1(scene, &ctx, &ray);
+    return ray.tfar < 0;
+  }
+
+  // Exact path, a batch of rays: Embree finds each ray's first leaf; the tracer marches the
+  // field from there to the end of the scene's box.
+  void intersectExact(const std::vector<Ray>& rays, std::vector<SurfaceHit>& out) {
+    out.assign(rays.size(), {});
+    std::vector<TraceRay> tr;
+    std::vector<std::size_t> which;
+    for (std::size_t i = 0; i < rays.size(); ++i) {
+      const Ray& r = rays[i];
+      double b0, b1;
+      if (leaves.empty() || !rayBox(r.origin, r.dir, bounds, 0, INFINITY, b0, b1)) continue;
+      RTCIntersectContext ctx;
+      rtcInitIntersectContext(&ctx);
+      RTCRayHit rh{};
+      rh.ray.org_x = float(r.origin.x), rh.ray.org_y = float(r.origin.y), rh.ray.org_z = float(r.origin.z);
+      rh.ray.dir_x = float(r.dir.x), rh.ray.dir_y = float(r.dir.y), rh.ray.dir_z = float(r.dir.z);
+      rh.ray.tnear = 0, rh.ray.tfar = INFINITY, rh.ray.mask = ~0u;
+      rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+      rtcIntersect1(scene, &ctx, &rh);
+      if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) continue;
+      // Start a little before the (float) box entry; the field is 0 there anyway.
+      tr.push_back({r.origin, r.dir, std::max(0.0, double(rh.ray.tfar) - bias()), b1});
+      which.push_back(i);
+    }
+    std::vector<TraceHit> hits(tr.size());
+    fieldSamples += tracer->trace(tr, hits, /*wantSurface=*/true);
+    for (std::size_t k = 0; k < tr.size(); ++k) {
+      if (!hits[k].hit) continue;
+      SurfaceHit& h = out[which[k]];
+      h.hit = true;
+      h.t = hits[k].t;
+      h.point = hits[k].point;
+      h.normal = hits[k].normal;
+      h.albedo = hits[k].color;
+    }
+  }
+
+  void occludedExact(const std::vector<TraceRay>& rays, std::vector<char>& out) {
+    std::vector<TraceHit> hits(rays.size());
+    fieldSamples += tracer->trace(rays, hits, /*wantSurface=*/false);
+    out.resize(rays.size());
+    for (std::size_t i = 0; i < rays.size(); ++i) out[i] = hits[i].hit;
+  }
+
+  std::vector<SurfaceHit> intersect(const std::vector<Ray>& rays) {
+    std::vector<SurfaceHit> out;
+    if (options.exact) {
+      intersectExact(rays, out);
+    } else {
+      out.reserve(rays.size());
+      for (const Ray& r : rays) out.push_back(intersectMesh(r));
+    }
+    return out;
+  }
+
+  // Occlusion of secondary rays (origin, unit direction, length).
+  std::vector<char> occluded(const std::vector<TraceRay>& rays) {
+    std::vector<char> out(rays.size(), 0);
+    if (options.exact) {
+      occludedExact(rays, out);
+    } else {
+      for (std::size_t i = 0; i < rays.size(); ++i) out[i] = occludedMesh(rays[i].origin, rays[i].dir, rays[i].tmax);
+    }
+    return out;
+  }
+};
+
+Renderer::Renderer(const Tree& tree, const RenderOptions& options) : impl_(std::make_unique<Impl>()) {
+  if (options.width < 1 || options.height < 1 || options.width > 16384 || options.height > 16384)
+    throw Error("image size " + std::to_string(options.width) + "x" + std::to_string(options.height) +
+                " is out of range (1..16384 per side)");
+  if (options.supersample < 1 || options.supersample > 8) throw Error("supersampling must be 1..8 per axis");
+  if (options.aoSamples < 0 || options.aoSamples > 256) throw Error("ambient-occlusion samples must be 0..256");
+  auto start = std::chrono::steady_clock::now();
+  Impl& m = *impl_;
+  m.options = options;
+  m.tree = &tree;
+  m.scene = rtcNewScene(m.device.device);
+  m.device.check("creating the scene");
+  if (!tree.empty()) {
+    m.program = Program::compile(tree);
+    m.bounds = tree.worldBounds();
+    m.diag = m.bounds.isEmpty() ? 1 : std::max(1e-9, blobtree::length(m.bounds.hi - m.bounds.lo));
+    if (options.exact) {
+      m.tracer = std::make_unique<FieldTracer>(m.program, m.bounds, m.program.lipschitz(), 1e-5 * m.diag);
+      m.buildLeaves();
+    } else {
+      m.buildMesh();
+    }
+  }
+  rtcCommitScene(m.scene);
+  m.device.check("building the ray-tracing scene");
+  stats_.buildSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+Renderer::~Renderer() = default;
+
+std::size_t Renderer::triangleCount() const { return impl_->mesh.triangleCount(); }
+
+std::optional<Pick> Renderer::trace(const Ray& ray) const {
+  Impl& m = *impl_;
+  if (m.tree->empty()) return std::nullopt;
+  std::vector<SurfaceHit> h = m.intersect({ray});
+  if (!h[0].hit) return std::nullopt;
+  Pick p;
+  p.hit = true;
+  p.point = h[0].point;
+  p.normal = blobtree::dot(h[0].normal, ray.dir) > 0 ? -h[0].normal : h[0].normal;
+  p.distance = h[0].t;
+  return p;
+}
+
+Pick Renderer::pick(const sketch::View& view, double px, double py) const {
+  sketch::ViewRays rays(view);
+  auto p = trace(rays.ray(px, py));
+  if (!p) return {};
+  // The primitive that contributes most at the hit: each primitive's field pushed through
+  // the transforms and warps above it (its path from the root, each operator on the path
+  // keeping only that child: a one-child blend, union, CSG or Ricci node is the identity).
+  const Tree& t = *impl_->tree;
+  double best = -1;
+  for (NodeId id : t.subtree(t.root())) {
+    if (!blobtree::isPrimitive(t.node(id).type) || !t.worldBounds(id).grown(impl_->bias()).contains(p->point)) continue;
+    Tree path;
+    NodeId child = id;
+    path.put(t.node(id));
+    for (NodeId a = t.parentOf(id); a != blobtree::kNoNode; child = a, a = t.parentOf(a)) {
+      Node n = t.node(a);
+      n.children = {child};
+      path.put(n);
+    }
+    path.setRoot(child == id && t.parentOf(id) == blobtree::kNoNode ? id : child);
+    path.relink();
+    double v = Program::compile(path).value(p->point);
+    if (v > best) best = v, p->primitive = id;
+  }
+  return *p;
+}
+
+Image Renderer::render(const sketch::View& view, const std::vector<Light>& lights) {
+  auto start = std::chrono::steady_clock::now();
+  Impl& m = *impl_;
+  const RenderOptions& o = m.options;
+  sketch::ViewRays rays(view);
+  Image img(view.width, view.height);
+  const int tile = 16, ss = o.supersample;
+  const int tilesX = (view.width + tile - 1) / tile, tilesY = (view.height + tile - 1) / tile;
+  const double aoRadius = o.aoRadius > 0 ? o.aoRadius : 0.15 * m.diag;
+  std::atomic<std::uint64_t> primary{0}, shadow{0}, ao{0};
+  std::atomic<int> done{0};
+  std::atomic<bool> cancelled{false};
+  std::mutex progressMutex;
+
+  auto renderTile = [&](int tx, int ty) {
+    const int x0 = tx * tile, y0 = ty * tile;
+    const int x1 = std::min(view.width, x0 + tile), y1 = std::min(view.height, y0 + tile);
+    // 1. Primary rays through the sample positions of every pixel of the tile.
+    std::vector<Ray> prim;
+    for (int y = y0; y < y1; ++y)
+      for (int x = x0; x < x1; ++x)
+        for (int sy = 0; sy < ss; ++sy)
+          for (int sx = 0; sx < ss; ++sx) prim.push_back(rays.ray(x + (sx + 0.5) / ss, y + (sy + 0.5) / ss));
+    std::vector<SurfaceHit> hits =
+        m.tree->empty() ? std::vector<SurfaceHit>(prim.size()) : m.intersect(prim);
+    primary += prim.size();
+    // 2. Secondary rays: shadows towards each shadowing light, ambient-occlusion samples.
+    std::vector<TraceRay> sec;
+    std::size_t shadowCount = 0;
+    for (std::size_t i = 0; i < hits.size(); ++i) {
+      SurfaceHit& h = hits[i];
+      if (!h.hit) continue;
+      if (blobtree::dot(h.normal, prim[i].dir) > 0) h.normal = -h.normal;  // face the viewer
+      const Vec3 o0 = h.point + h.normal * m.bias();
+      if (o.shadows)
+        for (const Light& l : lights)
+          if (l.shadows) sec.push_back({o0, blobtree::normalize(l.direction), 0, 4 * m.diag}), ++shadowCount;
+      std::uint64_t rng = mix(o.seed ^ mix(std::uint64_t(i) + (std::uint64_t(x0 + 7919 * y0) << 20)));
+      Vec3 t, b;
+      basis(h.normal, t, b);
+      for (int k = 0; k < o.aoSamples; ++k) {
+        // Cosine-weighted direction about the normal (Malley's method).
+        double u1 = uniform(rng), u2 = uniform(rng), r = std::sqrt(u1), phi = 2 * std::numbers::pi * u2;
+        Vec3 d = t * (r * std::cos(phi)) + b * (r * std::sin(phi)) + h.normal * std::sqrt(std::max(0.0, 1 - u1));
+        sec.push_back({o0, d, 0, aoRadius});
+      }
+    }
+    std::vector<char> occ = m.tree->empty() ? std::vector<char>() : m.occluded(sec);
+    // 3. Shade. Secondary rays are in order: per hit, its shadow rays (one per shadowing
+    //    light), then its AO rays.
+    std::size_t s = 0;
+    std::vector<Vec3> colour(prim.size());
+    for (std::size_t i = 0; i < hits.size(); ++i) {
+      const SurfaceHit& h = hits[i];
+      if (!h.hit) {
+        // Background: a vertical gradient in screen space.
+        int py = y0 + int((i / std::size_t(ss * ss)) / std::size_t(x1 - x0));
+        double a = double(py) / std::max(1, view.height - 1);
+        colour[i] = o.backgroundTop * (1 - a) + o.backgroundBottom * a;
+        continue;
+      }
+      const Vec3 v = -prim[i].dir;
+      Vec3 c{0, 0, 0};
+      for (const Light& l : lights) {
+        const Vec3 ld = blobtree::normalize(l.direction);
+        bool lit = true;
+        if (o.shadows && l.shadows) lit = !occ[s++];
+        const double ndl = blobtree::dot(h.normal, ld);
+        if (!lit || ndl <= 0) continue;
+        // Lambert diffuse plus a Blinn-Phong highlight, tinted by the light.
+        const Vec3 half = blobtree::normalize(ld + v);
+        const double spec = 0.3 * std::pow(std::max(0.0, blobtree::dot(h.normal, half)), 48.0);
+        for (int ch = 0; ch < 3; ++ch) c[ch] += l.intensity * l.color[ch] * (h.albedo[ch] * ndl + spec);
+      }
+      double open = 1;
+      if (o.aoSamples > 0) {
+        int blocked = 0;
+        for (int k = 0; k < o.aoSamples; ++k) blocked += occ[s++];
+        open = 1 - double(blocked) / o.aoSamples;
+      }
+      const double ambient = 0.28 * open;
+      colour[i] = c + Vec3{h.albedo.x * ambient, h.albedo.y * ambient, h.albedo.z * ambient};
+    }
+    shadow += shadowCount;
+    ao += sec.size() - shadowCount;
+    // 4. Average the samples of each pixel.
+    std::size_t k = 0;
+    for (int y = y0; y < y1; ++y)
+      for (int x = x0; x < x1; ++x) {
+        Vec3 sum{0, 0, 0};
+        for (int q = 0; q < ss * ss; ++q) sum += colour[k++];
+        img.set(x, y, sum / double(ss * ss));
+      }
+    int d = ++done;
+    if (o.progress) {
+      std::lock_guard lock(progressMutex);
+      if (!o.progress(double(d) / (tilesX * tilesY))) cancelled = true;
+    }
+  };
+
+  tbb::parallel_for(tbb::blocked_range2d<int>(0, tilesY, 1, 0, tilesX, 1), [&](const tbb::blocked_range2d<int>& r) {
+    for (int ty = r.rows().begin(); ty < r.rows().end(); ++ty)
+      for (int tx = r.cols().begin(); tx < r.cols().end(); ++tx)
+        if (!cancelled) renderTile(tx, ty);
+  });
+  if (cancelled) throw Error("cancelled");
+  m.device.check("rendering");
+  stats_.primaryRays += primary;
+  stats_.shadowRays += shadow;
+  stats_.aoRays += ao;
+  stats_.fieldSamples = m.fieldSamples;
+  stats_.renderSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return img;
+}
+
+Image renderScene(const blobtree::Scene& scene, const RenderOptions& options, RenderStats* stats, const std::string& file) {
+  std::vector<Light> lights = readLights(scene.lights, scene.camera, file);
+  Renderer r(scene.tree, options);
+  sketch::View view;
+  view.width = options.width, view.height = options.height;
+  view.camera = scene.camera;
+  Image img = r.render(view, lights);
+  if (stats) *stats = r.stats();
+  return img;
+}
+
+}  // namespace blot::render
