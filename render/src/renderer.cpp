@@ -1,6 +1,7 @@
 #include "blot/render/renderer.h"
 
 #include <embree3/rtcore.h>
+#include <tbb/blocked_range.h>
 #include <tbb/blocked_range2d.h>
 #include <tbb/parallel_for.h>
 
@@ -518,6 +519,62 @@ Image Renderer::render(const sketch::View& view, const std::vector<Light>& light
   stats_.fieldSamples = m.fieldSamples;
   stats_.renderSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return img;
+}
+
+std::uint64_t Renderer::castRays(const sketch::View& view, const Vec3* shadowTo, std::uint64_t* shadowRays) const {
+  const Impl& m = *impl_;
+  if (m.options.exact) throw Error("castRays: the throughput probe is for the mesh path");
+  sketch::ViewRays rays(view);
+  std::atomic<std::uint64_t> hits{0}, shadows{0};
+  const int bx = (view.width + 3) / 4, by = (view.height + 3) / 4;
+  tbb::parallel_for(tbb::blocked_range<int>(0, by), [&](const tbb::blocked_range<int>& r) {
+    std::uint64_t h = 0, sh = 0;
+    for (int j = r.begin(); j < r.end(); ++j)
+      for (int i = 0; i < bx; ++i) {
+        alignas(64) RTCRayHit16 rh;
+        alignas(64) int valid[16];
+        for (int k = 0; k < 16; ++k) {
+          const int x = 4 * i + (k & 3), y = 4 * j + (k >> 2);
+          valid[k] = x < view.width && y < view.height ? -1 : 0;
+          Ray ray = rays.ray(x + 0.5, y + 0.5);
+          rh.ray.org_x[k] = float(ray.origin.x), rh.ray.org_y[k] = float(ray.origin.y), rh.ray.org_z[k] = float(ray.origin.z);
+          rh.ray.dir_x[k] = float(ray.dir.x), rh.ray.dir_y[k] = float(ray.dir.y), rh.ray.dir_z[k] = float(ray.dir.z);
+          rh.ray.tnear[k] = 0, rh.ray.tfar[k] = INFINITY, rh.ray.time[k] = 0;
+          rh.ray.mask[k] = ~0u, rh.ray.id[k] = unsigned(k), rh.ray.flags[k] = 0;
+          rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
+        }
+        RTCIntersectContext ctx;
+        rtcInitIntersectContext(&ctx);
+        ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;  // neighbouring pixels: coherent rays
+        rtcIntersect16(valid, m.scene, &ctx, &rh);
+        if (!shadowTo) {
+          for (int k = 0; k < 16; ++k) h += valid[k] && rh.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID;
+          continue;
+        }
+        alignas(64) RTCRay16 sr;
+        alignas(64) int sv[16];
+        const Vec3 d = blobtree::normalize(*shadowTo);
+        for (int k = 0; k < 16; ++k) {
+          const bool hit = valid[k] && rh.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID;
+          h += hit;
+          sv[k] = hit ? -1 : 0;
+          sh += hit;
+          const float t = rh.ray.tfar[k];
+          Vec3 n = blobtree::normalize(Vec3{rh.hit.Ng_x[k], rh.hit.Ng_y[k], rh.hit.Ng_z[k]});
+          if (blobtree::dot(n, Vec3{rh.ray.dir_x[k], rh.ray.dir_y[k], rh.ray.dir_z[k]}) > 0) n = -n;
+          const Vec3 p = Vec3{rh.ray.org_x[k] + t * rh.ray.dir_x[k], rh.ray.org_y[k] + t * rh.ray.dir_y[k],
+                              rh.ray.org_z[k] + t * rh.ray.dir_z[k]} + n * m.bias();
+          sr.org_x[k] = float(p.x), sr.org_y[k] = float(p.y), sr.org_z[k] = float(p.z);
+          sr.dir_x[k] = float(d.x), sr.dir_y[k] = float(d.y), sr.dir_z[k] = float(d.z);
+          sr.tnear[k] = 0, sr.tfar[k] = float(4 * m.diag), sr.time[k] = 0;
+          sr.mask[k] = ~0u, sr.id[k] = unsigned(k), sr.flags[k] = 0;
+        }
+        rtcOccluded16(sv, m.scene, &ctx, &sr);
+      }
+    hits += h, shadows += sh;
+  });
+  if (shadowRays) *shadowRays = shadows;
+  return hits;
 }
 
 Image renderScene(const blobtree::Scene& scene, const RenderOptions& options, RenderStats* stats, const std::string& file) {

@@ -90,6 +90,12 @@ class Renderer {
   // The first surface hit along a ray (no shading); nothing if it misses.
   std::optional<Pick> trace(const sketch::Ray& ray) const;
 
+  // Throughput probe for benchmarks (mesh path): one primary ray per pixel centre, traced in
+  // 4x4 packets, and with `shadowTo` one shadow ray per hit towards that direction. Returns
+  // the number of primary hits; `shadowRays` receives the number of shadow rays cast.
+  std::uint64_t castRays(const sketch::View& view, const Vec3* shadowTo = nullptr,
+                         std::uint64_t* shadowRays = nullptr) const;
+
   const RenderStats& stats() const { return stats_; }
   std::size_t triangleCount() const;
 
