@@ -27,7 +27,9 @@ run: build
 	./$(BUILD)/app/blot vdb scenes/jug.json -o out/jug.vdb
 	./$(BUILD)/app/blot sketch scenes/strokes/dog.json -o out/dog.json
 	./$(BUILD)/app/blot mesh out/dog.json -o out/dog.glb --check
-	@echo "run: meshes, a VDB level set and a sketched scene written to out/ (gremlin.glb, jug.ply, jug.vdb, dog.json, dog.glb)"
+	./$(BUILD)/app/blot render scenes/gremlin.json -o out/gremlin.png --resolution 256
+	./$(BUILD)/app/blot render out/dog.json -o out/dog.png --exact --width 480 --height 300
+	@echo "run: meshes, a VDB level set, a sketched scene and renders written to out/ (gremlin.glb, jug.ply, jug.vdb, dog.json, dog.glb, gremlin.png, dog.png)"
 
 test: deps
 	$(MAKE) test-release

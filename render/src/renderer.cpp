@@ -345,6 +345,8 @@ Renderer::Renderer(const Tree& tree, const RenderOptions& options) : impl_(std::
   m.options = options;
   m.tree = &tree;
   m.scene = rtcNewScene(m.device.device);
+  // A static scene traced many times: spend more on the BVH build for faster traversal.
+  rtcSetSceneBuildQuality(m.scene, RTC_BUILD_QUALITY_HIGH);
   m.device.check("creating the scene");
   if (!tree.empty()) {
     m.program = Program::compile(tree);
