@@ -28,8 +28,9 @@ run: build
 	./$(BUILD)/app/blot sketch scenes/strokes/dog.json -o out/dog.json
 	./$(BUILD)/app/blot mesh out/dog.json -o out/dog.glb --check
 	./$(BUILD)/app/blot render scenes/gremlin.json -o out/gremlin.png --resolution 256
-	./$(BUILD)/app/blot render out/dog.json -o out/dog.png --exact --width 480 --height 300
-	@echo "run: meshes, a VDB level set, a sketched scene and renders written to out/ (gremlin.glb, jug.ply, jug.vdb, dog.json, dog.glb, gremlin.png, dog.png)"
+	./$(BUILD)/app/blot render out/dog.json -o out/dog.png --width 480 --height 300
+	./$(BUILD)/app/blot render scenes/jug.json -o out/jug.png --exact --width 320 --height 240
+	@echo "run: meshes, a VDB level set, a sketched scene and renders written to out/ (gremlin.glb, jug.ply, jug.vdb, dog.json, dog.glb, gremlin.png, dog.png, jug.png)"
 
 test: deps
 	$(MAKE) test-release
