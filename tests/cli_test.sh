@@ -288,5 +288,56 @@ named=$(json_get '[c.get("name") for c in d["root"]["children"]] if d["root"]["t
 [ "$named" = "['ball', 'bump']" ] && echo "ok   sketch --base: the sphere and the bump under the blend" || fail "sketch --base: root children $named"
 sk_fails "sketch: the same blend without a base" '^blot: .*/base_blend\.json:3:3: stroke 0 \(blend\): ' -- "$tmp/base_blend.json"
 
+# ---- render ------------------------------------------------------------------------------
+# png_size FILE: the PNG signature and IHDR size as "SIGNATURE WIDTHxHEIGHT" (from the bytes).
+png_size() {
+  local sig w h
+  sig=$(head -c 8 "$1" | od -An -tx1 | tr -d ' \n')
+  w=$(od -An -tu1 -j16 -N4 "$1" | awk '{ print $1 * 16777216 + $2 * 65536 + $3 * 256 + $4 }')
+  h=$(od -An -tu1 -j20 -N4 "$1" | awk '{ print $1 * 16777216 + $2 * 65536 + $3 * 256 + $4 }')
+  echo "$sig ${w}x$h"
+}
+check "render writes a PNG and a summary" 0 "^$tmp/jug\.png: 64x48, mesh, build [0-9.]+ s, render [0-9.]+ s \([0-9.]+ M rays, " -- \
+  "$blot" render "$jug" -o "$tmp/jug.png" --width 64 --height 48
+[ "$(png_size "$tmp/jug.png")" = "89504e470d0a1a0a 64x48" ] && echo "ok   render: a 64x48 PNG" || fail "render: $tmp/jug.png is '$(png_size "$tmp/jug.png")'"
+check "render --exact" 0 "^$tmp/jug_exact\.png: 40x30, exact field, " -- \
+  "$blot" render "$jug" -o "$tmp/jug_exact.png" --width 40 --height 30 --exact --ao 2 --supersample 2
+[ "$(png_size "$tmp/jug_exact.png")" = "89504e470d0a1a0a 40x30" ] && echo "ok   render --exact: a 40x30 PNG" || fail "render --exact: '$(png_size "$tmp/jug_exact.png")'"
+# Not a terminal: no progress bar on stderr; -q prints nothing at all.
+"$blot" render "$sphere" -o "$tmp/quiet.png" --width 16 --height 12 -q >"$tmp/out" 2>"$tmp/err"
+if [ $? -eq 0 ] && [ ! -s "$tmp/out" ] && [ ! -s "$tmp/err" ] && [ -s "$tmp/quiet.png" ]; then echo "ok   render -q prints nothing, writes the image"
+else fail "render -q: stdout '$(head -c 200 "$tmp/out")' stderr '$(head -c 200 "$tmp/err")'"; fi
+"$blot" render "$sphere" -o "$tmp/plain.png" --width 16 --height 12 --no-shadows --ao 0 >/dev/null 2>"$tmp/err"
+[ $? -eq 0 ] && [ ! -s "$tmp/err" ] && echo "ok   render: nothing on stderr off a terminal" || fail "render wrote to stderr: $(head -c 200 "$tmp/err")"
+check "render of an empty scene" 0 "^$tmp/empty\.png: 8x6, mesh, " -- "$blot" render "$tmp/empty.json" -o "$tmp/empty.png" --width 8 --height 6
+# Errors: a message, a non-zero status, and the output left as it was (here a sentinel).
+render_fails() {  # render_fails NAME PATTERN -- blot render arguments...
+  local name="$1" pat="$2"; shift 3
+  printf '%s\n' "$sentinel" >"$tmp/r_out.png"
+  check_stderr "$name" "$pat" -- "$blot" render "$@" -o "$tmp/r_out.png"
+  [ "$(cat "$tmp/r_out.png")" = "$sentinel" ] || fail "$name: the existing output was changed"
+  [ -z "$(ls -A "$tmp" | grep -F 'r_out.png.')" ] || fail "$name: left a temporary file: $(ls -A "$tmp" | grep -F 'r_out.png.')"
+}
+check_stderr "render: a .jpg output is refused" '^blot: .*/jug\.jpg: the output of blot render must be a \.png file$' -- \
+  "$blot" render "$jug" -o "$tmp/jug.jpg" --width 8 --height 8
+[ ! -e "$tmp/jug.jpg" ] && echo "ok   render: nothing written for a .jpg" || fail "render wrote $tmp/jug.jpg"
+check_stderr "render: a missing folder" '^blot: .*/no/such/dir/x\.png' -- "$blot" render "$sphere" -o "$tmp/no/such/dir/x.png" --width 8 --height 8
+printf '{"format": "blot-scene", "version": 1,\n "root": {"type": "point"},\n "lights": [{"direction": [0, 1, 0]},\n            {"direction": [0, 0, 0]}]}\n' >"$tmp/bad_lights.json"
+render_fails "render: a zero light direction, located" '^blot: .*/bad_lights\.json:4:27: lights\[1\]\.direction must be a non-zero vector' -- "$tmp/bad_lights.json"
+printf '{"format": "blot-scene", "version": 1,\n "root": {"type": "point"},\n "lights": [{"direction": [0, 1, 0], "colour": [1, 0, 0]}]}\n' >"$tmp/bad_light_key.json"
+render_fails "render: an unknown light key, located" '^blot: .*/bad_light_key\.json:3:48: unknown key "colour" in lights\[0\]' -- "$tmp/bad_light_key.json"
+printf '{"format": "blot-scene", "version": 1,\n "root": {"type": "point"},\n "lights": {"direction": [0, 1, 0]}}\n' >"$tmp/light_object.json"
+render_fails "render: lights not an array, located" '^blot: .*/light_object\.json:3:12: lights must be ' -- "$tmp/light_object.json"
+render_fails "render: a malformed scene" "$loc" -- "$tmp/malformed.json"
+render_fails "render: --width 0" '^blot: image size 0x600 is out of range' -- "$sphere" --width 0
+render_fails "render: --height 20000" '^blot: image size 800x20000 is out of range' -- "$sphere" --height 20000
+render_fails "render: --ao 300" '^blot: ambient-occlusion samples must be 0\.\.256' -- "$sphere" --ao 300
+render_fails "render: --supersample 0" '^blot: supersampling must be 1\.\.8' -- "$sphere" --supersample 0
+render_fails "render: --resolution 4" '^blot: --resolution must be between 8 and 2048' -- "$sphere" --resolution 4
+render_fails "render: a missing scene" '^blot: .*no-such-scene\.json' -- "$tmp/no-such-scene.json"
+check "render: no output option" nz '.' -- "$blot" render "$sphere"
+check "render: --width that is not a number" nz '.' -- "$blot" render "$sphere" -o "$tmp/w.png" --width wide
+[ ! -e "$tmp/w.png" ] && echo "ok   render: a refused --width writes nothing" || fail "render --width wide wrote its output"
+
 echo "$fails failure(s)"
 exit $fails
