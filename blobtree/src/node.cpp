@@ -502,8 +502,14 @@ Box3 Tree::worldBounds(NodeId id) const {
   return b;
 }
 
-double Tree::lipschitz(NodeId id) const {
+double Tree::lipschitz(NodeId id) const { return lipschitzIn(id, nullptr); }
+
+double Tree::lipschitz(NodeId id, const Box3& worldRegion) const { return lipschitzIn(id, &worldRegion); }
+
+double Tree::lipschitzIn(NodeId id, const Box3* region) const {
   const Node& n = node(id);
+  // Restricted to a world region: a node whose field is 0 throughout the region adds nothing.
+  if (region && !worldBounds(id).overlaps(*region)) return 0;
   double L = 0;
   switch (n.type) {
     case NodeType::Point:
@@ -522,7 +528,7 @@ double Tree::lipschitz(NodeId id) const {
       // over children i, of the sum of L_j over the children j whose boxes meet i's.
       std::vector<Box3> boxes;
       std::vector<double> Ls;
-      for (NodeId c : n.children) boxes.push_back(bounds(c)), Ls.push_back(lipschitz(c));
+      for (NodeId c : n.children) boxes.push_back(bounds(c)), Ls.push_back(lipschitzIn(c, region));
       for (std::size_t i = 0; i < boxes.size(); ++i) {
         double sum = 0;
         for (std::size_t j = 0; j < boxes.size(); ++j)
@@ -534,23 +540,23 @@ double Tree::lipschitz(NodeId id) const {
     case NodeType::Union:
     case NodeType::Intersection:
     case NodeType::Difference:
-      for (NodeId c : n.children) L = std::max(L, lipschitz(c));
+      for (NodeId c : n.children) L = std::max(L, lipschitzIn(c, region));
       break;
     case NodeType::BoundedBlend:
       // |dC/df1| + |dC/df2| <= sqrt(2) on the blend wedge (1 on its edges); 1.5 with margin.
       for (std::size_t i = 0; i < n.children.size(); ++i) {
-        double Lc = lipschitz(n.children[i]);
+        double Lc = lipschitzIn(n.children[i], region);
         L = i == 0 ? Lc : 1.5 * std::max(L, Lc);
       }
       break;
     case NodeType::Transform:
-      if (!n.children.empty()) L = lipschitz(n.children[0]);
+      if (!n.children.empty()) L = lipschitzIn(n.children[0], region);
       break;
     case NodeType::Twist:
     case NodeType::Taper:
     case NodeType::Bend:
       if (!n.children.empty())
-        L = lipschitz(n.children[0]) * detail::warpLipschitzFactor(n, bounds(n.children[0]));
+        L = lipschitzIn(n.children[0], region) * detail::warpLipschitzFactor(n, bounds(n.children[0]));
       break;
   }
   if (n.transform) {

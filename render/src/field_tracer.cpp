@@ -36,13 +36,32 @@ std::uint64_t FieldTracer::trace(const std::vector<TraceRay>& rays, std::vector<
   // 1. Clip to the field's box; rays that miss it are done.
   std::vector<double> t(rays.size()), tend(rays.size()), tprev(rays.size());
   std::vector<std::uint32_t> active;
+  std::vector<double> t0s(rays.size()), dts(rays.size());
+  // Each clipped segment is cut into kParts equal parts; part k of every ray lies in
+  // region[k], the box of those parts' end points (segments are straight, boxes convex).
+  constexpr int kParts = 16;
+  Box3 region[kParts];
   for (std::size_t i = 0; i < rays.size(); ++i) {
     double t0 = rays[i].tmin, t1 = rays[i].tmax;
     if (clip(rays[i].origin, rays[i].dir, bounds_, t0, t1)) {
-      t[i] = tprev[i] = t0, tend[i] = t1;
+      t[i] = tprev[i] = t0s[i] = t0, tend[i] = t1;
+      dts[i] = (t1 - t0) / kParts;
       active.push_back(std::uint32_t(i));
+      for (int k = 0; k < kParts; ++k) {
+        region[k].extend(rays[i].origin + rays[i].dir * (t0 + k * dts[i]));
+        region[k].extend(rays[i].origin + rays[i].dir * (t0 + (k + 1) * dts[i]));
+      }
     }
   }
+  if (active.empty()) return 0;
+  // 1b. The Lipschitz bound of the field over each part's region (0: the field is 0 there,
+  //     and the ray skips the part in one step).
+  double L[kParts];
+  for (int k = 0; k < kParts; ++k)
+    L[k] = tree_.lipschitz(tree_.root(), region[k].grown(1e-9 * (1 + blobtree::length(region[k].hi - region[k].lo))));
+  auto partOf = [&](std::uint32_t i) {
+    return dts[i] > 0 ? std::clamp(int((t[i] - t0s[i]) / dts[i]), 0, kParts - 1) : kParts - 1;
+  };
   blobtree::Workspace ws;
   Batch b;
   std::vector<std::uint32_t> crossed, next;
@@ -60,7 +79,11 @@ std::uint64_t FieldTracer::trace(const std::vector<TraceRay>& rays, std::vector<
         crossed.push_back(i);  // the surface lies in [tprev, t]
         continue;
       }
-      const double step = std::max((0.5 - f) / L_, minStep_);
+      // The step may not leave the part whose bound it uses; a zero bound skips the part.
+      const int part = partOf(i);
+      const double partEnd = t0s[i] + (part + 1) * dts[i];
+      double step = L[part] > 0 ? (0.5 - f) / L[part] : partEnd - t[i];
+      step = std::max(std::min(step, partEnd - t[i]), minStep_);
       tprev[i] = t[i];
       t[i] += step;
       if (t[i] <= tend[i]) next.push_back(i);

@@ -29,8 +29,11 @@ struct TraceHit {
 
 class FieldTracer {
  public:
-  FieldTracer(const blobtree::Program& program, const Box3& bounds, double lipschitz, double minStep)
-      : program_(program), bounds_(bounds), L_(std::max(lipschitz, 1e-12)), minStep_(minStep) {}
+  // The tree gives Lipschitz bounds restricted to the region a batch of rays sweeps (the
+  // box of its clipped segments): far from most primitives the bound, and so the step, is
+  // much better than the whole field's.
+  FieldTracer(const blobtree::Program& program, const blobtree::Tree& tree, const Box3& bounds, double minStep)
+      : program_(program), tree_(tree), bounds_(bounds), minStep_(minStep) {}
 
   // Traces every ray within [tmin, tmax] clipped to the field's bounds. With wantSurface the
   // hits get the field's outward normal and colour. Returns the number of field samples.
@@ -38,8 +41,9 @@ class FieldTracer {
 
  private:
   const blobtree::Program& program_;
+  const blobtree::Tree& tree_;
   Box3 bounds_;
-  double L_, minStep_;
+  double minStep_;
 };
 
 }  // namespace blot::render

@@ -56,7 +56,10 @@ std::vector<Light> readLights(const json::Value& v, const blobtree::Camera& came
     Light light;
     const json::Value& dv = r.require(l, "direction", what);
     Vec3 d = r.vec3(dv, what + ".direction");
-    if (!(blobtree::length(d) > 0) || !std::isfinite(blobtree::length(d))) r.fail(dv, what + ".direction must be a non-zero vector");
+    // Scale by the largest component first, so tiny or huge (finite) vectors are fine.
+    const double big = std::max({std::abs(d.x), std::abs(d.y), std::abs(d.z)});
+    if (!(big > 0)) r.fail(dv, what + ".direction must be a non-zero vector");
+    d = d / big;
     if (const json::Value* s = l.find("space")) {
       std::string sp = r.str(*s, what + ".space");
       if (sp == "camera") d = rays.right() * d.x + rays.up() * d.y - rays.forward() * d.z;
@@ -347,13 +350,16 @@ Renderer::Renderer(const Tree& tree, const RenderOptions& options) : impl_(std::
   m.scene = rtcNewScene(m.device.device);
   // A static scene traced many times: spend more on the BVH build for faster traversal.
   rtcSetSceneBuildQuality(m.scene, RTC_BUILD_QUALITY_HIGH);
+  // Robust traversal: without it rays that meet a shared triangle edge exactly can slip
+  // through the mesh (background holes, dark back-face pixels, light leaks).
+  rtcSetSceneFlags(m.scene, RTC_SCENE_FLAG_ROBUST);
   m.device.check("creating the scene");
   if (!tree.empty()) {
     m.program = Program::compile(tree);
     m.bounds = tree.worldBounds();
     m.diag = m.bounds.isEmpty() ? 1 : std::max(1e-9, blobtree::length(m.bounds.hi - m.bounds.lo));
     if (options.exact) {
-      m.tracer = std::make_unique<FieldTracer>(m.program, m.bounds, m.program.lipschitz(), 1e-5 * m.diag);
+      m.tracer = std::make_unique<FieldTracer>(m.program, tree, m.bounds, 1e-5 * m.diag);
       m.buildLeaves();
     } else {
       m.buildMesh();
@@ -412,6 +418,9 @@ Image Renderer::render(const sketch::View& view, const std::vector<Light>& light
   auto start = std::chrono::steady_clock::now();
   Impl& m = *impl_;
   const RenderOptions& o = m.options;
+  if (view.width < 1 || view.height < 1 || view.width > 16384 || view.height > 16384)
+    throw Error("image size " + std::to_string(view.width) + "x" + std::to_string(view.height) +
+                " is out of range (1..16384 per side)");
   sketch::ViewRays rays(view);
   Image img(view.width, view.height);
   const int tile = 16, ss = o.supersample;
@@ -501,10 +510,9 @@ Image Renderer::render(const sketch::View& view, const std::vector<Light>& light
         for (int q = 0; q < ss * ss; ++q) sum += colour[k++];
         img.set(x, y, sum / double(ss * ss));
       }
-    int d = ++done;
     if (o.progress) {
-      std::lock_guard lock(progressMutex);
-      if (!o.progress(double(d) / (tilesX * tilesY))) cancelled = true;
+      std::lock_guard lock(progressMutex);  // counted under the lock, so progress never goes back
+      if (!o.progress(double(++done) / (tilesX * tilesY))) cancelled = true;
     }
   };
 

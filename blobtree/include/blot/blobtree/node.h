@@ -199,6 +199,9 @@ class Tree {
   Box3 worldBounds() const { return empty() ? Box3{} : bounds(root_); }
   // A Lipschitz bound of the node's field in its parent's space (|f(p)-f(q)| <= L|p-q|).
   double lipschitz(NodeId id) const;
+  // The same bound for the field restricted to a world-space region: subtrees whose world
+  // bounds miss the region are left out (sphere tracing uses it per tile).
+  double lipschitz(NodeId id, const Box3& worldRegion) const;
 
   // Low-level structure changes used by the loader and the edit transactions. They keep ids
   // and parent links consistent but do not check the operator arity invariants.
@@ -221,6 +224,8 @@ class Tree {
   void checkInvariants() const;
 
  private:
+  double lipschitzIn(NodeId id, const Box3* region) const;
+
   std::map<NodeId, Node> nodes_;
   std::map<NodeId, NodeId> parent_;
   NodeId root_ = kNoNode;

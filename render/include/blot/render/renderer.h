@@ -80,7 +80,9 @@ class Renderer {
  public:
   // Builds the Embree scene (the mesh, or the exact field's leaves) for the tree. Throws
   // blot::Error (with Embree's message for device errors).
+  // The renderer refers to the tree (picking evaluates it), which must outlive it.
   Renderer(const blobtree::Tree& tree, const RenderOptions& options);
+  Renderer(const blobtree::Tree&& tree, const RenderOptions& options) = delete;
   ~Renderer();
   Renderer(const Renderer&) = delete;
   Renderer& operator=(const Renderer&) = delete;
