@@ -186,6 +186,36 @@ TEST(ReferenceField, LipschitzBoundHolds) {
   }
 }
 
+TEST(ReferenceField, RegionLipschitzBoundHoldsInItsRegion) {
+  // The bound restricted to a box holds for pairs of points inside the box, is never above
+  // the whole field's, and is 0 where the field is 0.
+  int tighter = 0;
+  for (unsigned seed = 1; seed <= 40; ++seed) {
+    TreeGen g(seed);
+    Tree t = g.tree(4);
+    ReferenceEvaluator ev(t);
+    const double L = t.lipschitz(t.root());
+    Box3 b = t.worldBounds();
+    for (int r = 0; r < 6; ++r) {
+      Vec3 c{g.uni(b.lo.x, b.hi.x), g.uni(b.lo.y, b.hi.y), g.uni(b.lo.z, b.hi.z)};
+      Vec3 h{g.uni(0.05, 0.6), g.uni(0.05, 0.6), g.uni(0.05, 0.6)};
+      Box3 region{c - h, c + h};
+      const double Lr = t.lipschitz(t.root(), region);
+      ASSERT_LE(Lr, L * (1 + 1e-12));
+      if (Lr < 0.9 * L) ++tighter;
+      for (int i = 0; i < 200; ++i) {
+        Vec3 p{g.uni(region.lo.x, region.hi.x), g.uni(region.lo.y, region.hi.y), g.uni(region.lo.z, region.hi.z)};
+        Vec3 q{g.uni(region.lo.x, region.hi.x), g.uni(region.lo.y, region.hi.y), g.uni(region.lo.z, region.hi.z)};
+        double dv = std::abs(ev.value(p) - ev.value(q));
+        ASSERT_LE(dv, Lr * length(p - q) * (1 + 1e-9) + 1e-12) << "seed " << seed;
+      }
+    }
+    Box3 away{b.hi + Vec3{1, 1, 1}, b.hi + Vec3{2, 2, 2}};
+    EXPECT_EQ(t.lipschitz(t.root(), away), 0.0);
+  }
+  EXPECT_GT(tighter, 40) << "the restricted bound should usually be tighter";
+}
+
 TEST(ReferenceField, UnionOfSelfIsSelfAndDifferenceOfSelfIsEmpty) {
   for (unsigned seed = 1; seed <= 20; ++seed) {
     TreeGen g(seed);
