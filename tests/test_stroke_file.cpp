@@ -13,6 +13,7 @@
 
 #include "blot/blobtree/error.h"
 #include "blot/sketch/stroke_file.h"
+#include "error_helpers.h"
 #include "test_files.h"
 
 using namespace blot::sketch;
@@ -25,47 +26,9 @@ using blot::test::TempDir;
 using blot::test::writeFile;
 
 // ---- helpers ---------------------------------------------------------------------------
-
-// A text with one '@' marking where the error is expected: the marker is removed and its
-// line and column (1-based; the texts here are ASCII) are remembered.
-struct Marked {
-  std::string text;
-  int line = 0, column = 0;
-};
-
-Marked mark(const std::string& withMarker) {
-  Marked m;
-  auto at = withMarker.find('@');
-  EXPECT_NE(at, std::string::npos) << "test text without an @ marker";
-  EXPECT_EQ(withMarker.find('@', at + 1), std::string::npos) << "two @ markers";
-  m.text = withMarker;
-  if (at == std::string::npos) return m;
-  m.text.erase(at, 1);
-  m.line = 1, m.column = 1;
-  for (std::size_t i = 0; i < at; ++i) {
-    if (withMarker[i] == '\n') ++m.line, m.column = 1;
-    else ++m.column;
-  }
-  return m;
-}
-
-// Runs f, which must throw blot::Error; any other outcome is a test failure.
-template <class F>
-std::optional<Error> errorOf(F&& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e;
-  } catch (const std::exception& e) {
-    ADD_FAILURE() << "an exception other than blot::Error escaped: " << e.what();
-    return std::nullopt;
-  } catch (...) {
-    ADD_FAILURE() << "a non-std exception escaped";
-    return std::nullopt;
-  }
-  ADD_FAILURE() << "no error was thrown";
-  return std::nullopt;
-}
+using blot::test::errorOf;
+using blot::test::mark;
+using blot::test::Marked;
 
 // parseStrokeFile(text) throws blot::Error at the '@' with a message containing every keyword.
 void expectStrokeError(const std::string& withMarker, const std::vector<std::string>& keywords) {

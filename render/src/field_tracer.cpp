@@ -7,20 +7,6 @@ namespace blot::render {
 
 namespace {
 
-// Ray-box clip (slab method); false when the ray misses the box within [t0, t1].
-bool clip(const Vec3& o, const Vec3& d, const Box3& b, double& t0, double& t1) {
-  for (int i = 0; i < 3; ++i) {
-    if (std::abs(d[i]) < 1e-300) {
-      if (o[i] < b.lo[i] || o[i] > b.hi[i]) return false;
-      continue;
-    }
-    double a = (b.lo[i] - o[i]) / d[i], c = (b.hi[i] - o[i]) / d[i];
-    if (a > c) std::swap(a, c);
-    t0 = std::max(t0, a), t1 = std::min(t1, c);
-  }
-  return t0 <= t1;
-}
-
 // Field values at a set of points (SoA, float), on the calling thread.
 struct Batch {
   std::vector<float> x, y, z, v, gx, gy, gz;
@@ -43,7 +29,7 @@ std::uint64_t FieldTracer::trace(const std::vector<TraceRay>& rays, std::vector<
   Box3 region[kParts];
   for (std::size_t i = 0; i < rays.size(); ++i) {
     double t0 = rays[i].tmin, t1 = rays[i].tmax;
-    if (clip(rays[i].origin, rays[i].dir, bounds_, t0, t1)) {
+    if (blobtree::clipRayToBox(rays[i].origin, rays[i].dir, bounds_, t0, t1)) {
       t[i] = tprev[i] = t0s[i] = t0, tend[i] = t1;
       dts[i] = (t1 - t0) / kParts;
       active.push_back(std::uint32_t(i));

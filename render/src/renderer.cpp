@@ -113,19 +113,20 @@ struct Device {
   }
 };
 
-// Where a ray meets a box: [t0, t1] clipped to [tmin, tmax]; false when it misses.
+// Where a ray meets a box: [t0, t1] within [tmin, tmax]; false when it misses.
 bool rayBox(const Vec3& o, const Vec3& d, const Box3& b, double tmin, double tmax, double& t0, double& t1) {
   t0 = tmin, t1 = tmax;
-  for (int i = 0; i < 3; ++i) {
-    if (std::abs(d[i]) < 1e-300) {
-      if (o[i] < b.lo[i] || o[i] > b.hi[i]) return false;
-      continue;
-    }
-    double a = (b.lo[i] - o[i]) / d[i], c = (b.hi[i] - o[i]) / d[i];
-    if (a > c) std::swap(a, c);
-    t0 = std::max(t0, a), t1 = std::min(t1, c);
-  }
-  return t0 <= t1;
+  return blobtree::clipRayToBox(o, d, b, t0, t1);
+}
+
+// An Embree ray-hit record for a ray over [0, inf).
+RTCRayHit rayHit(const Ray& r) {
+  RTCRayHit rh{};
+  rh.ray.org_x = float(r.origin.x), rh.ray.org_y = float(r.origin.y), rh.ray.org_z = float(r.origin.z);
+  rh.ray.dir_x = float(r.dir.x), rh.ray.dir_y = float(r.dir.y), rh.ray.dir_z = float(r.dir.z);
+  rh.ray.tnear = 0, rh.ray.tfar = INFINITY, rh.ray.mask = ~0u;
+  rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+  return rh;
 }
 
 // Splitmix64: per-pixel random streams, independent of the tile order and thread count.
@@ -237,11 +238,7 @@ struct Renderer::Impl {
   SurfaceHit intersectMesh(const Ray& r) const {
     RTCIntersectContext ctx;
     rtcInitIntersectContext(&ctx);
-    RTCRayHit rh{};
-    rh.ray.org_x = float(r.origin.x), rh.ray.org_y = float(r.origin.y), rh.ray.org_z = float(r.origin.z);
-    rh.ray.dir_x = float(r.dir.x), rh.ray.dir_y = float(r.dir.y), rh.ray.dir_z = float(r.dir.z);
-    rh.ray.tnear = 0, rh.ray.tfar = INFINITY, rh.ray.mask = ~0u;
-    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+    RTCRayHit rh = rayHit(r);
     rtcIntersect1(scene, &ctx, &rh);
     SurfaceHit h;
     if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return h;
@@ -283,11 +280,7 @@ struct Renderer::Impl {
       if (leaves.empty() || !rayBox(r.origin, r.dir, bounds, 0, INFINITY, b0, b1)) continue;
       RTCIntersectContext ctx;
       rtcInitIntersectContext(&ctx);
-      RTCRayHit rh{};
-      rh.ray.org_x = float(r.origin.x), rh.ray.org_y = float(r.origin.y), rh.ray.org_z = float(r.origin.z);
-      rh.ray.dir_x = float(r.dir.x), rh.ray.dir_y = float(r.dir.y), rh.ray.dir_z = float(r.dir.z);
-      rh.ray.tnear = 0, rh.ray.tfar = INFINITY, rh.ray.mask = ~0u;
-      rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+      RTCRayHit rh = rayHit(r);
       rtcIntersect1(scene, &ctx, &rh);
       if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) continue;
       // Start a little before the (float) box entry; the field is 0 there anyway.

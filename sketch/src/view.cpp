@@ -56,28 +56,13 @@ double ViewRays::pixelSize(const Vec3& p) const {
 
 namespace {
 
-// Where the ray is inside the box: [t0, t1] (slab method), empty when t0 > t1.
-void clipRay(const Ray& r, const Box3& b, double& t0, double& t1) {
-  t0 = 0, t1 = INFINITY;
-  for (int i = 0; i < 3; ++i) {
-    if (std::abs(r.dir[i]) < 1e-300) {
-      if (r.origin[i] < b.lo[i] || r.origin[i] > b.hi[i]) t0 = 1, t1 = 0;
-      continue;
-    }
-    double a = (b.lo[i] - r.origin[i]) / r.dir[i], c = (b.hi[i] - r.origin[i]) / r.dir[i];
-    if (a > c) std::swap(a, c);
-    t0 = std::max(t0, a), t1 = std::min(t1, c);
-  }
-}
-
 }  // namespace
 
 std::optional<double> castRay(const blobtree::Program& program, const Ray& ray, int steps) {
   const Box3 b = program.bounds();
   if (b.isEmpty()) return std::nullopt;
-  double t0, t1;
-  clipRay(ray, b, t0, t1);
-  if (!(t0 < t1)) return std::nullopt;
+  double t0 = 0, t1 = INFINITY;
+  if (!blobtree::clipRayToBox(ray.origin, ray.dir, b, t0, t1) || !(t0 < t1)) return std::nullopt;
   // Sample the whole segment in one batch, then bisect the first sign change.
   const int n = std::max(steps, 2) + 1;
   std::vector<float> x(n), y(n), z(n), v(n);

@@ -142,4 +142,19 @@ struct Box3 {
 // The box of the image of b under an affine map (exact for the box's corners).
 Box3 transformBox(const Affine& a, const Box3& b);
 
+// Narrows [t0, t1] to where the ray o + t d lies inside the box (slab method); false when
+// nothing is left. An axis-parallel ray outside the box's slab misses.
+inline bool clipRayToBox(const Vec3& o, const Vec3& d, const Box3& b, double& t0, double& t1) {
+  for (int i = 0; i < 3; ++i) {
+    if (std::abs(d[i]) < 1e-300) {
+      if (o[i] < b.lo[i] || o[i] > b.hi[i]) return false;
+      continue;
+    }
+    double a = (b.lo[i] - o[i]) / d[i], c = (b.hi[i] - o[i]) / d[i];
+    if (a > c) std::swap(a, c);
+    t0 = std::max(t0, a), t1 = std::min(t1, c);
+  }
+  return t0 <= t1;
+}
+
 }  // namespace blot::blobtree
