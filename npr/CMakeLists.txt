@@ -1,3 +1,3 @@
-# Particle-based pen-and-ink rendering (filled by the pen-and-ink issue).
-blot_interface_module(npr)
-target_link_libraries(blot_npr INTERFACE blot_render)
+# Particle-based pen-and-ink rendering: particles on the field, silhouettes, strokes, SVG.
+blot_module(npr)
+target_link_libraries(blot_npr PUBLIC blot_render blot_sketch blot_blobtree TBB::tbb)

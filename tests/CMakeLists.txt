@@ -4,7 +4,7 @@ include(GoogleTest)
 # One test program per test file; CTest runs each test case on its own.
 function(blot_test name)
   add_executable(${name} ${name}.cpp ${ARGN})
-  target_link_libraries(${name} PRIVATE blot_render blot_polygonize blot_sketch blot_blobtree blot_warnings GTest::gtest GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE blot_npr blot_render blot_polygonize blot_sketch blot_blobtree blot_warnings GTest::gtest GTest::gtest_main)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/blobtree/src ${PROJECT_SOURCE_DIR}/polygonize/src)
   target_compile_definitions(${name} PRIVATE BLOT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
