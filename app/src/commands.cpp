@@ -135,6 +135,7 @@ int run(int argc, char** argv) {
   addVdbCommand(app, action);
   addSketchCommand(app, action);
   addRenderCommand(app, action);
+  addInkCommand(app, action);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,0 +1,46 @@
+// The pen-and-ink pipeline (seed paper §5; ALGORITHMS.md §4): silhouettes traced on the
+// field, hidden parts removed by casting rays against the surface, projected to the image
+// and ordered for a plotter. Each stage is timed.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "blot/blobtree/scene.h"
+#include "blot/npr/silhouette.h"
+#include "blot/npr/strokes.h"
+
+namespace blot::npr {
+
+struct InkOptions {
+  int width = 800, height = 600;
+  double strokeWidth = 1.5;   // pixels
+  int meshResolution = 192;   // the mesh that seed and visibility rays are cast against
+  SilhouetteOptions silhouettes;
+  // Hidden-line removal by ray casting: a curve point is visible when nothing lies between
+  // the eye and the point moved this many pixels towards the eye (silhouette points graze
+  // the surface, and the mesh differs from the field by a fraction of a cell).
+  double visibilityBiasPx = 2.0;
+};
+
+struct InkStats {
+  SilhouetteStats silhouettes;
+  std::size_t strokes = 0, hiddenPoints = 0, visiblePoints = 0;
+  double meshSeconds = 0, silhouetteSeconds = 0, visibilitySeconds = 0, totalSeconds = 0;
+};
+
+struct InkDrawing {
+  int width = 0, height = 0;
+  std::vector<Stroke> strokes;
+  InkStats stats;
+};
+
+// Draws the scene from its camera. Throws blot::Error.
+InkDrawing drawInk(const blobtree::Scene& scene, const InkOptions& options);
+
+// The visible runs of a surface curve seen from `view`, as image-plane strokes.
+std::vector<Stroke> visibleStrokes(const SurfaceCurve& curve, const render::Renderer& tracer,
+                                   const sketch::View& view, double biasPx, const std::string& kind,
+                                   double width, std::size_t* hidden = nullptr);
+
+}  // namespace blot::npr

@@ -1,0 +1,171 @@
+// Silhouettes and the first pen-and-ink pipeline (npr/silhouette.h, npr/ink.h, npr/strokes.h):
+// the traced outline of an orthographic sphere against the exact circle, hidden-line removal
+// by ray casting, plotting order, SVG and PNG output, determinism.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "blot/blobtree/node.h"
+#include "blot/blobtree/scene.h"
+#include "blot/npr/ink.h"
+#include "blot/npr/silhouette.h"
+#include "blot/npr/strokes.h"
+
+using namespace blot;
+using namespace blot::npr;
+using blobtree::Kernel;
+using blobtree::Node;
+using blobtree::NodeType;
+
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+blobtree::Scene spheres(std::vector<std::pair<Vec3, double>> centresAndR, bool ortho = true) {
+  blobtree::Scene s;
+  blobtree::Node u = blobtree::makeNode(NodeType::Union);
+  u.id = 100;
+  for (std::size_t i = 0; i < centresAndR.size(); ++i) {
+    Node p = blobtree::makeNode(NodeType::Point);
+    p.id = i + 1;
+    p.center = centresAndR[i].first;
+    p.radius = centresAndR[i].second;
+    s.tree.put(p);
+    u.children.push_back(p.id);
+  }
+  s.tree.put(u);
+  s.tree.setRoot(100);
+  s.tree.relink();
+  if (ortho) {
+    s.camera.projection = blobtree::Camera::Projection::Orthographic;
+    s.camera.height = 4;  // 800 px high: 200 px per unit
+  }
+  return s;
+}
+
+InkOptions options() {
+  InkOptions o;
+  o.width = 800, o.height = 800;
+  return o;
+}
+
+}  // namespace
+
+TEST(Silhouette, OrthographicSphereOutlineIsTheExactCircle) {
+  // A point primitive of radius 2 at the origin: a sphere of radius 0.9084, seen from +z.
+  const double r = blobtree::kernelIsoRadius(Kernel::Wyvill) * 2;
+  blobtree::Scene s = spheres({{{0, 0, 0}, 2.0}});
+  InkDrawing d = drawInk(s, options());
+  ASSERT_EQ(d.strokes.size(), 1u) << "one closed outline";
+  EXPECT_TRUE(d.strokes[0].closed);
+  const Vec2 c{400, 400};
+  const double rpx = r * 200;
+  std::vector<int> bins(360, 0);
+  double worst = 0;
+  const auto& pts = d.strokes[0].points;
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    const Vec2 q = pts[i] - c;
+    worst = std::max(worst, std::abs(blobtree::length(q) - rpx));
+    double a = std::atan2(q.y, q.x);
+    bins[std::size_t(int(std::floor((a + kPi) / (2 * kPi) * 360)) % 360)]++;
+    // No gaps: consecutive points (and the closing segment) are close.
+    const Vec2 next = pts[(i + 1) % pts.size()];
+    ASSERT_LT(blobtree::length(next - pts[i]), 3.0) << "gap after point " << i;
+  }
+  EXPECT_LT(worst, 0.5) << "pixels off the analytic circle";
+  for (int b = 0; b < 360; ++b) EXPECT_GT(bins[std::size_t(b)], 0) << "degree " << b << " not covered";
+}
+
+TEST(Silhouette, PerspectiveSphereOutlineIsTheTangentCone) {
+  // In perspective the outline is where rays from the eye graze the sphere: angular radius
+  // asin(r / d) about the view axis.
+  const double r = blobtree::kernelIsoRadius(Kernel::Wyvill) * 2;
+  blobtree::Scene s = spheres({{{0, 0, 0}, 2.0}}, false);
+  InkDrawing d = drawInk(s, options());
+  ASSERT_FALSE(d.strokes.empty());
+  sketch::View v;
+  v.width = v.height = 800;
+  v.camera = s.camera;
+  sketch::ViewRays rays(v);
+  const double theta = std::asin(r / 6);
+  for (const Stroke& st : d.strokes)
+    for (const Vec2& p : st.points) {
+      sketch::Ray ray = rays.ray(p.x, p.y);
+      double ang = std::acos(std::clamp(blobtree::dot(ray.dir, rays.forward()), -1.0, 1.0));
+      ASSERT_NEAR(ang, theta, 0.6 * rays.pixelSize({0, 0, 0}) / 6) << p.x << "," << p.y;
+    }
+}
+
+TEST(Silhouette, HiddenPartsAreRemovedByRayCasting) {
+  // A small sphere in front of a big one: the big sphere's outline is whole (it is wider),
+  // the small one's outline is whole (it is in front); the big sphere's far-side curves are
+  // hidden. Then the small sphere behind: its outline, inside the big disc, is hidden.
+  const double rb = blobtree::kernelIsoRadius(Kernel::Wyvill) * 2, rs = blobtree::kernelIsoRadius(Kernel::Wyvill) * 0.6;
+  InkDrawing front = drawInk(spheres({{{0, 0, 0}, 2.0}, {{0.2, 0.1, 1.6}, 0.6}}), options());
+  InkDrawing behind = drawInk(spheres({{{0, 0, 0}, 2.0}, {{0.2, 0.1, -1.6}, 0.6}}), options());
+  auto countNear = [](const InkDrawing& d, Vec2 c, double rpx) {
+    int n = 0;
+    for (const Stroke& s : d.strokes)
+      for (const Vec2& p : s.points) n += std::abs(blobtree::length(p - c) - rpx) < 1.5;
+    return n;
+  };
+  const Vec2 small{400 + 0.2 * 200, 400 - 0.1 * 200};
+  EXPECT_GT(countNear(front, small, rs * 200), 100) << "the small sphere in front is drawn";
+  EXPECT_EQ(countNear(behind, small, rs * 200), 0) << "the small sphere behind is hidden";
+  EXPECT_GT(countNear(behind, {400, 400}, rb * 200), 500) << "the big outline is drawn";
+  // A small sphere behind the big one's edge: the part of its outline inside the big disc
+  // is traced (it is seeded from the part outside) and removed.
+  InkDrawing edge = drawInk(spheres({{{0, 0, 0}, 2.0}, {{0.95, 0, -1.2}, 0.6}}), options());
+  EXPECT_GT(edge.stats.hiddenPoints, 20u);
+  const Vec2 ec{400 + 0.95 * 200, 400};
+  int drawn = 0;
+  for (const Stroke& st : edge.strokes)
+    for (const Vec2& p : st.points)
+      if (std::abs(blobtree::length(p - ec) - rs * 200) < 1.5) {
+        ++drawn;
+        EXPECT_GT(blobtree::length(p - Vec2{400, 400}), rb * 200 - 2) << "a hidden point was drawn";
+      }
+  EXPECT_GT(drawn, 30);
+}
+
+TEST(Silhouette, DrawingsAreDeterministicAndPlotterOrdered) {
+  blobtree::Scene s = blobtree::loadScene(std::string(BLOT_SOURCE_DIR) + "/scenes/union.json");
+  InkOptions o = options();
+  o.width = 400, o.height = 300;
+  InkDrawing a = drawInk(s, o), b = drawInk(s, o);
+  EXPECT_EQ(toSvg(a.strokes, a.width, a.height), toSvg(b.strokes, b.width, b.height));
+  ASSERT_GT(a.strokes.size(), 0u);
+  // Greedy ordering never travels further than the original order.
+  std::vector<Stroke> shuffled = a.strokes;
+  std::reverse(shuffled.begin(), shuffled.end());
+  const double before = penUpTravel(shuffled);
+  orderForPlotting(shuffled);
+  EXPECT_LE(penUpTravel(shuffled), before + 1e-9);
+}
+
+TEST(Strokes, SvgAndPngOutput) {
+  std::vector<Stroke> strokes{{{{10, 10}, {90, 10}, {90, 50}}, "silhouette", 2.0, false},
+                              {{{20, 20}, {40, 20}, {40, 40}}, "crease", 1.0, true}};
+  std::string svg = toSvg(strokes, 100, 60);
+  EXPECT_NE(svg.find("viewBox=\"0 0 100 60\""), std::string::npos);
+  EXPECT_NE(svg.find("<polyline class=\"silhouette\" stroke-width=\"2\" points=\"10,10 90,10 90,50\"/>"), std::string::npos);
+  EXPECT_NE(svg.find("<polygon class=\"crease\""), std::string::npos);
+  render::Image img = rasterize(strokes, 100, 60);
+  EXPECT_LT(img.at(50, 10).x, 0.05) << "on the line: ink";
+  EXPECT_GT(img.at(50, 30).x, 0.99) << "off the lines: paper";
+  EXPECT_LT(img.at(30, 30).x, 0.99) << "the closing side of the closed stroke is drawn";
+  EXPECT_GT(img.at(30, 25).x, 0.99);
+}
+
+TEST(Ink, BadOptionsAndEmptyScenes) {
+  blobtree::Scene s = spheres({{{0, 0, 0}, 1.0}});
+  InkOptions o = options();
+  o.width = 4;
+  EXPECT_THROW(drawInk(s, o), Error);
+  o = options();
+  o.strokeWidth = 0;
+  EXPECT_THROW(drawInk(s, o), Error);
+  blobtree::Scene empty;
+  EXPECT_TRUE(drawInk(empty, options()).strokes.empty());
+}
