@@ -30,7 +30,8 @@ run: build
 	./$(BUILD)/app/blot render scenes/gremlin.json -o out/gremlin.png --resolution 256
 	./$(BUILD)/app/blot render out/dog.json -o out/dog.png --width 480 --height 300
 	./$(BUILD)/app/blot render scenes/jug.json -o out/jug.png --exact --width 320 --height 240
-	@echo "run: meshes, a VDB level set, a sketched scene and renders written to out/ (gremlin.glb, jug.ply, jug.vdb, dog.json, dog.glb, gremlin.png, dog.png, jug.png)"
+	./$(BUILD)/app/blot ink scenes/jug.json -o out/jug.svg
+	@echo "run: meshes, a VDB level set, a sketched scene and renders and a pen-and-ink drawing written to out/ (gremlin.glb, jug.ply, jug.vdb, dog.json, dog.glb, gremlin.png, dog.png, jug.png, jug.svg)"
 
 test: deps
 	$(MAKE) test-release

@@ -339,5 +339,17 @@ check "render: no output option" nz '.' -- "$blot" render "$sphere"
 check "render: --width that is not a number" nz '.' -- "$blot" render "$sphere" -o "$tmp/w.png" --width wide
 [ ! -e "$tmp/w.png" ] && echo "ok   render: a refused --width writes nothing" || fail "render --width wide wrote its output"
 
+# ---- blot ink --------------------------------------------------------------------------
+check "ink: an SVG of the sphere's silhouette" 0 '^.*/ink\.svg: 1 strokes' -- "$blot" ink "$sphere" -o "$tmp/ink.svg" --width 200 --height 150
+grep -q '<polygon class="silhouette"' "$tmp/ink.svg" && grep -q 'viewBox="0 0 200 150"' "$tmp/ink.svg" \
+  && echo "ok   ink: the SVG has a closed silhouette stroke and the page's viewBox" || fail "ink SVG content"
+check "ink: a PNG" 0 '/ink\.png: ' -- "$blot" ink "$sphere" -o "$tmp/ink.png" --width 200 --height 150
+[ "$(head -c 8 "$tmp/ink.png" | od -An -tx1 | tr -d ' \n')" = "89504e470d0a1a0a" ] && echo "ok   ink: PNG signature" || fail "ink PNG signature"
+check "ink: --timings" 0 '^timings: mesh .* ms, silhouettes .* ms, visibility .* ms' -- "$blot" ink "$sphere" -o "$tmp/ink2.svg" --width 64 --height 48 --timings
+echo sentinel >"$tmp/ink_keep.svg"
+check_stderr "ink: a .pdf output is refused" '^blot: .*x\.pdf: the output of blot ink must be a \.svg or \.png file' -- "$blot" ink "$sphere" -o "$tmp/x.pdf"
+check_stderr "ink: a tiny drawing is refused" '^blot: drawing size 4x48 is out of range' -- "$blot" ink "$sphere" -o "$tmp/ink_keep.svg" --width 4 --height 48
+[ "$(cat "$tmp/ink_keep.svg")" = sentinel ] && echo "ok   ink: a failed drawing leaves the output untouched" || fail "ink overwrote its output on failure"
+
 echo "$fails failure(s)"
 exit $fails
