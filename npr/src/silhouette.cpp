@@ -152,14 +152,16 @@ std::vector<SurfaceCurve> traceSilhouettes(const Field& field, const render::Ren
     auto follow = [&](Vec3 x, Vec3 dir, std::vector<Vec3>& out) -> bool {
       double s = s0;
       Vec3 prevT = dir;
+      Constraint c = evaluate(field, rays, x);  // at x; reused from the accepted step
       for (int n = 0; n < o.maxSteps; ++n) {
-        Constraint c = evaluate(field, rays, x);
         Vec3 t = tangent(c);
         if (t == Vec3{0, 0, 0}) return false;  // singular point
         if (blobtree::dot(t, prevT) < 0) t = -t;
         Vec3 y = x + t * s;
         bool ok = projectToSilhouette(field, rays, y, tol);
-        Vec3 tNew = ok ? tangent(evaluate(field, rays, y)) : Vec3{0, 0, 0};
+        Constraint cy;
+        if (ok) cy = evaluate(field, rays, y);
+        Vec3 tNew = ok ? tangent(cy) : Vec3{0, 0, 0};
         if (ok && blobtree::dot(tNew, t) < 0) tNew = -tNew;
         // Halve the step where the corrector fails or the tangent turns too much.
         if (!ok || blobtree::dot(tNew, t) < maxTurn || blobtree::length(y - x) > 2 * s) {
@@ -167,7 +169,7 @@ std::vector<SurfaceCurve> traceSilhouettes(const Field& field, const render::Ren
           s *= 0.5;
           continue;
         }
-        x = y, prevT = tNew;
+        x = y, prevT = tNew, c = cy;
         out.push_back(x);
         s = std::min(s0, s * 1.5);
         // Closed: back at the seed after going some way round.

@@ -29,7 +29,8 @@ class Field {
   double value(const Vec3& p) const { return ref_.value(p); }
   // Value and gradient (the gradient points into the solid: the field grows inwards).
   double valueAndGradient(const Vec3& p, Vec3& g) const;
-  // Symmetrised central differences of the gradient with step h.
+  // Symmetrised central differences of the gradient with step h (gradients from the compiled
+  // program, in float; h of about 1e-4 x size() suits them).
   Mat3 hessian(const Vec3& p, double h) const;
   // Batch values (float precision) at many points.
   void values(std::span<const Vec3> p, std::span<double> out) const;
