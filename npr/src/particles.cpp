@@ -232,11 +232,14 @@ std::vector<Particle> sampleSurface(const Field& field, const ParticleOptions& o
   }
   std::uint64_t nextId = count;
   st.initial = s.size();
+  st.seedSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - clock0).count();
 
   // 3. Relaxation.
   const int fateFrom = 4, fateTo = int(0.8 * options.iterations);
   std::vector<double> F, D, S, speed;
   std::vector<Vec3> grad, u;
+  std::vector<float> fx, fy, fz, fv, gx, gy, gz;
+  tbb::enumerable_thread_specific<blobtree::Workspace> workspaces;
   std::vector<std::pair<std::uint64_t, std::uint64_t>> order;  // (cell key, id) -> sorted
   std::vector<std::uint32_t> index;
   std::vector<std::uint64_t> cellKey;
@@ -272,7 +275,17 @@ std::vector<Particle> sampleSurface(const Field& field, const ParticleOptions& o
     cellStart.push_back(std::uint32_t(n));
 
     F.resize(n), D.resize(n), S.resize(n), speed.resize(n), grad.resize(n), u.resize(n);
-    tbb::parallel_for(std::size_t(0), n, [&](std::size_t i) { F[i] = field.valueAndGradient(s.x[i], grad[i]) - Field::kIso; });
+    // Values and gradients from the compiled program (float) in fixed chunks of the sorted
+    // order: spatially coherent batches, and the same batches whatever the thread count.
+    fx.resize(n), fy.resize(n), fz.resize(n), fv.resize(n), gx.resize(n), gy.resize(n), gz.resize(n);
+    for (std::size_t i = 0; i < n; ++i) fx[i] = float(s.x[i].x), fy[i] = float(s.x[i].y), fz[i] = float(s.x[i].z);
+    const std::size_t chunks = (n + blobtree::kBatchSize - 1) / blobtree::kBatchSize;
+    tbb::parallel_for(std::size_t(0), chunks, [&](std::size_t k) {
+      const std::size_t b = k * blobtree::kBatchSize, m = std::min(blobtree::kBatchSize, n - b);
+      field.program().evaluate({fx.data() + b, fy.data() + b, fz.data() + b, m},
+                               {fv.data() + b, gx.data() + b, gy.data() + b, gz.data() + b}, workspaces.local());
+    });
+    for (std::size_t i = 0; i < n; ++i) F[i] = double(fv[i]) - Field::kIso, grad[i] = {gx[i], gy[i], gz[i]};
 
     // Repulsion and energies, gathered per particle over the 27 neighbouring cells.
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, cellKey.size(), 16), [&](const tbb::blocked_range<std::size_t>& r) {

@@ -16,7 +16,8 @@
 //       lies inside the 3 sigma cut), and N = 2 A / (sqrt(3) d^2).
 //     With sigmaHat = 0 it is chosen from the target and the area; with sigmaHat > 0 the
 //     count follows from it (clamped to 1 .. 100000) and `target` only has to be in range.
-//  3. Steps (explicit Euler, dt = 1/phi with each move clamped to 0.5 sigma_i):
+//  3. Steps (explicit Euler, dt = 1/phi with each move clamped to 0.5 sigma_i; values and
+//     gradients from the compiled program in float, in fixed batches of the grid order):
 //     - attraction: v = u - ((grad F . u + phi F) / |grad F|^2) grad F, F = f - 0.5, phi = 15
 //       (no constraint where |grad F| < 1e-2 / size);
 //     - repulsion: E^i_j = alpha exp(-r^2 / 2 sigma_i^2) (1 - r^2 / 9 sigma_i^2) for r < 3 sigma_i,
@@ -67,7 +68,8 @@ struct ParticleOptions {
 struct ParticleStats {
   std::size_t initial = 0, fissions = 0, deaths = 0;
   int iterations = 0;
-  double seconds = 0;
+  double seconds = 0;      // wall time of the whole call
+  double seedSeconds = 0;  // of which the initial lines and particles
   double area = 0;      // surface area estimated from the initial lines (Crofton)
   double sigmaHat = 0;  // the desired repulsion radius used
   std::size_t lines = 0, hits = 0;  // initial lines cast and their surface crossings
