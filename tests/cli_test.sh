@@ -346,6 +346,8 @@ grep -q '<polygon class="silhouette"' "$tmp/ink.svg" && grep -q 'viewBox="0 0 20
 check "ink: a PNG" 0 '/ink\.png: ' -- "$blot" ink "$sphere" -o "$tmp/ink.png" --width 200 --height 150
 [ "$(head -c 8 "$tmp/ink.png" | od -An -tx1 | tr -d ' \n')" = "89504e470d0a1a0a" ] && echo "ok   ink: PNG signature" || fail "ink PNG signature"
 check "ink: --timings" 0 '^timings: mesh .* ms, silhouettes .* ms, visibility .* ms' -- "$blot" ink "$sphere" -o "$tmp/ink2.svg" --width 64 --height 48 --timings
+check_stderr "ink: --particles out of range" '^blot: --particles must be 0 or between 100 and 100000' -- "$blot" ink "$sphere" -o "$tmp/p.svg" --particles 50
+check "ink: without particles" 0 '/ink3\.svg: 1 strokes' -- "$blot" ink "$sphere" -o "$tmp/ink3.svg" --width 64 --height 48 --particles 0
 echo sentinel >"$tmp/ink_keep.svg"
 check_stderr "ink: a .pdf output is refused" '^blot: .*x\.pdf: the output of blot ink must be a \.svg or \.png file' -- "$blot" ink "$sphere" -o "$tmp/x.pdf"
 check_stderr "ink: a tiny drawing is refused" '^blot: drawing size 4x48 is out of range' -- "$blot" ink "$sphere" -o "$tmp/ink_keep.svg" --width 4 --height 48

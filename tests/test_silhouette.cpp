@@ -144,6 +144,21 @@ TEST(Silhouette, DrawingsAreDeterministicAndPlotterOrdered) {
   EXPECT_LE(penUpTravel(shuffled), before + 1e-9);
 }
 
+TEST(Silhouette, ParticlesNearTheContourSeedTraces) {
+  // With particles and without, the sphere's outline is the same single closed stroke; with
+  // them, some particles are edge-on and are offered as seeds.
+  blobtree::Scene s = spheres({{{0, 0, 0}, 2.0}});
+  InkOptions with = options(), without = options();
+  without.particles = 0;
+  InkDrawing a = drawInk(s, with), b = drawInk(s, without);
+  EXPECT_GT(a.stats.particleCount, 1500u);
+  EXPECT_GT(a.stats.particleSeeds, 20u);
+  EXPECT_EQ(b.stats.particleSeeds, 0u);
+  ASSERT_EQ(a.strokes.size(), 1u);
+  ASSERT_EQ(b.strokes.size(), 1u);
+  EXPECT_TRUE(a.strokes[0].closed && b.strokes[0].closed);
+}
+
 TEST(Strokes, SvgAndPngOutput) {
   std::vector<Stroke> strokes{{{{10, 10}, {90, 10}, {90, 50}}, "silhouette", 2.0, false},
                               {{{20, 20}, {40, 20}, {40, 40}}, "crease", 1.0, true}};

@@ -20,6 +20,8 @@ struct InkArgs {
   std::string scene, out;
   int width = 800, height = 600;
   double strokeWidth = 1.5;
+  std::size_t particles = 2000;
+  std::uint64_t seed = 1;
   bool timings = false, quiet = false;
 };
 
@@ -34,6 +36,11 @@ int cmdInk(const InkArgs& a) {
   npr::InkOptions o;
   o.width = a.width, o.height = a.height;
   o.strokeWidth = a.strokeWidth;
+  if (a.particles != 0 && (a.particles < npr::kMinParticles || a.particles > npr::kMaxParticles))
+    throw Error("--particles must be 0 or between " + std::to_string(npr::kMinParticles) + " and " +
+                std::to_string(npr::kMaxParticles) + " (got " + std::to_string(a.particles) + ")");
+  o.particles = a.particles;
+  o.seed = a.seed;
   npr::InkDrawing d = npr::drawInk(scene, o);
   if (svg) blobtree::writeFileAtomic(a.out, npr::toSvg(d.strokes, d.width, d.height));
   else render::writePng(npr::rasterize(d.strokes, d.width, d.height), a.out);
@@ -42,9 +49,10 @@ int cmdInk(const InkArgs& a) {
     std::printf("%s: %zu strokes (%zu silhouette traces from %zu seeds), %.3f s\n", a.out.c_str(), s.strokes,
                 s.silhouettes.traces, s.silhouettes.seeds, s.totalSeconds);
   if (a.timings)
-    std::printf("timings: mesh %.1f ms, silhouettes %.1f ms, visibility %.1f ms; %zu visible and %zu hidden points\n",
-                1e3 * s.meshSeconds, 1e3 * s.silhouetteSeconds, 1e3 * s.visibilitySeconds, s.visiblePoints,
-                s.hiddenPoints);
+    std::printf("timings: mesh %.1f ms, particles %.1f ms, silhouettes %.1f ms, visibility %.1f ms; %zu particles "
+                "(%zu silhouette seeds), %zu visible and %zu hidden points\n",
+                1e3 * s.meshSeconds, 1e3 * s.particleSeconds, 1e3 * s.silhouetteSeconds, 1e3 * s.visibilitySeconds,
+                s.particleCount, s.particleSeeds, s.visiblePoints, s.hiddenPoints);
   return 0;
 }
 
@@ -58,6 +66,8 @@ void addInkCommand(CLI::App& app, Action& action) {
   cmd->add_option("--width", a->width, "drawing width in pixels (default 800)");
   cmd->add_option("--height", a->height, "drawing height in pixels (default 600)");
   cmd->add_option("--stroke-width", a->strokeWidth, "pen width in pixels (default 1.5)");
+  cmd->add_option("--particles", a->particles, "surface particles that seed the strokes, 0 or 100..100000 (default 2000)");
+  cmd->add_option("--seed", a->seed, "random seed of the particles (default 1)");
   cmd->add_flag("--timings", a->timings, "print the time of each stage");
   cmd->add_flag("-q,--quiet", a->quiet, "print nothing on success");
   cmd->callback([a, &action] { action = [a] { return cmdInk(*a); }; });

@@ -80,12 +80,30 @@ InkDrawing drawInk(const blobtree::Scene& scene, const InkOptions& o) {
   ro.meshResolution = o.meshResolution;
   render::Renderer tracer(scene.tree, ro);
   d.stats.meshSeconds = since(t);
-  // 2. Silhouettes on the exact field.
-  t = std::chrono::steady_clock::now();
+  // 2. Particles on the surface; those nearly edge-on to the view seed silhouettes.
   Field field(scene.tree);
-  std::vector<SurfaceCurve> curves = traceSilhouettes(field, tracer, view, o.silhouettes, &d.stats.silhouettes);
+  std::vector<Vec3> seeds;
+  if (o.particles > 0) {
+    t = std::chrono::steady_clock::now();
+    ParticleOptions po;
+    po.target = o.particles;
+    po.seed = o.seed;
+    const sketch::ViewRays rays(view);
+    const bool ortho = view.camera.projection == blobtree::Camera::Projection::Orthographic;
+    const std::vector<Particle> particles = sampleSurface(field, po, &d.stats.particles);
+    d.stats.particleCount = particles.size();
+    for (const Particle& p : particles) {
+      const Vec3 v = ortho ? rays.forward() : blobtree::normalize(p.position - rays.eye());
+      if (std::abs(blobtree::dot(p.normal, v)) < 0.1) seeds.push_back(p.position);
+    }
+    d.stats.particleSeeds = seeds.size();
+    d.stats.particleSeconds = since(t);
+  }
+  // 3. Silhouettes on the exact field.
+  t = std::chrono::steady_clock::now();
+  std::vector<SurfaceCurve> curves = traceSilhouettes(field, tracer, view, o.silhouettes, &d.stats.silhouettes, seeds);
   d.stats.silhouetteSeconds = since(t);
-  // 3. Hidden-line removal by ray casting, projection to the image.
+  // 4. Hidden-line removal by ray casting, projection to the image.
   t = std::chrono::steady_clock::now();
   for (const SurfaceCurve& c : curves) {
     std::vector<Stroke> s = visibleStrokes(c, tracer, view, o.visibilityBiasPx, "silhouette", o.strokeWidth,

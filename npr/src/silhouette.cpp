@@ -95,7 +95,7 @@ bool projectToSilhouette(const Field& field, const ViewRays& rays, Vec3& p, doub
 
 std::vector<SurfaceCurve> traceSilhouettes(const Field& field, const render::Renderer& tracer,
                                            const sketch::View& view, const SilhouetteOptions& o,
-                                           SilhouetteStats* stats) {
+                                           SilhouetteStats* stats, const std::vector<Vec3>& extraSeeds) {
   std::vector<SurfaceCurve> curves;
   SilhouetteStats st;
   if (field.bounds().isEmpty()) return curves;
@@ -119,7 +119,7 @@ std::vector<SurfaceCurve> traceSilhouettes(const Field& field, const render::Ren
   // 2. Seeds between neighbours: hit next to miss (the outline), a jump in depth (an outline
   //    in front of another surface: the seed is the nearer point), or a sign change of n . v
   //    (a contour folding over the visible surface).
-  std::vector<Vec3> seeds;
+  std::vector<Vec3> seeds = extraSeeds;
   auto consider = [&](const Sample& a, const Sample& b) {
     if (!a.hit && !b.hit) return;
     if (a.hit != b.hit) {

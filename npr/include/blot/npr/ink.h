@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "blot/blobtree/scene.h"
+#include "blot/npr/particles.h"
 #include "blot/npr/silhouette.h"
 #include "blot/npr/strokes.h"
 
@@ -17,6 +18,10 @@ struct InkOptions {
   double strokeWidth = 1.5;   // pixels
   int meshResolution = 192;   // the mesh that seed and visibility rays are cast against
   SilhouetteOptions silhouettes;
+  // Surface particles (Witkin-Heckbert): those whose normal is within ~6 degrees of
+  // perpendicular to the view seed silhouette traces. 0 disables them.
+  std::size_t particles = 2000;
+  std::uint64_t seed = 1;
   // Hidden-line removal by ray casting: a curve point is visible when nothing lies between
   // the eye and the point moved this many pixels towards the eye (silhouette points graze
   // the surface, and the mesh differs from the field by a fraction of a cell).
@@ -25,8 +30,10 @@ struct InkOptions {
 
 struct InkStats {
   SilhouetteStats silhouettes;
+  ParticleStats particles;
+  std::size_t particleCount = 0, particleSeeds = 0;
   std::size_t strokes = 0, hiddenPoints = 0, visiblePoints = 0;
-  double meshSeconds = 0, silhouetteSeconds = 0, visibilitySeconds = 0, totalSeconds = 0;
+  double meshSeconds = 0, particleSeconds = 0, silhouetteSeconds = 0, visibilitySeconds = 0, totalSeconds = 0;
 };
 
 struct InkDrawing {

@@ -8,7 +8,8 @@
 // tangent turns by more than ~15 degrees. A trace stops when it closes its loop, leaves the
 // field's box, meets a singular point or reaches the step limit.
 //
-// Seeds come from the image: rays through a coarse pixel grid find surface points; where a
+// Seeds come from surface particles whose normal is nearly perpendicular to the view (the
+// seed paper's method), and from the image: rays through a coarse pixel grid find surface points; where a
 // ray hits and its neighbour misses, or where n . v changes sign between neighbouring hits,
 // a seed is projected onto F = G = 0. Seeds near an existing trace are skipped, so each
 // curve is traced once.
@@ -42,9 +43,12 @@ struct SilhouetteStats {
 
 // Traces the silhouettes of the field seen in `view`. `tracer` casts the seed rays (any
 // Renderer: mesh or exact). Deterministic.
+// `extraSeeds` (surface points, e.g. particles near the contour) are tried before the seeds
+// the rays find.
 std::vector<SurfaceCurve> traceSilhouettes(const Field& field, const render::Renderer& tracer,
                                            const sketch::View& view, const SilhouetteOptions& options = {},
-                                           SilhouetteStats* stats = nullptr);
+                                           SilhouetteStats* stats = nullptr,
+                                           const std::vector<Vec3>& extraSeeds = {});
 
 // Moves p onto F = G = 0 (the silhouette seen from `rays`' camera). False if it fails.
 bool projectToSilhouette(const Field& field, const sketch::ViewRays& rays, Vec3& p, double tol, int maxSteps = 40);
