@@ -159,6 +159,51 @@ TEST(Silhouette, ParticlesNearTheContourSeedTraces) {
   EXPECT_TRUE(a.strokes[0].closed && b.strokes[0].closed);
 }
 
+namespace {
+
+// Two equal point primitives at (+-a, 0, 0) under `op`, seen orthographically from +z.
+blobtree::Scene pair(NodeType op, double a, double R) {
+  blobtree::Scene s = spheres({{{-a, 0, 0}, R}, {{a, 0, 0}, R}});
+  s.tree.mutableNode(100).type = op;
+  s.tree.checkInvariants();
+  return s;
+}
+
+std::vector<Vec2> pointsOfKind(const InkDrawing& d, const std::string& kind) {
+  std::vector<Vec2> out;
+  for (const Stroke& st : d.strokes)
+    if (st.kind == kind) out.insert(out.end(), st.points.begin(), st.points.end());
+  return out;
+}
+
+}  // namespace
+
+TEST(Creases, UnionOfTwoSpheresHasACreaseAlongTheJunctionCircle) {
+  // Spheres of radius r = 0.4542 R about (+-0.4, 0, 0) meet in the circle x = 0 of radius
+  // sqrt(r^2 - 0.16); seen from +z its visible front half is the segment x = 400 px,
+  // |y - 400| <= 200 rho.
+  const double R = 2, r = blobtree::kernelIsoRadius(Kernel::Wyvill) * R, rho = std::sqrt(r * r - 0.16);
+  InkDrawing d = drawInk(pair(NodeType::Union, 0.4, R), options());
+  std::vector<Vec2> crease = pointsOfKind(d, "crease");
+  ASSERT_GT(crease.size(), 20u);
+  double lo = 1e9, hi = -1e9;
+  for (const Vec2& p : crease) {
+    EXPECT_NEAR(p.x, 400, 1.0);
+    lo = std::min(lo, p.y), hi = std::max(hi, p.y);
+  }
+  EXPECT_GT(hi - lo, 0.9 * 2 * 200 * rho) << "the crease covers the junction";
+}
+
+TEST(Creases, IntersectionAndDifferenceHaveCreasesABlendHasNone) {
+  InkDrawing lens = drawInk(pair(NodeType::Intersection, 0.4, 2), options());
+  EXPECT_GT(pointsOfKind(lens, "crease").size(), 20u) << "the lens's rim";
+  InkDrawing bite = drawInk(pair(NodeType::Difference, 0.4, 2), options());
+  EXPECT_GT(pointsOfKind(bite, "crease").size(), 20u) << "the rim of the bite";
+  InkDrawing smooth = drawInk(pair(NodeType::Blend, 0.4, 2), options());
+  EXPECT_EQ(pointsOfKind(smooth, "crease").size(), 0u) << "a smooth blend has no crease";
+  EXPECT_GT(pointsOfKind(smooth, "silhouette").size(), 100u);
+}
+
 TEST(Strokes, SvgAndPngOutput) {
   std::vector<Stroke> strokes{{{{10, 10}, {90, 10}, {90, 50}}, "silhouette", 2.0, false},
                               {{{20, 20}, {40, 20}, {40, 40}}, "crease", 1.0, true}};

@@ -49,10 +49,11 @@ int cmdInk(const InkArgs& a) {
     std::printf("%s: %zu strokes (%zu silhouette traces from %zu seeds), %.3f s\n", a.out.c_str(), s.strokes,
                 s.silhouettes.traces, s.silhouettes.seeds, s.totalSeconds);
   if (a.timings)
-    std::printf("timings: mesh %.1f ms, particles %.1f ms, silhouettes %.1f ms, visibility %.1f ms; %zu particles "
-                "(%zu silhouette seeds), %zu visible and %zu hidden points\n",
-                1e3 * s.meshSeconds, 1e3 * s.particleSeconds, 1e3 * s.silhouetteSeconds, 1e3 * s.visibilitySeconds,
-                s.particleCount, s.particleSeeds, s.visiblePoints, s.hiddenPoints);
+    std::printf("timings: mesh %.1f ms, particles %.1f ms, silhouettes %.1f ms, creases %.1f ms, visibility %.1f ms; "
+                "%zu particles (%zu silhouette seeds), %zu crease traces, %zu visible and %zu hidden points\n",
+                1e3 * s.meshSeconds, 1e3 * s.particleSeconds, 1e3 * s.silhouetteSeconds, 1e3 * s.creaseSeconds,
+                1e3 * s.visibilitySeconds, s.particleCount, s.particleSeeds, s.creases.traces, s.visiblePoints,
+                s.hiddenPoints);
   return 0;
 }
 

@@ -83,6 +83,7 @@ InkDrawing drawInk(const blobtree::Scene& scene, const InkOptions& o) {
   // 2. Particles on the surface; those nearly edge-on to the view seed silhouettes.
   Field field(scene.tree);
   std::vector<Vec3> seeds;
+  std::vector<Particle> particles;
   if (o.particles > 0) {
     t = std::chrono::steady_clock::now();
     ParticleOptions po;
@@ -90,7 +91,7 @@ InkDrawing drawInk(const blobtree::Scene& scene, const InkOptions& o) {
     po.seed = o.seed;
     const sketch::ViewRays rays(view);
     const bool ortho = view.camera.projection == blobtree::Camera::Projection::Orthographic;
-    const std::vector<Particle> particles = sampleSurface(field, po, &d.stats.particles);
+    particles = sampleSurface(field, po, &d.stats.particles);
     d.stats.particleCount = particles.size();
     for (const Particle& p : particles) {
       const Vec3 v = ortho ? rays.forward() : blobtree::normalize(p.position - rays.eye());
@@ -103,10 +104,22 @@ InkDrawing drawInk(const blobtree::Scene& scene, const InkOptions& o) {
   t = std::chrono::steady_clock::now();
   std::vector<SurfaceCurve> curves = traceSilhouettes(field, tracer, view, o.silhouettes, &d.stats.silhouettes, seeds);
   d.stats.silhouetteSeconds = since(t);
-  // 4. Hidden-line removal by ray casting, projection to the image.
+  // 4. Creases near the particles.
+  std::vector<SurfaceCurve> creases;
+  if (o.creases && !particles.empty()) {
+    t = std::chrono::steady_clock::now();
+    creases = traceCreases(field, particles, view, o.creaseOptions, &d.stats.creases);
+    d.stats.creaseSeconds = since(t);
+  }
+  // 5. Hidden-line removal by ray casting, projection to the image.
   t = std::chrono::steady_clock::now();
   for (const SurfaceCurve& c : curves) {
     std::vector<Stroke> s = visibleStrokes(c, tracer, view, o.visibilityBiasPx, "silhouette", o.strokeWidth,
+                                           &d.stats.hiddenPoints);
+    for (Stroke& x : s) d.stats.visiblePoints += x.points.size(), d.strokes.push_back(std::move(x));
+  }
+  for (const SurfaceCurve& c : creases) {
+    std::vector<Stroke> s = visibleStrokes(c, tracer, view, o.visibilityBiasPx, "crease", o.strokeWidth,
                                            &d.stats.hiddenPoints);
     for (Stroke& x : s) d.stats.visiblePoints += x.points.size(), d.strokes.push_back(std::move(x));
   }

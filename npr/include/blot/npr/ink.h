@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "blot/blobtree/scene.h"
+#include "blot/npr/creases.h"
 #include "blot/npr/particles.h"
 #include "blot/npr/silhouette.h"
 #include "blot/npr/strokes.h"
@@ -21,6 +22,8 @@ struct InkOptions {
   // Surface particles (Witkin-Heckbert): those whose normal is within ~6 degrees of
   // perpendicular to the view seed silhouette traces. 0 disables them.
   std::size_t particles = 2000;
+  bool creases = true;  // crease strokes (found near the particles; needs particles)
+  CreaseOptions creaseOptions;
   std::uint64_t seed = 1;
   // Hidden-line removal by ray casting: a curve point is visible when nothing lies between
   // the eye and the point moved this many pixels towards the eye (silhouette points graze
@@ -31,9 +34,10 @@ struct InkOptions {
 struct InkStats {
   SilhouetteStats silhouettes;
   ParticleStats particles;
+  CreaseStats creases;
   std::size_t particleCount = 0, particleSeeds = 0;
   std::size_t strokes = 0, hiddenPoints = 0, visiblePoints = 0;
-  double meshSeconds = 0, particleSeconds = 0, silhouetteSeconds = 0, visibilitySeconds = 0, totalSeconds = 0;
+  double meshSeconds = 0, particleSeconds = 0, silhouetteSeconds = 0, creaseSeconds = 0, visibilitySeconds = 0, totalSeconds = 0;
 };
 
 struct InkDrawing {

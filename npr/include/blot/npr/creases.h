@@ -1,0 +1,37 @@
+// Creases and abrupt blends, found and traced with the field as a black box (ALGORITHMS.md
+// §4.4; seed paper §5). A crease is where the surface normal jumps: CSG unions,
+// intersections and differences make them, smooth blends do not.
+//
+//   detect   around each particle, pairs of surface points a little way off on either side
+//            (four tangent directions) whose normals differ by more than `angle`;
+//   locate   bisection between the two sides, each midpoint projected onto the surface, to
+//            the point where the normal switches from one side's to the other's;
+//   trace    step along t = n1 x n2 (the normals just either side), project onto the surface
+//            and locate the crease again across the step; stop where the normals' angle falls
+//            below the threshold (the crease ends), on closing the loop, or at the step limit.
+#pragma once
+
+#include <vector>
+
+#include "blot/npr/field.h"
+#include "blot/npr/particles.h"
+#include "blot/npr/silhouette.h"
+
+namespace blot::npr {
+
+struct CreaseOptions {
+  double angleDegrees = 30;  // normal change that marks a crease
+  double stepPx = 2.0;       // trace step in pixels on the view plane
+  int maxSteps = 5000;
+};
+
+struct CreaseStats {
+  std::size_t candidates = 0, traces = 0, points = 0;
+};
+
+// Crease curves on the surface near the given particles. `view` sets the trace step.
+std::vector<SurfaceCurve> traceCreases(const Field& field, const std::vector<Particle>& particles,
+                                       const sketch::View& view, const CreaseOptions& options = {},
+                                       CreaseStats* stats = nullptr);
+
+}  // namespace blot::npr

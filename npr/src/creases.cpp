@@ -1,0 +1,157 @@
+#include "blot/npr/creases.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <optional>
+#include <unordered_map>
+
+namespace blot::npr {
+
+namespace {
+
+// The outward unit normal at a surface point (zero where the gradient vanishes).
+Vec3 normalAt(const Field& f, const Vec3& p) {
+  Vec3 g;
+  f.valueAndGradient(p, g);
+  const double l = blobtree::length(g);
+  return l > 0 ? g * (-1 / l) : Vec3{0, 0, 0};
+}
+
+// p projected onto the surface, or nothing.
+std::optional<Vec3> onSurface(const Field& f, Vec3 p, double tol) {
+  if (!projectToSurface(f, p, tol)) return std::nullopt;
+  return p;
+}
+
+double angleBetween(const Vec3& a, const Vec3& b) {
+  return std::acos(std::clamp(blobtree::dot(a, b), -1.0, 1.0));
+}
+
+struct CreasePoint {
+  Vec3 p, n1, n2;  // the point and the normals just either side
+};
+
+// Bisects between surface points a and b (normals differing by more than minAngle) to where
+// the normal switches sides. Fails if the sides stop differing or a projection fails.
+std::optional<CreasePoint> locate(const Field& f, Vec3 a, Vec3 b, double minAngle, double tol) {
+  Vec3 na = normalAt(f, a), nb = normalAt(f, b);
+  if (angleBetween(na, nb) < minAngle) return std::nullopt;
+  for (int it = 0; it < 40 && blobtree::length(b - a) > tol; ++it) {
+    auto m = onSurface(f, (a + b) * 0.5, tol * 0.1);
+    if (!m) return std::nullopt;
+    const Vec3 nm = normalAt(f, *m);
+    (angleBetween(nm, na) < angleBetween(nm, nb) ? a : b) = *m;
+  }
+  na = normalAt(f, a), nb = normalAt(f, b);
+  if (angleBetween(na, nb) < minAngle) return std::nullopt;
+  auto c = onSurface(f, (a + b) * 0.5, tol * 0.1);
+  if (!c) return std::nullopt;
+  return CreasePoint{*c, na, nb};
+}
+
+// An orthonormal tangent basis at normal n.
+void tangents(const Vec3& n, Vec3& t1, Vec3& t2) {
+  const Vec3 h = std::abs(n.x) < 0.9 ? Vec3{1, 0, 0} : Vec3{0, 1, 0};
+  t1 = blobtree::normalize(blobtree::cross(n, h));
+  t2 = blobtree::cross(n, t1);
+}
+
+// A spatial hash of traced points.
+class PointGrid {
+ public:
+  explicit PointGrid(double cell) : cell_(cell) {}
+  void add(const Vec3& p) { cells_[key(p)].push_back(p); }
+  bool near(const Vec3& p, double r) const {
+    const int reach = int(std::ceil(r / cell_));
+    const long long ix = c(p.x), iy = c(p.y), iz = c(p.z);
+    for (long long dx = -reach; dx <= reach; ++dx)
+      for (long long dy = -reach; dy <= reach; ++dy)
+        for (long long dz = -reach; dz <= reach; ++dz) {
+          auto it = cells_.find(pack(ix + dx, iy + dy, iz + dz));
+          if (it == cells_.end()) continue;
+          for (const Vec3& q : it->second)
+            if (blobtree::length(q - p) < r) return true;
+        }
+    return false;
+  }
+
+ private:
+  long long c(double v) const { return (long long)std::floor(v / cell_); }
+  static std::uint64_t pack(long long x, long long y, long long z) {
+    return (std::uint64_t(x & 0x1fffff) << 42) | (std::uint64_t(y & 0x1fffff) << 21) | std::uint64_t(z & 0x1fffff);
+  }
+  std::uint64_t key(const Vec3& p) const { return pack(c(p.x), c(p.y), c(p.z)); }
+  double cell_;
+  std::unordered_map<std::uint64_t, std::vector<Vec3>> cells_;
+};
+
+}  // namespace
+
+std::vector<SurfaceCurve> traceCreases(const Field& field, const std::vector<Particle>& particles,
+                                       const sketch::View& view, const CreaseOptions& o, CreaseStats* stats) {
+  std::vector<SurfaceCurve> curves;
+  CreaseStats st;
+  if (particles.empty() || field.bounds().isEmpty()) return curves;
+  const sketch::ViewRays rays(view);
+  const double minAngle = o.angleDegrees * std::numbers::pi / 180;
+  const double tol = 1e-7 * field.size();
+  const double s0 = o.stepPx * rays.pixelSize(field.bounds().center());
+  PointGrid traced(2 * s0);
+  for (const Particle& part : particles) {
+    // 1. Detect: normals either side of the particle, in four tangent directions.
+    Vec3 t1, t2;
+    tangents(part.normal, t1, t2);
+    const double d = 1.5 * part.sigma;
+    std::optional<CreasePoint> seed;
+    for (const Vec3& dir : {t1, t2, blobtree::normalize(t1 + t2), blobtree::normalize(t1 - t2)}) {
+      auto a = onSurface(field, part.position - dir * d, tol), b = onSurface(field, part.position + dir * d, tol);
+      if (!a || !b) continue;
+      if (angleBetween(normalAt(field, *a), normalAt(field, *b)) < minAngle) continue;
+      ++st.candidates;
+      // 2. Locate it.
+      seed = locate(field, *a, *b, minAngle, tol);
+      if (seed) break;
+    }
+    if (!seed || traced.near(seed->p, 3 * s0)) continue;
+    ++st.traces;
+    // 3. Trace both ways along n1 x n2.
+    auto follow = [&](CreasePoint c, double sign, std::vector<Vec3>& out) -> bool {
+      Vec3 prevT = blobtree::normalize(blobtree::cross(c.n1, c.n2)) * sign;
+      for (int n = 0; n < o.maxSteps; ++n) {
+        Vec3 t = blobtree::normalize(blobtree::cross(c.n1, c.n2));
+        if (blobtree::dot(t, prevT) < 0) t = -t;
+        // Predict, then find the crease again across the step: the across direction lies
+        // in the mean tangent plane, perpendicular to t.
+        const Vec3 guess = c.p + t * s0;
+        const Vec3 across = blobtree::normalize(blobtree::cross(t, blobtree::normalize(c.n1 + c.n2)));
+        auto a = onSurface(field, guess - across * s0, tol), b = onSurface(field, guess + across * s0, tol);
+        if (!a || !b) return false;
+        auto next = locate(field, *a, *b, minAngle, tol);
+        if (!next || blobtree::length(next->p - c.p) > 3 * s0) return false;  // the crease ends
+        c = *next, prevT = t;
+        out.push_back(c.p);
+        if (out.size() > 4 && blobtree::length(c.p - seed->p) < 0.75 * s0) {
+          out.pop_back();
+          return true;
+        }
+        if (!field.bounds().contains(c.p)) return false;
+      }
+      return false;
+    };
+    SurfaceCurve curve;
+    std::vector<Vec3> fwd, back;
+    curve.closed = follow(*seed, 1, fwd);
+    if (!curve.closed) follow(*seed, -1, back);
+    curve.points.assign(back.rbegin(), back.rend());
+    curve.points.push_back(seed->p);
+    curve.points.insert(curve.points.end(), fwd.begin(), fwd.end());
+    for (const Vec3& p : curve.points) traced.add(p);
+    st.points += curve.points.size();
+    if (curve.points.size() >= 3) curves.push_back(std::move(curve));
+  }
+  if (stats) *stats = st;
+  return curves;
+}
+
+}  // namespace blot::npr
