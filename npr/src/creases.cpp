@@ -38,14 +38,14 @@ std::optional<CreasePoint> locate(const Field& f, Vec3 a, Vec3 b, double minAngl
   Vec3 na = normalAt(f, a), nb = normalAt(f, b);
   if (angleBetween(na, nb) < minAngle) return std::nullopt;
   for (int it = 0; it < 40 && blobtree::length(b - a) > tol; ++it) {
-    auto m = onSurface(f, (a + b) * 0.5, tol * 0.1);
+    auto m = onSurface(f, (a + b) * 0.5, tol * 0.01);
     if (!m) return std::nullopt;
     const Vec3 nm = normalAt(f, *m);
     (angleBetween(nm, na) < angleBetween(nm, nb) ? a : b) = *m;
   }
   na = normalAt(f, a), nb = normalAt(f, b);
   if (angleBetween(na, nb) < minAngle) return std::nullopt;
-  auto c = onSurface(f, (a + b) * 0.5, tol * 0.1);
+  auto c = onSurface(f, (a + b) * 0.5, tol * 0.01);
   if (!c) return std::nullopt;
   return CreasePoint{*c, na, nb};
 }
@@ -97,27 +97,50 @@ std::vector<SurfaceCurve> traceCreases(const Field& field, const std::vector<Par
   const double minAngle = o.angleDegrees * std::numbers::pi / 180;
   const double tol = 1e-7 * field.size();
   const double s0 = o.stepPx * rays.pixelSize(field.bounds().center());
+  // Crease points are located to a fiftieth of a pixel: finer is invisible and costs
+  // bisection steps.
+  const double locateTol = std::max(tol, 0.02 * rays.pixelSize(field.bounds().center()));
   PointGrid traced(2 * s0);
-  for (const Particle& part : particles) {
-    // 1. Detect: normals either side of the particle, in four tangent directions.
+  // 1. Detect, for all particles at once: surface points 1.5 sigma off either side in four
+  //    tangent directions, projected in batches (float; the located crease is refined in
+  //    double below), and their normals.
+  const std::size_t np = particles.size();
+  std::vector<Vec3> probe(np * 8);
+  for (std::size_t i = 0; i < np; ++i) {
     Vec3 t1, t2;
-    tangents(part.normal, t1, t2);
-    const double d = 1.5 * part.sigma;
+    tangents(particles[i].normal, t1, t2);
+    const Vec3 dirs[4] = {t1, t2, blobtree::normalize(t1 + t2), blobtree::normalize(t1 - t2)};
+    const double d = 1.5 * particles[i].sigma;
+    for (int k = 0; k < 4; ++k) {
+      probe[8 * i + 2 * std::size_t(k)] = particles[i].position - dirs[k] * d;
+      probe[8 * i + 2 * std::size_t(k) + 1] = particles[i].position + dirs[k] * d;
+    }
+  }
+  std::vector<char> ok;
+  std::vector<Vec3> normals;
+  projectToSurface(field, probe, ok, 1e-5 * field.size(), 8, &normals);
+  for (std::size_t i = 0; i < np; ++i) {
     std::optional<CreasePoint> seed;
-    for (const Vec3& dir : {t1, t2, blobtree::normalize(t1 + t2), blobtree::normalize(t1 - t2)}) {
-      auto a = onSurface(field, part.position - dir * d, tol), b = onSurface(field, part.position + dir * d, tol);
-      if (!a || !b) continue;
-      if (angleBetween(normalAt(field, *a), normalAt(field, *b)) < minAngle) continue;
+    for (std::size_t k = 0; k < 4 && !seed; ++k) {
+      const std::size_t a = 8 * i + 2 * k, b = a + 1;
+      if (!ok[a] || !ok[b] || angleBetween(normals[a], normals[b]) < minAngle) continue;
+      // A crease already traced within the probe's reach explains this one.
+      if (traced.near(particles[i].position, 1.5 * particles[i].sigma + 3 * s0)) break;
       ++st.candidates;
-      // 2. Locate it.
-      seed = locate(field, *a, *b, minAngle, tol);
-      if (seed) break;
+      // 2. Locate it (double precision from here on).
+      auto pa = onSurface(field, probe[a], tol), pb = onSurface(field, probe[b], tol);
+      if (pa && pb) seed = locate(field, *pa, *pb, minAngle, locateTol);
     }
     if (!seed || traced.near(seed->p, 3 * s0)) continue;
     ++st.traces;
     // 3. Trace both ways along n1 x n2.
     auto follow = [&](CreasePoint c, double sign, std::vector<Vec3>& out) -> bool {
       Vec3 prevT = blobtree::normalize(blobtree::cross(c.n1, c.n2)) * sign;
+      double far = 0;
+      // Points of this trace older than 10 steps: coming back onto them means the curve
+      // closed without passing close enough to the seed, or it runs round a loop again.
+      PointGrid self(2 * s0);
+      std::vector<Vec3> recent;
       for (int n = 0; n < o.maxSteps; ++n) {
         Vec3 t = blobtree::normalize(blobtree::cross(c.n1, c.n2));
         if (blobtree::dot(t, prevT) < 0) t = -t;
@@ -127,11 +150,17 @@ std::vector<SurfaceCurve> traceCreases(const Field& field, const std::vector<Par
         const Vec3 across = blobtree::normalize(blobtree::cross(t, blobtree::normalize(c.n1 + c.n2)));
         auto a = onSurface(field, guess - across * s0, tol), b = onSurface(field, guess + across * s0, tol);
         if (!a || !b) return false;
-        auto next = locate(field, *a, *b, minAngle, tol);
+        auto next = locate(field, *a, *b, minAngle, locateTol);
         if (!next || blobtree::length(next->p - c.p) > 3 * s0) return false;  // the crease ends
         c = *next, prevT = t;
         out.push_back(c.p);
-        if (out.size() > 4 && blobtree::length(c.p - seed->p) < 0.75 * s0) {
+        // Closed: back near the seed after having gone away from it (a step can pass the
+        // seed by up to a step or so: the re-located point drifts sideways).
+        far = std::max(far, blobtree::length(c.p - seed->p));
+        if (self.near(c.p, 0.75 * s0)) return false;
+        recent.push_back(c.p);
+        if (recent.size() > 10) self.add(recent[recent.size() - 11]);
+        if (far > 3 * s0 && blobtree::length(c.p - seed->p) < 1.5 * s0) {
           out.pop_back();
           return true;
         }

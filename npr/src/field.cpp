@@ -46,6 +46,49 @@ void Field::values(std::span<const Vec3> p, std::span<double> out) const {
   for (std::size_t i = 0; i < p.size(); ++i) out[i] = v[i];
 }
 
+void Field::valuesAndGradients(std::span<const Vec3> p, std::span<double> v, std::span<Vec3> g) const {
+  const std::size_t n = p.size();
+  std::vector<float> x(n), y(n), z(n), fv(n), gx(n), gy(n), gz(n);
+  for (std::size_t i = 0; i < n; ++i) x[i] = float(p[i].x), y[i] = float(p[i].y), z[i] = float(p[i].z);
+  program_.evaluateParallel({x.data(), y.data(), z.data(), n}, {fv.data(), gx.data(), gy.data(), gz.data()});
+  for (std::size_t i = 0; i < n; ++i) v[i] = fv[i], g[i] = {gx[i], gy[i], gz[i]};
+}
+
+void projectToSurface(const Field& field, std::vector<Vec3>& p, std::vector<char>& ok, double tol, int maxSteps,
+                      std::vector<Vec3>* normals) {
+  const std::size_t n = p.size();
+  ok.assign(n, 0);
+  std::vector<double> v(n);
+  std::vector<Vec3> g(n);
+  std::vector<char> live(n, 1);
+  // Newton steps for all points together; a point stops when its step is below tol.
+  for (int k = 0; k < maxSteps; ++k) {
+    field.valuesAndGradients(p, v, g);
+    bool any = false;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!live[i]) continue;
+      const double g2 = blobtree::dot(g[i], g[i]);
+      if (!(g2 > 1e-20)) {
+        live[i] = 0;
+        continue;
+      }
+      const Vec3 step = g[i] * ((v[i] - Field::kIso) / g2);
+      p[i] -= step;
+      if (blobtree::length(step) < tol) ok[i] = 1, live[i] = 0;
+      else any = true;
+    }
+    if (!any) break;
+  }
+  if (normals) {
+    field.valuesAndGradients(p, v, g);
+    normals->resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      const double l = blobtree::length(g[i]);
+      (*normals)[i] = l > 0 ? g[i] * (-1 / l) : Vec3{0, 0, 0};
+    }
+  }
+}
+
 bool projectToSurface(const Field& field, Vec3& p, double tol, int maxSteps) {
   for (int k = 0; k < maxSteps; ++k) {
     Vec3 g;

@@ -144,6 +144,8 @@ std::vector<SurfaceCurve> traceSilhouettes(const Field& field, const render::Ren
   const double cellPx = std::max(o.stepPx, 0.25);
   PointGrid traced(2 * cellPx * rays.pixelSize(field.bounds().center()) + 1e-12);
   for (Vec3 seed : seeds) {
+    // Seeds are surface points already: skip those a trace has passed before projecting.
+    if (traced.near(seed, 4 * o.stepPx * rays.pixelSize(seed))) continue;
     if (!projectToSurface(field, seed, tol) || !projectToSilhouette(field, rays, seed, tol)) continue;
     const double s0 = o.stepPx * rays.pixelSize(seed);
     if (traced.near(seed, 3 * s0)) continue;
@@ -151,6 +153,11 @@ std::vector<SurfaceCurve> traceSilhouettes(const Field& field, const render::Ren
     // Follow the curve one way, then (if it did not close) the other way from the seed.
     auto follow = [&](Vec3 x, Vec3 dir, std::vector<Vec3>& out) -> bool {
       double s = s0;
+      double far = 0;
+      // Points of this trace older than 10 steps: coming back onto them means the curve
+      // closed without passing close enough to the seed, or it runs round a loop again.
+      PointGrid self(2 * s0);
+      std::vector<Vec3> recent;
       Vec3 prevT = dir;
       Constraint c = evaluate(field, rays, x);  // at x; reused from the accepted step
       for (int n = 0; n < o.maxSteps; ++n) {
@@ -172,8 +179,13 @@ std::vector<SurfaceCurve> traceSilhouettes(const Field& field, const render::Ren
         x = y, prevT = tNew, c = cy;
         out.push_back(x);
         s = std::min(s0, s * 1.5);
-        // Closed: back at the seed after going some way round.
-        if (out.size() > 4 && blobtree::length(x - seed) < 0.75 * s0) {
+        // Closed: back near the seed after having gone away from it (a step can pass the
+        // seed by up to half a step, so "near" is one step).
+        far = std::max(far, blobtree::length(x - seed));
+        if (self.near(x, 0.75 * s0)) return false;
+        recent.push_back(x);
+        if (recent.size() > 10) self.add(recent[recent.size() - 11]);
+        if (far > 3 * s0 && blobtree::length(x - seed) < s0) {
           out.pop_back();
           return true;
         }

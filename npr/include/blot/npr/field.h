@@ -34,6 +34,8 @@ class Field {
   Mat3 hessian(const Vec3& p, double h) const;
   // Batch values (float precision) at many points.
   void values(std::span<const Vec3> p, std::span<double> out) const;
+  // Batch values and gradients (float precision, in parallel).
+  void valuesAndGradients(std::span<const Vec3> p, std::span<double> v, std::span<Vec3> g) const;
 
   const Box3& bounds() const { return bounds_; }
   // Bounding-box diagonal: the natural length scale for tolerances.
@@ -50,5 +52,9 @@ class Field {
 // Moves p onto the iso-surface by Newton steps along the gradient (p -= F g / |g|^2 with
 // F = f - 0.5). Returns false if the gradient vanishes or it does not converge to `tol`.
 bool projectToSurface(const Field& field, Vec3& p, double tol, int maxSteps = 30);
+// The same for many points at once (batched evaluations); ok[i] says whether point i
+// converged to `tol`. Outward unit normals at the results go to `normals` when given.
+void projectToSurface(const Field& field, std::vector<Vec3>& p, std::vector<char>& ok, double tol, int maxSteps = 8,
+                      std::vector<Vec3>* normals = nullptr);
 
 }  // namespace blot::npr
