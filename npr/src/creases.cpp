@@ -3,8 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+
+#include "point_grid.h"
 #include <optional>
-#include <unordered_map>
 
 namespace blot::npr {
 
@@ -57,34 +58,7 @@ void tangents(const Vec3& n, Vec3& t1, Vec3& t2) {
   t2 = blobtree::cross(n, t1);
 }
 
-// A spatial hash of traced points.
-class PointGrid {
- public:
-  explicit PointGrid(double cell) : cell_(cell) {}
-  void add(const Vec3& p) { cells_[key(p)].push_back(p); }
-  bool near(const Vec3& p, double r) const {
-    const int reach = int(std::ceil(r / cell_));
-    const long long ix = c(p.x), iy = c(p.y), iz = c(p.z);
-    for (long long dx = -reach; dx <= reach; ++dx)
-      for (long long dy = -reach; dy <= reach; ++dy)
-        for (long long dz = -reach; dz <= reach; ++dz) {
-          auto it = cells_.find(pack(ix + dx, iy + dy, iz + dz));
-          if (it == cells_.end()) continue;
-          for (const Vec3& q : it->second)
-            if (blobtree::length(q - p) < r) return true;
-        }
-    return false;
-  }
-
- private:
-  long long c(double v) const { return (long long)std::floor(v / cell_); }
-  static std::uint64_t pack(long long x, long long y, long long z) {
-    return (std::uint64_t(x & 0x1fffff) << 42) | (std::uint64_t(y & 0x1fffff) << 21) | std::uint64_t(z & 0x1fffff);
-  }
-  std::uint64_t key(const Vec3& p) const { return pack(c(p.x), c(p.y), c(p.z)); }
-  double cell_;
-  std::unordered_map<std::uint64_t, std::vector<Vec3>> cells_;
-};
+using detail::PointGrid;
 
 }  // namespace
 

@@ -3,7 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
-#include <unordered_map>
+
+#include "point_grid.h"
 
 namespace blot::npr {
 
@@ -37,34 +38,7 @@ Constraint evaluate(const Field& field, const ViewRays& rays, const Vec3& x) {
   return c;
 }
 
-// A spatial hash of traced points: "is any traced point within r of p?"
-class PointGrid {
- public:
-  explicit PointGrid(double cell) : cell_(cell) {}
-  void add(const Vec3& p) { cells_[key(p)].push_back(p); }
-  bool near(const Vec3& p, double r) const {
-    const long long ix = coord(p.x), iy = coord(p.y), iz = coord(p.z);
-    const int reach = int(std::ceil(r / cell_));
-    for (long long dx = -reach; dx <= reach; ++dx)
-      for (long long dy = -reach; dy <= reach; ++dy)
-        for (long long dz = -reach; dz <= reach; ++dz) {
-          auto it = cells_.find(pack(ix + dx, iy + dy, iz + dz));
-          if (it == cells_.end()) continue;
-          for (const Vec3& q : it->second)
-            if (blobtree::length(q - p) < r) return true;
-        }
-    return false;
-  }
-
- private:
-  long long coord(double v) const { return (long long)std::floor(v / cell_); }
-  static std::uint64_t pack(long long x, long long y, long long z) {
-    return (std::uint64_t(x & 0x1fffff) << 42) | (std::uint64_t(y & 0x1fffff) << 21) | std::uint64_t(z & 0x1fffff);
-  }
-  std::uint64_t key(const Vec3& p) const { return pack(coord(p.x), coord(p.y), coord(p.z)); }
-  double cell_;
-  std::unordered_map<std::uint64_t, std::vector<Vec3>> cells_;
-};
+using detail::PointGrid;
 
 // The unit tangent of the silhouette curve at a constraint point (zero if singular).
 Vec3 tangent(const Constraint& c) {
