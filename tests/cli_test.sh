@@ -340,13 +340,15 @@ check "render: --width that is not a number" nz '.' -- "$blot" render "$sphere" 
 [ ! -e "$tmp/w.png" ] && echo "ok   render: a refused --width writes nothing" || fail "render --width wide wrote its output"
 
 # ---- blot ink --------------------------------------------------------------------------
-check "ink: an SVG of the sphere's silhouette" 0 '^.*/ink\.svg: 1 strokes' -- "$blot" ink "$sphere" -o "$tmp/ink.svg" --width 200 --height 150
+check "ink: an SVG of the sphere's silhouette" 0 '^.*/ink\.svg: 1 strokes' -- "$blot" ink "$sphere" -o "$tmp/ink.svg" --width 200 --height 150 --no-hatching
 grep -q '<polygon class="silhouette"' "$tmp/ink.svg" && grep -q 'viewBox="0 0 200 150"' "$tmp/ink.svg" \
   && echo "ok   ink: the SVG has a closed silhouette stroke and the page's viewBox" || fail "ink SVG content"
 check "ink: a PNG" 0 '/ink\.png: ' -- "$blot" ink "$sphere" -o "$tmp/ink.png" --width 200 --height 150
 [ "$(head -c 8 "$tmp/ink.png" | od -An -tx1 | tr -d ' \n')" = "89504e470d0a1a0a" ] && echo "ok   ink: PNG signature" || fail "ink PNG signature"
 check "ink: --timings" 0 '^timings: mesh .* ms, silhouettes .* ms, visibility .* ms' -- "$blot" ink "$sphere" -o "$tmp/ink2.svg" --width 64 --height 48 --timings
 check_stderr "ink: --particles out of range" '^blot: --particles must be 0 or between 100 and 100000' -- "$blot" ink "$sphere" -o "$tmp/p.svg" --particles 50
+check "ink: hatching by default" 0 '/ink4\.svg: [0-9]{2,} strokes' -- "$blot" ink "$sphere" -o "$tmp/ink4.svg" --width 200 --height 150
+grep -q 'class="hatch"' "$tmp/ink4.svg" && echo "ok   ink: hatch strokes in the SVG" || fail "ink: no hatch strokes"
 check "ink: without particles" 0 '/ink3\.svg: 1 strokes' -- "$blot" ink "$sphere" -o "$tmp/ink3.svg" --width 64 --height 48 --particles 0
 echo sentinel >"$tmp/ink_keep.svg"
 check_stderr "ink: a .pdf output is refused" '^blot: .*x\.pdf: the output of blot ink must be a \.svg or \.png file' -- "$blot" ink "$sphere" -o "$tmp/x.pdf"

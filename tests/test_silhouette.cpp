@@ -8,6 +8,7 @@
 
 #include "blot/blobtree/node.h"
 #include "blot/blobtree/scene.h"
+#include "blot/npr/hatching.h"
 #include "blot/npr/ink.h"
 #include "blot/npr/silhouette.h"
 #include "blot/npr/strokes.h"
@@ -44,9 +45,11 @@ blobtree::Scene spheres(std::vector<std::pair<Vec3, double>> centresAndR, bool o
   return s;
 }
 
+// Silhouettes and creases only (the hatching tests turn hatching on).
 InkOptions options() {
   InkOptions o;
   o.width = 800, o.height = 800;
+  o.hatching = false;
   return o;
 }
 
@@ -202,6 +205,62 @@ TEST(Creases, IntersectionAndDifferenceHaveCreasesABlendHasNone) {
   InkDrawing smooth = drawInk(pair(NodeType::Blend, 0.4, 2), options());
   EXPECT_EQ(pointsOfKind(smooth, "crease").size(), 0u) << "a smooth blend has no crease";
   EXPECT_GT(pointsOfKind(smooth, "silhouette").size(), 100u);
+}
+
+TEST(Hatching, PrincipalDirections) {
+  // A sphere is umbilic everywhere (the light's tangent direction is used); on a tube along x
+  // the larger curvature runs round the tube, the smaller along it.
+  blobtree::Scene ball = spheres({{{0, 0, 0}, 2.0}});
+  Field fb(ball.tree);
+  const double r = blobtree::kernelIsoRadius(Kernel::Wyvill) * 2;
+  bool umbilic = false;
+  Vec3 d = principalDirection(fb, {0, 0, r}, HatchDirection::MaxCurvature, {1, 0, 1}, &umbilic);
+  EXPECT_TRUE(umbilic);
+  EXPECT_NEAR(std::abs(d.x), 1.0, 1e-6) << "the light (1, 0, 1) projected into the tangent plane at +z";
+  blobtree::Scene tube;
+  Node seg = blobtree::makeNode(NodeType::Segment);
+  seg.id = 1, seg.a = {-2, 0, 0}, seg.b = {2, 0, 0}, seg.radius = 1;
+  tube.tree.put(seg);
+  tube.tree.setRoot(1);
+  tube.tree.relink();
+  Field ft(tube.tree);
+  const double rt = blobtree::kernelIsoRadius(Kernel::Wyvill);
+  Vec3 around = principalDirection(ft, {0.3, 0, rt}, HatchDirection::MaxCurvature, {0, 1, 1}, &umbilic);
+  EXPECT_FALSE(umbilic);
+  EXPECT_NEAR(std::abs(around.y), 1.0, 1e-3);
+  Vec3 along = principalDirection(ft, {0.3, 0, rt}, HatchDirection::MinCurvature, {0, 1, 1});
+  EXPECT_NEAR(std::abs(along.x), 1.0, 1e-3);
+}
+
+TEST(Hatching, StrokesFollowTheTubeAndStayInTheShade) {
+  // A tube along x seen from +z: hatching along the larger curvature runs across the tube
+  // (vertical on screen), and only on the side away from the key light (upper left).
+  blobtree::Scene tube = spheres({{{0, 0, 0}, 1.0}});
+  tube.tree = blobtree::Tree{};
+  Node seg = blobtree::makeNode(NodeType::Segment);
+  seg.id = 1, seg.a = {-1.2, 0, 0}, seg.b = {1.2, 0, 0}, seg.radius = 1.5;
+  tube.tree.put(seg);
+  tube.tree.setRoot(1);
+  tube.tree.relink();
+  InkOptions withHatching = options();
+  withHatching.hatching = true;
+  InkDrawing d = drawInk(tube, withHatching);
+  int hatch = 0, vertical = 0, shaded = 0;
+  for (const Stroke& s : d.strokes) {
+    if (s.kind != "hatch") continue;
+    const Vec2 a = s.points.front(), b = s.points.back(), m = (a + b) * 0.5;
+    if (std::abs(m.x - 400) > 180) continue;  // the round (umbilic) end caps
+    ++hatch;
+    vertical += std::abs(b.y - a.y) > 2 * std::abs(b.x - a.x);
+    // The lit side is up (screen y small): the key light comes from above.
+    shaded += m.y > 400 - 40;
+  }
+  ASSERT_GT(hatch, 30);
+  EXPECT_GT(vertical, 0.8 * hatch) << "strokes run round the tube";
+  EXPECT_GT(shaded, 0.9 * hatch) << "strokes stay in the shade";
+  InkOptions none = options();
+  none.hatching = false;
+  for (const Stroke& s : drawInk(tube, none).strokes) EXPECT_NE(s.kind, "hatch");
 }
 
 TEST(Strokes, SvgAndPngOutput) {

@@ -22,7 +22,7 @@ struct InkArgs {
   double strokeWidth = 1.5;
   std::size_t particles = 2000;
   std::uint64_t seed = 1;
-  bool timings = false, quiet = false;
+  bool timings = false, quiet = false, noHatching = false;
 };
 
 bool endsWith(const std::string& s, const std::string& suffix) {
@@ -41,6 +41,7 @@ int cmdInk(const InkArgs& a) {
                 std::to_string(npr::kMaxParticles) + " (got " + std::to_string(a.particles) + ")");
   o.particles = a.particles;
   o.seed = a.seed;
+  o.hatching = !a.noHatching;
   npr::InkDrawing d = npr::drawInk(scene, o);
   if (svg) blobtree::writeFileAtomic(a.out, npr::toSvg(d.strokes, d.width, d.height));
   else render::writePng(npr::rasterize(d.strokes, d.width, d.height), a.out);
@@ -49,9 +50,9 @@ int cmdInk(const InkArgs& a) {
     std::printf("%s: %zu strokes (%zu silhouette traces from %zu seeds), %.3f s\n", a.out.c_str(), s.strokes,
                 s.silhouettes.traces, s.silhouettes.seeds, s.totalSeconds);
   if (a.timings)
-    std::printf("timings: mesh %.1f ms, particles %.1f ms, silhouettes %.1f ms, creases %.1f ms, visibility %.1f ms; "
+    std::printf("timings: mesh %.1f ms, particles %.1f ms, silhouettes %.1f ms, creases %.1f ms, hatching %.1f ms, visibility %.1f ms; "
                 "%zu particles (%zu silhouette seeds), %zu crease traces, %zu visible and %zu hidden points\n",
-                1e3 * s.meshSeconds, 1e3 * s.particleSeconds, 1e3 * s.silhouetteSeconds, 1e3 * s.creaseSeconds,
+                1e3 * s.meshSeconds, 1e3 * s.particleSeconds, 1e3 * s.silhouetteSeconds, 1e3 * s.creaseSeconds, 1e3 * s.hatchSeconds,
                 1e3 * s.visibilitySeconds, s.particleCount, s.particleSeeds, s.creases.traces, s.visiblePoints,
                 s.hiddenPoints);
   return 0;
@@ -69,6 +70,7 @@ void addInkCommand(CLI::App& app, Action& action) {
   cmd->add_option("--stroke-width", a->strokeWidth, "pen width in pixels (default 1.5)");
   cmd->add_option("--particles", a->particles, "surface particles that seed the strokes, 0 or 100..100000 (default 2000)");
   cmd->add_option("--seed", a->seed, "random seed of the particles (default 1)");
+  cmd->add_flag("--no-hatching", a->noHatching, "no hatching strokes in the dark regions");
   cmd->add_flag("--timings", a->timings, "print the time of each stage");
   cmd->add_flag("-q,--quiet", a->quiet, "print nothing on success");
   cmd->callback([a, &action] { action = [a] { return cmdInk(*a); }; });

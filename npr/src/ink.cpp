@@ -111,11 +111,26 @@ InkDrawing drawInk(const blobtree::Scene& scene, const InkOptions& o) {
     creases = traceCreases(field, particles, view, o.creaseOptions, &d.stats.creases);
     d.stats.creaseSeconds = since(t);
   }
-  // 5. Hidden-line removal by ray casting, projection to the image.
+  // 5. Hatching at dark particles.
+  std::vector<SurfaceCurve> hatches;
+  if (o.hatching && !particles.empty()) {
+    t = std::chrono::steady_clock::now();
+    HatchOptions ho = o.hatchOptions;
+    ho.light = render::defaultLights(scene.camera).front().direction;
+    ho.seed = o.seed;
+    hatches = traceHatching(field, particles, view, ho, &d.stats.hatching);
+    d.stats.hatchSeconds = since(t);
+  }
+  // 6. Hidden-line removal by ray casting, projection to the image.
   t = std::chrono::steady_clock::now();
   for (const SurfaceCurve& c : curves) {
     std::vector<Stroke> s = visibleStrokes(c, tracer, view, o.visibilityBiasPx, "silhouette", o.strokeWidth,
                                            &d.stats.hiddenPoints);
+    for (Stroke& x : s) d.stats.visiblePoints += x.points.size(), d.strokes.push_back(std::move(x));
+  }
+  for (const SurfaceCurve& c : hatches) {
+    std::vector<Stroke> s = visibleStrokes(c, tracer, view, o.visibilityBiasPx, "hatch",
+                                           o.strokeWidth * o.hatchWidthFactor, &d.stats.hiddenPoints);
     for (Stroke& x : s) d.stats.visiblePoints += x.points.size(), d.strokes.push_back(std::move(x));
   }
   for (const SurfaceCurve& c : creases) {

@@ -8,6 +8,7 @@
 
 #include "blot/blobtree/scene.h"
 #include "blot/npr/creases.h"
+#include "blot/npr/hatching.h"
 #include "blot/npr/particles.h"
 #include "blot/npr/silhouette.h"
 #include "blot/npr/strokes.h"
@@ -24,6 +25,11 @@ struct InkOptions {
   std::size_t particles = 2000;
   bool creases = true;  // crease strokes (found near the particles; needs particles)
   CreaseOptions creaseOptions;
+  // Hatching at dark particles along the first principal direction (needs particles); the
+  // key light is the renderer's default camera-relative key light. Strokes are thinner.
+  bool hatching = true;
+  HatchOptions hatchOptions;
+  double hatchWidthFactor = 0.6;
   std::uint64_t seed = 1;
   // Hidden-line removal by ray casting: a curve point is visible when nothing lies between
   // the eye and the point moved this many pixels towards the eye (silhouette points graze
@@ -35,9 +41,10 @@ struct InkStats {
   SilhouetteStats silhouettes;
   ParticleStats particles;
   CreaseStats creases;
+  HatchStats hatching;
   std::size_t particleCount = 0, particleSeeds = 0;
   std::size_t strokes = 0, hiddenPoints = 0, visiblePoints = 0;
-  double meshSeconds = 0, particleSeconds = 0, silhouetteSeconds = 0, creaseSeconds = 0, visibilitySeconds = 0, totalSeconds = 0;
+  double meshSeconds = 0, particleSeconds = 0, silhouetteSeconds = 0, creaseSeconds = 0, hatchSeconds = 0, visibilitySeconds = 0, totalSeconds = 0;
 };
 
 struct InkDrawing {
