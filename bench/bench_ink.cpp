@@ -1,6 +1,6 @@
-// The pen-and-ink pipeline on the gremlin (npr/ink.h): 10,000 particles, silhouettes, creases
+// The pen-and-ink pipeline on the gremlin (npr/ink.h): 10,000 particles, silhouettes, creases,
 // and ray-cast hidden-line removal at 800x600, with the time of each stage as counters (ms).
-// (Hatching and stipples are not built yet.)
+// and hatching. (Stipples are not built yet.)
 // Run: build/bench/bench_ink --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
@@ -25,6 +25,7 @@ void BM_InkGremlin(benchmark::State& state) {
   state.counters["particles_ms"] = 1e3 * s.particleSeconds;
   state.counters["silhouettes_ms"] = 1e3 * s.silhouetteSeconds;
   state.counters["creases_ms"] = 1e3 * s.creaseSeconds;
+  state.counters["hatching_ms"] = 1e3 * s.hatchSeconds;
   state.counters["visibility_ms"] = 1e3 * s.visibilitySeconds;
   state.counters["strokes"] = double(s.strokes);
 }
