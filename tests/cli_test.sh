@@ -349,6 +349,8 @@ check "ink: --timings" 0 '^timings: mesh .* ms, silhouettes .* ms, visibility .*
 check_stderr "ink: --particles out of range" '^blot: --particles must be 0 or between 100 and 100000' -- "$blot" ink "$sphere" -o "$tmp/p.svg" --particles 50
 check "ink: hatching by default" 0 '/ink4\.svg: [0-9]{2,} strokes' -- "$blot" ink "$sphere" -o "$tmp/ink4.svg" --width 200 --height 150
 grep -q 'class="hatch"' "$tmp/ink4.svg" && echo "ok   ink: hatch strokes in the SVG" || fail "ink: no hatch strokes"
+check "ink: --stipple" 0 '/ink5\.svg: ' -- "$blot" ink "$sphere" -o "$tmp/ink5.svg" --width 200 --height 150 --stipple --no-hatching
+grep -q 'class="stipple"' "$tmp/ink5.svg" && ! grep -q 'class="hatch"' "$tmp/ink5.svg" && echo "ok   ink: stipples without hatching" || fail "ink: --stipple --no-hatching"
 check "ink: without particles" 0 '/ink3\.svg: 1 strokes' -- "$blot" ink "$sphere" -o "$tmp/ink3.svg" --width 64 --height 48 --particles 0
 echo sentinel >"$tmp/ink_keep.svg"
 check_stderr "ink: a .pdf output is refused" '^blot: .*x\.pdf: the output of blot ink must be a \.svg or \.png file' -- "$blot" ink "$sphere" -o "$tmp/x.pdf"

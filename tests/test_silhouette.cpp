@@ -263,6 +263,42 @@ TEST(Hatching, StrokesFollowTheTubeAndStayInTheShade) {
   for (const Stroke& s : drawInk(tube, none).strokes) EXPECT_NE(s.kind, "hatch");
 }
 
+TEST(Stipples, DotsInTheShadeOnly) {
+  // A sphere lit from the upper left: stipples lie on the far (lower right) side, denser
+  // where darker, hidden ones are dropped, and they combine with hatching.
+  blobtree::Scene ball = spheres({{{0, 0, 0}, 2.0}});
+  InkOptions o = options();
+  o.stipples = true;
+  o.particles = 4000;
+  InkDrawing d = drawInk(ball, o);
+  std::vector<Vec2> dots;
+  for (const Stroke& s : d.strokes)
+    if (s.kind == "stipple") {
+      ASSERT_EQ(s.points.size(), 2u);
+      EXPECT_EQ(s.points[0], s.points[1]);
+      dots.push_back(s.points[0]);
+    }
+  ASSERT_GT(dots.size(), 50u);
+  EXPECT_EQ(dots.size(), d.stats.stipples);
+  // The key light comes from the upper left (screen -x, -y): dots sit to the lower right.
+  int away = 0, nearLit = 0, nearDark = 0;
+  for (const Vec2& p : dots) {
+    const Vec2 q = p - Vec2{400, 400};
+    away += -0.5 * q.x + 0.7 * -q.y < 0;
+    // Density: the darkest quarter disc (lower right) has more dots than the band nearer the light.
+    nearDark += q.x > 40 && q.y > 40;
+    nearLit += q.x < -40 && q.y > 40;
+  }
+  EXPECT_GT(away, 0.8 * double(dots.size()));
+  EXPECT_GT(nearDark, nearLit);
+  o.hatching = true;
+  InkDrawing both = drawInk(ball, o);
+  int hatch = 0, stip = 0;
+  for (const Stroke& s : both.strokes) hatch += s.kind == "hatch", stip += s.kind == "stipple";
+  EXPECT_GT(hatch, 0);
+  EXPECT_EQ(std::size_t(stip), dots.size()) << "stipples do not depend on hatching";
+}
+
 TEST(Strokes, SvgAndPngOutput) {
   std::vector<Stroke> strokes{{{{10, 10}, {90, 10}, {90, 50}}, "silhouette", 2.0, false},
                               {{{20, 20}, {40, 20}, {40, 40}}, "crease", 1.0, true}};

@@ -22,7 +22,7 @@ struct InkArgs {
   double strokeWidth = 1.5;
   std::size_t particles = 2000;
   std::uint64_t seed = 1;
-  bool timings = false, quiet = false, noHatching = false;
+  bool timings = false, quiet = false, noHatching = false, stipple = false;
 };
 
 bool endsWith(const std::string& s, const std::string& suffix) {
@@ -42,6 +42,7 @@ int cmdInk(const InkArgs& a) {
   o.particles = a.particles;
   o.seed = a.seed;
   o.hatching = !a.noHatching;
+  o.stipples = a.stipple;
   npr::InkDrawing d = npr::drawInk(scene, o);
   if (svg) blobtree::writeFileAtomic(a.out, npr::toSvg(d.strokes, d.width, d.height));
   else render::writePng(npr::rasterize(d.strokes, d.width, d.height), a.out);
@@ -71,6 +72,7 @@ void addInkCommand(CLI::App& app, Action& action) {
   cmd->add_option("--particles", a->particles, "surface particles that seed the strokes, 0 or 100..100000 (default 2000)");
   cmd->add_option("--seed", a->seed, "random seed of the particles (default 1)");
   cmd->add_flag("--no-hatching", a->noHatching, "no hatching strokes in the dark regions");
+  cmd->add_flag("--stipple", a->stipple, "stipple dots in the dark regions (with --no-hatching: stipples alone)");
   cmd->add_flag("--timings", a->timings, "print the time of each stage");
   cmd->add_flag("-q,--quiet", a->quiet, "print nothing on success");
   cmd->callback([a, &action] { action = [a] { return cmdInk(*a); }; });

@@ -46,6 +46,25 @@ Vec3 principalDirection(const Field& field, const Vec3& p, HatchDirection which,
   return t1 * std::cos(theta) + t2 * std::sin(theta);
 }
 
+std::vector<Vec3> placeStipples(const std::vector<Particle>& particles, const sketch::View& view,
+                                const HatchOptions& o) {
+  std::vector<Vec3> out;
+  const sketch::ViewRays rays(view);
+  const bool ortho = view.camera.projection == blobtree::Camera::Projection::Orthographic;
+  const Vec3 light = blobtree::normalize(o.light);
+  for (std::size_t i = 0; i < particles.size(); ++i) {
+    const Particle& p = particles[i];
+    const Vec3 v = ortho ? rays.forward() : blobtree::normalize(p.position - rays.eye());
+    if (blobtree::dot(p.normal, v) > -0.05) continue;
+    const double tone = 1 - std::max(0.0, blobtree::dot(p.normal, light));
+    if (tone < o.toneThreshold) continue;
+    // A stream separate from the hatching's, so the two modes combine independently.
+    const double u = double(mix(~o.seed ^ mix(i + 0x5851f42d4c957f2dull)) >> 11) * 0x1.0p-53;
+    if (u < std::pow(tone, 1.5)) out.push_back(p.position);
+  }
+  return out;
+}
+
 std::vector<SurfaceCurve> traceHatching(const Field& field, const std::vector<Particle>& particles,
                                         const sketch::View& view, const HatchOptions& o, HatchStats* stats) {
   std::vector<SurfaceCurve> out;

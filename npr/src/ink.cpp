@@ -14,10 +14,21 @@ double since(std::chrono::steady_clock::time_point t) {
 
 }  // namespace
 
+bool pointVisible(const render::Renderer& tracer, const sketch::ViewRays& rays, const Vec3& p, double biasPx) {
+  // A ray from the eye (or, orthographic, from in front of the point along the view)
+  // towards the point: visible if the first hit is not before the point, less the bias.
+  const bool ortho = rays.view().camera.projection == blobtree::Camera::Projection::Orthographic;
+  const Vec3 dir = ortho ? rays.forward() : blobtree::normalize(p - rays.eye());
+  const double back = ortho ? 2 * (1 + blobtree::length(p - rays.eye())) : 0;
+  const sketch::Ray ray{ortho ? p - dir * back : rays.eye(), dir};
+  const double dist = blobtree::length(p - ray.origin);
+  auto h = tracer.trace(ray);
+  return !h || h->distance >= dist - biasPx * rays.pixelSize(p);
+}
+
 std::vector<Stroke> visibleStrokes(const SurfaceCurve& curve, const render::Renderer& tracer, const sketch::View& view,
                                    double biasPx, const std::string& kind, double width, std::size_t* hidden) {
   const sketch::ViewRays rays(view);
-  const bool ortho = view.camera.projection == blobtree::Camera::Projection::Orthographic;
   std::vector<Stroke> out;
   Stroke run;
   run.kind = kind, run.width = width;
@@ -26,18 +37,7 @@ std::vector<Stroke> visibleStrokes(const SurfaceCurve& curve, const render::Rend
     run.points.clear();
   };
   std::vector<char> vis(curve.points.size());
-  for (std::size_t i = 0; i < curve.points.size(); ++i) {
-    const Vec3& p = curve.points[i];
-    // A ray from the eye (or, orthographic, from in front of the point along the view)
-    // towards the point: visible if the first hit is not before the point, less the bias.
-    const Vec3 dir = ortho ? rays.forward() : blobtree::normalize(p - rays.eye());
-    const double back = ortho ? 2 * (1 + blobtree::length(p - rays.eye())) : 0;
-    const sketch::Ray ray{ortho ? p - dir * back : rays.eye(), dir};
-    const double dist = blobtree::length(p - ray.origin);
-    const double bias = biasPx * rays.pixelSize(p);
-    auto h = tracer.trace(ray);
-    vis[i] = !h || h->distance >= dist - bias;
-  }
+  for (std::size_t i = 0; i < curve.points.size(); ++i) vis[i] = pointVisible(tracer, rays, curve.points[i], biasPx);
   for (std::size_t i = 0; i < curve.points.size(); ++i) {
     if (!vis[i]) {
       if (hidden) ++*hidden;
@@ -121,6 +121,14 @@ InkDrawing drawInk(const blobtree::Scene& scene, const InkOptions& o) {
     hatches = traceHatching(field, particles, view, ho, &d.stats.hatching);
     d.stats.hatchSeconds = since(t);
   }
+  // 5b. Stipples at dark particles.
+  std::vector<Vec3> dots;
+  if (o.stipples && !particles.empty()) {
+    HatchOptions so = o.hatchOptions;
+    so.light = render::defaultLights(scene.camera).front().direction;
+    so.seed = o.seed;
+    dots = placeStipples(particles, view, so);
+  }
   // 6. Hidden-line removal by ray casting, projection to the image.
   t = std::chrono::steady_clock::now();
   for (const SurfaceCurve& c : curves) {
@@ -132,6 +140,24 @@ InkDrawing drawInk(const blobtree::Scene& scene, const InkOptions& o) {
     std::vector<Stroke> s = visibleStrokes(c, tracer, view, o.visibilityBiasPx, "hatch",
                                            o.strokeWidth * o.hatchWidthFactor, &d.stats.hiddenPoints);
     for (Stroke& x : s) d.stats.visiblePoints += x.points.size(), d.strokes.push_back(std::move(x));
+  }
+  if (!dots.empty()) {
+    // A dot is a stroke of two coincident points (a round pen's footprint), hidden like the
+    // rest: its curve is the single particle position.
+    const sketch::ViewRays rays(view);
+    for (const Vec3& p : dots) {
+      if (!pointVisible(tracer, rays, p, o.visibilityBiasPx)) {
+        ++d.stats.hiddenPoints;
+        continue;
+      }
+      const Vec2 q = rays.project(p);
+      Stroke s;
+      s.points = {q, q};
+      s.kind = "stipple";
+      s.width = o.strokeWidth * o.stippleWidthFactor;
+      d.strokes.push_back(std::move(s));
+      ++d.stats.stipples;
+    }
   }
   for (const SurfaceCurve& c : creases) {
     std::vector<Stroke> s = visibleStrokes(c, tracer, view, o.visibilityBiasPx, "crease", o.strokeWidth,

@@ -41,6 +41,11 @@ struct HatchStats {
 Vec3 principalDirection(const Field& field, const Vec3& p, HatchDirection which, const Vec3& light,
                         bool* umbilic = nullptr);
 
+// Stipples: a dot at each particle facing the viewer whose per-particle random number (from
+// the seed) falls below its darkness, tone^1.5 (tone as for hatching), above the threshold.
+std::vector<Vec3> placeStipples(const std::vector<Particle>& particles, const sketch::View& view,
+                                const HatchOptions& options);
+
 // Hatching curves on the surface for the particles facing the viewer in `view`.
 std::vector<SurfaceCurve> traceHatching(const Field& field, const std::vector<Particle>& particles,
                                         const sketch::View& view, const HatchOptions& options = {},

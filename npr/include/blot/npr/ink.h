@@ -30,6 +30,9 @@ struct InkOptions {
   bool hatching = true;
   HatchOptions hatchOptions;
   double hatchWidthFactor = 0.6;
+  // Stipples: dots at dark particles (alone, or combined with hatching).
+  bool stipples = false;
+  double stippleWidthFactor = 1.6;  // dot diameter, in stroke widths
   std::uint64_t seed = 1;
   // Hidden-line removal by ray casting: a curve point is visible when nothing lies between
   // the eye and the point moved this many pixels towards the eye (silhouette points graze
@@ -42,6 +45,7 @@ struct InkStats {
   ParticleStats particles;
   CreaseStats creases;
   HatchStats hatching;
+  std::size_t stipples = 0;
   std::size_t particleCount = 0, particleSeeds = 0;
   std::size_t strokes = 0, hiddenPoints = 0, visiblePoints = 0;
   double meshSeconds = 0, particleSeconds = 0, silhouetteSeconds = 0, creaseSeconds = 0, hatchSeconds = 0, visibilitySeconds = 0, totalSeconds = 0;
@@ -55,6 +59,10 @@ struct InkDrawing {
 
 // Draws the scene from its camera. Throws blot::Error.
 InkDrawing drawInk(const blobtree::Scene& scene, const InkOptions& options);
+
+// Whether a surface point is seen from `rays`' camera: nothing the tracer hits lies in front
+// of it by more than biasPx pixels (hidden-line removal by ray casting).
+bool pointVisible(const render::Renderer& tracer, const sketch::ViewRays& rays, const Vec3& p, double biasPx);
 
 // The visible runs of a surface curve seen from `view`, as image-plane strokes.
 std::vector<Stroke> visibleStrokes(const SurfaceCurve& curve, const render::Renderer& tracer,
