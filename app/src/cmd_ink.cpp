@@ -25,10 +25,6 @@ struct InkArgs {
   bool timings = false, quiet = false, noHatching = false, stipple = false;
 };
 
-bool endsWith(const std::string& s, const std::string& suffix) {
-  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
-}
-
 int cmdInk(const InkArgs& a) {
   const bool svg = endsWith(a.out, ".svg"), png = endsWith(a.out, ".png");
   if (!svg && !png) throw Error("the output of blot ink must be a .svg or .png file", FileLoc{a.out});

@@ -25,10 +25,6 @@ struct RenderArgs {
   bool exact = false, noShadows = false, quiet = false;
 };
 
-bool endsWith(const std::string& s, const std::string& suffix) {
-  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
-}
-
 int cmdRender(const RenderArgs& a) {
   if (!endsWith(a.out, ".png")) throw Error("the output of blot render must be a .png file", FileLoc{a.out});
   if (a.resolution < 8 || a.resolution > 2048)

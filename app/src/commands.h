@@ -4,6 +4,7 @@
 
 #include <CLI/CLI.hpp>
 #include <functional>
+#include <string>
 
 namespace blot::app {
 
@@ -18,5 +19,10 @@ void addInkCommand(CLI::App& app, Action& action);    // ink (cmd_ink.cpp)
 
 // Parses the command line and runs a subcommand; returns the process exit status.
 int run(int argc, char** argv);
+
+// Whether a path ends with a suffix (output formats are chosen by extension).
+inline bool endsWith(const std::string& s, const std::string& suffix) {
+  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
 
 }  // namespace blot::app

@@ -5,16 +5,7 @@
 
 namespace blot::npr {
 
-namespace {
-
-std::uint64_t mix(std::uint64_t x) {
-  x += 0x9e3779b97f4a7c15ull;
-  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ull;
-  x = (x ^ (x >> 27)) * 0x94d049bb133111ebull;
-  return x ^ (x >> 31);
-}
-
-}  // namespace
+using blobtree::splitmix64;
 
 Vec3 principalDirection(const Field& field, const Vec3& p, HatchDirection which, const Vec3& light, bool* umbilic) {
   Vec3 g;
@@ -59,7 +50,7 @@ std::vector<Vec3> placeStipples(const std::vector<Particle>& particles, const sk
     const double tone = 1 - std::max(0.0, blobtree::dot(p.normal, light));
     if (tone < o.toneThreshold) continue;
     // A stream separate from the hatching's, so the two modes combine independently.
-    const double u = double(mix(~o.seed ^ mix(i + 0x5851f42d4c957f2dull)) >> 11) * 0x1.0p-53;
+    const double u = double(splitmix64(~o.seed ^ splitmix64(i + 0x5851f42d4c957f2dull)) >> 11) * 0x1.0p-53;
     if (u < std::pow(tone, 1.5)) out.push_back(p.position);
   }
   return out;
@@ -82,7 +73,7 @@ std::vector<SurfaceCurve> traceHatching(const Field& field, const std::vector<Pa
     const double tone = 1 - std::max(0.0, blobtree::dot(p.normal, light));
     if (tone < o.toneThreshold) continue;
     ++st.candidates;
-    const double u = double(mix(o.seed ^ mix(i)) >> 11) * 0x1.0p-53;
+    const double u = double(splitmix64(o.seed ^ splitmix64(i)) >> 11) * 0x1.0p-53;
     if (u >= tone * tone) continue;
     // 2. A short stroke through the particle: half its length each way, RK2 steps.
     const double len = o.lengthPx * rays.pixelSize(p.position);

@@ -129,14 +129,9 @@ RTCRayHit rayHit(const Ray& r) {
   return rh;
 }
 
-// Splitmix64: per-pixel random streams, independent of the tile order and thread count.
-std::uint64_t mix(std::uint64_t x) {
-  x += 0x9e3779b97f4a7c15ull;
-  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ull;
-  x = (x ^ (x >> 27)) * 0x94d049bb133111ebull;
-  return x ^ (x >> 31);
-}
-double uniform(std::uint64_t& s) { return double((s = mix(s)) >> 11) * 0x1.0p-53; }
+// Per-pixel random streams (splitmix64), independent of the tile order and thread count.
+using blobtree::splitmix64;
+double uniform(std::uint64_t& s) { return double((s = splitmix64(s)) >> 11) * 0x1.0p-53; }
 
 // An orthonormal basis around n (Duff et al. 2017, "Building an orthonormal basis, revisited").
 void basis(const Vec3& n, Vec3& t, Vec3& b) {
@@ -447,7 +442,7 @@ Image Renderer::render(const sketch::View& view, const std::vector<Light>& light
       if (o.shadows)
         for (const Light& l : lights)
           if (l.shadows) sec.push_back({o0, blobtree::normalize(l.direction), 0, 4 * m.diag}), ++shadowCount;
-      std::uint64_t rng = mix(o.seed ^ mix(std::uint64_t(i) + (std::uint64_t(x0 + 7919 * y0) << 20)));
+      std::uint64_t rng = splitmix64(o.seed ^ splitmix64(std::uint64_t(i) + (std::uint64_t(x0 + 7919 * y0) << 20)));
       Vec3 t, b;
       basis(h.normal, t, b);
       for (int k = 0; k < o.aoSamples; ++k) {

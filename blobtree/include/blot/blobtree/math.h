@@ -3,6 +3,8 @@
 // copies; this header is for the tree, the reference evaluator and the file formats.
 #pragma once
 
+#include <cstdint>
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -155,6 +157,15 @@ inline bool clipRayToBox(const Vec3& o, const Vec3& d, const Box3& b, double& t0
     t0 = std::max(t0, a), t1 = std::min(t1, c);
   }
   return t0 <= t1;
+}
+
+// Splitmix64 (Steele, Lea & Flood 2014): a counter-based hash for reproducible random
+// streams, e.g. splitmix64(seed ^ splitmix64(index)).
+constexpr std::uint64_t splitmix64(std::uint64_t x) {
+  x += 0x9e3779b97f4a7c15ull;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ull;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebull;
+  return x ^ (x >> 31);
 }
 
 }  // namespace blot::blobtree
