@@ -345,13 +345,28 @@ grep -q '<polygon class="silhouette"' "$tmp/ink.svg" && grep -q 'viewBox="0 0 20
   && echo "ok   ink: the SVG has a closed silhouette stroke and the page's viewBox" || fail "ink SVG content"
 check "ink: a PNG" 0 '/ink\.png: ' -- "$blot" ink "$sphere" -o "$tmp/ink.png" --width 200 --height 150
 [ "$(head -c 8 "$tmp/ink.png" | od -An -tx1 | tr -d ' \n')" = "89504e470d0a1a0a" ] && echo "ok   ink: PNG signature" || fail "ink PNG signature"
-check "ink: --timings" 0 '^timings: mesh .* ms, silhouettes .* ms, visibility .* ms' -- "$blot" ink "$sphere" -o "$tmp/ink2.svg" --width 64 --height 48 --timings
+check "ink: --timings" 0 '^timings: mesh .* ms, particles .* ms, silhouettes .* ms, creases .* ms, hatching .* ms, hidden lines \(mesh\) .* ms' -- "$blot" ink "$sphere" -o "$tmp/ink2.svg" --width 64 --height 48 --timings
 check_stderr "ink: --particles out of range" '^blot: --particles must be 0 or between 100 and 100000' -- "$blot" ink "$sphere" -o "$tmp/p.svg" --particles 50
 check "ink: hatching by default" 0 '/ink4\.svg: [0-9]{2,} strokes' -- "$blot" ink "$sphere" -o "$tmp/ink4.svg" --width 200 --height 150
 grep -q 'class="hatch"' "$tmp/ink4.svg" && echo "ok   ink: hatch strokes in the SVG" || fail "ink: no hatch strokes"
 check "ink: --stipple" 0 '/ink5\.svg: ' -- "$blot" ink "$sphere" -o "$tmp/ink5.svg" --width 200 --height 150 --stipple --no-hatching
 grep -q 'class="stipple"' "$tmp/ink5.svg" && ! grep -q 'class="hatch"' "$tmp/ink5.svg" && echo "ok   ink: stipples without hatching" || fail "ink: --stipple --no-hatching"
 check "ink: without particles" 0 '/ink3\.svg: 1 strokes' -- "$blot" ink "$sphere" -o "$tmp/ink3.svg" --width 64 --height 48 --particles 0
+for m in field surfels; do
+  check "ink: --hidden-lines $m" 0 "/ink_$m\\.svg: 1 strokes" -- "$blot" ink "$sphere" -o "$tmp/ink_$m.svg" --width 200 --height 150 --no-hatching --hidden-lines $m
+done
+check_stderr "ink: an unknown hidden-line method" '^blot: blot ink: unknown hidden-line method "zbuffer" \(expected "mesh", "field" or "surfels"\)' -- "$blot" ink "$sphere" -o "$tmp/p.svg" --hidden-lines zbuffer
+check_stderr "ink: an unknown hatching direction" '^blot: blot ink: unknown hatching direction "up"' -- "$blot" ink "$sphere" -o "$tmp/p.svg" --hatch-direction up
+check "ink: --width-by tone draws filled outlines" 0 '/ink6\.svg: ' -- "$blot" ink "$sphere" -o "$tmp/ink6.svg" --width 200 --height 150 --width-by tone --cross-hatch --hatch-measure curvature --hatch-direction min
+grep -q '<path class="silhouette" fill="black"' "$tmp/ink6.svg" && echo "ok   ink: width-varying silhouette as a filled path" || fail "ink: --width-by tone"
+# The scene's style sets the pen; the command line overrides it; a bad style is reported at its place.
+python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); d["style"]={"hatching": False, "stroke_width": 3}; json.dump(d, open(sys.argv[2],"w"), indent=1)' "$sphere" "$tmp/styled.json"
+check "ink: the scene's style" 0 '/ink7\.svg: 1 strokes' -- "$blot" ink "$tmp/styled.json" -o "$tmp/ink7.svg" --width 200 --height 150
+grep -q 'stroke-width="3"' "$tmp/ink7.svg" && echo "ok   ink: style.stroke_width in the SVG" || fail "ink: style.stroke_width"
+check "ink: the command line overrides the style" 0 '/ink8\.svg: 1 strokes' -- "$blot" ink "$tmp/styled.json" -o "$tmp/ink8.svg" --width 200 --height 150 --stroke-width 2
+grep -q 'stroke-width="2"' "$tmp/ink8.svg" && echo "ok   ink: --stroke-width over style" || fail "ink: --stroke-width over style"
+printf '{"format": "blot-scene", "version": 1,\n "root": {"type": "point", "id": 1, "center": [0,0,0], "radius": 1},\n "style": {"taper": 9}}\n' >"$tmp/badstyle.json"
+check_stderr "ink: a bad style value" '^blot: .*badstyle\.json:3:21: style\.taper must be in \[0, 0\.5\]' -- "$blot" ink "$tmp/badstyle.json" -o "$tmp/p.svg"
 echo sentinel >"$tmp/ink_keep.svg"
 check_stderr "ink: a .pdf output is refused" '^blot: .*x\.pdf: the output of blot ink must be a \.svg or \.png file' -- "$blot" ink "$sphere" -o "$tmp/x.pdf"
 check_stderr "ink: a tiny drawing is refused" '^blot: drawing size 4x48 is out of range' -- "$blot" ink "$sphere" -o "$tmp/ink_keep.svg" --width 4 --height 48

@@ -12,46 +12,18 @@
 #include "blot/npr/ink.h"
 #include "blot/npr/silhouette.h"
 #include "blot/npr/strokes.h"
+#include "ink_scenes.h"
 
 using namespace blot;
 using namespace blot::npr;
 using blobtree::Kernel;
 using blobtree::Node;
 using blobtree::NodeType;
+using namespace blot::npr::inktest;
 
 namespace {
 
 constexpr double kPi = std::numbers::pi;
-
-blobtree::Scene spheres(std::vector<std::pair<Vec3, double>> centresAndR, bool ortho = true) {
-  blobtree::Scene s;
-  blobtree::Node u = blobtree::makeNode(NodeType::Union);
-  u.id = 100;
-  for (std::size_t i = 0; i < centresAndR.size(); ++i) {
-    Node p = blobtree::makeNode(NodeType::Point);
-    p.id = i + 1;
-    p.center = centresAndR[i].first;
-    p.radius = centresAndR[i].second;
-    s.tree.put(p);
-    u.children.push_back(p.id);
-  }
-  s.tree.put(u);
-  s.tree.setRoot(100);
-  s.tree.relink();
-  if (ortho) {
-    s.camera.projection = blobtree::Camera::Projection::Orthographic;
-    s.camera.height = 4;  // 800 px high: 200 px per unit
-  }
-  return s;
-}
-
-// Silhouettes and creases only (the hatching tests turn hatching on).
-InkOptions options() {
-  InkOptions o;
-  o.width = 800, o.height = 800;
-  o.hatching = false;
-  return o;
-}
 
 }  // namespace
 
@@ -172,13 +144,6 @@ blobtree::Scene pair(NodeType op, double a, double R) {
   return s;
 }
 
-std::vector<Vec2> pointsOfKind(const InkDrawing& d, const std::string& kind) {
-  std::vector<Vec2> out;
-  for (const Stroke& st : d.strokes)
-    if (st.kind == kind) out.insert(out.end(), st.points.begin(), st.points.end());
-  return out;
-}
-
 }  // namespace
 
 TEST(Creases, UnionOfTwoSpheresHasACreaseAlongTheJunctionCircle) {
@@ -217,12 +182,7 @@ TEST(Hatching, PrincipalDirections) {
   Vec3 d = principalDirection(fb, {0, 0, r}, HatchDirection::MaxCurvature, {1, 0, 1}, &umbilic);
   EXPECT_TRUE(umbilic);
   EXPECT_NEAR(std::abs(d.x), 1.0, 1e-6) << "the light (1, 0, 1) projected into the tangent plane at +z";
-  blobtree::Scene tube;
-  Node seg = blobtree::makeNode(NodeType::Segment);
-  seg.id = 1, seg.a = {-2, 0, 0}, seg.b = {2, 0, 0}, seg.radius = 1;
-  tube.tree.put(seg);
-  tube.tree.setRoot(1);
-  tube.tree.relink();
+  blobtree::Scene tube = inktest::tube(2, 1);
   Field ft(tube.tree);
   const double rt = blobtree::kernelIsoRadius(Kernel::Wyvill);
   Vec3 around = principalDirection(ft, {0.3, 0, rt}, HatchDirection::MaxCurvature, {0, 1, 1}, &umbilic);
@@ -235,13 +195,7 @@ TEST(Hatching, PrincipalDirections) {
 TEST(Hatching, StrokesFollowTheTubeAndStayInTheShade) {
   // A tube along x seen from +z: hatching along the larger curvature runs across the tube
   // (vertical on screen), and only on the side away from the key light (upper left).
-  blobtree::Scene tube = spheres({{{0, 0, 0}, 1.0}});
-  tube.tree = blobtree::Tree{};
-  Node seg = blobtree::makeNode(NodeType::Segment);
-  seg.id = 1, seg.a = {-1.2, 0, 0}, seg.b = {1.2, 0, 0}, seg.radius = 1.5;
-  tube.tree.put(seg);
-  tube.tree.setRoot(1);
-  tube.tree.relink();
+  blobtree::Scene tube = inktest::tube(1.2, 1.5);
   InkOptions withHatching = options();
   withHatching.hatching = true;
   InkDrawing d = drawInk(tube, withHatching);
@@ -300,8 +254,8 @@ TEST(Stipples, DotsInTheShadeOnly) {
 }
 
 TEST(Strokes, SvgAndPngOutput) {
-  std::vector<Stroke> strokes{{{{10, 10}, {90, 10}, {90, 50}}, "silhouette", 2.0, false},
-                              {{{20, 20}, {40, 20}, {40, 40}}, "crease", 1.0, true}};
+  std::vector<Stroke> strokes{{{{10, 10}, {90, 10}, {90, 50}}, "silhouette", 2.0, false, {}},
+                              {{{20, 20}, {40, 20}, {40, 40}}, "crease", 1.0, true, {}}};
   std::string svg = toSvg(strokes, 100, 60);
   EXPECT_NE(svg.find("viewBox=\"0 0 100 60\""), std::string::npos);
   EXPECT_NE(svg.find("<polyline class=\"silhouette\" stroke-width=\"2\" points=\"10,10 90,10 90,50\"/>"), std::string::npos);
@@ -319,7 +273,7 @@ TEST(Ink, BadOptionsAndEmptyScenes) {
   o.width = 4;
   EXPECT_THROW(drawInk(s, o), Error);
   o = options();
-  o.strokeWidth = 0;
+  o.style.width = 0;
   EXPECT_THROW(drawInk(s, o), Error);
   blobtree::Scene empty;
   EXPECT_TRUE(drawInk(empty, options()).strokes.empty());

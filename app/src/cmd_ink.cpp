@@ -1,16 +1,18 @@
 // blot ink: a pen-and-ink drawing of a scene (npr/ink.h) as SVG or PNG.
-//   blot ink SCENE -o OUT.{svg,png} [--width W] [--height H] [--stroke-width PX] [--timings] [-q]
-// This first version draws the visible silhouettes (traced on the field, hidden lines removed
-// by ray casting). On success one summary line goes to stdout (unless -q); nothing is written
-// to OUT on failure.
+//   blot ink SCENE -o OUT.{svg,png} [--width W] [--height H] [--particles N] [--seed S] [style options]
+// The scene's `style` object sets the pen-and-ink parameters; options given on the command
+// line override it. Progress goes to stderr on a terminal; on success one summary line goes to
+// stdout (unless -q); nothing is written to OUT on failure.
 #include <cstdio>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "blot/blobtree/error.h"
 #include "blot/blobtree/scene.h"
 #include "blot/npr/ink.h"
 #include "commands.h"
+#include "progress.h"
 
 namespace blot::app {
 
@@ -19,10 +21,12 @@ namespace {
 struct InkArgs {
   std::string scene, out;
   int width = 800, height = 600;
-  double strokeWidth = 1.5;
-  std::size_t particles = 2000;
-  std::uint64_t seed = 1;
-  bool timings = false, quiet = false, noHatching = false, stipple = false;
+  // Style options: unset ones keep the scene's style (or the defaults).
+  std::optional<double> strokeWidth, taper;
+  std::optional<std::size_t> particles;
+  std::optional<std::uint64_t> seed;
+  std::optional<std::string> hiddenLines, hatchDirection, hatchMeasure, widthBy;
+  bool timings = false, quiet = false, noHatching = false, stipple = false, noCreases = false, crossHatch = false;
 };
 
 int cmdInk(const InkArgs& a) {
@@ -30,16 +34,33 @@ int cmdInk(const InkArgs& a) {
   if (!svg && !png) throw Error("the output of blot ink must be a .svg or .png file", FileLoc{a.out});
   blobtree::Scene scene = blobtree::loadScene(a.scene);
   npr::InkOptions o;
+  npr::applyStyle(scene.style, o, a.scene);
   o.width = a.width, o.height = a.height;
-  o.strokeWidth = a.strokeWidth;
-  if (a.particles != 0 && (a.particles < npr::kMinParticles || a.particles > npr::kMaxParticles))
-    throw Error("--particles must be 0 or between " + std::to_string(npr::kMinParticles) + " and " +
-                std::to_string(npr::kMaxParticles) + " (got " + std::to_string(a.particles) + ")");
-  o.particles = a.particles;
-  o.seed = a.seed;
-  o.hatching = !a.noHatching;
-  o.stipples = a.stipple;
+  if (a.strokeWidth) o.style.width = *a.strokeWidth;
+  if (a.taper) o.style.taper = *a.taper;
+  if (a.particles) {
+    if (*a.particles != 0 && (*a.particles < npr::kMinParticles || *a.particles > npr::kMaxParticles))
+      throw Error("--particles must be 0 or between " + std::to_string(npr::kMinParticles) + " and " +
+                  std::to_string(npr::kMaxParticles) + " (got " + std::to_string(*a.particles) + ")");
+    o.particles = *a.particles;
+  }
+  if (a.seed) o.seed = *a.seed;
+  if (a.noHatching) o.hatching = false;
+  if (a.stipple) o.stipples = true;
+  if (a.noCreases) o.creases = false;
+  if (a.crossHatch) o.hatchOptions.crossHatch = true;
+  try {
+    if (a.hiddenLines) o.visibility.method = npr::parseHiddenLineMethod(*a.hiddenLines);
+    if (a.hatchDirection) o.hatchOptions.direction = npr::parseHatchDirection(*a.hatchDirection);
+    if (a.hatchMeasure) o.hatchOptions.measure = npr::parseHatchMeasure(*a.hatchMeasure);
+    if (a.widthBy) o.style.widthBy = npr::parseWidthBy(*a.widthBy);
+  } catch (const Error& e) {
+    throw Error("blot ink: " + e.message());
+  }
+  ProgressBar bar("ink", !a.quiet);
+  o.progress = [&bar](const char*, double f) { bar.update(f); };
   npr::InkDrawing d = npr::drawInk(scene, o);
+  bar.finish();
   if (svg) blobtree::writeFileAtomic(a.out, npr::toSvg(d.strokes, d.width, d.height));
   else render::writePng(npr::rasterize(d.strokes, d.width, d.height), a.out);
   const npr::InkStats& s = d.stats;
@@ -47,11 +68,13 @@ int cmdInk(const InkArgs& a) {
     std::printf("%s: %zu strokes (%zu silhouette traces from %zu seeds), %.3f s\n", a.out.c_str(), s.strokes,
                 s.silhouettes.traces, s.silhouettes.seeds, s.totalSeconds);
   if (a.timings)
-    std::printf("timings: mesh %.1f ms, particles %.1f ms, silhouettes %.1f ms, creases %.1f ms, hatching %.1f ms, visibility %.1f ms; "
-                "%zu particles (%zu silhouette seeds), %zu crease traces, %zu visible and %zu hidden points\n",
-                1e3 * s.meshSeconds, 1e3 * s.particleSeconds, 1e3 * s.silhouetteSeconds, 1e3 * s.creaseSeconds, 1e3 * s.hatchSeconds,
-                1e3 * s.visibilitySeconds, s.particleCount, s.particleSeeds, s.creases.traces, s.visiblePoints,
-                s.hiddenPoints);
+    std::printf("timings: mesh %.1f ms, particles %.1f ms, silhouettes %.1f ms, creases %.1f ms, hatching %.1f ms, "
+                "hidden lines (%s) %.1f ms; %zu particles (%zu silhouette seeds), %zu crease traces, %zu hatching "
+                "strokes, %zu stipples, %zu visible and %zu hidden points\n",
+                1e3 * s.meshSeconds, 1e3 * s.particleSeconds, 1e3 * s.silhouetteSeconds, 1e3 * s.creaseSeconds,
+                1e3 * s.hatchSeconds, npr::toString(o.visibility.method).c_str(), 1e3 * s.visibilitySeconds,
+                s.particleCount, s.particleSeeds, s.creases.traces, s.hatching.strokes + s.hatching.crossStrokes,
+                s.stipples, s.visiblePoints, s.hiddenPoints);
   return 0;
 }
 
@@ -64,11 +87,18 @@ void addInkCommand(CLI::App& app, Action& action) {
   cmd->add_option("-o,--output", a->out, "output drawing (.svg or .png)")->required();
   cmd->add_option("--width", a->width, "drawing width in pixels (default 800)");
   cmd->add_option("--height", a->height, "drawing height in pixels (default 600)");
-  cmd->add_option("--stroke-width", a->strokeWidth, "pen width in pixels (default 1.5)");
   cmd->add_option("--particles", a->particles, "surface particles that seed the strokes, 0 or 100..100000 (default 2000)");
-  cmd->add_option("--seed", a->seed, "random seed of the particles (default 1)");
-  cmd->add_flag("--no-hatching", a->noHatching, "no hatching strokes in the dark regions");
-  cmd->add_flag("--stipple", a->stipple, "stipple dots in the dark regions (with --no-hatching: stipples alone)");
+  cmd->add_option("--seed", a->seed, "random seed of the particles and strokes (default 1)");
+  cmd->add_option("--stroke-width", a->strokeWidth, "pen width in pixels (default 1.5)");
+  cmd->add_option("--taper", a->taper, "fraction of an open stroke's length over which each end thins, 0..0.5 (default 0.15)");
+  cmd->add_option("--width-by", a->widthBy, "what scales stroke widths: none, depth or tone (default none)");
+  cmd->add_option("--hidden-lines", a->hiddenLines, "hidden-line removal: mesh (rays against the mesh, default), field (rays on the exact field) or surfels (particle depth buffer)");
+  cmd->add_option("--hatch-direction", a->hatchDirection, "hatching along max or min principal curvature, or the contour direction (default max)");
+  cmd->add_option("--hatch-measure", a->hatchMeasure, "what picks hatched particles: tone, curvature, depth or silhouette (default tone)");
+  cmd->add_flag("--cross-hatch", a->crossHatch, "a second hatching layer across the first where the measure is high");
+  cmd->add_flag("--no-hatching", a->noHatching, "no hatching strokes");
+  cmd->add_flag("--no-creases", a->noCreases, "no crease strokes");
+  cmd->add_flag("--stipple", a->stipple, "stipple dots where the measure is high (with --no-hatching: stipples alone)");
   cmd->add_flag("--timings", a->timings, "print the time of each stage");
   cmd->add_flag("-q,--quiet", a->quiet, "print nothing on success");
   cmd->callback([a, &action] { action = [a] { return cmdInk(*a); }; });

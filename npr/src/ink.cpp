@@ -1,5 +1,8 @@
 #include "blot/npr/ink.h"
 
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
 #include <chrono>
 
 #include "blot/blobtree/error.h"
@@ -12,32 +15,42 @@ double since(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
 }
 
-}  // namespace
-
-bool pointVisible(const render::Renderer& tracer, const sketch::ViewRays& rays, const Vec3& p, double biasPx) {
-  // A ray from the eye (or, orthographic, from in front of the point along the view)
-  // towards the point: visible if the first hit is not before the point, less the bias.
-  const bool ortho = rays.view().camera.projection == blobtree::Camera::Projection::Orthographic;
-  const Vec3 dir = ortho ? rays.forward() : blobtree::normalize(p - rays.eye());
-  const double back = ortho ? 2 * (1 + blobtree::length(p - rays.eye())) : 0;
-  const sketch::Ray ray{ortho ? p - dir * back : rays.eye(), dir};
-  const double dist = blobtree::length(p - ray.origin);
-  auto h = tracer.trace(ray);
-  return !h || h->distance >= dist - biasPx * rays.pixelSize(p);
+void checkOptions(const InkOptions& o) {
+  if (o.width < 16 || o.height < 16 || o.width > 16384 || o.height > 16384)
+    throw Error("drawing size " + std::to_string(o.width) + "x" + std::to_string(o.height) +
+                " is out of range (16..16384 per side)");
+  const StrokeStyle& s = o.style;
+  if (!(s.width > 0 && s.width <= 100)) throw Error("stroke width must be in (0, 100] pixels");
+  if (!(s.hatchWidth > 0 && s.hatchWidth <= 10)) throw Error("the hatching width must be in (0, 10] pen widths");
+  if (!(s.stippleSize > 0 && s.stippleSize <= 20)) throw Error("the stipple size must be in (0, 20] pen widths");
+  if (!(s.taper >= 0 && s.taper <= 0.5)) throw Error("the taper must be in [0, 0.5] of a stroke's length");
+  if (!(s.taperMin > 0 && s.taperMin <= 1)) throw Error("the taper's tip width must be in (0, 1]");
+  if (!(s.widthMin > 0 && s.widthMax >= s.widthMin && s.widthMax <= 20))
+    throw Error("the width range must satisfy 0 < min <= max <= 20");
+  if (!(o.hatchOptions.lengthPx >= 1 && o.hatchOptions.lengthPx <= 500))
+    throw Error("the hatching length must be in [1, 500] pixels");
+  if (!(o.hatchOptions.threshold >= 0 && o.hatchOptions.threshold <= 1))
+    throw Error("the hatching threshold must be in [0, 1]");
 }
 
-std::vector<Stroke> visibleStrokes(const SurfaceCurve& curve, const render::Renderer& tracer, const sketch::View& view,
-                                   double biasPx, const std::string& kind, double width, std::size_t* hidden) {
-  const sketch::ViewRays rays(view);
+}  // namespace
+
+std::vector<Stroke> visibleStrokes(const SurfaceCurve& curve, const Visibility& visibility, const std::string& kind,
+                                   double width, std::size_t* hidden,
+                                   const std::function<double(const Vec3&)>& widthScale) {
+  const sketch::ViewRays& rays = visibility.rays();
   std::vector<Stroke> out;
   Stroke run;
   run.kind = kind, run.width = width;
   auto flush = [&] {
     if (run.points.size() >= 2) out.push_back(run);
-    run.points.clear();
+    run.points.clear(), run.widths.clear();
   };
+  // Visibility of every point (in parallel: rays and depth look-ups are independent).
   std::vector<char> vis(curve.points.size());
-  for (std::size_t i = 0; i < curve.points.size(); ++i) vis[i] = pointVisible(tracer, rays, curve.points[i], biasPx);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, curve.points.size(), 64), [&](const auto& r) {
+    for (std::size_t i = r.begin(); i != r.end(); ++i) vis[i] = visibility.visible(curve.points[i]);
+  });
   for (std::size_t i = 0; i < curve.points.size(); ++i) {
     if (!vis[i]) {
       if (hidden) ++*hidden;
@@ -45,6 +58,7 @@ std::vector<Stroke> visibleStrokes(const SurfaceCurve& curve, const render::Rend
       continue;
     }
     run.points.push_back(rays.project(curve.points[i]));
+    if (widthScale) run.widths.push_back(width * widthScale(curve.points[i]));
   }
   // A closed curve that is visible all round stays closed; one whose visible run wraps past
   // the start is joined.
@@ -54,6 +68,7 @@ std::vector<Stroke> visibleStrokes(const SurfaceCurve& curve, const render::Rend
   } else {
     if (curve.closed && !out.empty() && !run.points.empty() && vis.front()) {
       run.points.insert(run.points.end(), out.front().points.begin(), out.front().points.end());
+      run.widths.insert(run.widths.end(), out.front().widths.begin(), out.front().widths.end());
       out.erase(out.begin());
     }
     flush();
@@ -62,18 +77,21 @@ std::vector<Stroke> visibleStrokes(const SurfaceCurve& curve, const render::Rend
 }
 
 InkDrawing drawInk(const blobtree::Scene& scene, const InkOptions& o) {
-  if (o.width < 16 || o.height < 16 || o.width > 16384 || o.height > 16384)
-    throw Error("drawing size " + std::to_string(o.width) + "x" + std::to_string(o.height) +
-                " is out of range (16..16384 per side)");
-  if (!(o.strokeWidth > 0 && o.strokeWidth <= 100)) throw Error("stroke width must be in (0, 100] pixels");
+  checkOptions(o);
   const auto start = std::chrono::steady_clock::now();
+  auto progress = [&](const char* stage, double f) {
+    if (o.progress) o.progress(stage, f);
+  };
   InkDrawing d;
   d.width = o.width, d.height = o.height;
   if (scene.tree.empty()) return d;
   sketch::View view;
   view.width = o.width, view.height = o.height;
   view.camera = scene.camera;
+  const sketch::ViewRays rays(view);
+  const Vec3 light = render::defaultLights(scene.camera).front().direction;
   // 1. The mesh that seed and visibility rays are cast against.
+  progress("mesh", 0);
   auto t = std::chrono::steady_clock::now();
   render::RenderOptions ro;
   ro.width = o.width, ro.height = o.height;
@@ -81,6 +99,7 @@ InkDrawing drawInk(const blobtree::Scene& scene, const InkOptions& o) {
   render::Renderer tracer(scene.tree, ro);
   d.stats.meshSeconds = since(t);
   // 2. Particles on the surface; those nearly edge-on to the view seed silhouettes.
+  progress("particles", 0.1);
   Field field(scene.tree);
   std::vector<Vec3> seeds;
   std::vector<Particle> particles;
@@ -89,7 +108,6 @@ InkDrawing drawInk(const blobtree::Scene& scene, const InkOptions& o) {
     ParticleOptions po;
     po.target = o.particles;
     po.seed = o.seed;
-    const sketch::ViewRays rays(view);
     const bool ortho = view.camera.projection == blobtree::Camera::Projection::Orthographic;
     particles = sampleSurface(field, po, &d.stats.particles);
     d.stats.particleCount = particles.size();
@@ -101,73 +119,88 @@ InkDrawing drawInk(const blobtree::Scene& scene, const InkOptions& o) {
     d.stats.particleSeconds = since(t);
   }
   // 3. Silhouettes on the exact field.
+  progress("silhouettes", 0.45);
   t = std::chrono::steady_clock::now();
   std::vector<SurfaceCurve> curves = traceSilhouettes(field, tracer, view, o.silhouettes, &d.stats.silhouettes, seeds);
   d.stats.silhouetteSeconds = since(t);
   // 4. Creases near the particles.
+  progress("creases", 0.6);
   std::vector<SurfaceCurve> creases;
   if (o.creases && !particles.empty()) {
     t = std::chrono::steady_clock::now();
     creases = traceCreases(field, particles, view, o.creaseOptions, &d.stats.creases);
     d.stats.creaseSeconds = since(t);
   }
-  // 5. Hatching at dark particles.
+  // 5. Interior strokes and stipples at the particles the measure picks.
+  progress("hatching", 0.7);
+  HatchOptions ho = o.hatchOptions;
+  ho.light = light;
+  ho.seed = o.seed;
   std::vector<SurfaceCurve> hatches;
   if (o.hatching && !particles.empty()) {
     t = std::chrono::steady_clock::now();
-    HatchOptions ho = o.hatchOptions;
-    ho.light = render::defaultLights(scene.camera).front().direction;
-    ho.seed = o.seed;
     hatches = traceHatching(field, particles, view, ho, &d.stats.hatching);
     d.stats.hatchSeconds = since(t);
   }
-  // 5b. Stipples at dark particles.
   std::vector<Vec3> dots;
-  if (o.stipples && !particles.empty()) {
-    HatchOptions so = o.hatchOptions;
-    so.light = render::defaultLights(scene.camera).front().direction;
-    so.seed = o.seed;
-    dots = placeStipples(particles, view, so);
-  }
-  // 6. Hidden-line removal by ray casting, projection to the image.
+  if (o.stipples && !particles.empty()) dots = placeStipples(field, particles, view, ho);
+  // 6. Hidden-line removal, stylisation (width by depth or tone, tapered ends), projection.
+  progress("hidden lines", 0.8);
   t = std::chrono::steady_clock::now();
-  for (const SurfaceCurve& c : curves) {
-    std::vector<Stroke> s = visibleStrokes(c, tracer, view, o.visibilityBiasPx, "silhouette", o.strokeWidth,
-                                           &d.stats.hiddenPoints);
-    for (Stroke& x : s) d.stats.visiblePoints += x.points.size(), d.strokes.push_back(std::move(x));
+  const Visibility visibility(scene.tree, view, &tracer, particles, o.visibility);
+  const StrokeStyle& st = o.style;
+  std::function<double(const Vec3&)> widthScale;
+  if (st.widthBy == WidthBy::Depth) {
+    // Near the front of the scene's bounding sphere widthMax, at its back widthMin.
+    const Box3& b = field.bounds();
+    const Vec3 c = (b.lo + b.hi) * 0.5;
+    const double R = 0.5 * blobtree::length(b.hi - b.lo), dc = blobtree::dot(c - rays.eye(), rays.forward());
+    widthScale = [&rays, &st, R, dc](const Vec3& p) {
+      const double u = std::clamp((blobtree::dot(p - rays.eye(), rays.forward()) - (dc - R)) / (2 * R), 0.0, 1.0);
+      return st.widthMax + (st.widthMin - st.widthMax) * u;
+    };
+  } else if (st.widthBy == WidthBy::Tone) {
+    widthScale = [&field, &st, light](const Vec3& p) {
+      Vec3 g;
+      field.valueAndGradient(p, g);
+      const double gl = blobtree::length(g);
+      const double tone = gl > 0 ? 1 - std::max(0.0, -blobtree::dot(g, light) / gl) : 0.5;
+      return st.widthMin + (st.widthMax - st.widthMin) * tone;
+    };
   }
-  for (const SurfaceCurve& c : hatches) {
-    std::vector<Stroke> s = visibleStrokes(c, tracer, view, o.visibilityBiasPx, "hatch",
-                                           o.strokeWidth * o.hatchWidthFactor, &d.stats.hiddenPoints);
-    for (Stroke& x : s) d.stats.visiblePoints += x.points.size(), d.strokes.push_back(std::move(x));
-  }
-  if (!dots.empty()) {
-    // A dot is a stroke of two coincident points (a round pen's footprint), hidden like the
-    // rest: its curve is the single particle position.
-    const sketch::ViewRays rays(view);
-    for (const Vec3& p : dots) {
-      if (!pointVisible(tracer, rays, p, o.visibilityBiasPx)) {
-        ++d.stats.hiddenPoints;
-        continue;
+  auto emit = [&](const std::vector<SurfaceCurve>& cs, const char* kind, double width) {
+    for (const SurfaceCurve& c : cs) {
+      std::vector<Stroke> s = visibleStrokes(c, visibility, kind, width, &d.stats.hiddenPoints, widthScale);
+      for (Stroke& x : s) {
+        taper(x, st.taper, st.taperMin);
+        d.stats.visiblePoints += x.points.size();
+        d.strokes.push_back(std::move(x));
       }
-      const Vec2 q = rays.project(p);
-      Stroke s;
-      s.points = {q, q};
-      s.kind = "stipple";
-      s.width = o.strokeWidth * o.stippleWidthFactor;
-      d.strokes.push_back(std::move(s));
-      ++d.stats.stipples;
     }
-  }
-  for (const SurfaceCurve& c : creases) {
-    std::vector<Stroke> s = visibleStrokes(c, tracer, view, o.visibilityBiasPx, "crease", o.strokeWidth,
-                                           &d.stats.hiddenPoints);
-    for (Stroke& x : s) d.stats.visiblePoints += x.points.size(), d.strokes.push_back(std::move(x));
+  };
+  emit(curves, "silhouette", st.width);
+  emit(hatches, "hatch", st.width * st.hatchWidth);
+  emit(creases, "crease", st.width);
+  // A dot is a stroke of two coincident points (a round pen's footprint), hidden like the
+  // rest: its curve is the single particle position.
+  for (const Vec3& p : dots) {
+    if (!visibility.visible(p)) {
+      ++d.stats.hiddenPoints;
+      continue;
+    }
+    const Vec2 q = rays.project(p);
+    Stroke s;
+    s.points = {q, q};
+    s.kind = "stipple";
+    s.width = st.width * st.stippleSize * (widthScale ? widthScale(p) : 1.0);
+    d.strokes.push_back(std::move(s));
+    ++d.stats.stipples;
   }
   orderForPlotting(d.strokes);
   d.stats.visibilitySeconds = since(t);
   d.stats.strokes = d.strokes.size();
   d.stats.totalSeconds = since(start);
+  progress("done", 1);
   return d;
 }
 

@@ -63,6 +63,62 @@ std::string num(double v) {
 
 }  // namespace
 
+void taper(Stroke& s, double fraction, double minRatio) {
+  if (s.closed || !(fraction > 0) || s.points.size() < 2) return;
+  // Arc length along the stroke, then w(s) = w0 min(1, s / Lt, (L - s) / Lt), floored.
+  std::vector<double> arc(s.points.size(), 0.0);
+  for (std::size_t i = 1; i < s.points.size(); ++i) arc[i] = arc[i - 1] + blobtree::length(s.points[i] - s.points[i - 1]);
+  const double L = arc.back(), Lt = std::min(0.5, fraction) * L;
+  if (!(Lt > 0)) return;
+  if (s.widths.empty()) s.widths.assign(s.points.size(), s.width);
+  for (std::size_t i = 0; i < s.points.size(); ++i) {
+    const double k = std::min({1.0, arc[i] / Lt, (L - arc[i]) / Lt});
+    s.widths[i] *= std::max(minRatio, k);
+  }
+}
+
+std::vector<std::vector<Vec2>> strokeOutline(const Stroke& s) {
+  // Drop repeated points: a zero-length segment has no normal.
+  std::vector<Vec2> p;
+  std::vector<double> w;
+  for (std::size_t i = 0; i < s.points.size(); ++i) {
+    if (!p.empty() && blobtree::length(s.points[i] - p.back()) < 1e-9) continue;
+    p.push_back(s.points[i]);
+    w.push_back(s.widthAt(i));
+  }
+  if (s.closed && p.size() > 2 && blobtree::length(p.front() - p.back()) < 1e-9) p.pop_back(), w.pop_back();
+  const std::size_t n = p.size();
+  if (n < 2 || (s.closed && n < 3)) return {};
+  // Left normal of segment k (from p_k to p_k+1; closed strokes wrap).
+  const std::size_t segs = s.closed ? n : n - 1;
+  std::vector<Vec2> nrm(segs);
+  for (std::size_t k = 0; k < segs; ++k) {
+    Vec2 d = p[(k + 1) % n] - p[k];
+    d = d / blobtree::length(d);
+    nrm[k] = {-d.y, d.x};
+  }
+  std::vector<Vec2> left(n), right(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    // The angled bisector b of the normals meeting at point i, offset so the stroke keeps its
+    // width across the joint: (w / 2) / max(b . n, 0.5) along b (mitre clamped).
+    const bool first = i == 0 && !s.closed, last = i == n - 1 && !s.closed;
+    const Vec2 nIn = first ? nrm[0] : nrm[(i + segs - 1) % segs];
+    const Vec2 nOut = last ? nrm[segs - 1] : nrm[i % segs];
+    Vec2 b = nIn + nOut;
+    const double bl = blobtree::length(b);
+    b = bl > 1e-9 ? b / bl : nOut;
+    const double off = 0.5 * w[i] / std::max(blobtree::dot(b, nOut), 0.5);
+    left[i] = p[i] + b * off, right[i] = p[i] - b * off;
+  }
+  if (s.closed) {
+    std::reverse(right.begin(), right.end());
+    return {left, right};
+  }
+  std::vector<Vec2> ring = left;
+  ring.insert(ring.end(), right.rbegin(), right.rend());
+  return {ring};
+}
+
 std::string toSvg(const std::vector<Stroke>& strokes, int width, int height) {
   std::string out;
   out += "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
@@ -72,6 +128,23 @@ std::string toSvg(const std::vector<Stroke>& strokes, int width, int height) {
   out += "  <g fill=\"none\" stroke=\"black\" stroke-linecap=\"round\" stroke-linejoin=\"round\">\n";
   for (const Stroke& s : strokes) {
     if (s.points.size() < 2) continue;
+    if (!s.widths.empty()) {
+      // A width-varying stroke: its filled outline (a dot is a round pen's footprint).
+      std::vector<std::vector<Vec2>> rings = strokeOutline(s);
+      if (rings.empty()) {
+        out += "    <circle class=\"" + s.kind + "\" cx=\"" + num(s.points[0].x) + "\" cy=\"" + num(s.points[0].y) +
+               "\" r=\"" + num(0.5 * s.widthAt(0)) + "\" fill=\"black\" stroke=\"none\"/>\n";
+        continue;
+      }
+      out += "    <path class=\"" + s.kind + "\" fill=\"black\" stroke=\"none\" d=\"";
+      for (const auto& ring : rings) {
+        for (std::size_t i = 0; i < ring.size(); ++i)
+          out += std::string(i ? " L" : (&ring == &rings.front() ? "M" : " M")) + num(ring[i].x) + "," + num(ring[i].y);
+        out += " Z";
+      }
+      out += "\"/>\n";
+      continue;
+    }
     out += std::string("    <") + (s.closed ? "polygon" : "polyline") + " class=\"" + s.kind + "\" stroke-width=\"" +
            num(s.width) + "\" points=\"";
     for (std::size_t i = 0; i < s.points.size(); ++i)
@@ -85,25 +158,32 @@ std::string toSvg(const std::vector<Stroke>& strokes, int width, int height) {
 render::Image rasterize(const std::vector<Stroke>& strokes, int width, int height) {
   // Ink coverage per pixel, then white minus ink.
   std::vector<float> ink(std::size_t(width) * std::size_t(height), 0.f);
-  auto segment = [&](Vec2 a, Vec2 b, double w) {
-    const double r = 0.5 * w;
+  // A segment drawn by a round pen whose width goes linearly from wa to wb.
+  auto segment = [&](Vec2 a, Vec2 b, double wa, double wb) {
+    const double r = 0.5 * std::max(wa, wb);
     const int x0 = std::max(0, int(std::floor(std::min(a.x, b.x) - r - 1)));
     const int x1 = std::min(width - 1, int(std::ceil(std::max(a.x, b.x) + r + 1)));
     const int y0 = std::max(0, int(std::floor(std::min(a.y, b.y) - r - 1)));
     const int y1 = std::min(height - 1, int(std::ceil(std::max(a.y, b.y) + r + 1)));
+    const Vec2 ab = b - a;
+    const double len2 = blobtree::dot(ab, ab);
     for (int y = y0; y <= y1; ++y)
       for (int x = x0; x <= x1; ++x) {
         const Vec2 p{x + 0.5, y + 0.5};
-        const double d = blobtree::pointSegmentDistance(p, a, b);
+        const double t = len2 > 0 ? std::clamp(blobtree::dot(p - a, ab) / len2, 0.0, 1.0) : 0.0;
+        const double d = blobtree::length(p - (a + ab * t));
+        const double rt = 0.5 * (wa + (wb - wa) * t);
         // A one-pixel linear ramp at the edge of the pen's disc.
-        const float c = float(std::clamp(r + 0.5 - d, 0.0, 1.0));
+        const float c = float(std::clamp(rt + 0.5 - d, 0.0, 1.0));
         float& v = ink[std::size_t(y) * std::size_t(width) + std::size_t(x)];
         v = std::max(v, c);
       }
   };
   for (const Stroke& s : strokes) {
-    for (std::size_t i = 0; i + 1 < s.points.size(); ++i) segment(s.points[i], s.points[i + 1], s.width);
-    if (s.closed && s.points.size() > 2) segment(s.points.back(), s.points.front(), s.width);
+    for (std::size_t i = 0; i + 1 < s.points.size(); ++i)
+      segment(s.points[i], s.points[i + 1], s.widthAt(i), s.widthAt(i + 1));
+    if (s.closed && s.points.size() > 2)
+      segment(s.points.back(), s.points.front(), s.widthAt(s.points.size() - 1), s.widthAt(0));
   }
   render::Image img(width, height);
   for (std::size_t i = 0; i < ink.size(); ++i) img.rgb[3 * i] = img.rgb[3 * i + 1] = img.rgb[3 * i + 2] = 1.f - ink[i];

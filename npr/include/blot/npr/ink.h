@@ -1,8 +1,11 @@
-// The pen-and-ink pipeline (seed paper §5; ALGORITHMS.md §4): silhouettes traced on the
-// field, hidden parts removed by casting rays against the surface, projected to the image
-// and ordered for a plotter. Each stage is timed.
+// The pen-and-ink pipeline (seed paper §5; ALGORITHMS.md §4): particles on the surface,
+// silhouettes and creases traced on the field, interior strokes and stipples at particles
+// chosen by a measure, hidden parts removed (ray casting against the mesh or the exact field,
+// or a surfel depth buffer), stylised, projected to the image and ordered for a plotter.
+// Each stage is timed.
 #pragma once
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -12,33 +15,51 @@
 #include "blot/npr/particles.h"
 #include "blot/npr/silhouette.h"
 #include "blot/npr/strokes.h"
+#include "blot/npr/visibility.h"
 
 namespace blot::npr {
 
+// What scales a stroke's width point by point: nothing, the distance to the eye (near
+// thicker), or the tone 1 - n . l under the key light (dark thicker).
+enum class WidthBy : std::uint8_t { None, Depth, Tone };
+std::string toString(WidthBy w);
+WidthBy parseWidthBy(const std::string& s);  // "none", "depth", "tone"; throws blot::Error
+
+struct StrokeStyle {
+  double width = 1.5;        // pen width in pixels (silhouettes and creases)
+  double hatchWidth = 0.6;   // hatching pen, in pen widths
+  double stippleSize = 1.6;  // dot diameter, in pen widths
+  double taper = 0.15;       // fraction of an open stroke's length over which each end thins (0..0.5)
+  double taperMin = 0.15;    // the tip's width relative to the stroke's
+  WidthBy widthBy = WidthBy::None;
+  double widthMin = 0.5, widthMax = 1.5;  // the width factor's range under widthBy
+};
+
 struct InkOptions {
   int width = 800, height = 600;
-  double strokeWidth = 1.5;   // pixels
-  int meshResolution = 192;   // the mesh that seed and visibility rays are cast against
+  int meshResolution = 192;  // the mesh that seed and visibility rays are cast against
+  StrokeStyle style;
   SilhouetteOptions silhouettes;
   // Surface particles (Witkin-Heckbert): those whose normal is within ~6 degrees of
   // perpendicular to the view seed silhouette traces. 0 disables them.
   std::size_t particles = 2000;
   bool creases = true;  // crease strokes (found near the particles; needs particles)
   CreaseOptions creaseOptions;
-  // Hatching at dark particles along the first principal direction (needs particles); the
-  // key light is the renderer's default camera-relative key light. Strokes are thinner.
+  // Interior strokes at particles chosen by a measure (needs particles); the key light is the
+  // renderer's default camera-relative key light.
   bool hatching = true;
   HatchOptions hatchOptions;
-  double hatchWidthFactor = 0.6;
-  // Stipples: dots at dark particles (alone, or combined with hatching).
+  // Stipples: dots at particles chosen by the same measure (alone, or with hatching).
   bool stipples = false;
-  double stippleWidthFactor = 1.6;  // dot diameter, in stroke widths
   std::uint64_t seed = 1;
-  // Hidden-line removal by ray casting: a curve point is visible when nothing lies between
-  // the eye and the point moved this many pixels towards the eye (silhouette points graze
-  // the surface, and the mesh differs from the field by a fraction of a cell).
-  double visibilityBiasPx = 2.0;
+  VisibilityOptions visibility;
+  // Called with a stage name and the fraction of the drawing done (for a progress bar).
+  std::function<void(const char* stage, double fraction)> progress;
 };
+
+// Reads a scene's `style` object (docs/scene-format.md, "Pen-and-ink style") over `options`;
+// errors name the file, line and column of the offending value. A null style changes nothing.
+void applyStyle(const json::Value& style, InkOptions& options, const std::string& file);
 
 struct InkStats {
   SilhouetteStats silhouettes;
@@ -48,7 +69,8 @@ struct InkStats {
   std::size_t stipples = 0;
   std::size_t particleCount = 0, particleSeeds = 0;
   std::size_t strokes = 0, hiddenPoints = 0, visiblePoints = 0;
-  double meshSeconds = 0, particleSeconds = 0, silhouetteSeconds = 0, creaseSeconds = 0, hatchSeconds = 0, visibilitySeconds = 0, totalSeconds = 0;
+  double meshSeconds = 0, particleSeconds = 0, silhouetteSeconds = 0, creaseSeconds = 0, hatchSeconds = 0,
+         visibilitySeconds = 0, totalSeconds = 0;
 };
 
 struct InkDrawing {
@@ -60,13 +82,10 @@ struct InkDrawing {
 // Draws the scene from its camera. Throws blot::Error.
 InkDrawing drawInk(const blobtree::Scene& scene, const InkOptions& options);
 
-// Whether a surface point is seen from `rays`' camera: nothing the tracer hits lies in front
-// of it by more than biasPx pixels (hidden-line removal by ray casting).
-bool pointVisible(const render::Renderer& tracer, const sketch::ViewRays& rays, const Vec3& p, double biasPx);
-
-// The visible runs of a surface curve seen from `view`, as image-plane strokes.
-std::vector<Stroke> visibleStrokes(const SurfaceCurve& curve, const render::Renderer& tracer,
-                                   const sketch::View& view, double biasPx, const std::string& kind,
-                                   double width, std::size_t* hidden = nullptr);
+// The visible runs of a surface curve, as image-plane strokes of the given kind and width;
+// `widthScale` (optional) scales the width at each curve point.
+std::vector<Stroke> visibleStrokes(const SurfaceCurve& curve, const Visibility& visibility, const std::string& kind,
+                                   double width, std::size_t* hidden = nullptr,
+                                   const std::function<double(const Vec3&)>& widthScale = {});
 
 }  // namespace blot::npr

@@ -1,6 +1,14 @@
-// Ink strokes in the image plane and their output: SVG (DESIGN.md: one <polyline> per
-// stroke, a `class` naming its kind, strokes ordered to cut pen-up travel so the file suits a
-// pen plotter) and an anti-aliased PNG of the same strokes.
+// Ink strokes in the image plane and their output: SVG (DESIGN.md: one element per stroke, a
+// `class` naming its kind, strokes ordered to cut pen-up travel so the file suits a pen
+// plotter) and an anti-aliased PNG of the same strokes.
+//
+// Stylised strokes (Northrup & Markosian, NPAR 2000; ALGORITHMS.md §4.6) carry a width per
+// point: the width by depth or tone, times a taper w(s) = min(1, s / Lt, (L - s) / Lt) at the
+// ends of open strokes (Lt a fraction of the length L, never thinner than a floor). They are
+// written as filled outlines: each point is offset by +-(w_i / 2) b_i / max(b_i . n_i, 0.5),
+// where b_i bisects the normals of the two segments meeting there (the angled bisector keeps
+// the width across a joint; the mitre is clamped at 0.5). Strokes of constant width stay
+// polylines with a round pen.
 #pragma once
 
 #include <string>
@@ -18,7 +26,19 @@ struct Stroke {
   std::string kind;          // "silhouette", "crease", "hatch", "stipple"
   double width = 1.5;        // pixels
   bool closed = false;
+  std::vector<double> widths;  // per point (pixels), or empty for the constant width
+
+  double widthAt(std::size_t i) const { return widths.empty() ? width : widths[i]; }
 };
+
+// Thins the ends of an open stroke over `fraction` (0 .. 0.5) of its screen length, down to
+// `minRatio` of the width at the tip; closed strokes and fraction 0 are left alone.
+void taper(Stroke& stroke, double fraction, double minRatio = 0.15);
+
+// The filled outline of a width-varying stroke (angled bisectors, see above): for an open
+// stroke one ring (the left side forwards, the right side back); for a closed one the left
+// ring and then the right ring reversed, so a nonzero fill leaves the inside empty.
+std::vector<std::vector<Vec2>> strokeOutline(const Stroke& stroke);
 
 // Reorders (and reverses) strokes by greedy nearest next start from the pen's position, so a
 // plotter's pen-up travel is short. Deterministic.
