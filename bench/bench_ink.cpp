@@ -1,6 +1,6 @@
-// The pen-and-ink pipeline on the gremlin (npr/ink.h): 10,000 particles, silhouettes, creases,
-// and ray-cast hidden-line removal at 800x600, with the time of each stage as counters (ms).
-// and hatching. (Stipples are not built yet.)
+// The pen-and-ink pipeline on the gremlin (npr/ink.h) at 800x600: 10,000 particles,
+// silhouettes, creases, hatching and hidden-line removal by each method (0 rays on the mesh,
+// 1 rays on the exact field, 2 surfels), with the time of each stage as counters (ms).
 // Run: build/bench/bench_ink --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
@@ -15,6 +15,7 @@ void BM_InkGremlin(benchmark::State& state) {
   const blobtree::Scene scene = blobtree::loadScene(std::string(BLOT_SOURCE_DIR) + "/scenes/gremlin.json");
   npr::InkOptions o;
   o.particles = std::size_t(state.range(0));
+  o.visibility.method = npr::HiddenLineMethod(state.range(1));
   npr::InkStats s;
   for (auto _ : state) {
     npr::InkDrawing d = npr::drawInk(scene, o);
@@ -29,7 +30,7 @@ void BM_InkGremlin(benchmark::State& state) {
   state.counters["visibility_ms"] = 1e3 * s.visibilitySeconds;
   state.counters["strokes"] = double(s.strokes);
 }
-BENCHMARK(BM_InkGremlin)->Arg(10000)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
+BENCHMARK(BM_InkGremlin)->Args({10000, 0})->Args({10000, 1})->Args({10000, 2})->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
 
 }  // namespace
 

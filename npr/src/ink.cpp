@@ -1,7 +1,5 @@
 #include "blot/npr/ink.h"
 
-#include <tbb/parallel_for.h>
-
 #include <algorithm>
 #include <chrono>
 
@@ -35,10 +33,12 @@ void checkOptions(const InkOptions& o) {
 
 }  // namespace
 
-std::vector<Stroke> visibleStrokes(const SurfaceCurve& curve, const Visibility& visibility, const std::string& kind,
-                                   double width, std::size_t* hidden,
-                                   const std::function<double(const Vec3&)>& widthScale) {
-  const sketch::ViewRays& rays = visibility.rays();
+namespace {
+
+// The visible runs of a curve whose points' visibility is known (vis[i] for point i).
+std::vector<Stroke> strokesOf(const SurfaceCurve& curve, const char* vis, const sketch::ViewRays& rays,
+                              const std::string& kind, double width, std::size_t* hidden,
+                              const std::function<double(const Vec3&)>& widthScale) {
   std::vector<Stroke> out;
   Stroke run;
   run.kind = kind, run.width = width;
@@ -46,11 +46,6 @@ std::vector<Stroke> visibleStrokes(const SurfaceCurve& curve, const Visibility& 
     if (run.points.size() >= 2) out.push_back(run);
     run.points.clear(), run.widths.clear();
   };
-  // Visibility of every point (in parallel: rays and depth look-ups are independent).
-  std::vector<char> vis(curve.points.size());
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, curve.points.size(), 64), [&](const auto& r) {
-    for (std::size_t i = r.begin(); i != r.end(); ++i) vis[i] = visibility.visible(curve.points[i]);
-  });
   for (std::size_t i = 0; i < curve.points.size(); ++i) {
     if (!vis[i]) {
       if (hidden) ++*hidden;
@@ -66,7 +61,7 @@ std::vector<Stroke> visibleStrokes(const SurfaceCurve& curve, const Visibility& 
     run.closed = true;
     flush();
   } else {
-    if (curve.closed && !out.empty() && !run.points.empty() && vis.front()) {
+    if (curve.closed && !out.empty() && !run.points.empty() && vis[0]) {
       run.points.insert(run.points.end(), out.front().points.begin(), out.front().points.end());
       run.widths.insert(run.widths.end(), out.front().widths.begin(), out.front().widths.end());
       out.erase(out.begin());
@@ -74,6 +69,15 @@ std::vector<Stroke> visibleStrokes(const SurfaceCurve& curve, const Visibility& 
     flush();
   }
   return out;
+}
+
+}  // namespace
+
+std::vector<Stroke> visibleStrokes(const SurfaceCurve& curve, const Visibility& visibility, const std::string& kind,
+                                   double width, std::size_t* hidden,
+                                   const std::function<double(const Vec3&)>& widthScale) {
+  const std::vector<char> vis = visibility.visible(curve.points);
+  return strokesOf(curve, vis.data(), visibility.rays(), kind, width, hidden, widthScale);
 }
 
 InkDrawing drawInk(const blobtree::Scene& scene, const InkOptions& o) {
@@ -168,23 +172,32 @@ InkDrawing drawInk(const blobtree::Scene& scene, const InkOptions& o) {
       return st.widthMin + (st.widthMax - st.widthMin) * tone;
     };
   }
-  auto emit = [&](const std::vector<SurfaceCurve>& cs, const char* kind, double width) {
-    for (const SurfaceCurve& c : cs) {
-      std::vector<Stroke> s = visibleStrokes(c, visibility, kind, width, &d.stats.hiddenPoints, widthScale);
-      for (Stroke& x : s) {
+  // Every curve point and dot in one batch (the exact field's tracer is fast in batches).
+  struct Group {
+    const std::vector<SurfaceCurve>* curves;
+    const char* kind;
+    double width;
+  };
+  const Group groups[] = {{&curves, "silhouette", st.width}, {&hatches, "hatch", st.width * st.hatchWidth},
+                          {&creases, "crease", st.width}};
+  std::vector<Vec3> all;
+  for (const Group& g : groups)
+    for (const SurfaceCurve& c : *g.curves) all.insert(all.end(), c.points.begin(), c.points.end());
+  all.insert(all.end(), dots.begin(), dots.end());
+  const std::vector<char> vis = visibility.visible(all);
+  std::size_t at = 0;
+  for (const Group& g : groups)
+    for (const SurfaceCurve& c : *g.curves) {
+      for (Stroke& x : strokesOf(c, &vis[at], rays, g.kind, g.width, &d.stats.hiddenPoints, widthScale)) {
         taper(x, st.taper, st.taperMin);
         d.stats.visiblePoints += x.points.size();
         d.strokes.push_back(std::move(x));
       }
+      at += c.points.size();
     }
-  };
-  emit(curves, "silhouette", st.width);
-  emit(hatches, "hatch", st.width * st.hatchWidth);
-  emit(creases, "crease", st.width);
-  // A dot is a stroke of two coincident points (a round pen's footprint), hidden like the
-  // rest: its curve is the single particle position.
+  // A dot is a stroke of two coincident points (a round pen's footprint).
   for (const Vec3& p : dots) {
-    if (!visibility.visible(p)) {
+    if (!vis[at++]) {
       ++d.stats.hiddenPoints;
       continue;
     }

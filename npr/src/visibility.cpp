@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include <tbb/parallel_for.h>
+
 #include "blot/blobtree/error.h"
 
 namespace blot::npr {
@@ -82,24 +84,47 @@ Visibility::~Visibility() = default;
 double Visibility::depth(const Vec3& p) const { return blobtree::dot(p - rays_.eye(), rays_.forward()); }
 
 bool Visibility::visible(const Vec3& p) const {
+  char v = 1;
   switch (options_.method) {
-    case HiddenLineMethod::RayMesh: return rayVisible(*mesh_, p);
-    case HiddenLineMethod::RayField: return rayVisible(*exact_, p);
-    case HiddenLineMethod::Surfels: return surfelVisible(p);
+    case HiddenLineMethod::RayMesh: rayVisible(*mesh_, &p, 1, &v); break;
+    case HiddenLineMethod::RayField: rayVisible(*exact_, &p, 1, &v); break;
+    case HiddenLineMethod::Surfels: v = surfelVisible(p); break;
   }
-  return true;
+  return v;
 }
 
-bool Visibility::rayVisible(const render::Renderer& tracer, const Vec3& p) const {
-  // A ray from the eye (or, orthographic, from in front of the point along the view)
-  // towards the point: visible if the first hit is not before the point, less the bias.
+std::vector<char> Visibility::visible(const std::vector<Vec3>& points) const {
+  std::vector<char> out(points.size(), 1);
+  const std::size_t grain = options_.method == HiddenLineMethod::RayField ? 256 : 64;
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, points.size(), grain), [&](const auto& r) {
+    const std::size_t n = r.end() - r.begin();
+    switch (options_.method) {
+      case HiddenLineMethod::RayMesh: rayVisible(*mesh_, &points[r.begin()], n, &out[r.begin()]); break;
+      case HiddenLineMethod::RayField: rayVisible(*exact_, &points[r.begin()], n, &out[r.begin()]); break;
+      case HiddenLineMethod::Surfels:
+        for (std::size_t i = r.begin(); i != r.end(); ++i) out[i] = surfelVisible(points[i]);
+        break;
+    }
+  });
+  return out;
+}
+
+sketch::Ray Visibility::rayTo(const Vec3& p, double& length) const {
   const bool ortho = rays_.view().camera.projection == blobtree::Camera::Projection::Orthographic;
   const Vec3 dir = ortho ? rays_.forward() : blobtree::normalize(p - rays_.eye());
   const double back = ortho ? 2 * (1 + blobtree::length(p - rays_.eye())) : 0;
   const sketch::Ray ray{ortho ? p - dir * back : rays_.eye(), dir};
-  const double dist = blobtree::length(p - ray.origin);
-  auto h = tracer.trace(ray);
-  return !h || h->distance >= dist - options_.biasPx * rays_.pixelSize(p);
+  length = blobtree::length(p - ray.origin) - options_.biasPx * rays_.pixelSize(p);
+  return ray;
+}
+
+void Visibility::rayVisible(const render::Renderer& tracer, const Vec3* p, std::size_t n, char* out) const {
+  // Visible when nothing lies between the eye and the point moved the bias towards the eye.
+  std::vector<sketch::Ray> rays(n);
+  std::vector<double> lengths(n);
+  for (std::size_t i = 0; i < n; ++i) rays[i] = rayTo(p[i], lengths[i]);
+  std::vector<char> hit = tracer.occluded(rays, lengths);
+  for (std::size_t i = 0; i < n; ++i) out[i] = lengths[i] <= 0 || !hit[i];
 }
 
 bool Visibility::surfelVisible(const Vec3& p) const {

@@ -375,6 +375,14 @@ std::optional<Pick> Renderer::trace(const Ray& ray) const {
   return p;
 }
 
+std::vector<char> Renderer::occluded(const std::vector<Ray>& rays, const std::vector<double>& lengths) const {
+  if (rays.size() != lengths.size()) throw Error("occluded: one length per ray");
+  if (impl_->tree->empty()) return std::vector<char>(rays.size(), 0);
+  std::vector<TraceRay> tr(rays.size());
+  for (std::size_t i = 0; i < rays.size(); ++i) tr[i] = {rays[i].origin, rays[i].dir, 0, lengths[i]};
+  return impl_->occluded(tr);
+}
+
 Pick Renderer::pick(const sketch::View& view, double px, double py) const {
   sketch::ViewRays rays(view);
   auto p = trace(rays.ray(px, py));

@@ -60,6 +60,9 @@ class Visibility {
   Visibility& operator=(const Visibility&) = delete;
 
   bool visible(const Vec3& p) const;
+  // Many points at once (in parallel, and batched for the ray methods: the exact field's
+  // tracer advances a batch of rays together).
+  std::vector<char> visible(const std::vector<Vec3>& points) const;
 
   const sketch::ViewRays& rays() const { return rays_; }
   HiddenLineMethod method() const { return options_.method; }
@@ -67,7 +70,10 @@ class Visibility {
   double surfelCoverage() const;
 
  private:
-  bool rayVisible(const render::Renderer& tracer, const Vec3& p) const;
+  // The ray from the eye (orthographic: from in front of p along the view) towards p, and
+  // the length within which a hit hides p.
+  sketch::Ray rayTo(const Vec3& p, double& length) const;
+  void rayVisible(const render::Renderer& tracer, const Vec3* p, std::size_t n, char* out) const;
   bool surfelVisible(const Vec3& p) const;
   double depth(const Vec3& p) const;  // along the view direction from the eye
 

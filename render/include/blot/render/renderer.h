@@ -91,6 +91,10 @@ class Renderer {
   Pick pick(const sketch::View& view, double px, double py) const;
   // The first surface hit along a ray (no shading); nothing if it misses.
   std::optional<Pick> trace(const sketch::Ray& ray) const;
+  // Whether the surface crosses each ray within (0, lengths[i]] (ray directions are unit
+  // vectors): shadow and hidden-line tests in batches (the exact path advances a batch
+  // together, so large batches are much faster than single rays). Thread-safe.
+  std::vector<char> occluded(const std::vector<sketch::Ray>& rays, const std::vector<double>& lengths) const;
 
   // Throughput probe for benchmarks (mesh path): one primary ray per pixel centre, traced in
   // 4x4 packets, and with `shadowTo` one shadow ray per hit towards that direction. Returns
