@@ -123,13 +123,12 @@ void putLE(std::string& out, T v) {
 }
 void putU16(std::string& out, std::uint16_t v) { putLE(out, v); }
 void putU32(std::string& out, std::uint32_t v) { putLE(out, v); }
-void putF32(std::string& out, float v) { putU32(out, std::bit_cast<std::uint32_t>(v)); }
 void putVec3(std::string& out, const Vec3f& v) {
   if constexpr (std::endian::native == std::endian::little) {
     static_assert(sizeof(Vec3f) == 12);
     out.append(reinterpret_cast<const char*>(&v), 12);
   } else {
-    putF32(out, v.x), putF32(out, v.y), putF32(out, v.z);
+    for (float c : {v.x, v.y, v.z}) putU32(out, std::bit_cast<std::uint32_t>(c));
   }
 }
 
