@@ -1,7 +1,29 @@
 find_package(CLI11 CONFIG QUIET)
-file(GLOB app_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+
+# The interactive modeler: GLFW (OpenGL 3.3 core through Mesa's libGL) and Dear ImGui 1.86
+# from Debian. libimgui-dev ships the core as a library and the GLFW/OpenGL3 backends only
+# as example sources, which are compiled here without the project's warning flags.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(GLFW3 REQUIRED IMPORTED_TARGET glfw3)
+pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)
+find_package(OpenGL REQUIRED COMPONENTS OpenGL)
+set(BLOT_IMGUI_BACKENDS /usr/share/doc/libimgui-dev/examples/backends CACHE PATH
+    "Folder holding Dear ImGui's imgui_impl_glfw.cpp and imgui_impl_opengl3.cpp")
+if(NOT EXISTS ${BLOT_IMGUI_BACKENDS}/imgui_impl_glfw.cpp OR NOT EXISTS ${BLOT_IMGUI_BACKENDS}/imgui_impl_opengl3.cpp)
+  message(FATAL_ERROR "Dear ImGui's backend sources are not in ${BLOT_IMGUI_BACKENDS}: run scripts/install-deps.sh "
+                      "(libimgui-dev) or set BLOT_IMGUI_BACKENDS")
+endif()
+add_library(blot_imgui_backends STATIC ${BLOT_IMGUI_BACKENDS}/imgui_impl_glfw.cpp
+                                       ${BLOT_IMGUI_BACKENDS}/imgui_impl_opengl3.cpp)
+target_link_libraries(blot_imgui_backends PUBLIC PkgConfig::IMGUI PkgConfig::GLFW3 OpenGL::GL ${CMAKE_DL_LIBS}
+                      PRIVATE blot_options)
+find_path(BLOT_IMGUI_BACKEND_HEADERS imgui_impl_glfw.h PATHS ${IMGUI_INCLUDE_DIRS} PATH_SUFFIXES backends REQUIRED)
+target_include_directories(blot_imgui_backends SYSTEM PUBLIC ${IMGUI_INCLUDE_DIRS} ${BLOT_IMGUI_BACKEND_HEADERS})
+
+file(GLOB app_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/src/gui/*.cpp)
 add_executable(blot ${app_srcs})
-target_link_libraries(blot PRIVATE blot_npr blot_polygonize blot_blobtree blot_warnings blot_options)
+target_link_libraries(blot PRIVATE blot_npr blot_polygonize blot_blobtree blot_imgui_backends Threads::Threads
+                      blot_warnings blot_options)
 if(TARGET CLI11::CLI11)
   target_link_libraries(blot PRIVATE CLI11::CLI11)
 endif()

@@ -11,6 +11,8 @@ packages=(
   libembree-dev libpng-dev   # ray-traced rendering (Embree 3) and PNG output
   libgtest-dev libgmock-dev libbenchmark-dev
   clang libclang-rt-14-dev   # libFuzzer target and its bounded run
+  libglfw3-dev libgl-dev libglm-dev libimgui-dev fonts-dejavu-core   # the interactive modeler
+  xvfb xauth   # the modeler's tests run in a virtual X display (xvfb-run)
 )
 
 missing=()

@@ -8,6 +8,7 @@
 #include "blot/blobtree/json.h"
 #include "blot/blobtree/program.h"
 #include "blot/blobtree/scene.h"
+#include "gui/options.h"
 
 namespace blot::app {
 
@@ -125,11 +126,31 @@ void addInfoCommands(CLI::App& app, Action& action) {
   });
 }
 
+// The modeler's options on the top-level command (DESIGN.md: `blot [SCENE]`).
+void addModelerOptions(CLI::App& app, gui::ModelerOptions& o) {
+  app.add_option("SCENE", o.scene, "scene file to open in the modeler (.json)");
+  app.add_option("--replay", o.replay, "play a session or stroke file through the modeler, then exit");
+  app.add_option("--record", o.record, "record the session (pointer events, UI actions) to this file");
+  app.add_option("--screenshot", o.screenshot, "after the replay, write the final frame to this .png");
+  app.add_option("--save", o.save, "after the replay, save the scene to this .json");
+  app.add_flag("--stay", o.stay, "keep the window open after the replay");
+  app.add_flag("--recover", o.recover, "restore the recovery file of a session that did not exit cleanly");
+  app.add_option("--recovery-file", o.recoveryFile, "autosave/recovery file (default $XDG_STATE_HOME/blot/recovery.json)");
+  app.add_option("--autosave", o.autosaveSeconds, "seconds between autosaves of unsaved work (default 5)");
+  app.add_option("--headless-out", o.headlessOut, "without a display: folder for the mesh, image and drawing (default blot-out)");
+  app.add_option("--width", o.width, "window width (default 1280; a replayed session sets its own)");
+  app.add_option("--height", o.height, "window height (default 800)");
+  app.add_option("--resolution", o.resolution, "mesh cells along the model's longest side (default 128)");
+}
+
 int run(int argc, char** argv) {
-  CLI::App app{"Blot: a sketch-based implicit modeler (BlobTree fields, meshes, pen-and-ink)"};
-  app.require_subcommand(1);
+  CLI::App app{"Blot: a sketch-based implicit modeler (BlobTree fields, meshes, pen-and-ink)\n"
+               "With no subcommand, `blot [SCENE]` opens the interactive modeler."};
+  app.require_subcommand(0, 1);
   app.set_version_flag("--version", "blot 0.1.0");
   Action action;
+  auto modeler = std::make_shared<gui::ModelerOptions>();
+  addModelerOptions(app, *modeler);
   addInfoCommands(app, action);
   addMeshCommand(app, action);
   addVdbCommand(app, action);
@@ -141,7 +162,15 @@ int run(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
   }
-  return action ? action() : 2;
+  if (action) {
+    // The modeler's options belong to the top-level command only.
+    for (const CLI::Option* o : app.get_options())
+      if (o->count() > 0 && o->get_name() != "--help" && o->get_name() != "--version")
+        throw Error(o->get_name() + " applies to the modeler (blot [SCENE]), not to the " +
+                    app.get_subcommands().front()->get_name() + " command");
+    return action();
+  }
+  return gui::runModeler(*modeler);
 }
 
 }  // namespace blot::app

@@ -1,0 +1,76 @@
+#include "document.h"
+
+namespace blot::app::gui {
+
+Document::Document() = default;
+
+void Document::open(const std::string& path) {
+  blobtree::Scene s = blobtree::loadScene(path);  // throws before anything changes
+  reset(std::move(s), path);
+}
+
+void Document::reset(blobtree::Scene scene, std::string path) {
+  scene_ = std::move(scene);  // the history keeps referring to scene_.tree
+  history_.clear();
+  sketcher_.reset();
+  last_ = blobtree::kNoNode;
+  path_ = std::move(path);
+  ++revision_;
+  savedRevision_ = revision_;
+  dirty_ = Box3{};
+  full_ = true;
+}
+
+void Document::save(const std::string& path, const blobtree::Camera& camera) {
+  blobtree::Scene s = scene_;
+  s.camera = camera;
+  blobtree::saveScene(s, path);
+  scene_.camera = camera;
+  path_ = path;
+  savedRevision_ = revision_;
+}
+
+sketch::SketchResult Document::sketch(sketch::SketchStroke stroke, std::size_t index, int width, int height,
+                                      const blobtree::Camera& camera) {
+  // One sketcher per window size (it keeps the previous primitive for contours); the
+  // camera goes with each stroke, as a stroke file's per-stroke camera does.
+  if (!sketcher_ || width != sketchWidth_ || height != sketchHeight_) {
+    sketcher_ = std::make_unique<sketch::Sketcher>(history_, sketch::View{width, height, camera});
+    sketchWidth_ = width, sketchHeight_ = height;
+  }
+  stroke.camera = camera;
+  sketch::SketchResult r = sketcher_->apply(stroke, index);
+  last_ = r.primitive;
+  changed(r.dirty);
+  return r;
+}
+
+NodeId Document::lastPrimitive() const {
+  return last_ != blobtree::kNoNode && scene_.tree.contains(last_) && sketcher_ ? last_ : blobtree::kNoNode;
+}
+
+Box3 Document::undo() {
+  Box3 d = history_.undo().dirty;
+  changed(d);
+  return d;
+}
+
+Box3 Document::redo() {
+  Box3 d = history_.redo().dirty;
+  changed(d);
+  return d;
+}
+
+void Document::changed(const Box3& dirty) {
+  dirty_.extend(dirty);
+  ++revision_;
+}
+
+Box3 Document::takeDirty(bool& full) {
+  full = full_;
+  Box3 d = dirty_;
+  dirty_ = Box3{}, full_ = false;
+  return d;
+}
+
+}  // namespace blot::app::gui

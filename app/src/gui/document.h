@@ -1,0 +1,71 @@
+// The document the modeler edits: a scene (tree, camera, style, lights), its undo history
+// (the tree's EditHistory transactions) and the sketcher that turns strokes into edits, as
+// `blot sketch` does (sketch::Sketcher::apply, one undo group per stroke).
+//
+// Every change reports the world box whose field changed, which the mesh worker re-meshes;
+// `revision` counts changes, for autosave and the title's "modified" mark.
+#pragma once
+
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "blot/blobtree/edit.h"
+#include "blot/blobtree/scene.h"
+#include "blot/sketch/sketcher.h"
+
+namespace blot::app::gui {
+
+using blobtree::Box3;
+using blobtree::NodeId;
+
+class Document {
+ public:
+  Document();
+  Document(const Document&) = delete;
+  Document& operator=(const Document&) = delete;
+
+  const blobtree::Scene& scene() const { return scene_; }
+  const blobtree::Tree& tree() const { return scene_.tree; }
+  const std::string& path() const { return path_; }
+  std::uint64_t revision() const { return revision_; }
+  bool modified() const { return revision_ != savedRevision_; }
+
+  // Replaces the document (a failed load throws blot::Error and changes nothing).
+  void open(const std::string& path);
+  void reset(blobtree::Scene scene, std::string path);
+  // Atomic save with `camera` as the scene's camera; sets the path. Throws blot::Error.
+  void save(const std::string& path, const blobtree::Camera& camera);
+
+  // Runs one stroke with its action through the sketcher, drawn in a window of the given
+  // size with `camera`; `index` names the stroke in errors. One undo group; throws blot::Error (the tree is then unchanged).
+  sketch::SketchResult sketch(sketch::SketchStroke stroke, std::size_t index, int width, int height,
+                              const blobtree::Camera& camera);
+  // The primitive the last stroke made, if it is still in the tree (a contour adds to it).
+  NodeId lastPrimitive() const;
+
+  bool canUndo() const { return history_.canUndo(); }
+  bool canRedo() const { return history_.canRedo(); }
+  Box3 undo();  // throws blot::Error when there is nothing to undo
+  Box3 redo();
+
+  // Parameter edits from the tree panel, each one undoable step (or part of an open group).
+  blobtree::EditHistory& history() { return history_; }
+  void changed(const Box3& dirty);  // after an edit made through history()
+
+  // The world box changed since the last call (and whether everything changed).
+  Box3 takeDirty(bool& full);
+
+ private:
+  blobtree::Scene scene_;
+  blobtree::EditHistory history_{scene_.tree};
+  std::unique_ptr<sketch::Sketcher> sketcher_;
+  int sketchWidth_ = 0, sketchHeight_ = 0;
+  NodeId last_ = blobtree::kNoNode;
+  std::string path_;
+  std::uint64_t revision_ = 0, savedRevision_ = 0;
+  Box3 dirty_;
+  bool full_ = true;
+};
+
+}  // namespace blot::app::gui

@@ -1,0 +1,194 @@
+#include "mesh_view.h"
+
+#include <vector>
+
+#include "blot/blobtree/error.h"
+
+namespace blot::app::gui {
+
+namespace {
+
+// Vertex: position, normal, colour (9 floats).
+const char* kMeshVertex = R"(#version 330 core
+layout(location = 0) in vec3 aPos;
+layout(location = 1) in vec3 aNormal;
+layout(location = 2) in vec3 aColor;
+uniform mat4 uMvp;
+uniform mat4 uView;
+out vec3 vNormal;
+out vec3 vColor;
+void main() {
+  gl_Position = uMvp * vec4(aPos, 1.0);
+  vNormal = mat3(uView) * aNormal;  // the view matrix is a rotation plus a translation
+  vColor = aColor;
+}
+)";
+
+// Two Lambert lights and ambient in camera space (x right, y up, z towards the viewer),
+// then the sRGB transfer curve.
+const char* kMeshFragment = R"(#version 330 core
+in vec3 vNormal;
+in vec3 vColor;
+out vec4 fragColor;
+vec3 srgb(vec3 c) {
+  c = clamp(c, 0.0, 1.0);
+  return mix(c * 12.92, 1.055 * pow(c, vec3(1.0 / 2.4)) - 0.055, step(vec3(0.0031308), c));
+}
+void main() {
+  vec3 n = normalize(vNormal);
+  if (!gl_FrontFacing) n = -n;
+  const vec3 key = normalize(vec3(-0.45, 0.65, 0.62));
+  const vec3 fill = normalize(vec3(0.8, -0.1, 0.45));
+  float light = 0.22 + 0.78 * max(dot(n, key), 0.0) + 0.28 * max(dot(n, fill), 0.0);
+  fragColor = vec4(srgb(vColor * light), 1.0);
+}
+)";
+
+// A full-screen triangle with the renderer's background gradient (linear RGB).
+const char* kBackgroundVertex = R"(#version 330 core
+out float vT;
+void main() {
+  vec2 p = vec2((gl_VertexID == 1) ? 3.0 : -1.0, (gl_VertexID == 2) ? 3.0 : -1.0);
+  vT = 0.5 * (p.y + 1.0);
+  gl_Position = vec4(p, 0.999, 1.0);
+}
+)";
+const char* kBackgroundFragment = R"(#version 330 core
+in float vT;
+out vec4 fragColor;
+vec3 srgb(vec3 c) {
+  return mix(c * 12.92, 1.055 * pow(c, vec3(1.0 / 2.4)) - 0.055, step(vec3(0.0031308), c));
+}
+void main() {
+  vec3 top = vec3(0.82, 0.86, 0.92), bottom = vec3(0.55, 0.58, 0.63);
+  fragColor = vec4(srgb(mix(bottom, top, clamp(vT, 0.0, 1.0))), 1.0);
+}
+)";
+
+GLuint compile(GLenum type, const char* src, const std::string& label) {
+  GLuint s = glCreateShader(type);
+  glShaderSource(s, 1, &src, nullptr);
+  glCompileShader(s);
+  GLint ok = 0;
+  glGetShaderiv(s, GL_COMPILE_STATUS, &ok);
+  if (!ok) {
+    char log[2048] = {};
+    glGetShaderInfoLog(s, sizeof log, nullptr, log);
+    glDeleteShader(s);
+    throw Error("OpenGL: the " + label + " shader does not compile: " + log);
+  }
+  return s;
+}
+
+}  // namespace
+
+GLuint linkProgram(const char* vs, const char* fs, const std::string& label) {
+  GLuint v = compile(GL_VERTEX_SHADER, vs, label + " vertex");
+  GLuint f = compile(GL_FRAGMENT_SHADER, fs, label + " fragment");
+  GLuint p = glCreateProgram();
+  glAttachShader(p, v);
+  glAttachShader(p, f);
+  glLinkProgram(p);
+  glDeleteShader(v);
+  glDeleteShader(f);
+  GLint ok = 0;
+  glGetProgramiv(p, GL_LINK_STATUS, &ok);
+  if (!ok) {
+    char log[2048] = {};
+    glGetProgramInfoLog(p, sizeof log, nullptr, log);
+    glDeleteProgram(p);
+    throw Error("OpenGL: the " + label + " shaders do not link: " + log);
+  }
+  return p;
+}
+
+MeshView::MeshView() {
+  meshProgram_ = linkProgram(kMeshVertex, kMeshFragment, "mesh");
+  backgroundProgram_ = linkProgram(kBackgroundVertex, kBackgroundFragment, "background");
+  uMvp_ = glGetUniformLocation(meshProgram_, "uMvp");
+  uView_ = glGetUniformLocation(meshProgram_, "uView");
+  glGenVertexArrays(1, &vao_);
+  glGenVertexArrays(1, &emptyVao_);
+  glGenBuffers(1, &vbo_);
+  glGenBuffers(1, &ibo_);
+  glBindVertexArray(vao_);
+  glBindBuffer(GL_ARRAY_BUFFER, vbo_);
+  glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, ibo_);
+  const GLsizei stride = 9 * sizeof(float);
+  for (GLuint a = 0; a < 3; ++a) {
+    glEnableVertexAttribArray(a);
+    glVertexAttribPointer(a, 3, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<const void*>(std::size_t(a) * 3 * sizeof(float)));
+  }
+  glBindVertexArray(0);
+}
+
+MeshView::~MeshView() {
+  glDeleteBuffers(1, &vbo_);
+  glDeleteBuffers(1, &ibo_);
+  glDeleteVertexArrays(1, &vao_);
+  glDeleteVertexArrays(1, &emptyVao_);
+  glDeleteProgram(meshProgram_);
+  glDeleteProgram(backgroundProgram_);
+}
+
+void MeshView::upload(const polygonize::Mesh& mesh) {
+  // Interleave position, normal and colour; fill in what the mesh lacks.
+  const std::size_t n = mesh.positions.size();
+  std::vector<float> v(n * 9);
+  std::vector<polygonize::Vec3f> normals = mesh.normals;
+  if (normals.size() != n) {
+    normals.assign(n, {});
+    for (const auto& t : mesh.triangles) {
+      const auto &a = mesh.positions[t[0]], &b = mesh.positions[t[1]], &c = mesh.positions[t[2]];
+      float ux = b.x - a.x, uy = b.y - a.y, uz = b.z - a.z, wx = c.x - a.x, wy = c.y - a.y, wz = c.z - a.z;
+      polygonize::Vec3f f{uy * wz - uz * wy, uz * wx - ux * wz, ux * wy - uy * wx};
+      for (auto i : t) normals[i].x += f.x, normals[i].y += f.y, normals[i].z += f.z;
+    }
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto& p = mesh.positions[i];
+    const auto& q = normals[i];
+    polygonize::Vec3f c = mesh.colors.size() == n ? mesh.colors[i] : polygonize::Vec3f{0.8f, 0.8f, 0.8f};
+    float* o = &v[i * 9];
+    o[0] = p.x, o[1] = p.y, o[2] = p.z, o[3] = q.x, o[4] = q.y, o[5] = q.z, o[6] = c.x, o[7] = c.y, o[8] = c.z;
+  }
+  glBindVertexArray(vao_);
+  glBindBuffer(GL_ARRAY_BUFFER, vbo_);
+  glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(v.size() * sizeof(float)), v.data(), GL_STATIC_DRAW);
+  glBufferData(GL_ELEMENT_ARRAY_BUFFER, GLsizeiptr(mesh.triangles.size() * sizeof(mesh.triangles[0])),
+               mesh.triangles.data(), GL_STATIC_DRAW);
+  glBindVertexArray(0);
+  indexCount_ = GLsizei(mesh.triangles.size() * 3);
+}
+
+void MeshView::draw(const ViewCamera& camera, const blobtree::Box3& bounds, int fbWidth, int fbHeight, double aspect) {
+  glViewport(0, 0, fbWidth, fbHeight);
+  glDisable(GL_SCISSOR_TEST);
+  glDisable(GL_BLEND);
+  glDisable(GL_CULL_FACE);
+  glClearColor(0.6f, 0.62f, 0.66f, 1.f);
+  glClearDepth(1.0);
+  glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+  // 1. Background gradient (behind everything, no depth writes).
+  glDisable(GL_DEPTH_TEST);
+  glUseProgram(backgroundProgram_);
+  glBindVertexArray(emptyVao_);
+  glDrawArrays(GL_TRIANGLES, 0, 3);
+  // 2. The model.
+  if (indexCount_ > 0) {
+    glEnable(GL_DEPTH_TEST);
+    glDepthFunc(GL_LESS);
+    const Mat4 view = camera.viewMatrix();
+    const Mat4 mvp = multiply(camera.projectionMatrix(aspect, bounds), view);
+    glUseProgram(meshProgram_);
+    glUniformMatrix4fv(uMvp_, 1, GL_FALSE, mvp.data());
+    glUniformMatrix4fv(uView_, 1, GL_FALSE, view.data());
+    glBindVertexArray(vao_);
+    glDrawElements(GL_TRIANGLES, indexCount_, GL_UNSIGNED_INT, nullptr);
+    glDisable(GL_DEPTH_TEST);
+  }
+  glBindVertexArray(0);
+  glUseProgram(0);
+}
+
+}  // namespace blot::app::gui

@@ -1,0 +1,495 @@
+#include "modeler.h"
+
+#define GLFW_INCLUDE_NONE
+#include <GLFW/glfw3.h>
+#include <imgui.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+
+#include "blot/blobtree/error.h"
+#include "blot/blobtree/program.h"
+#include "blot/render/image.h"
+#include "blot/sketch/stroke.h"
+#include "blot/sketch/view.h"
+
+namespace blot::app::gui {
+
+using sketch::Action;
+using sketch::StrokeSample;
+
+namespace {
+
+// Tap: a press and release less than 6 px and 300 ms apart (ALGORITHMS.md §5: 5 px, 200 ms;
+// a little more for fingers).
+bool isTap(const std::vector<StrokeSample>& s) {
+  if (s.empty()) return true;
+  double path = 0;
+  for (std::size_t i = 1; i < s.size(); ++i) path += std::hypot(s[i].x - s[i - 1].x, s[i].y - s[i - 1].y);
+  return path < 6 && s.back().t_ms - s.front().t_ms < 300;
+}
+
+}  // namespace
+
+Modeler::Modeler(const ModelerOptions& options, std::optional<Session> session)
+    : opt_(options),
+      window_(session ? session->view.width : options.width, session ? session->view.height : options.height,
+              "Blot", queue_, !options.batch()),
+      worker_(options.resolution),
+      recovery_(options.recoveryFile, options.autosaveSeconds),
+      session_(std::move(session)) {
+  // 1. The document: the scene given, with its camera as the start view.
+  if (!opt_.scene.empty()) doc_.open(opt_.scene);
+  camera_.set(doc_.scene().camera);
+  // 2. A replayed session starts from its own view (the strokes were drawn in it).
+  if (session_) {
+    camera_.set(session_->view.camera);
+    replayDone_ = session_->events.empty();
+    if (window_.width() != session_->view.width || window_.height() != session_->view.height)
+      std::fprintf(stderr, "blot: warning: the window is %dx%d, not the session's %dx%d; pointer events may miss\n",
+                   window_.width(), window_.height(), session_->view.width, session_->view.height);
+  }
+  if (!opt_.record.empty())
+    recorder_.emplace(opt_.record, sketch::View{window_.width(), window_.height(), camera_.camera()});
+  startRecovery();
+  setStatus(doc_.tree().empty() ? "Draw a closed contour on the canvas; cross a target in the menu to choose what it becomes."
+                                : "Opened " + opt_.scene + ".");
+}
+
+Modeler::~Modeler() = default;
+
+void Modeler::startRecovery() {
+  // Batch runs that exit by themselves do not autosave; --stay sessions and people do.
+  recovery_.setEnabled(!opt_.batch() || opt_.stay);
+  if (!recovery_.pending()) {
+    if (opt_.recover) std::fprintf(stderr, "blot: --recover: there is no recovery file at %s\n", recovery_.path().c_str());
+    return;
+  }
+  if (opt_.recover) return recoverNow();
+  // Do not overwrite an earlier session's work until the person has decided.
+  recovery_.setEnabled(false);
+  if (opt_.batch()) {
+    std::fprintf(stderr, "blot: an earlier session did not exit cleanly; its work is in %s (start with --recover to restore it)\n",
+                 recovery_.path().c_str());
+    return;
+  }
+  recoveryPrompt_ = true;
+}
+
+void Modeler::recoverNow() {
+  try {
+    blobtree::Scene s = recovery_.load();
+    camera_.set(s.camera);
+    doc_.reset(std::move(s), "");
+    doc_.changed(Box3{});  // recovered work is unsaved work
+    recovery_.setEnabled(true);
+    setStatus("Recovered the unsaved work of the last session from " + recovery_.path() + ".");
+    std::printf("blot: recovered %zu nodes from %s\n", doc_.tree().size(), recovery_.path().c_str());
+  } catch (const Error& e) {
+    recovery_.setEnabled(false);
+    report(std::string("cannot recover: ") + e.what());
+  }
+}
+
+int Modeler::run() {
+  while (!done_) {
+    // Frames are drawn when something happens; while only the mesh worker is busy the loop
+    // waits for it (a frame drawn meanwhile would take the worker's CPU).
+    const bool input = !queue_.empty() || owner_ != Owner::None;
+    const bool meshing = !worker_.idle();
+    if (!input && meshing) worker_.wait(opt_.batch() ? 50 : 16);
+    const bool busy = input || (!replayDone_ && !meshing) || (opt_.batch() && !meshing);
+    window_.poll(!busy && !meshing);
+    if (window_.shouldClose()) break;
+    frame();
+  }
+  // A clean exit: the recording is written; the recovery file goes unless work is unsaved.
+  if (recorder_) {
+    try {
+      recorder_->flush();
+      std::printf("blot: recorded the session to %s\n", recorder_->path().c_str());
+    } catch (const Error& e) {
+      std::fprintf(stderr, "blot: %s\n", e.what()), ++failures_;
+    }
+  }
+  if (recovery_.enabled()) {
+    if (doc_.modified()) {
+      recovery_.tick(doc_.scene(), doc_.revision(), true, 1e300);
+      if (!opt_.batch())
+        std::fprintf(stderr, "blot: unsaved work is kept in %s; it is offered at the next start\n", recovery_.path().c_str());
+    } else {
+      recovery_.remove();
+    }
+  }
+  return failures_ ? 1 : 0;
+}
+
+void Modeler::frame() {
+  // 1. Input: the replay feeds events when the queue is drained; mesh results come in.
+  replayStep();
+  takeMesh();
+  FrameInput in = queue_.nextFrame();
+  const bool imguiHovered = ImGui::GetIO().WantCaptureMouse;
+  // The press decides the owner before ImGui sees it: ImGui gets the button only for its own.
+  double imguiWheel = 0;
+  for (const PointerEvent& e : in.events)
+    if (e.kind == PointerEvent::Kind::Press && imguiHovered) owner_ = Owner::ImGui;
+  window_.beginFrame(in, owner_ == Owner::ImGui, 0);
+  nav_.layout(window_.width(), menuBarHeight_, window_.height() - statusHeight_);
+  for (const PointerEvent& e : in.events) handle(e, imguiHovered, imguiWheel);
+  ImGui::GetIO().MouseWheel = float(imguiWheel);
+  if (in.pointerKnown) pointer_ = {in.x, in.y};
+  keyboard();
+  // 2. Panels, widgets and the model.
+  drawUi();
+  meshView_.draw(camera_, meshBounds_, window_.fbWidth(), window_.fbHeight(),
+                 double(window_.width()) / std::max(1, window_.height()));
+  window_.endFrame();
+  // 3. Edits go to the mesh worker; autosave; the title.
+  requestMesh();
+  if (std::string err = recovery_.tick(doc_.scene(), doc_.revision(), doc_.modified(), window_.time()); !err.empty())
+    report(err);
+  std::string title = "Blot - " + (doc_.path().empty() ? std::string("untitled") : doc_.path()) + (doc_.modified() ? " *" : "");
+  if (title != lastTitle_) window_.setTitle(title), lastTitle_ = title;
+  // 4. Batch mode: when everything has settled, the final frame is the screenshot.
+  if (batchDone()) {
+    if (++finishFrames_ >= 3) {
+      finish();
+      if (!opt_.stay) done_ = true;
+    }
+  } else {
+    finishFrames_ = 0;
+  }
+  window_.swap();
+}
+
+bool Modeler::batchDone() const {
+  return opt_.batch() && finishFrames_ >= 0 && replayDone_ && queue_.empty() && owner_ == Owner::None &&
+         worker_.idle() && shownGeneration_ == requestedGeneration_;
+}
+
+void Modeler::finish() {
+  finishFrames_ = -1000000;  // once
+  if (!opt_.screenshot.empty()) screenshot(opt_.screenshot);
+  if (!opt_.save.empty()) {
+    try {
+      doc_.save(opt_.save, camera_.camera());
+      std::printf("blot: saved %s (%zu nodes)\n", opt_.save.c_str(), doc_.tree().size());
+    } catch (const Error& e) {
+      report(e.what());
+    }
+  }
+}
+
+void Modeler::screenshot(const std::string& path) {
+  // The back buffer of this frame, bottom row first in GL: flipped into a top-first image.
+  const int w = window_.fbWidth(), h = window_.fbHeight();
+  std::vector<unsigned char> px(std::size_t(w) * std::size_t(h) * 3);
+  glPixelStorei(GL_PACK_ALIGNMENT, 1);
+  glReadBuffer(GL_BACK);
+  glReadPixels(0, 0, w, h, GL_RGB, GL_UNSIGNED_BYTE, px.data());
+  render::Image img(w, h);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const unsigned char* p = &px[(std::size_t(h - 1 - y) * std::size_t(w) + std::size_t(x)) * 3];
+      img.set(x, y, {render::decodeSrgb(p[0]), render::decodeSrgb(p[1]), render::decodeSrgb(p[2])});
+    }
+  try {
+    render::writePng(img, path);
+    std::printf("blot: wrote the screenshot %s (%dx%d)\n", path.c_str(), w, h);
+  } catch (const Error& e) {
+    report(e.what());
+  }
+}
+
+void Modeler::setStatus(const std::string& msg, bool error) { status_ = msg, statusError_ = error; }
+
+void Modeler::report(const std::string& msg) {
+  setStatus(msg, true);
+  if (opt_.batch()) {
+    std::fprintf(stderr, "blot: %s\n", msg.c_str());
+    ++failures_;
+  }
+}
+
+Rect Modeler::canvasArea() const {
+  return {panelWidth_, menuBarHeight_, nav_.left(), window_.height() - statusHeight_};
+}
+
+// ---- Pointer gestures ---------------------------------------------------------------------
+
+void Modeler::handle(const PointerEvent& e, bool imguiHovered, double& imguiWheel) {
+  using K = PointerEvent::Kind;
+  const P2 p{e.x, e.y};
+  auto record = [&] {
+    if (recorder_) recorder_->pointer(e);
+  };
+  switch (e.kind) {
+    case K::Wheel:
+      // The wheel scrolls a panel under the pointer, else zooms (an accelerator).
+      if (imguiHovered) {
+        imguiWheel += e.wheel;
+        return;
+      }
+      record();
+      camera_.zoom(std::pow(1.15, e.wheel));
+      return;
+    case K::Press: {
+      if (owner_ == Owner::ImGui) return;  // decided in frame()
+      record();
+      gesture_ = {{e.x, e.y, e.t_ms}};
+      if (NavPart part = nav_.hit(p); part != NavPart::None) {
+        owner_ = Owner::Nav;
+        nav_.press(part, p);
+      } else if (menu_.isOpen()) {
+        owner_ = Owner::Menu;
+        menuFired_ = false;
+      } else {
+        owner_ = Owner::Canvas;
+      }
+      return;
+    }
+    case K::Move: {
+      if (owner_ == Owner::None || owner_ == Owner::ImGui) return;  // hovering
+      record();
+      const P2 last = gesture_.empty() ? p : P2{gesture_.back().x, gesture_.back().y};
+      gesture_.push_back({e.x, e.y, e.t_ms});
+      if (owner_ == Owner::Nav) {
+        NavWidgets::Drag d = nav_.move(p);
+        if (d.part == NavPart::Orbit) camera_.orbit(d.dx * 0.01, d.dy * 0.01);
+        if (d.part == NavPart::Zoom) camera_.zoom(std::exp(d.dx * 0.01));
+        if (d.part == NavPart::Pan) camera_.pan(2 * d.dx, 2 * d.dy, window_.height());
+      } else if (owner_ == Owner::Menu && !menuFired_) {
+        // CrossY: the command fires as the stroke crosses its target line.
+        if (const MenuTarget* t = menu_.crossed(last, p)) {
+          menuFired_ = true;
+          fire(t->action);
+        }
+      }
+      return;
+    }
+    case K::Release: {
+      const Owner o = owner_;
+      owner_ = Owner::None;
+      if (o == Owner::ImGui || o == Owner::None) return;
+      record();
+      gesture_.push_back({e.x, e.y, e.t_ms});
+      if (o == Owner::Nav) {
+        performNav(nav_.release(p));
+      } else if (o == Owner::Menu && !menuFired_) {
+        if (isTap(gesture_)) {
+          // A tap on a target chooses it; a tap elsewhere puts the stroke away.
+          if (const MenuTarget* t = menu_.at(p)) {
+            fire(t->action);
+          } else {
+            menu_.close(), pending_.clear(), pendingOptions_.reset();
+            setStatus("Stroke put away.");
+          }
+        } else {
+          // A drag that crossed no target is the next stroke.
+          menu_.close(), pending_.clear(), pendingOptions_.reset();
+          finishStroke(gesture_);
+        }
+      } else if (o == Owner::Canvas) {
+        finishStroke(gesture_);
+      }
+      gesture_.clear();
+      return;
+    }
+  }
+}
+
+bool Modeler::overModel(const std::vector<StrokeSample>& samples) const {
+  // Rays through the centre of the stroke's box and 16 of its samples against the field (the
+  // sketcher's placement rays, fewer of them).
+  if (doc_.tree().empty()) return false;
+  blobtree::Program prog = blobtree::Program::compile(doc_.tree());
+  sketch::ViewRays rays(sketch::View{window_.width(), window_.height(), camera_.camera()});
+  double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
+  for (const auto& s : samples) x0 = std::min(x0, s.x), y0 = std::min(y0, s.y), x1 = std::max(x1, s.x), y1 = std::max(y1, s.y);
+  if (sketch::castRay(prog, rays.ray(0.5 * (x0 + x1), 0.5 * (y0 + y1)), 256)) return true;
+  const std::size_t step = std::max<std::size_t>(1, samples.size() / 16);
+  for (std::size_t i = 0; i < samples.size(); i += step)
+    if (sketch::castRay(prog, rays.ray(samples[i].x, samples[i].y), 256)) return true;
+  return false;
+}
+
+void Modeler::finishStroke(const std::vector<StrokeSample>& samples) {
+  if (isTap(samples)) {
+    setStatus("Draw a closed contour to make a shape; select parts in the tree panel.");
+    return;
+  }
+  // 1. Filter as the sketcher will: a shape needs a closed contour that does not cross itself.
+  try {
+    sketch::FilteredStroke f = sketch::filterStroke(samples, {}, strokeIndex_);
+    sketch::requireClosedContour(f, strokeIndex_);
+  } catch (const Error& e) {
+    // A replayed stroke names its place in the session file.
+    const FileLoc where = pendingOptions_ ? pendingOptions_->where : FileLoc{};
+    report(where.file.empty() ? e.what() : Error(e.message(), where).what());
+    pendingOptions_.reset();
+    return;
+  }
+  // 2. The suggestions: blend and cut only over the model, a further contour only after a
+  //    shape was drawn.
+  std::vector<Action> actions = {Action::Inflate, Action::Sweep, Action::Revolve};
+  if (overModel(samples)) actions.push_back(Action::Blend), actions.push_back(Action::Cut);
+  if (doc_.lastPrimitive() != blobtree::kNoNode) actions.push_back(Action::Contour);
+  Rect box{1e300, 1e300, -1e300, -1e300};
+  for (const auto& s : samples)
+    box.x0 = std::min(box.x0, s.x), box.y0 = std::min(box.y0, s.y), box.x1 = std::max(box.x1, s.x), box.y1 = std::max(box.y1, s.y);
+  pending_ = samples;
+  menu_.open(actions, box, canvasArea());
+  setStatus("Cross a target (or tap it) to choose what the contour becomes; tap elsewhere to put it away.");
+}
+
+void Modeler::fire(Action action) {
+  // The stroke with its chosen action goes through the sketcher, as `blot sketch` plays it.
+  sketch::SketchStroke s = pendingOptions_.value_or(sketch::SketchStroke{});
+  s.points = pending_;
+  s.action = action;
+  if (action != Action::Blend) s.primitive = Action::Inflate;
+  const std::size_t index = strokeIndex_++;
+  menu_.close();
+  pending_.clear();
+  pendingOptions_.reset();
+  try {
+    sketch::SketchResult r = doc_.sketch(s, index, window_.width(), window_.height(), camera_.camera());
+    tree_.select(r.primitive);
+    setStatus(actionLabel(action) + ": " + std::string(blobtree::nodeTypeName(doc_.tree().node(r.primitive).type)) + " #" +
+              std::to_string(r.primitive) + (r.overSurface ? " on the surface" : "") + ".");
+  } catch (const Error& e) {
+    report(e.what());
+  }
+}
+
+// ---- Actions ------------------------------------------------------------------------------
+
+void Modeler::performNav(NavPart part) {
+  // Navigation buttons are pointer gestures (recorded as such), so their actions are not
+  // recorded again.
+  UiAction a;
+  switch (part) {
+    case NavPart::Front: a.action = "view", a.text = "front"; break;
+    case NavPart::Side: a.action = "view", a.text = "side"; break;
+    case NavPart::Top: a.action = "view", a.text = "top"; break;
+    case NavPart::Fit: a.action = "view", a.text = "fit"; break;
+    case NavPart::Undo: a.action = "undo"; break;
+    case NavPart::Redo: a.action = "redo"; break;
+    default: return;
+  }
+  perform(a, false);
+}
+
+void Modeler::perform(const UiAction& a, bool record) {
+  if (record && recorder_) recorder_->ui(a, now());
+  try {
+    if (a.action == "undo" || a.action == "redo") {
+      const bool undo = a.action == "undo";
+      if (undo ? !doc_.canUndo() : !doc_.canRedo()) {
+        setStatus(undo ? "Nothing to undo." : "Nothing to redo.");
+        return;
+      }
+      menu_.close(), pending_.clear();
+      undo ? doc_.undo() : doc_.redo();
+      setStatus(undo ? "Undone." : "Redone.");
+    } else if (a.action == "view") {
+      if (a.text == "front") camera_.standard(StandardView::Front);
+      if (a.text == "side") camera_.standard(StandardView::Side);
+      if (a.text == "top") camera_.standard(StandardView::Top);
+      if (a.text == "fit") camera_.frame(doc_.tree().worldBounds());
+      menu_.close(), pending_.clear();
+    } else if (a.action == "orbit") {
+      camera_.orbit(a.a, a.b);
+    } else if (a.action == "zoom") {
+      camera_.zoom(a.a);
+    } else if (a.action == "open") {
+      doc_.open(a.text);
+      camera_.set(doc_.scene().camera);
+      menu_.close(), pending_.clear();
+      setStatus("Opened " + a.text + ".");
+    } else if (a.action == "save") {
+      doc_.save(a.text, camera_.camera());
+      setStatus("Saved " + a.text + ".");
+    } else if (a.action == "new") {
+      doc_.reset(blobtree::Scene{}, "");
+      camera_.set(doc_.scene().camera);
+      menu_.close(), pending_.clear();
+      setStatus("New scene.");
+    } else if (a.action == "select") {
+      doc_.tree().node(a.node);  // throws for an unknown id
+      tree_.select(a.node);
+    } else if (a.action == "stroke-options") {
+      pendingOptions_ = a.options;
+    } else if (a.action == "set-param" || a.action == "set-name" || a.action == "set-color") {
+      applyEdit(doc_, a);
+      tree_.select(a.node);
+      setStatus("Edited #" + std::to_string(a.node) + ".");
+    }
+  } catch (const Error& e) {
+    // An action from a session file names its place in the file.
+    const std::string where = a.where.file.empty() ? "" : a.where.str() + ": ";
+    report(where + (a.where.file.empty() ? e.what() : e.message()));
+  }
+}
+
+void Modeler::keyboard() {
+  // Accelerators, only when no text field has the keyboard.
+  ImGuiIO& io = ImGui::GetIO();
+  if (io.WantCaptureKeyboard) return;
+  auto pressed = [](int key) { return ImGui::IsKeyPressed(key, false); };
+  UiAction a;
+  if (io.KeyCtrl && pressed(GLFW_KEY_Z)) a.action = io.KeyShift ? "redo" : "undo";
+  else if (io.KeyCtrl && pressed(GLFW_KEY_Y)) a.action = "redo";
+  else if (io.KeyCtrl && pressed(GLFW_KEY_S)) {
+    if (doc_.path().empty()) fileDialog_ = true, fileDialogSave_ = true, fileDialogPath_ = "scene.json";
+    else a.action = "save", a.text = doc_.path();
+  } else if (io.KeyCtrl && pressed(GLFW_KEY_O)) fileDialog_ = true, fileDialogSave_ = false;
+  else if (io.KeyCtrl) return;
+  else if (pressed(GLFW_KEY_1) || pressed(GLFW_KEY_KP_1)) a.action = "view", a.text = "front";
+  else if (pressed(GLFW_KEY_3) || pressed(GLFW_KEY_KP_3)) a.action = "view", a.text = "side";
+  else if (pressed(GLFW_KEY_7) || pressed(GLFW_KEY_KP_7)) a.action = "view", a.text = "top";
+  else if (pressed(GLFW_KEY_F) || pressed(GLFW_KEY_HOME)) a.action = "view", a.text = "fit";
+  else if (pressed(GLFW_KEY_LEFT)) a.action = "orbit", a.a = -0.2618;
+  else if (pressed(GLFW_KEY_RIGHT)) a.action = "orbit", a.a = 0.2618;
+  else if (pressed(GLFW_KEY_UP)) a.action = "orbit", a.b = -0.2618;
+  else if (pressed(GLFW_KEY_DOWN)) a.action = "orbit", a.b = 0.2618;
+  else if (pressed(GLFW_KEY_EQUAL) || pressed(GLFW_KEY_KP_ADD)) a.action = "zoom", a.a = 1.25;
+  else if (pressed(GLFW_KEY_MINUS) || pressed(GLFW_KEY_KP_SUBTRACT)) a.action = "zoom", a.a = 0.8;
+  else if (pressed(GLFW_KEY_ESCAPE) && menu_.isOpen()) {
+    menu_.close(), pending_.clear(), pendingOptions_.reset();
+    setStatus("Stroke put away.");
+  }
+  if (!a.action.empty()) perform(a);
+}
+
+// ---- Meshing ------------------------------------------------------------------------------
+
+void Modeler::requestMesh() {
+  bool full = false;
+  Box3 dirty = doc_.takeDirty(full);
+  if (!full && dirty.isEmpty()) return;
+  requestedGeneration_ = worker_.request(doc_.tree(), dirty, full);
+}
+
+void Modeler::takeMesh() {
+  std::optional<MeshResult> r = worker_.take();
+  if (!r) return;
+  // Results come newest first; an older one than shown cannot arrive, but be safe.
+  if (r->generation < shownGeneration_) return;
+  shownGeneration_ = r->generation;
+  if (!r->error.empty()) {
+    report("meshing failed: " + r->error);
+    return;
+  }
+  meshView_.upload(*r->mesh);
+  meshBounds_ = Box3{};
+  for (const auto& p : r->mesh->positions) meshBounds_.extend(Vec3{p.x, p.y, p.z});
+  triangles_ = r->mesh->triangleCount();
+  meshMs_ = r->milliseconds;
+  meshIncremental_ = r->incremental;
+}
+
+}  // namespace blot::app::gui

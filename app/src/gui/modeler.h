@@ -1,0 +1,129 @@
+// The interactive modeler (issue 7): one window, one pointer. The frame loop takes the
+// frame's pointer events from the InputQueue (live GLFW callbacks or a replayed session),
+// routes each gesture to its owner — a Dear ImGui panel, the navigation column, the
+// crossing menu, or the canvas where strokes are drawn — draws the mesh the worker made
+// last, then the panels, and hands edits to the mesh worker.
+#pragma once
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "crossing_menu.h"
+#include "document.h"
+#include "input.h"
+#include "mesh_view.h"
+#include "mesh_worker.h"
+#include "nav_widgets.h"
+#include "options.h"
+#include "recovery.h"
+#include "session.h"
+#include "tree_panel.h"
+#include "view_camera.h"
+#include "window.h"
+
+namespace blot::app::gui {
+
+class Modeler {
+ public:
+  // `session`: the parsed --replay file (checked before the window opens).
+  Modeler(const ModelerOptions& options, std::optional<Session> session);
+  ~Modeler();
+
+  // Runs until the window closes or, in batch mode, the replay and outputs are done.
+  // Returns the exit status (1 if a replayed action or an output failed).
+  int run();
+
+ private:
+  enum class Owner { None, ImGui, Nav, Menu, Canvas };
+
+  // Frame steps (modeler.cpp).
+  void frame();
+  void handle(const PointerEvent& e, bool imguiHovered, double& imguiWheel);
+  void finishStroke(const std::vector<sketch::StrokeSample>& samples);
+  void fire(sketch::Action action);
+  void perform(const UiAction& a, bool record = true);
+  void performNav(NavPart part);
+  void keyboard();
+  void takeMesh();
+  void requestMesh();
+  bool batchDone() const;
+  void finish();
+  void screenshot(const std::string& path);
+  void setStatus(const std::string& msg, bool error = false);
+  void report(const std::string& msg);  // an error: status line, and stderr in batch mode
+  double now() const { return 1000 * window_.time(); }
+  Rect canvasArea() const;
+  bool overModel(const std::vector<sketch::StrokeSample>& samples) const;
+
+  // Start-up: the recovery file (modeler.cpp).
+  void startRecovery();
+  void recoverNow();
+
+  // Panels (modeler_ui.cpp).
+  void drawUi();
+  void drawMenuBar();
+  void drawFileDialog();
+  void drawRecoveryPrompt();
+  void drawStatusBar();
+  void drawOverlay();
+
+  // Replay (replay.cpp): feeds the session's next events when the input is drained.
+  void replayStep();
+  void pushStroke(const std::vector<sketch::StrokeSample>& points);
+  void pushCrossing(const MenuTarget& t);
+
+  ModelerOptions opt_;
+  InputQueue queue_;
+  Window window_;
+  MeshView meshView_;
+  MeshWorker worker_;
+  Document doc_;
+  ViewCamera camera_;
+  NavWidgets nav_;
+  CrossingMenu menu_;
+  TreePanel tree_;
+  Recovery recovery_;
+  std::optional<SessionRecorder> recorder_;
+
+  // Replay state.
+  std::optional<Session> session_;
+  std::size_t next_ = 0;
+  enum class ReplayPhase { Idle, StrokeDrawn, Choosing } phase_ = ReplayPhase::Idle;
+  bool replayDone_ = true;
+
+  // The gesture in progress.
+  Owner owner_ = Owner::None;
+  std::vector<sketch::StrokeSample> gesture_;
+  bool menuFired_ = false;
+  P2 pointer_{-1e9, -1e9};
+
+  // A closed stroke waiting for the menu's choice, and options a replayed stroke carries.
+  std::vector<sketch::StrokeSample> pending_;
+  std::optional<sketch::SketchStroke> pendingOptions_;
+  std::size_t strokeIndex_ = 0;
+
+  // What is shown.
+  blobtree::Box3 meshBounds_;
+  std::size_t triangles_ = 0;
+  double meshMs_ = 0;
+  bool meshIncremental_ = false;
+  std::uint64_t shownGeneration_ = 0, requestedGeneration_ = 0;
+  std::string status_;
+  bool statusError_ = false;
+  std::string lastTitle_;
+
+  // Panels.
+  double menuBarHeight_ = 24, statusHeight_ = 30, panelWidth_ = 224;
+  bool fileDialog_ = false, fileDialogSave_ = false;
+  std::string fileDialogPath_;
+  bool recoveryPrompt_ = false;
+
+  // Exit.
+  int finishFrames_ = 0;
+  int failures_ = 0;
+  bool done_ = false;
+};
+
+}  // namespace blot::app::gui

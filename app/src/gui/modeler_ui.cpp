@@ -1,0 +1,158 @@
+// The modeler's panels (Dear ImGui) and its on-canvas overlay (strokes, crossing menu,
+// navigation column), drawn each frame.
+#include <imgui.h>
+#include <imgui_stdlib.h>
+
+#include <cstdio>
+
+#include "modeler.h"
+
+namespace blot::app::gui {
+
+void Modeler::drawUi() {
+  drawMenuBar();
+  const ImGuiWindowFlags fixed = ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse |
+                                 ImGuiWindowFlags_NoSavedSettings;
+  const float w = float(window_.width()), h = float(window_.height());
+  // The tree panel at the left edge.
+  ImGui::SetNextWindowPos(ImVec2(0, float(menuBarHeight_)));
+  ImGui::SetNextWindowSize(ImVec2(float(panelWidth_), h - float(menuBarHeight_ + statusHeight_)));
+  ImGui::SetNextWindowBgAlpha(0.88f);
+  if (ImGui::Begin("Model", nullptr, fixed)) {
+    tree_.draw(doc_, [this](const UiAction& a) { if (recorder_) recorder_->ui(a, now()); },
+               [this](const std::string& m) { report(m); });
+  }
+  ImGui::End();
+  (void)w;
+  drawStatusBar();
+  drawFileDialog();
+  drawRecoveryPrompt();
+  drawOverlay();
+}
+
+void Modeler::drawMenuBar() {
+  if (!ImGui::BeginMainMenuBar()) return;
+  menuBarHeight_ = ImGui::GetWindowSize().y;
+  UiAction a;
+  if (ImGui::BeginMenu("File")) {
+    if (ImGui::MenuItem("New")) a.action = "new";
+    if (ImGui::MenuItem("Open...", "Ctrl+O")) fileDialog_ = true, fileDialogSave_ = false, fileDialogPath_ = doc_.path();
+    if (ImGui::MenuItem("Save", "Ctrl+S", false, true)) {
+      if (doc_.path().empty()) fileDialog_ = true, fileDialogSave_ = true, fileDialogPath_ = "scene.json";
+      else a.action = "save", a.text = doc_.path();
+    }
+    if (ImGui::MenuItem("Save as...")) fileDialog_ = true, fileDialogSave_ = true,
+                                        fileDialogPath_ = doc_.path().empty() ? "scene.json" : doc_.path();
+    ImGui::Separator();
+    if (ImGui::MenuItem("Quit")) window_.requestClose();
+    ImGui::EndMenu();
+  }
+  if (ImGui::BeginMenu("Edit")) {
+    if (ImGui::MenuItem("Undo", "Ctrl+Z", false, doc_.canUndo())) a.action = "undo";
+    if (ImGui::MenuItem("Redo", "Ctrl+Y", false, doc_.canRedo())) a.action = "redo";
+    ImGui::EndMenu();
+  }
+  if (ImGui::BeginMenu("View")) {
+    if (ImGui::MenuItem("Front", "1")) a.action = "view", a.text = "front";
+    if (ImGui::MenuItem("Side", "3")) a.action = "view", a.text = "side";
+    if (ImGui::MenuItem("Top", "7")) a.action = "view", a.text = "top";
+    if (ImGui::MenuItem("Fit the model", "F")) a.action = "view", a.text = "fit";
+    ImGui::EndMenu();
+  }
+  ImGui::EndMainMenuBar();
+  if (!a.action.empty()) perform(a);
+}
+
+void Modeler::drawFileDialog() {
+  // A path field is the whole file dialog: type a path, then Open/Save (or Enter).
+  if (!fileDialog_) return;
+  ImGui::SetNextWindowPos(ImVec2(float(window_.width()) * 0.5f, float(window_.height()) * 0.35f), ImGuiCond_Appearing,
+                          ImVec2(0.5f, 0.5f));
+  ImGui::SetNextWindowSize(ImVec2(480, 0));
+  bool open = true;
+  if (ImGui::Begin(fileDialogSave_ ? "Save scene" : "Open scene", &open, ImGuiWindowFlags_NoCollapse | ImGuiWindowFlags_NoSavedSettings)) {
+    ImGui::TextUnformatted("Scene file (.json):");
+    ImGui::SetNextItemWidth(-1);
+    if (ImGui::IsWindowAppearing()) ImGui::SetKeyboardFocusHere();
+    const bool enter = ImGui::InputText("##path", &fileDialogPath_, ImGuiInputTextFlags_EnterReturnsTrue);
+    const bool ok = ImGui::Button(fileDialogSave_ ? "Save" : "Open", ImVec2(120, 36)) || enter;
+    ImGui::SameLine();
+    if (ImGui::Button("Cancel", ImVec2(120, 36))) open = false;
+    if (ok && !fileDialogPath_.empty()) {
+      UiAction a;
+      a.action = fileDialogSave_ ? "save" : "open", a.text = fileDialogPath_;
+      perform(a);
+      if (!statusError_) open = false;
+    }
+  }
+  ImGui::End();
+  if (!open) fileDialog_ = false;
+}
+
+void Modeler::drawRecoveryPrompt() {
+  if (!recoveryPrompt_) return;
+  if (!ImGui::IsPopupOpen("Recover unsaved work?")) ImGui::OpenPopup("Recover unsaved work?");
+  ImGui::SetNextWindowPos(ImVec2(float(window_.width()) * 0.5f, float(window_.height()) * 0.4f), ImGuiCond_Always,
+                          ImVec2(0.5f, 0.5f));
+  if (ImGui::BeginPopupModal("Recover unsaved work?", nullptr, ImGuiWindowFlags_AlwaysAutoResize)) {
+    ImGui::Text("The last session did not exit cleanly.\nIts unsaved work was autosaved to\n  %s", recovery_.path().c_str());
+    if (ImGui::Button("Recover it", ImVec2(160, 44))) {
+      recoveryPrompt_ = false;
+      recoverNow();
+      ImGui::CloseCurrentPopup();
+    }
+    ImGui::SameLine();
+    if (ImGui::Button("Discard it", ImVec2(160, 44))) {
+      recoveryPrompt_ = false;
+      recovery_.remove();
+      recovery_.setEnabled(true);
+      setStatus("Discarded the recovery file.");
+      ImGui::CloseCurrentPopup();
+    }
+    ImGui::EndPopup();
+  }
+}
+
+void Modeler::drawStatusBar() {
+  const float w = float(window_.width()), h = float(window_.height());
+  ImGui::SetNextWindowPos(ImVec2(0, h - float(statusHeight_)));
+  ImGui::SetNextWindowSize(ImVec2(w, float(statusHeight_)));
+  ImGui::SetNextWindowBgAlpha(0.92f);
+  const ImGuiWindowFlags flags = ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoSavedSettings |
+                                 ImGuiWindowFlags_NoFocusOnAppearing | ImGuiWindowFlags_NoBringToFrontOnFocus;
+  ImGui::PushStyleVar(ImGuiStyleVar_WindowPadding, ImVec2(8, 6));
+  if (ImGui::Begin("##status", nullptr, flags)) {
+    if (statusError_) ImGui::TextColored(ImVec4(0.75f, 0.1f, 0.05f, 1), "%s", status_.c_str());
+    else ImGui::TextUnformatted(status_.c_str());
+    char right[128];
+    if (!worker_.idle() || shownGeneration_ != requestedGeneration_)
+      std::snprintf(right, sizeof right, "meshing...");
+    else
+      std::snprintf(right, sizeof right, "%zu triangles, %s %.0f ms", triangles_, meshIncremental_ ? "updated in" : "meshed in", meshMs_);
+    const float tw = ImGui::CalcTextSize(right).x;
+    ImGui::SameLine(std::max(ImGui::GetCursorPosX() + 20, w - tw - 12));
+    ImGui::TextDisabled("%s", right);
+  }
+  ImGui::End();
+  ImGui::PopStyleVar();
+}
+
+void Modeler::drawOverlay() {
+  // On the canvas, under the panels: the navigation column, the stroke being drawn (or the
+  // one waiting for the menu), and the crossing menu.
+  ImDrawList* dl = ImGui::GetBackgroundDrawList();
+  nav_.draw(dl, pointer_, doc_.canUndo(), doc_.canRedo());
+  auto polyline = [&](const std::vector<sketch::StrokeSample>& s, ImU32 col, float width) {
+    if (s.size() < 2) return;
+    std::vector<ImVec2> pts;
+    pts.reserve(s.size());
+    for (const auto& q : s) pts.emplace_back(float(q.x), float(q.y));
+    dl->AddPolyline(pts.data(), int(pts.size()), col, 0, width);
+  };
+  if (owner_ == Owner::Canvas) polyline(gesture_, IM_COL32(30, 35, 60, 230), 3.f);
+  if (!pending_.empty()) polyline(pending_, IM_COL32(30, 35, 60, 200), 3.f);
+  if (owner_ == Owner::Menu) polyline(gesture_, IM_COL32(220, 110, 40, 200), 3.f);
+  menu_.draw(dl, window_.largeFont(), pointer_);
+}
+
+}  // namespace blot::app::gui

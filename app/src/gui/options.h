@@ -1,0 +1,31 @@
+// The interactive modeler's command-line options (`blot [SCENE] [--replay ...]`), filled by
+// app/src/commands.cpp and read by runModeler() (modeler.h).
+#pragma once
+
+#include <string>
+
+namespace blot::app::gui {
+
+struct ModelerOptions {
+  std::string scene;         // scene file to open (empty: a new, empty scene)
+  std::string record;        // --record: write the session (pointer events, UI actions) here
+  std::string replay;        // --replay: play this session or stroke file, then exit
+  std::string screenshot;    // --screenshot: the final frame as PNG
+  std::string save;          // --save: the final scene (atomic)
+  std::string headlessOut = "blot-out";  // --headless-out: folder of the no-display fallback
+  std::string recoveryFile;  // --recovery-file (empty: $XDG_STATE_HOME/blot/recovery.json)
+  bool recover = false;      // --recover: accept a recovery file without asking
+  bool stay = false;         // --stay: keep the window open after a replay
+  double autosaveSeconds = 5;
+  int width = 1280, height = 800;  // window size (a replayed session sets its own)
+  int resolution = 128;      // mesh cells along the longest side of the model
+
+  // Batch mode: a replay or an output was asked for, so the app exits when they are done.
+  bool batch() const { return !replay.empty() || !screenshot.empty() || !save.empty(); }
+};
+
+// Opens the modeler window, or without a display writes the scene's mesh, image and
+// pen-and-ink drawing into `headlessOut`. Returns the process exit status.
+int runModeler(const ModelerOptions& options);
+
+}  // namespace blot::app::gui

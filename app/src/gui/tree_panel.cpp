@@ -1,0 +1,204 @@
+#include "tree_panel.h"
+
+#include <imgui.h>
+#include <imgui_stdlib.h>
+
+#include <cmath>
+#include <limits>
+
+#include "blot/blobtree/error.h"
+
+namespace blot::app::gui {
+
+using blobtree::Node;
+using blobtree::NodeType;
+using blobtree::ParamKind;
+using blobtree::ParamSpec;
+using blobtree::ParamValue;
+using blobtree::Vec3;
+
+namespace {
+
+json::Value vecJson(const Vec3& v) {
+  json::Value a = json::Value::makeArray();
+  for (int i = 0; i < 3; ++i) a.push(json::Value::makeNumber(v[i]));
+  return a;
+}
+
+Vec3 vecOf(const json::Value& v) { return {v.array[0].number, v.array[1].number, v.array[2].number}; }
+
+std::string nodeLabel(const Node& n) {
+  std::string s(blobtree::nodeTypeName(n.type));
+  if (!n.name.empty()) s += "  \"" + n.name + "\"";
+  return s + "  #" + std::to_string(n.id);
+}
+
+}  // namespace
+
+void applyEdit(Document& doc, const UiAction& a) {
+  const Node& n = doc.tree().node(a.node);  // throws for an unknown id
+  blobtree::EditResult r;
+  if (a.action == "set-name") {
+    r = doc.history().setName(a.node, a.text);
+  } else if (a.action == "set-color") {
+    r = doc.history().setColor(a.node, vecOf(a.value));
+  } else {
+    const ParamSpec* spec = blobtree::findParam(n.type, a.text);
+    if (!spec) throw Error("a " + std::string(blobtree::nodeTypeName(n.type)) + " has no parameter \"" + a.text + "\"");
+    if (spec->kind == ParamKind::Number && a.value.type == json::Type::Number)
+      r = doc.history().setParam(a.node, a.text, ParamValue{a.value.number});
+    else if (spec->kind == ParamKind::Vector && a.value.type == json::Type::Array)
+      r = doc.history().setParam(a.node, a.text, ParamValue{vecOf(a.value)});
+    else
+      throw Error("parameter \"" + a.text + "\" takes " + (spec->kind == ParamKind::Number ? "a number" : "[x, y, z]"));
+  }
+  doc.changed(r.dirty);
+}
+
+void TreePanel::draw(Document& doc, const std::function<void(const UiAction&)>& record,
+                     const std::function<void(const std::string&)>& status) {
+  const blobtree::Tree& t = doc.tree();
+  if (selected_ != blobtree::kNoNode && !t.contains(selected_)) selected_ = blobtree::kNoNode;
+  ImGui::Text("%zu nodes, depth %d", t.size(), t.empty() ? 0 : t.depth());
+  ImGui::Separator();
+  // 1. The outline (it takes the upper part; the parameters the rest).
+  ImGui::BeginChild("outline", ImVec2(0, ImGui::GetContentRegionAvail().y * 0.5f), false);
+  if (t.empty()) ImGui::TextDisabled("empty: draw a closed contour");
+  else drawNode(doc, t.root(), record);
+  ImGui::EndChild();
+  ImGui::Separator();
+  // 2. The selected node.
+  ImGui::BeginChild("params", ImVec2(0, 0), false);
+  if (selected_ == blobtree::kNoNode) ImGui::TextDisabled("select a node to see its parameters");
+  else drawParams(doc, record, status);
+  ImGui::EndChild();
+}
+
+void TreePanel::drawNode(const Document& doc, NodeId id, const std::function<void(const UiAction&)>& record) {
+  const Node& n = doc.tree().node(id);
+  ImGuiTreeNodeFlags flags = ImGuiTreeNodeFlags_OpenOnArrow | ImGuiTreeNodeFlags_DefaultOpen |
+                             ImGuiTreeNodeFlags_SpanAvailWidth | ImGuiTreeNodeFlags_FramePadding;
+  if (n.children.empty()) flags |= ImGuiTreeNodeFlags_Leaf | ImGuiTreeNodeFlags_NoTreePushOnOpen;
+  if (id == selected_) flags |= ImGuiTreeNodeFlags_Selected;
+  ImGui::PushID(static_cast<int>(id));
+  const bool open = ImGui::TreeNodeEx("node", flags, "%s", nodeLabel(n).c_str());
+  if (ImGui::IsItemClicked() && !ImGui::IsItemToggledOpen()) {
+    selected_ = id;
+    UiAction a;
+    a.action = "select", a.node = id;
+    record(a);
+  }
+  if (open && !n.children.empty()) {
+    for (NodeId c : n.children) drawNode(doc, c, record);
+    ImGui::TreePop();
+  }
+  ImGui::PopID();
+}
+
+void TreePanel::drawParams(Document& doc, const std::function<void(const UiAction&)>& record,
+                           const std::function<void(const std::string&)>& status) {
+  const Node n = doc.tree().node(selected_);  // a copy: edits below change the tree
+  ImGui::Text("%s #%llu", std::string(blobtree::nodeTypeName(n.type)).c_str(), static_cast<unsigned long long>(n.id));
+  // Edits made while a widget is held are one undo group; the action is recorded once, with
+  // the final value, when the widget is let go.
+  auto live = [&](const char* label, const std::function<blobtree::EditResult()>& edit, const std::function<UiAction()>& action,
+                  bool changed) {
+    if (ImGui::IsItemActivated() && !groupOpen_) doc.history().beginGroup(label), groupOpen_ = true;
+    if (changed) {
+      try {
+        doc.changed(edit().dirty);
+      } catch (const Error& e) {
+        status(e.what());
+        groupOpen_ = false;  // a failed edit abandons the group (EditHistory's guard)
+      }
+    }
+    if (ImGui::IsItemDeactivated() && groupOpen_) {
+      try {
+        doc.history().endGroup();
+      } catch (const Error&) {
+      }
+      groupOpen_ = false;
+      if (ImGui::IsItemDeactivatedAfterEdit()) record(action());
+    }
+  };
+  // Name: committed with Enter or when the field loses focus.
+  if (nameFor_ != n.id) nameBuffer_ = n.name, nameFor_ = n.id;
+  if (ImGui::InputText("name", &nameBuffer_, ImGuiInputTextFlags_EnterReturnsTrue) || ImGui::IsItemDeactivatedAfterEdit()) {
+    if (nameBuffer_ != n.name) {
+      UiAction a;
+      a.action = "set-name", a.node = n.id, a.text = nameBuffer_;
+      try {
+        applyEdit(doc, a);
+        record(a);
+      } catch (const Error& e) {
+        status(e.what());
+      }
+    }
+  }
+  // Colour (inherited when unset).
+  blobtree::Color c = n.color.value_or(blobtree::kDefaultColor);
+  float col[3] = {float(c.x), float(c.y), float(c.z)};
+  bool colChanged = ImGui::ColorEdit3("colour", col, ImGuiColorEditFlags_Float);
+  const Vec3 newColor{col[0], col[1], col[2]};
+  live("colour", [&] { return doc.history().setColor(n.id, newColor); },
+       [&] {
+         UiAction a;
+         a.action = "set-color", a.node = n.id, a.value = vecJson(doc.tree().node(n.id).color.value_or(newColor));
+         return a;
+       },
+       colChanged);
+  // Parameters from the type's table: numbers and vectors are editable, the rest shown.
+  for (const ParamSpec& spec : blobtree::paramSpecs(n.type)) {
+    ParamValue v = blobtree::getParam(n, spec);
+    ImGui::PushID(spec.key);
+    if (spec.kind == ParamKind::Number) {
+      double x = std::get<double>(v);
+      double lo = std::isfinite(spec.min) ? spec.min : -1e6, hi = std::isfinite(spec.max) ? spec.max : 1e6;
+      if (spec.minOpen) lo = std::nextafter(lo, hi) + 1e-6 * std::abs(hi - lo);
+      if (spec.maxOpen) hi = std::nextafter(hi, lo) - 1e-6 * std::abs(hi - lo);
+      const float speed = float(std::max(1e-3, 0.005 * std::max(std::abs(x), 0.1)));
+      bool ch = ImGui::DragScalar(spec.key, ImGuiDataType_Double, &x, speed, &lo, &hi, "%.4g", ImGuiSliderFlags_AlwaysClamp);
+      const std::string key = spec.key;
+      live(spec.key, [&] { return doc.history().setParam(n.id, key, ParamValue{x}); },
+           [&] {
+             UiAction a;
+             a.action = "set-param", a.node = n.id, a.text = key;
+             a.value = json::Value::makeNumber(std::get<double>(blobtree::getParam(doc.tree().node(n.id), spec)));
+             return a;
+           },
+           ch);
+    } else if (spec.kind == ParamKind::Vector) {
+      Vec3 p = std::get<Vec3>(v);
+      double xs[3] = {p.x, p.y, p.z};
+      bool ch = ImGui::DragScalarN(spec.key, ImGuiDataType_Double, xs, 3, 0.01f, nullptr, nullptr, "%.3g");
+      const Vec3 q{xs[0], xs[1], xs[2]};
+      const std::string key = spec.key;
+      live(spec.key, [&] { return doc.history().setParam(n.id, key, ParamValue{q}); },
+           [&] {
+             UiAction a;
+             a.action = "set-param", a.node = n.id, a.text = key;
+             a.value = vecJson(std::get<Vec3>(blobtree::getParam(doc.tree().node(n.id), spec)));
+             return a;
+           },
+           ch);
+    } else if (spec.kind == ParamKind::Contours) {
+      const auto& cs = std::get<blobtree::Contours>(v);
+      std::size_t pts = 0;
+      for (const auto& k : cs) pts += k.size();
+      ImGui::Text("%s: %zu contour%s, %zu points", spec.key, cs.size(), cs.size() == 1 ? "" : "s", pts);
+    } else if (spec.kind == ParamKind::PointList) {
+      ImGui::Text("%s: %zu points", spec.key, std::get<std::vector<Vec3>>(v).size());
+    } else if (spec.kind == ParamKind::KernelName) {
+      ImGui::Text("%s: %s", spec.key, std::string(blobtree::kernelName(std::get<blobtree::Kernel>(v))).c_str());
+    } else if (spec.kind == ParamKind::CapsName) {
+      ImGui::Text("%s: %s", spec.key, std::string(blobtree::capsName(std::get<blobtree::Caps>(v))).c_str());
+    } else if (spec.kind == ParamKind::Range) {
+      auto r = std::get<std::pair<double, double>>(v);
+      ImGui::Text("%s: [%.3g, %.3g]", spec.key, r.first, r.second);
+    }
+    if (ImGui::IsItemHovered() && spec.doc && *spec.doc) ImGui::SetTooltip("%s", spec.doc);
+    ImGui::PopID();
+  }
+}
+
+}  // namespace blot::app::gui

@@ -1,0 +1,160 @@
+#!/usr/bin/env bash
+# End-to-end tests of the interactive modeler under a virtual X display (xvfb-run; Mesa's
+# llvmpipe gives the OpenGL context): sessions and stroke files are replayed through the
+# app's input path, and the saved scenes and screenshots are checked.
+# Usage: app_test.sh BLOT_BINARY REPOSITORY_ROOT CASE
+#   CASE: strokes | session | recovery | headless | errors
+# The exit status is the number of failures; 77 (skipped) only when xvfb-run is missing.
+set -u
+blot="$1"; src="$2"; case="$3"
+
+if [ -z "${BLOT_IN_XVFB:-}" ] && [ "$case" != headless ] && [ "$case" != errors ]; then
+  if ! command -v xvfb-run >/dev/null; then
+    echo "SKIP: xvfb-run is not installed (scripts/install-deps.sh installs it)"; exit 77
+  fi
+  # A screen larger than the 1280x800 sessions; a random first display number so that
+  # parallel tests do not race for the same one.
+  exec xvfb-run -a -n $((100 + RANDOM % 800)) -s "-screen 0 1920x1080x24" env BLOT_IN_XVFB=1 "$0" "$@"
+fi
+
+tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
+fails=0
+fail() { echo "FAIL $1"; fails=$((fails+1)); }
+ok() { echo "ok   $1"; }
+# Mesa, X and GLFW keep some allocations to the end; under AddressSanitizer they are not ours.
+export LSAN_OPTIONS="suppressions=$src/tests/app/lsan.supp:print_suppressions=0${LSAN_OPTIONS:+:$LSAN_OPTIONS}"
+cd "$tmp" || exit 1
+strokes="$src/scenes/strokes"
+sessions="$src/tests/app/sessions"
+check_png() { python3 "$src/tests/app/check_png.py" "$@"; }
+# same_scene A B: the two scene files hold the same document (as JSON values).
+same_scene() { python3 -c 'import json,sys; sys.exit(json.load(open(sys.argv[1])) != json.load(open(sys.argv[2])))' "$1" "$2"; }
+# by_type SCENE: "type=count ..." of `blot info --json`, sorted.
+by_type() { "$blot" info "$1" --json | python3 -c 'import json,sys; d=json.load(sys.stdin); print(" ".join("%s=%d" % kv for kv in sorted(d["by_type"].items())))'; }
+# replay NAME ARGS...: runs the modeler, its output in NAME.log; fails on a non-zero exit.
+replay() {
+  local name="$1"; shift
+  # (A coarse mesh: Mesa's software rasterizer draws it faster; the scene is the same.)
+  if ! timeout 60 "$blot" --recovery-file "$tmp/$name.recovery.json" --resolution 64 "$@" >"$tmp/$name.log" 2>&1; then
+    fail "$name: exit status $?"; tail -5 "$tmp/$name.log"; return 1
+  fi
+}
+# A model pixel at the middle of a stroke's box (stroke i of a stroke file).
+stroke_centre() {
+  python3 -c 'import json,sys; s=json.load(open(sys.argv[1]))["strokes"][int(sys.argv[2])]["points"]
+xs=[p[0] for p in s]; ys=[p[1] for p in s]; print("%d,%d" % ((min(xs)+max(xs))/2, (min(ys)+max(ys))/2))' "$1" "$2"
+}
+# Background pixels of a 1280x800 window: the canvas's corners (between the tree panel, the
+# navigation column, the menu bar and the status line).
+corners="bg:240,40 bg:1090,40 bg:240,760 bg:1090,760"
+
+case "$case" in
+strokes)
+  # Stroke files replayed in the app (each stroke drawn, its action chosen by crossing its
+  # menu target) give exactly the scene `blot sketch` makes from them.
+  for f in inflate blend cut inflate_hole; do
+    "$blot" sketch "$strokes/$f.json" -o "ref_$f.json" -q || { fail "blot sketch $f"; continue; }
+    extra=(); [ "$f" = inflate ] && extra=(--screenshot inflate.png)
+    replay "$f" --replay "$strokes/$f.json" --save "app_$f.json" "${extra[@]}" || continue
+    if same_scene "ref_$f.json" "app_$f.json"; then ok "replay of $f.json saves the scene blot sketch makes"
+    else fail "replay of $f.json: the saved scene differs from blot sketch's"; fi
+  done
+  # The screenshot: the two inflations where their strokes were drawn, background around.
+  if [ -f inflate.png ]; then
+    check_png inflate.png 1280 800 $corners bg:680,400 "model:$(stroke_centre "$strokes/inflate.json" 0)" \
+      "model:$(stroke_centre "$strokes/inflate.json" 1)" && ok "inflate screenshot: model and background pixels" \
+      || fail "inflate screenshot"
+  fi
+  ;;
+session)
+  # A recorded session (pointer events and UI actions only: strokes drawn, menu targets
+  # crossed, the Undo button tapped, an orbit drag) and the session it was recorded from.
+  for s in inflate_blend_cut_undo.recorded inflate_blend_cut_undo; do
+    rm -f after_cut.json
+    replay "$s" --replay "$sessions/$s.json" --save "$s.scene.json" --screenshot "$s.png" || continue
+    t=$(by_type after_cut.json 2>/dev/null); want="blend=1 difference=1 inflation=2 sweep=1"
+    [ "$t" = "$want" ] && ok "$s: inflate, blend and cut (saved mid-session)" || fail "$s: after the cut: '$t', wanted '$want'"
+    t=$(by_type "$s.scene.json"); want="blend=1 inflation=2"
+    [ "$t" = "$want" ] && ok "$s: the cut undone" || fail "$s: at the end: '$t', wanted '$want'"
+    eye=$(python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["camera"]["eye"][0] < -1)' "$s.scene.json")
+    [ "$eye" = True ] && ok "$s: the orbit drag turned the camera" || fail "$s: the camera did not orbit"
+    check_png "$s.png" 1280 800 $corners model:640,470 model:640,180 && ok "$s: screenshot" || fail "$s: screenshot"
+  done
+  # Record a replay, replay the recording: the same scene.
+  replay rerecord --replay "$strokes/blend.json" --record rec.json --save first.json &&
+    replay rereplay --replay rec.json --save second.json &&
+    { same_scene first.json second.json && ok "a recording replays to the same scene" || fail "a recording replays differently"; }
+  python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); t={e["type"] for e in d["events"]}; sys.exit(d["format"] != "blot-session" or "stroke" in t or not {"press","move","release","ui"} <= t)' rec.json \
+    && ok "the recording holds pointer events and UI actions" || fail "the recording's events"
+  ;;
+recovery)
+  # Autosave while the modeler runs; kill it (no clean exit); the next start recovers.
+  rec="$tmp/recovery.json"
+  "$blot" --replay "$strokes/inflate.json" --stay --autosave 0.3 --recovery-file "$rec" >run1.log 2>&1 &
+  pid=$!
+  for _ in $(seq 1 150); do
+    if [ -f "$rec" ] && [ "$(by_type "$rec" 2>/dev/null)" = "inflation=2 union=1" ]; then break; fi
+    sleep 0.1
+  done
+  kill -KILL "$pid" 2>/dev/null; wait "$pid" 2>/dev/null
+  [ "$(by_type "$rec" 2>/dev/null)" = "inflation=2 union=1" ] && ok "autosave wrote the work before the kill" \
+    || { fail "no recovery file with the work"; tail -5 run1.log; }
+  # Without --recover a batch run leaves the recovery file alone and says where it is.
+  timeout 60 "$blot" --save plain.json --recovery-file "$rec" >run2.log 2>&1
+  grep -q "did not exit cleanly" run2.log && [ -f "$rec" ] && ok "the recovery file is offered, not overwritten" \
+    || { fail "the recovery file was not offered"; tail -3 run2.log; }
+  if timeout 60 "$blot" --recover --save recovered.json --screenshot recovered.png --recovery-file "$rec" >run3.log 2>&1; then
+    [ "$(by_type recovered.json)" = "inflation=2 union=1" ] && ok "--recover restores the work" || fail "--recover: $(by_type recovered.json)"
+    [ ! -f "$rec" ] && ok "a clean exit after saving removes the recovery file" || fail "the recovery file is still there"
+    check_png recovered.png 1280 800 $corners "model:$(stroke_centre "$strokes/inflate.json" 0)" && ok "recovered screenshot" || fail "recovered screenshot"
+  else
+    fail "--recover: exit status $?"; tail -5 run3.log
+  fi
+  ;;
+headless)
+  # No display: the mesh, a rendered image and a pen-and-ink drawing instead of a window.
+  if out=$(env -u DISPLAY -u WAYLAND_DISPLAY timeout 60 "$blot" "$src/scenes/sphere.json" --headless-out out 2>&1); then
+    grep -q "no display" <<<"$out" && ok "headless: says why" || fail "headless: no reason given: $out"
+    for f in out/sphere.ply out/sphere.png out/sphere_ink.svg; do
+      [ -s "$f" ] && grep -qF "$f" <<<"$out" && ok "headless: wrote and named $f" || fail "headless: $f"
+    done
+    grep -q "<svg" out/sphere_ink.svg && ok "headless: the drawing is SVG" || fail "headless: the drawing is not SVG"
+  else
+    fail "headless: exit status $?"; echo "$out" | head -5
+  fi
+  env -u DISPLAY -u WAYLAND_DISPLAY "$blot" >nosc.out 2>nosc.err && fail "headless without a scene succeeded" \
+    || { grep -q "give a scene" nosc.err && ok "headless without a scene: a clear message" || fail "headless without a scene: $(cat nosc.err)"; }
+  env -u DISPLAY -u WAYLAND_DISPLAY "$blot" --replay "$strokes/inflate.json" >r.out 2>r.err && fail "headless --replay succeeded" \
+    || { grep -q "need a window" r.err && ok "headless --replay: needs a window" || fail "headless --replay: $(cat r.err)"; }
+  ;;
+errors)
+  # Bad inputs: a clear message with FILE:LINE:COL, a non-zero status, and nothing written.
+  printf '{"format": "blot-session", "version": 1,\n "view": {"width": 800, "height": 600},\n "events": [{"type": "tap", "x": 1, "y": 2}]}\n' >bad1.json
+  printf '{"format": "blot-session", "version": 1,\n "view": {"width": 800, "height": 600},\n "events": [{"type": "ui", "action": "undo", "speed": 2}]}\n' >bad2.json
+  printf '{"format": "blot-session", "version": 1,\n "view": {"width": 800, "height": 600},\n "events": [{"type": "stroke", "stroke": {"action": "puff", "points": [[1, 2]]}}]}\n' >bad3.json
+  printf '{"format": "blot-session", "version": 1, "view": {"width": 800, "height": 600}, "events": [\n  {"type": "move", "x": 1, "y": 2, "t": 5}, {"type": "move", "x": 1, "y": 2, "t": 4}]}\n' >bad4.json
+  printf '{"format": "blot-session", "version": 1, "view": {"width": 800, "height": 600}, "events": [' >bad5.json
+  chk() {
+    local name="$1" pat="$2"; shift 2
+    if "$blot" "$@" --save should-not-exist.json >err.out 2>err.log; then fail "$name: exit 0"; return; fi
+    if [ -e should-not-exist.json ]; then fail "$name: wrote the output"; return; fi
+    grep -qE -- "$pat" err.log && ok "$name" || { fail "$name: stderr does not match /$pat/"; head -3 err.log; }
+  }
+  chk "session: unknown event type" '^blot: bad1\.json:3:13: events\[0\]\.type must be' --replay bad1.json
+  chk "session: unknown key in a UI action" '^blot: bad2\.json:3:55: unknown key "speed"' --replay bad2.json
+  chk "session: a bad stroke object" '^blot: bad3\.json:3:42: events\[0\]\.stroke\.action must be one of' --replay bad3.json
+  chk "session: time going back" '^blot: bad4\.json:2:83: events\[1\]\.t goes back in time' --replay bad4.json
+  chk "session: truncated JSON" '^blot: bad5\.json:1:[0-9]+: ' --replay bad5.json
+  chk "session: missing file" '^blot: (.*)no-such-session\.json' --replay no-such-session.json
+  chk "modeler: missing scene" '^blot: (.*)no-such-scene\.json' no-such-scene.json
+  chk "modeler: a scene given as session" 'format must be "blot-session" or "blot-strokes"' --replay "$src/scenes/sphere.json"
+  chk "modeler: a bad screenshot name" 'must be a \.png' --replay "$strokes/inflate.json" --screenshot shot.jpg
+  if "$blot" --replay x.json info "$src/scenes/sphere.json" >err.out 2>err.log; then fail "modeler options with a subcommand: exit 0"
+  else grep -q -- '--replay applies to the modeler' err.log && ok "modeler options with a subcommand" || fail "modeler options with a subcommand: $(head -2 err.log)"; fi
+  ;;
+*)
+  echo "unknown case $case"; exit 2 ;;
+esac
+
+echo "$fails failures"
+exit "$fails"
