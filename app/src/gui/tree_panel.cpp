@@ -69,8 +69,10 @@ void TreePanel::draw(Document& doc, const std::function<void(const UiAction&)>& 
   ImGui::Separator();
   // 2. The selected node.
   ImGui::BeginChild("params", ImVec2(0, 0), false);
-  if (selected_ == blobtree::kNoNode) ImGui::TextDisabled("select a node to see its parameters");
+  ImGui::PushItemWidth(-64);  // room for the labels
+  if (selected_ == blobtree::kNoNode) ImGui::TextWrapped("Select a node to see its parameters.");
   else drawParams(doc, record, status);
+  ImGui::PopItemWidth();
   ImGui::EndChild();
 }
 
