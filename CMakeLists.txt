@@ -39,6 +39,11 @@ if(BLOT_NATIVE)
   target_compile_options(blot_options INTERFACE -march=native)
 endif()
 
+# Position-independent code everywhere: the Python extension module links the static
+# libraries. No semantic interposition, so GCC still inlines and clones across functions.
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+add_compile_options($<$<CXX_COMPILER_ID:GNU,Clang>:-fno-semantic-interposition>)
+
 find_package(Threads REQUIRED)
 find_package(TBB REQUIRED)
 
@@ -60,12 +65,13 @@ function(blot_interface_module name)
   target_include_directories(blot_${name} INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
 endfunction()
 
-# Dependencies run one way: blobtree <- sketch <- polygonize <- render <- npr <- app.
+# Dependencies run one way: blobtree <- sketch <- polygonize <- render <- npr <- python <- app.
 add_subdirectory(blobtree)
 add_subdirectory(sketch)
 add_subdirectory(polygonize)
 add_subdirectory(render)
 add_subdirectory(npr)
+add_subdirectory(python)
 add_subdirectory(app)
 
 if(BLOT_BUILD_TESTS)

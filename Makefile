@@ -31,7 +31,8 @@ run: build
 	./$(BUILD)/app/blot render out/dog.json -o out/dog.png --width 480 --height 300
 	./$(BUILD)/app/blot render scenes/jug.json -o out/jug.png --exact --width 320 --height 240
 	./$(BUILD)/app/blot ink scenes/jug.json -o out/jug.svg
-	@echo "run: meshes, a VDB level set, a sketched scene and renders and a pen-and-ink drawing written to out/ (gremlin.glb, jug.ply, jug.vdb, dog.json, dog.glb, gremlin.png, dog.png, jug.png, jug.svg)"
+	./$(BUILD)/app/blot ink scenes/python/steam_train.py -o out/train.svg
+	@echo "run: meshes, a VDB level set, a sketched scene and renders and pen-and-ink drawings written to out/ (gremlin.glb, jug.ply, jug.vdb, dog.json, dog.glb, gremlin.png, dog.png, jug.png, jug.svg, train.svg from a Python script)"
 
 test: deps
 	$(MAKE) test-release
@@ -47,7 +48,8 @@ test-release:
 test-asan:
 	$(CMAKE) -S . -B $(ASAN) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DBLOT_SANITIZE=ON -DBLOT_BUILD_BENCH=OFF
 	cmake --build $(ASAN) -j $(JOBS)
-	cd $(ASAN) && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 ctest --output-on-failure -j $(JOBS)
+	cd $(ASAN) && ASAN_OPTIONS=detect_leaks=1 LSAN_OPTIONS=suppressions=$(CURDIR)/tests/lsan.supp UBSAN_OPTIONS=print_stacktrace=1 \
+	  ctest --output-on-failure -j $(JOBS)
 
 # A bounded libFuzzer run of the scene loader (built with Debian's clang).
 fuzz:

@@ -13,6 +13,7 @@ packages=(
   clang libclang-rt-14-dev   # libFuzzer target and its bounded run
   libglfw3-dev libgl-dev libglm-dev libimgui-dev fonts-dejavu-core   # the interactive modeler
   xvfb xauth   # the modeler's tests run in a virtual X display (xvfb-run)
+  python3-dev pybind11-dev python3-numpy   # the Python module and .py scenes (Debian's /usr/bin/python3)
 )
 
 missing=()

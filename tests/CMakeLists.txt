@@ -16,6 +16,17 @@ foreach(src ${test_srcs})
   blot_test(${name})
 endforeach()
 
+# Scene scripts run in the embedded interpreter.
+target_link_libraries(test_python PRIVATE blot_script)
+
+# The Python module in Debian's python3 (not under the sanitizers: the extension would need the
+# sanitizer runtime preloaded into an uninstrumented interpreter).
+if(NOT BLOT_SANITIZE)
+  add_test(NAME python_module COMMAND ${BLOT_PYTHON_EXECUTABLE} -m unittest discover -s ${CMAKE_CURRENT_SOURCE_DIR}/python -v)
+  set_tests_properties(python_module PROPERTIES TIMEOUT 300
+    ENVIRONMENT "PYTHONPATH=${BLOT_PYTHON_DIR};BLOT=$<TARGET_FILE:blot>;BLOT_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+endif()
+
 # The CLI, end to end (exit codes and messages), driven by a shell script.
 add_test(NAME cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:blot> ${PROJECT_SOURCE_DIR})
 

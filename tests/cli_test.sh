@@ -339,6 +339,18 @@ check "render: no output option" nz '.' -- "$blot" render "$sphere"
 check "render: --width that is not a number" nz '.' -- "$blot" render "$sphere" -o "$tmp/w.png" --width wide
 [ ! -e "$tmp/w.png" ] && echo "ok   render: a refused --width writes nothing" || fail "render --width wide wrote its output"
 
+# ---- scene scripts (.py) ------------------------------------------------------------------
+check "script: info on a Python scene" 0 '^scenes/python/jug\.py: 18 nodes \(14 primitives' -- "$blot" info scenes/python/jug.py
+check "script: mesh a Python scene" 0 'triangles' -- "$blot" mesh scenes/python/twist.py -o "$tmp/twist_py.ply" --resolution 48 --check
+f0=$("$blot" eval scenes/python/twist.py 1.65 1.5 0.2 --frame 0 2>&1); f3=$("$blot" eval scenes/python/twist.py 1.65 1.5 0.2 --frame 3 2>&1)
+[ -n "$f0" ] && [ "$f0" != "$f3" ] && grep -q '^value' <<<"$f0" && echo "ok   script: --frame changes the twisted bar's field" || fail "script: --frame: '$f0' vs '$f3'"
+printf 'import blot\n\ndef part(r):\n    return blot.point(radius=r)\n\nscene = part(-2)\n' >"$tmp/bad_script.py"
+check_stderr "script: a bad node is reported at the script's line" '^blot: .*bad_script\.py:4: Error: point: radius = -2 is out of range' -- "$blot" info "$tmp/bad_script.py"
+printf 'import blot\nscene = blot.point(\n' >"$tmp/syntax.py"
+check_stderr "script: a syntax error with line and column" '^blot: .*syntax\.py:2:[0-9]+: SyntaxError: ' -- "$blot" mesh "$tmp/syntax.py" -o "$tmp/never.ply"
+[ ! -e "$tmp/never.ply" ] && echo "ok   script: a failed script writes nothing" || fail "script: output written after a failed script"
+check "script: ink from a script" 0 '/train\.svg: [0-9]+ strokes' -- "$blot" ink scenes/python/steam_train.py -o "$tmp/train.svg" --width 160 --height 120 --particles 500
+
 # ---- blot ink --------------------------------------------------------------------------
 check "ink: an SVG of the sphere's silhouette" 0 '^.*/ink\.svg: 1 strokes' -- "$blot" ink "$sphere" -o "$tmp/ink.svg" --width 200 --height 150 --no-hatching
 grep -q '<polygon class="silhouette"' "$tmp/ink.svg" && grep -q 'viewBox="0 0 200 150"' "$tmp/ink.svg" \

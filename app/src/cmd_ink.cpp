@@ -20,6 +20,7 @@ namespace {
 
 struct InkArgs {
   std::string scene, out;
+  int frame = 0;
   int width = 800, height = 600;
   // Style options: unset ones keep the scene's style (or the defaults).
   std::optional<double> strokeWidth, taper;
@@ -32,7 +33,7 @@ struct InkArgs {
 int cmdInk(const InkArgs& a) {
   const bool svg = endsWith(a.out, ".svg"), png = endsWith(a.out, ".png");
   if (!svg && !png) throw Error("the output of blot ink must be a .svg or .png file", FileLoc{a.out});
-  blobtree::Scene scene = blobtree::loadScene(a.scene);
+  blobtree::Scene scene = loadSceneArg(a.scene, a.frame);
   npr::InkOptions o;
   npr::applyStyle(scene.style, o, a.scene);
   o.width = a.width, o.height = a.height;
@@ -83,7 +84,8 @@ int cmdInk(const InkArgs& a) {
 void addInkCommand(CLI::App& app, Action& action) {
   auto a = std::make_shared<InkArgs>();
   auto* cmd = app.add_subcommand("ink", "Draw a scene in pen and ink (SVG or PNG)");
-  cmd->add_option("SCENE", a->scene, "scene file (.json)")->required();
+  cmd->add_option("SCENE", a->scene, "scene file (.json) or script (.py)")->required();
+  addFrameOption(cmd, a->frame);
   cmd->add_option("-o,--output", a->out, "output drawing (.svg or .png)")->required();
   cmd->add_option("--width", a->width, "drawing width in pixels (default 800)");
   cmd->add_option("--height", a->height, "drawing height in pixels (default 600)");

@@ -20,6 +20,7 @@ namespace {
 
 struct MeshArgs {
   std::string scene, out;
+  int frame = 0;
   int resolution = 128;
   double cell = 0;
   bool quiet = false, check = false, timings = false, cache = false;
@@ -39,7 +40,7 @@ int cmdMesh(const MeshArgs& a) {
     last = t;
     return ms;
   };
-  blobtree::Scene scene = blobtree::loadScene(a.scene);
+  blobtree::Scene scene = loadSceneArg(a.scene, a.frame);
   double tLoad = lap();
   MeshOptions opt;
   opt.resolution = a.resolution;
@@ -83,7 +84,8 @@ int cmdMesh(const MeshArgs& a) {
 void addMeshCommand(CLI::App& app, Action& action) {
   auto a = std::make_shared<MeshArgs>();
   auto* cmd = app.add_subcommand("mesh", "Polygonize a scene into OBJ, PLY, STL or GLB");
-  cmd->add_option("SCENE", a->scene, "scene file (.json)")->required();
+  cmd->add_option("SCENE", a->scene, "scene file (.json) or script (.py)")->required();
+  addFrameOption(cmd, a->frame);
   cmd->add_option("-o,--output", a->out, "output mesh (.obj, .ply, .stl or .glb)")->required();
   auto* res = cmd->add_option("--resolution", a->resolution, "cells along the longest side (default 128)");
   cmd->add_option("--cell", a->cell, "cell size in world units (instead of --resolution)")->excludes(res);

@@ -21,6 +21,7 @@ namespace {
 
 struct RenderArgs {
   std::string scene, out;
+  int frame = 0;
   int width = 800, height = 600, resolution = 192, ao = 8, supersample = 1;
   bool exact = false, noShadows = false, quiet = false;
 };
@@ -29,7 +30,7 @@ int cmdRender(const RenderArgs& a) {
   if (!endsWith(a.out, ".png")) throw Error("the output of blot render must be a .png file", FileLoc{a.out});
   if (a.resolution < 8 || a.resolution > 2048)
     throw Error("--resolution must be between 8 and 2048 cells (got " + std::to_string(a.resolution) + ")");
-  blobtree::Scene scene = blobtree::loadScene(a.scene);
+  blobtree::Scene scene = loadSceneArg(a.scene, a.frame);
   render::RenderOptions o;
   o.width = a.width, o.height = a.height;
   o.exact = a.exact;
@@ -60,7 +61,8 @@ int cmdRender(const RenderArgs& a) {
 void addRenderCommand(CLI::App& app, Action& action) {
   auto a = std::make_shared<RenderArgs>();
   auto* cmd = app.add_subcommand("render", "Ray-trace an image of a scene (its mesh, or its exact field)");
-  cmd->add_option("SCENE", a->scene, "scene file (.json)")->required();
+  cmd->add_option("SCENE", a->scene, "scene file (.json) or script (.py)")->required();
+  addFrameOption(cmd, a->frame);
   cmd->add_option("-o,--output", a->out, "output image (.png)")->required();
   cmd->add_option("--width", a->width, "image width in pixels (default 800)");
   cmd->add_option("--height", a->height, "image height in pixels (default 600)");

@@ -21,6 +21,7 @@ namespace {
 
 struct VdbArgs {
   std::string scene, out;
+  int frame = 0;
   int resolution = polygonize::kVdbDefaultResolution;
   bool quiet = false;
 };
@@ -34,7 +35,7 @@ int cmdVdb(const VdbArgs& a) {
   if (!hasVdbExtension(a.out))
     throw Error("the output of blot vdb must be a .vdb file", FileLoc{a.out});
   auto start = std::chrono::steady_clock::now();
-  blobtree::Scene scene = blobtree::loadScene(a.scene);
+  blobtree::Scene scene = loadSceneArg(a.scene, a.frame);
 
   VdbOptions opt;
   opt.resolution = a.resolution;
@@ -63,7 +64,8 @@ void addVdbCommand(CLI::App& app, Action& action) {
   auto a = std::make_shared<VdbArgs>();
   auto* cmd =
       app.add_subcommand("vdb", "Write the field as an OpenVDB narrow-band level set (.vdb)");
-  cmd->add_option("SCENE", a->scene, "scene file (.json)")->required();
+  cmd->add_option("SCENE", a->scene, "scene file (.json) or script (.py)")->required();
+  addFrameOption(cmd, a->frame);
   cmd->add_option("-o,--output", a->out, "output file (.vdb)")->required();
   cmd->add_option("--resolution", a->resolution,
                   "voxels along the longest side of the scene's bounds, 8..2048 (default 128)");

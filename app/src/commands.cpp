@@ -22,8 +22,8 @@ json::Value vecJson(const Vec3& v) {
   return a;
 }
 
-int cmdInfo(const std::string& path, bool asJson) {
-  Scene s = loadScene(path);
+int cmdInfo(const std::string& path, int frame, bool asJson) {
+  Scene s = loadSceneArg(path, frame);
   const Tree& t = s.tree;
   std::map<std::string, int> counts;
   int prims = 0, ops = 0, warps = 0;
@@ -72,8 +72,8 @@ int cmdInfo(const std::string& path, bool asJson) {
   return 0;
 }
 
-int cmdEval(const std::string& path, double x, double y, double z, bool asJson, bool reference) {
-  Scene s = loadScene(path);
+int cmdEval(const std::string& path, int frame, double x, double y, double z, bool asJson, bool reference) {
+  Scene s = loadSceneArg(path, frame);
   Vec3 p{x, y, z};
   if (!isFinite(p)) throw Error("the point must be finite");
   FieldSample fs;
@@ -105,24 +105,27 @@ int cmdEval(const std::string& path, double x, double y, double z, bool asJson, 
 void addInfoCommands(CLI::App& app, Action& action) {
   struct Args {
     std::string scene;
+    int frame = 0;
     bool asJson = false, reference = false;
     double x = 0, y = 0, z = 0;
   };
   auto a = std::make_shared<Args>();
   auto* info = app.add_subcommand("info", "Node counts by type, depth, bounds of a scene");
-  info->add_option("SCENE", a->scene, "scene file (.json)")->required();
+  info->add_option("SCENE", a->scene, "scene file (.json) or script (.py)")->required();
+  addFrameOption(info, a->frame);
   info->add_flag("--json", a->asJson, "print JSON");
-  info->callback([a, &action] { action = [a] { return cmdInfo(a->scene, a->asJson); }; });
+  info->callback([a, &action] { action = [a] { return cmdInfo(a->scene, a->frame, a->asJson); }; });
 
   auto* eval = app.add_subcommand("eval", "Field value and gradient at a point");
-  eval->add_option("SCENE", a->scene, "scene file (.json)")->required();
+  eval->add_option("SCENE", a->scene, "scene file (.json) or script (.py)")->required();
+  addFrameOption(eval, a->frame);
   eval->add_option("X", a->x)->required();
   eval->add_option("Y", a->y)->required();
   eval->add_option("Z", a->z)->required();
   eval->add_flag("--json", a->asJson, "print JSON");
   eval->add_flag("--reference", a->reference, "use the recursive reference evaluator");
   eval->callback([a, &action] {
-    action = [a] { return cmdEval(a->scene, a->x, a->y, a->z, a->asJson, a->reference); };
+    action = [a] { return cmdEval(a->scene, a->frame, a->x, a->y, a->z, a->asJson, a->reference); };
   });
 }
 

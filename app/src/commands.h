@@ -6,6 +6,8 @@
 #include <functional>
 #include <string>
 
+#include "blot/blobtree/scene.h"
+
 namespace blot::app {
 
 using Action = std::function<int()>;
@@ -19,6 +21,11 @@ void addInkCommand(CLI::App& app, Action& action);    // ink (cmd_ink.cpp)
 
 // Parses the command line and runs a subcommand; returns the process exit status.
 int run(int argc, char** argv);
+
+// SCENE arguments are scene files (.json) or scene scripts (.py, run in the embedded Python
+// interpreter with blot.frame = --frame N; docs/python.md).
+void addFrameOption(CLI::App* cmd, int& frame);
+blobtree::Scene loadSceneArg(const std::string& path, int frame);
 
 // Whether a path ends with a suffix (output formats are chosen by extension).
 inline bool endsWith(const std::string& s, const std::string& suffix) {

@@ -331,7 +331,10 @@ Value nodeJson(const Tree& tree, NodeId id) {
 Scene parseScene(std::string_view text, const std::string& file) {
   // A UTF-8 byte-order mark (some editors write one) is not part of the JSON.
   if (text.substr(0, 3) == "\xEF\xBB\xBF") text.remove_prefix(3);
-  Value doc = json::parse(text, file);
+  return sceneFromJson(json::parse(text, file), file);
+}
+
+Scene sceneFromJson(const json::Value& doc, const std::string& file) {
   Reader r(file);
   r.expectType(doc, Type::Object, "a scene file");
   // The format first, so that another kind of file is named as such.

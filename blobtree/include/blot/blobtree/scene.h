@@ -41,6 +41,8 @@ inline constexpr std::uintmax_t kMaxSceneBytes = 64ull << 20;  // 64 MiB
 
 // Parses scene text; `file` names it in error messages. Throws blot::Error.
 Scene parseScene(std::string_view text, const std::string& file = "<scene>");
+// Builds a scene from a parsed document (the Python interface builds documents directly).
+Scene sceneFromJson(const json::Value& doc, const std::string& file = "<scene>");
 // Reads and parses a file (at most kMaxSceneBytes). Throws blot::Error.
 Scene loadScene(const std::string& path);
 

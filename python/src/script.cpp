@@ -1,0 +1,93 @@
+#include "blot/python/script.h"
+
+#include <pybind11/embed.h>
+
+#include <filesystem>
+
+#include "blot/blobtree/error.h"
+#include "module.h"
+
+// The module embedded in the executable: `import blot` inside a script finds it first.
+PYBIND11_EMBEDDED_MODULE(blot, m) { blot::python::defineModule(m); }
+
+namespace blot::python {
+
+namespace py = pybind11;
+
+namespace {
+
+// One interpreter for the process, started on first use and left running (finalising and
+// restarting CPython with extension modules such as NumPy loaded is not supported).
+void ensureInterpreter() {
+  if (Py_IsInitialized()) return;
+  py::initialize_interpreter(/*init_signal_handlers=*/false);
+}
+
+// The innermost traceback frame in `file` (the script), or the innermost frame at all.
+int lineInScript(py::handle tb, const std::string& file) {
+  int line = 0, anyLine = 0;
+  for (py::handle t = tb; t && !t.is_none(); t = t.attr("tb_next")) {
+    const int l = t.attr("tb_lineno").cast<int>();
+    anyLine = l;
+    const std::string f = t.attr("tb_frame").attr("f_code").attr("co_filename").cast<std::string>();
+    if (f == file) line = l;
+  }
+  return line ? line : anyLine;
+}
+
+}  // namespace
+
+bool isScript(const std::string& path) { return path.size() > 3 && path.compare(path.size() - 3, 3, ".py") == 0; }
+
+blobtree::Scene runSceneScript(const std::string& path, const ScriptOptions& options) {
+  const std::string text = blobtree::readTextFile(path, 16u << 20);
+  ensureInterpreter();
+  py::gil_scoped_acquire gil;
+  try {
+    py::module_ blot = py::module_::import("blot");
+    blot.attr("frame") = options.frame;
+    py::module_ sys = py::module_::import("sys");
+    sys.attr("argv") = py::make_tuple(path);
+    // The script's folder first on sys.path, so it can import its own helpers.
+    const std::string dir = std::filesystem::absolute(path).parent_path().string();
+    py::list sysPath = sys.attr("path");
+    if (!sysPath.contains(dir)) sysPath.insert(0, dir);
+    py::dict globals;
+    globals["__name__"] = "__main__";
+    globals["__file__"] = path;
+    globals["__builtins__"] = py::module_::import("builtins");
+    // compile() names the file, so tracebacks and syntax errors point into the script.
+    py::module_ builtins = py::module_::import("builtins");
+    builtins.attr("exec")(builtins.attr("compile")(text, path, "exec"), globals);
+    if (!globals.contains("scene"))
+      throw Error("the script defines no `scene` (assign a blot.Scene, or a node, to a global named scene)",
+                  FileLoc{path});
+    py::object s = globals["scene"];
+    py::object sceneType = blot.attr("Scene");
+    if (py::isinstance(s, blot.attr("Node"))) s = sceneType(s);
+    if (!py::isinstance(s, sceneType))
+      throw Error("`scene` must be a blot.Scene or a blot node, not " +
+                      s.get_type().attr("__name__").cast<std::string>(),
+                  FileLoc{path});
+    // Round trip through the scene document: the C++ scene behind the Python object.
+    return blobtree::parseScene(s.attr("to_json")().cast<std::string>(), path);
+  } catch (py::error_already_set& e) {
+    // Syntax errors carry their own place; other errors the traceback's frame in the script.
+    if (e.matches(PyExc_SyntaxError)) {
+      py::object v = e.value();
+      const int line = v.attr("lineno").is_none() ? 0 : v.attr("lineno").cast<int>();
+      const int col = v.attr("offset").is_none() ? 0 : v.attr("offset").cast<int>();
+      throw Error("SyntaxError: " + py::str(v.attr("msg")).cast<std::string>(), FileLoc{path, line, col});
+    }
+    const std::string type = e.type().attr("__name__").cast<std::string>();
+    const std::string msg = py::str(e.value()).cast<std::string>();
+    const int line = lineInScript(e.trace(), path);
+    throw Error(type + ": " + msg, FileLoc{path, line, 0});
+  }
+}
+
+blobtree::Scene loadSceneOrScript(const std::string& path, const ScriptOptions& options) {
+  return isScript(path) ? runSceneScript(path, options) : blobtree::loadScene(path);
+}
+
+}  // namespace blot::python

@@ -1,0 +1,179 @@
+"""The blot Python module (docs/python.md), run by ctest with Debian's python3 and
+PYTHONPATH=build/python; BLOT_SOURCE_DIR names the source tree."""
+import json
+import math
+import os
+import tempfile
+import unittest
+
+import numpy as np
+
+import blot
+
+SRC = os.environ.get("BLOT_SOURCE_DIR", os.path.join(os.path.dirname(__file__), "..", ".."))
+ISO = 0.4542  # the Wyvill kernel's surface at 0.4542 R (approximately)
+
+
+def euler_characteristic(mesh):
+    tris = mesh.triangles.astype(np.int64)
+    edges = np.sort(np.concatenate([tris[:, [0, 1]], tris[:, [1, 2]], tris[:, [2, 0]]]), axis=1)
+    unique_edges, counts = np.unique(edges, axis=0, return_counts=True)
+    return len(mesh.vertices) - len(unique_edges) + len(tris), counts
+
+
+class Nodes(unittest.TestCase):
+    def test_primitives_take_positional_and_keyword_parameters(self):
+        a = blot.point((1, 2, 3), 1.5, name="ball", color=(0.9, 0.1, 0.1))
+        self.assertEqual(a.type, "point")
+        self.assertEqual(a.name, "ball")
+        self.assertEqual(a.params, {"type": "point", "center": [1, 2, 3], "radius": 1.5, "name": "ball",
+                                    "color": [0.9, 0.1, 0.1]})
+        s = blot.segment(np.array([0, -1, 0]), (0, 1, 0), radius=0.8, kernel="soft")
+        self.assertEqual(s.params["a"], [0, -1, 0])
+        self.assertEqual(s.params["kernel"], "soft")
+        self.assertEqual(blot.ring(1.0, normal=(0, 1, 0)).params["ring_radius"], 1)
+        self.assertEqual(blot.disc(0.5).params["disc_radius"], 0.5)
+
+    def test_operators_flatten_same_kind_chains(self):
+        a, b, c = blot.point((-1, 0, 0)), blot.point((0, 0, 0)), blot.point((1, 0, 0))
+        self.assertEqual((a + b + c).type, "blend")
+        self.assertEqual(len((a + b + c).children), 3)
+        self.assertEqual(len((a | b | c).children), 3)
+        self.assertEqual((a - b).type, "difference")
+        self.assertEqual((a & b).type, "intersection")
+        # A named operator is not flattened into.
+        self.assertEqual(len((blot.blend(a, b, name="pair") + c).children), 2)
+        self.assertEqual(len(blot.union([a, b], c).children), 3)
+
+    def test_bad_parameters_raise_blot_errors(self):
+        with self.assertRaisesRegex(blot.Error, r"radius = -1 is out of range"):
+            blot.point(radius=-1)
+        with self.assertRaisesRegex(blot.Error, r'missing the required key "b"'):
+            blot.segment((0, 0, 0))
+        with self.assertRaisesRegex(blot.Error, r"unknown key"):
+            blot.point(colour=(1, 0, 0))
+        with self.assertRaisesRegex(TypeError, r"at most 2 positional"):
+            blot.point((0, 0, 0), 1, 2)
+        with self.assertRaisesRegex(ValueError, r"finite"):
+            blot.point((math.nan, 0, 0))
+        with self.assertRaisesRegex(TypeError, r"children must be blot nodes"):
+            blot.blend(blot.point(), 3)
+        self.assertTrue(issubclass(blot.Error, ValueError))
+
+    def test_transform_methods_compose_like_nested_transforms(self):
+        # scale, rotate then translate on a node equals the same steps as transform nodes.
+        base = blot.segment((0, 0, 0), (1, 0.3, 0), radius=0.7)
+        chained = base.scale(1.5).rotate((0, 0, 1), 30).rotate((1, 0, 0), 45).translate((0.2, -0.4, 1))
+        nested = blot.transform(blot.transform(blot.transform(blot.transform(base, scale=1.5), rotate=((0, 0, 1), 30)),
+                                               rotate=((1, 0, 0), 45)), translate=(0.2, -0.4, 1))
+        self.assertNotIn("children", chained.params)  # one node: its own transform key
+        rng = np.random.default_rng(1)
+        pts = rng.uniform(-2, 2, size=(500, 3))
+        a, b = blot.Scene(chained).value(pts, exact=True), blot.Scene(nested).value(pts, exact=True)
+        self.assertLess(np.max(np.abs(a - b)), 1e-9)
+        # A non-uniform scale after a rotation needs a transform node, and still agrees.
+        stretched = base.rotate((0, 0, 1), 30).scale((2, 1, 1))
+        self.assertEqual(stretched.type, "transform")
+        manual = blot.transform(blot.transform(base, rotate=((0, 0, 1), 30)), scale=(2, 1, 1))
+        self.assertLess(np.max(np.abs(blot.Scene(stretched).value(pts, exact=True) -
+                                      blot.Scene(manual).value(pts, exact=True))), 1e-9)
+
+
+class Fields(unittest.TestCase):
+    def test_sphere_values_and_gradients_on_arrays(self):
+        scene = blot.Scene(blot.point(radius=2))
+        r = ISO * 2
+        dirs = np.random.default_rng(2).normal(size=(1000, 3))
+        dirs /= np.linalg.norm(dirs, axis=1)[:, None]
+        surface = scene.value(dirs * 0.9085, exact=True)  # 0.4542... * 2
+        self.assertLess(np.max(np.abs(surface - 0.5)), 2e-3)
+        values, grads = scene.evaluate(dirs * r)
+        self.assertEqual(values.shape, (1000,))
+        self.assertEqual(grads.shape, (1000, 3))
+        # The gradient points inwards, along -p.
+        cosines = np.sum(grads * -dirs, axis=1) / np.linalg.norm(grads, axis=1)
+        self.assertGreater(np.min(cosines), 0.9999)
+        # Float (compiled) and double (reference) agree within float tolerance.
+        pts = np.random.default_rng(3).uniform(-1.2, 1.2, size=(2000, 3))
+        self.assertLess(np.max(np.abs(scene.value(pts) - scene.value(pts, exact=True))), 1e-5)
+        self.assertEqual(scene.value([0, 0, 0]).shape, (1,))
+        with self.assertRaisesRegex(ValueError, r"shape \(N, 3\)"):
+            scene.value(np.zeros((4, 2)))
+
+    def test_the_gremlin_from_json_matches_blot_eval(self):
+        # Python and the C++ command line give the same values on the same scene.
+        import subprocess
+        blot_exe = os.environ.get("BLOT")
+        if not blot_exe:
+            self.skipTest("BLOT (the blot executable) not set")
+        path = os.path.join(SRC, "scenes", "gremlin.json")
+        scene = blot.load(path)
+        pts = np.random.default_rng(4).uniform(-1, 1, size=(8, 3)) * 1.5
+        values = scene.value(pts, exact=True)
+        for p, v in zip(pts, values):
+            out = subprocess.run([blot_exe, "eval", path, *[repr(float(c)) for c in p], "--json", "--reference"],
+                                 capture_output=True, text=True, check=True).stdout
+            self.assertAlmostEqual(json.loads(out)["value"], v, places=9)
+
+
+class Meshes(unittest.TestCase):
+    def test_torus_mesh_arrays(self):
+        mesh = blot.Scene(blot.ring(1.0, radius=0.8)).mesh(resolution=64)
+        self.assertEqual(mesh.vertices.shape[1], 3)
+        self.assertEqual(mesh.vertices.dtype, np.float32)
+        self.assertEqual(mesh.triangles.dtype, np.uint32)
+        self.assertEqual(mesh.normals.shape, mesh.vertices.shape)
+        chi, counts = euler_characteristic(mesh)
+        self.assertEqual(chi, 0, "a torus has genus 1")
+        self.assertTrue(np.all(counts == 2), "watertight: every edge in two triangles")
+        self.assertEqual(len(mesh), len(mesh.triangles))
+        with tempfile.TemporaryDirectory() as d:
+            mesh.save(os.path.join(d, "t.ply"))
+            self.assertGreater(os.path.getsize(os.path.join(d, "t.ply")), 1000)
+
+
+class Scenes(unittest.TestCase):
+    def test_save_load_round_trip_with_camera_style_and_lights(self):
+        root = blot.blend(blot.point((-0.5, 0, 0)), blot.point((0.5, 0, 0)), name="pair")
+        cam = blot.Camera(eye=(0, 1, 5), fov=40)
+        scene = blot.Scene(root, camera=cam, style={"particles": 500, "width_by": "tone"},
+                           lights=[{"direction": [0, 1, 0]}])
+        with tempfile.TemporaryDirectory() as d:
+            path = os.path.join(d, "s.json")
+            scene.save(path)
+            again = blot.load(path)
+        self.assertEqual(again, scene)
+        self.assertEqual(again.style["width_by"], "tone")
+        self.assertEqual(again.camera.eye, [0, 1, 5])
+        self.assertEqual(again.root.name, "pair")
+        self.assertEqual(again.node_count, 3)
+        self.assertEqual(blot.loads(scene.to_json()), scene)
+
+    def test_bad_scenes_raise(self):
+        with self.assertRaisesRegex(blot.Error, r"Scene: .*eye"):
+            blot.Scene(blot.point(), camera={"eye": [0, 0, 0], "target": [0, 0, 0]})
+        with self.assertRaisesRegex(blot.Error, r"no such file"):
+            blot.load("/nonexistent/scene.json")
+        with self.assertRaisesRegex(blot.Error, r"<string>:1:1"):
+            blot.loads("[1, 2]")
+        self.assertIsNone(blot.Scene().bounds)
+
+    def test_render_and_ink_write_files(self):
+        scene = blot.Scene(blot.point(radius=2))
+        with tempfile.TemporaryDirectory() as d:
+            png, svg = os.path.join(d, "a.png"), os.path.join(d, "a.svg")
+            scene.render(png, width=64, height=48)
+            with open(png, "rb") as f:
+                self.assertEqual(f.read(8), b"\x89PNG\r\n\x1a\n")
+            strokes = scene.ink(svg, width=200, height=150, hatching=False, particles=500)
+            self.assertEqual(strokes, 1, "one closed silhouette")
+            with open(svg) as f:
+                self.assertIn('class="silhouette"', f.read())
+            with self.assertRaisesRegex(blot.Error, r"taper must be in"):
+                scene.ink(svg, taper=3)
+            with self.assertRaisesRegex(blot.Error, r"\.svg or \.png"):
+                scene.ink(os.path.join(d, "a.pdf"))
+
+
+if __name__ == "__main__":
+    unittest.main()
