@@ -22,7 +22,7 @@ fails=0
 fail() { echo "FAIL $1"; fails=$((fails+1)); }
 ok() { echo "ok   $1"; }
 # Mesa, X and GLFW keep some allocations to the end; under AddressSanitizer they are not ours.
-export LSAN_OPTIONS="suppressions=$src/tests/app/lsan.supp:print_suppressions=0${LSAN_OPTIONS:+:$LSAN_OPTIONS}"
+export LSAN_OPTIONS="${LSAN_OPTIONS:+$LSAN_OPTIONS:}suppressions=$src/tests/lsan.supp:print_suppressions=0"
 cd "$tmp" || exit 1
 strokes="$src/scenes/strokes"
 sessions="$src/tests/app/sessions"

@@ -339,6 +339,14 @@ check "render: no output option" nz '.' -- "$blot" render "$sphere"
 check "render: --width that is not a number" nz '.' -- "$blot" render "$sphere" -o "$tmp/w.png" --width wide
 [ ! -e "$tmp/w.png" ] && echo "ok   render: a refused --width writes nothing" || fail "render --width wide wrote its output"
 
+# ---- blot strokes3d --------------------------------------------------------------------------
+check "strokes3d: the flower in two groups" 0 '/flower\.json: 11 strokes in 2 groups, 14 nodes' -- "$blot" strokes3d scenes/strokes3d/flower.json -o "$tmp/flower.json"
+check "strokes3d: the tubes mesh watertight" 0 'check: 2 components, .* 0 boundary edges, 0 non-manifold edges' -- "$blot" mesh "$tmp/flower.json" -o "$tmp/flower.ply" --resolution 96 --check
+check "strokes3d: onto a base scene" 0 '/flower2\.json: 11 strokes in 2 groups, 15 nodes' -- "$blot" strokes3d scenes/strokes3d/flower.json -o "$tmp/flower2.json" --base "$sphere"
+printf '{"format": "blot-strokes3d", "version": 1, "strokes": [{"points": [[0, 0, 0]]}]}\n' >"$tmp/bad3d.json"
+check_stderr "strokes3d: a one-point stroke" '^blot: .*bad3d\.json:1:67: strokes\[0\]\.points needs at least 2 points' -- "$blot" strokes3d "$tmp/bad3d.json" -o "$tmp/never3d.json"
+[ ! -e "$tmp/never3d.json" ] && echo "ok   strokes3d: nothing written on failure" || fail "strokes3d wrote its output on failure"
+
 # ---- scene scripts (.py) ------------------------------------------------------------------
 check "script: info on a Python scene" 0 '^scenes/python/jug\.py: 18 nodes \(14 primitives' -- "$blot" info scenes/python/jug.py
 check "script: mesh a Python scene" 0 'triangles' -- "$blot" mesh scenes/python/twist.py -o "$tmp/twist_py.ply" --resolution 48 --check

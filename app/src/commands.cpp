@@ -160,6 +160,7 @@ int run(int argc, char** argv) {
   addSketchCommand(app, action);
   addRenderCommand(app, action);
   addInkCommand(app, action);
+  addStrokes3DCommand(app, action);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -18,6 +18,7 @@ void addVdbCommand(CLI::App& app, Action& action);    // vdb (cmd_vdb.cpp)
 void addSketchCommand(CLI::App& app, Action& action); // sketch (cmd_sketch.cpp)
 void addRenderCommand(CLI::App& app, Action& action); // render (cmd_render.cpp)
 void addInkCommand(CLI::App& app, Action& action);    // ink (cmd_ink.cpp)
+void addStrokes3DCommand(CLI::App& app, Action& action);  // strokes3d (cmd_strokes3d.cpp)
 
 // Parses the command line and runs a subcommand; returns the process exit status.
 int run(int argc, char** argv);

@@ -1,0 +1,72 @@
+// blot strokes3d: 3D strokes (as VR drawing tools export them) into a scene of polyline tubes,
+// grouped by voting over a spatial grid (sketch/strokes3d.h; docs/strokes3d-format.md).
+//   blot strokes3d STROKES3D.json -o SCENE.json [--base SCENE.json] [--min-votes F] [-q]
+// On success one summary line goes to stdout (unless -q); nothing is written on failure.
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <string>
+
+#include "blot/blobtree/error.h"
+#include "blot/blobtree/scene.h"
+#include "blot/sketch/strokes3d.h"
+#include "commands.h"
+
+namespace blot::app {
+
+namespace {
+
+struct Strokes3DArgs {
+  std::string strokes, out, base;
+  double minVotes = 0.2;
+  bool quiet = false;
+};
+
+int cmdStrokes3D(const Strokes3DArgs& a) {
+  if (!(a.minVotes > 0 && a.minVotes <= 1)) throw Error("--min-votes must be in (0, 1]");
+  const sketch::Strokes3DFile f = sketch::loadStrokes3D(a.strokes);
+  blobtree::Scene scene;
+  if (!a.base.empty()) scene = blobtree::loadScene(a.base);
+  sketch::GroupingOptions go;
+  go.minVotes = a.minVotes;
+  sketch::StrokeGrouper grouper(scene.tree, go);
+  for (std::size_t i = 0; i < f.strokes.size(); ++i) {
+    try {
+      grouper.add(f.strokes[i], f.radius, f.buffer);
+    } catch (const Error& e) {
+      throw Error("stroke " + std::to_string(i) + ": " + e.message(), FileLoc{a.strokes});
+    }
+  }
+  scene.tree = grouper.tree();
+  scene.tree.checkInvariants();
+  if (a.base.empty() && !scene.tree.empty()) {
+    // Frame the strokes: look at their bounds' centre from the front, a little above and to
+    // the right, far enough for the bounding sphere to fit the field of view.
+    const blobtree::Box3 b = scene.tree.worldBounds();
+    const blobtree::Vec3 c = (b.lo + b.hi) * 0.5;
+    const double r = 0.5 * blobtree::length(b.hi - b.lo);
+    const double d = 1.05 * r / std::sin(0.5 * scene.camera.fov * 3.14159265358979 / 180);
+    scene.camera.target = c;
+    scene.camera.eye = c + blobtree::normalize(blobtree::Vec3{0.35, 0.3, 1}) * d;
+  }
+  blobtree::saveScene(scene, a.out);
+  if (!a.quiet)
+    std::printf("%s: %zu strokes in %zu groups, %zu nodes\n", a.out.c_str(), f.strokes.size(), grouper.groupCount(),
+                scene.tree.size());
+  return 0;
+}
+
+}  // namespace
+
+void addStrokes3DCommand(CLI::App& app, Action& action) {
+  auto a = std::make_shared<Strokes3DArgs>();
+  auto* cmd = app.add_subcommand("strokes3d", "Turn a file of 3D strokes into grouped, blended tubes");
+  cmd->add_option("STROKES3D", a->strokes, "3D stroke file (.json, format blot-strokes3d)")->required();
+  cmd->add_option("-o,--output", a->out, "output scene file (.json)")->required();
+  cmd->add_option("--base", a->base, "scene whose root union's children are existing groups");
+  cmd->add_option("--min-votes", a->minVotes, "fraction of a stroke's samples that must fall in a group's buffer zone to join it (default 0.2)");
+  cmd->add_flag("-q,--quiet", a->quiet, "print nothing on success");
+  cmd->callback([a, &action] { action = [a] { return cmdStrokes3D(*a); }; });
+}
+
+}  // namespace blot::app

@@ -1,0 +1,89 @@
+// 3D strokes (seed 001, "From Sketches to 3D Models", §5 the stroke-patch association
+// problem): strokes drawn in space, as VR drawing tools export them, become polyline tube
+// primitives, and each new stroke is assigned to a group by voting over a spatial grid.
+//
+// File format (docs/strokes3d-format.md):
+//   {"format": "blot-strokes3d", "version": 1, "radius": 0.05, "buffer": 0.1,
+//    "strokes": [{"points": [[x, y, z], ...], "radius": 0.04, "color": [r, g, b], "name": "..."}]}
+// `radius` is the tube's radius (the surface's), per stroke or for the file; `buffer` is the
+// buffer zone around a group within which a new stroke counts as touching it.
+//
+// Association: a uniform grid whose cells (of the buffer's size) record which groups' node
+// bounds — each tube segment's box, grown by the buffer zone — cover them. A new stroke,
+// resampled evenly along its length, lets each sample vote for the groups whose cells hold it;
+// the group with the most votes takes the stroke (blended under that group's blend node, so it
+// joins smoothly) when at least `minVotes` of the samples voted for it, otherwise the stroke
+// starts a new group. Groups are joined by a union, so separate groups do not melt together.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "blot/blobtree/node.h"
+#include "blot/blobtree/scene.h"
+
+namespace blot::sketch {
+
+struct Stroke3D {
+  std::vector<blobtree::Vec3> points;  // in order, world units
+  double radius = 0;                   // tube radius; 0: the file's
+  std::optional<blobtree::Vec3> color;
+  std::string name;
+};
+
+struct Strokes3DFile {
+  double radius = 0.05;  // default tube radius
+  double buffer = 0;     // buffer zone; 0: twice the stroke's radius
+  std::vector<Stroke3D> strokes;
+};
+
+inline constexpr std::size_t kMaxStrokes3D = 10000, kMaxStrokePoints3D = 100000;
+
+// Parses a 3D stroke file; errors at their line and column. Throws blot::Error.
+Strokes3DFile parseStrokes3D(std::string_view text, const std::string& file = "<strokes3d>");
+Strokes3DFile loadStrokes3D(const std::string& path);
+std::string writeStrokes3D(const Strokes3DFile& f);
+
+struct GroupingOptions {
+  double minVotes = 0.2;  // fraction of a stroke's samples that must vote for a group
+};
+
+// Builds a scene's tree from 3D strokes, group by group. Keeps the state of the grid, so
+// strokes can be added one at a time (the app) or all at once (blot strokes3d).
+class StrokeGrouper {
+ public:
+  // Starts from `base` (its root union's children are the existing groups, or its root is
+  // one group; empty: no groups).
+  explicit StrokeGrouper(const blobtree::Tree& base = {}, GroupingOptions options = {});
+
+  // Adds a stroke with the file's defaults; returns the index of the group it joined or
+  // started. Throws blot::Error for a degenerate stroke (fewer than 2 distinct points, a
+  // non-positive radius), and changes nothing then.
+  std::size_t add(const Stroke3D& stroke, double defaultRadius, double buffer);
+
+  std::size_t groupCount() const { return groups_.size(); }
+  const blobtree::Tree& tree() const { return tree_; }
+
+ private:
+  using Cell = std::array<std::int64_t, 3>;
+  void registerBounds(std::size_t group, const blobtree::Box3& box);
+  Cell cellOf(const blobtree::Vec3& p) const;
+
+  GroupingOptions options_;
+  blobtree::Tree tree_;
+  std::vector<blobtree::NodeId> groups_;  // each group's blend node
+  blobtree::NodeId root_ = blobtree::kNoNode;
+  double cell_ = 0;  // grid cell size (set by the first stroke's buffer)
+  std::map<Cell, std::vector<std::size_t>> grid_;  // cell -> groups covering it
+  std::vector<std::pair<blobtree::Box3, std::size_t>> pending_;  // bounds kept until the grid exists
+};
+
+// Resamples a polyline evenly, `spacing` apart (ends kept), after dropping repeated points.
+std::vector<blobtree::Vec3> resample3D(const std::vector<blobtree::Vec3>& points, double spacing);
+
+}  // namespace blot::sketch

@@ -1,0 +1,246 @@
+#include "blot/sketch/strokes3d.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "blot/blobtree/json.h"
+#include "blot/blobtree/json_reader.h"
+
+namespace blot::sketch {
+
+using blobtree::Box3;
+using blobtree::Node;
+using blobtree::NodeId;
+using blobtree::NodeType;
+using blobtree::Vec3;
+using json::Type;
+using json::Value;
+
+// ---- the file ------------------------------------------------------------------------------
+
+Strokes3DFile parseStrokes3D(std::string_view text, const std::string& file) {
+  const Value doc = json::parse(text, file);
+  const json::Reader r(file);
+  r.expectType(doc, Type::Object, "a 3D stroke file");
+  const Value& format = r.require(doc, "format", "the 3D stroke file");
+  if (r.str(format, "format") != "blot-strokes3d") r.fail(format, "format must be \"blot-strokes3d\"");
+  r.onlyKeys(doc, {"format", "version", "radius", "buffer", "strokes"}, "the 3D stroke file");
+  const Value& version = r.require(doc, "version", "the 3D stroke file");
+  if (r.number(version, "version") != 1) r.fail(version, "version must be 1");
+  Strokes3DFile f;
+  auto positive = [&](const Value& v, const std::string& what, double hi) {
+    const double x = r.number(v, what);
+    if (!(x > 0 && x <= hi)) r.fail(v, what + " must be in (0, " + json::formatNumber(hi) + "]");
+    return x;
+  };
+  if (const Value* v = doc.find("radius")) f.radius = positive(*v, "radius", 1e6);
+  if (const Value* v = doc.find("buffer")) f.buffer = positive(*v, "buffer", 1e6);
+  const Value& strokes = r.require(doc, "strokes", "the 3D stroke file");
+  r.expectType(strokes, Type::Array, "strokes");
+  if (strokes.array.size() > kMaxStrokes3D)
+    r.fail(strokes, "at most " + std::to_string(kMaxStrokes3D) + " strokes (" + std::to_string(strokes.array.size()) + ")");
+  for (std::size_t i = 0; i < strokes.array.size(); ++i) {
+    const Value& s = strokes.array[i];
+    const std::string what = "strokes[" + std::to_string(i) + "]";
+    r.expectType(s, Type::Object, what);
+    r.onlyKeys(s, {"points", "radius", "color", "name"}, what);
+    Stroke3D st;
+    const Value& pts = r.require(s, "points", what);
+    r.expectType(pts, Type::Array, what + ".points");
+    if (pts.array.size() < 2) r.fail(pts, what + ".points needs at least 2 points");
+    if (pts.array.size() > kMaxStrokePoints3D)
+      r.fail(pts, what + ".points: at most " + std::to_string(kMaxStrokePoints3D) + " points");
+    for (std::size_t k = 0; k < pts.array.size(); ++k) {
+      const Vec3 p = r.vec3(pts.array[k], what + ".points[" + std::to_string(k) + "]");
+      for (int c = 0; c < 3; ++c)
+        if (!(std::abs(p[c]) <= 1e6)) r.fail(pts.array[k], what + ".points[" + std::to_string(k) + "] must be within 1e6");
+      st.points.push_back(p);
+    }
+    if (const Value* v = s.find("radius")) st.radius = positive(*v, what + ".radius", 1e6);
+    if (const Value* v = s.find("color")) {
+      const Vec3 c = r.vec3(*v, what + ".color");
+      for (int k = 0; k < 3; ++k)
+        if (!(c[k] >= 0 && c[k] <= 1)) r.fail(*v, what + ".color components must be in [0, 1]");
+      st.color = c;
+    }
+    if (const Value* v = s.find("name")) st.name = r.str(*v, what + ".name");
+    f.strokes.push_back(std::move(st));
+  }
+  return f;
+}
+
+Strokes3DFile loadStrokes3D(const std::string& path) {
+  return parseStrokes3D(blobtree::readTextFile(path, blobtree::kMaxSceneBytes), path);
+}
+
+std::string writeStrokes3D(const Strokes3DFile& f) {
+  Value doc = Value::makeObject();
+  doc.set("format", Value::makeString("blot-strokes3d"));
+  doc.set("version", Value::makeNumber(1));
+  doc.set("radius", Value::makeNumber(f.radius));
+  if (f.buffer > 0) doc.set("buffer", Value::makeNumber(f.buffer));
+  auto vec = [](const Vec3& v) {
+    Value a = Value::makeArray();
+    for (int i = 0; i < 3; ++i) a.push(Value::makeNumber(v[i]));
+    return a;
+  };
+  Value strokes = Value::makeArray();
+  for (const Stroke3D& s : f.strokes) {
+    Value o = Value::makeObject();
+    Value pts = Value::makeArray();
+    for (const Vec3& p : s.points) pts.push(vec(p));
+    o.set("points", std::move(pts));
+    if (s.radius > 0) o.set("radius", Value::makeNumber(s.radius));
+    if (s.color) o.set("color", vec(*s.color));
+    if (!s.name.empty()) o.set("name", Value::makeString(s.name));
+    strokes.push(std::move(o));
+  }
+  doc.set("strokes", std::move(strokes));
+  return json::write(doc);
+}
+
+// ---- resampling ----------------------------------------------------------------------------
+
+std::vector<Vec3> resample3D(const std::vector<Vec3>& points, double spacing) {
+  std::vector<Vec3> p;
+  for (const Vec3& q : points)
+    if (p.empty() || blobtree::length(q - p.back()) > 1e-12) p.push_back(q);
+  if (p.size() < 2 || !(spacing > 0)) return p;
+  std::vector<double> arc(p.size(), 0.0);
+  for (std::size_t i = 1; i < p.size(); ++i) arc[i] = arc[i - 1] + blobtree::length(p[i] - p[i - 1]);
+  const double L = arc.back();
+  // Even steps along the length: n segments of at most `spacing`.
+  const std::size_t n = std::max<std::size_t>(1, std::size_t(std::ceil(L / spacing)));
+  std::vector<Vec3> out;
+  out.reserve(n + 1);
+  std::size_t seg = 0;
+  for (std::size_t k = 0; k <= n; ++k) {
+    const double s = L * double(k) / double(n);
+    while (seg + 2 < p.size() && arc[seg + 1] < s) ++seg;
+    const double len = arc[seg + 1] - arc[seg];
+    const double t = len > 0 ? std::clamp((s - arc[seg]) / len, 0.0, 1.0) : 0.0;
+    out.push_back(p[seg] + (p[seg + 1] - p[seg]) * t);
+  }
+  return out;
+}
+
+// ---- grouping ------------------------------------------------------------------------------
+
+StrokeGrouper::StrokeGrouper(const blobtree::Tree& base, GroupingOptions options) : options_(options) {
+  if (!(options_.minVotes > 0 && options_.minVotes <= 1)) throw Error("minVotes must be in (0, 1]");
+  tree_ = base;
+  // The root: a union whose children are the groups, each a blend (existing children that are
+  // not blends are wrapped in one so strokes can join them).
+  std::vector<NodeId> existing;
+  if (!tree_.empty()) {
+    const Node& r = tree_.node(tree_.root());
+    if (r.type == NodeType::Union && !r.transform && !r.color) {
+      root_ = r.id;
+      existing = r.children;
+    } else {
+      existing = {r.id};
+    }
+  }
+  if (root_ == blobtree::kNoNode) {
+    Node u = blobtree::makeNode(NodeType::Union);
+    u.id = tree_.allocateId();
+    u.name = "3D strokes";
+    u.children = existing;
+    tree_.put(u);
+    tree_.setRoot(u.id);
+    root_ = u.id;
+  }
+  std::vector<NodeId>& children = tree_.mutableNode(root_).children;
+  for (NodeId& c : children) {
+    if (tree_.node(c).type != NodeType::Blend) {
+      Node b = blobtree::makeNode(NodeType::Blend);
+      b.id = tree_.allocateId();
+      b.name = "group " + std::to_string(groups_.size() + 1);
+      b.children = {c};
+      tree_.put(b);
+      c = b.id;
+    }
+    groups_.push_back(c);
+  }
+  tree_.relink();
+  for (std::size_t g = 0; g < groups_.size(); ++g) pending_.push_back({tree_.worldBounds(groups_[g]), g});
+}
+
+StrokeGrouper::Cell StrokeGrouper::cellOf(const Vec3& p) const {
+  return {std::int64_t(std::floor(p.x / cell_)), std::int64_t(std::floor(p.y / cell_)),
+          std::int64_t(std::floor(p.z / cell_))};
+}
+
+void StrokeGrouper::registerBounds(std::size_t group, const Box3& box) {
+  if (box.isEmpty()) return;
+  const Cell lo = cellOf(box.lo), hi = cellOf(box.hi);
+  // Guard against huge boxes (a base scene far larger than the strokes): at most ~1M cells.
+  const double cells = double(hi[0] - lo[0] + 1) * double(hi[1] - lo[1] + 1) * double(hi[2] - lo[2] + 1);
+  if (cells > 1e6) return;
+  for (std::int64_t x = lo[0]; x <= hi[0]; ++x)
+    for (std::int64_t y = lo[1]; y <= hi[1]; ++y)
+      for (std::int64_t z = lo[2]; z <= hi[2]; ++z) {
+        std::vector<std::size_t>& v = grid_[{x, y, z}];
+        if (std::find(v.begin(), v.end(), group) == v.end()) v.push_back(group);
+      }
+}
+
+std::size_t StrokeGrouper::add(const Stroke3D& stroke, double defaultRadius, double bufferIn) {
+  const double r = stroke.radius > 0 ? stroke.radius : defaultRadius;
+  if (!(r > 0 && r <= 1e6)) throw Error("a 3D stroke needs a radius in (0, 1e6]");
+  const double buffer = bufferIn > 0 ? bufferIn : 2 * r;
+  // 1. The tube's centre line: evenly resampled, half a radius apart (at most 2000 points).
+  double length = 0;
+  for (std::size_t i = 1; i < stroke.points.size(); ++i) length += blobtree::length(stroke.points[i] - stroke.points[i - 1]);
+  if (!(length > 1e-9 * std::max(1.0, r))) throw Error("a 3D stroke needs at least 2 distinct points");
+  const std::vector<Vec3> line = resample3D(stroke.points, std::max(0.5 * r, length / 2000));
+  // 2. The grid exists from the first stroke on: cells of the buffer's size.
+  if (cell_ == 0) {
+    cell_ = buffer;
+    for (const auto& [box, g] : pending_) registerBounds(g, box.grown(buffer));
+    pending_.clear();
+  }
+  // 3. Votes: each sample votes for every group whose (grown) node bounds cover its cell.
+  std::vector<std::size_t> votes(groups_.size(), 0);
+  for (const Vec3& p : line) {
+    auto it = grid_.find(cellOf(p));
+    if (it == grid_.end()) continue;
+    for (std::size_t g : it->second) ++votes[g];
+  }
+  std::size_t best = groups_.size();
+  for (std::size_t g = 0; g < votes.size(); ++g)
+    if (votes[g] > 0 && (best == groups_.size() || votes[g] > votes[best])) best = g;
+  const bool join = best < groups_.size() && double(votes[best]) >= options_.minVotes * double(line.size());
+  // 4. The tube: a polyline primitive whose surface is at radius r.
+  Node tube = blobtree::makeNode(NodeType::Polyline);
+  tube.id = tree_.allocateId();
+  tube.points = line;
+  tube.radius = r / blobtree::kernelIsoRadius(blobtree::Kernel::Wyvill);
+  tube.name = stroke.name.empty() ? "stroke " + std::to_string(tube.id) : stroke.name;
+  tube.color = stroke.color;
+  tree_.put(tube);
+  std::size_t group = best;
+  if (join) {
+    tree_.mutableNode(groups_[best]).children.push_back(tube.id);
+  } else {
+    Node b = blobtree::makeNode(NodeType::Blend);
+    b.id = tree_.allocateId();
+    b.name = "group " + std::to_string(groups_.size() + 1);
+    b.children = {tube.id};
+    tree_.put(b);
+    tree_.mutableNode(root_).children.push_back(b.id);
+    groups_.push_back(b.id);
+    group = groups_.size() - 1;
+  }
+  tree_.relink();
+  // 5. The group's bounds grow by this stroke's segments, each with the buffer zone.
+  for (std::size_t i = 0; i + 1 < line.size(); ++i) {
+    Box3 b;
+    b.extend(line[i]);
+    b.extend(line[i + 1]);
+    registerBounds(group, b.grown(r + buffer));
+  }
+  return group;
+}
+
+}  // namespace blot::sketch
