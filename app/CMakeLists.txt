@@ -15,10 +15,15 @@ if(NOT EXISTS ${BLOT_IMGUI_BACKENDS}/imgui_impl_glfw.cpp OR NOT EXISTS ${BLOT_IM
 endif()
 add_library(blot_imgui_backends STATIC ${BLOT_IMGUI_BACKENDS}/imgui_impl_glfw.cpp
                                        ${BLOT_IMGUI_BACKENDS}/imgui_impl_opengl3.cpp)
-target_link_libraries(blot_imgui_backends PUBLIC PkgConfig::IMGUI PkgConfig::GLFW3 OpenGL::GL ${CMAKE_DL_LIBS}
-                      PRIVATE blot_options)
+target_link_libraries(blot_imgui_backends PUBLIC PkgConfig::IMGUI PkgConfig::GLFW3 OpenGL::GL ${CMAKE_DL_LIBS})
 find_path(BLOT_IMGUI_BACKEND_HEADERS imgui_impl_glfw.h PATHS ${IMGUI_INCLUDE_DIRS} PATH_SUFFIXES backends REQUIRED)
 target_include_directories(blot_imgui_backends SYSTEM PUBLIC ${IMGUI_INCLUDE_DIRS} ${BLOT_IMGUI_BACKEND_HEADERS})
+# Not blot_options: ImGui's bundled OpenGL loader indexes past its declared function-pointer
+# array by design (imgui_impl_opengl3_loader.h), which UBSan's bounds check aborts on. These
+# third-party files get AddressSanitizer only.
+if(BLOT_SANITIZE)
+  target_compile_options(blot_imgui_backends PRIVATE -fsanitize=address -fno-omit-frame-pointer)
+endif()
 
 file(GLOB app_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/src/gui/*.cpp)
 add_executable(blot ${app_srcs})

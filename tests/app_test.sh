@@ -23,6 +23,10 @@ fail() { echo "FAIL $1"; fails=$((fails+1)); }
 ok() { echo "ok   $1"; }
 # Mesa, X and GLFW keep some allocations to the end; under AddressSanitizer they are not ours.
 export LSAN_OPTIONS="${LSAN_OPTIONS:+$LSAN_OPTIONS:}suppressions=$src/tests/lsan.supp:print_suppressions=0"
+# Mesa also unloads its driver (dlclose) before the leak check runs, so what the driver keeps
+# shows up from "<unknown module>" and no suppression can name it: the modeler's runs check
+# memory errors, not leaks (the libraries' leaks are checked by the unit tests).
+export ASAN_OPTIONS="${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0"
 cd "$tmp" || exit 1
 strokes="$src/scenes/strokes"
 sessions="$src/tests/app/sessions"
