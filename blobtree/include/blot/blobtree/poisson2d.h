@@ -1,0 +1,43 @@
+// The Poisson solve behind relief regions (seed 000, RegionSketch: "Δφ = f in Ω, φ = g on
+// ∂Ω", solved with a sparse Cholesky factorisation that is kept, so changing f re-solves
+// without refactoring). Ω is given as the nodes of a regular grid that are inside it; every
+// other node is a Dirichlet node whose value is given. The 5-point Laplacian
+// (φ(x±h) + φ(y±h) − 4φ) / h² is exact for quadratics, so a paraboloid is reproduced to
+// rounding wherever its boundary values are given exactly.
+//
+// The matrix of the interior nodes, −Δ_h, is symmetric positive definite; it is factorised once
+// (Eigen's SimplicialLDLT after an AMD ordering) and each solve is two triangular sweeps.
+#pragma once
+
+#include <cstddef>
+#include <memory>
+#include <vector>
+
+namespace blot::blobtree {
+
+class PoissonGrid {
+ public:
+  // An nx x ny grid of spacing h (node (i, j) at index j nx + i); inside[k] marks the unknown
+  // nodes. The border of the grid must be outside (a Dirichlet node). Throws blot::Error for
+  // a bad size or mask, or when there are no unknowns.
+  PoissonGrid(int nx, int ny, double h, const std::vector<char>& inside);
+  ~PoissonGrid();
+  PoissonGrid(PoissonGrid&&) noexcept;
+  PoissonGrid& operator=(PoissonGrid&&) noexcept;
+
+  // φ at every node: Δ_h φ = f at the inside nodes, φ = boundary at the others (both arrays
+  // of nx ny values; f is read only inside, boundary only outside).
+  std::vector<double> solve(const std::vector<double>& f, const std::vector<double>& boundary) const;
+
+  std::size_t unknowns() const;
+  int nx() const { return nx_; }
+  int ny() const { return ny_; }
+
+ private:
+  struct Impl;
+  int nx_ = 0, ny_ = 0;
+  double h_ = 1;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace blot::blobtree
