@@ -3,7 +3,7 @@
 # llvmpipe gives the OpenGL context): sessions and stroke files are replayed through the
 # app's input path, and the saved scenes and screenshots are checked.
 # Usage: app_test.sh BLOT_BINARY REPOSITORY_ROOT CASE
-#   CASE: strokes | session | recovery | headless | errors
+#   CASE: strokes | session | edit | recovery | headless | errors
 # The exit status is the number of failures; 77 (skipped) only when xvfb-run is missing.
 set -u
 blot="$1"; src="$2"; case="$3"
@@ -86,6 +86,61 @@ session)
     { same_scene first.json second.json && ok "a recording replays to the same scene" || fail "a recording replays differently"; }
   python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); t={e["type"] for e in d["events"]}; sys.exit(d["format"] != "blot-session" or "stroke" in t or not {"press","move","release","ui"} <= t)' rec.json \
     && ok "the recording holds pointer events and UI actions" || fail "the recording's events"
+  ;;
+edit)
+  # Canvas edits and exports (select_move_scribble_export.json): two shapes; a tap selects the
+  # left one, its handle drags it 100 px right and 60 px up (one undo step), a scribble over
+  # the right one deletes it, and File > Export writes the mesh, an image and an ink drawing.
+  s=select_move_scribble_export
+  if replay "$s" --replay "$sessions/$s.json" --save final.json --screenshot "$s.png"; then
+    # translate NAME SCENE: the named node's translation, "none" without a transform.
+    translate() { python3 -c 'import json,sys
+def walk(n):
+    if isinstance(n, dict):
+        if n.get("name") == sys.argv[1]: return n
+        for c in n.get("children", []) + ([n["child"]] if "child" in n else []):
+            r = walk(c)
+            if r: return r
+d = json.load(open(sys.argv[2])); n = walk(d["root"])
+print("none" if n is None or "transform" not in n else " ".join("%.2f" % v for v in n["transform"]["translate"]))' "$1" "$2"; }
+    moved=$(translate left moved.json)
+    python3 -c 'import sys; x, y, z = map(float, sys.argv[1:4]); sys.exit(not (0.35 < x < 0.6 and 0.2 < y < 0.36 and abs(z) < 0.05))' $moved \
+      && ok "tap to select, drag the handle: moved by ($moved) in the view plane" || fail "the drag moved the shape by '$moved'"
+    [ "$(translate left undone.json)" = none ] && ok "one undo takes the whole drag back" || fail "after one undo: $(translate left undone.json)"
+    t=$(by_type final.json); [ "$t" = "inflation=1 union=1" ] && ok "the scribble deleted the right shape" || fail "after the scribble: '$t'"
+    [ "$(translate left final.json)" = "$moved" ] && ok "redo brings the move back" || fail "after redo: $(translate left final.json)"
+    check_png "$s.png" 1280 800 $corners model:620,430 model:680,430 bg:860,420 bg:420,420 && ok "$s: screenshot (moved, deleted)" || fail "$s: screenshot"
+    head -c 3 model.ply | grep -q ply && ok "export: the mesh (model.ply)" || fail "export: no mesh"
+    check_png model.png 1280 800 bg:860,420 bg:420,420 && ok "export: the rendered image (model.png)" || fail "export: the image"
+    grep -q "<svg" model_ink.svg && grep -q "<path\|<polyline" model_ink.svg && ok "export: the pen-and-ink drawing (model_ink.svg)" || fail "export: the ink drawing"
+  fi
+  # Drawing on the surface (surface_tube.json): an open stroke across a body becomes a tube
+  # through the surface points under it, blended onto the body.
+  if replay tube --replay "$sessions/surface_tube.json" --save tube_final.json --screenshot tube.png; then
+    t=$(by_type tube.json); [ "$t" = "blend=1 inflation=1 polyline=1" ] && ok "surface stroke: a tube blended onto the body" || fail "surface stroke: '$t'"
+    python3 -c 'import json,sys
+def walk(n):
+    if n.get("type") == "polyline": return n
+    for c in n.get("children", []):
+        r = walk(c)
+        if r: return r
+p = walk(json.load(open(sys.argv[1]))["root"])["points"]
+sys.exit(not (len(p) >= 20 and all(q[2] > 0.1 for q in p) and p[0][0] < -0.2 < 0.2 < p[-1][0]))' tube.json \
+      && ok "surface stroke: the centre line lies on the front of the body, left to right" || fail "surface stroke: the centre line"
+  fi
+  # The live pen-and-ink preview (ink_preview.json): a body, the preview on, an orbit; the
+  # final frame is the drawing from the new view, black strokes on white paper.
+  if replay ink --replay "$sessions/ink_preview.json" --screenshot ink.png; then
+    python3 -c 'import sys; sys.path.insert(0, sys.argv[2]); from check_png import read_png
+w, h, px = read_png(sys.argv[1])
+white = all(min(px(x, y)) >= 250 for x, y in [(240, 40), (1090, 40), (240, 760), (1090, 760), (300, 420)])
+dark = sum(1 for y in range(200, 640, 2) for x in range(400, 880, 2) if max(px(x, y)) < 100)
+sys.exit(not (white and dark > 200))' ink.png "$src/tests/app" && ok "ink preview: black strokes on white after the orbit" || fail "ink preview: the screenshot is not an ink drawing"
+  fi
+  # An export with nothing to export: the error names the action in the session file.
+  printf '{"format": "blot-session", "version": 1, "view": {"width": 1280, "height": 800}, "events": [\n  {"type": "ui", "action": "export-image", "path": "x.jpg"}]}\n' >badexp.json
+  if timeout 60 "$blot" --recovery-file "$tmp/bx.json" --replay badexp.json >bx.log 2>&1; then fail "export with nothing to export: exit 0"
+  else grep -q "badexp.json:2:3: there is no model to export yet" bx.log && ok "export of an empty scene: a located error" || { fail "export error: $(head -2 bx.log)"; }; fi
   ;;
 recovery)
   # Autosave while the modeler runs; kill it (no clean exit); the next start recovers.

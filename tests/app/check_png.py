@@ -78,4 +78,5 @@ def main():
     print(f"ok   {path}: {len(sys.argv) - 4} pixel checks")
 
 
-main()
+if __name__ == "__main__":
+    main()

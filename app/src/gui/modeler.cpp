@@ -20,18 +20,6 @@ namespace blot::app::gui {
 using sketch::Action;
 using sketch::StrokeSample;
 
-namespace {
-
-// Tap: a press and release less than 6 px and 300 ms apart (ALGORITHMS.md §5: 5 px, 200 ms;
-// a little more for fingers).
-bool isTap(const std::vector<StrokeSample>& s) {
-  if (s.empty()) return true;
-  double path = 0;
-  for (std::size_t i = 1; i < s.size(); ++i) path += std::hypot(s[i].x - s[i - 1].x, s[i].y - s[i - 1].y);
-  return path < 6 && s.back().t_ms - s.front().t_ms < 300;
-}
-
-}  // namespace
 
 Modeler::Modeler(const ModelerOptions& options, std::optional<Session> session)
     : opt_(options),
@@ -144,11 +132,13 @@ void Modeler::frame() {
   keyboard();
   // 2. Panels, widgets and the model.
   drawUi();
-  meshView_.draw(camera_, meshBounds_, window_.fbWidth(), window_.fbHeight(),
-                 double(window_.width()) / std::max(1, window_.height()));
+  if (!drawInkCanvas())
+    meshView_.draw(camera_, meshBounds_, window_.fbWidth(), window_.fbHeight(),
+                   double(window_.width()) / std::max(1, window_.height()));
   window_.endFrame();
   // 3. Edits go to the mesh worker; autosave; the title.
   requestMesh();
+  updateInk();
   if (std::string err = recovery_.tick(doc_.scene(), doc_.revision(), doc_.modified(), window_.time()); !err.empty())
     report(err);
   std::string title = "Blot - " + (doc_.path().empty() ? std::string("untitled") : doc_.path()) + (doc_.modified() ? " *" : "");
@@ -167,7 +157,8 @@ void Modeler::frame() {
 
 bool Modeler::batchDone() const {
   return opt_.batch() && finishFrames_ >= 0 && replayDone_ && queue_.empty() && owner_ == Owner::None &&
-         worker_.idle() && shownGeneration_ == requestedGeneration_;
+         worker_.idle() && shownGeneration_ == requestedGeneration_ &&
+         (!inkMode_ || (!ink_.busy() && ink_.strokesFor(inkKey())));
 }
 
 void Modeler::finish() {
@@ -246,6 +237,9 @@ void Modeler::handle(const PointerEvent& e, bool imguiHovered, double& imguiWhee
       } else if (menu_.isOpen()) {
         owner_ = Owner::Menu;
         menuFired_ = false;
+      } else if (canvasArea().contains(p) && handleHit(p)) {
+        owner_ = Owner::Handle;
+        beginDrag(p);
       } else {
         owner_ = Owner::Canvas;
       }
@@ -261,6 +255,8 @@ void Modeler::handle(const PointerEvent& e, bool imguiHovered, double& imguiWhee
         if (d.part == NavPart::Orbit) camera_.orbit(d.dx * 0.01, d.dy * 0.01);
         if (d.part == NavPart::Zoom) camera_.zoom(std::exp(d.dx * 0.01));
         if (d.part == NavPart::Pan) camera_.pan(2 * d.dx, 2 * d.dy, window_.height());
+      } else if (owner_ == Owner::Handle) {
+        moveDrag(p);
       } else if (owner_ == Owner::Menu && !menuFired_) {
         // CrossY: the command fires as the stroke crosses its target line.
         if (const MenuTarget* t = menu_.crossed(last, p)) {
@@ -278,6 +274,9 @@ void Modeler::handle(const PointerEvent& e, bool imguiHovered, double& imguiWhee
       gesture_.push_back({e.x, e.y, e.t_ms});
       if (o == Owner::Nav) {
         performNav(nav_.release(p));
+      } else if (o == Owner::Handle) {
+        moveDrag(p);
+        endDrag(gesture_);
       } else if (o == Owner::Menu && !menuFired_) {
         if (isTap(gesture_)) {
           // A tap on a target chooses it; a tap elsewhere puts the stroke away.
@@ -317,13 +316,20 @@ bool Modeler::overModel(const std::vector<StrokeSample>& samples) const {
 }
 
 void Modeler::finishStroke(const std::vector<StrokeSample>& samples) {
+  // A tap selects what is under it; a scribble erases the part it is drawn over (§5).
   if (isTap(samples)) {
-    setStatus("Draw a closed contour to make a shape; select parts in the tree panel.");
+    if (!samples.empty()) tapSelect({samples.back().x, samples.back().y});
+    return;
+  }
+  if (isScribble(samples)) {
+    scribbleDelete(samples);
     return;
   }
   // 1. Filter as the sketcher will: a shape needs a closed contour that does not cross itself.
   try {
     sketch::FilteredStroke f = sketch::filterStroke(samples, {}, strokeIndex_);
+    // An open stroke drawn on the model is a tube on its surface (surface_tube.cpp).
+    if (!f.closed && !pendingOptions_ && surfaceTube(samples)) return;
     sketch::requireClosedContour(f, strokeIndex_);
   } catch (const Error& e) {
     // A replayed stroke names its place in the session file.
@@ -358,6 +364,7 @@ void Modeler::fire(Action action) {
   try {
     sketch::SketchResult r = doc_.sketch(s, index, window_.width(), window_.height(), camera_.camera());
     tree_.select(r.primitive);
+    handleHiddenFor_ = r.primitive;  // no handle under the next stroke (canvas_edit.cpp)
     setStatus(actionLabel(action) + ": " + std::string(blobtree::nodeTypeName(doc_.tree().node(r.primitive).type)) + " #" +
               std::to_string(r.primitive) + (r.overSurface ? " on the surface" : "") + ".");
   } catch (const Error& e) {
@@ -401,6 +408,9 @@ void Modeler::perform(const UiAction& a, bool record) {
       if (a.text == "top") camera_.standard(StandardView::Top);
       if (a.text == "fit") camera_.frame(doc_.tree().worldBounds());
       menu_.close(), pending_.clear();
+    } else if (a.action == "shading") {
+      inkMode_ = a.text == "ink";
+      setStatus(inkMode_ ? "Pen-and-ink preview: the drawing follows the model and the view." : "Shaded view.");
     } else if (a.action == "orbit") {
       camera_.orbit(a.a, a.b);
     } else if (a.action == "zoom") {
@@ -421,6 +431,9 @@ void Modeler::perform(const UiAction& a, bool record) {
     } else if (a.action == "select") {
       doc_.tree().node(a.node);  // throws for an unknown id
       tree_.select(a.node);
+      handleHiddenFor_ = blobtree::kNoNode;
+    } else if (a.action == "export-mesh" || a.action == "export-image" || a.action == "export-ink") {
+      exportFile(a);
     } else if (a.action == "stroke-options") {
       pendingOptions_ = a.options;
     } else if (a.action == "set-param" || a.action == "set-name" || a.action == "set-color") {
@@ -444,14 +457,15 @@ void Modeler::keyboard() {
   if (io.KeyCtrl && pressed(GLFW_KEY_Z)) a.action = io.KeyShift ? "redo" : "undo";
   else if (io.KeyCtrl && pressed(GLFW_KEY_Y)) a.action = "redo";
   else if (io.KeyCtrl && pressed(GLFW_KEY_S)) {
-    if (doc_.path().empty()) fileDialog_ = true, fileDialogSave_ = true, fileDialogPath_ = "scene.json";
+    if (doc_.path().empty()) fileDialog_ = true, fileDialogSave_ = true, fileDialogExport_.clear(), fileDialogPath_ = "scene.json";
     else a.action = "save", a.text = doc_.path();
-  } else if (io.KeyCtrl && pressed(GLFW_KEY_O)) fileDialog_ = true, fileDialogSave_ = false;
+  } else if (io.KeyCtrl && pressed(GLFW_KEY_O)) fileDialog_ = true, fileDialogSave_ = false, fileDialogExport_.clear();
   else if (io.KeyCtrl) return;
   else if (pressed(GLFW_KEY_1) || pressed(GLFW_KEY_KP_1)) a.action = "view", a.text = "front";
   else if (pressed(GLFW_KEY_3) || pressed(GLFW_KEY_KP_3)) a.action = "view", a.text = "side";
   else if (pressed(GLFW_KEY_7) || pressed(GLFW_KEY_KP_7)) a.action = "view", a.text = "top";
   else if (pressed(GLFW_KEY_F) || pressed(GLFW_KEY_HOME)) a.action = "view", a.text = "fit";
+  else if (pressed(GLFW_KEY_I)) a.action = "shading", a.text = inkMode_ ? "shaded" : "ink";
   else if (pressed(GLFW_KEY_LEFT)) a.action = "orbit", a.a = -0.2618;
   else if (pressed(GLFW_KEY_RIGHT)) a.action = "orbit", a.a = 0.2618;
   else if (pressed(GLFW_KEY_UP)) a.action = "orbit", a.b = -0.2618;
@@ -485,6 +499,7 @@ void Modeler::takeMesh() {
     return;
   }
   meshView_.upload(*r->mesh);
+  shownMesh_ = r->mesh;
   meshBounds_ = Box3{};
   for (const auto& p : r->mesh->positions) meshBounds_.extend(Vec3{p.x, p.y, p.z});
   triangles_ = r->mesh->triangleCount();

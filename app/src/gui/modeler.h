@@ -11,6 +11,8 @@
 #include <vector>
 
 #include "crossing_menu.h"
+#include "gestures.h"
+#include "ink_preview.h"
 #include "document.h"
 #include "input.h"
 #include "mesh_view.h"
@@ -22,6 +24,8 @@
 #include "tree_panel.h"
 #include "view_camera.h"
 #include "window.h"
+
+struct ImDrawList;
 
 namespace blot::app::gui {
 
@@ -36,7 +40,7 @@ class Modeler {
   int run();
 
  private:
-  enum class Owner { None, ImGui, Nav, Menu, Canvas };
+  enum class Owner { None, ImGui, Nav, Menu, Handle, Canvas };
 
   // Frame steps (modeler.cpp).
   void frame();
@@ -56,6 +60,30 @@ class Modeler {
   double now() const { return 1000 * window_.time(); }
   Rect canvasArea() const;
   bool overModel(const std::vector<sketch::StrokeSample>& samples) const;
+
+  // Canvas edits (canvas_edit.cpp): tap to select, the move handle, scribble to delete.
+  sketch::View view() const;  // the window and the current camera
+  std::vector<NodeId> pickAt(const std::vector<P2>& pixels) const;  // primitives hit, in order
+  void tapSelect(P2 p);
+  bool scribbleDelete(const std::vector<sketch::StrokeSample>& samples);
+  std::optional<P2> handlePos() const;
+  bool handleHit(P2 p) const;
+  void beginDrag(P2 p);
+  void moveDrag(P2 p);
+  void endDrag(const std::vector<sketch::StrokeSample>& gesture);
+  void drawHandle(ImDrawList* dl) const;
+
+  // Surface strokes (surface_tube.cpp): an open stroke over the model becomes a tube on it.
+  // False when the stroke is mostly off the model.
+  bool surfaceTube(const std::vector<sketch::StrokeSample>& samples);
+
+  // The live pen-and-ink preview (ink_preview.h; drawn in modeler_ui.cpp).
+  InkPreview::Key inkKey() const;
+  void updateInk();
+  bool drawInkCanvas();  // the ink drawing instead of the mesh, when it is up to date
+
+  // File > Export (export.cpp): export-mesh, export-image, export-ink. Throws blot::Error.
+  void exportFile(const UiAction& a);
 
   // Start-up: the recovery file (modeler.cpp).
   void startRecovery();
@@ -104,7 +132,25 @@ class Modeler {
   std::optional<sketch::SketchStroke> pendingOptions_;
   std::size_t strokeIndex_ = 0;
 
+  // The drag of the move handle in progress.
+  struct Drag {
+    NodeId node = blobtree::kNoNode;
+    P2 start;
+    blobtree::Vec3 anchor;              // the world point that follows the pointer
+    blobtree::Transform t0;             // the node's transform at the press
+    blobtree::Mat3 worldToParent;       // world deltas into the node's parent frame
+    bool open = false, moved = false;   // the undo group is open; the node moved
+  } drag_;
+  // A part selected by sketching it shows no handle (the next stroke may start there); a
+  // tap or the tree panel shows it.
+  NodeId handleHiddenFor_ = blobtree::kNoNode;
+
+  // The pen-and-ink preview: on or off, and the drawings.
+  bool inkMode_ = false;
+  InkPreview ink_;
+
   // What is shown.
+  std::shared_ptr<const polygonize::Mesh> shownMesh_;
   blobtree::Box3 meshBounds_;
   std::size_t triangles_ = 0;
   double meshMs_ = 0;
@@ -117,6 +163,7 @@ class Modeler {
   // Panels.
   double menuBarHeight_ = 24, statusHeight_ = 30, panelWidth_ = 224;
   bool fileDialog_ = false, fileDialogSave_ = false;
+  std::string fileDialogExport_;  // an export-* action: the dialog names its file
   std::string fileDialogPath_;
   bool recoveryPrompt_ = false;
 

@@ -4,6 +4,7 @@
 #include <imgui_stdlib.h>
 
 #include <cstdio>
+#include <filesystem>
 
 #include "modeler.h"
 
@@ -19,7 +20,11 @@ void Modeler::drawUi() {
   ImGui::SetNextWindowSize(ImVec2(float(panelWidth_), h - float(menuBarHeight_ + statusHeight_)));
   ImGui::SetNextWindowBgAlpha(0.88f);
   if (ImGui::Begin("Model", nullptr, fixed)) {
-    tree_.draw(doc_, [this](const UiAction& a) { if (recorder_) recorder_->ui(a, now()); },
+    tree_.draw(doc_,
+               [this](const UiAction& a) {
+                 if (a.action == "select") handleHiddenFor_ = blobtree::kNoNode;  // a chosen part shows its handle
+                 if (recorder_) recorder_->ui(a, now());
+               },
                [this](const std::string& m) { report(m); });
   }
   ImGui::End();
@@ -36,13 +41,25 @@ void Modeler::drawMenuBar() {
   UiAction a;
   if (ImGui::BeginMenu("File")) {
     if (ImGui::MenuItem("New")) a.action = "new";
-    if (ImGui::MenuItem("Open...", "Ctrl+O")) fileDialog_ = true, fileDialogSave_ = false, fileDialogPath_ = doc_.path();
+    if (ImGui::MenuItem("Open...", "Ctrl+O")) fileDialog_ = true, fileDialogSave_ = false, fileDialogExport_.clear(), fileDialogPath_ = doc_.path();
     if (ImGui::MenuItem("Save", "Ctrl+S", false, true)) {
-      if (doc_.path().empty()) fileDialog_ = true, fileDialogSave_ = true, fileDialogPath_ = "scene.json";
+      if (doc_.path().empty()) fileDialog_ = true, fileDialogSave_ = true, fileDialogExport_.clear(), fileDialogPath_ = "scene.json";
       else a.action = "save", a.text = doc_.path();
     }
-    if (ImGui::MenuItem("Save as...")) fileDialog_ = true, fileDialogSave_ = true,
+    if (ImGui::MenuItem("Save as...")) fileDialog_ = true, fileDialogSave_ = true, fileDialogExport_.clear(),
                                         fileDialogPath_ = doc_.path().empty() ? "scene.json" : doc_.path();
+    ImGui::Separator();
+    // Exports from the current view (export.cpp); the dialog takes the file name.
+    const bool model = !doc_.tree().empty();
+    auto exportItem = [&](const char* label, const char* action, const char* ext) {
+      if (!ImGui::MenuItem(label, nullptr, false, model)) return;
+      fileDialog_ = true, fileDialogSave_ = true, fileDialogExport_ = action;
+      std::string stem = doc_.path().empty() ? "model" : std::filesystem::path(doc_.path()).stem().string();
+      fileDialogPath_ = stem + ext;
+    };
+    exportItem("Export mesh...", "export-mesh", ".ply");
+    exportItem("Export image...", "export-image", ".png");
+    exportItem("Export pen and ink...", "export-ink", ".svg");
     ImGui::Separator();
     if (ImGui::MenuItem("Quit")) window_.requestClose();
     ImGui::EndMenu();
@@ -57,6 +74,8 @@ void Modeler::drawMenuBar() {
     if (ImGui::MenuItem("Side", "3")) a.action = "view", a.text = "side";
     if (ImGui::MenuItem("Top", "7")) a.action = "view", a.text = "top";
     if (ImGui::MenuItem("Fit the model", "F")) a.action = "view", a.text = "fit";
+    ImGui::Separator();
+    if (ImGui::MenuItem("Pen-and-ink preview", "I", inkMode_)) a.action = "shading", a.text = inkMode_ ? "shaded" : "ink";
     ImGui::EndMenu();
   }
   ImGui::EndMainMenuBar();
@@ -70,23 +89,28 @@ void Modeler::drawFileDialog() {
                           ImVec2(0.5f, 0.5f));
   ImGui::SetNextWindowSize(ImVec2(480, 0));
   bool open = true;
-  if (ImGui::Begin(fileDialogSave_ ? "Save scene" : "Open scene", &open, ImGuiWindowFlags_NoCollapse | ImGuiWindowFlags_NoSavedSettings)) {
-    ImGui::TextUnformatted("Scene file (.json):");
+  const bool exporting = !fileDialogExport_.empty();
+  const char* title = exporting ? "Export" : fileDialogSave_ ? "Save scene" : "Open scene";
+  if (ImGui::Begin(title, &open, ImGuiWindowFlags_NoCollapse | ImGuiWindowFlags_NoSavedSettings)) {
+    ImGui::TextUnformatted(fileDialogExport_ == "export-mesh"    ? "Mesh file (.obj, .ply, .stl, .glb):"
+                           : fileDialogExport_ == "export-image" ? "Image file (.png):"
+                           : fileDialogExport_ == "export-ink"   ? "Drawing file (.svg, .png):"
+                                                                 : "Scene file (.json):");
     ImGui::SetNextItemWidth(-1);
     if (ImGui::IsWindowAppearing()) ImGui::SetKeyboardFocusHere();
     const bool enter = ImGui::InputText("##path", &fileDialogPath_, ImGuiInputTextFlags_EnterReturnsTrue);
-    const bool ok = ImGui::Button(fileDialogSave_ ? "Save" : "Open", ImVec2(120, 36)) || enter;
+    const bool ok = ImGui::Button(exporting ? "Export" : fileDialogSave_ ? "Save" : "Open", ImVec2(120, 36)) || enter;
     ImGui::SameLine();
     if (ImGui::Button("Cancel", ImVec2(120, 36))) open = false;
     if (ok && !fileDialogPath_.empty()) {
       UiAction a;
-      a.action = fileDialogSave_ ? "save" : "open", a.text = fileDialogPath_;
+      a.action = exporting ? fileDialogExport_ : fileDialogSave_ ? "save" : "open", a.text = fileDialogPath_;
       perform(a);
       if (!statusError_) open = false;
     }
   }
   ImGui::End();
-  if (!open) fileDialog_ = false;
+  if (!open) fileDialog_ = false, fileDialogExport_.clear();
 }
 
 void Modeler::drawRecoveryPrompt() {
@@ -127,6 +151,10 @@ void Modeler::drawStatusBar() {
     char right[128];
     if (!worker_.idle() || shownGeneration_ != requestedGeneration_)
       std::snprintf(right, sizeof right, "meshing...");
+    else if (inkMode_ && !ink_.strokesFor(inkKey()))
+      std::snprintf(right, sizeof right, "drawing in ink...");
+    else if (inkMode_)
+      std::snprintf(right, sizeof right, "%zu ink strokes, drawn in %.0f ms", ink_.strokeCount(), ink_.milliseconds());
     else
       std::snprintf(right, sizeof right, "%zu triangles, %s %.0f ms", triangles_, meshIncremental_ ? "updated in" : "meshed in", meshMs_);
     const float tw = ImGui::CalcTextSize(right).x;
@@ -152,6 +180,7 @@ void Modeler::drawOverlay() {
   if (owner_ == Owner::Canvas) polyline(gesture_, IM_COL32(30, 35, 60, 230), 3.f);
   if (!pending_.empty()) polyline(pending_, IM_COL32(30, 35, 60, 200), 3.f);
   if (owner_ == Owner::Menu) polyline(gesture_, IM_COL32(220, 110, 40, 200), 3.f);
+  if (!menu_.isOpen() && owner_ != Owner::Canvas) drawHandle(dl);
   menu_.draw(dl, window_.largeFont(), pointer_);
 }
 

@@ -28,7 +28,11 @@ const std::vector<std::pair<std::string, std::set<std::string>>>& uiActions() {
       {"zoom", {"factor"}},
       {"open", {"path"}},
       {"save", {"path"}},
+      {"export-mesh", {"path"}},   // .obj, .ply, .stl, .glb
+      {"export-image", {"path"}},  // .png
+      {"export-ink", {"path"}},    // .svg or .png
       {"select", {"node"}},
+      {"shading", {"mode"}},       // shaded | ink
       {"set-param", {"node", "key", "value"}},
       {"set-name", {"node", "value"}},
       {"set-color", {"node", "value"}},
@@ -70,12 +74,15 @@ UiAction readUi(const Reader& r, const Value& e, const sketch::View& view, const
     a.text = r.str(*e.find("view"), what + ".view");
     if (a.text != "front" && a.text != "side" && a.text != "top" && a.text != "fit")
       r.fail(*e.find("view"), what + ".view must be \"front\", \"side\", \"top\" or \"fit\"");
+  } else if (a.action == "shading") {
+    a.text = r.str(*e.find("mode"), what + ".mode");
+    if (a.text != "shaded" && a.text != "ink") r.fail(*e.find("mode"), what + ".mode must be \"shaded\" or \"ink\"");
   } else if (a.action == "orbit") {
     a.a = finite(r, *e.find("yaw"), what + ".yaw"), a.b = finite(r, *e.find("pitch"), what + ".pitch");
   } else if (a.action == "zoom") {
     a.a = finite(r, *e.find("factor"), what + ".factor");
     if (!(a.a > 0 && a.a <= 1e3)) r.fail(*e.find("factor"), what + ".factor must be in (0, 1000]");
-  } else if (a.action == "open" || a.action == "save") {
+  } else if (a.action == "open" || a.action == "save" || a.action.starts_with("export-")) {
     a.text = r.str(*e.find("path"), what + ".path");
     if (a.text.empty()) r.fail(*e.find("path"), what + ".path must not be empty");
   }
@@ -267,9 +274,10 @@ void SessionRecorder::ui(const UiAction& a, double t_ms) {
   v.set("t", num(time(t_ms)));
   v.set("action", Value::makeString(a.action));
   if (a.action == "view") v.set("view", Value::makeString(a.text));
+  if (a.action == "shading") v.set("mode", Value::makeString(a.text));
   if (a.action == "orbit") v.set("yaw", num(a.a)), v.set("pitch", num(a.b));
   if (a.action == "zoom") v.set("factor", num(a.a));
-  if (a.action == "open" || a.action == "save") v.set("path", Value::makeString(a.text));
+  if (a.action == "open" || a.action == "save" || a.action.starts_with("export-")) v.set("path", Value::makeString(a.text));
   if (a.node != blobtree::kNoNode) v.set("node", num(double(a.node)));
   if (a.action == "set-param") v.set("key", Value::makeString(a.text)), v.set("value", a.value);
   if (a.action == "set-name") v.set("value", Value::makeString(a.text));
