@@ -114,6 +114,21 @@ print("none" if n is None or "transform" not in n else " ".join("%.2f" % v for v
     check_png model.png 1280 800 bg:860,420 bg:420,420 && ok "export: the rendered image (model.png)" || fail "export: the image"
     grep -q "<svg" model_ink.svg && grep -q "<path\|<polyline" model_ink.svg && ok "export: the pen-and-ink drawing (model_ink.svg)" || fail "export: the ink drawing"
   fi
+  # The rotate and scale knobs (rotate_scale.json): a wide bar turned a quarter turn clockwise
+  # about the view axis through its centre, then scaled 1.5 times about it; undo, redo.
+  if replay rs --replay "$sessions/rotate_scale.json" --save rs_final.json; then
+    rs() { python3 -c 'import json,sys; t = json.load(open(sys.argv[1]))["root"].get("transform", {}); r = t.get("rotate", {})
+s = t.get("scale", 1); s = s[0] if isinstance(s, list) else s
+print("%.0f %.0f %.0f %.0f %.2f" % (*r.get("axis", [0, 0, 0]), r.get("angle", 0), s))' "$1"; }
+    extent() { "$blot" info "$1" --json | python3 -c 'import json,sys; b = json.load(sys.stdin)["bounds"]; print("%.2f %.2f" % (b["max"][0] - b["min"][0], b["max"][1] - b["min"][1]))'; }
+    r=$(rs rotated.json); e=$(extent rotated.json)
+    python3 -c 'import sys; a = sys.argv[1].split(); w, h = map(float, sys.argv[2].split()); sys.exit(not (a[:3] == ["0", "0", "-1"] and abs(float(a[3]) - 90) <= 3 and h > 1.8 * w))' "$r" "$e" \
+      && ok "rotate knob: a quarter turn about the view axis (axis, angle, scale: $r; now tall: $e)" || fail "rotate knob: '$r', extent '$e'"
+    s1=$(rs scaled.json); e1=$(extent scaled.json)
+    python3 -c 'import sys; s = float(sys.argv[1].split()[4]); w0, h0 = map(float, sys.argv[2].split()); w1, h1 = map(float, sys.argv[3].split()); sys.exit(not (abs(s - 1.5) < 0.05 and abs(h1 / h0 - 1.5) < 0.05))' "$s1" "$e" "$e1" \
+      && ok "scale knob: 1.5 times about the centre ($s1)" || fail "scale knob: '$s1', extents '$e' -> '$e1'"
+    [ "$(rs unscaled.json)" = "$r" ] && [ "$(rs rs_final.json)" = "$s1" ] && ok "the scale is one undo step; redo restores it" || fail "undo/redo of the scale"
+  fi
   # Drawing on the surface (surface_tube.json): an open stroke across a body becomes a tube
   # through the surface points under it, blended onto the body.
   if replay tube --replay "$sessions/surface_tube.json" --save tube_final.json --screenshot tube.png; then

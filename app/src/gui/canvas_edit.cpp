@@ -15,9 +15,33 @@ namespace blot::app::gui {
 
 namespace {
 
-constexpr double kHandleRadius = 16;  // px; it is hit within 22 px (finger-sized, §5)
+constexpr double kHandleRadius = 16;  // px; the parts are hit 6 px beyond their edges (finger-sized, §5)
+constexpr double kKnobRadius = 10;    // the rotate and scale knobs
+constexpr double kKnobOffset = 54;    // their distance from the centre
+constexpr double kPi = 3.14159265358979323846;
 
 Vec3 centre(const Box3& b) { return (b.lo + b.hi) * 0.5; }
+
+// The axis and angle (degrees) of a rotation matrix, as Transform keeps them.
+void axisAngle(const blobtree::Mat3& r, Vec3& axis, double& angleDeg) {
+  const double c = std::clamp((r(0, 0) + r(1, 1) + r(2, 2) - 1) / 2, -1.0, 1.0);
+  const double angle = std::acos(c);
+  if (angle < 1e-9) {
+    axis = {0, 0, 1}, angleDeg = 0;
+    return;
+  }
+  Vec3 v{r(2, 1) - r(1, 2), r(0, 2) - r(2, 0), r(1, 0) - r(0, 1)};
+  if (blobtree::length(v) < 1e-6) {
+    // Near a half turn: the axis from the diagonal, signs from the off-diagonal terms.
+    Vec3 d{std::sqrt(std::max(0.0, (r(0, 0) + 1) / 2)), std::sqrt(std::max(0.0, (r(1, 1) + 1) / 2)),
+           std::sqrt(std::max(0.0, (r(2, 2) + 1) / 2))};
+    if (d.x >= d.y && d.x >= d.z) d.y = std::copysign(d.y, r(0, 1)), d.z = std::copysign(d.z, r(0, 2));
+    else if (d.y >= d.z) d.x = std::copysign(d.x, r(0, 1)), d.z = std::copysign(d.z, r(1, 2));
+    else d.x = std::copysign(d.x, r(0, 2)), d.y = std::copysign(d.y, r(1, 2));
+    v = d;
+  }
+  axis = blobtree::normalize(v), angleDeg = angle * 180 / kPi;
+}
 
 }  // namespace
 
@@ -87,36 +111,74 @@ std::optional<P2> Modeler::handlePos() const {
   return P2{q.x, q.y};
 }
 
-bool Modeler::handleHit(P2 p) const {
+Modeler::HandlePart Modeler::handleHit(P2 p) const {
+  // The move ring at the centre, the rotate knob above it, the scale knob at its lower right.
   std::optional<P2> h = handlePos();
-  return h && distance(*h, p) <= kHandleRadius + 6;
+  if (!h) return HandlePart::None;
+  if (distance({h->x, h->y - kKnobOffset}, p) <= kKnobRadius + 6) return HandlePart::Rotate;
+  if (distance({h->x + kKnobOffset * 0.7071, h->y + kKnobOffset * 0.7071}, p) <= kKnobRadius + 6) return HandlePart::Scale;
+  if (distance(*h, p) <= kHandleRadius + 6) return HandlePart::Move;
+  return HandlePart::None;
 }
 
-void Modeler::beginDrag(P2 p) {
+void Modeler::beginDrag(P2 p, HandlePart part) {
   drag_ = Drag{};
+  drag_.part = part;
   drag_.node = tree_.selected();
   drag_.start = p;
+  drag_.centrePx = handlePos().value_or(p);
   drag_.anchor = centre(doc_.tree().worldBounds(drag_.node));
   drag_.t0 = doc_.tree().node(drag_.node).transform.value_or(blobtree::Transform{});
-  // World deltas become deltas of the node's own translation, which lives in its parent's
-  // frame: undo the linear parts of the ancestors' transforms (warps above are not undone).
+  // World deltas become deltas of the node's own transform, which lives in its parent's
+  // frame: undo the ancestors' transforms (warps above are not undone).
   blobtree::Affine toWorld;
   for (NodeId a = doc_.tree().parentOf(drag_.node); a != blobtree::kNoNode; a = doc_.tree().parentOf(a))
     if (const auto& t = doc_.tree().node(a).transform) toWorld = t->matrix() * toWorld;
-  drag_.worldToParent = toWorld.linear.inverse();
+  const blobtree::Affine toParent = toWorld.inverse();
+  drag_.worldToParent = toParent.linear;
+  drag_.anchorParent = toParent.apply(drag_.anchor);
+  // The view axis towards the viewer, in the parent's frame: rotations turn about it.
+  sketch::ViewRays rays(view());
+  drag_.viewAxisParent = blobtree::normalize(toParent.linear * (rays.forward() * -1.0));
+}
+
+blobtree::Transform Modeler::dragTransform(P2 p) const {
+  blobtree::Transform t = drag_.t0;
+  const Vec3 c = drag_.anchorParent;
+  if (drag_.part == HandlePart::Move) {
+    // View-plane translation: the anchor follows the pointer on the plane through it that
+    // faces the viewer.
+    sketch::ViewRays rays(view());
+    Vec3 d = rays.onViewPlane(p.x, p.y, drag_.anchor) - rays.onViewPlane(drag_.start.x, drag_.start.y, drag_.anchor);
+    t.translate = t.translate + drag_.worldToParent * d;
+  } else if (drag_.part == HandlePart::Rotate) {
+    // Turn about the view axis through the centre by the angle the pointer swept around the
+    // centre on screen (counter-clockwise on screen is positive about the axis towards the
+    // viewer): p' = c + Rd (t + R S p - c), so t' = c + Rd (t - c) and R' = Rd R.
+    const double a0 = std::atan2(-(drag_.start.y - drag_.centrePx.y), drag_.start.x - drag_.centrePx.x);
+    const double a1 = std::atan2(-(p.y - drag_.centrePx.y), p.x - drag_.centrePx.x);
+    const blobtree::Mat3 rd = blobtree::Mat3::rotation(drag_.viewAxisParent, a1 - a0);
+    const blobtree::Mat3 r = rd * (t.angle == 0 ? blobtree::Mat3::identity()
+                                                : blobtree::Mat3::rotation(blobtree::normalize(t.axis), t.angle * kPi / 180));
+    axisAngle(r, t.axis, t.angle);
+    t.translate = c + rd * (t.translate - c);
+  } else if (drag_.part == HandlePart::Scale) {
+    // Uniform scale about the centre by the ratio of the pointer's distances from it:
+    // t' = c + k (t - c), S' = k S (a uniform k commutes with R).
+    const double d0 = std::max(1.0, distance(drag_.start, drag_.centrePx));
+    const double k = std::clamp(distance(p, drag_.centrePx) / d0, 0.05, 20.0);
+    t.scale = t.scale * k;
+    t.translate = c + (t.translate - c) * k;
+  }
+  return t;
 }
 
 void Modeler::moveDrag(P2 p) {
-  // View-plane translation: the anchor follows the pointer on the plane through it that
-  // faces the viewer. The drag's edits are one undo group, opened at its first move.
-  if (!doc_.tree().contains(drag_.node)) return;
-  sketch::ViewRays rays(view());
-  Vec3 d = rays.onViewPlane(p.x, p.y, drag_.anchor) - rays.onViewPlane(drag_.start.x, drag_.start.y, drag_.anchor);
-  blobtree::Transform t = drag_.t0;
-  t.translate = t.translate + drag_.worldToParent * d;
+  // The drag's edits are one undo group, opened at its first move.
+  if (!doc_.tree().contains(drag_.node) || distance(p, drag_.start) == 0) return;
   try {
-    if (!drag_.open) doc_.history().beginGroup("move"), drag_.open = true;
-    doc_.changed(doc_.history().setTransform(drag_.node, t).dirty);
+    if (!drag_.open) doc_.history().beginGroup("handle"), drag_.open = true;
+    doc_.changed(doc_.history().setTransform(drag_.node, dragTransform(p)).dirty);
     drag_.moved = true;
   } catch (const Error& e) {
     report(e.what());
@@ -126,7 +188,8 @@ void Modeler::moveDrag(P2 p) {
 void Modeler::endDrag(const std::vector<sketch::StrokeSample>& gesture) {
   if (drag_.open) {
     doc_.history().endGroup();
-    setStatus("Moved #" + std::to_string(drag_.node) + " (one undo step).");
+    const char* verb = drag_.part == HandlePart::Rotate ? "Turned" : drag_.part == HandlePart::Scale ? "Scaled" : "Moved";
+    setStatus(std::string(verb) + " #" + std::to_string(drag_.node) + " (one undo step).");
   }
   // A press and release on the handle without a drag is a tap on the model.
   if (!drag_.moved && isTap(gesture)) tapSelect(drag_.start);
@@ -134,20 +197,35 @@ void Modeler::endDrag(const std::vector<sketch::StrokeSample>& gesture) {
 }
 
 void Modeler::drawHandle(ImDrawList* dl) const {
-  // The move handle: a ring with four arrowheads at the selection's centre.
+  // The handle: a ring with four arrowheads (move), a round knob above it on a stem
+  // (rotate) and a square knob at its lower right (scale).
   std::optional<P2> h = handlePos();
   if (!h) return;
   const ImVec2 c(float(h->x), float(h->y));
-  const float r = float(kHandleRadius);
-  const ImU32 col = owner_ == Owner::Handle ? IM_COL32(230, 120, 30, 255) : IM_COL32(40, 90, 200, 235);
-  dl->AddCircleFilled(c, r, IM_COL32(255, 255, 255, 150));
-  dl->AddCircle(c, r, col, 32, 2.5f);
+  const float r = float(kHandleRadius), k = float(kKnobRadius), off = float(kKnobOffset);
+  auto colour = [&](HandlePart part) {
+    return owner_ == Owner::Handle && drag_.part == part ? IM_COL32(230, 120, 30, 255) : IM_COL32(40, 90, 200, 235);
+  };
+  const ImU32 fill = IM_COL32(255, 255, 255, 150);
+  dl->AddCircleFilled(c, r, fill);
+  dl->AddCircle(c, r, colour(HandlePart::Move), 32, 2.5f);
   for (int i = 0; i < 4; ++i) {
     const float dx = i == 0 ? 1.f : i == 1 ? -1.f : 0.f, dy = i == 2 ? 1.f : i == 3 ? -1.f : 0.f;
     const ImVec2 tip(c.x + dx * (r + 9), c.y + dy * (r + 9));
     const ImVec2 a(c.x + dx * (r + 2) - dy * 5, c.y + dy * (r + 2) + dx * 5), b(c.x + dx * (r + 2) + dy * 5, c.y + dy * (r + 2) - dx * 5);
-    dl->AddTriangleFilled(tip, a, b, col);
+    dl->AddTriangleFilled(tip, a, b, colour(HandlePart::Move));
   }
+  const ImVec2 rk(c.x, c.y - off);
+  dl->AddLine(ImVec2(c.x, c.y - r - 10), ImVec2(rk.x, rk.y + k), colour(HandlePart::Rotate), 2.f);
+  dl->AddCircleFilled(rk, k, fill);
+  dl->AddCircle(rk, k, colour(HandlePart::Rotate), 24, 2.5f);
+  dl->PathArcTo(rk, k * 0.55f, 0.6f, 5.0f, 16);
+  dl->PathStroke(colour(HandlePart::Rotate), ImDrawFlags_None, 2.f);
+  const float d = off * 0.7071f;
+  const ImVec2 sk(c.x + d, c.y + d);
+  dl->AddLine(ImVec2(c.x + (r + 4) * 0.7071f, c.y + (r + 4) * 0.7071f), ImVec2(sk.x - k, sk.y - k), colour(HandlePart::Scale), 2.f);
+  dl->AddRectFilled(ImVec2(sk.x - k, sk.y - k), ImVec2(sk.x + k, sk.y + k), fill);
+  dl->AddRect(ImVec2(sk.x - k, sk.y - k), ImVec2(sk.x + k, sk.y + k), colour(HandlePart::Scale), 0, 0, 2.5f);
 }
 
 }  // namespace blot::app::gui

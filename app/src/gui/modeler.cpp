@@ -237,9 +237,9 @@ void Modeler::handle(const PointerEvent& e, bool imguiHovered, double& imguiWhee
       } else if (menu_.isOpen()) {
         owner_ = Owner::Menu;
         menuFired_ = false;
-      } else if (canvasArea().contains(p) && handleHit(p)) {
+      } else if (HandlePart hp = canvasArea().contains(p) ? handleHit(p) : HandlePart::None; hp != HandlePart::None) {
         owner_ = Owner::Handle;
-        beginDrag(p);
+        beginDrag(p, hp);
       } else {
         owner_ = Owner::Canvas;
       }

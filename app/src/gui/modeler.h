@@ -67,8 +67,10 @@ class Modeler {
   void tapSelect(P2 p);
   bool scribbleDelete(const std::vector<sketch::StrokeSample>& samples);
   std::optional<P2> handlePos() const;
-  bool handleHit(P2 p) const;
-  void beginDrag(P2 p);
+  enum class HandlePart { None, Move, Rotate, Scale };
+  HandlePart handleHit(P2 p) const;
+  void beginDrag(P2 p, HandlePart part);
+  blobtree::Transform dragTransform(P2 p) const;  // the node's transform for the pointer at p
   void moveDrag(P2 p);
   void endDrag(const std::vector<sketch::StrokeSample>& gesture);
   void drawHandle(ImDrawList* dl) const;
@@ -134,11 +136,14 @@ class Modeler {
 
   // The drag of the move handle in progress.
   struct Drag {
+    HandlePart part = HandlePart::None;
     NodeId node = blobtree::kNoNode;
-    P2 start;
+    P2 start, centrePx;                 // the press; the handle's centre on screen
     blobtree::Vec3 anchor;              // the world point that follows the pointer
     blobtree::Transform t0;             // the node's transform at the press
     blobtree::Mat3 worldToParent;       // world deltas into the node's parent frame
+    blobtree::Vec3 anchorParent;        // the anchor in the parent frame (rotation/scale centre)
+    blobtree::Vec3 viewAxisParent;      // towards the viewer, in the parent frame
     bool open = false, moved = false;   // the undo group is open; the node moved
   } drag_;
   // A part selected by sketching it shows no handle (the next stroke may start there); a
