@@ -163,8 +163,12 @@ EditResult EditHistory::wrap(NodeId target, Node op) {
     tree_.put(op);
     tree_.put(pn);
   }
-  Box3 dirty = before;
-  dirty.extend(tree_.worldBounds(id));
+  // A blend or union of one child, with no transform or colour of its own, is its child's
+  // field exactly: wrapping in one changes nothing that caches or the mesher keep.
+  const Node& w = tree_.node(id);
+  const bool identity = (w.type == NodeType::Blend || w.type == NodeType::Union) && !w.transform && !w.color;
+  Box3 dirty;
+  if (!identity) dirty = before, dirty.extend(tree_.worldBounds(id));
   return close({dirty, id});
 }
 
