@@ -4,9 +4,11 @@
 // builds a fresh lattice when the model left the lattice's size range, and the mesh is
 // copied out for the UI thread. Resolution 128, the app's default. Not timed: the GL upload
 // and the frame (a few ms under a hardware driver).
-//   BM_StrokeToMesh/0: stroke release -> sketcher (filter, fit, template, add) -> mesh, the
-//     first shape of an empty scene (a full mesh: there is no lattice yet).
+//   BM_StrokeToMesh/0: stroke release -> sketcher (filter, fit, template, add) -> the full
+//     mesh, the first shape of an empty scene (no lattice yet: the coarse mesh, then the full).
 //   BM_StrokeToMesh/1: a stroke blended onto a sketched body (surface placement; incremental).
+//   BM_StrokeToCoarseMesh: the same first stroke up to the worker's coarse first mesh (half
+//     the resolution), which it publishes before the full one when it builds a new lattice.
 //   BM_DragGremlin/N: one pointer move of a drag: the translation of one gremlin primitive
 //     set through the drag's open EditHistory group (as the canvas move handle does), then the
 //     incremental re-mesh. N = 0: the last point primitive (a claw tip); 1: "chest".
@@ -45,14 +47,18 @@ sketch::SketchStroke makeStroke(double cx, double cy, double r0, unsigned seed) 
   return s;
 }
 
-// The worker's step 1/2 (mesh_worker.cpp): update when the model still fits the lattice.
+// The worker's steps 1, 1b and 2 (mesh_worker.cpp): update when the model still fits the
+// lattice, else a coarse mesh and then a full one on a new lattice.
 const polygonize::Mesh& workerMesh(std::unique_ptr<polygonize::Mesher>& mesher, const Tree& tree, const Box3& dirty) {
   Box3 b = tree.worldBounds();
   double longest = b.isEmpty() ? 0 : std::max({b.size().x, b.size().y, b.size().z});
   bool fits = mesher && !b.isEmpty() && longest / mesher->cellSize() <= 1.5 * kResolution &&
               longest / mesher->cellSize() >= 0.67 * kResolution;
   if (fits) return mesher->update(tree, dirty);
+  // A new lattice: the worker publishes a coarse mesh at half the resolution first.
   polygonize::MeshOptions o;
+  o.resolution = kResolution / 2;
+  if (!b.isEmpty()) benchmark::DoNotOptimize(std::make_shared<const polygonize::Mesh>(polygonize::Mesher(tree, o).remesh(tree)));
   o.resolution = kResolution;
   mesher = std::make_unique<polygonize::Mesher>(tree, o);
   return mesher->remesh(tree);
@@ -90,6 +96,30 @@ void BM_StrokeToMesh(benchmark::State& state) {
   state.counters["bricks_meshed"] = double(bricks);
 }
 BENCHMARK(BM_StrokeToMesh)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_StrokeToCoarseMesh(benchmark::State& state) {
+  sketch::View view;
+  static unsigned seed = 5000;
+  std::size_t triangles = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    Tree tree;
+    EditHistory history(tree);
+    sketch::Sketcher sketcher(history, view);
+    sketch::SketchStroke stroke = makeStroke(640, 400, 250, ++seed);
+    state.ResumeTiming();
+    sketcher.apply(stroke, 1);
+    Tree request = tree;
+    polygonize::MeshOptions o;
+    o.resolution = kResolution / 2;
+    polygonize::Mesher coarse(request, o);
+    auto mesh = std::make_shared<const polygonize::Mesh>(coarse.remesh(request));
+    triangles = mesh->triangleCount();
+    benchmark::DoNotOptimize(mesh);
+  }
+  state.counters["triangles"] = double(triangles);
+}
+BENCHMARK(BM_StrokeToCoarseMesh)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_DragGremlin(benchmark::State& state) {
   Scene s = loadScene(std::string(BLOT_SOURCE_DIR) + "/scenes/gremlin.json");

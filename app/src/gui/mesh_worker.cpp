@@ -94,6 +94,24 @@ void MeshWorker::loop() {
       const polygonize::Mesh* m;
       if (req.full || !fits) {
         fullRun = true;
+        // 1b. A coarse mesh first (half the resolution, about a quarter of the bricks): the
+        //     new volume is shown sooner; the full mesh for the same request follows.
+        if (resolution_ >= 64 && !b.isEmpty()) {
+          polygonize::MeshOptions co = opt;
+          co.resolution = resolution_ / 2;
+          polygonize::Mesher coarse(req.tree, co);
+          MeshResult pre;
+          pre.generation = req.generation;
+          pre.mesh = std::make_shared<const polygonize::Mesh>(coarse.remesh(req.tree));
+          pre.bricksMeshed = coarse.stats().bricksMeshed;
+          pre.preview = true;
+          pre.milliseconds = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+          {
+            std::lock_guard lock(mutex_);
+            if (latest_ == req.generation) done_ = std::move(pre);
+          }
+          finished_.notify_all();
+        }
         mesher = std::make_unique<polygonize::Mesher>(req.tree, opt);
         meshedEmpty = b.isEmpty();
         m = &mesher->remesh(req.tree);

@@ -4,7 +4,8 @@
 // The UI thread posts a snapshot of the tree with the world box its last edit changed; the
 // worker keeps one polygonize::Mesher, so an edit re-meshes only the bricks that meet the
 // dirty box (Mesher::update), and starts afresh when the model outgrows or shrinks far below
-// the mesher's lattice. The newest request wins: a request that arrives while the worker is
+// the mesher's lattice; such a full run first publishes a coarse mesh at half the resolution
+// so that a new volume is shaded sooner, then the full one. The newest request wins: a request that arrives while the worker is
 // meshing cancels that work through the mesher's progress hook, and the dirty boxes of
 // cancelled work are carried into the next run so nothing is missed. Finished meshes are
 // picked up by the UI thread with take() and swapped in there.
@@ -29,6 +30,7 @@ struct MeshResult {
   double milliseconds = 0;       // meshing time
   std::size_t bricksMeshed = 0;  // bricks (re)meshed by this run
   bool incremental = false;      // an update of dirty bricks (else a full mesh)
+  bool preview = false;          // a coarse first mesh; the full one for the same request follows
   std::string error;             // non-empty when meshing failed (the mesh is then null)
 };
 
