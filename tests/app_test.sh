@@ -129,6 +129,16 @@ print("%.0f %.0f %.0f %.0f %.2f" % (*r.get("axis", [0, 0, 0]), r.get("angle", 0)
       && ok "scale knob: 1.5 times about the centre ($s1)" || fail "scale knob: '$s1', extents '$e' -> '$e1'"
     [ "$(rs unscaled.json)" = "$r" ] && [ "$(rs rs_final.json)" = "$s1" ] && ok "the scale is one undo step; redo restores it" || fail "undo/redo of the scale"
   fi
+  # Parameter bars (param_bars.json on tests/app/ricci_pair.json): a tap on one point of a
+  # Ricci pair, its radius bar dragged 83 px right (twice the radius), undone; then the
+  # blend's strength bar (the exponent n, doubled).
+  cp "$src/tests/app/ricci_pair.json" .
+  if replay bars --replay "$sessions/param_bars.json"; then
+    pair() { python3 -c 'import json,sys; r = json.load(open(sys.argv[1]))["root"]; print("n=%.2f left=%.2f right=%.2f" % (r.get("n", 2), r["children"][0].get("radius", 1), r["children"][1].get("radius", 1)))' "$1"; }
+    [ "$(pair bar_radius.json)" = "n=2.00 left=2.00 right=1.00" ] && ok "radius bar: the tapped point's radius doubled ($(pair bar_radius.json))" || fail "radius bar: $(pair bar_radius.json)"
+    [ "$(pair bar_undone.json)" = "n=2.00 left=1.00 right=1.00" ] && ok "radius bar: one undo step" || fail "radius bar undo: $(pair bar_undone.json)"
+    [ "$(pair bar_n.json)" = "n=3.99 left=1.00 right=1.00" ] && ok "blend strength bar: the Ricci exponent doubled ($(pair bar_n.json))" || fail "strength bar: $(pair bar_n.json)"
+  fi
   # Drawing on the surface (surface_tube.json): an open stroke across a body becomes a tube
   # through the surface points under it, blended onto the body.
   if replay tube --replay "$sessions/surface_tube.json" --save tube_final.json --screenshot tube.png; then

@@ -115,6 +115,8 @@ Modeler::HandlePart Modeler::handleHit(P2 p) const {
   // The move ring at the centre, the rotate knob above it, the scale knob at its lower right.
   std::optional<P2> h = handlePos();
   if (!h) return HandlePart::None;
+  for (const ParamBar& b : paramBars())
+    if (b.box.contains(p)) return HandlePart::Bar;
   if (distance({h->x, h->y - kKnobOffset}, p) <= kKnobRadius + 6) return HandlePart::Rotate;
   if (distance({h->x + kKnobOffset * 0.7071, h->y + kKnobOffset * 0.7071}, p) <= kKnobRadius + 6) return HandlePart::Scale;
   if (distance(*h, p) <= kHandleRadius + 6) return HandlePart::Move;
@@ -129,6 +131,9 @@ void Modeler::beginDrag(P2 p, HandlePart part) {
   drag_.centrePx = handlePos().value_or(p);
   drag_.anchor = centre(doc_.tree().worldBounds(drag_.node));
   drag_.t0 = doc_.tree().node(drag_.node).transform.value_or(blobtree::Transform{});
+  if (part == HandlePart::Bar)
+    for (const ParamBar& b : paramBars())
+      if (b.box.contains(p)) drag_.bar = b;
   // World deltas become deltas of the node's own transform, which lives in its parent's
   // frame: undo the ancestors' transforms (warps above are not undone).
   blobtree::Affine toWorld;
@@ -175,6 +180,7 @@ blobtree::Transform Modeler::dragTransform(P2 p) const {
 
 void Modeler::moveDrag(P2 p) {
   // The drag's edits are one undo group, opened at its first move.
+  if (drag_.part == HandlePart::Bar) return dragBar(p);
   if (!doc_.tree().contains(drag_.node) || distance(p, drag_.start) == 0) return;
   try {
     if (!drag_.open) doc_.history().beginGroup("handle"), drag_.open = true;
@@ -189,7 +195,10 @@ void Modeler::endDrag(const std::vector<sketch::StrokeSample>& gesture) {
   if (drag_.open) {
     doc_.history().endGroup();
     const char* verb = drag_.part == HandlePart::Rotate ? "Turned" : drag_.part == HandlePart::Scale ? "Scaled" : "Moved";
-    setStatus(std::string(verb) + " #" + std::to_string(drag_.node) + " (one undo step).");
+    if (drag_.part == HandlePart::Bar)
+      setStatus("Set " + drag_.bar.key + " of #" + std::to_string(drag_.bar.node) + " (one undo step).");
+    else
+      setStatus(std::string(verb) + " #" + std::to_string(drag_.node) + " (one undo step).");
   }
   // A press and release on the handle without a drag is a tap on the model.
   if (!drag_.moved && isTap(gesture)) tapSelect(drag_.start);
@@ -226,6 +235,7 @@ void Modeler::drawHandle(ImDrawList* dl) const {
   dl->AddLine(ImVec2(c.x + (r + 4) * 0.7071f, c.y + (r + 4) * 0.7071f), ImVec2(sk.x - k, sk.y - k), colour(HandlePart::Scale), 2.f);
   dl->AddRectFilled(ImVec2(sk.x - k, sk.y - k), ImVec2(sk.x + k, sk.y + k), fill);
   dl->AddRect(ImVec2(sk.x - k, sk.y - k), ImVec2(sk.x + k, sk.y + k), colour(HandlePart::Scale), 0, 0, 2.5f);
+  drawParamBars(dl);
 }
 
 }  // namespace blot::app::gui

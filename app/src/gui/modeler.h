@@ -67,7 +67,18 @@ class Modeler {
   void tapSelect(P2 p);
   bool scribbleDelete(const std::vector<sketch::StrokeSample>& samples);
   std::optional<P2> handlePos() const;
-  enum class HandlePart { None, Move, Rotate, Scale };
+  enum class HandlePart { None, Move, Rotate, Scale, Bar };
+  // A parameter bar under the handle (param_bars.cpp): a node's size, or its blend's strength.
+  struct ParamBar {
+    NodeId node = blobtree::kNoNode;
+    std::string key;  // scene-file parameter key
+    double value = 0; // at the press (or now, when drawn)
+    Rect box;         // window pixels
+  };
+  std::vector<ParamBar> paramBars() const;
+  static double barValue(const ParamBar& bar, double dxPx);
+  void dragBar(P2 p);
+  void drawParamBars(ImDrawList* dl) const;
   HandlePart handleHit(P2 p) const;
   void beginDrag(P2 p, HandlePart part);
   blobtree::Transform dragTransform(P2 p) const;  // the node's transform for the pointer at p
@@ -137,6 +148,7 @@ class Modeler {
   // The drag of the move handle in progress.
   struct Drag {
     HandlePart part = HandlePart::None;
+    ParamBar bar;                       // HandlePart::Bar: the bar dragged
     NodeId node = blobtree::kNoNode;
     P2 start, centrePx;                 // the press; the handle's centre on screen
     blobtree::Vec3 anchor;              // the world point that follows the pointer

@@ -1,0 +1,96 @@
+// Parameter bars on the canvas (issue 7): under the selection's handle, a bar for its size —
+// an inflation's width, a sweep's length, a skeletal primitive's radius — and, when it sits
+// in a Ricci or bounded blend, one for the blend's strength (the exponent n, the angle).
+// Dragging along a bar sets the value (one undo step per drag); the pointer's travel scales
+// a size by e^(dx / 120 px) and moves the blend's angle by 45 degrees per 160 px.
+#include <imgui.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "blot/blobtree/error.h"
+#include "modeler.h"
+
+namespace blot::app::gui {
+
+namespace {
+
+constexpr double kBarHalfWidth = 80, kBarHalfHeight = 11;
+constexpr double kBarY[2] = {84, 112};  // below the handle's centre
+constexpr double kGrowthPx = 120;       // a size doubles every 83 px (120 ln 2)
+
+// The size parameter of a node kind, or null.
+const char* sizeKey(blobtree::NodeType t) {
+  using T = blobtree::NodeType;
+  switch (t) {
+    case T::Inflation: return "width";
+    case T::Sweep: return "length";
+    case T::Point: case T::Segment: case T::Disc: case T::Ring: case T::Polyline: case T::Revolution: return "radius";
+    default: return nullptr;
+  }
+}
+
+}  // namespace
+
+std::vector<Modeler::ParamBar> Modeler::paramBars() const {
+  std::vector<ParamBar> bars;
+  std::optional<P2> h = handlePos();
+  if (!h) return bars;
+  const blobtree::Tree& t = doc_.tree();
+  const blobtree::Node& n = t.node(tree_.selected());
+  if (const char* k = sizeKey(n.type)) bars.push_back({n.id, k, 0, Rect{}});
+  const NodeId p = t.parentOf(n.id);
+  if (p != blobtree::kNoNode) {
+    const blobtree::NodeType pt = t.node(p).type;
+    if (pt == blobtree::NodeType::Ricci) bars.push_back({p, "n", 0, Rect{}});
+    if (pt == blobtree::NodeType::BoundedBlend) bars.push_back({p, "angle", 0, Rect{}});
+  }
+  for (std::size_t i = 0; i < bars.size(); ++i) {
+    const blobtree::Node& bn = t.node(bars[i].node);
+    bars[i].value = std::get<double>(blobtree::getParam(bn, *blobtree::findParam(bn.type, bars[i].key)));
+    bars[i].box = {h->x - kBarHalfWidth, h->y + kBarY[i] - kBarHalfHeight, h->x + kBarHalfWidth, h->y + kBarY[i] + kBarHalfHeight};
+  }
+  return bars;
+}
+
+double Modeler::barValue(const ParamBar& bar, double dxPx) {
+  const std::string& k = bar.key;
+  // The blend angle moves linearly (0 is a wide blend, 45 a union); the rest scale.
+  if (k == "angle") return std::clamp(bar.value + dxPx * 45 / (2 * kBarHalfWidth), 0.0, 45.0);
+  const double v = bar.value * std::exp(dxPx / kGrowthPx);
+  if (k == "n") return std::clamp(v, 1.0, 64.0);
+  if (k == "width") return std::clamp(v, 0.01, 100.0);
+  return std::max(v, 1e-4);
+}
+
+void Modeler::dragBar(P2 p) {
+  if (!doc_.tree().contains(drag_.bar.node) || p.x == drag_.start.x) return;
+  try {
+    if (!drag_.open) doc_.history().beginGroup("parameter bar"), drag_.open = true;
+    doc_.changed(doc_.history().setParam(drag_.bar.node, drag_.bar.key, barValue(drag_.bar, p.x - drag_.start.x)).dirty);
+    drag_.moved = true;
+  } catch (const Error& e) {
+    report(e.what());
+  }
+}
+
+void Modeler::drawParamBars(ImDrawList* dl) const {
+  for (const ParamBar& b : paramBars()) {
+    const bool active = owner_ == Owner::Handle && drag_.part == HandlePart::Bar && drag_.bar.key == b.key;
+    const ImU32 edge = active ? IM_COL32(230, 120, 30, 255) : IM_COL32(40, 90, 200, 235);
+    const ImVec2 lo(float(b.box.x0), float(b.box.y0)), hi(float(b.box.x1), float(b.box.y1));
+    dl->AddRectFilled(lo, hi, IM_COL32(255, 255, 255, 190), 4.f);
+    dl->AddRect(lo, hi, edge, 4.f, 0, 2.f);
+    // Arrows at the ends: drag left for less, right for more.
+    const float my = 0.5f * (lo.y + hi.y);
+    dl->AddTriangleFilled(ImVec2(lo.x + 4, my), ImVec2(lo.x + 11, my - 5), ImVec2(lo.x + 11, my + 5), edge);
+    dl->AddTriangleFilled(ImVec2(hi.x - 4, my), ImVec2(hi.x - 11, my - 5), ImVec2(hi.x - 11, my + 5), edge);
+    char label[64];
+    std::snprintf(label, sizeof label, "%s %.3g", b.key.c_str(), b.value);
+    const ImVec2 ts = ImGui::CalcTextSize(label);
+    dl->AddText(ImVec2(0.5f * (lo.x + hi.x) - 0.5f * ts.x, my - 0.5f * ts.y), IM_COL32(20, 30, 60, 255), label);
+  }
+}
+
+}  // namespace blot::app::gui
