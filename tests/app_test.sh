@@ -139,6 +139,16 @@ print("%.0f %.0f %.0f %.0f %.2f" % (*r.get("axis", [0, 0, 0]), r.get("angle", 0)
     [ "$(pair bar_undone.json)" = "n=2.00 left=1.00 right=1.00" ] && ok "radius bar: one undo step" || fail "radius bar undo: $(pair bar_undone.json)"
     [ "$(pair bar_n.json)" = "n=3.99 left=1.00 right=1.00" ] && ok "blend strength bar: the Ricci exponent doubled ($(pair bar_n.json))" || fail "strength bar: $(pair bar_n.json)"
   fi
+  # Oversketching (oversketch.json): a ball selected by a tap; an open stroke from its contour
+  # at 60 degrees out to 180 px and back to the contour at -60 replaces the right side.
+  if replay os --replay "$sessions/oversketch.json"; then
+    ext() { "$blot" info "$1" --json | python3 -c 'import json,sys; b = json.load(sys.stdin)["bounds"]; print(" ".join("%.2f" % (b["max"][i] - b["min"][i]) for i in range(3)))'; }
+    b=$(ext os_before.json); a=$(ext os_after.json)
+    python3 -c 'import sys; b = list(map(float, sys.argv[1].split())); a = list(map(float, sys.argv[2].split())); sys.exit(not (a[0] > b[0] + 0.2 and abs(a[1] - b[1]) < 0.05))' "$b" "$a" \
+      && ok "oversketch: the right side pushed out (extent $b -> $a)" || fail "oversketch: extent $b -> $a"
+    same_scene os_before.json os_undone.json && ok "oversketch: one undo step restores the curve" || fail "oversketch: undo"
+    [ "$(by_type os_after.json)" = "inflation=1" ] && ok "oversketch: edits the part, adds nothing" || fail "oversketch: $(by_type os_after.json)"
+  fi
   # Drawing on the surface (surface_tube.json): an open stroke across a body becomes a tube
   # through the surface points under it, blended onto the body.
   if replay tube --replay "$sessions/surface_tube.json" --save tube_final.json --screenshot tube.png; then

@@ -328,7 +328,9 @@ void Modeler::finishStroke(const std::vector<StrokeSample>& samples) {
   // 1. Filter as the sketcher will: a shape needs a closed contour that does not cross itself.
   try {
     sketch::FilteredStroke f = sketch::filterStroke(samples, {}, strokeIndex_);
-    // An open stroke drawn on the model is a tube on its surface (surface_tube.cpp).
+    // An open stroke from and to the selected part's contour oversketches it
+    // (oversketch.cpp); else, drawn on the model, it is a tube on its surface (surface_tube.cpp).
+    if (!f.closed && !pendingOptions_ && oversketch(samples)) return;
     if (!f.closed && !pendingOptions_ && surfaceTube(samples)) return;
     sketch::requireClosedContour(f, strokeIndex_);
   } catch (const Error& e) {

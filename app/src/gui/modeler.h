@@ -86,6 +86,10 @@ class Modeler {
   void endDrag(const std::vector<sketch::StrokeSample>& gesture);
   void drawHandle(ImDrawList* dl) const;
 
+  // Oversketching (oversketch.cpp): an open stroke from and to the selected sketch
+  // primitive's contour replaces that stretch of it. False when it does not apply.
+  bool oversketch(const std::vector<sketch::StrokeSample>& samples);
+
   // Surface strokes (surface_tube.cpp): an open stroke over the model becomes a tube on it.
   // False when the stroke is mostly off the model.
   bool surfaceTube(const std::vector<sketch::StrokeSample>& samples);
