@@ -3,7 +3,7 @@
 # llvmpipe gives the OpenGL context): sessions and stroke files are replayed through the
 # app's input path, and the saved scenes and screenshots are checked.
 # Usage: app_test.sh BLOT_BINARY REPOSITORY_ROOT CASE
-#   CASE: strokes | session | edit | recovery | headless | errors
+#   CASE: strokes | session | edit | draw | record | recovery | headless | errors
 # The exit status is the number of failures; 77 (skipped) only when xvfb-run is missing.
 set -u
 blot="$1"; src="$2"; case="$3"
@@ -149,6 +149,8 @@ print("%.0f %.0f %.0f %.0f %.2f" % (*r.get("axis", [0, 0, 0]), r.get("angle", 0)
     same_scene os_before.json os_undone.json && ok "oversketch: one undo step restores the curve" || fail "oversketch: undo"
     [ "$(by_type os_after.json)" = "inflation=1" ] && ok "oversketch: edits the part, adds nothing" || fail "oversketch: $(by_type os_after.json)"
   fi
+  ;;
+draw)
   # Drawing on the surface (surface_tube.json): an open stroke across a body becomes a tube
   # through the surface points under it, blended onto the body.
   if replay tube --replay "$sessions/surface_tube.json" --save tube_final.json --screenshot tube.png; then
@@ -176,6 +178,15 @@ sys.exit(not (white and dark > 200))' ink.png "$src/tests/app" && ok "ink previe
   printf '{"format": "blot-session", "version": 1, "view": {"width": 1280, "height": 800}, "events": [\n  {"type": "ui", "action": "export-image", "path": "x.jpg"}]}\n' >badexp.json
   if timeout 60 "$blot" --recovery-file "$tmp/bx.json" --replay badexp.json >bx.log 2>&1; then fail "export with nothing to export: exit 0"
   else grep -q "badexp.json:2:3: there is no model to export yet" bx.log && ok "export of an empty scene: a located error" || { fail "export error: $(head -2 bx.log)"; }; fi
+  ;;
+record)
+  # The modeler's recording of these sessions (taps, handle drags, bars, scribbles,
+  # oversketches, exports as pointer events and UI actions) replays to the same scene.
+  for r in select_move_scribble_export rotate_scale oversketch; do
+    replay "rec1_$r" --replay "$sessions/$r.json" --record "rec_$r.json" --save "rec1_$r.scene.json" &&
+      replay "rec2_$r" --replay "rec_$r.json" --save "rec2_$r.scene.json" &&
+      { same_scene "rec1_$r.scene.json" "rec2_$r.scene.json" && ok "$r: the recording replays to the same scene" || fail "$r: the recording replays differently"; }
+  done
   ;;
 recovery)
   # Autosave while the modeler runs; kill it (no clean exit); the next start recovers.
