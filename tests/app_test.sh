@@ -3,7 +3,7 @@
 # llvmpipe gives the OpenGL context): sessions and stroke files are replayed through the
 # app's input path, and the saved scenes and screenshots are checked.
 # Usage: app_test.sh BLOT_BINARY REPOSITORY_ROOT CASE
-#   CASE: strokes | session | recovery | headless | errors
+#   CASE: strokes | session | edit | draw | record | recovery | headless | errors
 # The exit status is the number of failures; 77 (skipped) only when xvfb-run is missing.
 set -u
 blot="$1"; src="$2"; case="$3"
@@ -90,6 +90,107 @@ session)
     { same_scene first.json second.json && ok "a recording replays to the same scene" || fail "a recording replays differently"; }
   python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); t={e["type"] for e in d["events"]}; sys.exit(d["format"] != "blot-session" or "stroke" in t or not {"press","move","release","ui"} <= t)' rec.json \
     && ok "the recording holds pointer events and UI actions" || fail "the recording's events"
+  ;;
+edit)
+  # Canvas edits and exports (select_move_scribble_export.json): two shapes; a tap selects the
+  # left one, its handle drags it 100 px right and 60 px up (one undo step), a scribble over
+  # the right one deletes it, and File > Export writes the mesh, an image and an ink drawing.
+  s=select_move_scribble_export
+  if replay "$s" --replay "$sessions/$s.json" --save final.json --screenshot "$s.png"; then
+    # translate NAME SCENE: the named node's translation, "none" without a transform.
+    translate() { python3 -c 'import json,sys
+def walk(n):
+    if isinstance(n, dict):
+        if n.get("name") == sys.argv[1]: return n
+        for c in n.get("children", []) + ([n["child"]] if "child" in n else []):
+            r = walk(c)
+            if r: return r
+d = json.load(open(sys.argv[2])); n = walk(d["root"])
+print("none" if n is None or "transform" not in n else " ".join("%.2f" % v for v in n["transform"]["translate"]))' "$1" "$2"; }
+    moved=$(translate left moved.json)
+    python3 -c 'import sys; x, y, z = map(float, sys.argv[1:4]); sys.exit(not (0.35 < x < 0.6 and 0.2 < y < 0.36 and abs(z) < 0.05))' $moved \
+      && ok "tap to select, drag the handle: moved by ($moved) in the view plane" || fail "the drag moved the shape by '$moved'"
+    [ "$(translate left undone.json)" = none ] && ok "one undo takes the whole drag back" || fail "after one undo: $(translate left undone.json)"
+    t=$(by_type final.json); [ "$t" = "inflation=1 union=1" ] && ok "the scribble deleted the right shape" || fail "after the scribble: '$t'"
+    [ "$(translate left final.json)" = "$moved" ] && ok "redo brings the move back" || fail "after redo: $(translate left final.json)"
+    check_png "$s.png" 1280 800 $corners model:620,430 model:680,430 bg:860,420 bg:420,420 && ok "$s: screenshot (moved, deleted)" || fail "$s: screenshot"
+    head -c 3 model.ply | grep -q ply && ok "export: the mesh (model.ply)" || fail "export: no mesh"
+    check_png model.png 1280 800 bg:860,420 bg:420,420 && ok "export: the rendered image (model.png)" || fail "export: the image"
+    grep -q "<svg" model_ink.svg && grep -q "<path\|<polyline" model_ink.svg && ok "export: the pen-and-ink drawing (model_ink.svg)" || fail "export: the ink drawing"
+  fi
+  # The rotate and scale knobs (rotate_scale.json): a wide bar turned a quarter turn clockwise
+  # about the view axis through its centre, then scaled 1.5 times about it; undo, redo.
+  if replay rs --replay "$sessions/rotate_scale.json" --save rs_final.json; then
+    rs() { python3 -c 'import json,sys; t = json.load(open(sys.argv[1]))["root"].get("transform", {}); r = t.get("rotate", {})
+s = t.get("scale", 1); s = s[0] if isinstance(s, list) else s
+print("%.0f %.0f %.0f %.0f %.2f" % (*r.get("axis", [0, 0, 0]), r.get("angle", 0), s))' "$1"; }
+    extent() { "$blot" info "$1" --json | python3 -c 'import json,sys; b = json.load(sys.stdin)["bounds"]; print("%.2f %.2f" % (b["max"][0] - b["min"][0], b["max"][1] - b["min"][1]))'; }
+    r=$(rs rotated.json); e=$(extent rotated.json)
+    python3 -c 'import sys; a = sys.argv[1].split(); w, h = map(float, sys.argv[2].split()); sys.exit(not (a[:3] == ["0", "0", "-1"] and abs(float(a[3]) - 90) <= 3 and h > 1.8 * w))' "$r" "$e" \
+      && ok "rotate knob: a quarter turn about the view axis (axis, angle, scale: $r; now tall: $e)" || fail "rotate knob: '$r', extent '$e'"
+    s1=$(rs scaled.json); e1=$(extent scaled.json)
+    python3 -c 'import sys; s = float(sys.argv[1].split()[4]); w0, h0 = map(float, sys.argv[2].split()); w1, h1 = map(float, sys.argv[3].split()); sys.exit(not (abs(s - 1.5) < 0.05 and abs(h1 / h0 - 1.5) < 0.05))' "$s1" "$e" "$e1" \
+      && ok "scale knob: 1.5 times about the centre ($s1)" || fail "scale knob: '$s1', extents '$e' -> '$e1'"
+    [ "$(rs unscaled.json)" = "$r" ] && [ "$(rs rs_final.json)" = "$s1" ] && ok "the scale is one undo step; redo restores it" || fail "undo/redo of the scale"
+  fi
+  # Parameter bars (param_bars.json on tests/app/ricci_pair.json): a tap on one point of a
+  # Ricci pair, its radius bar dragged 83 px right (twice the radius), undone; then the
+  # blend's strength bar (the exponent n, doubled).
+  cp "$src/tests/app/ricci_pair.json" .
+  if replay bars --replay "$sessions/param_bars.json"; then
+    pair() { python3 -c 'import json,sys; r = json.load(open(sys.argv[1]))["root"]; print("n=%.2f left=%.2f right=%.2f" % (r.get("n", 2), r["children"][0].get("radius", 1), r["children"][1].get("radius", 1)))' "$1"; }
+    [ "$(pair bar_radius.json)" = "n=2.00 left=2.00 right=1.00" ] && ok "radius bar: the tapped point's radius doubled ($(pair bar_radius.json))" || fail "radius bar: $(pair bar_radius.json)"
+    [ "$(pair bar_undone.json)" = "n=2.00 left=1.00 right=1.00" ] && ok "radius bar: one undo step" || fail "radius bar undo: $(pair bar_undone.json)"
+    [ "$(pair bar_n.json)" = "n=3.99 left=1.00 right=1.00" ] && ok "blend strength bar: the Ricci exponent doubled ($(pair bar_n.json))" || fail "strength bar: $(pair bar_n.json)"
+  fi
+  # Oversketching (oversketch.json): a ball selected by a tap; an open stroke from its contour
+  # at 60 degrees out to 180 px and back to the contour at -60 replaces the right side.
+  if replay os --replay "$sessions/oversketch.json"; then
+    ext() { "$blot" info "$1" --json | python3 -c 'import json,sys; b = json.load(sys.stdin)["bounds"]; print(" ".join("%.2f" % (b["max"][i] - b["min"][i]) for i in range(3)))'; }
+    b=$(ext os_before.json); a=$(ext os_after.json)
+    python3 -c 'import sys; b = list(map(float, sys.argv[1].split())); a = list(map(float, sys.argv[2].split())); sys.exit(not (a[0] > b[0] + 0.2 and abs(a[1] - b[1]) < 0.05))' "$b" "$a" \
+      && ok "oversketch: the right side pushed out (extent $b -> $a)" || fail "oversketch: extent $b -> $a"
+    same_scene os_before.json os_undone.json && ok "oversketch: one undo step restores the curve" || fail "oversketch: undo"
+    [ "$(by_type os_after.json)" = "inflation=1" ] && ok "oversketch: edits the part, adds nothing" || fail "oversketch: $(by_type os_after.json)"
+  fi
+  ;;
+draw)
+  # Drawing on the surface (surface_tube.json): an open stroke across a body becomes a tube
+  # through the surface points under it, blended onto the body.
+  if replay tube --replay "$sessions/surface_tube.json" --save tube_final.json --screenshot tube.png; then
+    t=$(by_type tube.json); [ "$t" = "blend=1 inflation=1 polyline=1" ] && ok "surface stroke: a tube blended onto the body" || fail "surface stroke: '$t'"
+    python3 -c 'import json,sys
+def walk(n):
+    if n.get("type") == "polyline": return n
+    for c in n.get("children", []):
+        r = walk(c)
+        if r: return r
+p = walk(json.load(open(sys.argv[1]))["root"])["points"]
+sys.exit(not (len(p) >= 20 and all(q[2] > 0.1 for q in p) and p[0][0] < -0.2 < 0.2 < p[-1][0]))' tube.json \
+      && ok "surface stroke: the centre line lies on the front of the body, left to right" || fail "surface stroke: the centre line"
+  fi
+  # The live pen-and-ink preview (ink_preview.json): a body, the preview on, an orbit; the
+  # final frame is the drawing from the new view, black strokes on white paper.
+  if replay ink --replay "$sessions/ink_preview.json" --screenshot ink.png; then
+    python3 -c 'import sys; sys.path.insert(0, sys.argv[2]); from check_png import read_png
+w, h, px = read_png(sys.argv[1])
+white = all(min(px(x, y)) >= 250 for x, y in [(240, 40), (1090, 40), (240, 760), (1090, 760), (300, 420)])
+dark = sum(1 for y in range(200, 640, 2) for x in range(400, 880, 2) if max(px(x, y)) < 100)
+sys.exit(not (white and dark > 200))' ink.png "$src/tests/app" && ok "ink preview: black strokes on white after the orbit" || fail "ink preview: the screenshot is not an ink drawing"
+  fi
+  # An export with nothing to export: the error names the action in the session file.
+  printf '{"format": "blot-session", "version": 1, "view": {"width": 1280, "height": 800}, "events": [\n  {"type": "ui", "action": "export-image", "path": "x.jpg"}]}\n' >badexp.json
+  if timeout 60 "$blot" --recovery-file "$tmp/bx.json" --replay badexp.json >bx.log 2>&1; then fail "export with nothing to export: exit 0"
+  else grep -q "badexp.json:2:3: there is no model to export yet" bx.log && ok "export of an empty scene: a located error" || { fail "export error: $(head -2 bx.log)"; }; fi
+  ;;
+record)
+  # The modeler's recording of these sessions (taps, handle drags, bars, scribbles,
+  # oversketches, exports as pointer events and UI actions) replays to the same scene.
+  for r in select_move_scribble_export rotate_scale oversketch; do
+    replay "rec1_$r" --replay "$sessions/$r.json" --record "rec_$r.json" --save "rec1_$r.scene.json" &&
+      replay "rec2_$r" --replay "rec_$r.json" --save "rec2_$r.scene.json" &&
+      { same_scene "rec1_$r.scene.json" "rec2_$r.scene.json" && ok "$r: the recording replays to the same scene" || fail "$r: the recording replays differently"; }
+  done
   ;;
 recovery)
   # Autosave while the modeler runs; kill it (no clean exit); the next start recovers.
