@@ -33,6 +33,9 @@ run: build
 	./$(BUILD)/app/blot ink scenes/jug.json -o out/jug.svg
 	./$(BUILD)/app/blot ink scenes/python/steam_train.py -o out/train.svg
 	@echo "run: meshes, a VDB level set, a sketched scene and renders and pen-and-ink drawings written to out/ (gremlin.glb, jug.ply, jug.vdb, dog.json, dog.glb, gremlin.png, dog.png, jug.png, jug.svg, train.svg from a Python script)"
+	@# Last, the modeler on the dog: a window when there is a display; without one it writes
+	@# the scene's mesh, image and pen-and-ink drawing into out/modeler/ and says so.
+	./$(BUILD)/app/blot out/dog.json --headless-out out/modeler
 
 test: deps
 	$(MAKE) test-release
