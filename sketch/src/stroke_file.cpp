@@ -140,6 +140,23 @@ std::optional<Placement> placementFromName(std::string_view name) {
   return std::nullopt;
 }
 
+View readView(const Reader& r, const Value& view) {
+  r.expectType(view, Type::Object, "view");
+  r.onlyKeys(view, {"width", "height", "camera"}, "view");
+  auto dim = [&](const char* key) {
+    const Value& x = r.require(view, key, "view");
+    double d = r.number(x, std::string("view.") + key);
+    if (!(d >= 16 && d <= 16384 && d == std::floor(d)))
+      r.fail(x, std::string("view.") + key + " must be a whole number of pixels in [16, 16384]");
+    return int(d);
+  };
+  View out;
+  out.width = dim("width");
+  out.height = dim("height");
+  if (const Value* c = view.find("camera")) out.camera = blobtree::readCamera(r, *c);
+  return out;
+}
+
 StrokeFile parseStrokeFile(std::string_view text, const std::string& file) {
   Value doc = json::parse(text, file);
   Reader r(file);
@@ -154,19 +171,7 @@ StrokeFile parseStrokeFile(std::string_view text, const std::string& file) {
     r.fail(ver, "version " + json::formatNumber(ver.number) + " is not supported (this is version " +
                     std::to_string(kStrokeFileVersion) + ")");
   StrokeFile f;
-  const Value& view = r.require(doc, "view", "the stroke file");
-  r.expectType(view, Type::Object, "view");
-  r.onlyKeys(view, {"width", "height", "camera"}, "view");
-  auto dim = [&](const char* key) {
-    const Value& x = r.require(view, key, "view");
-    double d = r.number(x, std::string("view.") + key);
-    if (!(d >= 16 && d <= 16384 && d == std::floor(d)))
-      r.fail(x, std::string("view.") + key + " must be a whole number of pixels in [16, 16384]");
-    return int(d);
-  };
-  f.view.width = dim("width");
-  f.view.height = dim("height");
-  if (const Value* c = view.find("camera")) f.view.camera = blobtree::readCamera(r, *c);
+  f.view = readView(r, r.require(doc, "view", "the stroke file"));
   const Value& strokes = r.require(doc, "strokes", "the stroke file");
   r.expectType(strokes, Type::Array, "strokes");
   for (std::size_t i = 0; i < strokes.array.size(); ++i) f.strokes.push_back(readStroke(r, strokes.array[i], i));

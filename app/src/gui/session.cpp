@@ -178,19 +178,7 @@ Session parseSession(std::string_view text, const std::string& file) {
   if (r.number(ver, "version") != kSessionVersion)
     r.fail(ver, "version " + json::formatNumber(ver.number) + " is not supported (this is version " +
                     std::to_string(kSessionVersion) + ")");
-  const Value& view = r.require(doc, "view", "the session");
-  r.expectType(view, Type::Object, "view");
-  r.onlyKeys(view, {"width", "height", "camera"}, "view");
-  auto dim = [&](const char* key) {
-    const Value& x = r.require(view, key, "view");
-    double d = r.number(x, std::string("view.") + key);
-    if (!(d >= 16 && d <= 16384 && d == std::floor(d)))
-      r.fail(x, std::string("view.") + key + " must be a whole number of pixels in [16, 16384]");
-    return int(d);
-  };
-  s.view.width = dim("width");
-  s.view.height = dim("height");
-  if (const Value* c = view.find("camera")) s.view.camera = blobtree::readCamera(r, *c);
+  s.view = sketch::readView(r, r.require(doc, "view", "the session"));
   const Value& events = r.require(doc, "events", "the session");
   r.expectType(events, Type::Array, "events");
   double lastT = 0;

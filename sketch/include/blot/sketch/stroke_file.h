@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "blot/blobtree/error.h"
+#include "blot/blobtree/json_reader.h"
 #include "blot/blobtree/node.h"
 #include "blot/sketch/stroke.h"
 #include "blot/sketch/view.h"
@@ -75,6 +76,10 @@ inline constexpr std::size_t kMaxStrokeSamples = 100000;
 // the first problem (unknown keys, wrong types, non-finite numbers, bad actions).
 StrokeFile parseStrokeFile(std::string_view text, const std::string& file = "<strokes>");
 StrokeFile loadStrokeFile(const std::string& path);
+
+// Reads a "view" object ({"width", "height", "camera"}), with errors at their location; shared
+// with the modeler's session files.
+View readView(const json::Reader& r, const json::Value& v);
 
 // Writes a stroke file (for recording sessions); reads back equal.
 std::string writeStrokeFile(const StrokeFile& f);
