@@ -1,6 +1,6 @@
 // The Poisson solve of relief regions (blobtree/poisson2d.h): a paraboloid over a disc is
 // reproduced exactly (the 5-point Laplacian is exact for quadratics), with zero boundary values
-// it converges at first order in h, a region with two holes keeps them, re-solving with a new
+// it converges at first order in h (second order with the boundary placed between nodes), a region with two holes keeps them, re-solving with a new
 // f reuses the factorisation and is linear, and bad grids are refused.
 #include <gtest/gtest.h>
 
@@ -60,6 +60,33 @@ TEST(Poisson2D, ZeroBoundaryConvergesToTheParaboloid) {
     }
     prev = err;
   }
+}
+
+TEST(Poisson2D, BoundaryBetweenNodesConvergesAtSecondOrder) {
+  // The level-set form (Gibou et al. 2002) places φ = 0 where r - R crosses zero between
+  // nodes: the largest error over the disc falls about fourfold per halving of h, and is far
+  // below the staircase mask's.
+  double prev = 0;
+  for (int n : {41, 81, 161}) {
+    const Disc d = disc(n, 1.0);
+    std::vector<double> ls(d.inside.size());
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i) ls[std::size_t(j * n + i)] = std::hypot(d.x(i), d.x(j)) - 1.0;
+    PoissonGrid g(n, n, d.h, ls);
+    const std::vector<double> phi = g.solve(std::vector<double>(ls.size(), -4.0), std::vector<double>(ls.size(), 0.0));
+    double worst = 0;
+    for (std::size_t k = 0; k < ls.size(); ++k)
+      if (ls[k] < 0) worst = std::max(worst, std::abs(phi[k] - (-ls[k]) * (2 + ls[k])));  // 1 - r²
+    EXPECT_LT(worst, 0.5 * d.h * d.h) << n;
+    if (prev > 0) {
+      EXPECT_LT(worst, 0.35 * prev) << n;
+    }
+    prev = worst;
+  }
+  // NaN in the level set is refused.
+  std::vector<double> bad(25, 1.0);
+  bad[12] = std::nan("");
+  EXPECT_THROW(PoissonGrid(5, 5, 0.1, bad), blot::Error);
 }
 
 TEST(Poisson2D, HolesStayHolesAndSolvesAreLinear) {

@@ -77,6 +77,7 @@ std::string paramText(const ParamValue& v) {
         else if constexpr (std::is_same_v<V, Kernel>) os << kernelName(x);
         else if constexpr (std::is_same_v<V, Caps>) os << capsName(x);
         else if constexpr (std::is_same_v<V, Contours>) os << x.size() << " contours";
+        else if constexpr (std::is_same_v<V, ReliefFeatures>) os << x.size() << " features";
         else os << x.first << ".." << x.second;
         return os.str();
       },
@@ -198,7 +199,7 @@ Scene richScene() {
   prim(NodeType::Point, 19, "p19").center = {0, 2.5, 0};
   // The sketch primitives: a square with a square hole (two contours), off-axis for the
   // revolution (a torus-like solid), in a tilted plane.
-  add(NodeType::Union, 20, "sketches", {21, 22, 23});
+  add(NodeType::Union, 20, "sketches", {21, 22, 23, 24});
   auto sketch = [&](NodeType type, NodeId id, const char* name) -> Node& {
     Node& n = prim(type, id, name);
     n.curve = {{{1, 0}, {2, 0}, {2, 1}, {1, 1}}, {{1.25, 0.25}, {1.25, 0.75}, {1.75, 0.75}, {1.75, 0.25}}};
@@ -213,6 +214,13 @@ Scene richScene() {
   sweep.length = 2.5;
   sweep.caps = Caps::Sharp;
   sketch(NodeType::Revolution, 23, "revolution");
+  Node& relief = sketch(NodeType::Relief, 24, "relief");
+  relief.laplacian = -0.75;
+  relief.thickness = 0.1;
+  relief.soft_bumps = {{{{1.05, 0.05}, {1.2, 0.05}, {1.2, 0.2}}, 2.5, 0, {1, 0}}};
+  relief.hard_bumps = {{{{1.77, 0.05}, {1.98, 0.05}, {1.98, 0.95}, {1.77, 0.95}}, -1.5, 0.05, {1, 0}}};
+  relief.feature_lines = {{{{1.1, 0.9}, {1.5, 0.95}, {1.9, 0.9}}, 0.3, 0.1, {1, 0}}};
+  relief.refine = {{{{0, 0}, {0.5, 0.25}, {3, 0.5}}, 0, 0, {0.6, 0.8}}};
   t.setRoot(1);
   t.relink();
   t.checkInvariants();

@@ -16,7 +16,7 @@ struct ReferenceEvaluator::Record {
   Box3 localBox;      // support of the raw field, in local space
   detail::WarpSetup warp;
   double tanAngle = 0;  // bounded blend
-  std::unique_ptr<detail::SketchPrimitive> sketch;  // inflation, sweep, revolution
+  std::shared_ptr<const detail::PlanarField> sketch;  // inflation, sweep, revolution, relief
 };
 
 ReferenceEvaluator::ReferenceEvaluator(const Tree& tree) : tree_(tree) {
@@ -33,7 +33,7 @@ ReferenceEvaluator::ReferenceEvaluator(const Tree& tree) : tree_(tree) {
     r->localBox = tree.localBounds(id);
     r->warp = detail::warpSetup(n);
     r->tanAngle = std::tan(n.angle * std::numbers::pi / 180.0);
-    if (isSketchPrimitive(n.type)) r->sketch = std::make_unique<detail::SketchPrimitive>(n);
+    if (isPlanarPrimitive(n.type)) r->sketch = detail::planarField(n);
     records_[id] = std::move(r);
   }
 }
@@ -114,7 +114,8 @@ FieldSample ReferenceEvaluator::evalRaw(const Record& r, const Vec3& q, bool gra
     }
     case NodeType::Inflation:
     case NodeType::Sweep:
-    case NodeType::Revolution: {
+    case NodeType::Revolution:
+    case NodeType::Relief: {
       FieldSample s;
       s.value = r.sketch->value(q, grad ? &s.gradient : nullptr);
       return s;

@@ -7,6 +7,7 @@
 #include "blot/blobtree/error.h"
 #include "blot/blobtree/json.h"
 #include "field_math.h"
+#include "blot/blobtree/relief.h"
 #include "sketch_primitive.h"
 
 namespace blot::blobtree {
@@ -31,6 +32,7 @@ constexpr TypeName kTypes[] = {
     {NodeType::Inflation, "inflation", NodeClass::Primitive},
     {NodeType::Sweep, "sweep", NodeClass::Primitive},
     {NodeType::Revolution, "revolution", NodeClass::Primitive},
+    {NodeType::Relief, "relief", NodeClass::Primitive},
     {NodeType::Blend, "blend", NodeClass::Operator},
     {NodeType::Union, "union", NodeClass::Operator},
     {NodeType::Intersection, "intersection", NodeClass::Operator},
@@ -104,6 +106,26 @@ std::map<NodeType, std::vector<ParamSpec>> buildSpecs() {
           {"caps", ParamKind::CapsName, &Node::caps, false, 0, 0, false, false, Caps::Round,
            "end caps: \"round\" or \"sharp\" (creased rims)"}});
   sketch(NodeType::Revolution, {});
+  auto features = [](const char* key, ReliefFeatures Node::*m, const char* doc) {
+    return ParamSpec{key, ParamKind::Features, m, false, 0, 0, false, false, ReliefFeatures{}, doc};
+  };
+  sketch(NodeType::Relief,
+         {num("laplacian", &Node::laplacian, false, -100, 100, false, false, 1.0,
+              "f = -Δφ over the region, in units of its size S: > 0 bulges towards the viewer "
+              "(a disc of radius S rises S f / 4), < 0 dents"),
+          num("thickness", &Node::thickness, false, 0, 1, true, false, 0.04,
+              "the shell's thickness, a fraction of S"),
+          features("soft_bumps", &Node::soft_bumps,
+                   "[{\"curve\": [[x, y], ...], \"f\": F}, ...]: sub-regions with their own f"),
+          features("hard_bumps", &Node::hard_bumps,
+                   "[{\"curve\": [[x, y], ...], \"q\": Q, \"band\": 0.04}, ...]: sub-regions raised (q > 0) or "
+                   "sunk with a sharp rim; band is the rim's width (fraction of S)"),
+          features("feature_lines", &Node::feature_lines,
+                   "[{\"points\": [[x, y], ...], \"p\": P, \"gamma\": 0.05}, ...]: creases, a ridge for p > 0 "
+                   "and a valley for p < 0, gamma wide on each side (fraction of S)"),
+          features("refine", &Node::refine,
+                   "[{\"axis\": [ax, ay], \"profile\": [[u, h], ...]}, ...]: boundary heights h(u), u along axis "
+                   "(world units, u monotonic)")});
   s[NodeType::Ricci] = {num("n", &Node::n, false, 1, 64, false, false, 2.0,
                             "exponent: 1 is the sum, large n approaches union")};
   s[NodeType::BoundedBlend] = {num("angle", &Node::angle, false, 0, 45, true, false, 25.0,
@@ -156,7 +178,53 @@ void checkVec(const Node& n, const char* key, const Vec3& v) {
   for (int i = 0; i < 3; ++i) checkNumber(n, key, v[i], -kMaxCoord, kMaxCoord, false, false);
 }
 
+// The relief feature lists (node.h ReliefFeatureKeys).
+const ReliefFeatureKeys kSoftBumps{"curve", "f", nullptr, 0, false, 3, -100, 100};
+const ReliefFeatureKeys kHardBumps{"curve", "q", "band", 0.04, false, 3, -100, 100};
+const ReliefFeatureKeys kFeatureLines{"points", "p", "gamma", 0.05, false, 2, -100, 100};
+const ReliefFeatureKeys kRefine{"profile", nullptr, nullptr, 0, true, 2, 0, 0};
+
+void checkFeatures(const Node& n, const char* key, const ReliefFeatures& list) {
+  const ReliefFeatureKeys& k = reliefFeatureKeys(key);
+  if (list.size() > 256) fail(n, std::string(key) + " has " + std::to_string(list.size()) + " entries; at most 256");
+  std::size_t total = 0;
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    const ReliefFeature& f = list[i];
+    const std::string at = std::string(key) + "[" + std::to_string(i) + "]";
+    const std::string pk = at + "." + k.points;
+    if (f.points.size() < k.min_points)
+      fail(n, pk + " has " + std::to_string(f.points.size()) + " points; it needs at least " +
+                  std::to_string(k.min_points));
+    total += f.points.size();
+    for (const auto& q : f.points) {
+      checkNumber(n, pk.c_str(), q.x, -kMaxCoord, kMaxCoord, false, false);
+      checkNumber(n, pk.c_str(), q.y, -kMaxCoord, kMaxCoord, false, false);
+    }
+    if (k.value) checkNumber(n, (at + "." + k.value).c_str(), f.value, k.value_lo, k.value_hi, false, false);
+    if (k.width) checkNumber(n, (at + "." + k.width).c_str(), f.width, 0, 1, true, false);
+    if (k.axis) {
+      checkNumber(n, (at + ".axis").c_str(), f.axis.x, -kMaxCoord, kMaxCoord, false, false);
+      checkNumber(n, (at + ".axis").c_str(), f.axis.y, -kMaxCoord, kMaxCoord, false, false);
+      if (length(f.axis) < 1e-12) fail(n, at + ".axis must be non-zero");
+      // u strictly increasing or strictly decreasing: the profile is a function h(u).
+      const double dir = f.points.back().x - f.points.front().x;
+      for (std::size_t j = 1; j < f.points.size(); ++j)
+        if ((f.points[j].x - f.points[j - 1].x) * dir <= 0)
+          fail(n, pk + " must be monotonic in u (point " + std::to_string(j) + " goes back)");
+    }
+  }
+  if (total > 20000) fail(n, std::string(key) + " has " + std::to_string(total) + " points; at most 20000");
+}
+
 }  // namespace
+
+const ReliefFeatureKeys& reliefFeatureKeys(std::string_view list_key) {
+  if (list_key == "soft_bumps") return kSoftBumps;
+  if (list_key == "hard_bumps") return kHardBumps;
+  if (list_key == "feature_lines") return kFeatureLines;
+  if (list_key == "refine") return kRefine;
+  throw Error("not a relief feature list: " + std::string(list_key));
+}
 
 std::string_view nodeTypeName(NodeType t) {
   for (const auto& e : kTypes)
@@ -287,6 +355,7 @@ void validateNode(const Node& n) {
             checkNumber(n, p.key, q.y, -kMaxCoord, kMaxCoord, false, false);
           }
         break;
+      case ParamKind::Features: checkFeatures(n, p.key, n.*std::get<ReliefFeatures Node::*>(p.member)); break;
       case ParamKind::KernelName:
       case ParamKind::CapsName: break;
       case ParamKind::Range:
@@ -323,7 +392,8 @@ void validateNode(const Node& n) {
       break;
     case NodeType::Inflation:
     case NodeType::Sweep:
-    case NodeType::Revolution: {
+    case NodeType::Revolution:
+    case NodeType::Relief: {
       if (n.curve.empty()) fail(n, "curve needs at least one closed contour");
       std::size_t total = 0;
       for (const auto& c : n.curve) total += c.size();
@@ -347,6 +417,14 @@ void validateNode(const Node& n) {
         detail::sketchTemplate(n);
       } catch (const Error& e) {
         fail(n, std::string("curve: ") + e.what());
+      }
+      // A relief's height field too (cached): a detail stroke that cannot be used is named.
+      if (n.type == NodeType::Relief) {
+        try {
+          ReliefSurface::of(n);
+        } catch (const Error& e) {
+          fail(n, e.what());
+        }
       }
       break;
     }
@@ -468,7 +546,8 @@ Box3 Tree::localBounds(NodeId id) const {
       break;
     case NodeType::Inflation:
     case NodeType::Sweep:
-    case NodeType::Revolution: raw = detail::SketchPrimitive(n).bounds(); break;
+    case NodeType::Revolution:
+    case NodeType::Relief: raw = detail::planarField(n)->bounds(); break;
     case NodeType::Blend:
     case NodeType::Union:
     case NodeType::Ricci:
@@ -519,7 +598,8 @@ double Tree::lipschitzIn(NodeId id, const Box3* region) const {
     case NodeType::Polyline: L = kernelLipschitz(n.kernel) / n.radius; break;
     case NodeType::Inflation:
     case NodeType::Sweep:
-    case NodeType::Revolution: L = detail::SketchPrimitive(n).lipschitz(); break;
+    case NodeType::Revolution:
+    case NodeType::Relief: L = detail::planarField(n)->lipschitz(); break;
     case NodeType::Blend:
     case NodeType::Ricci: {
       // Sum: sum of the bounds. Ricci: an l_n norm of the children, bounded by the l_1 sum.

@@ -45,7 +45,7 @@ struct CNode {
   const FieldSource* source = nullptr;  // External
   // Sketch: the primitive (owned by Program::Impl), fed local = A p + b; Lipschitz bound
   // in current coordinates for intervals.
-  const detail::SketchPrimitive* sketch = nullptr;
+  const detail::PlanarField* sketch = nullptr;  // sketch primitives and reliefs
   double sketchL = 0;
   // Colour: a primitive's own (or the default); an operator's override when hasColor.
   float color[3] = {0.8f, 0.8f, 0.8f};
@@ -80,7 +80,7 @@ struct Program::Impl {
   Box3 bounds;
   double lipschitz = 0;
   ProgramStats stats;
-  std::vector<std::shared_ptr<const detail::SketchPrimitive>> sketches;
+  std::vector<std::shared_ptr<const detail::PlanarField>> sketches;
 };
 
 struct Workspace::Impl {
@@ -260,7 +260,8 @@ class Compiler {
                          localFromCur, world);
       case NodeType::Inflation:
       case NodeType::Sweep:
-      case NodeType::Revolution: {
+      case NodeType::Revolution:
+      case NodeType::Relief: {
         // Evaluated in double by the primitive itself, through the full affine map from
         // the current frame to node-local coordinates (no frame push needed).
         CNode c;
@@ -270,7 +271,7 @@ class Compiler {
         c.hasColor = true;
         for (int i = 0; i < 9; ++i) c.A[i] = localFromCur.linear.m[i];
         for (int i = 0; i < 3; ++i) c.b[i] = localFromCur.offset[i];
-        auto sp = std::make_shared<const detail::SketchPrimitive>(n);
+        auto sp = detail::planarField(n);
         // |A| (Frobenius, >= the operator norm) scales the local Lipschitz bound.
         double a2 = 0;
         for (double v : c.A) a2 += v * v;

@@ -47,6 +47,19 @@ Transform readTransform(const Reader& r, const Value& v) {
   return t;
 }
 
+// [[x, y], ...]: a list of 2D points.
+std::vector<Vec2> readPoints2(const Reader& r, const Value& c, const std::string& what) {
+  r.expectType(c, Type::Array, what);
+  std::vector<Vec2> pts;
+  for (std::size_t j = 0; j < c.array.size(); ++j) {
+    const Value& q = c.array[j];
+    std::string wq = what + "[" + std::to_string(j) + "]";
+    if (q.type != Type::Array || q.array.size() != 2) r.fail(q, wq + " must be a 2D point [x, y]");
+    pts.push_back({r.number(q.array[0], wq + "[0]"), r.number(q.array[1], wq + "[1]")});
+  }
+  return pts;
+}
+
 void readParam(const Reader& r, Node& n, const ParamSpec& p, const Value& v) {
   std::string what = std::string(p.key);
   switch (p.kind) {
@@ -66,17 +79,39 @@ void readParam(const Reader& r, Node& n, const ParamSpec& p, const Value& v) {
       auto& cs = n.*std::get<Contours Node::*>(p.member);
       cs.clear();
       for (std::size_t i = 0; i < v.array.size(); ++i) {
-        const Value& c = v.array[i];
-        std::string wc = what + "[" + std::to_string(i) + "]";
-        r.expectType(c, Type::Array, wc);
-        std::vector<Vec2> pts;
-        for (std::size_t j = 0; j < c.array.size(); ++j) {
-          const Value& q = c.array[j];
-          std::string wq = wc + "[" + std::to_string(j) + "]";
-          if (q.type != Type::Array || q.array.size() != 2) r.fail(q, wq + " must be a 2D point [x, y]");
-          pts.push_back({r.number(q.array[0], wq + "[0]"), r.number(q.array[1], wq + "[1]")});
+        cs.push_back(readPoints2(r, v.array[i], what + "[" + std::to_string(i) + "]"));
+      }
+      break;
+    }
+    case ParamKind::Features: {
+      // [{"curve" | "points" | "profile": [[x, y], ...], <value>: number, <width>: number,
+      //   "axis": [x, y]}, ...] with the keys of the list (node.h ReliefFeatureKeys).
+      const ReliefFeatureKeys& k = reliefFeatureKeys(p.key);
+      r.expectType(v, Type::Array, what);
+      auto& list = n.*std::get<ReliefFeatures Node::*>(p.member);
+      list.clear();
+      std::set<std::string> keys{k.points};
+      if (k.value) keys.insert(k.value);
+      if (k.width) keys.insert(k.width);
+      if (k.axis) keys.insert("axis");
+      for (std::size_t i = 0; i < v.array.size(); ++i) {
+        const Value& e = v.array[i];
+        const std::string we = what + "[" + std::to_string(i) + "]";
+        r.expectType(e, Type::Object, we);
+        r.onlyKeys(e, keys, we);
+        ReliefFeature f;
+        f.points = readPoints2(r, r.require(e, k.points, we), we + "." + k.points);
+        if (k.value) f.value = r.number(r.require(e, k.value, we), we + "." + k.value);
+        if (k.width) {
+          const Value* x = e.find(k.width);
+          f.width = x ? r.number(*x, we + "." + k.width) : k.width_default;
         }
-        cs.push_back(std::move(pts));
+        if (k.axis)
+          if (const Value* x = e.find("axis")) {
+            if (x->type != Type::Array || x->array.size() != 2) r.fail(*x, we + ".axis must be a 2D vector [x, y]");
+            f.axis = {r.number(x->array[0], we + ".axis[0]"), r.number(x->array[1], we + ".axis[1]")};
+          }
+        list.push_back(std::move(f));
       }
       break;
     }
@@ -250,6 +285,18 @@ Camera readCamera(const json::Reader& r, const json::Value& v) {
 
 namespace {
 
+// [[x, y], ...] of 2D points.
+Value points2Json(const std::vector<Vec2>& pts) {
+  Value a = Value::makeArray();
+  for (const auto& q : pts) {
+    Value pj = Value::makeArray();
+    pj.push(Value::makeNumber(q.x));
+    pj.push(Value::makeNumber(q.y));
+    a.push(std::move(pj));
+  }
+  return a;
+}
+
 Value vecJson(const Vec3& v) {
   Value a = Value::makeArray();
   for (int i = 0; i < 3; ++i) a.push(Value::makeNumber(v[i]));
@@ -299,15 +346,17 @@ Value nodeJson(const Tree& tree, NodeId id) {
             x = Value::makeString(std::string(capsName(val)));
           } else if constexpr (std::is_same_v<V, Contours>) {
             x = Value::makeArray();
-            for (const auto& c : val) {
-              Value cj = Value::makeArray();
-              for (const auto& q : c) {
-                Value pj = Value::makeArray();
-                pj.push(Value::makeNumber(q.x));
-                pj.push(Value::makeNumber(q.y));
-                cj.push(std::move(pj));
-              }
-              x.push(std::move(cj));
+            for (const auto& c : val) x.push(points2Json(c));
+          } else if constexpr (std::is_same_v<V, ReliefFeatures>) {
+            const ReliefFeatureKeys& k = reliefFeatureKeys(p.key);
+            x = Value::makeArray();
+            for (const auto& f : val) {
+              Value fj = Value::makeObject();
+              fj.set(k.points, points2Json(f.points));
+              if (k.value) fj.set(k.value, Value::makeNumber(f.value));
+              if (k.width) fj.set(k.width, Value::makeNumber(f.width));
+              if (k.axis) fj.set("axis", points2Json({f.axis}).array[0]);
+              x.push(std::move(fj));
             }
           } else {
             x = Value::makeArray();

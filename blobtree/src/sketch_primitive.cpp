@@ -9,6 +9,7 @@
 #include "blot/blobtree/curve2d.h"
 #include "blot/blobtree/error.h"
 #include "field_math.h"
+#include "relief_primitive.h"
 
 namespace blot::blobtree::detail {
 
@@ -159,14 +160,18 @@ TemplateCache& cache() {
   return c;
 }
 
-// The plane frame of a node: orthonormal x, y (Gram-Schmidt from plane_x, plane_y) and z.
+}  // namespace
+
 void planeFrame(const Node& n, Vec3& ex, Vec3& ey, Vec3& ez) {
   ex = normalize(n.plane_x);
   ey = normalize(n.plane_y - ex * dot(n.plane_y, ex));
   ez = cross(ex, ey);
 }
 
-}  // namespace
+std::shared_ptr<const PlanarField> planarField(const Node& n) {
+  if (n.type == NodeType::Relief) return std::make_shared<const ReliefPrimitive>(n);
+  return std::make_shared<const SketchPrimitive>(n);
+}
 
 std::shared_ptr<const Template2D> sketchTemplate(const Node& n) {
   Key key{n.curve, int(std::lround(n.grid)), n.radius,

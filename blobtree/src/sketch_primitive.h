@@ -35,20 +35,37 @@
 
 namespace blot::blobtree::detail {
 
-// The template of a sketch node's curve (cached). Throws blot::Error if it cannot be built.
+// The template of a planar node's curve (cached). Throws blot::Error if it cannot be built.
 std::shared_ptr<const Template2D> sketchTemplate(const Node& n);
 
-class SketchPrimitive {
+// The field of a primitive defined in a plane (sketch primitives and reliefs), evaluated by
+// the reference evaluator and the compiled program alike, in node-local coordinates.
+class PlanarField {
+ public:
+  virtual ~PlanarField() = default;
+  // The field at p; the gradient too when grad is not null.
+  virtual double value(const Vec3& p, Vec3* grad) const = 0;
+  // Node-local box outside which the field is 0.
+  virtual Box3 bounds() const = 0;
+  // Lipschitz bound of the field in node-local coordinates.
+  virtual double lipschitz() const = 0;
+};
+
+// The field of a planar node (isPlanarPrimitive). Throws blot::Error as the constructors do.
+std::shared_ptr<const PlanarField> planarField(const Node& n);
+
+// The plane frame of a node: orthonormal x, y (Gram-Schmidt from plane_x, plane_y) and z.
+void planeFrame(const Node& n, Vec3& ex, Vec3& ey, Vec3& ez);
+
+class SketchPrimitive final : public PlanarField {
  public:
   // Throws blot::Error (from the template build) for a curve that has no interior.
   explicit SketchPrimitive(const Node& n);
 
   // The field at p (node-local coordinates); the gradient too when grad is not null.
-  double value(const Vec3& p, Vec3* grad) const;
-  // Node-local box outside which the field is 0.
-  Box3 bounds() const { return bounds_; }
-  // Lipschitz bound of the field in node-local coordinates.
-  double lipschitz() const { return lipschitz_; }
+  double value(const Vec3& p, Vec3* grad) const override;
+  Box3 bounds() const override { return bounds_; }
+  double lipschitz() const override { return lipschitz_; }
   const Template2D& shape() const { return *tpl_; }
 
  private:

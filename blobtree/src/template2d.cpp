@@ -11,19 +11,11 @@
 #include <string>
 
 #include "blot/blobtree/error.h"
+#include "grid_interp.h"
 
 namespace blot::blobtree {
 
 namespace {
-
-// Catmull-Rom weights for the nodes at -1, 0, 1, 2 and their derivatives, u in [0, 1].
-inline void catmullRom(double u, std::array<double, 4>& w, std::array<double, 4>& dw) {
-  double u2 = u * u, u3 = u2 * u;
-  w = {0.5 * (-u3 + 2 * u2 - u), 0.5 * (3 * u3 - 5 * u2 + 2), 0.5 * (-3 * u3 + 4 * u2 + u),
-       0.5 * (u3 - u2)};
-  dw = {0.5 * (-3 * u2 + 4 * u - 1), 0.5 * (9 * u2 - 10 * u), 0.5 * (-9 * u2 + 8 * u + 1),
-        0.5 * (3 * u2 - 2 * u)};
-}
 
 // Link marching-squares segments (pairs of crossing-point indices) into polylines.
 std::vector<ContourPolyline> linkSegments(const std::vector<Vec2>& pts,
@@ -631,37 +623,13 @@ Template2D Template2D::build(const VariationalCurve& curve, const TemplateOption
   return t;
 }
 
-double Template2D::sample(int i, int j) const {
-  i = std::clamp(i, 0, nx_ - 1);
-  j = std::clamp(j, 0, ny_ - 1);
-  return s_[static_cast<std::size_t>(j) * nx_ + i];
-}
-
 double Template2D::signedDistanceAndGradient(const Vec2& p, Vec2& grad) const {
   grad = {0, 0};
   if (s_.empty()) return std::numeric_limits<double>::infinity();
   // 5. Catmull-Rom bicubic reconstruction over the 4x4 nodes around p.
-  double gx = (p.x - box_.lo.x) / cell_, gy = (p.y - box_.lo.y) / cell_;
-  bool inside = gx >= 0 && gy >= 0 && gx <= nx_ - 1 && gy <= ny_ - 1;
-  gx = std::clamp(gx, 0.0, static_cast<double>(nx_ - 1));
-  gy = std::clamp(gy, 0.0, static_cast<double>(ny_ - 1));
-  int i = std::min(static_cast<int>(gx), nx_ - 2), j = std::min(static_cast<int>(gy), ny_ - 2);
-  std::array<double, 4> wx, dwx, wy, dwy;
-  catmullRom(gx - i, wx, dwx);
-  catmullRom(gy - j, wy, dwy);
-  double v = 0, dx = 0, dy = 0;
-  for (int b = 0; b < 4; ++b) {
-    double row = 0, drow = 0;
-    for (int a = 0; a < 4; ++a) {
-      double s = sample(i - 1 + a, j - 1 + b);
-      row += wx[static_cast<std::size_t>(a)] * s;
-      drow += dwx[static_cast<std::size_t>(a)] * s;
-    }
-    v += wy[static_cast<std::size_t>(b)] * row;
-    dx += wy[static_cast<std::size_t>(b)] * drow;
-    dy += dwy[static_cast<std::size_t>(b)] * row;
-  }
-  if (inside) grad = Vec2{dx, dy} / cell_;
+  double v, dx, dy;
+  if (detail::bicubic(s_.data(), nx_, ny_, (p.x - box_.lo.x) / cell_, (p.y - box_.lo.y) / cell_, v, dx, dy))
+    grad = Vec2{dx, dy} / cell_;
   return v;
 }
 

@@ -36,6 +36,7 @@ enum class NodeType : std::uint8_t {
   Inflation = 6,   // sketch primitives: a 2D curve in a plane made into a volume
   Sweep = 7,
   Revolution = 8,
+  Relief = 9,      // a Poisson height field over a sketched region (seed 000), as a thin shell
   Blend = 20,
   Union = 21,
   Intersection = 22,
@@ -69,6 +70,19 @@ std::optional<Caps> capsFromName(std::string_view name);
 inline bool isSketchPrimitive(NodeType t) {
   return t == NodeType::Inflation || t == NodeType::Sweep || t == NodeType::Revolution;
 }
+// Primitives defined by closed contours in a plane (curve, origin, x_axis, y_axis, grid).
+inline bool isPlanarPrimitive(NodeType t) { return isSketchPrimitive(t) || t == NodeType::Relief; }
+
+// One detail stroke of a relief (seed 000, RegionSketch), in the relief plane's 2D frame.
+// Which fields apply depends on the list it is in (see Node::soft_bumps ... Node::refine).
+struct ReliefFeature {
+  std::vector<Vec2> points;  // bump: a closed contour; line: an open polyline; refine: (u, h)
+  double value = 0;          // soft bump: f; hard bump: q; feature line: p
+  double width = 0;          // hard bump: band width; feature line: gamma (fractions of the size)
+  Vec2 axis{1, 0};           // refine: the in-plane direction u is measured along
+  bool operator==(const ReliefFeature&) const = default;
+};
+using ReliefFeatures = std::vector<ReliefFeature>;
 
 // Distance along t = d/R at which an isolated primitive's field is 0.5.
 double kernelIsoRadius(Kernel k);
@@ -121,6 +135,16 @@ struct Node {
   Caps caps = Caps::Round;         // sweep end caps
   double grid = 128;               // template grid nodes along its longer side
 
+  // Relief (also uses curve, origin, x_axis, y_axis, grid): -Δφ = f over the region (its
+  // size S = half the larger side of the curve's box is the unit of f, gamma, band and
+  // thickness), φ = 0 on the boundary unless refined; the solid is the shell |z - φ| <= t/2.
+  double laplacian = 1.0;          // f over the region: > 0 bulges towards the viewer
+  double thickness = 0.04;         // shell thickness, a fraction of S
+  ReliefFeatures soft_bumps;       // sub-regions with their own f
+  ReliefFeatures hard_bumps;       // sub-regions raised by q with a sharp rim (zero net f)
+  ReliefFeatures feature_lines;    // creases: p on the line, -p/2 at distance gamma
+  ReliefFeatures refine;           // boundary heights h(u) along an axis (Dirichlet data)
+
   // Operators.
   double n = 2.0;                  // ricci exponent, >= 1
   double angle = 25.0;             // bounded_blend angle in degrees, (0, 45]
@@ -136,17 +160,17 @@ struct Node {
 
 // Scene-file parameter descriptions, one table per node type. The loader, the saver, edit
 // transactions (setParam) and the documentation all use this table.
-enum class ParamKind : std::uint8_t { Number, Vector, PointList, KernelName, Range, Contours, CapsName };
+enum class ParamKind : std::uint8_t { Number, Vector, PointList, KernelName, Range, Contours, CapsName, Features };
 using Contours = std::vector<std::vector<Vec2>>;
 // A parameter's value: numbers, vectors, point lists, kernel names, [lo, hi] ranges, 2D
-// contour lists and cap styles.
+// contour lists, cap styles and relief feature lists.
 using ParamValue = std::variant<double, Vec3, std::vector<Vec3>, Kernel, std::pair<double, double>,
-                                Contours, Caps>;
+                                Contours, Caps, ReliefFeatures>;
 struct ParamSpec {
   const char* key;
   ParamKind kind;
   std::variant<double Node::*, Vec3 Node::*, std::vector<Vec3> Node::*, Kernel Node::*,
-               std::monostate, Contours Node::*, Caps Node::*>
+               std::monostate, Contours Node::*, Caps Node::*, ReliefFeatures Node::*>
       member;           // monostate: Range (range_lo/range_hi)
   bool required;
   double min, max;      // Number: valid range (inclusive unless minOpen/maxOpen)
@@ -161,6 +185,21 @@ const ParamSpec* findParam(NodeType t, std::string_view key);
 ParamValue getParam(const Node& n, const ParamSpec& spec);
 // Sets a parameter after validating it; throws blot::Error with the reason.
 void setParam(Node& n, const ParamSpec& spec, const ParamValue& v);
+
+// How one relief feature list (a Features parameter) is written and checked: the key of its
+// points, of its number and of its width (nullptr where the list has none), whether its
+// points are a closed contour, and the valid ranges.
+struct ReliefFeatureKeys {
+  const char* points;      // "curve", "points" or "profile"
+  const char* value;       // "f", "q", "p" or nullptr
+  const char* width;       // "band", "gamma" or nullptr
+  double width_default;
+  bool axis;               // has "axis" (refine)
+  std::size_t min_points;  // 3 for a contour, 2 for a line or profile
+  double value_lo, value_hi;
+};
+// Throws blot::Error for a key that is not a Features parameter.
+const ReliefFeatureKeys& reliefFeatureKeys(std::string_view list_key);
 
 // A node of the given type with every parameter at its default.
 Node makeNode(NodeType t);

@@ -7,6 +7,14 @@
 //
 // The matrix of the interior nodes, −Δ_h, is symmetric positive definite; it is factorised once
 // (Eigen's SimplicialLDLT after an AMD ordering) and each solve is two triangular sweeps.
+//
+// Given a level-set function of Ω (negative inside, e.g. a signed distance) instead of a
+// mask, the boundary is placed where that function crosses zero between a node and its
+// neighbour, at a fraction θ of the spacing, and the stencil's arm to the outside neighbour
+// is replaced by one of length θh ending at the boundary value (Gibou, Fedkiw, Cheng & Kang,
+// "A second-order-accurate symmetric discretization of the Poisson equation on irregular
+// domains", J. Comput. Phys. 176, 2002): (g − φ_P)/θ in place of φ_N − φ_P. The matrix stays
+// symmetric positive definite and the solution is second-order accurate.
 #pragma once
 
 #include <cstddef>
@@ -21,6 +29,10 @@ class PoissonGrid {
   // nodes. The border of the grid must be outside (a Dirichlet node). Throws blot::Error for
   // a bad size or mask, or when there are no unknowns.
   PoissonGrid(int nx, int ny, double h, const std::vector<char>& inside);
+  // The region {levelset < 0} with its boundary located between nodes (see above); the
+  // boundary values of solve() are then read at the outside neighbour as the value at the
+  // crossing point.
+  PoissonGrid(int nx, int ny, double h, const std::vector<double>& levelset);
   ~PoissonGrid();
   PoissonGrid(PoissonGrid&&) noexcept;
   PoissonGrid& operator=(PoissonGrid&&) noexcept;
@@ -35,6 +47,7 @@ class PoissonGrid {
 
  private:
   struct Impl;
+  void factorise(const std::vector<char>& inside, const std::vector<double>* levelset);
   int nx_ = 0, ny_ = 0;
   double h_ = 1;
   std::unique_ptr<Impl> impl_;

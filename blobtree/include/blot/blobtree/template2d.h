@@ -87,6 +87,9 @@ class Template2D {
   int nx() const { return nx_; }
   int ny() const { return ny_; }
   double cellSize() const { return cell_; }
+  // The stored (blurred) signed distance at the grid nodes, row-major (j nx + i); exact near
+  // the contour, where the blur is faded out.
+  const std::vector<double>& nodeValues() const { return s_; }
   // The zero contour of the variational curve, as extracted by marching squares.
   const std::vector<ContourPolyline>& contours() const { return contours_; }
   // Largest interior depth of the unblurred distance (pixels) and build time (milliseconds).
@@ -94,8 +97,6 @@ class Template2D {
   double buildMilliseconds() const { return build_ms_; }
 
  private:
-  double sample(int i, int j) const;
-
   Box2 box_, support_;
   int nx_ = 0, ny_ = 0;
   double cell_ = 1, radius_ = 1;

@@ -1,0 +1,370 @@
+// Relief height fields: the Poisson problem of seed 000 (RegionSketch) on the boundary's
+// template grid. See blot/blobtree/relief.h for the model and the conventions.
+#include "blot/blobtree/relief.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <mutex>
+#include <string>
+#include <unordered_map>
+
+#include "blot/blobtree/error.h"
+#include "blot/blobtree/poisson2d.h"
+#include "grid_interp.h"
+#include "sketch_primitive.h"
+
+namespace blot::blobtree {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double msSince(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
+
+// Byte-exact cache keys: the numbers of a node's parameters, appended raw.
+void put(std::string& k, const void* p, std::size_t n) { k.append(static_cast<const char*>(p), n); }
+void put(std::string& k, double x) { put(k, &x, sizeof x); }
+void put(std::string& k, const std::vector<Vec2>& pts) {
+  put(k, double(pts.size()));
+  put(k, pts.data(), pts.size() * sizeof(Vec2));
+}
+
+// The boundary: its template (shared with the sketch primitives' cache) and the kept
+// factorisation of the Laplacian on its inside nodes.
+struct Domain {
+  std::shared_ptr<const Template2D> tpl;
+  PoissonGrid grid;
+  double template_ms = 0, factor_ms = 0;
+};
+
+std::string domainKey(const Node& n) {
+  std::string k;
+  for (const auto& c : n.curve) put(k, c);
+  put(k, n.grid);
+  put(k, n.radius);
+  return k;
+}
+
+std::string surfaceKey(const Node& n) {
+  std::string k = domainKey(n);
+  put(k, n.laplacian);
+  for (const ReliefFeatures* list : {&n.soft_bumps, &n.hard_bumps, &n.feature_lines, &n.refine}) {
+    put(k, double(list->size()));
+    for (const auto& f : *list) {
+      put(k, f.points);
+      put(k, f.value), put(k, f.width), put(k, f.axis.x), put(k, f.axis.y);
+    }
+  }
+  return k;
+}
+
+// A bounded cache of shared values by key (cleared when full; holders keep their values).
+template <class T>
+class Cache {
+ public:
+  std::shared_ptr<const T> find(const std::string& key) {
+    std::lock_guard lock(mutex_);
+    auto it = map_.find(key);
+    return it == map_.end() ? nullptr : it->second;
+  }
+  std::shared_ptr<const T> insert(const std::string& key, std::shared_ptr<const T> v) {
+    std::lock_guard lock(mutex_);
+    if (map_.size() >= 256) map_.clear();
+    return map_.emplace(key, std::move(v)).first->second;
+  }
+
+ private:
+  std::mutex mutex_;
+  std::unordered_map<std::string, std::shared_ptr<const T>> map_;
+};
+
+Cache<Domain>& domains() {
+  static Cache<Domain> c;
+  return c;
+}
+Cache<ReliefSurface>& surfaces() {
+  static Cache<ReliefSurface> c;
+  return c;
+}
+
+std::shared_ptr<const Domain> domainOf(const Node& n, bool fresh, bool& reused) {
+  const std::string key = domainKey(n);
+  reused = false;
+  if (!fresh)
+    if (auto d = domains().find(key)) return reused = true, d;
+  auto t0 = Clock::now();
+  auto tpl = detail::sketchTemplate(n);
+  const double tms = msSince(t0);
+  t0 = Clock::now();
+  // Ω = {s < 0} on the template's nodes; the boundary sits where s crosses zero.
+  PoissonGrid grid(tpl->nx(), tpl->ny(), tpl->cellSize(), tpl->nodeValues());
+  auto d = std::make_shared<Domain>(Domain{tpl, std::move(grid), tms, msSince(t0)});
+  return fresh ? d : domains().insert(key, d);
+}
+
+// Even-odd point-in-polygon test (the polygon closed implicitly).
+bool insidePolygon(const std::vector<Vec2>& poly, const Vec2& p) {
+  bool in = false;
+  for (std::size_t i = 0, j = poly.size() - 1; i < poly.size(); j = i++) {
+    const Vec2 &a = poly[i], &b = poly[j];
+    if ((a.y > p.y) != (b.y > p.y) && p.x < (b.x - a.x) * (p.y - a.y) / (b.y - a.y) + a.x) in = !in;
+  }
+  return in;
+}
+
+// Distance from p to a polyline (closed: also the segment from the last point to the first).
+double polylineDistance(const std::vector<Vec2>& pts, bool closed, const Vec2& p) {
+  double best = INFINITY;
+  const std::size_t m = closed ? pts.size() : pts.size() - 1;
+  for (std::size_t i = 0; i < m; ++i) {
+    const Vec2 a = pts[i], b = pts[(i + 1) % pts.size()], ab = b - a;
+    const double L2 = dot(ab, ab);
+    const double t = L2 > 0 ? std::clamp(dot(p - a, ab) / L2, 0.0, 1.0) : 0.0;
+    best = std::min(best, length(p - (a + ab * t)));
+  }
+  return best;
+}
+
+// The point of an open polyline nearest to p: its distance, its arc length from the first
+// point, and whether it is one of the two end points (p lies beyond an end).
+struct LineFoot {
+  double distance = INFINITY, arc = 0;
+  bool atEnd = false;
+};
+LineFoot nearestOnLine(const std::vector<Vec2>& pts, const Vec2& p) {
+  LineFoot best;
+  double arc = 0;
+  for (std::size_t i = 0; i + 1 < pts.size(); ++i) {
+    const Vec2 a = pts[i], ab = pts[i + 1] - a;
+    const double L2 = dot(ab, ab), L = std::sqrt(L2);
+    const double t = L2 > 0 ? std::clamp(dot(p - a, ab) / L2, 0.0, 1.0) : 0.0;
+    const double d = length(p - (a + ab * t));
+    if (d < best.distance)
+      best = {d, arc + t * L, (i == 0 && t <= 0) || (i + 2 == pts.size() && t >= 1)};
+    arc += L;
+  }
+  return best;
+}
+
+Box2 boxOf(const std::vector<Vec2>& pts) {
+  Box2 b;
+  for (const auto& q : pts) b.extend(q);
+  return b;
+}
+
+}  // namespace
+
+struct ReliefBuilder {
+  static std::shared_ptr<const ReliefSurface> build(const Node& n, bool fresh) {
+    bool reused = false;
+    auto dom = domainOf(n, fresh, reused);
+    const Template2D& tpl = *dom->tpl;
+    const int nx = tpl.nx(), ny = tpl.ny();
+    const std::size_t N = std::size_t(nx) * std::size_t(ny);
+    const double h = tpl.cellSize();
+    const Box2 gb = tpl.gridBox();
+    const std::vector<double>& s = tpl.nodeValues();
+    auto pos = [&](std::size_t k) {
+      return Vec2{gb.lo.x + double(k % std::size_t(nx)) * h, gb.lo.y + double(k / std::size_t(nx)) * h};
+    };
+    // The nodes whose grid position falls in a box (clamped), visited in order.
+    auto forBox = [&](const Box2& b, auto&& fn) {
+      const int i0 = std::max(0, int(std::floor((b.lo.x - gb.lo.x) / h))), i1 = std::min(nx - 1, int(std::ceil((b.hi.x - gb.lo.x) / h)));
+      const int j0 = std::max(0, int(std::floor((b.lo.y - gb.lo.y) / h))), j1 = std::min(ny - 1, int(std::ceil((b.hi.y - gb.lo.y) / h)));
+      for (int j = j0; j <= j1; ++j)
+        for (int i = i0; i <= i1; ++i) fn(std::size_t(j) * std::size_t(nx) + std::size_t(i));
+    };
+
+    auto out = std::make_shared<ReliefSurface>();
+    ReliefSurface& r = *out;
+    r.tpl_ = dom->tpl;
+    r.stats_.template_ms = dom->template_ms;
+    r.stats_.factor_ms = dom->factor_ms;
+    r.stats_.unknowns = dom->grid.unknowns();
+    r.stats_.factor_reused = reused;
+    r.stats_.nx = nx, r.stats_.ny = ny;
+    Box2 cb;
+    for (const auto& c : n.curve)
+      for (const auto& q : c) cb.extend(q);
+    const double S = 0.5 * std::max(cb.hi.x - cb.lo.x, cb.hi.y - cb.lo.y);
+    r.size_ = S;
+
+    // 1. The right-hand side f (in units of S; see relief.h), inside Ω only.
+    auto t0 = Clock::now();
+    std::vector<double> f(N, 0.0);
+    for (std::size_t k = 0; k < N; ++k)
+      if (s[k] < 0) f[k] = n.laplacian;
+    // Soft bump regions: their own f inside their contour (later ones over earlier ones).
+    for (const auto& b : n.soft_bumps)
+      forBox(boxOf(b.points), [&](std::size_t k) {
+        if (s[k] < 0 && insidePolygon(b.points, pos(k))) f[k] = b.value;
+      });
+    // Hard bump regions: q in the inner part Ω2, and in the rim band Ω1 (the nodes within
+    // `band` of the contour, at least a cell) the constant that makes the sum over the
+    // region's nodes zero: f1 |Ω1| + f2 |Ω2| = 0 on the grid, so the bump's Laplacian has no
+    // net charge and the surface outside it stays where it was.
+    for (std::size_t bi = 0; bi < n.hard_bumps.size(); ++bi) {
+      const ReliefFeature& b = n.hard_bumps[bi];
+      const double band = std::max(b.width * S, h);
+      std::vector<std::size_t> rim, inner;
+      forBox(boxOf(b.points), [&](std::size_t k) {
+        const Vec2 p = pos(k);
+        if (s[k] >= 0 || !insidePolygon(b.points, p)) return;
+        (polylineDistance(b.points, true, p) <= band ? rim : inner).push_back(k);
+      });
+      if (rim.empty() || inner.empty())
+        throw Error("hard_bumps[" + std::to_string(bi) + "].curve encloses " + std::to_string(inner.size()) +
+                    " grid nodes inside its rim band in the region; draw it larger (inside the region) or raise grid");
+      const double f2 = b.value, f1 = -f2 * double(inner.size()) / double(rim.size());
+      for (std::size_t k : inner) f[k] += f2;
+      for (std::size_t k : rim) f[k] += f1;
+    }
+    // Feature lines: p per unit length on the line (a band w of 1.5 cells), the opposite on the nodes at
+    // distance gamma on both sides (the paper's -0.5 f on the ROI boundary). The balance is
+    // made exact per stretch of the line (bins about gamma long, by the arc length of each
+    // node's nearest line point), so every cross-section has zero net Laplacian: across the
+    // line the solution is then a tent of slope change p and height p gamma / 2 that ends at
+    // distance gamma (a crease: a ridge for p > 0, a valley for p < 0), and the surface
+    // beyond is left alone. Nodes beyond the line's ends (nearest point an end point) are not
+    // in the ring, so the crease simply ends.
+    for (const auto& l : n.feature_lines) {
+      const double w = 1.5 * h, gamma = std::max(l.width * S, 2 * h);
+      double total = 0;
+      for (std::size_t i = 0; i + 1 < l.points.size(); ++i) total += length(l.points[i + 1] - l.points[i]);
+      const std::size_t bins = std::max<std::size_t>(1, std::size_t(std::lround(total / gamma)));
+      std::vector<std::vector<std::size_t>> on(bins), ring(bins);
+      Box2 b = boxOf(l.points);
+      b.lo = b.lo - Vec2{gamma + w, gamma + w}, b.hi = b.hi + Vec2{gamma + w, gamma + w};
+      forBox(b, [&](std::size_t k) {
+        if (s[k] >= 0) return;
+        const LineFoot foot = nearestOnLine(l.points, pos(k));
+        const std::size_t bin = std::min(bins - 1, std::size_t(foot.arc / std::max(total, 1e-300) * double(bins)));
+        if (foot.distance <= 0.5 * w) on[bin].push_back(k);
+        else if (!foot.atEnd && std::abs(foot.distance - gamma) <= 0.5 * w) ring[bin].push_back(k);
+      });
+      for (std::size_t i = 0; i < bins; ++i) {
+        if (on[i].empty() || ring[i].empty()) continue;  // this stretch lies outside the region
+        // The line's Laplacian integrates to p per unit length across it, whatever the
+        // number of grid rows the band happens to hold: p L_bin over the bin's on-line nodes
+        // (each h² of area), in units of S.
+        const double fon = l.value * (total / double(bins)) / (double(on[i].size()) * h * h) * S;
+        const double fring = -fon * double(on[i].size()) / double(ring[i].size());
+        for (std::size_t k : on[i]) f[k] += fon;
+        for (std::size_t k : ring[i]) f[k] += fring;
+      }
+    }
+    // 2. Boundary heights g (world units): 0, or a refine profile h(u), u along its axis,
+    // for the boundary nodes whose u it spans (later refines over earlier ones).
+    std::vector<double> g(N, 0.0);
+    for (const auto& rf : n.refine) {
+      const Vec2 ax = rf.axis / length(rf.axis);
+      std::vector<Vec2> prof = rf.points;  // (u, h), monotonic in u (validated)
+      if (prof.front().x > prof.back().x) std::reverse(prof.begin(), prof.end());
+      for (std::size_t k = 0; k < N; ++k) {
+        if (s[k] < 0) continue;
+        const double u = dot(pos(k), ax);
+        if (u < prof.front().x || u > prof.back().x) continue;
+        auto it = std::lower_bound(prof.begin(), prof.end(), u, [](const Vec2& a, double x) { return a.x < x; });
+        if (it == prof.begin()) { g[k] = it->y; continue; }
+        const Vec2 a = *(it - 1), c = *it;
+        g[k] = a.y + (c.y - a.y) * (u - a.x) / (c.x - a.x);
+      }
+    }
+    r.stats_.rhs_ms = msSince(t0);
+
+    // 3. Solve -Δφ = f / S in world units (the grid's Δ_h φ = -f / S).
+    t0 = Clock::now();
+    std::vector<double> rhs(N);
+    for (std::size_t k = 0; k < N; ++k) rhs[k] = -f[k] / S;
+    std::vector<double> phi = dom->grid.solve(rhs, g);
+    // 4. Continue φ beyond Ω so the shell meets its wall smoothly: the nodes next to Ω take
+    // the ghost value of the boundary stencil, φ_P + (g - φ_P) / θ (θ at least 1/4, so a
+    // boundary that almost touches a node does not amplify rounding); the farther nodes the
+    // mean of their already-set neighbours, layer by layer (a constant extension).
+    std::vector<char> known(N, 0);
+    for (std::size_t k = 0; k < N; ++k) known[k] = s[k] < 0;
+    std::vector<double> acc(N, 0.0);
+    std::vector<int> cnt(N, 0);
+    const long off[4] = {1, -1, nx, -nx};
+    auto neighbour = [&](std::size_t k, int d, std::size_t& w) {
+      const long i = long(k % std::size_t(nx)), j = long(k / std::size_t(nx));
+      if ((d == 0 && i + 1 >= nx) || (d == 1 && i == 0) || (d == 2 && j + 1 >= ny) || (d == 3 && j == 0)) return false;
+      w = std::size_t(long(k) + off[d]);
+      return true;
+    };
+    std::vector<std::size_t> layer;
+    for (std::size_t k = 0; k < N; ++k) {
+      if (!known[k]) continue;
+      for (int d = 0; d < 4; ++d) {
+        std::size_t w;
+        if (!neighbour(k, d, w) || known[w]) continue;
+        const double theta = std::max(0.25, s[k] / (s[k] - s[w]));
+        if (cnt[w] == 0) layer.push_back(w);
+        acc[w] += phi[k] + (g[w] - phi[k]) / theta, cnt[w]++;
+      }
+    }
+    while (!layer.empty()) {
+      for (std::size_t w : layer) phi[w] = acc[w] / cnt[w], known[w] = 1;
+      std::vector<std::size_t> next;
+      for (std::size_t w : layer)
+        for (int d = 0; d < 4; ++d) {
+          std::size_t v;
+          if (!neighbour(w, d, v) || known[v]) continue;
+          if (cnt[v] == 0) next.push_back(v);
+          acc[v] += phi[w], cnt[v]++;
+        }
+      layer.swap(next);
+    }
+    r.stats_.solve_ms = msSince(t0);
+
+    // 5. Range, slope and curvature bounds from the nodes (finite differences), with room for
+    // the Catmull-Rom overshoot between nodes (a quarter for slopes, a half for curvature).
+    r.lo_ = INFINITY, r.hi_ = -INFINITY;
+    for (double v : phi) r.lo_ = std::min(r.lo_, v), r.hi_ = std::max(r.hi_, v);
+    double slope = 0, curv = 0;
+    for (int j = 1; j + 1 < ny; ++j)
+      for (int i = 1; i + 1 < nx; ++i) {
+        const std::size_t k = std::size_t(j) * std::size_t(nx) + std::size_t(i);
+        const double gx = (phi[k + 1] - phi[k - 1]) / (2 * h), gy = (phi[k + std::size_t(nx)] - phi[k - std::size_t(nx)]) / (2 * h);
+        const double hxx = (phi[k + 1] - 2 * phi[k] + phi[k - 1]) / (h * h);
+        const double hyy = (phi[k + std::size_t(nx)] - 2 * phi[k] + phi[k - std::size_t(nx)]) / (h * h);
+        const double hxy = (phi[k + 1 + std::size_t(nx)] - phi[k + 1 - std::size_t(nx)] - phi[k - 1 + std::size_t(nx)] +
+                            phi[k - 1 - std::size_t(nx)]) / (4 * h * h);
+        slope = std::max(slope, std::hypot(gx, gy));
+        curv = std::max(curv, std::abs(hxx) + std::abs(hyy) + 2 * std::abs(hxy));
+      }
+    // One-sided differences at a node miss up to a cell's slope change either way.
+    r.slope_ = 1.25 * slope + curv * h;
+    r.curv_ = 1.5 * curv;
+    r.phi_ = std::move(phi);
+    r.f_ = std::move(f);
+    for (double v : r.phi_)
+      if (!std::isfinite(v)) throw Error("the relief's height field is not finite (check its parameters)");
+    return out;
+  }
+};
+
+std::shared_ptr<const ReliefSurface> ReliefSurface::of(const Node& n) {
+  const std::string key = surfaceKey(n);
+  if (auto r = surfaces().find(key)) return r;
+  return surfaces().insert(key, ReliefBuilder::build(n, false));
+}
+
+std::shared_ptr<const ReliefSurface> ReliefSurface::build(const Node& n, bool fresh_factor) {
+  return ReliefBuilder::build(n, fresh_factor);
+}
+
+double ReliefSurface::height(const Vec2& p, Vec2* grad, double* hessian) const {
+  const Box2& gb = tpl_->gridBox();
+  const double c = tpl_->cellSize();
+  double v, dx, dy, hh[3];
+  const bool in = detail::bicubic2(phi_.data(), tpl_->nx(), tpl_->ny(), (p.x - gb.lo.x) / c, (p.y - gb.lo.y) / c, v, dx,
+                                   dy, hh);
+  if (grad) *grad = in ? Vec2{dx / c, dy / c} : Vec2{0, 0};
+  if (hessian)
+    for (int i = 0; i < 3; ++i) hessian[i] = in ? hh[i] / (c * c) : 0;
+  return v;
+}
+
+}  // namespace blot::blobtree

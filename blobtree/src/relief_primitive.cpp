@@ -1,0 +1,69 @@
+#include "relief_primitive.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "field_math.h"
+
+namespace blot::blobtree::detail {
+
+namespace {
+// Bound on |grad s| of a template's reconstructed distance (as for the sketch primitives).
+constexpr double kDistanceSlope = 1.5;
+}  // namespace
+
+ReliefPrimitive::ReliefPrimitive(const Node& n)
+    : kernel_(n.kernel), surf_(ReliefSurface::of(n)), origin_(n.center) {
+  planeFrame(n, ex_, ey_, ez_);
+  R_ = n.radius;
+  t0_ = kernelIsoRadius(n.kernel);
+  half_ = 0.5 * n.thickness * surf_->size();
+  // Where f > 0: d < (1 - t0) R, so |e| < t/2 + (1 - t0) R and |z - φ| < that times
+  // sqrt(1 + |∇φ|²).
+  const double reach = half_ + (1 - t0_) * R_;
+  const double N = std::sqrt(1 + surf_->maxSlope() * surf_->maxSlope());
+  const Box2 sup = surf_->region().support();
+  const double z0 = surf_->minHeight() - N * reach, z1 = surf_->maxHeight() + N * reach;
+  for (int i = 0; i < 8; ++i)
+    bounds_.extend(origin_ + ex_ * (i & 1 ? sup.hi.x : sup.lo.x) + ey_ * (i & 2 ? sup.hi.y : sup.lo.y) +
+                   ez_ * (i & 4 ? z1 : z0));
+  // |grad d| <= max(|grad s|, |grad e|); |grad e| <= 1 + |e| |grad N| / N <= 1 + reach |H|.
+  lipschitz_ = kernelLipschitz(n.kernel) / R_ * std::max(kDistanceSlope, 1 + reach * surf_->maxCurvature());
+}
+
+double ReliefPrimitive::value(const Vec3& p, Vec3* grad) const {
+  if (grad) *grad = Vec3{0, 0, 0};
+  const Vec3 q = p - origin_;
+  const double x = dot(q, ex_), y = dot(q, ey_), z = dot(q, ez_);
+  Vec2 gs;
+  const double s = surf_->region().signedDistanceAndGradient({x, y}, gs);
+  if (s >= (1 - t0_) * R_) return 0;  // beyond the support of the wall
+  // Distance to the height surface along its normal, to first order.
+  Vec2 gp;
+  double H[3];
+  const double phi = surf_->height({x, y}, &gp, H);
+  const double N = std::sqrt(1 + dot(gp, gp));
+  const double e = (z - phi) / N;
+  const double sz = std::abs(e) - half_;
+  const double d = std::max(s, sz);
+  const double t = t0_ + d / R_;
+  if (t >= 1) return 0;
+  if (t <= 0) return 1;
+  double dg2;
+  const double f = detail::kernel(kernel_, t * t, dg2);
+  if (grad) {
+    const double k = 2 * t * dg2 / R_;  // dg/dd
+    if (s >= sz) {
+      *grad = (ex_ * gs.x + ey_ * gs.y) * k;
+    } else {
+      // grad e = (-∇φ, 1) / N - (z - φ) / N² ∇N, with ∇N = H ∇φ / N.
+      const double Nx = (H[0] * gp.x + H[1] * gp.y) / N, Ny = (H[1] * gp.x + H[2] * gp.y) / N;
+      const double ex = -gp.x / N - (z - phi) / (N * N) * Nx, ey = -gp.y / N - (z - phi) / (N * N) * Ny;
+      const double sgn = e >= 0 ? 1 : -1;
+      *grad = (ex_ * ex + ey_ * ey + ez_ * (1 / N)) * (sgn * k);
+    }
+  }
+  return f;
+}
+
+}  // namespace blot::blobtree::detail

@@ -1,0 +1,40 @@
+// The relief primitive's field (relief.h): the height field φ over the region Ω as a thin
+// shell, a bounded field like the sketch primitives' (ALGORITHMS.md §2), so it blends and cuts
+// like them. In the plane frame (x, y in the plane, z towards the viewer who drew it):
+//
+//   s  = the region's smoothed signed distance (its template; negative in Ω);
+//   e  = (z - φ(x, y)) / sqrt(1 + |∇φ|²), the distance to the height surface to first order;
+//   d  = max(s, |e| - t/2), the distance to the shell {(x, y) in Ω, |e| <= t/2};
+//   f  = g(clamp(t0 + d / R, 0, 1)), so f = 0.5 on the shell's surface, 0 farther than
+//        (1 - t0) R outside it, and the falloff is about R wide as for the sweep.
+//
+// The shell's rim is the sweep's sharp cap: the wall s = 0 meets the two sheets at a crease.
+// Thread-safety: immutable after construction.
+#pragma once
+
+#include <memory>
+
+#include "blot/blobtree/relief.h"
+#include "sketch_primitive.h"
+
+namespace blot::blobtree::detail {
+
+class ReliefPrimitive final : public PlanarField {
+ public:
+  // Throws blot::Error (from the height field's build) for an unusable relief.
+  explicit ReliefPrimitive(const Node& n);
+  double value(const Vec3& p, Vec3* grad) const override;
+  Box3 bounds() const override { return bounds_; }
+  double lipschitz() const override { return lipschitz_; }
+  const ReliefSurface& surface() const { return *surf_; }
+
+ private:
+  Kernel kernel_;
+  std::shared_ptr<const ReliefSurface> surf_;
+  Vec3 origin_, ex_, ey_, ez_;
+  double R_ = 1, t0_ = 0.5, half_ = 0.02;
+  Box3 bounds_;
+  double lipschitz_ = 0;
+};
+
+}  // namespace blot::blobtree::detail

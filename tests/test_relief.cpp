@@ -1,0 +1,299 @@
+// Relief regions (blot/blobtree/relief.h, seed 000): the Poisson height field against analytic
+// solutions (a disc with constant f is a paraboloid), the locality of hard bumps, feature-line
+// creases, soft bumps, refine heights, the kept factorisation, the shell field (surface,
+// gradient, bounds, Lipschitz), topology with holes, and the errors for bad relief nodes.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <random>
+
+#include "blot/blobtree/error.h"
+#include "blot/blobtree/eval_reference.h"
+#include "blot/blobtree/program.h"
+#include "blot/blobtree/relief.h"
+#include "blot/blobtree/scene.h"
+#include "blot/polygonize/mesh_checks.h"
+#include "blot/polygonize/mesher.h"
+#include "error_helpers.h"
+
+using namespace blot::blobtree;
+using namespace blot::polygonize;
+
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+std::vector<Vec2> circle(Vec2 c, double r, int n = 96, bool clockwise = false) {
+  std::vector<Vec2> p;
+  for (int i = 0; i < n; ++i) {
+    double a = (clockwise ? -1 : 1) * 2 * kPi * i / n;
+    p.push_back({c.x + r * std::cos(a), c.y + r * std::sin(a)});
+  }
+  return p;
+}
+
+Node reliefNode(Contours curve, double f = 1) {
+  Node n = makeNode(NodeType::Relief);
+  n.id = 1;
+  n.curve = std::move(curve);
+  n.laplacian = f;
+  n.radius = 0.3;
+  n.thickness = 0.15;
+  validateNode(n);
+  return n;
+}
+
+Tree single(Node n) {
+  Tree t;
+  n.id = 1;
+  t.put(n);
+  t.setRoot(1);
+  t.relink();
+  t.checkInvariants();
+  return t;
+}
+
+}  // namespace
+
+TEST(Relief, DiscWithConstantLaplacianIsTheParaboloid) {
+  // -Δφ = f / S on a disc of radius a = S with φ = 0 on the circle: φ = f (a² - r²) / (4 S).
+  for (double f : {1.0, -2.5}) {
+    Node n = reliefNode({circle({0, 0}, 1)}, f);
+    auto r = ReliefSurface::of(n);
+    EXPECT_DOUBLE_EQ(r->size(), 1.0);
+    const double peak = std::abs(f) / 4;
+    double worst = 0;
+    for (int i = 0; i < 400; ++i) {
+      const double rho = 0.95 * std::sqrt((i + 0.5) / 400), a = i * 2.39996;
+      const Vec2 p{rho * std::cos(a), rho * std::sin(a)};
+      worst = std::max(worst, std::abs(r->height(p) - f * (1 - rho * rho) / 4));
+    }
+    EXPECT_LT(worst, 0.01 * peak) << "f = " << f;
+    // The gradient of the paraboloid, -f r / (2 S), at half the radius.
+    Vec2 g;
+    r->height({0.5, 0}, &g);
+    EXPECT_NEAR(g.x, -f * 0.5 / 2, 0.02 * std::abs(f));
+    EXPECT_NEAR(g.y, 0, 0.01 * std::abs(f));
+  }
+}
+
+TEST(Relief, SolutionIsLinearInTheLaplacianAndReusesTheFactorisation) {
+  Node a = reliefNode({circle({0.3, -0.2}, 1.2)}, 0.7);
+  Node b = a;
+  b.laplacian = 2.1;
+  auto ra = ReliefSurface::of(a), rb = ReliefSurface::of(b);
+  EXPECT_TRUE(rb->stats().factor_reused) << "a new f must re-solve on the kept factorisation";
+  ASSERT_EQ(ra->heights().size(), rb->heights().size());
+  for (std::size_t k = 0; k < ra->heights().size(); k += 7)
+    ASSERT_NEAR(rb->heights()[k], 3 * ra->heights()[k], 1e-9 * (1 + std::abs(rb->heights()[k])));
+  // A fresh build factorises again and gives the same heights.
+  auto fresh = ReliefSurface::build(a, true);
+  EXPECT_FALSE(fresh->stats().factor_reused);
+  EXPECT_GT(fresh->stats().unknowns, 5000u);
+  for (std::size_t k = 0; k < ra->heights().size(); k += 7) ASSERT_NEAR(fresh->heights()[k], ra->heights()[k], 1e-12);
+}
+
+TEST(Relief, HardBumpLeavesTheSurfaceOutsideItUnchanged) {
+  // A circular hard bump has zero net Laplacian and is radially symmetric, so (by Gauss'
+  // theorem and the mean-value property of the Green's function's regular part) the
+  // solution outside it is exactly the base surface's.
+  Node base = reliefNode({circle({0, 0}, 1)}, 1);
+  Node bump = base;
+  for (double q : {3.0, -3.0}) {
+    bump.hard_bumps = {{circle({0.25, 0.1}, 0.3), q, 0.05, {1, 0}}};
+    validateNode(bump);
+    auto r0 = ReliefSurface::of(base), r1 = ReliefSurface::of(bump);
+    double inside = 0, outside = 0;
+    for (int i = 0; i < 2000; ++i) {
+      const double rho = 0.97 * std::sqrt((i + 0.5) / 2000), a = i * 2.39996;
+      const Vec2 p{rho * std::cos(a), rho * std::sin(a)};
+      const double d = length(p - Vec2{0.25, 0.1}), diff = r1->height(p) - r0->height(p);
+      if (d < 0.2) inside = std::max(inside, q * diff);
+      if (d > 0.36) outside = std::max(outside, std::abs(diff));
+    }
+    EXPECT_GT(inside, 0.02) << "q = " << q << " raises (q > 0) or sinks (q < 0) the inside";
+    EXPECT_LT(outside, 0.03 * inside) << "q = " << q << ": the surface outside the bump moved";
+  }
+}
+
+TEST(Relief, SoftBumpSetsItsOwnLaplacian) {
+  Node base = reliefNode({circle({0, 0}, 1)}, 0.5);
+  Node dent = base;
+  dent.soft_bumps = {{circle({0, 0}, 0.4), -3, 0, {1, 0}}};
+  auto r0 = ReliefSurface::of(base), r1 = ReliefSurface::of(dent);
+  EXPECT_LT(r1->height({0, 0}), r0->height({0, 0}) - 0.05) << "a negative f dents the middle";
+  // Inside the sub-region the solved f is the bump's.
+  const auto& f = r1->laplacians();
+  int hits = 0;
+  for (double v : f) hits += v == -3;
+  EXPECT_GT(hits, 500);
+}
+
+TEST(Relief, FeatureLineMakesACreaseOfTheRequestedDepth) {
+  Node base = reliefNode({circle({0, 0}, 1)}, 0.5);
+  base.grid = 192;
+  for (double p : {0.6, -0.6}) {
+    Node line = base;
+    line.feature_lines = {{{{-0.6, 0}, {0.6, 0}}, p, 0.1, {1, 0}}};
+    auto r0 = ReliefSurface::of(base), r1 = ReliefSurface::of(line);
+    // Across the middle of the line: a tent p gamma / 2 high on the line, nothing beyond gamma.
+    const double onLine = r1->height({0, 0}) - r0->height({0, 0});
+    const double beyond = r1->height({0, 0.3}) - r0->height({0, 0.3});
+    EXPECT_NEAR(onLine, p * 0.1 / 2, 0.25 * std::abs(p) * 0.05) << "p = " << p;
+    EXPECT_LT(std::abs(beyond), 0.15 * std::abs(onLine)) << "p = " << p;
+    // A crease: the slope across the line jumps by about p.
+    Vec2 gl, gr;
+    r1->height({0, -0.02}, &gl);
+    r1->height({0, 0.02}, &gr);
+    Vec2 bl, br;
+    r0->height({0, -0.02}, &bl);
+    r0->height({0, 0.02}, &br);
+    EXPECT_NEAR((gl.y - bl.y) - (gr.y - br.y), p, 0.35 * std::abs(p)) << "p = " << p;
+  }
+}
+
+TEST(Relief, RefineSetsTheBoundaryHeights) {
+  // Boundary heights h(u) = 0.3 u along x over the whole disc: with f = 0 the harmonic
+  // solution is the plane φ = 0.3 x.
+  Node n = reliefNode({circle({0, 0}, 1)}, 0);
+  n.refine = {{{{-1.5, -0.45}, {1.5, 0.45}}, 0, 0, {1, 0}}};
+  validateNode(n);
+  auto r = ReliefSurface::of(n);
+  double worst = 0;
+  for (int i = 0; i < 300; ++i) {
+    const double rho = 0.95 * std::sqrt((i + 0.5) / 300), a = i * 2.39996;
+    const Vec2 p{rho * std::cos(a), rho * std::sin(a)};
+    worst = std::max(worst, std::abs(r->height(p) - 0.3 * p.x));
+  }
+  EXPECT_LT(worst, 0.005);
+  // A profile over the right half only lifts that side and leaves the far side at 0.
+  Node half = reliefNode({circle({0, 0}, 1)}, 0);
+  half.refine = {{{{0.2, 0}, {1.2, 0.5}}, 0, 0, {1, 0}}};
+  auto rh = ReliefSurface::of(half);
+  EXPECT_GT(rh->height({0.9, 0}), 0.25);
+  EXPECT_NEAR(rh->height({-0.9, 0}), 0, 0.02);
+}
+
+TEST(Relief, ShellFieldIsHalfOnItsSurfaces) {
+  Node n = reliefNode({circle({0, 0}, 1)}, 1);
+  Tree t = single(n);
+  ReferenceEvaluator e(t);
+  auto r = ReliefSurface::of(n);
+  const double half = 0.5 * n.thickness * r->size();
+  for (Vec2 p : {Vec2{0, 0}, Vec2{0.4, 0.3}, Vec2{-0.6, 0.1}}) {
+    Vec2 g;
+    const double phi = r->height(p, &g), N = std::sqrt(1 + dot(g, g));
+    EXPECT_GT(e.value({p.x, p.y, phi}), 0.5);
+    EXPECT_NEAR(e.value({p.x, p.y, phi + half * N}), 0.5, 0.01) << p.x << "," << p.y;
+    EXPECT_NEAR(e.value({p.x, p.y, phi - half * N}), 0.5, 0.01) << p.x << "," << p.y;
+    EXPECT_LT(e.value({p.x, p.y, phi + 2 * half * N}), 0.5);
+  }
+  // Outside the region the field is below the iso-value, and 0 farther than R.
+  EXPECT_LT(e.value({1.05, 0, 0}), 0.5);
+  EXPECT_EQ(e.value({1.5, 0, 0}), 0.0);
+}
+
+TEST(Relief, GradientBoundsAndCompiledProgram) {
+  Node n = reliefNode({circle({0, 0}, 1), circle({0.3, 0.2}, 0.25, 64, true)}, 1.5);
+  n.hard_bumps = {{circle({-0.4, -0.3}, 0.3), 2, 0.05, {1, 0}}};
+  n.feature_lines = {{{{-0.8, 0.5}, {0.0, 0.7}, {0.6, 0.55}}, -0.5, 0.05, {1, 0}}};
+  n.center = {0.2, -0.1, 0.3};
+  n.plane_x = {0.8, 0, 0.6};
+  n.plane_y = {0, 1, 0};
+  validateNode(n);
+  Tree t = single(n);
+  ReferenceEvaluator e(t);
+  std::mt19937 rng(7);
+  const Box3 b = t.worldBounds();
+  const double L = t.lipschitz(t.root());
+  const Box3 wide = b.grown(0.3 * length(b.hi - b.lo));
+  std::uniform_real_distribution<double> ux(wide.lo.x, wide.hi.x), uy(wide.lo.y, wide.hi.y), uz(wide.lo.z, wide.hi.z);
+  int checked = 0, inside = 0;
+  double worstRatio = 0;
+  const Program prog = Program::compile(t);
+  for (int i = 0; i < 40000; ++i) {
+    const Vec3 p{ux(rng), uy(rng), uz(rng)};
+    const FieldSample s = e.sample(p);
+    if (!b.contains(p)) {
+      ASSERT_EQ(s.value, 0.0) << "field outside its bounds";
+    }
+    worstRatio = std::max(worstRatio, length(s.gradient) / L);
+    inside += s.value > 0.5;
+    // The compiled program evaluates the same field (in float).
+    ASSERT_NEAR(prog.value(p), s.value, 2e-5);
+    if (s.value < 0.02 || s.value > 0.98 || checked >= 300) continue;
+    const double h = 1e-6;
+    Vec3 fd;
+    for (int k = 0; k < 3; ++k) {
+      Vec3 d{0, 0, 0};
+      d[k] = h;
+      fd[k] = (e.value(p + d) - e.value(p - d)) / (2 * h);
+    }
+    // Away from the crease where the wall meets the sheets (d = max(s, sz) switches).
+    if (length(fd - s.gradient) < 2e-3 * std::max(1.0, length(fd))) ++checked;
+  }
+  EXPECT_GT(inside, 20);
+  EXPECT_GE(checked, 250) << "the gradient matches finite differences away from creases";
+  EXPECT_LE(worstRatio, 1.0) << "|grad f| above the Lipschitz bound";
+}
+
+TEST(Relief, RegionWithTwoHolesMeshesToAGenusTwoShell) {
+  // Ω = a disc with two holes; the shell around it is a closed surface of genus 2, and the
+  // holes stay open (the field is below 0.5 at their centres).
+  Node n = reliefNode({circle({0, 0}, 1), circle({-0.45, 0}, 0.25, 64, true), circle({0.45, 0}, 0.25, 64, true)}, 1);
+  Tree t = single(n);
+  ReferenceEvaluator e(t);
+  auto r = ReliefSurface::of(n);
+  for (Vec2 c : {Vec2{-0.45, 0}, Vec2{0.45, 0}})
+    for (double z = -0.3; z <= 0.3; z += 0.02) EXPECT_LT(e.value({c.x, c.y, z}), 0.5) << "hole closed at z = " << z;
+  // φ = 0 on the holes' rims too, so the middle between the holes stays low.
+  EXPECT_LT(r->height({0, 0}), r->height({0, 0.6}));
+  MeshOptions o;
+  o.resolution = 128;
+  Mesh m = polygonize(t, o);
+  TopologyReport tr = analyzeTopology(m);
+  EXPECT_TRUE(tr.watertight());
+  EXPECT_EQ(tr.components, 1u);
+  EXPECT_EQ(tr.genus(), 2);
+}
+
+TEST(Relief, SceneFileRoundTripAndErrors) {
+  const std::string good = R"({"format": "blot-scene", "version": 1, "root": {"type": "relief", "curve": [[[0,0],[2,0],[2,2],[0,2]]], "laplacian": 0.5,
+    "soft_bumps": [{"curve": [[0.5,0.5],[1,0.5],[1,1]], "f": -1}],
+    "hard_bumps": [{"curve": [[1,1],[1.6,1],[1.6,1.6],[1,1.6]], "q": 2}],
+    "feature_lines": [{"points": [[0.2,1.8],[1.8,1.8]], "p": 0.4, "gamma": 0.08}],
+    "refine": [{"axis": [0, 1], "profile": [[0, 0], [2, 0.3]]}]}})";
+  Scene s = parseScene(good, "relief.json");
+  const Node& n = s.tree.node(s.tree.root());
+  ASSERT_EQ(n.hard_bumps.size(), 1u);
+  EXPECT_DOUBLE_EQ(n.hard_bumps[0].width, 0.04) << "band defaults";
+  EXPECT_DOUBLE_EQ(n.feature_lines[0].width, 0.08);
+  EXPECT_EQ(n.refine[0].axis, (Vec2{0, 1}));
+  Scene back = parseScene(writeScene(s), "again.json");
+  EXPECT_TRUE(back.tree.node(back.tree.root()) == n);
+
+  struct Bad {
+    std::string json, message;
+  };
+  const std::string head = R"({"format": "blot-scene", "version": 1, "root": {"type": "relief", "curve": [[[0,0],[2,0],[2,2],[0,2]]], )";
+  const Bad bad[] = {
+      {head + R"("soft_bumps": [{"curve": [[0.5,0.5],[1,0.5],[1,1]]}]}})", "missing"},
+      {head + R"("soft_bumps": [{"curve": [[0.5,0.5],[1,0.5],[1,1]], "f": 1, "q": 2}]}})", "unknown key \"q\""},
+      {head + R"("soft_bumps": [{"curve": [[0.5,0.5],[1,0.5]], "f": 1}]}})", "soft_bumps[0].curve has 2 points"},
+      {head + R"("hard_bumps": [{"curve": [[1,1],[1.6,1],[1.6,1.6]], "q": 1, "band": 0}]}})", "hard_bumps[0].band = 0"},
+      {head + R"("hard_bumps": [{"curve": [[1,1],[1.01,1],[1.01,1.01]], "q": 1}]}})", "hard_bumps[0].curve encloses"},
+      {head + R"("feature_lines": [{"points": [[0,0],[1,1]], "p": 1e9}]}})", "feature_lines[0].p = 1e+09"},
+      {head + R"("refine": [{"profile": [[0,0],[1,1],[0.5,2]]}]}})", "monotonic"},
+      {head + R"("refine": [{"axis": [0,0], "profile": [[0,0],[1,1]]}]}})", "axis must be non-zero"},
+      {head + R"("thickness": 0}})", "thickness = 0"},
+      {head + R"("laplacian": "big"}})", "laplacian must be"},
+  };
+  for (const Bad& b : bad) {
+    const auto err = blot::test::errorOf([&] { parseScene(b.json, "bad.json"); });
+    ASSERT_TRUE(err) << b.json;
+    const std::string msg = err->what();
+    EXPECT_NE(msg.find(b.message), std::string::npos) << "got: " << msg;
+    EXPECT_NE(msg.find("bad.json:"), std::string::npos) << "no location in: " << msg;
+  }
+}
