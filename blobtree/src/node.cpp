@@ -113,7 +113,7 @@ std::map<NodeType, std::vector<ParamSpec>> buildSpecs() {
          {num("laplacian", &Node::laplacian, false, -100, 100, false, false, 1.0,
               "f = -Δφ over the region, in units of its size S: > 0 bulges towards the viewer "
               "(a disc of radius S rises S f / 4), < 0 dents"),
-          num("thickness", &Node::thickness, false, 0, 1, true, false, 0.04,
+          num("thickness", &Node::thickness, false, 0, 1, true, false, 0.05,
               "the shell's thickness, a fraction of S"),
           features("soft_bumps", &Node::soft_bumps,
                    "[{\"curve\": [[x, y], ...], \"f\": F}, ...]: sub-regions with their own f"),

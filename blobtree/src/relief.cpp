@@ -294,6 +294,7 @@ struct ReliefBuilder {
       return true;
     };
     std::vector<std::size_t> layer;
+    std::vector<char> ghost(N, 0);
     for (std::size_t k = 0; k < N; ++k) {
       if (!known[k]) continue;
       for (int d = 0; d < 4; ++d) {
@@ -301,7 +302,7 @@ struct ReliefBuilder {
         if (!neighbour(k, d, w) || known[w]) continue;
         const double theta = std::max(0.25, s[k] / (s[k] - s[w]));
         if (cnt[w] == 0) layer.push_back(w);
-        acc[w] += phi[k] + (g[w] - phi[k]) / theta, cnt[w]++;
+        acc[w] += phi[k] + (g[w] - phi[k]) / theta, cnt[w]++, ghost[w] = 1;
       }
     }
     while (!layer.empty()) {
@@ -316,17 +317,41 @@ struct ReliefBuilder {
         }
       layer.swap(next);
     }
+    // 4b. Smooth the continuation where the field reads it (the support band just outside
+    // the wall): Jacobi sweeps of the Laplacian with Ω and the ghost layer held fixed take out
+    // the kinks where extension fronts from different sides meet.
+    const double reach = (1 - kernelIsoRadius(n.kernel)) * n.radius + 3 * h;
+    std::vector<std::size_t> band;
+    for (std::size_t k = 0; k < N; ++k)
+      if (s[k] >= 0 && s[k] < reach && !ghost[k]) band.push_back(k);
+    std::vector<double> next(band.size());
+    for (int it = 0; it < 30; ++it) {
+      for (std::size_t b = 0; b < band.size(); ++b) {
+        double sum = 0;
+        int m = 0;
+        for (int d = 0; d < 4; ++d) {
+          std::size_t w;
+          if (neighbour(band[b], d, w)) sum += phi[w], ++m;
+        }
+        next[b] = sum / m;
+      }
+      for (std::size_t b = 0; b < band.size(); ++b) phi[band[b]] = next[b];
+    }
     r.stats_.solve_ms = msSince(t0);
 
     // 5. Range, slope and curvature bounds from the nodes (finite differences), with room for
     // the Catmull-Rom overshoot between nodes (a quarter for slopes, a half for curvature).
+    // Only where the field reads φ: Ω and the band within reach of the wall.
     r.lo_ = INFINITY, r.hi_ = -INFINITY;
-    for (double v : phi) r.lo_ = std::min(r.lo_, v), r.hi_ = std::max(r.hi_, v);
+    for (std::size_t k = 0; k < N; ++k)
+      if (s[k] < reach) r.lo_ = std::min(r.lo_, phi[k]), r.hi_ = std::max(r.hi_, phi[k]);
     double slope = 0, curv = 0;
     for (int j = 1; j + 1 < ny; ++j)
       for (int i = 1; i + 1 < nx; ++i) {
         const std::size_t k = std::size_t(j) * std::size_t(nx) + std::size_t(i);
-        const double gx = (phi[k + 1] - phi[k - 1]) / (2 * h), gy = (phi[k + std::size_t(nx)] - phi[k - std::size_t(nx)]) / (2 * h);
+        if (s[k] >= reach + 2 * h) continue;
+        const double gx = std::max(std::abs(phi[k + 1] - phi[k]), std::abs(phi[k] - phi[k - 1])) / h;
+        const double gy = std::max(std::abs(phi[k + std::size_t(nx)] - phi[k]), std::abs(phi[k] - phi[k - std::size_t(nx)])) / h;
         const double hxx = (phi[k + 1] - 2 * phi[k] + phi[k - 1]) / (h * h);
         const double hyy = (phi[k + std::size_t(nx)] - 2 * phi[k] + phi[k - std::size_t(nx)]) / (h * h);
         const double hxy = (phi[k + 1 + std::size_t(nx)] - phi[k + 1 - std::size_t(nx)] - phi[k - 1 + std::size_t(nx)] +
@@ -334,8 +359,9 @@ struct ReliefBuilder {
         slope = std::max(slope, std::hypot(gx, gy));
         curv = std::max(curv, std::abs(hxx) + std::abs(hyy) + 2 * std::abs(hxy));
       }
-    // One-sided differences at a node miss up to a cell's slope change either way.
-    r.slope_ = 1.25 * slope + curv * h;
+    // The Catmull-Rom slope is a combination of the node differences around it with total
+    // weight at most 1.25 (tested against sampled gradients in test_relief.cpp).
+    r.slope_ = 1.25 * slope;
     r.curv_ = 1.5 * curv;
     r.phi_ = std::move(phi);
     r.f_ = std::move(f);

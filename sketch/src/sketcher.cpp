@@ -114,6 +114,9 @@ SketchResult Sketcher::run(const SketchStroke& s, std::size_t index) {
   // 1. Filter: resample, smooth, close, orient; a sketch primitive needs a simple closed
   //    contour.
   FilteredStroke f = filterStroke(s.points, {}, index);
+  if (s.action == Action::SoftBump || s.action == Action::HardBump || s.action == Action::FeatureLine ||
+      s.action == Action::Refine)
+    return reliefDetail(s, index, f);
   requireClosedContour(f, index);
   const std::vector<Vec2> px = windowPoints(f);
   Box2 pb;
@@ -127,28 +130,29 @@ SketchResult Sketcher::run(const SketchStroke& s, std::size_t index) {
     if (last_ == kNoNode || !tree.contains(last_))
       throw Error("a contour stroke adds a hole or piece to the previous stroke's primitive, "
                   "and there is none; draw the outer contour first");
-    const Node& prev = tree.node(last_);
-    // The plane frame is world space only while neither the primitive nor an ancestor has
-    // been moved or warped since it was drawn.
-    for (NodeId a = last_; a != kNoNode; a = tree.parentOf(a)) {
-      const Node& an = tree.node(a);
-      if (an.transform || (an.type != NodeType::Transform && blobtree::nodeClass(an.type) == blobtree::NodeClass::Warp))
-        throw Error("the previous primitive has been moved or warped since it was drawn; a contour "
-                    "can only be added to a primitive in its sketch plane");
-    }
-    Vec3 ex = blobtree::normalize(prev.plane_x);
-    PlaneFrame frame{prev.center, ex, blobtree::normalize(prev.plane_y - ex * blobtree::dot(prev.plane_y, ex))};
-    blobtree::Contours curve = prev.curve;
-    std::vector<Vec2> contour;
-    for (const auto& p : px) {
-      auto w = hitPlane(rays_, p, frame);
-      if (!w) throw Error("the previous primitive's plane is edge-on to this view; draw the contour in its view");
-      contour.push_back(frame.coords(*w));
-    }
-    curve.push_back(std::move(contour));
+    blobtree::Contours curve = tree.node(last_).curve;
+    curve.push_back(ontoPlaneOf(tree, last_, px, "the previous primitive"));
     roundCurve(curve);
     result.primitive = history_.setParam(last_, "curve", curve).id;
     return result;
+  }
+  // 2b. A boundary curve that overlaps the current relief is another contour of it (a hole
+  // inside it, or a piece beside it); one elsewhere starts a new relief (below).
+  if (s.action == Action::ReliefBoundary && relief_ != kNoNode && tree.contains(relief_)) {
+    const Node& rn = tree.node(relief_);
+    std::vector<Vec2> contour = ontoPlaneOf(tree, relief_, px, "the current relief");
+    Box2 rb, sb;
+    for (const auto& c : rn.curve)
+      for (const auto& p : c) rb.extend(p);
+    for (const auto& p : contour) sb.extend(p);
+    if (rb.lo.x <= sb.hi.x && sb.lo.x <= rb.hi.x && rb.lo.y <= sb.hi.y && sb.lo.y <= rb.hi.y) {
+      blobtree::Contours curve = rn.curve;
+      curve.push_back(std::move(contour));
+      roundCurve(curve);
+      result.primitive = history_.setParam(relief_, "curve", curve).id;
+      last_ = relief_;
+      return result;
+    }
   }
 
   // 3. Placement: cast rays against the current model.
@@ -247,9 +251,10 @@ SketchResult Sketcher::run(const SketchStroke& s, std::size_t index) {
   const double side = std::max(cb.size().x, cb.size().y);
 
   // 6. The primitive.
-  Node n = blobtree::makeNode(kind == Action::Inflate ? NodeType::Inflation
-                              : kind == Action::Sweep ? NodeType::Sweep
-                                                      : NodeType::Revolution);
+  Node n = blobtree::makeNode(kind == Action::ReliefBoundary ? NodeType::Relief
+                              : kind == Action::Inflate      ? NodeType::Inflation
+                              : kind == Action::Sweep        ? NodeType::Sweep
+                                                             : NodeType::Revolution);
   n.curve = std::move(curve);
   n.center = frame.origin;
   n.plane_x = frame.x;
@@ -259,6 +264,8 @@ SketchResult Sketcher::run(const SketchStroke& s, std::size_t index) {
   n.name = s.name;
   n.color = s.color;
   if (s.width) n.width = *s.width;
+  if (s.laplacian) n.laplacian = *s.laplacian;
+  if (s.thickness) n.thickness = *s.thickness;
   if (kind == Action::Sweep) {
     // ShapeShop: the initial sweep length is proportional to the screen area of the curve's
     // bounding box; here its square root (a length: the geometric mean of the box's sides),
@@ -279,6 +286,99 @@ SketchResult Sketcher::run(const SketchStroke& s, std::size_t index) {
       break;
   }
   last_ = result.primitive;
+  if (kind == Action::ReliefBoundary) relief_ = result.primitive;
+  return result;
+}
+
+std::vector<Vec2> Sketcher::ontoPlaneOf(const Tree& tree, NodeId id, const std::vector<Vec2>& px,
+                                        const std::string& what) const {
+  // The plane frame is world space only while neither the node nor an ancestor has been
+  // moved or warped since it was drawn.
+  for (NodeId a = id; a != kNoNode; a = tree.parentOf(a)) {
+    const Node& an = tree.node(a);
+    if (an.transform || (an.type != NodeType::Transform && blobtree::nodeClass(an.type) == blobtree::NodeClass::Warp))
+      throw Error(what + " has been moved or warped since it was drawn; this stroke can only be added to it "
+                  "in its sketch plane");
+  }
+  const Node& n = tree.node(id);
+  const Vec3 ex = blobtree::normalize(n.plane_x);
+  const PlaneFrame frame{n.center, ex, blobtree::normalize(n.plane_y - ex * blobtree::dot(n.plane_y, ex))};
+  std::vector<Vec2> out;
+  for (const auto& p : px) {
+    auto w = hitPlane(rays_, p, frame);
+    if (!w) throw Error(what + "'s plane is edge-on to this view; draw the stroke in its view");
+    out.push_back(frame.coords(*w));
+  }
+  return out;
+}
+
+SketchResult Sketcher::reliefDetail(const SketchStroke& s, std::size_t index, const FilteredStroke& f) {
+  const Tree& tree = history_.tree();
+  if (relief_ == kNoNode || !tree.contains(relief_))
+    throw Error("a " + std::string(actionName(s.action)) +
+                " stroke details the current relief, and there is none; draw a relief-boundary first");
+  const Node& rn = tree.node(relief_);
+  const std::vector<Vec2> px = windowPoints(f);
+  blobtree::ReliefFeature feat;
+  std::string key;
+  if (s.action == Action::Refine) {
+    // A refine curve is drawn in a view that sees the relief's plane from the side: each
+    // sample is laid on the plane through the relief's origin spanned by its normal and the
+    // in-plane direction a of the view's right vector; (u, h) = (position along a, height
+    // above the plane) is the boundary-height profile h(u) (seed 000 §4, Fig. 5).
+    ontoPlaneOf(tree, relief_, {}, "the current relief");  // not moved or warped
+    Vec3 ex = blobtree::normalize(rn.plane_x);
+    Vec3 ey = blobtree::normalize(rn.plane_y - ex * blobtree::dot(rn.plane_y, ex));
+    Vec3 ez = blobtree::cross(ex, ey);
+    if (std::abs(blobtree::dot(rays_.forward(), ez)) > 0.85)
+      throw Error("a refine curve is drawn looking along the relief's plane (from the side), and this view "
+                  "looks onto it; orbit to a side view first");
+    Vec3 a = rays_.right() - ez * blobtree::dot(rays_.right(), ez);
+    if (blobtree::length(a) < 1e-6) throw Error("the view's right direction is normal to the relief; orbit first");
+    a = blobtree::normalize(a);
+    const PlaneFrame side{rn.center, a, ez};
+    // Keep the samples that advance along a in the stroke's main direction (a profile is a
+    // function of u), at least half a pixel's worth apart.
+    std::vector<Vec2> prof;
+    for (const auto& p : px) {
+      auto w = hitPlane(rays_, p, side);
+      if (!w) throw Error("the refine curve's plane is edge-on to this view");
+      prof.push_back(side.coords(*w));
+    }
+    const double dir = prof.back().x >= prof.front().x ? 1 : -1;
+    std::vector<Vec2> mono;
+    for (const auto& q : prof)
+      if (mono.empty() || (q.x - mono.back().x) * dir > 1e-9 * (1 + std::abs(q.x))) mono.push_back(q);
+    if (mono.size() < 2) throw Error("a refine curve must run across the view (left to right or back)");
+    feat.points = std::move(mono);
+    feat.axis = {blobtree::dot(a, ex), blobtree::dot(a, ey)};
+    key = "refine";
+  } else {
+    feat.points = ontoPlaneOf(tree, relief_, px, "the current relief");
+    if (s.action == Action::FeatureLine) {
+      if (f.closed) feat.points.push_back(feat.points.front());
+      feat.value = s.p.value_or(0.5);
+      feat.width = s.gamma.value_or(0.05);
+      key = "feature_lines";
+    } else {
+      requireClosedContour(f, index);
+      if (s.action == Action::SoftBump) {
+        feat.value = s.f.value_or(2.0);
+        key = "soft_bumps";
+      } else {
+        feat.value = s.q.value_or(2.0);
+        feat.width = s.band.value_or(0.04);
+        key = "hard_bumps";
+      }
+    }
+  }
+  blobtree::Contours rounded{feat.points};
+  roundCurve(rounded);
+  feat.points = rounded[0];
+  blobtree::ReliefFeatures list = std::get<blobtree::ReliefFeatures>(blobtree::getParam(rn, *blobtree::findParam(NodeType::Relief, key)));
+  list.push_back(std::move(feat));
+  SketchResult result;
+  result.primitive = history_.setParam(relief_, key, list).id;
   return result;
 }
 

@@ -18,7 +18,28 @@ constexpr struct {
   const char* name;
 } kActions[] = {{Action::Inflate, "inflate"}, {Action::Sweep, "sweep"},
                 {Action::Revolve, "revolve"}, {Action::Blend, "blend"},
-                {Action::Cut, "cut"},         {Action::Contour, "contour"}};
+                {Action::Cut, "cut"},         {Action::Contour, "contour"},
+                {Action::ReliefBoundary, "relief-boundary"}, {Action::SoftBump, "soft-bump"},
+                {Action::HardBump, "hard-bump"}, {Action::FeatureLine, "feature-line"},
+                {Action::Refine, "refine"}};
+
+// The relief strokes' number options: key, the action it belongs to, its range, the member.
+struct ReliefKey {
+  const char* key;
+  Action action;
+  double lo, hi;
+  bool loOpen;
+  std::optional<double> SketchStroke::*member;
+};
+const ReliefKey kReliefKeys[] = {
+    {"laplacian", Action::ReliefBoundary, -100, 100, false, &SketchStroke::laplacian},
+    {"thickness", Action::ReliefBoundary, 0, 1, true, &SketchStroke::thickness},
+    {"f", Action::SoftBump, -100, 100, false, &SketchStroke::f},
+    {"q", Action::HardBump, -100, 100, false, &SketchStroke::q},
+    {"band", Action::HardBump, 0, 1, true, &SketchStroke::band},
+    {"p", Action::FeatureLine, -100, 100, false, &SketchStroke::p},
+    {"gamma", Action::FeatureLine, 0, 1, true, &SketchStroke::gamma},
+};
 
 constexpr struct {
   Placement place;
@@ -47,7 +68,7 @@ SketchStroke readStroke(const Reader& r, const Value& v, std::size_t index) {
   const std::string what = "stroke " + std::to_string(index);
   r.expectType(v, Type::Object, what);
   r.onlyKeys(v, {"points", "action", "primitive", "width", "length", "caps", "radius", "axis", "color", "name",
-                 "place", "depth", "camera"},
+                 "place", "depth", "camera", "laplacian", "thickness", "f", "q", "band", "p", "gamma"},
              what);
   SketchStroke s;
   s.where = FileLoc{r.file(), v.line, v.column};
@@ -78,6 +99,16 @@ SketchStroke readStroke(const Reader& r, const Value& v, std::size_t index) {
       r.fail(*x, what + ".primitive must be \"inflate\", \"sweep\" or \"revolve\"");
     if (s.action != Action::Blend) r.fail(*x, what + ".primitive applies to the \"blend\" action only");
   }
+  for (const ReliefKey& k : kReliefKeys)
+    if (const Value* x = v.find(k.key)) {
+      if (s.action != k.action)
+        r.fail(*x, what + "." + k.key + " applies to the \"" + std::string(actionName(k.action)) + "\" action only");
+      const double val = r.number(*x, what + "." + k.key);
+      if (!((k.loOpen ? val > k.lo : val >= k.lo) && val <= k.hi))
+        r.fail(*x, what + "." + k.key + " must be in " + (k.loOpen ? "(" : "[") + json::formatNumber(k.lo) + ", " +
+                       json::formatNumber(k.hi) + "]");
+      s.*k.member = val;
+    }
   if (const Value* x = v.find("width")) s.width = positive(r, *x, what + ".width", 100);
   if (const Value* x = v.find("length")) s.length = positive(r, *x, what + ".length", 1e6);
   if (const Value* x = v.find("radius")) s.radius = positive(r, *x, what + ".radius", 1e6);
@@ -224,6 +255,8 @@ std::string writeStrokeFile(const StrokeFile& f) {
     if (s.place != Placement::Auto && !s.depth) o.set("place", Value::makeString(std::string(placementName(s.place))));
     if (s.depth) o.set("depth", Value::makeNumber(*s.depth));
     if (s.camera) o.set("camera", cameraJson(*s.camera));
+    for (const ReliefKey& k : kReliefKeys)
+      if (s.*k.member) o.set(k.key, Value::makeNumber(*(s.*k.member)));
     strokes.push(std::move(o));
   }
   doc.set("strokes", std::move(strokes));

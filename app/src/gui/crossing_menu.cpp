@@ -16,6 +16,11 @@ std::string actionLabel(Action a) {
     case Action::Blend: return "Blend on";
     case Action::Cut: return "Cut";
     case Action::Contour: return "Hole / piece";
+    case Action::ReliefBoundary: return "Relief";
+    case Action::SoftBump: return "Soft bump";
+    case Action::HardBump: return "Hard bump";
+    case Action::FeatureLine: return "Crease";
+    case Action::Refine: return "Refine";
   }
   return "?";
 }
@@ -30,6 +35,11 @@ std::string actionHint(Action a) {
     case Action::Blend: return "smoothly onto the part";
     case Action::Cut: return "remove from the part";
     case Action::Contour: return "of the last shape";
+    case Action::ReliefBoundary: return "height field (or its hole)";
+    case Action::SoftBump: return "rounder inside the relief";
+    case Action::HardBump: return "raised with a sharp rim";
+    case Action::FeatureLine: return "a ridge line on the relief";
+    case Action::Refine: return "relief edge heights";
   }
   return "";
 }
@@ -39,24 +49,38 @@ std::string actionHint(Action a) {
 void CrossingMenu::open(const std::vector<Action>& actions, const Rect& strokeBox, const Rect& area) {
   targets_.clear();
   if (actions.empty()) return;
+  // The relief actions (seed 000) go in a second column on the stroke's other side, so the
+  // first column's layout does not depend on them and no drag to one column crosses the other.
+  std::vector<Action> primary, relief;
+  for (Action a : actions) (sketch::isReliefAction(a) ? relief : primary).push_back(a);
+  if (primary.empty()) primary.swap(relief);
   // 1. Beside the stroke: to its right if the column fits, else to its left; the space
   //    before the target lines stays free so a drag can start there.
-  const double total = double(actions.size()) * kHeight + double(actions.size() - 1) * kGap;
+  auto column = [&](const std::vector<Action>& list, double x) {
+    const double total = double(list.size()) * kHeight + double(list.size() - 1) * kGap;
+    double y = strokeBox.center().y - 0.5 * total;
+    y = std::clamp(y, area.y0 + 8, std::max(area.y0 + 8, area.y1 - total - 8));
+    // 2. One target per action, stacked (an exclusive option box).
+    for (Action a : list) {
+      MenuTarget t;
+      t.action = a;
+      t.label = actionLabel(a);
+      t.hint = actionHint(a);
+      t.box = {x, y, x + kWidth, y + kHeight};
+      t.lineA = {x, y}, t.lineB = {x, y + kHeight};
+      targets_.push_back(t);
+      y += kHeight + kGap;
+    }
+  };
   double x = strokeBox.x1 + kOffset;
-  if (x + kWidth > area.x1) x = strokeBox.x0 - kOffset - kWidth;
+  const bool right = x + kWidth <= area.x1;
+  if (!right) x = strokeBox.x0 - kOffset - kWidth;
   x = std::clamp(x, area.x0 + kOffset + 16, std::max(area.x0 + kOffset + 16, area.x1 - kWidth));
-  double y = strokeBox.center().y - 0.5 * total;
-  y = std::clamp(y, area.y0 + 8, std::max(area.y0 + 8, area.y1 - total - 8));
-  // 2. One target per action, stacked (an exclusive option box).
-  for (Action a : actions) {
-    MenuTarget t;
-    t.action = a;
-    t.label = actionLabel(a);
-    t.hint = actionHint(a);
-    t.box = {x, y, x + kWidth, y + kHeight};
-    t.lineA = {x, y}, t.lineB = {x, y + kHeight};
-    targets_.push_back(t);
-    y += kHeight + kGap;
+  column(primary, x);
+  if (!relief.empty()) {
+    double xr = right ? strokeBox.x0 - kOffset - kWidth : strokeBox.x1 + kOffset;
+    xr = std::clamp(xr, area.x0 + kOffset + 16, std::max(area.x0 + kOffset + 16, area.x1 - kWidth));
+    column(relief, xr);
   }
 }
 

@@ -45,6 +45,8 @@ sketch::SketchResult Document::sketch(sketch::SketchStroke stroke, std::size_t i
   return r;
 }
 
+bool Document::hasRelief() const { return sketcher_ && sketcher_->currentRelief() != blobtree::kNoNode; }
+
 NodeId Document::lastPrimitive() const {
   return last_ != blobtree::kNoNode && scene_.tree.contains(last_) && sketcher_ ? last_ : blobtree::kNoNode;
 }

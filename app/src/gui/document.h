@@ -43,6 +43,8 @@ class Document {
                               const blobtree::Camera& camera);
   // The primitive the last stroke made, if it is still in the tree (a contour adds to it).
   NodeId lastPrimitive() const;
+  // Whether the sketcher has a current relief (for the bump and crease actions).
+  bool hasRelief() const;
 
   bool canUndo() const { return history_.canUndo(); }
   bool canRedo() const { return history_.canRedo(); }

@@ -332,6 +332,13 @@ void Modeler::finishStroke(const std::vector<StrokeSample>& samples) {
     // (oversketch.cpp); else, drawn on the model, it is a tube on its surface (surface_tube.cpp).
     if (!f.closed && !pendingOptions_ && oversketch(samples)) return;
     if (!f.closed && !pendingOptions_ && surfaceTube(samples)) return;
+    // A replayed crease or refine stroke (open, on the current relief) goes straight to the
+    // sketcher with its recorded action.
+    if (pendingOptions_ && (pendingOptions_->action == Action::FeatureLine || pendingOptions_->action == Action::Refine)) {
+      pending_ = samples;
+      fire(pendingOptions_->action);
+      return;
+    }
     sketch::requireClosedContour(f, strokeIndex_);
   } catch (const Error& e) {
     // A replayed stroke names its place in the session file.
@@ -345,6 +352,9 @@ void Modeler::finishStroke(const std::vector<StrokeSample>& samples) {
   std::vector<Action> actions = {Action::Inflate, Action::Sweep, Action::Revolve};
   if (overModel(samples)) actions.push_back(Action::Blend), actions.push_back(Action::Cut);
   if (doc_.lastPrimitive() != blobtree::kNoNode) actions.push_back(Action::Contour);
+  // Relief regions (seed 000): a boundary always; bumps once there is a relief to detail.
+  actions.push_back(Action::ReliefBoundary);
+  if (doc_.hasRelief()) actions.push_back(Action::SoftBump), actions.push_back(Action::HardBump);
   Rect box{1e300, 1e300, -1e300, -1e300};
   for (const auto& s : samples)
     box.x0 = std::min(box.x0, s.x), box.y0 = std::min(box.y0, s.y), box.x1 = std::max(box.x1, s.x), box.y1 = std::max(box.y1, s.y);

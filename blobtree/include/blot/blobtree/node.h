@@ -139,7 +139,7 @@ struct Node {
   // size S = half the larger side of the curve's box is the unit of f, gamma, band and
   // thickness), φ = 0 on the boundary unless refined; the solid is the shell |z - φ| <= t/2.
   double laplacian = 1.0;          // f over the region: > 0 bulges towards the viewer
-  double thickness = 0.04;         // shell thickness, a fraction of S
+  double thickness = 0.05;         // shell thickness, a fraction of S
   ReliefFeatures soft_bumps;       // sub-regions with their own f
   ReliefFeatures hard_bumps;       // sub-regions raised by q with a sharp rim (zero net f)
   ReliefFeatures feature_lines;    // creases: p on the line, -p/2 at distance gamma

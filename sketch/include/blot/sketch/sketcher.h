@@ -42,14 +42,26 @@ class Sketcher {
   SketchResult apply(const SketchStroke& stroke, std::size_t index);
 
   const ViewRays& rays() const { return rays_; }
+  // The relief that detail strokes edit (the last one made), or kNoNode.
+  blobtree::NodeId currentRelief() const {
+    return relief_ != blobtree::kNoNode && history_.tree().contains(relief_) ? relief_ : blobtree::kNoNode;
+  }
 
  private:
   SketchResult run(const SketchStroke& stroke, std::size_t index);
+  // soft-bump, hard-bump, feature-line and refine strokes: a detail of the current relief.
+  SketchResult reliefDetail(const SketchStroke& stroke, std::size_t index, const FilteredStroke& f);
+  // Window points laid on the plane of node `id` (its frame's 2D coordinates); throws when
+  // the node or an ancestor has been moved or warped, or the plane is edge-on. `what` names
+  // the node in errors.
+  std::vector<Vec2> ontoPlaneOf(const blobtree::Tree& tree, blobtree::NodeId id, const std::vector<Vec2>& px,
+                                const std::string& what) const;
 
   blobtree::EditHistory& history_;
   ViewRays rays_;
   SketchOptions options_;
   blobtree::NodeId last_ = blobtree::kNoNode;  // the previous stroke's primitive
+  blobtree::NodeId relief_ = blobtree::kNoNode;  // the current relief (the last one made)
 };
 
 // Plays a whole stroke file onto a scene (its camera becomes the file's view camera).

@@ -27,7 +27,18 @@ enum class Action : std::uint8_t {
   Blend,    // a new primitive (`primitive`) blended with the part under the stroke
   Cut,      // a sweep through the part under the stroke, subtracted from it
   Contour,  // another contour of the previous stroke's primitive (a hole or a second piece)
+  // Relief regions (seed 000; blobtree/relief.h), on the current relief (the last one made):
+  ReliefBoundary,  // a boundary curve: a new relief, or a hole or piece of the current one
+  SoftBump,        // a closed sub-region with its own Laplacian f
+  HardBump,        // a closed sub-region raised (q > 0) or sunk with a sharp rim
+  FeatureLine,     // an open stroke: a crease (p > 0 ridge, p < 0 valley)
+  Refine,          // an open stroke in a side view: the boundary's heights along it
 };
+// Whether an action edits or makes a relief (these take relief-boundary's plane and frame).
+inline bool isReliefAction(Action a) {
+  return a == Action::ReliefBoundary || a == Action::SoftBump || a == Action::HardBump ||
+         a == Action::FeatureLine || a == Action::Refine;
+}
 std::string_view actionName(Action a);
 std::optional<Action> actionFromName(std::string_view name);
 
@@ -58,6 +69,11 @@ struct SketchStroke {
   std::optional<double> depth;
   // The view camera from this stroke on (the person orbited before drawing it).
   std::optional<blobtree::Camera> camera;
+  // Relief strokes' parameters (docs/stroke-format.md), each for one action only.
+  std::optional<double> laplacian, thickness;  // relief-boundary (a new relief)
+  std::optional<double> f;                     // soft-bump
+  std::optional<double> q, band;               // hard-bump
+  std::optional<double> p, gamma;              // feature-line
   std::string name;
   FileLoc where;                         // the stroke object in the file
 };
