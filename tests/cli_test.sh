@@ -207,6 +207,21 @@ grids=$(json_get 'sorted({n.get("grid") for n in [d["root"]] + d["root"].get("ch
 check "sketch -q prints nothing" 0 '^$' -- "$blot" sketch scenes/strokes/inflate.json -o "$tmp/quiet.json" -q
 [ -s "$tmp/quiet.json" ] && echo "ok   sketch -q still writes" || fail "sketch -q wrote nothing"
 
+# The relief examples (scenes/relief, seed 000): each stroke file replays into one relief node
+# equal to the bundled scene's (camera aside), which meshes closed: the leaf and the butterfly
+# a thin shell of genus 0, the cat mask with its two eye holes genus 2.
+for b in leaf butterfly cat_mask; do
+  check "sketch relief $b" 0 "^$tmp/rl_$b\.json: [0-9]+ strokes, 1 nodes, " -- "$blot" sketch "scenes/relief/$b.strokes.json" -o "$tmp/rl_$b.json"
+  same=$(python3 -c 'import json,sys; a=json.load(open(sys.argv[1])); b=json.load(open(sys.argv[2])); print(a["root"] == b["root"])' "$tmp/rl_$b.json" "scenes/relief/$b.json")
+  [ "$same" = True ] && echo "ok   relief $b: the bundled scene is the stroke file's" || fail "relief $b: scenes/relief/$b.json differs from its stroke file's scene (regenerate it)"
+  case "$b" in cat_mask) want="1 components, Euler characteristic -2, genus 2" ;; *) want="1 components, Euler characteristic 2, genus 0" ;; esac
+  check "relief $b: a closed manifold" 0 "$want, 0 boundary edges, 0 non-manifold edges, 0 misoriented" -- \
+    "$blot" mesh "scenes/relief/$b.json" -o "$tmp/rl_$b.ply" --resolution 160 --check
+done
+check "relief: info counts the node" 0 '^ +relief +1$' -- "$blot" info scenes/relief/leaf.json
+check "relief: ink drawing" 0 '^$' -- "$blot" ink scenes/relief/cat_mask.json -o "$tmp/cat.svg" --particles 2000 -q
+[ -s "$tmp/cat.svg" ] && echo "ok   relief: the cat mask drawn in ink" || fail "relief: no ink drawing"
+
 # Errors: located, non-zero, and the output file is left as it was.
 sk_header='{"format": "blot-strokes", "version": 1, "view": {"width": 1280, "height": 800},'
 sentinel="sentinel: not a scene"
@@ -223,6 +238,12 @@ printf '{"format": "blot-strokes", "version": 3, "view": {"width": 1280, "height
 sk_fails "sketch: unsupported version" "${loc}version 3 is not supported" -- "$tmp/bad_version.json"
 printf '%s\n "strokes": [\n  {"action": "inflate", "points": [[1, 2], [3, 4]], "colour": [1, 0, 0]}]}\n' "$sk_header" >"$tmp/bad_key.json"
 sk_fails "sketch: unknown key" "${loc}unknown key \"colour\" in stroke 0 \(known keys: .*color" -- "$tmp/bad_key.json"
+printf '%s\n "strokes": [\n  {"action": "soft-bump", "points": [[100, 100], [200, 100], [200, 200], [100, 200], [100, 101]]}]}\n' "$sk_header" >"$tmp/bump_first.json"
+sk_fails "sketch: a bump before any relief" "${loc}stroke 0 \(soft-bump\): .*draw a relief-boundary first" -- "$tmp/bump_first.json"
+printf '%s\n "strokes": [\n  {"action": "relief-boundary", "points": [[1, 2], [3, 4]], "q": 2}]}\n' "$sk_header" >"$tmp/wrong_key.json"
+sk_fails "sketch: a relief key on the wrong action" "${loc}stroke 0\.q applies to the \"hard-bump\" action only" -- "$tmp/wrong_key.json"
+printf '%s\n "strokes": [\n  {"action": "feature-line", "points": [[1, 2], [3, 4]], "gamma": 2}]}\n' "$sk_header" >"$tmp/bad_gamma.json"
+sk_fails "sketch: gamma out of range" "${loc}stroke 0\.gamma must be in \(0, 1\]" -- "$tmp/bad_gamma.json"
 printf '%s\n "strokes": [\n  {"action": "inflate", "points": [[1, 2], [3, 4]],\n' "$sk_header" >"$tmp/truncated_strokes.json"
 sk_fails "sketch: truncated file" "${loc}" -- "$tmp/truncated_strokes.json"
 sk_fails "sketch: a scene given as the stroke file" "^blot: scenes/sphere\.json:[0-9]+:[0-9]+: .*(stroke file|blot-strokes)" -- "$sphere"

@@ -11,6 +11,7 @@
 #include "blot/blobtree/error.h"
 #include "blot/blobtree/eval_reference.h"
 #include "blot/blobtree/program.h"
+#include "blot/blobtree/relief.h"
 #include "blot/blobtree/scene.h"
 #include "blot/polygonize/mesh_checks.h"
 #include "blot/polygonize/mesher.h"
@@ -335,4 +336,97 @@ TEST(Sketcher, PlayingAStrokeFileIsDeterministic) {
   EXPECT_EQ(r.genus(), 0);
   // A saved sketch reloads to the same tree (so it stays editable).
   EXPECT_TRUE(parseScene(writeScene(a), "dog").tree == a.tree);
+}
+
+// ---- relief strokes (seed 000) ---------------------------------------------------------
+
+namespace {
+SketchStroke openStroke(Action action, Vec2 a, Vec2 b, int n = 60) {
+  SketchStroke s;
+  s.action = action;
+  for (int i = 0; i <= n; ++i) {
+    const Vec2 p = a + (b - a) * (double(i) / n);
+    s.points.push_back({p.x, p.y, 8.0 * i});
+  }
+  s.where = blot::FileLoc{"test.json", 21, 4};
+  return s;
+}
+}  // namespace
+
+TEST(Sketcher, ReliefStrokesBuildOneEditableReliefNode) {
+  Session s(orthoView());
+  // The boundary (a disc of radius 1 world unit), then a hole inside it: one relief node.
+  SketchStroke b = ellipseStroke(Action::ReliefBoundary, 500, 400, 200, 200);
+  b.laplacian = 1.5;
+  const NodeId id = s.draw(b);
+  EXPECT_EQ(s.tree.node(id).type, NodeType::Relief);
+  EXPECT_DOUBLE_EQ(s.tree.node(id).laplacian, 1.5);
+  EXPECT_EQ(s.draw(ellipseStroke(Action::ReliefBoundary, 440, 400, 30, 30), 1), id) << "a hole of the same relief";
+  EXPECT_EQ(s.tree.node(id).curve.size(), 2u);
+  // Details: each goes into the relief's lists with its stroke's parameters or defaults.
+  SketchStroke hard = ellipseStroke(Action::HardBump, 560, 380, 50, 50);
+  hard.q = -3;
+  EXPECT_EQ(s.draw(hard, 2), id);
+  EXPECT_EQ(s.draw(ellipseStroke(Action::SoftBump, 520, 480, 40, 30), 3), id);
+  SketchStroke crease = openStroke(Action::FeatureLine, {380, 300}, {620, 300});
+  crease.gamma = 0.08;
+  EXPECT_EQ(s.draw(crease, 4), id);
+  const Node& n = s.tree.node(id);
+  ASSERT_EQ(n.hard_bumps.size(), 1u);
+  EXPECT_DOUBLE_EQ(n.hard_bumps[0].value, -3);
+  EXPECT_DOUBLE_EQ(n.hard_bumps[0].width, 0.04);
+  ASSERT_EQ(n.soft_bumps.size(), 1u);
+  EXPECT_DOUBLE_EQ(n.soft_bumps[0].value, 2.0);
+  ASSERT_EQ(n.feature_lines.size(), 1u);
+  EXPECT_DOUBLE_EQ(n.feature_lines[0].width, 0.08);
+  // The crease lies in the relief's plane where it was drawn (200 px per unit, y up).
+  EXPECT_NEAR(n.feature_lines[0].points.front().x - n.feature_lines[0].points.back().x, -1.2, 0.02);
+  EXPECT_NEAR(n.feature_lines[0].points.front().y, 0.5, 0.02);
+  // The hole stays open and the hard bump sinks the surface under it.
+  EXPECT_FALSE(hits(s.tree, s.sketcher.rays(), 440, 400));
+  auto r = ReliefSurface::of(n);
+  Node plain = n;
+  plain.hard_bumps.clear();
+  EXPECT_LT(r->height({0.3, 0.1}), ReliefSurface::of(plain)->height({0.3, 0.1}) - 0.02);
+  // Each stroke is one undo step.
+  s.history.undo();
+  EXPECT_TRUE(s.tree.node(id).feature_lines.empty());
+}
+
+TEST(Sketcher, RefineCurveFromTheSideSetsBoundaryHeights) {
+  Session s(orthoView());
+  const NodeId id = s.draw(ellipseStroke(Action::ReliefBoundary, 500, 400, 200, 200));
+  // From below (looking up +y, screen up = +z): a straight refine stroke rising to the right
+  // is the profile h(u) = 0.25 (u + 1) along x.
+  SketchStroke refine = openStroke(Action::Refine, {300, 400}, {700, 300});
+  Camera below = orthoView().camera;
+  below.eye = {0, -6, 0}, below.target = {0, 0, 0}, below.up = {0, 0, 1};
+  refine.camera = below;
+  EXPECT_EQ(s.draw(refine, 1), id);
+  const Node& n = s.tree.node(id);
+  ASSERT_EQ(n.refine.size(), 1u);
+  EXPECT_NEAR(n.refine[0].axis.x, 1, 1e-9);
+  EXPECT_NEAR(n.refine[0].points.front().x, -1, 0.01);
+  EXPECT_NEAR(n.refine[0].points.back().y, 0.5, 0.01);
+  auto r = ReliefSurface::of(n);
+  EXPECT_NEAR(r->height({0.95, 0}), 0.25 * 1.95, 0.03) << "the boundary follows the profile";
+  EXPECT_NEAR(r->height({-0.95, 0}), 0.25 * 0.05, 0.03);
+}
+
+TEST(Sketcher, BadReliefStrokesAreExplainedAndChangeNothing) {
+  Session s(orthoView());
+  blot::FileLoc where;
+  EXPECT_NE(errorOf([&] { s.draw(ellipseStroke(Action::SoftBump, 500, 400, 50, 50)); }, &where).find("draw a relief-boundary first"),
+            std::string::npos);
+  EXPECT_EQ(where.line, 3 + 150 % 7);
+  EXPECT_TRUE(s.tree.empty());
+  const NodeId id = s.draw(ellipseStroke(Action::ReliefBoundary, 500, 400, 200, 200));
+  const Node before = s.tree.node(id);
+  // A refine curve drawn looking onto the relief (not from the side).
+  EXPECT_NE(errorOf([&] { s.draw(openStroke(Action::Refine, {300, 400}, {700, 300}), 1); }).find("from the side"),
+            std::string::npos);
+  // A hard bump too small for the grid, a bump that is not closed.
+  EXPECT_NE(errorOf([&] { s.draw(ellipseStroke(Action::HardBump, 500, 400, 2, 2), 2); }).find("hard_bumps[0]"), std::string::npos);
+  EXPECT_NE(errorOf([&] { s.draw(openStroke(Action::SoftBump, {400, 400}, {600, 420}), 3); }).find("stroke 3"), std::string::npos);
+  EXPECT_TRUE(s.tree.node(id) == before);
 }

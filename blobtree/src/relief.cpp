@@ -261,10 +261,15 @@ struct ReliefBuilder {
       const Vec2 ax = rf.axis / length(rf.axis);
       std::vector<Vec2> prof = rf.points;  // (u, h), monotonic in u (validated)
       if (prof.front().x > prof.back().x) std::reverse(prof.begin(), prof.end());
+      const double margin = 3 * h;
       for (std::size_t k = 0; k < N; ++k) {
         if (s[k] < 0) continue;
+        // The ends hold their heights a little beyond the profile (the Dirichlet nodes lie
+        // up to a cell outside the boundary the person drew the profile to).
         const double u = dot(pos(k), ax);
-        if (u < prof.front().x || u > prof.back().x) continue;
+        if (u < prof.front().x - margin || u > prof.back().x + margin) continue;
+        if (u <= prof.front().x) { g[k] = prof.front().y; continue; }
+        if (u >= prof.back().x) { g[k] = prof.back().y; continue; }
         auto it = std::lower_bound(prof.begin(), prof.end(), u, [](const Vec2& a, double x) { return a.x < x; });
         if (it == prof.begin()) { g[k] = it->y; continue; }
         const Vec2 a = *(it - 1), c = *it;
