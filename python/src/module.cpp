@@ -446,6 +446,10 @@ void defineModule(py::module_& m) {
       {"revolution", {"curve"},
        "revolution(curve, *, origin, x_axis, y_axis, grid, ...): the curve's region revolved about the plane's "
        "y axis."},
+      {"relief", {"curve", "laplacian"},
+       "relief(curve, laplacian=1, *, thickness=0.05, soft_bumps, hard_bumps, feature_lines, refine, origin, x_axis, "
+       "y_axis, grid, ...): the Poisson height field -Δφ = laplacian over the curve's region (holes allowed) as a "
+       "thin shell; detail lists as in the scene format, e.g. hard_bumps=[{'curve': [[x, y], ...], 'q': 2}]."},
   };
   for (const Prim& p : prims) {
     const std::string type = p.type;

@@ -132,6 +132,32 @@ class Meshes(unittest.TestCase):
             self.assertGreater(os.path.getsize(os.path.join(d, "t.ply")), 1000)
 
 
+    def test_relief_with_two_holes_and_details(self):
+        def circle(cx, cy, r, n=64, cw=False):
+            sign = -1 if cw else 1
+            return [[cx + r * math.cos(sign * 2 * math.pi * i / n), cy + r * math.sin(sign * 2 * math.pi * i / n)]
+                    for i in range(n)]
+        r = blot.relief([circle(0, 0, 1), circle(-0.45, 0, 0.25, cw=True), circle(0.45, 0, 0.25, cw=True)], 1.0,
+                        thickness=0.15, radius=0.3,
+                        hard_bumps=[{"curve": circle(0, 0.6, 0.2), "q": 3}],
+                        feature_lines=[{"points": [[-0.6, -0.6], [0.6, -0.6]], "p": 0.5}])
+        self.assertEqual(r.type, "relief")
+        self.assertEqual(r.params["hard_bumps"][0]["q"], 3)
+        scene = blot.Scene(r)
+        # Between the holes and the crease the shell is raised (f > 0 bulges towards +z).
+        zs = np.linspace(-0.3, 0.5, 81)
+        v = scene.value(np.array([[0, -0.3, z] for z in zs]))
+        self.assertGreater(v.max(), 0.5)
+        self.assertGreater(zs[v.argmax()], 0.05)
+        self.assertLess(v[-1], 0.5)
+        self.assertLess(scene.value([[-0.45, 0, 0]])[0], 0.5, "a hole")
+        chi, counts = euler_characteristic(scene.mesh(resolution=128))
+        self.assertEqual(chi, -2, "a shell around a region with two holes has genus 2")
+        self.assertTrue(np.all(counts == 2))
+        with self.assertRaisesRegex(blot.Error, r'hard_bumps\[0\].*required key "q"'):
+            blot.relief([circle(0, 0, 1)], hard_bumps=[{"curve": circle(0, 0, 0.3)}])
+
+
 class Scenes(unittest.TestCase):
     def test_save_load_round_trip_with_camera_style_and_lights(self):
         root = blot.blend(blot.point((-0.5, 0, 0)), blot.point((0.5, 0, 0)), name="pair")
