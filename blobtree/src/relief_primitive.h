@@ -4,11 +4,14 @@
 //
 //   s  = the region's smoothed signed distance (its template; negative in Ω);
 //   e  = (z - φ(x, y)) / sqrt(1 + |∇φ|²), the distance to the height surface to first order;
-//   d  = max(s, |e| - t/2), the distance to the shell {(x, y) in Ω, |e| <= t/2};
+//   d  = |(max(0, s + t/2), e)| - t/2, the distance to the shell: the mid-surface over Ω
+//        shrunk by t/2, grown by a ball of radius t/2 (|e| - t/2 away from the rim);
 //   f  = g(clamp(t0 + d / R, 0, 1)), so f = 0.5 on the shell's surface, 0 farther than
 //        (1 - t0) R outside it, and the falloff is about R wide as for the sweep.
 //
-// The shell's rim is the sweep's sharp cap: the wall s = 0 meets the two sheets at a crease.
+// The shell's rim is a half-cylinder of radius t/2 whose outer edge is the boundary curve
+// (s = 0): the surface is smooth everywhere, so silhouettes run round the rim (a sharp rim
+// would leave the pen-and-ink tracer a crease to jump across).
 // Thread-safety: immutable after construction.
 #pragma once
 
