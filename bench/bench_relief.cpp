@@ -31,6 +31,7 @@ Node example(int which, int grid) {
 
 void counters(benchmark::State& state, const ReliefSurface& r) {
   state.counters["unknowns"] = double(r.stats().unknowns);
+  state.counters["template_ms"] = r.stats().template_ms;
   state.counters["factor_ms"] = r.stats().factor_ms;
   state.counters["rhs_ms"] = r.stats().rhs_ms;
   state.counters["solve_ms"] = r.stats().solve_ms;
@@ -41,10 +42,13 @@ void BM_ReliefBuild(benchmark::State& state) {
   Node n = example(int(state.range(0)), int(state.range(1)));
   std::shared_ptr<const ReliefSurface> r;
   for (auto _ : state) {
-    // A new boundary each time (moved by a billionth), so no cache answers.
+    // A new boundary each time (moved by a billionth more than ever before, also across
+    // repetitions), so no cache answers.
     state.PauseTiming();
+    static double shift = 0;
+    shift += 1e-9;
     for (auto& c : n.curve)
-      for (auto& p : c) p.x += 1e-9;
+      for (auto& p : c) p.x += shift;
     state.ResumeTiming();
     r = ReliefSurface::build(n, true);
     benchmark::DoNotOptimize(r.get());
