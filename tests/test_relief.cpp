@@ -13,6 +13,8 @@
 #include "blot/blobtree/program.h"
 #include "blot/blobtree/relief.h"
 #include "blot/blobtree/scene.h"
+#include "blot/npr/creases.h"
+#include "blot/npr/ink.h"
 #include "blot/polygonize/mesh_checks.h"
 #include "blot/polygonize/mesher.h"
 #include "error_helpers.h"
@@ -296,4 +298,36 @@ TEST(Relief, SceneFileRoundTripAndErrors) {
     EXPECT_NE(msg.find(b.message), std::string::npos) << "got: " << msg;
     EXPECT_NE(msg.find("bad.json:"), std::string::npos) << "no location in: " << msg;
   }
+}
+
+TEST(Relief, DesignLinesLieOnTheShellAndDrawOnlyWhereVisible) {
+  // A feature line and a hard bump: each laid on both sheets (4 curves), every point on the
+  // shell's surface; drawn from the front only the upper sheet's copies show.
+  Node n = reliefNode({circle({0, 0}, 1)}, 1);
+  n.feature_lines = {{{{-0.6, -0.4}, {0.6, -0.4}}, 0.6, 0.05, {1, 0}}};
+  n.hard_bumps = {{circle({0, 0.3}, 0.3), 2, 0.05, {1, 0}}};
+  n.transform = Transform{{0.5, 0, 0}, {0, 1, 0}, 10, {1, 1, 1}};
+  validateNode(n);
+  Scene s;
+  s.tree = single(n);
+  s.camera.eye = {0.5, 0, 6};
+  s.camera.target = {0.5, 0, 0};
+  const auto lines = blot::npr::reliefDesignLines(s.tree);
+  ASSERT_EQ(lines.size(), 4u);
+  ReferenceEvaluator e(s.tree);
+  std::size_t points = 0;
+  for (const auto& c : lines)
+    for (const Vec3& p : c.points) {
+      ASSERT_NEAR(e.value(p), 0.5, 0.02) << p.x << "," << p.y << "," << p.z;
+      ++points;
+    }
+  EXPECT_TRUE(lines[2].closed || lines[3].closed) << "the bump's rim is a closed curve";
+  blot::npr::InkOptions o;
+  o.width = 400, o.height = 300, o.particles = 1500;
+  const blot::npr::InkDrawing d = blot::npr::drawInk(s, o);
+  std::size_t drawn = 0;
+  for (const auto& st : d.strokes)
+    if (st.kind == "feature") drawn += st.points.size();
+  EXPECT_GT(drawn, points / 4) << "the front copies are drawn";
+  EXPECT_LT(drawn, 3 * points / 4) << "the back copies are hidden";
 }

@@ -135,6 +135,10 @@ InkDrawing drawInk(const blobtree::Scene& scene, const InkOptions& o) {
     creases = traceCreases(field, particles, view, o.creaseOptions, &d.stats.creases);
     d.stats.creaseSeconds = since(t);
   }
+  // ... and the reliefs' design lines (feature lines, hard bumps' rims), which are creases
+  // by the person's intent.
+  std::vector<SurfaceCurve> designLines;
+  if (o.creases) designLines = reliefDesignLines(scene.tree);
   // 5. Interior strokes and stipples at the particles the measure picks.
   progress("hatching", 0.7);
   HatchOptions ho = o.hatchOptions;
@@ -179,7 +183,7 @@ InkDrawing drawInk(const blobtree::Scene& scene, const InkOptions& o) {
     double width;
   };
   const Group groups[] = {{&curves, "silhouette", st.width}, {&hatches, "hatch", st.width * st.hatchWidth},
-                          {&creases, "crease", st.width}};
+                          {&creases, "crease", st.width}, {&designLines, "feature", st.width}};
   std::vector<Vec3> all;
   for (const Group& g : groups)
     for (const SurfaceCurve& c : *g.curves) all.insert(all.end(), c.points.begin(), c.points.end());

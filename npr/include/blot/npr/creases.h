@@ -34,4 +34,12 @@ std::vector<SurfaceCurve> traceCreases(const Field& field, const std::vector<Par
                                        const sketch::View& view, const CreaseOptions& options = {},
                                        CreaseStats* stats = nullptr);
 
+// The design lines of the tree's reliefs (blobtree/relief.h): their feature lines and hard
+// bumps' rims, which the person drew as creases, laid on both sheets of each relief's shell in
+// world space (the hidden-line pass keeps the visible sheet). The field's own creases are not
+// enough there: a feature line is a crease of the height field one grid cell wide, which the
+// shell's smooth reconstruction rounds below the detector's angle. Reliefs under a twist,
+// taper or bend are skipped.
+std::vector<SurfaceCurve> reliefDesignLines(const blobtree::Tree& tree);
+
 }  // namespace blot::npr

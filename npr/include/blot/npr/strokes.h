@@ -23,7 +23,7 @@ using blobtree::Vec2;
 
 struct Stroke {
   std::vector<Vec2> points;  // window pixels (x right, y down)
-  std::string kind;          // "silhouette", "crease", "hatch", "stipple"
+  std::string kind;          // "silhouette", "crease", "feature" (a relief's design lines), "hatch", "stipple"
   double width = 1.5;        // pixels
   bool closed = false;
   std::vector<double> widths;  // per point (pixels), or empty for the constant width
