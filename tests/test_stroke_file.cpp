@@ -192,8 +192,8 @@ TEST(StrokeFileErrors, UnknownKeys) {
       {"unknown key \"fov\" in view", "known keys: camera, height, width"});
   expectStrokeError(S("{\"action\": \"sweep\", " + P + ", \"lenght\": @2}"),
                     {"unknown key \"lenght\" in stroke 0",
-                     "known keys: action, axis, camera, caps, color, depth, length, name, place, points, primitive, "
-                     "radius, width"});
+                     "known keys: action, axis, band, camera, caps, color, depth, f, gamma, laplacian, length, name, "
+                     "p, place, points, primitive, q, radius, thickness, width"});
   expectStrokeError(S("{\"action\": \"inflate\", " + P + ", \"colour\": @[1, 0, 0]}"),
                     {"unknown key \"colour\"", "color"});
   expectStrokeError(S("{\"action\": \"inflate\", " + P + ", \"camera\": {\"eye\": [0, 0, 5], \"fov\": 30, \"zoom\": @2}}"),
@@ -425,6 +425,13 @@ void expectSameStrokeFile(const StrokeFile& a, const StrokeFile& b) {
     expectSameOptional(x.color, y.color, "color");
     EXPECT_EQ(x.place, y.place);
     expectSameOptional(x.depth, y.depth, "depth");
+    expectSameOptional(x.laplacian, y.laplacian, "laplacian");
+    expectSameOptional(x.thickness, y.thickness, "thickness");
+    expectSameOptional(x.f, y.f, "f");
+    expectSameOptional(x.q, y.q, "q");
+    expectSameOptional(x.band, y.band, "band");
+    expectSameOptional(x.p, y.p, "p");
+    expectSameOptional(x.gamma, y.gamma, "gamma");
     ASSERT_EQ(x.camera.has_value(), y.camera.has_value()) << "camera";
     if (x.camera) expectSameCamera(*x.camera, *y.camera, "camera");
     EXPECT_EQ(x.name, y.name);
@@ -512,6 +519,26 @@ StrokeFile everyOption() {
   contour.points = {{1, 2, 0}, {3, 4, 0}};  // [x, y] reads back with time 0
   contour.action = Action::Contour;
   f.strokes.push_back(contour);
+
+  // The relief actions with their own options.
+  SketchStroke relief;
+  relief.points = samples(20, 5);
+  relief.action = Action::ReliefBoundary;
+  relief.laplacian = -1.0 / 3;
+  relief.thickness = 1;
+  f.strokes.push_back(relief);
+  SketchStroke soft = relief;
+  soft.action = Action::SoftBump, soft.laplacian.reset(), soft.thickness.reset(), soft.f = 100;
+  f.strokes.push_back(soft);
+  SketchStroke hard = soft;
+  hard.action = Action::HardBump, hard.f.reset(), hard.q = -2.5, hard.band = 1e-3;
+  f.strokes.push_back(hard);
+  SketchStroke line = hard;
+  line.action = Action::FeatureLine, line.q.reset(), line.band.reset(), line.p = 0.7, line.gamma = 0.125;
+  f.strokes.push_back(line);
+  SketchStroke refine = line;
+  refine.action = Action::Refine, refine.p.reset(), refine.gamma.reset(), refine.camera = cam;
+  f.strokes.push_back(refine);
   return f;
 }
 
