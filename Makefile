@@ -59,11 +59,11 @@ fuzz:
 	CXX=clang++ $(CMAKE) -S . -B $(FUZZBUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DBLOT_SANITIZE=ON \
 	  -DBLOT_BUILD_FUZZ=ON -DBLOT_BUILD_TESTS=OFF -DBLOT_BUILD_BENCH=OFF
 	cmake --build $(FUZZBUILD) -j $(JOBS) --target fuzz_scene_loader fuzz_stroke_file
-	rm -rf $(FUZZBUILD)/corpus && mkdir -p $(FUZZBUILD)/corpus && cp scenes/*.json tests/data/*.json $(FUZZBUILD)/corpus/ 2>/dev/null || true
+	rm -rf $(FUZZBUILD)/corpus && mkdir -p $(FUZZBUILD)/corpus && cp scenes/*.json scenes/relief/leaf.json tests/data/*.json $(FUZZBUILD)/corpus/ 2>/dev/null || true
 	./$(FUZZBUILD)/fuzz/fuzz_scene_loader -seed=1 -max_total_time=$(FUZZ_SECONDS) -timeout=10 -rss_limit_mb=4096 \
 	  -max_len=65536 -print_final_stats=1 -artifact_prefix=$(FUZZBUILD)/ $(FUZZBUILD)/corpus > $(FUZZBUILD)/fuzz.log 2>&1; \
 	  status=$$?; tail -n 15 $(FUZZBUILD)/fuzz.log; exit $$status
-	rm -rf $(FUZZBUILD)/strokes && mkdir -p $(FUZZBUILD)/strokes && cp scenes/strokes/*.json $(FUZZBUILD)/strokes/
+	rm -rf $(FUZZBUILD)/strokes && mkdir -p $(FUZZBUILD)/strokes && cp scenes/strokes/*.json scenes/relief/*.strokes.json $(FUZZBUILD)/strokes/
 	./$(FUZZBUILD)/fuzz/fuzz_stroke_file -seed=1 -max_total_time=$(FUZZ_SECONDS) -timeout=20 -rss_limit_mb=4096 \
 	  -max_len=65536 -print_final_stats=1 -artifact_prefix=$(FUZZBUILD)/strokes- $(FUZZBUILD)/strokes > $(FUZZBUILD)/fuzz_strokes.log 2>&1; \
 	  status=$$?; tail -n 15 $(FUZZBUILD)/fuzz_strokes.log; exit $$status

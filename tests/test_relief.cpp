@@ -289,6 +289,7 @@ TEST(Relief, SceneFileRoundTripAndErrors) {
       {head + R"("refine": [{"profile": [[0,0],[1,1],[0.5,2]]}]}})", "monotonic"},
       {head + R"("refine": [{"axis": [0,0], "profile": [[0,0],[1,1]]}]}})", "axis must be non-zero"},
       {head + R"("thickness": 0}})", "thickness = 0"},
+      {head + R"("grid": 600}})", "grid = 600 is out of range [16, 512] for a relief"},
       {head + R"("laplacian": "big"}})", "laplacian must be"},
   };
   for (const Bad& b : bad) {

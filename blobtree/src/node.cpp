@@ -420,6 +420,8 @@ void validateNode(const Node& n) {
       }
       // A relief's height field too (cached): a detail stroke that cannot be used is named.
       if (n.type == NodeType::Relief) {
+        // The Poisson factorisation grows faster than grid²: 0.6 s at 512, 4 s at 1024.
+        if (n.grid > 512) fail(n, "grid = " + fmt(n.grid) + " is out of range [16, 512] for a relief");
         try {
           ReliefSurface::of(n);
         } catch (const Error& e) {
