@@ -18,22 +18,21 @@
 #include "blot/polygonize/mesh_checks.h"
 #include "blot/polygonize/mesher.h"
 #include "error_helpers.h"
+#include "tree_helpers.h"
 
 using namespace blot::blobtree;
 using namespace blot::polygonize;
 
 namespace {
 
-constexpr double kPi = std::numbers::pi;
+using blot::test::single;
 
+// The relief tests sample circles at 96 points.
 std::vector<Vec2> circle(Vec2 c, double r, int n = 96, bool clockwise = false) {
-  std::vector<Vec2> p;
-  for (int i = 0; i < n; ++i) {
-    double a = (clockwise ? -1 : 1) * 2 * kPi * i / n;
-    p.push_back({c.x + r * std::cos(a), c.y + r * std::sin(a)});
-  }
-  return p;
+  return blot::test::circle(c, r, n, clockwise);
 }
+
+constexpr double kPi = std::numbers::pi;
 
 Node reliefNode(Contours curve, double f = 1) {
   Node n = makeNode(NodeType::Relief);
@@ -46,15 +45,6 @@ Node reliefNode(Contours curve, double f = 1) {
   return n;
 }
 
-Tree single(Node n) {
-  Tree t;
-  n.id = 1;
-  t.put(n);
-  t.setRoot(1);
-  t.relink();
-  t.checkInvariants();
-  return t;
-}
 
 }  // namespace
 

@@ -16,22 +16,18 @@
 #include "blot/polygonize/mesh_checks.h"
 #include "blot/polygonize/mesher.h"
 #include "sketch_primitive.h"
+#include "tree_helpers.h"
 
 using namespace blot::blobtree;
 using namespace blot::polygonize;
 
 namespace {
 
+using blot::test::circle;
+using blot::test::single;
+
 constexpr double kPi = std::numbers::pi;
 
-std::vector<Vec2> circle(Vec2 c, double r, int n = 128) {
-  std::vector<Vec2> p;
-  for (int i = 0; i < n; ++i) {
-    double a = 2 * kPi * i / n;
-    p.push_back({c.x + r * std::cos(a), c.y + r * std::sin(a)});
-  }
-  return p;
-}
 
 // A rectangle sampled along its sides (corners included), counter-clockwise.
 std::vector<Vec2> rectangle(double w, double h, int perSide = 40) {
@@ -60,15 +56,6 @@ Node sketchNode(NodeType type, Contours curve, double R) {
   return n;
 }
 
-Tree single(Node n) {
-  Tree t;
-  n.id = 1;
-  t.put(n);
-  t.setRoot(1);
-  t.relink();
-  t.checkInvariants();
-  return t;
-}
 
 // The distance along the ray from `from` in direction `dir` at which the field falls
 // through 0.5 (the field is >= 0.5 at `from`), by bracketing then bisection.
