@@ -188,6 +188,9 @@ void TreePanel::drawParams(Document& doc, const std::function<void(const UiActio
       std::size_t pts = 0;
       for (const auto& k : cs) pts += k.size();
       ImGui::Text("%s: %zu contour%s, %zu points", spec.key, cs.size(), cs.size() == 1 ? "" : "s", pts);
+    } else if (spec.kind == ParamKind::Features) {
+      const auto& fs = std::get<blobtree::ReliefFeatures>(v);
+      ImGui::Text("%s: %zu", spec.key, fs.size());
     } else if (spec.kind == ParamKind::PointList) {
       ImGui::Text("%s: %zu points", spec.key, std::get<std::vector<Vec3>>(v).size());
     } else if (spec.kind == ParamKind::KernelName) {
