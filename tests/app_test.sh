@@ -39,8 +39,11 @@ by_type() { "$blot" info "$1" --json | python3 -c 'import json,sys; d=json.load(
 replay() {
   local name="$1"; shift
   # (A coarse mesh: Mesa's software rasterizer draws it faster; the scene is the same.)
-  if ! timeout 60 "$blot" --recovery-file "$tmp/$name.recovery.json" --resolution 64 "$@" >"$tmp/$name.log" 2>&1; then
-    fail "$name: exit status $?"; tail -5 "$tmp/$name.log"; return 1
+  # (The status is taken right after the run: inside `if ! ...; then` it would be the `!`'s.)
+  local status=0
+  timeout 60 "$blot" --recovery-file "$tmp/$name.recovery.json" --resolution 64 "$@" >"$tmp/$name.log" 2>&1 || status=$?
+  if [ "$status" -ne 0 ]; then
+    fail "$name: exit status $status"; tail -5 "$tmp/$name.log"; return 1
   fi
 }
 # A model pixel at the middle of a stroke's box (stroke i of a stroke file).
