@@ -3,7 +3,7 @@
 # llvmpipe gives the OpenGL context): sessions and stroke files are replayed through the
 # app's input path, and the saved scenes and screenshots are checked.
 # Usage: app_test.sh BLOT_BINARY REPOSITORY_ROOT CASE
-#   CASE: strokes | session | edit | draw | record | recovery | headless | errors
+#   CASE: strokes | session | edit | operators | draw | record | recovery | headless | errors
 # The exit status is the number of failures; 77 (skipped) only when xvfb-run is missing.
 set -u
 blot="$1"; src="$2"; case="$3"
@@ -157,6 +157,29 @@ print("%.0f %.0f %.0f %.0f %.2f" % (*r.get("axis", [0, 0, 0]), r.get("angle", 0)
     [ "$(by_type os_after.json)" = "inflation=1" ] && ok "oversketch: edits the part, adds nothing" || fail "oversketch: $(by_type os_after.json)"
   fi
   ;;
+operators)
+  # Changing an operator's type (operator_type.json on tests/app/blend_pair.json): the blend
+  # becomes a union (one undo step, redone), then a plain blend's strength bar makes it a
+  # Ricci blend with n doubled from 1, and one undo takes that back.
+  cp "$src/tests/app/blend_pair.json" .
+  if replay optype --replay "$sessions/operator_type.json"; then
+    # op SCENE: the root's type, name, strength and its children's names in order.
+    op() { python3 -c 'import json,sys; r = json.load(open(sys.argv[1]))["root"]
+print(r["type"], r.get("name"), "n=%.2f" % r.get("n", 0), ",".join(c.get("name", "?") for c in r["children"]))' "$1"; }
+    t=$(by_type op_union.json); [ "$t" = "point=2 union=1" ] && ok "set-type: the blend is a union ($t)" || fail "set-type: '$t'"
+    [ "$(op op_union.json)" = "union pair n=0.00 left,right" ] && ok "set-type: name and children kept, in order" || fail "set-type: $(op op_union.json)"
+    t=$(by_type op_undone.json); [ "$t" = "blend=1 point=2" ] && ok "set-type: one undo step ($t)" || fail "set-type undo: '$t'"
+    same_scene op_union.json op_redone.json && ok "set-type: redo" || fail "set-type: redo differs"
+    t=$(by_type op_strength.json); [ "$t" = "point=2 ricci=1" ] && [ "$(op op_strength.json)" = "ricci pair n=2.00 left,right" ] \
+      && ok "a plain blend's strength bar: now a Ricci blend, n doubled from 1 ($(op op_strength.json))" || fail "strength bar on a blend: '$t', $(op op_strength.json)"
+    same_scene op_undone.json op_strength_undone.json && ok "the strength bar's conversion and drag are one undo step" || fail "strength bar undo"
+  fi
+  # A set-type on a primitive: a located error, the tree unchanged, exit status 1.
+  printf '{"format": "blot-session", "version": 1, "view": {"width": 1280, "height": 800}, "events": [\n  {"type": "ui", "action": "open", "path": "blend_pair.json"},\n  {"type": "ui", "action": "set-type", "node": 2, "value": "union"}]}\n' >badtype.json
+  if timeout 60 "$blot" --recovery-file "$tmp/bt.json" --replay badtype.json --save bt.json >bt.log 2>&1; then fail "set-type on a point: exit 0"
+  else grep -q "badtype.json:3:3: #2 is a point: only the type of an operator" bt.log && [ "$(by_type bt.json)" = "blend=1 point=2" ] \
+    && ok "set-type on a point: a located error, nothing changed" || fail "set-type on a point: $(head -2 bt.log), $(by_type bt.json)"; fi
+  ;;
 draw)
   # Drawing on the surface (surface_tube.json): an open stroke across a body becomes a tube
   # through the surface points under it, blended onto the body.
@@ -189,7 +212,8 @@ sys.exit(not (white and dark > 200))' ink.png "$src/tests/app" && ok "ink previe
 record)
   # The modeler's recording of these sessions (taps, handle drags, bars, scribbles,
   # oversketches, exports as pointer events and UI actions) replays to the same scene.
-  for r in select_move_scribble_export rotate_scale oversketch; do
+  cp "$src/tests/app/blend_pair.json" .
+  for r in select_move_scribble_export rotate_scale oversketch operator_type; do
     replay "rec1_$r" --replay "$sessions/$r.json" --record "rec_$r.json" --save "rec1_$r.scene.json" &&
       replay "rec2_$r" --replay "rec_$r.json" --save "rec2_$r.scene.json" &&
       { same_scene "rec1_$r.scene.json" "rec2_$r.scene.json" && ok "$r: the recording replays to the same scene" || fail "$r: the recording replays differently"; }
@@ -251,6 +275,8 @@ errors)
   chk "session: unknown event type" '^blot: bad1\.json:3:13: events\[0\]\.type must be' --replay bad1.json
   chk "session: unknown key in a UI action" '^blot: bad2\.json:3:55: unknown key "speed"' --replay bad2.json
   chk "session: a bad stroke object" '^blot: bad3\.json:3:42: events\[0\]\.stroke\.action must be one of' --replay bad3.json
+  printf '{"format": "blot-session", "version": 1,\n "view": {"width": 800, "height": 600},\n "events": [{"type": "ui", "action": "set-type", "node": 1, "value": "point"}]}\n' >bad6.json
+  chk "session: set-type to a primitive" '^blot: bad6\.json:3:70: events\[0\]\.value must be "blend", "union"' --replay bad6.json
   chk "session: time going back" '^blot: bad4\.json:2:83: events\[1\]\.t goes back in time' --replay bad4.json
   chk "session: truncated JSON" '^blot: bad5\.json:1:[0-9]+: ' --replay bad5.json
   chk "session: missing file" '^blot: (.*)no-such-session\.json' --replay no-such-session.json

@@ -438,6 +438,11 @@ void Modeler::perform(const UiAction& a, bool record) {
       exportFile(a);
     } else if (a.action == "stroke-options") {
       pendingOptions_ = a.options;
+    } else if (a.action == "set-type") {
+      const NodeId nid = changeType(doc_, a.node, *blobtree::nodeTypeFromName(a.text));  // checked when read
+      tree_.select(nid);
+      handleHiddenFor_ = blobtree::kNoNode;
+      setStatus("#" + std::to_string(a.node) + " is now a " + a.text + ", #" + std::to_string(nid) + " (one undo step).");
     } else if (a.action == "set-param" || a.action == "set-name" || a.action == "set-color") {
       applyEdit(doc_, a);
       tree_.select(a.node);

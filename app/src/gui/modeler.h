@@ -74,6 +74,7 @@ class Modeler {
     std::string key;  // scene-file parameter key
     double value = 0; // at the press (or now, when drawn)
     Rect box;         // window pixels
+    bool toRicci = false;  // a plain blend's strength: the drag first makes it a Ricci blend (n = 1)
   };
   std::vector<ParamBar> paramBars() const;
   static double barValue(const ParamBar& bar, double dxPx);

@@ -45,10 +45,14 @@ std::vector<Modeler::ParamBar> Modeler::paramBars() const {
     const blobtree::NodeType pt = t.node(p).type;
     if (pt == blobtree::NodeType::Ricci) bars.push_back({p, "n", 0, Rect{}});
     if (pt == blobtree::NodeType::BoundedBlend) bars.push_back({p, "angle", 0, Rect{}});
+    // A plain blend has no strength of its own; its bar is a Ricci blend's n from 1 (the sum,
+    // the same shape), and dragging it makes the blend a Ricci blend.
+    if (pt == blobtree::NodeType::Blend) bars.push_back({p, "n", 1, Rect{}, true});
   }
   for (std::size_t i = 0; i < bars.size(); ++i) {
     const blobtree::Node& bn = t.node(bars[i].node);
-    bars[i].value = std::get<double>(blobtree::getParam(bn, *blobtree::findParam(bn.type, bars[i].key)));
+    if (!bars[i].toRicci)
+      bars[i].value = std::get<double>(blobtree::getParam(bn, *blobtree::findParam(bn.type, bars[i].key)));
     bars[i].box = {h->x - kBarHalfWidth, h->y + kBarY[i] - kBarHalfHeight, h->x + kBarHalfWidth, h->y + kBarY[i] + kBarHalfHeight};
   }
   return bars;
@@ -66,9 +70,17 @@ double Modeler::barValue(const ParamBar& bar, double dxPx) {
 
 void Modeler::dragBar(P2 p) {
   if (!doc_.tree().contains(drag_.bar.node) || p.x == drag_.start.x) return;
+  const double v = barValue(drag_.bar, p.x - drag_.start.x);
+  // A plain blend's strength bar changes nothing until it asks for more than the sum.
+  if (drag_.bar.toRicci && v <= 1) return;
   try {
     if (!drag_.open) doc_.history().beginGroup("parameter bar"), drag_.open = true;
-    doc_.changed(doc_.history().setParam(drag_.bar.node, drag_.bar.key, barValue(drag_.bar, p.x - drag_.start.x)).dirty);
+    if (drag_.bar.toRicci) {
+      // The blend becomes a Ricci blend at n = 1, in the same undo step as the drag.
+      drag_.bar.node = changeType(doc_, drag_.bar.node, blobtree::NodeType::Ricci);
+      drag_.bar.toRicci = false;
+    }
+    doc_.changed(doc_.history().setParam(drag_.bar.node, drag_.bar.key, v).dirty);
     drag_.moved = true;
   } catch (const Error& e) {
     report(e.what());
@@ -87,7 +99,7 @@ void Modeler::drawParamBars(ImDrawList* dl) const {
     dl->AddTriangleFilled(ImVec2(lo.x + 4, my), ImVec2(lo.x + 11, my - 5), ImVec2(lo.x + 11, my + 5), edge);
     dl->AddTriangleFilled(ImVec2(hi.x - 4, my), ImVec2(hi.x - 11, my - 5), ImVec2(hi.x - 11, my + 5), edge);
     char label[64];
-    std::snprintf(label, sizeof label, "%s %.3g", b.key.c_str(), b.value);
+    std::snprintf(label, sizeof label, b.toRicci ? "%s %.3g (blend)" : "%s %.3g", b.key.c_str(), b.value);
     const ImVec2 ts = ImGui::CalcTextSize(label);
     dl->AddText(ImVec2(0.5f * (lo.x + hi.x) - 0.5f * ts.x, my - 0.5f * ts.y), IM_COL32(20, 30, 60, 255), label);
   }

@@ -6,6 +6,7 @@
 
 #include "blot/blobtree/json_reader.h"
 #include "blot/blobtree/scene.h"
+#include "tree_panel.h"
 
 namespace blot::app::gui {
 
@@ -36,6 +37,7 @@ const std::vector<std::pair<std::string, std::set<std::string>>>& uiActions() {
       {"set-param", {"node", "key", "value"}},
       {"set-name", {"node", "value"}},
       {"set-color", {"node", "value"}},
+      {"set-type", {"node", "value"}},  // an operator kind
       {"stroke-options", {"stroke"}},
   };
   return k;
@@ -107,6 +109,16 @@ UiAction readUi(const Reader& r, const Value& e, const sketch::View& view, const
     for (int i = 0; i < 3; ++i)
       if (!(c[i] >= 0 && c[i] <= 1)) r.fail(v, what + ".value components must be in [0, 1]");
     a.value = v;
+  } else if (a.action == "set-type") {
+    const Value& v = *e.find("value");
+    a.text = r.str(v, what + ".value");
+    if (const auto t = blobtree::nodeTypeFromName(a.text); !t || !isChangeableOperator(*t)) {
+      std::string names;
+      const auto& k = changeableOperators();
+      for (std::size_t i = 0; i < k.size(); ++i)
+        names += std::string(i == 0 ? "" : i + 1 == k.size() ? " or " : ", ") + "\"" + std::string(blobtree::nodeTypeName(k[i])) + "\"";
+      r.fail(v, what + ".value must be " + names);
+    }
   } else if (a.action == "stroke-options") {
     // The stroke reader checks the options; the points are stand-ins (a recording drops them).
     const Value& st = *e.find("stroke");
@@ -268,7 +280,7 @@ void SessionRecorder::ui(const UiAction& a, double t_ms) {
   if (a.action == "open" || a.action == "save" || a.action.starts_with("export-")) v.set("path", Value::makeString(a.text));
   if (a.node != blobtree::kNoNode) v.set("node", num(double(a.node)));
   if (a.action == "set-param") v.set("key", Value::makeString(a.text)), v.set("value", a.value);
-  if (a.action == "set-name") v.set("value", Value::makeString(a.text));
+  if (a.action == "set-name" || a.action == "set-type") v.set("value", Value::makeString(a.text));
   if (a.action == "set-color") v.set("value", a.value);
   if (a.action == "stroke-options") v.set("stroke", a.optionsJson);
   events_.push(std::move(v));

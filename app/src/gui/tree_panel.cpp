@@ -3,6 +3,7 @@
 #include <imgui.h>
 #include <imgui_stdlib.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -55,6 +56,65 @@ void applyEdit(Document& doc, const UiAction& a) {
   doc.changed(r.dirty);
 }
 
+const std::vector<NodeType>& changeableOperators() {
+  static const std::vector<NodeType> k = {NodeType::Blend,      NodeType::Union, NodeType::Intersection,
+                                          NodeType::Difference, NodeType::Ricci, NodeType::BoundedBlend};
+  return k;
+}
+
+bool isChangeableOperator(NodeType t) {
+  const auto& k = changeableOperators();
+  return std::find(k.begin(), k.end(), t) != k.end();
+}
+
+NodeId changeType(Document& doc, NodeId id, NodeType type) {
+  // Validate everything before changing anything.
+  const Node old = doc.tree().node(id);  // a copy; throws for an unknown id
+  auto names = [] {
+    std::string s;
+    for (NodeType t : changeableOperators()) s += (s.empty() ? "" : ", ") + std::string(blobtree::nodeTypeName(t));
+    return s;
+  };
+  if (!isChangeableOperator(old.type))
+    throw Error("#" + std::to_string(id) + " is a " + std::string(blobtree::nodeTypeName(old.type)) +
+                ": only the type of an operator (" + names() + ") can be changed");
+  if (!isChangeableOperator(type))
+    throw Error("an operator can become one of " + names() + ", not a " + std::string(blobtree::nodeTypeName(type)));
+  if (old.type == type) return id;
+  // 1. The new operator keeps the old one's name, colour and transform; a Ricci blend made
+  //    from a plain blend starts at n = 1 ((sum f^1)^1 is the plain blend's sum).
+  Node op = blobtree::makeNode(type);
+  op.name = old.name, op.color = old.color, op.transform = old.transform;
+  if (type == NodeType::Ricci && old.type == NodeType::Blend) op.n = 1;
+  blobtree::EditHistory& h = doc.history();
+  h.beginGroup("change type");
+  try {
+    // 2. A stand-in child (a tiny point at the old operator's centre) keeps the old operator
+    //    from collapsing while its children leave it (EditHistory removes childless operators).
+    Node keep = blobtree::makeNode(NodeType::Point);
+    const Box3 lb = doc.tree().localBounds(id);
+    if (!lb.isEmpty()) keep.center = (lb.lo + lb.hi) * 0.5;
+    keep.radius = 1e-6;
+    h.add(id, keep);
+    // 3. The new operator goes above the old one, in its place.
+    const NodeId nid = h.wrap(id, op).id;
+    // 4. The children move across in their order, before the old node.
+    for (std::size_t i = 0; i < old.children.size(); ++i) h.reparent(old.children[i], nid, i);
+    // 5. The old node goes, with the stand-in; the new one has the children.
+    h.remove(id);
+    doc.changed(h.endGroup().dirty);
+    return nid;
+  } catch (const Error&) {
+    // A failed edit may have abandoned the group already (EditHistory's guard); else undo
+    // what the group did.
+    try {
+      h.cancelGroup();
+    } catch (const Error&) {
+    }
+    throw;
+  }
+}
+
 void TreePanel::draw(Document& doc, const std::function<void(const UiAction&)>& record,
                      const std::function<void(const std::string&)>& status) {
   const blobtree::Tree& t = doc.tree();
@@ -101,6 +161,32 @@ void TreePanel::drawParams(Document& doc, const std::function<void(const UiActio
                            const std::function<void(const std::string&)>& status) {
   const Node n = doc.tree().node(selected_);  // a copy: edits below change the tree
   ImGui::Text("%s #%llu", std::string(blobtree::nodeTypeName(n.type)).c_str(), static_cast<unsigned long long>(n.id));
+  // An operator's type: a combo of the operator kinds; a change is one undoable step and the
+  // node is replaced (a new id), which the selection follows. A plain blend has no strength:
+  // the button makes it a Ricci blend at n = 1 (the same shape), whose n is then edited.
+  if (isChangeableOperator(n.type)) {
+    auto setType = [&](NodeType to) {
+      UiAction a;
+      a.action = "set-type", a.node = n.id, a.text = std::string(blobtree::nodeTypeName(to));
+      try {
+        selected_ = changeType(doc, n.id, to);
+        record(a);
+      } catch (const Error& e) {
+        status(e.what());
+      }
+    };
+    const std::string current(blobtree::nodeTypeName(n.type));
+    if (ImGui::BeginCombo("type", current.c_str())) {
+      for (NodeType t : changeableOperators()) {
+        const std::string name(blobtree::nodeTypeName(t));
+        if (ImGui::Selectable(name.c_str(), t == n.type) && t != n.type) setType(t);
+      }
+      ImGui::EndCombo();
+    }
+    if (ImGui::IsItemHovered()) ImGui::SetTooltip("the operator: its children stay, in their order");
+    if (n.type == NodeType::Blend && ImGui::Button("add a strength (Ricci blend)")) setType(NodeType::Ricci);
+    if (doc.tree().node(selected_).type != n.type) return;  // replaced: the rest next frame
+  }
   // Edits made while a widget is held are one undo group; the action is recorded once, with
   // the final value, when the widget is let go.
   auto live = [&](const char* label, const std::function<blobtree::EditResult()>& edit, const std::function<UiAction()>& action,

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <functional>
+#include <vector>
 
 #include "document.h"
 #include "session.h"
@@ -35,5 +36,18 @@ class TreePanel {
 // Applies a set-param / set-name / set-color action to the document as one transaction.
 // Throws blot::Error (the document is then unchanged).
 void applyEdit(Document& doc, const UiAction& a);
+
+// The operator kinds whose type can be changed into one another: blend, union,
+// intersection, difference, Ricci blend, bounded blend.
+bool isChangeableOperator(blobtree::NodeType t);
+const std::vector<blobtree::NodeType>& changeableOperators();
+
+// Changes operator `id` into one of `type` as one undoable step (the set-type action): the
+// same children in the same order, name, colour and transform. The EditHistory has no
+// in-place type change, so the node is replaced and gets a new id, which is returned (`id`
+// itself when the type is already `type`). A Ricci blend made from a plain blend starts at
+// n = 1, which is the plain blend's field exactly. Throws blot::Error and changes nothing
+// when `id` is unknown or not such an operator.
+NodeId changeType(Document& doc, NodeId id, blobtree::NodeType type);
 
 }  // namespace blot::app::gui
