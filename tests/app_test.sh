@@ -3,7 +3,7 @@
 # llvmpipe gives the OpenGL context): sessions and stroke files are replayed through the
 # app's input path, and the saved scenes and screenshots are checked.
 # Usage: app_test.sh BLOT_BINARY REPOSITORY_ROOT CASE
-#   CASE: strokes | session | edit | operators | draw | record | recovery | headless | errors
+#   CASE: strokes | session | edit | operators | holes | draw | record | recovery | headless | errors
 # The exit status is the number of failures; 77 (skipped) only when xvfb-run is missing.
 set -u
 blot="$1"; src="$2"; case="$3"
@@ -179,6 +179,36 @@ print(r["type"], r.get("name"), "n=%.2f" % r.get("n", 0), ",".join(c.get("name",
   if timeout 60 "$blot" --recovery-file "$tmp/bt.json" --replay badtype.json --save bt.json >bt.log 2>&1; then fail "set-type on a point: exit 0"
   else grep -q "badtype.json:3:3: #2 is a point: only the type of an operator" bt.log && [ "$(by_type bt.json)" = "blend=1 point=2" ] \
     && ok "set-type on a point: a located error, nothing changed" || fail "set-type on a point: $(head -2 bt.log), $(by_type bt.json)"; fi
+  ;;
+holes)
+  # Selecting a hole (hole_select.json): a body with two overlapping holes cut through it; a
+  # tap inside hole A (where the ray looks through material its cutter removed) selects that
+  # cutter, whose handle drags it 40 px up and whose length bar doubles its length.
+  if replay holes --replay "$sessions/hole_select.json"; then
+    # cutters SCENE: the difference's children, "name:ty,tz:length" each (no transform: 0,0).
+    cutters() { python3 -c 'import json,sys
+def walk(n):
+    if n.get("type") == "difference": return n
+    for c in n.get("children", []):
+        r = walk(c)
+        if r: return r
+d = walk(json.load(open(sys.argv[1]))["root"])
+out = []
+for c in d["children"]:
+    t = c.get("transform", {}).get("translate", [0, 0, 0])
+    out.append("%s:%.2f,%.2f:%.2f" % (c.get("name"), t[1], t[2], c.get("length", 0)))
+print(" ".join(out))' "$1"; }
+    t=$(by_type holes_before.json); [ "$t" = "difference=1 inflation=1 sweep=2" ] && ok "two overlapping holes cut into one body ($t)" || fail "the holes: '$t'"
+    python3 -c 'import sys; c = dict((x.split(":")[0], x.split(":")[1:]) for x in sys.argv[1].split()); m = dict((x.split(":")[0], x.split(":")[1:]) for x in sys.argv[2].split())
+ty, tz = map(float, m["holeA"][0].split(",")); sys.exit(not (list(m) == ["body", "holeA", "holeB"] and 0.15 < ty < 0.35 and abs(tz) < 0.05 and m["holeB"] == c["holeB"] and m["body"] == c["body"]))' "$(cutters holes_before.json)" "$(cutters holes_moved.json)" \
+      && ok "a tap in hole A selects its cutter; the handle drags it up, hole B and the body stay ($(cutters holes_moved.json))" || fail "hole drag: $(cutters holes_before.json) -> $(cutters holes_moved.json)"
+    python3 -c 'import sys; a = dict((x.split(":")[0], float(x.split(":")[2])) for x in sys.argv[1].split()); b = dict((x.split(":")[0], float(x.split(":")[2])) for x in sys.argv[2].split())
+sys.exit(not (abs(b["holeA"] / a["holeA"] - 2) < 0.05 and b["holeB"] == a["holeB"]))' "$(cutters holes_moved.json)" "$(cutters holes_deeper.json)" \
+      && ok "the cutter's length bar: twice as deep" || fail "hole length bar: $(cutters holes_moved.json) -> $(cutters holes_deeper.json)"
+    for f in holes_moved holes_deeper; do
+      "$blot" mesh "$f.json" -o "$f.ply" --check -q >"$f.mesh.log" 2>&1 && ok "$f.json: the mesh is closed (blot mesh --check)" || { fail "$f.json: blot mesh --check"; tail -3 "$f.mesh.log"; }
+    done
+  fi
   ;;
 draw)
   # Drawing on the surface (surface_tube.json): an open stroke across a body becomes a tube

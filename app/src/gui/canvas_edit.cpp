@@ -8,6 +8,7 @@
 #include <map>
 
 #include "blot/blobtree/error.h"
+#include "blot/blobtree/program.h"
 #include "blot/render/renderer.h"
 #include "modeler.h"
 
@@ -62,8 +63,89 @@ std::vector<NodeId> Modeler::pickAt(const std::vector<P2>& pixels) const {
   return out;
 }
 
+NodeId Modeler::cutterAt(P2 p, double hitDistance) const {
+  // A hole is the material a difference's cutters removed from its first child. The ray
+  // through the tap "looks into" a hole when, before it meets the model (or just at the
+  // hit, which is then on the hole's wall), it passes where the first child is solid
+  // (f >= 0.5) and a cutter is solid too (f >= 0.5 - kWall): that material is not there
+  // because of the cutter. Of several such cutters, the one met first along the ray wins.
+  constexpr double kWall = 0.01;  // field slack at the wall, where the cutter's f is 0.5
+  constexpr int kSteps = 512;     // samples along the ray inside a cutter's bounds
+  const blobtree::Tree& t = doc_.tree();
+  if (t.empty()) return blobtree::kNoNode;
+  const sketch::Ray ray = sketch::ViewRays(view()).ray(p.x, p.y);
+  NodeId best = blobtree::kNoNode;
+  double bestT = INFINITY;
+  blobtree::Workspace ws;
+  for (NodeId d : t.subtree(t.root())) {
+    const blobtree::Node& dn = t.node(d);
+    if (dn.type != blobtree::NodeType::Difference || dn.children.size() < 2) continue;
+    try {
+      // 1. The first child's field and each cutter's, in world space.
+      const blobtree::Program base = blobtree::Program::compile(t.worldSubtree(dn.children[0]));
+      for (std::size_t i = 1; i < dn.children.size(); ++i) {
+        const NodeId cutter = dn.children[i];
+        const blobtree::Program cut = blobtree::Program::compile(t.worldSubtree(cutter));
+        // 2. The stretch of the ray inside the cutter's bounds, up to a little past the hit.
+        double t0 = 0, t1 = INFINITY;
+        if (!blobtree::clipRayToBox(ray.origin, ray.dir, cut.bounds(), t0, t1) || !(t0 < t1)) continue;
+        const double slack = 1e-3 * (t1 - t0);
+        t1 = std::min({t1, hitDistance + slack, bestT});
+        if (!(t0 < t1)) continue;
+        // 3. Samples along it, both fields in one batch each; the first removed-material
+        //    sample is where the ray enters the hole.
+        std::vector<float> x(kSteps + 1), y(kSteps + 1), z(kSteps + 1), fb(kSteps + 1), fc(kSteps + 1);
+        for (int k = 0; k <= kSteps; ++k) {
+          // The last sample lies at the hit itself (a tap on the wall).
+          const Vec3 q = ray.at(k == kSteps && std::isfinite(hitDistance) && hitDistance <= t1 ? hitDistance
+                                                                                                 : t0 + (t1 - t0) * k / kSteps);
+          x[k] = float(q.x), y[k] = float(q.y), z[k] = float(q.z);
+        }
+        base.evaluate({x.data(), y.data(), z.data(), x.size()}, {fb.data()}, ws);
+        cut.evaluate({x.data(), y.data(), z.data(), x.size()}, {fc.data()}, ws);
+        for (int k = 0; k <= kSteps; ++k) {
+          if (fb[k] < 0.5f - float(kWall) || fc[k] < 0.5f - float(kWall)) continue;
+          const double tk = t0 + (t1 - t0) * k / kSteps;
+          if (tk < bestT) bestT = tk, best = cutter;
+          break;
+        }
+      }
+    } catch (const Error&) {
+      continue;  // a difference under a bending warp: its holes are picked as before
+    }
+  }
+  if (best == blobtree::kNoNode || isPrimitive(t.node(best).type)) return best;
+  // 4. A cutter that is itself an operator: its primitive with the largest field where the
+  //    ray enters the hole.
+  const Vec3 q = ray.at(bestT);
+  NodeId prim = blobtree::kNoNode;
+  double fmax = -1;
+  for (NodeId c : t.subtree(best)) {
+    if (!isPrimitive(t.node(c).type)) continue;
+    try {
+      const double f = blobtree::Program::compile(t.worldSubtree(c)).value(q);
+      if (f > fmax) fmax = f, prim = c;
+    } catch (const Error&) {
+    }
+  }
+  return prim;
+}
+
 void Modeler::tapSelect(P2 p) {
-  std::vector<NodeId> hit = pickAt({p});
+  // The model's hit under the tap, and the primitive that contributes most there; a tap
+  // into a hole picks the hole's cutter instead, which the field of the model never shows.
+  std::vector<NodeId> hit;
+  double hitDistance = INFINITY;
+  if (!doc_.tree().empty()) {
+    render::RenderOptions ro;
+    ro.exact = true;
+    render::Renderer r(doc_.tree(), ro);
+    render::Pick k = r.pick(view(), p.x, p.y);
+    if (k.hit) hitDistance = k.distance;
+    if (k.hit && k.primitive != blobtree::kNoNode) hit.push_back(k.primitive);
+  }
+  bool hole = false;
+  if (NodeId c = cutterAt(p, hitDistance); c != blobtree::kNoNode) hit = {c}, hole = true;
   if (hit.empty()) {
     tree_.select(blobtree::kNoNode);
     setStatus("Nothing under the tap: the selection is cleared.");
@@ -72,8 +154,9 @@ void Modeler::tapSelect(P2 p) {
   tree_.select(hit[0]);
   handleHiddenFor_ = blobtree::kNoNode;
   const blobtree::Node& n = doc_.tree().node(hit[0]);
-  setStatus("Selected " + std::string(blobtree::nodeTypeName(n.type)) + " #" + std::to_string(n.id) +
-            (n.name.empty() ? "" : " (" + n.name + ")") + ": drag the handle to move it, scribble over it to delete it.");
+  setStatus("Selected " + std::string(hole ? "the hole's cutter, " : "") + std::string(blobtree::nodeTypeName(n.type)) + " #" +
+            std::to_string(n.id) + (n.name.empty() ? "" : " (" + n.name + ")") +
+            ": drag the handle to move it, scribble over it to delete it.");
 }
 
 bool Modeler::scribbleDelete(const std::vector<sketch::StrokeSample>& samples) {

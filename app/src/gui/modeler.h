@@ -65,6 +65,10 @@ class Modeler {
   sketch::View view() const;  // the window and the current camera
   std::vector<NodeId> pickAt(const std::vector<P2>& pixels) const;  // primitives hit, in order
   void tapSelect(P2 p);
+  // The cutter (a primitive under a difference's second or later child) of a hole tapped
+  // at p: the ray looks through material the cutter removed, or hits the cutter's wall.
+  // `hitDistance` is the model's first hit along the ray (infinity for none).
+  NodeId cutterAt(P2 p, double hitDistance) const;
   bool scribbleDelete(const std::vector<sketch::StrokeSample>& samples);
   std::optional<P2> handlePos() const;
   enum class HandlePart { None, Move, Rotate, Scale, Bar };
