@@ -3,7 +3,7 @@
 # llvmpipe gives the OpenGL context): sessions and stroke files are replayed through the
 # app's input path, and the saved scenes and screenshots are checked.
 # Usage: app_test.sh BLOT_BINARY REPOSITORY_ROOT CASE
-#   CASE: strokes | session | edit | operators | holes | draw | record | recovery | headless | errors
+#   CASE: strokes | session | edit | operators | holes | script | draw | record | recovery | headless | errors
 # The exit status is the number of failures; 77 (skipped) only when xvfb-run is missing.
 set -u
 blot="$1"; src="$2"; case="$3"
@@ -210,6 +210,22 @@ sys.exit(not (abs(b["holeA"] / a["holeA"] - 2) < 0.05 and b["holeB"] == a["holeB
     done
   fi
   ;;
+script)
+  # A Python scene script in the modeler: `blot SCENE.py` evaluates it; with no scene file to
+  # save back to, the scene is saved as JSON (--save, or the save action with a .json path),
+  # and a save over the script (a path that is not .json) is refused with a located error.
+  jug="$src/scenes/python/jug.py"; want=$(by_type "$jug")
+  if replay pyopen "$jug" --save jug_saved.json; then
+    t=$(by_type jug_saved.json); [ -n "$want" ] && [ "$t" = "$want" ] && ok "blot jug.py: the script's scene, saved as JSON ($t)" || fail "blot jug.py --save: '$t', wanted '$want'"
+  fi
+  cp "$jug" jug.py
+  printf '{"format": "blot-session", "version": 1, "view": {"width": 1280, "height": 800}, "events": [\n  {"type": "ui", "action": "open", "path": "jug.py"},\n  {"type": "ui", "action": "save", "path": "jug.py"},\n  {"type": "ui", "action": "save", "path": "jug_session.json"}]}\n' >pysave.json
+  if timeout 60 "$blot" --recovery-file "$tmp/ps.json" --replay pysave.json >ps.log 2>&1; then fail "saving over the script: exit 0"
+  else grep -q "pysave.json:3:3: Save writes a scene file: give a .json path, not jug.py (jug.py is a Python script" ps.log && cmp -s jug.py "$jug" \
+    && ok "a save over the script: a located error, the script unchanged" || fail "save over the script: $(head -2 ps.log)"
+    [ "$(by_type jug_session.json)" = "$want" ] && ok "the open action takes a script; the save action writes its scene as JSON" || fail "open jug.py, save: $(by_type jug_session.json)"
+  fi
+  ;;
 draw)
   # Drawing on the surface (surface_tube.json): an open stroke across a body becomes a tube
   # through the surface points under it, blended onto the body.
@@ -284,6 +300,15 @@ headless)
   else
     fail "headless: exit status $?"; echo "$out" | head -5
   fi
+  # A Python scene script is evaluated and written the same way.
+  if out=$(env -u DISPLAY -u WAYLAND_DISPLAY timeout 60 "$blot" "$src/scenes/python/jug.py" --headless-out pyout 2>&1); then
+    for f in pyout/jug.ply pyout/jug.png pyout/jug_ink.svg; do
+      [ -s "$f" ] && grep -qF "$f" <<<"$out" && ok "headless jug.py: wrote and named $f" || fail "headless jug.py: $f"
+    done
+    head -c 3 pyout/jug.ply | grep -q ply && ok "headless jug.py: the mesh is PLY" || fail "headless jug.py: not a PLY mesh"
+  else
+    fail "headless jug.py: exit status $?"; echo "$out" | head -5
+  fi
   env -u DISPLAY -u WAYLAND_DISPLAY "$blot" >nosc.out 2>nosc.err && fail "headless without a scene succeeded" \
     || { grep -q "give a scene" nosc.err && ok "headless without a scene: a clear message" || fail "headless without a scene: $(cat nosc.err)"; }
   env -u DISPLAY -u WAYLAND_DISPLAY "$blot" --replay "$strokes/inflate.json" >r.out 2>r.err && fail "headless --replay succeeded" \
@@ -311,6 +336,8 @@ errors)
   chk "session: truncated JSON" '^blot: bad5\.json:1:[0-9]+: ' --replay bad5.json
   chk "session: missing file" '^blot: (.*)no-such-session\.json' --replay no-such-session.json
   chk "modeler: missing scene" '^blot: (.*)no-such-scene\.json' no-such-scene.json
+  printf 'import blot\nscene = blot.Scene(1/0)\n' >badscript.py
+  chk "modeler: a scene script that fails" '^blot: badscript\.py:2: ZeroDivisionError' badscript.py
   chk "modeler: a scene given as session" 'format must be "blot-session" or "blot-strokes"' --replay "$src/scenes/sphere.json"
   chk "modeler: a bad screenshot name" 'must be a \.png' --replay "$strokes/inflate.json" --screenshot shot.jpg
   if "$blot" --replay x.json info "$src/scenes/sphere.json" >err.out 2>err.log; then fail "modeler options with a subcommand: exit 0"

@@ -1,12 +1,24 @@
 #include "document.h"
 
+#include "blot/python/script.h"
+
 namespace blot::app::gui {
 
 Document::Document() = default;
 
+namespace {
+
+bool isScript(const std::string& path) { return path.size() > 3 && path.compare(path.size() - 3, 3, ".py") == 0; }
+
+}  // namespace
+
 void Document::open(const std::string& path) {
-  blobtree::Scene s = blobtree::loadScene(path);  // throws before anything changes
-  reset(std::move(s), path);
+  // A scene file, or a script run in the embedded interpreter (throws before anything changes).
+  blobtree::Scene s = python::loadSceneOrScript(path);
+  if (!isScript(path)) return reset(std::move(s), path);
+  // A script's scene has no file of its own: Save asks for a .json path.
+  reset(std::move(s), "");
+  script_ = path;
 }
 
 void Document::reset(blobtree::Scene scene, std::string path) {
@@ -15,6 +27,7 @@ void Document::reset(blobtree::Scene scene, std::string path) {
   sketcher_.reset();
   last_ = blobtree::kNoNode;
   path_ = std::move(path);
+  script_.clear();
   ++revision_;
   savedRevision_ = revision_;
   dirty_ = Box3{};

@@ -27,11 +27,16 @@ class Document {
 
   const blobtree::Scene& scene() const { return scene_; }
   const blobtree::Tree& tree() const { return scene_.tree; }
-  const std::string& path() const { return path_; }
+  const std::string& path() const { return path_; }  // the scene file (empty: none yet)
+  // The Python scene script the document was made by (empty for a scene file or a new
+  // scene). A script is not a scene file: the document has no path to save back to.
+  const std::string& script() const { return script_; }
   std::uint64_t revision() const { return revision_; }
   bool modified() const { return revision_ != savedRevision_; }
 
-  // Replaces the document (a failed load throws blot::Error and changes nothing).
+  // Replaces the document (a failed load throws blot::Error and changes nothing). A .py
+  // path is a scene script, evaluated (python::loadSceneOrScript); the document then has no
+  // path, and script() names it.
   void open(const std::string& path);
   void reset(blobtree::Scene scene, std::string path);
   // Atomic save with `camera` as the scene's camera; sets the path. Throws blot::Error.
@@ -62,7 +67,7 @@ class Document {
   std::unique_ptr<sketch::Sketcher> sketcher_;
   int sketchWidth_ = 0, sketchHeight_ = 0;
   NodeId last_ = blobtree::kNoNode;
-  std::string path_;
+  std::string path_, script_;
   std::uint64_t revision_ = 0, savedRevision_ = 0;
   Box3 dirty_;
   bool full_ = true;

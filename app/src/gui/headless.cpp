@@ -8,6 +8,7 @@
 #include "blot/blobtree/error.h"
 #include "blot/blobtree/scene.h"
 #include "blot/npr/ink.h"
+#include "blot/python/script.h"
 #include "blot/polygonize/export.h"
 #include "blot/polygonize/mesher.h"
 #include "blot/render/renderer.h"
@@ -28,7 +29,7 @@ int writeHeadless(const std::string& scenePath, const std::string& dir, const st
     throw Error(why + "; give a scene (blot SCENE.json) to write its mesh, image and pen-and-ink drawing instead, "
                       "or run the modeler under xvfb-run");
   // 1. Load first: a scene that fails to load writes nothing.
-  blobtree::Scene scene = blobtree::loadScene(scenePath);
+  blobtree::Scene scene = python::loadSceneOrScript(scenePath);  // a .py script is evaluated
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec) throw Error("cannot create the folder: " + ec.message(), FileLoc{dir});

@@ -42,11 +42,17 @@ Modeler::Modeler(const ModelerOptions& options, std::optional<Session> session)
   if (!opt_.record.empty())
     recorder_.emplace(opt_.record, sketch::View{window_.width(), window_.height(), camera_.camera()});
   startRecovery();
-  setStatus(doc_.tree().empty() ? "Draw a closed contour on the canvas; cross a target in the menu to choose what it becomes."
-                                : "Opened " + opt_.scene + ".");
+  setStatus(doc_.tree().empty() && opt_.scene.empty()
+                ? "Draw a closed contour on the canvas; cross a target in the menu to choose what it becomes."
+                : openedMessage());
 }
 
 Modeler::~Modeler() = default;
+
+std::string Modeler::openedMessage() const {
+  if (doc_.script().empty()) return "Opened " + doc_.path() + ".";
+  return "Opened the Python script " + doc_.script() + ": it is not a scene file, so Save asks for a .json path to write the scene to.";
+}
 
 void Modeler::startRecovery() {
   // Batch runs that exit by themselves do not autosave; --stay sessions and people do.
@@ -141,7 +147,9 @@ void Modeler::frame() {
   updateInk();
   if (std::string err = recovery_.tick(doc_.scene(), doc_.revision(), doc_.modified(), window_.time()); !err.empty())
     report(err);
-  std::string title = "Blot - " + (doc_.path().empty() ? std::string("untitled") : doc_.path()) + (doc_.modified() ? " *" : "");
+  std::string title = "Blot - " +
+                      (!doc_.path().empty() ? doc_.path() : doc_.script().empty() ? std::string("untitled") : "untitled, from " + doc_.script()) +
+                      (doc_.modified() ? " *" : "");
   if (title != lastTitle_) window_.setTitle(title), lastTitle_ = title;
   // 4. Batch mode: when everything has settled, the final frame is the screenshot.
   if (batchDone()) {
@@ -421,8 +429,12 @@ void Modeler::perform(const UiAction& a, bool record) {
       doc_.open(a.text);
       camera_.set(doc_.scene().camera);
       menu_.close(), pending_.clear();
-      setStatus("Opened " + a.text + ".");
+      setStatus(openedMessage());
     } else if (a.action == "save") {
+      // Scenes are saved as scene files: never over a script (or anything not .json).
+      if (a.text.size() < 5 || a.text.compare(a.text.size() - 5, 5, ".json") != 0)
+        throw Error("Save writes a scene file: give a .json path, not " + a.text +
+                    (doc_.script().empty() ? "" : " (" + doc_.script() + " is a Python script: the scene it made is saved as JSON)"));
       doc_.save(a.text, camera_.camera());
       setStatus("Saved " + a.text + ".");
     } else if (a.action == "new") {
@@ -463,10 +475,8 @@ void Modeler::keyboard() {
   UiAction a;
   if (io.KeyCtrl && pressed(GLFW_KEY_Z)) a.action = io.KeyShift ? "redo" : "undo";
   else if (io.KeyCtrl && pressed(GLFW_KEY_Y)) a.action = "redo";
-  else if (io.KeyCtrl && pressed(GLFW_KEY_S)) {
-    if (doc_.path().empty()) fileDialog_ = true, fileDialogSave_ = true, fileDialogExport_.clear(), fileDialogPath_ = "scene.json";
-    else a.action = "save", a.text = doc_.path();
-  } else if (io.KeyCtrl && pressed(GLFW_KEY_O)) fileDialog_ = true, fileDialogSave_ = false, fileDialogExport_.clear();
+  else if (io.KeyCtrl && pressed(GLFW_KEY_S)) saveCommand(false);
+  else if (io.KeyCtrl && pressed(GLFW_KEY_O)) fileDialog_ = true, fileDialogSave_ = false, fileDialogExport_.clear();
   else if (io.KeyCtrl) return;
   else if (pressed(GLFW_KEY_1) || pressed(GLFW_KEY_KP_1)) a.action = "view", a.text = "front";
   else if (pressed(GLFW_KEY_3) || pressed(GLFW_KEY_KP_3)) a.action = "view", a.text = "side";

@@ -56,6 +56,7 @@ class Modeler {
   void finish();
   void screenshot(const std::string& path);
   void setStatus(const std::string& msg, bool error = false);
+  std::string openedMessage() const;  // the status after opening a scene file or a script
   void report(const std::string& msg);  // an error: status line, and stderr in batch mode
   double now() const { return 1000 * window_.time(); }
   Rect canvasArea() const;
@@ -115,6 +116,9 @@ class Modeler {
   void drawUi();
   void drawMenuBar();
   void drawFileDialog();
+  // File > Save (`saveAs` false) and Save as: a scene with a file saves to it; one without
+  // (new, or made by a .py script) opens the dialog on a .json path and says why.
+  void saveCommand(bool saveAs);
   void drawRecoveryPrompt();
   void drawStatusBar();
   void drawOverlay();

@@ -42,19 +42,16 @@ void Modeler::drawMenuBar() {
   if (ImGui::BeginMenu("File")) {
     if (ImGui::MenuItem("New")) a.action = "new";
     if (ImGui::MenuItem("Open...", "Ctrl+O")) fileDialog_ = true, fileDialogSave_ = false, fileDialogExport_.clear(), fileDialogPath_ = doc_.path();
-    if (ImGui::MenuItem("Save", "Ctrl+S", false, true)) {
-      if (doc_.path().empty()) fileDialog_ = true, fileDialogSave_ = true, fileDialogExport_.clear(), fileDialogPath_ = "scene.json";
-      else a.action = "save", a.text = doc_.path();
-    }
-    if (ImGui::MenuItem("Save as...")) fileDialog_ = true, fileDialogSave_ = true, fileDialogExport_.clear(),
-                                        fileDialogPath_ = doc_.path().empty() ? "scene.json" : doc_.path();
+    if (ImGui::MenuItem("Save", "Ctrl+S", false, true)) saveCommand(false);
+    if (ImGui::MenuItem("Save as...")) saveCommand(true);
     ImGui::Separator();
     // Exports from the current view (export.cpp); the dialog takes the file name.
     const bool model = !doc_.tree().empty();
     auto exportItem = [&](const char* label, const char* action, const char* ext) {
       if (!ImGui::MenuItem(label, nullptr, false, model)) return;
       fileDialog_ = true, fileDialogSave_ = true, fileDialogExport_ = action;
-      std::string stem = doc_.path().empty() ? "model" : std::filesystem::path(doc_.path()).stem().string();
+      const std::string& named = doc_.path().empty() ? doc_.script() : doc_.path();
+      std::string stem = named.empty() ? "model" : std::filesystem::path(named).stem().string();
       fileDialogPath_ = stem + ext;
     };
     exportItem("Export mesh...", "export-mesh", ".ply");
@@ -80,6 +77,26 @@ void Modeler::drawMenuBar() {
   }
   ImGui::EndMainMenuBar();
   if (!a.action.empty()) perform(a);
+}
+
+void Modeler::saveCommand(bool saveAs) {
+  // 1. A scene file: Save writes it again.
+  if (!saveAs && !doc_.path().empty()) {
+    UiAction a;
+    a.action = "save", a.text = doc_.path();
+    return perform(a);
+  }
+  // 2. Otherwise the dialog, on the scene's path, or a .json beside the script it came
+  //    from (a script is never overwritten: Save writes the scene it made as JSON).
+  fileDialog_ = true, fileDialogSave_ = true, fileDialogExport_.clear();
+  if (!doc_.path().empty()) {
+    fileDialogPath_ = doc_.path();
+  } else if (!doc_.script().empty()) {
+    fileDialogPath_ = std::filesystem::path(doc_.script()).replace_extension(".json").string();
+    setStatus(doc_.script() + " is a Python script: Save writes the scene it made as a .json scene file (the script is not changed).");
+  } else {
+    fileDialogPath_ = "scene.json";
+  }
 }
 
 void Modeler::drawFileDialog() {

@@ -4,6 +4,7 @@
 
 #include "blot/blobtree/error.h"
 #include "blot/blobtree/scene.h"
+#include "blot/python/script.h"
 #include "headless.h"
 #include "modeler.h"
 #include "options.h"
@@ -31,7 +32,7 @@ int runModeler(const ModelerOptions& o) {
   if (!o.save.empty() && !endsWith(o.save, ".json")) throw Error("--save writes a scene file: give a .json path", FileLoc{o.save});
   std::optional<Session> session;
   if (!o.replay.empty()) session = loadSession(o.replay);
-  if (!o.scene.empty()) (void)blobtree::loadScene(o.scene);
+  if (!o.scene.empty()) (void)python::loadSceneOrScript(o.scene);  // a scene file or a .py script
   // 2. No display: the scene's mesh, image and drawing instead.
   std::string why = noDisplayReason();
   const bool needsWindow = session || !o.record.empty() || !o.screenshot.empty() || o.recover;
