@@ -241,6 +241,27 @@ p = walk(json.load(open(sys.argv[1]))["root"])["points"]
 sys.exit(not (len(p) >= 20 and all(q[2] > 0.1 for q in p) and p[0][0] < -0.2 < 0.2 < p[-1][0]))' tube.json \
       && ok "surface stroke: the centre line lies on the front of the body, left to right" || fail "surface stroke: the centre line"
   fi
+  # The tube's taper bar (tube_taper.json): the surface tube selected, its taper bar dragged
+  # 96 px (taper 0.3: the ends at 0.7 of the radius, the middle at the radius), then its
+  # radius bar 83 px (twice the radius, the radii with it); two undos take both back.
+  if replay taper --replay "$sessions/tube_taper.json"; then
+    tube() { python3 -c 'import json,sys
+def walk(n):
+    if n.get("type") == "polyline": return n
+    for c in n.get("children", []):
+        r = walk(c)
+        if r: return r
+p = walk(json.load(open(sys.argv[1]))["root"]); rs = p.get("radii", []); R = p.get("radius", 1)
+print("none" if not rs else "%d/%d ends=%.2f,%.2f max=%.2f R=%.4f" % (len(rs), len(p["points"]), rs[0] / R, rs[-1] / R, max(rs) / R, R))' "$1"; }
+    a=$(tube tube_tapered.json); b=$(tube tube_thicker.json)
+    python3 -c 'import sys; a = sys.argv[1].split(); n, m = a[0].split("/"); e0, e1 = map(float, a[1][5:].split(",")); mx = float(a[2][4:])
+sys.exit(not (n == m and abs(e0 - 0.7) < 0.01 and abs(e1 - 0.7) < 0.01 and mx > 0.95))' "$a" \
+      && ok "taper bar: the ends at 1 - taper = 0.7 of the radius, the middle full ($a)" || fail "taper bar: $a"
+    python3 -c 'import sys; a = sys.argv[1].split(); b = sys.argv[2].split(); sys.exit(not (a[1:3] == b[1:3] and abs(float(b[3][2:]) / float(a[3][2:]) - 2) < 0.02))' "$a" "$b" \
+      && ok "a tapered tube's radius bar scales its radii ($b)" || fail "radius bar on a tapered tube: $a -> $b"
+    [ "$(tube tube_untapered.json)" = none ] && same_scene tube.json tube_untapered.json && ok "taper and radius bars: one undo step each" || fail "taper undo: $(tube tube_untapered.json)"
+    "$blot" mesh tube_tapered.json -o tube_tapered.ply --check -q >tt.log 2>&1 && ok "the tapered tube meshes closed" || { fail "tapered tube: blot mesh --check"; tail -3 tt.log; }
+  fi
   # The live pen-and-ink preview (ink_preview.json): a body, the preview on, an orbit; the
   # final frame is the drawing from the new view, black strokes on white paper.
   if replay ink --replay "$sessions/ink_preview.json" --screenshot ink.png; then

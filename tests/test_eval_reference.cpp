@@ -365,3 +365,73 @@ TEST(ReferenceField, ColoursBlendByContribution) {
   ReferenceEvaluator eo(o);
   EXPECT_EQ(eo.color({-0.5, 0, 0}), (Color{0, 1, 0}));
 }
+
+// A tapered tube (a polyline with radii): on each segment the surface lies at the
+// iso-distance of the support radius interpolated at the point's parameter along it.
+TEST(ReferenceField, TaperedPolylineSurfaceAtTheInterpolatedRadius) {
+  Node p = makeNode(NodeType::Polyline);
+  p.points = {{0, 0, 0}, {2, 0, 0}, {2, 3, 0}};
+  p.radii = {1.0, 0.4, 0.8};
+  Tree t = single(p);
+  ReferenceEvaluator ev(t);
+  const double iso = kernelIsoRadius(Kernel::Wyvill);
+  // Along the first segment, perpendicular to it in two directions: f = 0.5 at iso R(s).
+  for (double s : {0.1, 0.25, 0.5, 0.75, 0.9}) {
+    const double R = 1.0 + (0.4 - 1.0) * s;
+    for (Vec3 dir : {Vec3{0, 1, 0}, Vec3{0, -0.6, 0.8}}) {
+      Vec3 q = Vec3{2 * s, 0, 0} + dir * (iso * R);
+      EXPECT_NEAR(ev.value(q), 0.5, 0.01) << "s = " << s;
+    }
+  }
+  // Along the second segment (radius 0.4 to 0.8), on the +x side.
+  for (double s : {0.2, 0.5, 0.8}) {
+    const double R = 0.4 + 0.4 * s;
+    EXPECT_NEAR(ev.value(Vec3{2 + iso * R, 3 * s, 0}), 0.5, 0.01) << "second segment, s = " << s;
+  }
+  // The surface radius really varies: inside at the thick end, outside at the thin end.
+  EXPECT_GT(ev.value({0.1, 0, 0.7 * iso}), 0.5);
+  EXPECT_LT(ev.value({1.7, 0, 0.7 * iso}), 0.5);
+  // Without radii the tube keeps its one radius (and the same radii everywhere are that tube).
+  Node q = p;
+  q.radii = {0.7, 0.7, 0.7};
+  Node r = p;
+  r.radii.clear(), r.radius = 0.7;
+  Tree tq = single(q), tr = single(r);
+  ReferenceEvaluator evq(tq), evr(tr);
+  for (Vec3 x : {Vec3{0.5, 0.3, 0.1}, Vec3{2.2, 1.5, -0.2}, Vec3{1.9, 0.2, 0.3}})
+    EXPECT_NEAR(evq.value(x), evr.value(x), 1e-12);
+}
+
+TEST(ReferenceField, TaperedPolylineGradientAndLipschitzBound) {
+  Node p = makeNode(NodeType::Polyline);
+  p.points = {{0, 0, 0}, {1.5, 0.5, 0}, {2, 2, 1}};
+  p.radii = {0.9, 0.3, 0.6};
+  Tree t = single(p);
+  ReferenceEvaluator ev(t);
+  const double L = t.lipschitz(t.root());
+  TreeGen g(7);
+  const Box3 b = t.worldBounds();
+  int checked = 0;
+  for (int i = 0; i < 4000; ++i) {
+    Vec3 x{g.uni(b.lo.x, b.hi.x), g.uni(b.lo.y, b.hi.y), g.uni(b.lo.z, b.hi.z)};
+    FieldSample s = ev.sample(x);
+    // Central differences match the analytic gradient (away from the kernel's edge).
+    if (s.value > 0.02 && s.value < 0.98) {
+      const double h = 1e-6;
+      Vec3 fd;
+      for (int a = 0; a < 3; ++a) {
+        Vec3 e{0, 0, 0};
+        e[a] = h;
+        fd[a] = (ev.value(x + e) - ev.value(x - e)) / (2 * h);
+      }
+      if (length(fd - s.gradient) < 1e-4 * (1 + length(fd))) ++checked;
+      else ADD_FAILURE() << "gradient at " << x.x << "," << x.y << "," << x.z;
+    }
+    // The tree's Lipschitz bound holds against a nearby point.
+    Vec3 y = x + Vec3{g.uni(-0.05, 0.05), g.uni(-0.05, 0.05), g.uni(-0.05, 0.05)};
+    EXPECT_LE(std::abs(ev.value(y) - s.value), L * length(y - x) + 1e-12);
+  }
+  EXPECT_GT(checked, 200);
+  // Bounds: the thick end's radius around the first point.
+  EXPECT_LE(b.lo.x, -0.9 + 1e-12);
+}

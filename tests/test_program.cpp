@@ -145,6 +145,44 @@ TEST(Program, FoldsSimilarityTransformsIntoSkeletons) {
   expectConforms(t, samplePoints(t, 2, 2000, 500), "non-uniform scale");
 }
 
+// A tapered tube compiles to cones between the end radii: values and gradients match the
+// reference, under a rotation and uniform scale (folded) and a non-uniform scale (a frame),
+// and the interval bound holds.
+TEST(Program, TaperedPolylineConformsAndIntervalsHold) {
+  for (int variant = 0; variant < 3; ++variant) {
+    Tree t;
+    Node p = makeNode(NodeType::Polyline);
+    p.id = t.allocateId();
+    p.points = {{0, 0, 0}, {1.5, 0.5, 0}, {2, 2, 1}, {2, 2, 1.001}};
+    p.radii = {0.9, 0.3, 0.6, 0.2};
+    p.kernel = variant == 2 ? Kernel::SoftObject : Kernel::Wyvill;
+    if (variant == 1) p.transform = Transform{{0.3, -1, 2}, {1, 1, 0}, 40, {1.5, 1.5, 1.5}};
+    if (variant == 2) p.transform = Transform{{0, 0, 0}, {0, 0, 1}, 0, {1, 2, 0.7}};
+    t.put(p);
+    t.setRoot(p.id);
+    const std::string what = "tapered polyline, variant " + std::to_string(variant);
+    expectConforms(t, samplePoints(t, 11 + variant, 1500, 800), what);
+    Program prog = Program::compile(t);
+    Workspace ws;
+    TreeGen g(99 + variant);
+    Box3 world = t.worldBounds().grown(0.2);
+    for (int b = 0; b < 200; ++b) {
+      Vec3 c{g.uni(world.lo.x, world.hi.x), g.uni(world.lo.y, world.hi.y), g.uni(world.lo.z, world.hi.z)};
+      double r = g.uni(0.02, 0.5);
+      Box3 box = Box3::of(c - Vec3{r, r, r}, c + Vec3{r, r, r});
+      auto [lo, hi] = prog.interval(box, ws);
+      Points pts;
+      for (int i = 0; i < 100; ++i) pts.add({g.uni(box.lo.x, box.hi.x), g.uni(box.lo.y, box.hi.y), g.uni(box.lo.z, box.hi.z)});
+      std::vector<float> v(pts.size());
+      prog.evaluate(pts.soa(), {v.data()}, ws);
+      for (float x : v) {
+        ASSERT_GE(x, lo) << what << " box " << b;
+        ASSERT_LE(x, hi) << what << " box " << b;
+      }
+    }
+  }
+}
+
 TEST(Program, IntervalContainsEveryValueInTheBox) {
   int straddling = 0, culled = 0;
   for (unsigned seed = 1; seed <= 60; ++seed) {

@@ -77,6 +77,7 @@ std::string paramText(const ParamValue& v) {
         else if constexpr (std::is_same_v<V, Kernel>) os << kernelName(x);
         else if constexpr (std::is_same_v<V, Caps>) os << capsName(x);
         else if constexpr (std::is_same_v<V, Contours>) os << x.size() << " contours";
+        else if constexpr (std::is_same_v<V, std::vector<double>>) os << x.size() << " numbers";
         else os << x.first << ".." << x.second;
         return os.str();
       },
@@ -185,6 +186,7 @@ Scene richScene() {
   add(NodeType::Difference, 12, "difference", {13, 14});
   Node& poly = prim(NodeType::Polyline, 13, "polyline");
   poly.points = {{0, 0, 0}, {1, 1, 0}, {2, 0, 0.5}, {3, -1e-7, 123456.789}};
+  poly.radii = {1.5, 0.25, 1e-3, 2};
   Node& p14 = prim(NodeType::Point, 14, "");
   p14.center = {1, 1, 1};
   Node& ricci = add(NodeType::Ricci, 15, "ricci", {16});
@@ -311,6 +313,15 @@ TEST(SceneErrors, WrongType) {
   expectSceneError(K + " \"root\": @[{\"type\": \"point\"}]}", {"a node must be an object"});
   expectSceneError(K + " \"root\": {\"type\": \"polyline\", \"points\": [[0, 0, 0], @1]}}",
                    {"points[1]", "3 numbers"});
+  // A tapered tube's radii: numbers, positive, one per point.
+  expectSceneError(K + " \"root\": {\"type\": \"polyline\", \"points\": [[0, 0, 0], [1, 0, 0]], \"radii\": @0.5}}",
+                   {"radii must be an array"});
+  expectSceneError(K + " \"root\": {\"type\": \"polyline\", \"points\": [[0, 0, 0], [1, 0, 0]], \"radii\": [1, @\"2\"]}}",
+                   {"radii[1] must be a number"});
+  expectSceneError(K + " \"root\": {\"type\": \"polyline\", \"points\": [[0, 0, 0], [1, 0, 0]], \"radii\": [1, @0]}}",
+                   {"radii[1] = 0 is out of range (0,"});
+  expectSceneError(K + " \"root\": {\"type\": \"polyline\", \"points\": [[0, 0, 0], [1, 0, 0]], \"radii\": @[1, 2, 3]}}",
+                   {"radii has 3 values for 2 points"});
   expectSceneError(K + " \"root\": {\"type\": \"bend\", \"rate\": 0.1, \"range\": @[1],\n"
                        "   \"children\": [{\"type\": \"point\"}]}}",
                    {"range must be an array of 2 numbers"});

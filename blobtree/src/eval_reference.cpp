@@ -102,6 +102,27 @@ FieldSample ReferenceEvaluator::evalRaw(const Record& r, const Vec3& q, bool gra
       return primitiveSample(n, dot(d, d), d);
     }
     case NodeType::Polyline: {
+      if (!n.radii.empty()) {
+        // A tapered tube: each segment's field g(d^2 / R(s)^2) with the support radius R
+        // interpolated at the nearest point's parameter s; their union (the largest).
+        FieldSample best;
+        for (std::size_t i = 0; i + 1 < n.points.size(); ++i) {
+          const Vec3 a = n.points[i], ab = n.points[i + 1] - a;
+          const double l2 = dot(ab, ab);
+          const double s = l2 > 0 ? std::clamp(dot(q - a, ab) / l2, 0.0, 1.0) : 0.0;
+          const Vec3 d = q - (a + ab * s);
+          const double r0 = n.radii[i], dr = n.radii[i + 1] - r0, R = r0 + dr * s;
+          const double invR2 = 1 / (R * R), d2 = dot(d, d);
+          double dg;
+          const double v = detail::kernel(n.kernel, d2 * invR2, dg);
+          if (v <= best.value) continue;
+          // grad(d^2 / R^2) = 2 d / R^2 - 2 d^2 / R^3 grad R, grad R = dr ab / l2 inside the segment.
+          Vec3 g = d * (2 * dg * invR2);
+          if (s > 0 && s < 1) g += ab * (-2 * dg * invR2 * d2 / R * dr / l2);
+          best = {v, g};
+        }
+        return best;
+      }
       // Distance to the polyline: the nearest of its segments (a union, so joints don't bulge).
       double best = std::numeric_limits<double>::infinity();
       Vec3 bestD;

@@ -81,7 +81,10 @@ std::map<NodeType, std::vector<ParamSpec>> buildSpecs() {
             "radius of the skeletal circle")});
   prim(NodeType::Polyline,
        {{"points", ParamKind::PointList, &Node::points, true, -kMaxCoord, kMaxCoord, false, false,
-         std::vector<Vec3>{}, "the tube's centre line, at least 2 points"}});
+         std::vector<Vec3>{}, "the tube's centre line, at least 2 points"},
+        {"radii", ParamKind::NumberList, &Node::radii, false, 0, kMaxCoord, true, false, std::vector<double>{},
+         "optional: the support radius at each point (one per point), interpolated along each segment "
+         "(a tapered tube); replaces radius"}});
   // Sketch primitives: the curve and its plane, then the kind's own parameters.
   auto sketch = [&](NodeType t, std::vector<ParamSpec> extra) {
     std::vector<ParamSpec> v = {
@@ -287,6 +290,13 @@ void validateNode(const Node& n) {
             checkNumber(n, p.key, q.y, -kMaxCoord, kMaxCoord, false, false);
           }
         break;
+      case ParamKind::NumberList: {
+        const auto& xs = n.*std::get<std::vector<double> Node::*>(p.member);
+        for (std::size_t i = 0; i < xs.size(); ++i)
+          checkNumber(n, (std::string(p.key) + "[" + std::to_string(i) + "]").c_str(), xs[i], p.min, p.max, p.minOpen,
+                      p.maxOpen);
+        break;
+      }
       case ParamKind::KernelName:
       case ParamKind::CapsName: break;
       case ParamKind::Range:
@@ -316,6 +326,9 @@ void validateNode(const Node& n) {
       break;
     case NodeType::Polyline:
       if (n.points.size() < 2) fail(n, "points needs at least 2 points");
+      if (!n.radii.empty() && n.radii.size() != n.points.size())
+        fail(n, "radii has " + std::to_string(n.radii.size()) + " values for " + std::to_string(n.points.size()) +
+                    " points (give one radius per point, or none)");
       break;
     case NodeType::Twist:
     case NodeType::Taper:
@@ -462,10 +475,12 @@ Box3 Tree::localBounds(NodeId id) const {
       raw = Box3{n.center - e, n.center + e}.grown(n.radius);
       break;
     }
-    case NodeType::Polyline:
-      for (const auto& p : n.points) raw.extend(p);
-      raw = raw.grown(n.radius);
+    case NodeType::Polyline: {
+      // Each segment's box grown by the larger of its end radii.
+      for (std::size_t i = 0; i + 1 < n.points.size(); ++i)
+        raw.extend(Box3::of(n.points[i], n.points[i + 1]).grown(std::max(polylineRadius(n, i), polylineRadius(n, i + 1))));
       break;
+    }
     case NodeType::Inflation:
     case NodeType::Sweep:
     case NodeType::Revolution: raw = detail::SketchPrimitive(n).bounds(); break;
@@ -515,8 +530,16 @@ double Tree::lipschitzIn(NodeId id, const Box3* region) const {
     case NodeType::Point:
     case NodeType::Segment:
     case NodeType::Disc:
-    case NodeType::Ring:
-    case NodeType::Polyline: L = kernelLipschitz(n.kernel) / n.radius; break;
+    case NodeType::Ring: L = kernelLipschitz(n.kernel) / n.radius; break;
+    case NodeType::Polyline:
+      // f = g(d / R(s)) along each segment, R linear from r0 to r1 over its length l:
+      // |grad (d / R)| <= 1 / R + (d / R) |r1 - r0| / (l R), and d / R <= 1 where f > 0.
+      for (std::size_t i = 0; i + 1 < n.points.size(); ++i) {
+        const double r0 = polylineRadius(n, i), r1 = polylineRadius(n, i + 1), l = length(n.points[i + 1] - n.points[i]);
+        const double rmin = std::min(r0, r1), slope = l > 1e-12 ? std::abs(r1 - r0) / l : 0.0;
+        L = std::max(L, kernelLipschitz(n.kernel) * (1 + slope) / rmin);
+      }
+      break;
     case NodeType::Inflation:
     case NodeType::Sweep:
     case NodeType::Revolution: L = detail::SketchPrimitive(n).lipschitz(); break;

@@ -17,7 +17,7 @@ namespace {
 constexpr std::size_t kB = kBatchSize;
 
 enum class Op : std::uint8_t {
-  Point, Segment, Disc, Ring, Sketch,                          // primitives
+  Point, Segment, Disc, Ring, Sketch, Cone,                    // primitives (Cone: a tapered segment)
   Blend, Union, Intersection, Difference, Ricci, Bounded,      // n-ary operators
   Frame,                                                       // coordinate push/pop
   External,                                                    // a FieldSource
@@ -36,6 +36,9 @@ struct CNode {
   // aux = 1/|b - a|^2 (segment) or the disc/ring radius. Operators: aux = n or tan(angle).
   float p0[3] = {0, 0, 0}, p1[3] = {0, 0, 0};
   float invR2 = 1, aux = 0;
+  // Cone (a tapered polyline segment): the support radius r0 + t dr at parameter t along it;
+  // invR2 is then 1 / min(R)^2 and rmax the larger end radius (for intervals).
+  float r0 = 0, dr = 0, rmax = 0;
   // Frame: child = F^T warp(F (A p + b)), in double for accuracy of large bend radii.
   double A[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1}, b[3] = {0, 0, 0};
   double F[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
@@ -194,8 +197,9 @@ class Compiler {
 
   // Compiles one primitive given in the node-local space `local` seen from the current
   // coordinate frame through `localFromCur`.
+  // `ra`, `rb` > 0: a segment whose support radius goes from ra at pa to rb at pb (a cone).
   std::uint32_t primitive(const Node& n, NodeType type, const Vec3& pa, const Vec3& pb,
-                          const Affine& localFromCur, const Box3& world) {
+                          const Affine& localFromCur, const Box3& world, double ra = 0, double rb = 0) {
     double s = 1;
     bool folded = similarityScale(localFromCur, s);
     // Folded: bake the skeleton into current coordinates (radius R/s). Otherwise the
@@ -220,6 +224,13 @@ class Compiler {
         set3(c.p1, ab);
         double l2 = dot(ab, ab);
         c.aux = l2 > 0 ? float(1 / l2) : 0.f;
+        if (ra > 0) {
+          // A tapered segment: the end radii in current coordinates.
+          c.op = Op::Cone;
+          c.r0 = float(ra / scale), c.dr = float((rb - ra) / scale), c.rmax = float(std::max(ra, rb) / scale);
+          const double rmin = std::min(ra, rb) / scale;
+          c.invR2 = float(1 / (rmin * rmin));
+        }
         break;
       }
       case NodeType::Disc:
@@ -286,11 +297,13 @@ class Compiler {
         std::vector<std::uint32_t> segs;
         Chain self{&n};
         self.insert(self.end(), chain.begin(), chain.end());
+        // With radii, each segment is a cone between its end radii.
         for (std::size_t i = 0; i + 1 < n.points.size(); ++i) {
-          Box3 sb = Box3::of(n.points[i], n.points[i + 1]).grown(n.radius);
+          const double ra = polylineRadius(n, i), rb = polylineRadius(n, i + 1);
+          Box3 sb = Box3::of(n.points[i], n.points[i + 1]).grown(std::max(ra, rb));
           if (n.transform) sb = transformBox(n.transform->matrix(), sb);
-          segs.push_back(primitive(n, NodeType::Segment, n.points[i], n.points[i + 1],
-                                   localFromCur, toWorld(sb, chain)));
+          segs.push_back(primitive(n, NodeType::Segment, n.points[i], n.points[i + 1], localFromCur, toWorld(sb, chain),
+                                   n.radii.empty() ? 0.0 : ra, n.radii.empty() ? 0.0 : rb));
         }
         if (segs.size() == 1) return segs[0];
         CNode u;
@@ -382,6 +395,7 @@ bool specialise(const Program::Impl& p, std::uint32_t ni, const BatchBox& box, s
   switch (n.op) {
     case Op::Point:
     case Op::Segment:
+    case Op::Cone:
     case Op::Disc:
     case Op::Ring:
     case Op::Sketch:
@@ -469,6 +483,22 @@ void runPrimitive(const CNode& n, const Frame& fr, Slot& s, std::size_t m) {
         float t = std::min(1.f, std::max(0.f, (px * bx + py * by + pz * bz) * aux));
         float dx = px - t * bx, dy = py - t * by, dz = pz - t * bz;
         finishPrimitive<G, K>(s, i, dx * dx + dy * dy + dz * dz, dx, dy, dz, invR2);
+      }
+      break;
+    case Op::Cone:
+      // f = g(d^2 / R^2), R = r0 + t dr at the nearest point's parameter t; the gradient
+      // adds -2 g' d^2 / R^3 grad R, grad R = dr (b - a) / |b - a|^2 inside the segment.
+      for (std::size_t i = 0; i < m; ++i) {
+        float px = X[i] - ax, py = Y[i] - ay, pz = Z[i] - az;
+        float t = std::min(1.f, std::max(0.f, (px * bx + py * by + pz * bz) * aux));
+        float dx = px - t * bx, dy = py - t * by, dz = pz - t * bz;
+        float R = n.r0 + t * n.dr, ir2 = 1 / (R * R), d2 = dx * dx + dy * dy + dz * dz, dg;
+        s.v[i] = K == Kernel::Wyvill ? detail::wyvillKernel(d2 * ir2, dg) : detail::softKernel(d2 * ir2, dg);
+        if constexpr (G) {
+          float f = 2 * dg * ir2;
+          float k = t > 0.f && t < 1.f ? -f * d2 / R * n.dr * aux : 0.f;
+          s.gx[i] = f * dx + k * bx, s.gy[i] = f * dy + k * by, s.gz[i] = f * dz + k * bz;
+        }
       }
       break;
     case Op::Disc: discOrRing<G, K, true>(n, X, Y, Z, s, m); break;
@@ -1098,7 +1128,8 @@ Iv primitiveInterval(const CNode& n, const Box3& b) {
       lo2 = boxDist2(b, a);
       for (int c = 0; c < 8; ++c) hi2 = std::max(hi2, dot(b.corner(c) - a, b.corner(c) - a));
       break;
-    case Op::Segment: {
+    case Op::Segment:
+    case Op::Cone: {
       // Lower: distance between the box and the segment's box. Upper: the distance to a
       // convex set is convex, so its maximum over the box is at a corner.
       lo2 = boxBoxDist2(b, Box3::of(a, a + d));
@@ -1126,6 +1157,9 @@ Iv primitiveInterval(const CNode& n, const Box3& b) {
     }
     default: return {0, 1};
   }
+  // A cone's radius lies in [rmin, rmax]: d^2 / R^2 lies in [lo2 / rmax^2, hi2 / rmin^2],
+  // and invR2 is 1 / rmin^2.
+  if (n.op == Op::Cone) lo2 /= double(n.rmax) * n.rmax * n.invR2;  // rmax^2 / rmin^2 >= 1
   return kernelRange(n.kernel, lo2 * (1 - 1e-6), hi2 * (1 + 1e-6), n.invR2);
 }
 

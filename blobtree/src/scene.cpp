@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -58,6 +59,23 @@ void readParam(const Reader& r, Node& n, const ParamSpec& p, const Value& v) {
       pts.clear();
       for (std::size_t i = 0; i < v.array.size(); ++i)
         pts.push_back(r.vec3(v.array[i], what + "[" + std::to_string(i) + "]"));
+      break;
+    }
+    case ParamKind::NumberList: {
+      // [r0, r1, ...]: each element a number, reported at its own place.
+      r.expectType(v, Type::Array, what);
+      auto& xs = n.*std::get<std::vector<double> Node::*>(p.member);
+      xs.clear();
+      for (std::size_t i = 0; i < v.array.size(); ++i) {
+        const std::string wi = what + "[" + std::to_string(i) + "]";
+        const double x = r.number(v.array[i], wi);
+        // Range checks here too, so that the error points at the element itself.
+        const bool bad = !std::isfinite(x) || (p.minOpen ? x <= p.min : x < p.min) || (p.maxOpen ? x >= p.max : x > p.max);
+        if (bad)
+          r.fail(v.array[i], wi + " = " + json::formatNumber(x) + " is out of range " + (p.minOpen ? "(" : "[") +
+                                 json::formatNumber(p.min) + ", " + json::formatNumber(p.max) + (p.maxOpen ? ")" : "]"));
+        xs.push_back(x);
+      }
       break;
     }
     case ParamKind::Contours: {
@@ -297,6 +315,9 @@ Value nodeJson(const Tree& tree, NodeId id) {
             x = Value::makeString(std::string(kernelName(val)));
           } else if constexpr (std::is_same_v<V, Caps>) {
             x = Value::makeString(std::string(capsName(val)));
+          } else if constexpr (std::is_same_v<V, std::vector<double>>) {
+            x = Value::makeArray();
+            for (double q : val) x.push(Value::makeNumber(q));
           } else if constexpr (std::is_same_v<V, Contours>) {
             x = Value::makeArray();
             for (const auto& c : val) {

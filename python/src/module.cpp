@@ -436,7 +436,7 @@ void defineModule(py::module_& m) {
        "disc(disc_radius, center=[0, 0, 0], normal=[0, 0, 1], radius=1, ...): a rounded slab (coin)."},
       {"ring", {"ring_radius", "center", "normal", "radius"},
        "ring(ring_radius, center=[0, 0, 0], normal=[0, 0, 1], radius=1, ...): a torus."},
-      {"polyline", {"points", "radius"}, "polyline(points, radius=1, ...): a tube along [[x, y, z], ...]."},
+      {"polyline", {"points", "radius"}, "polyline(points, radius=1, *, radii, ...): a tube along [[x, y, z], ...]; radii=[r, ...] (one per point) tapers it."},
       {"inflation", {"curve", "width"},
        "inflation(curve, width=1, *, origin, x_axis, y_axis, grid, radius, ...): a blobby solid whose outline is "
        "the closed 2D curve [[[x, y], ...], ...] in the plane (origin, x_axis, y_axis)."},

@@ -276,6 +276,11 @@ void TreePanel::drawParams(Document& doc, const std::function<void(const UiActio
       ImGui::Text("%s: %zu contour%s, %zu points", spec.key, cs.size(), cs.size() == 1 ? "" : "s", pts);
     } else if (spec.kind == ParamKind::PointList) {
       ImGui::Text("%s: %zu points", spec.key, std::get<std::vector<Vec3>>(v).size());
+    } else if (spec.kind == ParamKind::NumberList) {
+      const auto& xs = std::get<std::vector<double>>(v);
+      if (xs.empty()) ImGui::TextDisabled("%s: none", spec.key);
+      else ImGui::Text("%s: %zu, %.3g to %.3g", spec.key, xs.size(), *std::min_element(xs.begin(), xs.end()),
+                       *std::max_element(xs.begin(), xs.end()));
     } else if (spec.kind == ParamKind::KernelName) {
       ImGui::Text("%s: %s", spec.key, std::string(blobtree::kernelName(std::get<blobtree::Kernel>(v))).c_str());
     } else if (spec.kind == ParamKind::CapsName) {

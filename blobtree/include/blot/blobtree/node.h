@@ -108,6 +108,9 @@ struct Node {
   double disc_radius = 0.5;        // disc
   double ring_radius = 0.5;        // ring
   std::vector<Vec3> points;        // polyline (>= 2 points)
+  // Polyline: the support radius at each point (one per point), interpolated linearly
+  // along each segment: a tapered tube. Empty: `radius` everywhere.
+  std::vector<double> radii;
 
   // Sketch primitives (inflation, sweep, revolution): closed contours in a plane, given in
   // the plane's 2D frame (world units): the plane passes through `center` (scene key
@@ -136,20 +139,20 @@ struct Node {
 
 // Scene-file parameter descriptions, one table per node type. The loader, the saver, edit
 // transactions (setParam) and the documentation all use this table.
-enum class ParamKind : std::uint8_t { Number, Vector, PointList, KernelName, Range, Contours, CapsName };
+enum class ParamKind : std::uint8_t { Number, Vector, PointList, KernelName, Range, Contours, CapsName, NumberList };
 using Contours = std::vector<std::vector<Vec2>>;
 // A parameter's value: numbers, vectors, point lists, kernel names, [lo, hi] ranges, 2D
-// contour lists and cap styles.
+// contour lists, cap styles and number lists (a polyline's radii).
 using ParamValue = std::variant<double, Vec3, std::vector<Vec3>, Kernel, std::pair<double, double>,
-                                Contours, Caps>;
+                                Contours, Caps, std::vector<double>>;
 struct ParamSpec {
   const char* key;
   ParamKind kind;
   std::variant<double Node::*, Vec3 Node::*, std::vector<Vec3> Node::*, Kernel Node::*,
-               std::monostate, Contours Node::*, Caps Node::*>
+               std::monostate, Contours Node::*, Caps Node::*, std::vector<double> Node::*>
       member;           // monostate: Range (range_lo/range_hi)
   bool required;
-  double min, max;      // Number: valid range (inclusive unless minOpen/maxOpen)
+  double min, max;      // Number, NumberList: valid range (inclusive unless minOpen/maxOpen)
   bool minOpen, maxOpen;
   ParamValue def;       // default when the key is absent (ignored when required)
   const char* doc;
@@ -164,6 +167,9 @@ void setParam(Node& n, const ParamSpec& spec, const ParamValue& v);
 
 // A node of the given type with every parameter at its default.
 Node makeNode(NodeType t);
+
+// A polyline's support radius at point i: radii[i], or radius without radii.
+inline double polylineRadius(const Node& n, std::size_t i) { return n.radii.empty() ? n.radius : n.radii[i]; }
 
 // Checks every parameter of a node against its table and the kind-specific rules (non-zero
 // normals and axes, polyline length, bend range...). Throws blot::Error naming the parameter.
