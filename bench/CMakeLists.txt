@@ -7,6 +7,16 @@ foreach(src ${bench_srcs})
   target_compile_definitions(${name} PRIVATE BLOT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()
 
+# bench_app's orbit frame: the modeler's GL mesh view and camera (app/src/gui) in an
+# OpenGL context from EGL without a display (Mesa's surfaceless platform), when EGL is there.
+find_package(OpenGL COMPONENTS OpenGL EGL)
+if(OpenGL_OpenGL_FOUND AND OpenGL_EGL_FOUND)
+  target_sources(bench_app PRIVATE ${PROJECT_SOURCE_DIR}/app/src/gui/mesh_view.cpp ${PROJECT_SOURCE_DIR}/app/src/gui/view_camera.cpp)
+  target_include_directories(bench_app PRIVATE ${PROJECT_SOURCE_DIR}/app/src/gui)
+  target_link_libraries(bench_app PRIVATE OpenGL::OpenGL OpenGL::EGL)
+  target_compile_definitions(bench_app PRIVATE BLOT_BENCH_EGL)
+endif()
+
 # Writes scenes/blob64.json (the 64-blob shape as a scene, for timing `blot mesh`).
 add_executable(make_blob64_scene make_blob64_scene.cpp)
 target_link_libraries(make_blob64_scene PRIVATE blot_blobtree blot_warnings)

@@ -2,8 +2,8 @@
 // (app/src/gui/mesh_worker.cpp): the tree is copied into the request, the worker's
 // polygonize::Mesher re-meshes the bricks that meet the edit's dirty box (Mesher::update), or
 // builds a fresh lattice when the model left the lattice's size range, and the mesh is
-// copied out for the UI thread. Resolution 128, the app's default. Not timed: the GL upload
-// and the frame (a few ms under a hardware driver).
+// copied out for the UI thread. Resolution 128, the app's default. Not timed there: the GL
+// upload; the frame of an orbit is BM_OrbitFrame below.
 //   BM_StrokeToMesh/0: stroke release -> sketcher (filter, fit, template, add) -> the full
 //     mesh, the first shape of an empty scene (no lattice yet: the coarse mesh, then the full).
 //   BM_StrokeToMesh/1: a stroke blended onto a sketched body (surface placement; incremental).
@@ -12,6 +12,10 @@
 //   BM_DragGremlin/N: one pointer move of a drag: the translation of one gremlin primitive
 //     set through the drag's open EditHistory group (as the canvas move handle does), then the
 //     incremental re-mesh. N = 0: the last point primitive (a claw tip); 1: "chest".
+//   BM_OrbitFrame/N: one frame of orbiting the gremlin's mesh with the modeler's own GL code
+//     (ViewCamera, MeshView) in an EGL context without a display; N = 0 the CPU side
+//     (camera update + draw-call submission), 1 the whole frame on Mesa's llvmpipe.
+//   BM_OrbitCamera: the camera update and the frame's matrices alone, without GL.
 // Run: build/bench/bench_app --benchmark_repetitions=3 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
@@ -25,6 +29,16 @@
 #include "blot/blobtree/scene.h"
 #include "blot/polygonize/mesher.h"
 #include "blot/sketch/sketcher.h"
+
+#ifdef BLOT_BENCH_EGL
+#include <EGL/egl.h>
+#include <EGL/eglext.h>
+
+#include <string>
+
+#include "mesh_view.h"    // app/src/gui: the modeler's GL mesh view and camera
+#include "view_camera.h"
+#endif
 
 using namespace blot;
 using namespace blot::blobtree;
@@ -151,6 +165,118 @@ void BM_DragGremlin(benchmark::State& state) {
   state.counters["updates_per_s"] = benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_DragGremlin)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+#ifdef BLOT_BENCH_EGL
+// An OpenGL 3.3 core context without a display: Mesa's EGL on the surfaceless platform
+// (EGL_MESA_platform_surfaceless), drawing into a 1280 x 800 framebuffer object, the
+// modeler's default window. The renderer is whatever Mesa picks (llvmpipe here).
+struct HeadlessGl {
+  EGLDisplay display = EGL_NO_DISPLAY;
+  EGLContext context = EGL_NO_CONTEXT;
+  GLuint fbo = 0, color = 0, depth = 0;
+  std::string error, renderer;
+
+  HeadlessGl(int w, int h) {
+    auto getPlatformDisplay = reinterpret_cast<PFNEGLGETPLATFORMDISPLAYEXTPROC>(eglGetProcAddress("eglGetPlatformDisplayEXT"));
+    if (getPlatformDisplay) display = getPlatformDisplay(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, nullptr);
+    EGLint major = 0, minor = 0;
+    if (display == EGL_NO_DISPLAY || !eglInitialize(display, &major, &minor)) {
+      error = "no EGL surfaceless display (Mesa's EGL_MESA_platform_surfaceless)";
+      return;
+    }
+    eglBindAPI(EGL_OPENGL_API);
+    const EGLint configAttr[] = {EGL_SURFACE_TYPE, EGL_PBUFFER_BIT, EGL_RENDERABLE_TYPE, EGL_OPENGL_BIT, EGL_NONE};
+    EGLConfig config = nullptr;
+    EGLint n = 0;
+    eglChooseConfig(display, configAttr, &config, 1, &n);
+    const EGLint contextAttr[] = {EGL_CONTEXT_MAJOR_VERSION, 3, EGL_CONTEXT_MINOR_VERSION, 3, EGL_CONTEXT_OPENGL_PROFILE_MASK,
+                                  EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT, EGL_NONE};
+    context = eglCreateContext(display, n ? config : EGL_NO_CONFIG_KHR, EGL_NO_CONTEXT, contextAttr);
+    if (context == EGL_NO_CONTEXT || !eglMakeCurrent(display, EGL_NO_SURFACE, EGL_NO_SURFACE, context)) {
+      error = "no OpenGL 3.3 core context from EGL";
+      return;
+    }
+    renderer = reinterpret_cast<const char*>(glGetString(GL_RENDERER));
+    // The window's framebuffer: colour and depth renderbuffers.
+    glGenFramebuffers(1, &fbo);
+    glBindFramebuffer(GL_FRAMEBUFFER, fbo);
+    glGenRenderbuffers(1, &color);
+    glBindRenderbuffer(GL_RENDERBUFFER, color);
+    glRenderbufferStorage(GL_RENDERBUFFER, GL_RGBA8, w, h);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, color);
+    glGenRenderbuffers(1, &depth);
+    glBindRenderbuffer(GL_RENDERBUFFER, depth);
+    glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT24, w, h);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth);
+    if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) error = "the framebuffer object is incomplete";
+  }
+  ~HeadlessGl() {
+    if (context != EGL_NO_CONTEXT) {
+      glDeleteFramebuffers(1, &fbo);
+      glDeleteRenderbuffers(1, &color);
+      glDeleteRenderbuffers(1, &depth);
+      eglMakeCurrent(display, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
+      eglDestroyContext(display, context);
+    }
+    if (display != EGL_NO_DISPLAY) eglTerminate(display);
+  }
+};
+
+// One frame of orbiting the gremlin, as the modeler draws it (Modeler::frame): the orbit
+// drag's camera update (ViewCamera::orbit, 0.01 rad of yaw per pointer move, as the orbit
+// disc turns it per pixel) and MeshView::draw — clear, background, matrices, one
+// glDrawElements of the gremlin's mesh at the app's resolution 128. Arg 0: the CPU side
+// only, glFinish outside the timing (the driver's rasterizing is not counted); arg 1: the
+// whole frame to glFinish, with Mesa's software rasterizer (llvmpipe), not a GPU; arg 2:
+// the CPU side of a frame without the model (clear and background only), for comparison.
+void BM_OrbitFrame(benchmark::State& state) {
+  const bool finish = state.range(0) == 1, noModel = state.range(0) == 2;
+  constexpr int kW = 1280, kH = 800;
+  HeadlessGl gl(kW, kH);
+  if (!gl.error.empty()) {
+    state.SkipWithError(gl.error.c_str());
+    return;
+  }
+  Scene s = loadScene(std::string(BLOT_SOURCE_DIR) + "/scenes/gremlin.json");
+  polygonize::MeshOptions o;
+  o.resolution = kResolution;
+  const polygonize::Mesh mesh = polygonize::polygonize(s.tree, o);
+  Box3 bounds;
+  for (const auto& p : mesh.positions) bounds.extend(Vec3{p.x, p.y, p.z});
+  app::gui::MeshView view;
+  view.upload(noModel ? polygonize::Mesh{} : mesh);
+  app::gui::ViewCamera camera(s.camera);
+  glFinish();
+  for (auto _ : state) {
+    camera.orbit(0.01, 0);
+    view.draw(camera, bounds, kW, kH, double(kW) / kH);
+    if (finish) {
+      glFinish();
+    } else {
+      state.PauseTiming();
+      glFinish();
+      state.ResumeTiming();
+    }
+  }
+  state.counters["triangles"] = noModel ? 0.0 : double(mesh.triangleCount());
+  state.SetLabel(gl.renderer);
+}
+BENCHMARK(BM_OrbitFrame)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMicrosecond)->UseRealTime();
+
+// The modeler's own CPU work per orbit frame without the driver: the camera update and the
+// matrices MeshView::draw hands to GL (view, projection bracketing the model, their product).
+void BM_OrbitCamera(benchmark::State& state) {
+  Scene s = loadScene(std::string(BLOT_SOURCE_DIR) + "/scenes/gremlin.json");
+  const Box3 bounds = s.tree.worldBounds();
+  app::gui::ViewCamera camera(s.camera);
+  for (auto _ : state) {
+    camera.orbit(0.01, 0);
+    const app::gui::Mat4 view = camera.viewMatrix();
+    benchmark::DoNotOptimize(app::gui::multiply(camera.projectionMatrix(1280.0 / 800, bounds), view));
+  }
+}
+BENCHMARK(BM_OrbitCamera)->Unit(benchmark::kNanosecond);
+#endif
 
 }  // namespace
 
