@@ -9,6 +9,8 @@ endforeach()
 
 # bench_app's orbit frame: the modeler's GL mesh view and camera (app/src/gui) in an
 # OpenGL context from EGL without a display (Mesa's surfaceless platform), when EGL is there.
+# (The one place outside app/ that compiles app sources: a benchmark of the app's own frame
+# code; no library depends on it, so the one-way module layering is kept.)
 find_package(OpenGL COMPONENTS OpenGL EGL)
 if(OpenGL_OpenGL_FOUND AND OpenGL_EGL_FOUND)
   target_sources(bench_app PRIVATE ${PROJECT_SOURCE_DIR}/app/src/gui/mesh_view.cpp ${PROJECT_SOURCE_DIR}/app/src/gui/view_camera.cpp)

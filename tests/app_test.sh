@@ -280,7 +280,7 @@ record)
   # The modeler's recording of these sessions (taps, handle drags, bars, scribbles,
   # oversketches, exports as pointer events and UI actions) replays to the same scene.
   cp "$src/tests/app/blend_pair.json" .
-  for r in select_move_scribble_export rotate_scale oversketch operator_type; do
+  for r in select_move_scribble_export rotate_scale oversketch operator_type hole_select tube_taper; do
     replay "rec1_$r" --replay "$sessions/$r.json" --record "rec_$r.json" --save "rec1_$r.scene.json" &&
       replay "rec2_$r" --replay "rec_$r.json" --save "rec2_$r.scene.json" &&
       { same_scene "rec1_$r.scene.json" "rec2_$r.scene.json" && ok "$r: the recording replays to the same scene" || fail "$r: the recording replays differently"; }
