@@ -146,6 +146,12 @@ print("%.0f %.0f %.0f %.0f %.2f" % (*r.get("axis", [0, 0, 0]), r.get("angle", 0)
     [ "$(pair bar_undone.json)" = "n=2.00 left=1.00 right=1.00" ] && ok "radius bar: one undo step" || fail "radius bar undo: $(pair bar_undone.json)"
     [ "$(pair bar_n.json)" = "n=3.99 left=1.00 right=1.00" ] && ok "blend strength bar: the Ricci exponent doubled ($(pair bar_n.json))" || fail "strength bar: $(pair bar_n.json)"
   fi
+  # A radius bar dragged 2600 px (e^21.7 times): the radius stops at its largest valid value,
+  # 1e6, without an error (param_bar_limit.json); one undo step back.
+  if replay barlimit --replay "$sessions/param_bar_limit.json"; then
+    [ "$(pair bar_far.json)" = "n=2.00 left=1000000.00 right=1.00" ] && ok "a long bar drag stops at the parameter's limit ($(pair bar_far.json))" || fail "long bar drag: $(pair bar_far.json)"
+    [ "$(pair bar_far_undone.json)" = "n=2.00 left=1.00 right=1.00" ] && ok "the long drag is one undo step" || fail "long bar drag undo: $(pair bar_far_undone.json)"
+  fi
   # Oversketching (oversketch.json): a ball selected by a tap; an open stroke from its contour
   # at 60 degrees out to 180 px and back to the contour at -60 replaces the right side.
   if replay os --replay "$sessions/oversketch.json"; then

@@ -264,14 +264,32 @@ blobtree::Transform Modeler::dragTransform(P2 p) const {
 void Modeler::moveDrag(P2 p) {
   // The drag's edits are one undo group, opened at its first move.
   if (drag_.part == HandlePart::Bar) return dragBar(p);
-  if (!doc_.tree().contains(drag_.node) || distance(p, drag_.start) == 0) return;
+  if (drag_.failed || !doc_.tree().contains(drag_.node) || distance(p, drag_.start) == 0) return;
   try {
     if (!drag_.open) doc_.history().beginGroup("handle"), drag_.open = true;
     doc_.changed(doc_.history().setTransform(drag_.node, dragTransform(p)).dirty);
     drag_.moved = true;
   } catch (const Error& e) {
-    report(e.what());
+    abandonDrag(e);
   }
+}
+
+void Modeler::abandonDrag(const Error& e) {
+  // A failed edit may have rolled the whole group back already (EditHistory's guard, which
+  // also closes it); otherwise the group is cancelled here. Either way nothing of the drag
+  // stays, and nothing is left open for endDrag().
+  const Box3 before = doc_.tree().worldBounds();
+  if (drag_.open) {
+    try {
+      doc_.history().cancelGroup();
+    } catch (const Error&) {
+    }
+  }
+  Box3 dirty = before;
+  dirty.extend(doc_.tree().worldBounds());
+  doc_.changed(dirty);
+  drag_.open = false, drag_.failed = true;
+  report(std::string(e.what()) + " (the drag is taken back)");
 }
 
 void Modeler::endDrag(const std::vector<sketch::StrokeSample>& gesture) {

@@ -80,6 +80,7 @@ class Modeler {
     double value = 0; // at the press (or now, when drawn)
     Rect box;         // window pixels
     bool toRicci = false;  // a plain blend's strength: the drag first makes it a Ricci blend (n = 1)
+    double max = 1e300;    // the parameter's largest valid value (its ParamSpec's)
   };
   std::vector<ParamBar> paramBars() const;
   static double barValue(const ParamBar& bar, double dxPx);
@@ -91,6 +92,9 @@ class Modeler {
   void moveDrag(P2 p);
   void endDrag(const std::vector<sketch::StrokeSample>& gesture);
   void drawHandle(ImDrawList* dl) const;
+  // A drag's edit failed: its undo group is cancelled (the tree as before the press), the
+  // model re-meshed, the error shown; the rest of the drag does nothing.
+  void abandonDrag(const Error& e);
 
   // Oversketching (oversketch.cpp): an open stroke from and to the selected sketch
   // primitive's contour replaces that stretch of it. False when it does not apply.
@@ -170,6 +174,7 @@ class Modeler {
     blobtree::Vec3 anchorParent;        // the anchor in the parent frame (rotation/scale centre)
     blobtree::Vec3 viewAxisParent;      // towards the viewer, in the parent frame
     bool open = false, moved = false;   // the undo group is open; the node moved
+    bool failed = false;                // an edit failed: the drag was taken back, later moves do nothing
   } drag_;
   // A part selected by sketching it shows no handle (the next stroke may start there); a
   // tap or the tree panel shows it.

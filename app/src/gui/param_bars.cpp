@@ -74,8 +74,11 @@ std::vector<Modeler::ParamBar> Modeler::paramBars() const {
   }
   for (std::size_t i = 0; i < bars.size(); ++i) {
     const blobtree::Node& bn = t.node(bars[i].node);
-    if (!bars[i].toRicci && bars[i].key != "taper")
-      bars[i].value = std::get<double>(blobtree::getParam(bn, *blobtree::findParam(bn.type, bars[i].key)));
+    if (!bars[i].toRicci && bars[i].key != "taper") {
+      const blobtree::ParamSpec& spec = *blobtree::findParam(bn.type, bars[i].key);
+      bars[i].value = std::get<double>(blobtree::getParam(bn, spec));
+      bars[i].max = spec.max;
+    }
     const double y = h->y + kBarY0 + kBarDy * double(i);
     bars[i].box = {h->x - kBarHalfWidth, y - kBarHalfHeight, h->x + kBarHalfWidth, y + kBarHalfHeight};
   }
@@ -88,14 +91,15 @@ double Modeler::barValue(const ParamBar& bar, double dxPx) {
   if (k == "angle") return std::clamp(bar.value + dxPx * 45 / (2 * kBarHalfWidth), 0.0, 45.0);
   // The taper moves 0.5 per bar width (160 px), from 0 (a plain tube) to 0.95.
   if (k == "taper") return std::clamp(bar.value + dxPx * 0.5 / (2 * kBarHalfWidth), 0.0, kMaxTaper);
-  const double v = bar.value * std::exp(dxPx / kGrowthPx);
+  // A size stops at its parameter's largest valid value (a long drag is not an error).
+  const double v = std::min(bar.value * std::exp(dxPx / kGrowthPx), bar.max);
   if (k == "n") return std::clamp(v, 1.0, 64.0);
   if (k == "width") return std::clamp(v, 0.01, 100.0);
   return std::max(v, 1e-4);
 }
 
 void Modeler::dragBar(P2 p) {
-  if (!doc_.tree().contains(drag_.bar.node) || p.x == drag_.start.x) return;
+  if (drag_.failed || !doc_.tree().contains(drag_.bar.node) || p.x == drag_.start.x) return;
   const double v = barValue(drag_.bar, p.x - drag_.start.x);
   // A plain blend's strength bar changes nothing until it asks for more than the sum.
   if (drag_.bar.toRicci && v <= 1) return;
@@ -123,7 +127,7 @@ void Modeler::dragBar(P2 p) {
     }
     drag_.moved = true;
   } catch (const Error& e) {
-    report(e.what());
+    abandonDrag(e);
   }
 }
 
