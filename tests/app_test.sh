@@ -3,7 +3,7 @@
 # llvmpipe gives the OpenGL context): sessions and stroke files are replayed through the
 # app's input path, and the saved scenes and screenshots are checked.
 # Usage: app_test.sh BLOT_BINARY REPOSITORY_ROOT CASE
-#   CASE: strokes | session | edit | draw | record | recovery | headless | errors
+#   CASE: strokes | session | edit | operators | holes | script | draw | record | recovery | headless | errors
 # The exit status is the number of failures; 77 (skipped) only when xvfb-run is missing.
 set -u
 blot="$1"; src="$2"; case="$3"
@@ -39,8 +39,11 @@ by_type() { "$blot" info "$1" --json | python3 -c 'import json,sys; d=json.load(
 replay() {
   local name="$1"; shift
   # (A coarse mesh: Mesa's software rasterizer draws it faster; the scene is the same.)
-  if ! timeout 60 "$blot" --recovery-file "$tmp/$name.recovery.json" --resolution 64 "$@" >"$tmp/$name.log" 2>&1; then
-    fail "$name: exit status $?"; tail -5 "$tmp/$name.log"; return 1
+  # (The status is taken right after the run: inside `if ! ...; then` it would be the `!`'s.)
+  local status=0
+  timeout 60 "$blot" --recovery-file "$tmp/$name.recovery.json" --resolution 64 "$@" >"$tmp/$name.log" 2>&1 || status=$?
+  if [ "$status" -ne 0 ]; then
+    fail "$name: exit status $status"; tail -5 "$tmp/$name.log"; return 1
   fi
 }
 # A model pixel at the middle of a stroke's box (stroke i of a stroke file).
@@ -143,6 +146,12 @@ print("%.0f %.0f %.0f %.0f %.2f" % (*r.get("axis", [0, 0, 0]), r.get("angle", 0)
     [ "$(pair bar_undone.json)" = "n=2.00 left=1.00 right=1.00" ] && ok "radius bar: one undo step" || fail "radius bar undo: $(pair bar_undone.json)"
     [ "$(pair bar_n.json)" = "n=3.99 left=1.00 right=1.00" ] && ok "blend strength bar: the Ricci exponent doubled ($(pair bar_n.json))" || fail "strength bar: $(pair bar_n.json)"
   fi
+  # A radius bar dragged 2600 px (e^21.7 times): the radius stops at its largest valid value,
+  # 1e6, without an error (param_bar_limit.json); one undo step back.
+  if replay barlimit --replay "$sessions/param_bar_limit.json"; then
+    [ "$(pair bar_far.json)" = "n=2.00 left=1000000.00 right=1.00" ] && ok "a long bar drag stops at the parameter's limit ($(pair bar_far.json))" || fail "long bar drag: $(pair bar_far.json)"
+    [ "$(pair bar_far_undone.json)" = "n=2.00 left=1.00 right=1.00" ] && ok "the long drag is one undo step" || fail "long bar drag undo: $(pair bar_far_undone.json)"
+  fi
   # Oversketching (oversketch.json): a ball selected by a tap; an open stroke from its contour
   # at 60 degrees out to 180 px and back to the contour at -60 replaces the right side.
   if replay os --replay "$sessions/oversketch.json"; then
@@ -152,6 +161,75 @@ print("%.0f %.0f %.0f %.0f %.2f" % (*r.get("axis", [0, 0, 0]), r.get("angle", 0)
       && ok "oversketch: the right side pushed out (extent $b -> $a)" || fail "oversketch: extent $b -> $a"
     same_scene os_before.json os_undone.json && ok "oversketch: one undo step restores the curve" || fail "oversketch: undo"
     [ "$(by_type os_after.json)" = "inflation=1" ] && ok "oversketch: edits the part, adds nothing" || fail "oversketch: $(by_type os_after.json)"
+  fi
+  ;;
+operators)
+  # Changing an operator's type (operator_type.json on tests/app/blend_pair.json): the blend
+  # becomes a union (one undo step, redone), then a plain blend's strength bar makes it a
+  # Ricci blend with n doubled from 1, and one undo takes that back.
+  cp "$src/tests/app/blend_pair.json" .
+  if replay optype --replay "$sessions/operator_type.json"; then
+    # op SCENE: the root's type, name, strength and its children's names in order.
+    op() { python3 -c 'import json,sys; r = json.load(open(sys.argv[1]))["root"]
+print(r["type"], r.get("name"), "n=%.2f" % r.get("n", 0), ",".join(c.get("name", "?") for c in r["children"]))' "$1"; }
+    t=$(by_type op_union.json); [ "$t" = "point=2 union=1" ] && ok "set-type: the blend is a union ($t)" || fail "set-type: '$t'"
+    [ "$(op op_union.json)" = "union pair n=0.00 left,right" ] && ok "set-type: name and children kept, in order" || fail "set-type: $(op op_union.json)"
+    t=$(by_type op_undone.json); [ "$t" = "blend=1 point=2" ] && ok "set-type: one undo step ($t)" || fail "set-type undo: '$t'"
+    same_scene op_union.json op_redone.json && ok "set-type: redo" || fail "set-type: redo differs"
+    t=$(by_type op_strength.json); [ "$t" = "point=2 ricci=1" ] && [ "$(op op_strength.json)" = "ricci pair n=2.00 left,right" ] \
+      && ok "a plain blend's strength bar: now a Ricci blend, n doubled from 1 ($(op op_strength.json))" || fail "strength bar on a blend: '$t', $(op op_strength.json)"
+    same_scene op_undone.json op_strength_undone.json && ok "the strength bar's conversion and drag are one undo step" || fail "strength bar undo"
+  fi
+  # A set-type on a primitive: a located error, the tree unchanged, exit status 1.
+  printf '{"format": "blot-session", "version": 1, "view": {"width": 1280, "height": 800}, "events": [\n  {"type": "ui", "action": "open", "path": "blend_pair.json"},\n  {"type": "ui", "action": "set-type", "node": 2, "value": "union"}]}\n' >badtype.json
+  if timeout 60 "$blot" --recovery-file "$tmp/bt.json" --replay badtype.json --save bt.json >bt.log 2>&1; then fail "set-type on a point: exit 0"
+  else grep -q "badtype.json:3:3: #2 is a point: only the type of an operator" bt.log && [ "$(by_type bt.json)" = "blend=1 point=2" ] \
+    && ok "set-type on a point: a located error, nothing changed" || fail "set-type on a point: $(head -2 bt.log), $(by_type bt.json)"; fi
+  ;;
+holes)
+  # Selecting a hole (hole_select.json): a body with two overlapping holes cut through it; a
+  # tap inside hole A (where the ray looks through material its cutter removed) selects that
+  # cutter, whose handle drags it 40 px up and whose length bar doubles its length.
+  if replay holes --replay "$sessions/hole_select.json"; then
+    # cutters SCENE: the difference's children, "name:ty,tz:length" each (no transform: 0,0).
+    cutters() { python3 -c 'import json,sys
+def walk(n):
+    if n.get("type") == "difference": return n
+    for c in n.get("children", []):
+        r = walk(c)
+        if r: return r
+d = walk(json.load(open(sys.argv[1]))["root"])
+out = []
+for c in d["children"]:
+    t = c.get("transform", {}).get("translate", [0, 0, 0])
+    out.append("%s:%.2f,%.2f:%.2f" % (c.get("name"), t[1], t[2], c.get("length", 0)))
+print(" ".join(out))' "$1"; }
+    t=$(by_type holes_before.json); [ "$t" = "difference=1 inflation=1 sweep=2" ] && ok "two overlapping holes cut into one body ($t)" || fail "the holes: '$t'"
+    python3 -c 'import sys; c = dict((x.split(":")[0], x.split(":")[1:]) for x in sys.argv[1].split()); m = dict((x.split(":")[0], x.split(":")[1:]) for x in sys.argv[2].split())
+ty, tz = map(float, m["holeA"][0].split(",")); sys.exit(not (list(m) == ["body", "holeA", "holeB"] and 0.15 < ty < 0.35 and abs(tz) < 0.05 and m["holeB"] == c["holeB"] and m["body"] == c["body"]))' "$(cutters holes_before.json)" "$(cutters holes_moved.json)" \
+      && ok "a tap in hole A selects its cutter; the handle drags it up, hole B and the body stay ($(cutters holes_moved.json))" || fail "hole drag: $(cutters holes_before.json) -> $(cutters holes_moved.json)"
+    python3 -c 'import sys; a = dict((x.split(":")[0], float(x.split(":")[2])) for x in sys.argv[1].split()); b = dict((x.split(":")[0], float(x.split(":")[2])) for x in sys.argv[2].split())
+sys.exit(not (abs(b["holeA"] / a["holeA"] - 2) < 0.05 and b["holeB"] == a["holeB"]))' "$(cutters holes_moved.json)" "$(cutters holes_deeper.json)" \
+      && ok "the cutter's length bar: twice as deep" || fail "hole length bar: $(cutters holes_moved.json) -> $(cutters holes_deeper.json)"
+    for f in holes_moved holes_deeper; do
+      "$blot" mesh "$f.json" -o "$f.ply" --check -q >"$f.mesh.log" 2>&1 && ok "$f.json: the mesh is closed (blot mesh --check)" || { fail "$f.json: blot mesh --check"; tail -3 "$f.mesh.log"; }
+    done
+  fi
+  ;;
+script)
+  # A Python scene script in the modeler: `blot SCENE.py` evaluates it; with no scene file to
+  # save back to, the scene is saved as JSON (--save, or the save action with a .json path),
+  # and a save over the script (a path that is not .json) is refused with a located error.
+  jug="$src/scenes/python/jug.py"; want=$(by_type "$jug")
+  if replay pyopen "$jug" --save jug_saved.json; then
+    t=$(by_type jug_saved.json); [ -n "$want" ] && [ "$t" = "$want" ] && ok "blot jug.py: the script's scene, saved as JSON ($t)" || fail "blot jug.py --save: '$t', wanted '$want'"
+  fi
+  cp "$jug" jug.py
+  printf '{"format": "blot-session", "version": 1, "view": {"width": 1280, "height": 800}, "events": [\n  {"type": "ui", "action": "open", "path": "jug.py"},\n  {"type": "ui", "action": "save", "path": "jug.py"},\n  {"type": "ui", "action": "save", "path": "jug_session.json"}]}\n' >pysave.json
+  if timeout 60 "$blot" --recovery-file "$tmp/ps.json" --replay pysave.json >ps.log 2>&1; then fail "saving over the script: exit 0"
+  else grep -q "pysave.json:3:3: Save writes a scene file: give a .json path, not jug.py (jug.py is a Python script" ps.log && cmp -s jug.py "$jug" \
+    && ok "a save over the script: a located error, the script unchanged" || fail "save over the script: $(head -2 ps.log)"
+    [ "$(by_type jug_session.json)" = "$want" ] && ok "the open action takes a script; the save action writes its scene as JSON" || fail "open jug.py, save: $(by_type jug_session.json)"
   fi
   ;;
 draw)
@@ -168,6 +246,27 @@ def walk(n):
 p = walk(json.load(open(sys.argv[1]))["root"])["points"]
 sys.exit(not (len(p) >= 20 and all(q[2] > 0.1 for q in p) and p[0][0] < -0.2 < 0.2 < p[-1][0]))' tube.json \
       && ok "surface stroke: the centre line lies on the front of the body, left to right" || fail "surface stroke: the centre line"
+  fi
+  # The tube's taper bar (tube_taper.json): the surface tube selected, its taper bar dragged
+  # 96 px (taper 0.3: the ends at 0.7 of the radius, the middle at the radius), then its
+  # radius bar 83 px (twice the radius, the radii with it); two undos take both back.
+  if replay taper --replay "$sessions/tube_taper.json"; then
+    tube() { python3 -c 'import json,sys
+def walk(n):
+    if n.get("type") == "polyline": return n
+    for c in n.get("children", []):
+        r = walk(c)
+        if r: return r
+p = walk(json.load(open(sys.argv[1]))["root"]); rs = p.get("radii", []); R = p.get("radius", 1)
+print("none" if not rs else "%d/%d ends=%.2f,%.2f max=%.2f R=%.4f" % (len(rs), len(p["points"]), rs[0] / R, rs[-1] / R, max(rs) / R, R))' "$1"; }
+    a=$(tube tube_tapered.json); b=$(tube tube_thicker.json)
+    python3 -c 'import sys; a = sys.argv[1].split(); n, m = a[0].split("/"); e0, e1 = map(float, a[1][5:].split(",")); mx = float(a[2][4:])
+sys.exit(not (n == m and abs(e0 - 0.7) < 0.01 and abs(e1 - 0.7) < 0.01 and mx > 0.95))' "$a" \
+      && ok "taper bar: the ends at 1 - taper = 0.7 of the radius, the middle full ($a)" || fail "taper bar: $a"
+    python3 -c 'import sys; a = sys.argv[1].split(); b = sys.argv[2].split(); sys.exit(not (a[1:3] == b[1:3] and abs(float(b[3][2:]) / float(a[3][2:]) - 2) < 0.02))' "$a" "$b" \
+      && ok "a tapered tube's radius bar scales its radii ($b)" || fail "radius bar on a tapered tube: $a -> $b"
+    [ "$(tube tube_untapered.json)" = none ] && same_scene tube.json tube_untapered.json && ok "taper and radius bars: one undo step each" || fail "taper undo: $(tube tube_untapered.json)"
+    "$blot" mesh tube_tapered.json -o tube_tapered.ply --check -q >tt.log 2>&1 && ok "the tapered tube meshes closed" || { fail "tapered tube: blot mesh --check"; tail -3 tt.log; }
   fi
   # The live pen-and-ink preview (ink_preview.json): a body, the preview on, an orbit; the
   # final frame is the drawing from the new view, black strokes on white paper.
@@ -186,7 +285,8 @@ sys.exit(not (white and dark > 200))' ink.png "$src/tests/app" && ok "ink previe
 record)
   # The modeler's recording of these sessions (taps, handle drags, bars, scribbles,
   # oversketches, exports as pointer events and UI actions) replays to the same scene.
-  for r in select_move_scribble_export rotate_scale oversketch; do
+  cp "$src/tests/app/blend_pair.json" .
+  for r in select_move_scribble_export rotate_scale oversketch operator_type hole_select tube_taper; do
     replay "rec1_$r" --replay "$sessions/$r.json" --record "rec_$r.json" --save "rec1_$r.scene.json" &&
       replay "rec2_$r" --replay "rec_$r.json" --save "rec2_$r.scene.json" &&
       { same_scene "rec1_$r.scene.json" "rec2_$r.scene.json" && ok "$r: the recording replays to the same scene" || fail "$r: the recording replays differently"; }
@@ -227,6 +327,15 @@ headless)
   else
     fail "headless: exit status $?"; echo "$out" | head -5
   fi
+  # A Python scene script is evaluated and written the same way.
+  if out=$(env -u DISPLAY -u WAYLAND_DISPLAY timeout 60 "$blot" "$src/scenes/python/jug.py" --headless-out pyout 2>&1); then
+    for f in pyout/jug.ply pyout/jug.png pyout/jug_ink.svg; do
+      [ -s "$f" ] && grep -qF "$f" <<<"$out" && ok "headless jug.py: wrote and named $f" || fail "headless jug.py: $f"
+    done
+    head -c 3 pyout/jug.ply | grep -q ply && ok "headless jug.py: the mesh is PLY" || fail "headless jug.py: not a PLY mesh"
+  else
+    fail "headless jug.py: exit status $?"; echo "$out" | head -5
+  fi
   env -u DISPLAY -u WAYLAND_DISPLAY "$blot" >nosc.out 2>nosc.err && fail "headless without a scene succeeded" \
     || { grep -q "give a scene" nosc.err && ok "headless without a scene: a clear message" || fail "headless without a scene: $(cat nosc.err)"; }
   env -u DISPLAY -u WAYLAND_DISPLAY "$blot" --replay "$strokes/inflate.json" >r.out 2>r.err && fail "headless --replay succeeded" \
@@ -248,10 +357,14 @@ errors)
   chk "session: unknown event type" '^blot: bad1\.json:3:13: events\[0\]\.type must be' --replay bad1.json
   chk "session: unknown key in a UI action" '^blot: bad2\.json:3:55: unknown key "speed"' --replay bad2.json
   chk "session: a bad stroke object" '^blot: bad3\.json:3:42: events\[0\]\.stroke\.action must be one of' --replay bad3.json
+  printf '{"format": "blot-session", "version": 1,\n "view": {"width": 800, "height": 600},\n "events": [{"type": "ui", "action": "set-type", "node": 1, "value": "point"}]}\n' >bad6.json
+  chk "session: set-type to a primitive" '^blot: bad6\.json:3:70: events\[0\]\.value must be "blend", "union"' --replay bad6.json
   chk "session: time going back" '^blot: bad4\.json:2:83: events\[1\]\.t goes back in time' --replay bad4.json
   chk "session: truncated JSON" '^blot: bad5\.json:1:[0-9]+: ' --replay bad5.json
   chk "session: missing file" '^blot: (.*)no-such-session\.json' --replay no-such-session.json
   chk "modeler: missing scene" '^blot: (.*)no-such-scene\.json' no-such-scene.json
+  printf 'import blot\nscene = blot.Scene(1/0)\n' >badscript.py
+  chk "modeler: a scene script that fails" '^blot: badscript\.py:2: ZeroDivisionError' badscript.py
   chk "modeler: a scene given as session" 'format must be "blot-session" or "blot-strokes"' --replay "$src/scenes/sphere.json"
   chk "modeler: a bad screenshot name" 'must be a \.png' --replay "$strokes/inflate.json" --screenshot shot.jpg
   if "$blot" --replay x.json info "$src/scenes/sphere.json" >err.out 2>err.log; then fail "modeler options with a subcommand: exit 0"

@@ -56,6 +56,7 @@ class Modeler {
   void finish();
   void screenshot(const std::string& path);
   void setStatus(const std::string& msg, bool error = false);
+  std::string openedMessage() const;  // the status after opening a scene file or a script
   void report(const std::string& msg);  // an error: status line, and stderr in batch mode
   double now() const { return 1000 * window_.time(); }
   Rect canvasArea() const;
@@ -65,6 +66,10 @@ class Modeler {
   sketch::View view() const;  // the window and the current camera
   std::vector<NodeId> pickAt(const std::vector<P2>& pixels) const;  // primitives hit, in order
   void tapSelect(P2 p);
+  // The cutter (a primitive under a difference's second or later child) of a hole tapped
+  // at p: the ray looks through material the cutter removed, or hits the cutter's wall.
+  // `hitDistance` is the model's first hit along the ray (infinity for none).
+  NodeId cutterAt(P2 p, double hitDistance) const;
   bool scribbleDelete(const std::vector<sketch::StrokeSample>& samples);
   std::optional<P2> handlePos() const;
   enum class HandlePart { None, Move, Rotate, Scale, Bar };
@@ -74,6 +79,8 @@ class Modeler {
     std::string key;  // scene-file parameter key
     double value = 0; // at the press (or now, when drawn)
     Rect box;         // window pixels
+    bool toRicci = false;  // a plain blend's strength: the drag first makes it a Ricci blend (n = 1)
+    double max = 1e300;    // the parameter's largest valid value (its ParamSpec's)
   };
   std::vector<ParamBar> paramBars() const;
   static double barValue(const ParamBar& bar, double dxPx);
@@ -85,6 +92,9 @@ class Modeler {
   void moveDrag(P2 p);
   void endDrag(const std::vector<sketch::StrokeSample>& gesture);
   void drawHandle(ImDrawList* dl) const;
+  // A drag's edit failed: its undo group is cancelled (the tree as before the press), the
+  // model re-meshed, the error shown; the rest of the drag does nothing.
+  void abandonDrag(const Error& e);
 
   // Oversketching (oversketch.cpp): an open stroke from and to the selected sketch
   // primitive's contour replaces that stretch of it. False when it does not apply.
@@ -110,6 +120,9 @@ class Modeler {
   void drawUi();
   void drawMenuBar();
   void drawFileDialog();
+  // File > Save (`saveAs` false) and Save as: a scene with a file saves to it; one without
+  // (new, or made by a .py script) opens the dialog on a .json path and says why.
+  void saveCommand(bool saveAs);
   void drawRecoveryPrompt();
   void drawStatusBar();
   void drawOverlay();
@@ -161,6 +174,7 @@ class Modeler {
     blobtree::Vec3 anchorParent;        // the anchor in the parent frame (rotation/scale centre)
     blobtree::Vec3 viewAxisParent;      // towards the viewer, in the parent frame
     bool open = false, moved = false;   // the undo group is open; the node moved
+    bool failed = false;                // an edit failed: the drag was taken back, later moves do nothing
   } drag_;
   // A part selected by sketching it shows no handle (the next stroke may start there); a
   // tap or the tree panel shows it.
