@@ -3,7 +3,7 @@
 # llvmpipe gives the OpenGL context): sessions and stroke files are replayed through the
 # app's input path, and the saved scenes and screenshots are checked.
 # Usage: app_test.sh BLOT_BINARY REPOSITORY_ROOT CASE
-#   CASE: strokes | session | edit | operators | holes | script | draw | record | recovery | headless | errors
+#   CASE: strokes | relief | session | edit | operators | holes | script | draw | record | recovery | headless | errors
 # The exit status is the number of failures; 77 (skipped) only when xvfb-run is missing.
 set -u
 blot="$1"; src="$2"; case="$3"
@@ -315,6 +315,19 @@ recovery)
   else
     fail "--recover: exit status $?"; tail -5 run3.log
   fi
+  ;;
+relief)
+  # The relief stroke files (scenes/relief) replayed in the app: boundaries and bumps chosen in
+  # the menu's relief column, creases and the butterfly's refine (drawn from below, after its
+  # stroke's camera) played onto the current relief; the saved scene is blot sketch's.
+  for f in cat_mask butterfly; do
+    "$blot" sketch "$src/scenes/relief/$f.strokes.json" -o "ref_$f.json" -q || { fail "blot sketch $f"; continue; }
+    replay "relief_$f" --replay "$src/scenes/relief/$f.strokes.json" --save "app_$f.json" || continue
+    # The tree (the app saves its view as the camera: the butterfly's ends on the refine's).
+    if python3 -c 'import json,sys; sys.exit(json.load(open(sys.argv[1]))["root"] != json.load(open(sys.argv[2]))["root"])' \
+        "ref_$f.json" "app_$f.json"; then ok "replay of relief $f saves the tree blot sketch makes"
+    else fail "replay of relief $f: the saved tree differs from blot sketch's"; fi
+  done
   ;;
 headless)
   # No display: the mesh, a rendered image and a pen-and-ink drawing instead of a window.

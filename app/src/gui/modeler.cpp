@@ -324,12 +324,14 @@ bool Modeler::overModel(const std::vector<StrokeSample>& samples) const {
 }
 
 void Modeler::finishStroke(const std::vector<StrokeSample>& samples) {
-  // A tap selects what is under it; a scribble erases the part it is drawn over (§5).
-  if (isTap(samples)) {
+  // A tap selects what is under it; a scribble erases the part it is drawn over (§5). A
+  // stroke replayed from a stroke file (its options set first) is a sketch stroke whatever
+  // its shape: a four-winged outline can wind like a scribble.
+  if (!pendingOptions_ && isTap(samples)) {
     if (!samples.empty()) tapSelect({samples.back().x, samples.back().y});
     return;
   }
-  if (isScribble(samples)) {
+  if (!pendingOptions_ && isScribble(samples)) {
     scribbleDelete(samples);
     return;
   }

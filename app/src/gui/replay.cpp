@@ -115,6 +115,9 @@ void Modeler::replayStep() {
         opts.where = ev.where;
         perform(opts);
       }
+      // A stroke file's per-stroke camera: the person orbited to it before drawing (and it
+      // stays, as in blot sketch).
+      if (ev.stroke.camera) camera_.set(*ev.stroke.camera);
       pushStroke(ev.stroke.points);
       phase_ = ReplayPhase::StrokeDrawn;
       break;
