@@ -328,6 +328,14 @@ relief)
         "ref_$f.json" "app_$f.json"; then ok "replay of relief $f saves the tree blot sketch makes"
     else fail "replay of relief $f: the saved tree differs from blot sketch's"; fi
   done
+  # Open strokes on a relief: the menu offers Tube, Crease and Refine; the session crosses
+  # Tube for the first stroke and Crease for the second.
+  if replay relief_open --replay "$sessions/relief_open_strokes.json" --save relief_open.json; then
+    t=$(by_type relief_open.json); want="blend=1 polyline=1 relief=1"
+    [ "$t" = "$want" ] && ok "relief: an open stroke crossed to Tube is a tube" || fail "relief open strokes: '$t', wanted '$want'"
+    n=$(python3 -c 'import json,sys; r=json.load(open(sys.argv[1]))["root"]; r=[c for c in r["children"] if c["type"]=="relief"][0]; print(len(r.get("feature_lines", [])))' relief_open.json)
+    [ "$n" = 1 ] && ok "relief: an open stroke crossed to Crease is a feature line" || fail "relief: $n feature lines, wanted 1"
+  fi
   ;;
 headless)
   # No display: the mesh, a rendered image and a pen-and-ink drawing instead of a window.

@@ -46,21 +46,32 @@ std::string actionHint(Action a) {
 
 }  // namespace
 
-void CrossingMenu::open(const std::vector<Action>& actions, const Rect& strokeBox, const Rect& area) {
+void CrossingMenu::open(const std::vector<Action>& actions, const Rect& strokeBox, const Rect& area, bool tube) {
   targets_.clear();
-  if (actions.empty()) return;
+  if (actions.empty() && !tube) return;
   // The relief actions (seed 000) go in a second column on the stroke's other side, so the
   // first column's layout does not depend on them and no drag to one column crosses the other.
   std::vector<Action> primary, relief;
   for (Action a : actions) (sketch::isReliefAction(a) ? relief : primary).push_back(a);
-  if (primary.empty()) primary.swap(relief);
+  if (primary.empty() && !tube) primary.swap(relief);
   // 1. Beside the stroke: to its right if the column fits, else to its left; the space
   //    before the target lines stays free so a drag can start there.
   auto column = [&](const std::vector<Action>& list, double x) {
-    const double total = double(list.size()) * kHeight + double(list.size() - 1) * kGap;
+    const std::size_t count = list.size() + (tube && &list == &primary ? 1 : 0);
+    const double total = double(count) * kHeight + double(count - 1) * kGap;
     double y = strokeBox.center().y - 0.5 * total;
     y = std::clamp(y, area.y0 + 8, std::max(area.y0 + 8, area.y1 - total - 8));
     // 2. One target per action, stacked (an exclusive option box).
+    if (tube && &list == &primary) {
+      MenuTarget t;
+      t.tube = true;
+      t.label = "Tube";
+      t.hint = "along the surface";
+      t.box = {x, y, x + kWidth, y + kHeight};
+      t.lineA = {x, y}, t.lineB = {x, y + kHeight};
+      targets_.push_back(t);
+      y += kHeight + kGap;
+    }
     for (Action a : list) {
       MenuTarget t;
       t.action = a;

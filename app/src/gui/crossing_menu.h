@@ -23,6 +23,7 @@ namespace blot::app::gui {
 
 struct MenuTarget {
   sketch::Action action = sketch::Action::Inflate;
+  bool tube = false;  // the "Tube" target of an open stroke (surface_tube.cpp), not an action
   std::string label, hint;
   Rect box;
   P2 lineA, lineB;  // the target line (the box's left edge)
@@ -33,7 +34,9 @@ class CrossingMenu {
   static constexpr double kWidth = 190, kHeight = 48, kGap = 10, kOffset = 44;
 
   // Opens next to the stroke's box, inside `area` (the free part of the window).
-  void open(const std::vector<sketch::Action>& actions, const Rect& strokeBox, const Rect& area);
+  // With `tube`, the first column is one "Tube" target (an open stroke on a relief: a crease,
+  // a refine curve, or a tube along the surface).
+  void open(const std::vector<sketch::Action>& actions, const Rect& strokeBox, const Rect& area, bool tube = false);
   void close() { targets_.clear(); }
   bool isOpen() const { return !targets_.empty(); }
 

@@ -269,7 +269,7 @@ void Modeler::handle(const PointerEvent& e, bool imguiHovered, double& imguiWhee
         // CrossY: the command fires as the stroke crosses its target line.
         if (const MenuTarget* t = menu_.crossed(last, p)) {
           menuFired_ = true;
-          fire(t->action);
+          choose(*t);
         }
       }
       return;
@@ -289,7 +289,7 @@ void Modeler::handle(const PointerEvent& e, bool imguiHovered, double& imguiWhee
         if (isTap(gesture_)) {
           // A tap on a target chooses it; a tap elsewhere puts the stroke away.
           if (const MenuTarget* t = menu_.at(p)) {
-            fire(t->action);
+            choose(*t);
           } else {
             menu_.close(), pending_.clear(), pendingOptions_.reset();
             setStatus("Stroke put away.");
@@ -341,10 +341,23 @@ void Modeler::finishStroke(const std::vector<StrokeSample>& samples) {
     // An open stroke from and to the selected part's contour oversketches it
     // (oversketch.cpp); else, drawn on the model, it is a tube on its surface (surface_tube.cpp).
     if (!f.closed && !pendingOptions_ && oversketch(samples)) return;
+    // With a relief to detail, an open stroke may be a crease or a refine curve as well as a
+    // tube: the menu asks (a replayed crease or refine is chosen there as a person would).
+    const bool openRelief =
+        pendingOptions_ && (pendingOptions_->action == Action::FeatureLine || pendingOptions_->action == Action::Refine);
+    if (!f.closed && (!pendingOptions_ || openRelief) && doc_.hasRelief()) {
+      Rect box{1e300, 1e300, -1e300, -1e300};
+      for (const auto& s : samples)
+        box.x0 = std::min(box.x0, s.x), box.y0 = std::min(box.y0, s.y), box.x1 = std::max(box.x1, s.x), box.y1 = std::max(box.y1, s.y);
+      pending_ = samples;
+      menu_.open({Action::FeatureLine, Action::Refine}, box, canvasArea(), overModel(samples));
+      setStatus("Cross a target: a crease on the relief, its edge heights (drawn from the side), or a tube.");
+      return;
+    }
     if (!f.closed && !pendingOptions_ && surfaceTube(samples)) return;
-    // A replayed crease or refine stroke (open, on the current relief) goes straight to the
-    // sketcher with its recorded action.
-    if (pendingOptions_ && (pendingOptions_->action == Action::FeatureLine || pendingOptions_->action == Action::Refine)) {
+    // A replayed crease or refine stroke with no relief yet goes to the sketcher, which says
+    // what is missing.
+    if (openRelief) {
       pending_ = samples;
       fire(pendingOptions_->action);
       return;
@@ -371,6 +384,16 @@ void Modeler::finishStroke(const std::vector<StrokeSample>& samples) {
   pending_ = samples;
   menu_.open(actions, box, canvasArea());
   setStatus("Cross a target (or tap it) to choose what the contour becomes; tap elsewhere to put it away.");
+}
+
+void Modeler::choose(const MenuTarget& t) {
+  if (!t.tube) return fire(t.action);
+  // The open stroke as a tube along the surface (surface_tube.cpp), as without a relief.
+  const std::vector<StrokeSample> samples = pending_;
+  menu_.close();
+  pending_.clear();
+  pendingOptions_.reset();
+  if (!surfaceTube(samples)) report("A tube is drawn along the model's surface; this stroke is mostly off it.");
 }
 
 void Modeler::fire(Action action) {

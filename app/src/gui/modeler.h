@@ -47,6 +47,8 @@ class Modeler {
   void handle(const PointerEvent& e, bool imguiHovered, double& imguiWheel);
   void finishStroke(const std::vector<sketch::StrokeSample>& samples);
   void fire(sketch::Action action);
+  // A menu target chosen: its action, or the tube of an open stroke.
+  void choose(const MenuTarget& target);
   void perform(const UiAction& a, bool record = true);
   void performNav(NavPart part);
   void keyboard();
