@@ -22,7 +22,7 @@ bool Modeler::oversketch(const std::vector<sketch::StrokeSample>& samples) {
   if (!handlePos() || samples.size() < 2) return false;
   const blobtree::Tree& tree = doc_.tree();
   const blobtree::Node& n = tree.node(tree_.selected());
-  if (!blobtree::isSketchPrimitive(n.type) || n.curve.empty()) return false;
+  if (!blobtree::isPlanarPrimitive(n.type) || n.curve.empty()) return false;  // sketch primitives and reliefs
   // 1. The plane's frame in world space: the node's own transform and its ancestors'.
   blobtree::Affine toWorld = n.transform ? n.transform->matrix() : blobtree::Affine{};
   for (NodeId a = tree.parentOf(n.id); a != blobtree::kNoNode; a = tree.parentOf(a))
