@@ -162,6 +162,14 @@ print("%.0f %.0f %.0f %.0f %.2f" % (*r.get("axis", [0, 0, 0]), r.get("angle", 0)
     same_scene os_before.json os_undone.json && ok "oversketch: one undo step restores the curve" || fail "oversketch: undo"
     [ "$(by_type os_after.json)" = "inflation=1" ] && ok "oversketch: edits the part, adds nothing" || fail "oversketch: $(by_type os_after.json)"
   fi
+  # The same strokes with the ball drawn as a relief: its boundary is oversketched alike.
+  if replay ros --replay "$sessions/oversketch_relief.json"; then
+    b=$(ext ros_before.json); a=$(ext ros_after.json)
+    python3 -c 'import sys; b = list(map(float, sys.argv[1].split())); a = list(map(float, sys.argv[2].split())); sys.exit(not (a[0] > b[0] + 0.2 and abs(a[1] - b[1]) < 0.05))' "$b" "$a" \
+      && ok "oversketch: a relief's boundary pushed out (extent $b -> $a)" || fail "relief oversketch: extent $b -> $a"
+    same_scene ros_before.json ros_undone.json && ok "oversketch: one undo step restores the relief" || fail "relief oversketch: undo"
+    [ "$(by_type ros_after.json)" = "relief=1" ] && ok "oversketch: edits the relief, adds nothing" || fail "relief oversketch: $(by_type ros_after.json)"
+  fi
   ;;
 operators)
   # Changing an operator's type (operator_type.json on tests/app/blend_pair.json): the blend
