@@ -2,6 +2,8 @@
 // gradients, operator identities, analytic answers for single primitives, colours.
 #include <gtest/gtest.h>
 
+#include "tree_helpers.h"
+
 #include <numbers>
 
 #include "blot/blobtree/eval_reference.h"
@@ -417,13 +419,7 @@ TEST(ReferenceField, TaperedPolylineGradientAndLipschitzBound) {
     FieldSample s = ev.sample(x);
     // Central differences match the analytic gradient (away from the kernel's edge).
     if (s.value > 0.02 && s.value < 0.98) {
-      const double h = 1e-6;
-      Vec3 fd;
-      for (int a = 0; a < 3; ++a) {
-        Vec3 e{0, 0, 0};
-        e[a] = h;
-        fd[a] = (ev.value(x + e) - ev.value(x - e)) / (2 * h);
-      }
+      const Vec3 fd = blot::test::centralGradient([&](const Vec3& q) { return ev.value(q); }, x, 1e-6);
       if (length(fd - s.gradient) < 1e-4 * (1 + length(fd))) ++checked;
       else ADD_FAILURE() << "gradient at " << x.x << "," << x.y << "," << x.z;
     }

@@ -215,13 +215,7 @@ TEST(Relief, GradientBoundsAndCompiledProgram) {
     // The compiled program evaluates the same field (in float).
     ASSERT_NEAR(prog.value(p), s.value, 2e-5);
     if (s.value < 0.02 || s.value > 0.98 || checked >= 300) continue;
-    const double h = 1e-6;
-    Vec3 fd;
-    for (int k = 0; k < 3; ++k) {
-      Vec3 d{0, 0, 0};
-      d[k] = h;
-      fd[k] = (e.value(p + d) - e.value(p - d)) / (2 * h);
-    }
+    const Vec3 fd = blot::test::centralGradient([&](const Vec3& q) { return e.value(q); }, p, 1e-6);
     // Away from the crease where the wall meets the sheets (d = max(s, sz) switches).
     if (length(fd - s.gradient) < 2e-3 * std::max(1.0, length(fd))) ++checked;
   }

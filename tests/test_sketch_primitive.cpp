@@ -262,13 +262,7 @@ TEST(SketchPrimitive, GradientMatchesFiniteDifferences) {
       Vec3 p{ux(rng), uy(rng), uz(rng)};
       FieldSample s = e.sample(p);
       if (s.value < 0.02 || s.value > 0.98) continue;
-      const double h = 1e-5;
-      Vec3 fd;
-      for (int k = 0; k < 3; ++k) {
-        Vec3 d{0, 0, 0};
-        d[k] = h;
-        fd[k] = (e.value(p + d) - e.value(p - d)) / (2 * h);
-      }
+      const Vec3 fd = blot::test::centralGradient([&](const Vec3& q) { return e.value(q); }, p, 1e-5);
       ASSERT_LT(length(fd - s.gradient), 2e-3 * std::max(1.0, length(fd)))
           << nodeTypeName(t.node(t.root()).type) << " at " << p.x << "," << p.y << "," << p.z;
       ++checked;

@@ -30,4 +30,16 @@ inline blobtree::Tree single(blobtree::Node n) {
   return t;
 }
 
+// The gradient of a scalar field by central differences of step h.
+template <class F>
+blobtree::Vec3 centralGradient(F&& value, const blobtree::Vec3& p, double h) {
+  blobtree::Vec3 g;
+  for (int k = 0; k < 3; ++k) {
+    blobtree::Vec3 d{0, 0, 0};
+    d[k] = h;
+    g[k] = (value(p + d) - value(p - d)) / (2 * h);
+  }
+  return g;
+}
+
 }  // namespace blot::test
