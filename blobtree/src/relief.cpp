@@ -126,26 +126,12 @@ double polylineDistance(const std::vector<Vec2>& pts, bool closed, const Vec2& p
   return best;
 }
 
-// The point of an open polyline nearest to p: its distance, its arc length from the first
-// point, and whether it is one of the two end points (p lies beyond an end).
+// The point of an open polyline nearest to a node: its distance, its arc length from the
+// first point, and whether it is one of the two end points (the node lies beyond an end).
 struct LineFoot {
   double distance = INFINITY, arc = 0;
   bool atEnd = false;
 };
-LineFoot nearestOnLine(const std::vector<Vec2>& pts, const Vec2& p) {
-  LineFoot best;
-  double arc = 0;
-  for (std::size_t i = 0; i + 1 < pts.size(); ++i) {
-    const Vec2 a = pts[i], ab = pts[i + 1] - a;
-    const double L2 = dot(ab, ab), L = std::sqrt(L2);
-    const double t = L2 > 0 ? std::clamp(dot(p - a, ab) / L2, 0.0, 1.0) : 0.0;
-    const double d = length(p - (a + ab * t));
-    if (d < best.distance)
-      best = {d, arc + t * L, (i == 0 && t <= 0) || (i + 2 == pts.size() && t >= 1)};
-    arc += L;
-  }
-  return best;
-}
 
 Box2 boxOf(const std::vector<Vec2>& pts) {
   Box2 b;
@@ -228,21 +214,43 @@ struct ReliefBuilder {
     // distance gamma (a crease: a ridge for p > 0, a valley for p < 0), and the surface
     // beyond is left alone. Nodes beyond the line's ends (nearest point an end point) are not
     // in the ring, so the crease simply ends.
+    std::vector<LineFoot> feet(n.feature_lines.empty() ? 0 : N);
     for (const auto& l : n.feature_lines) {
       const double w = 1.5 * h, gamma = std::max(l.width * S, 2 * h);
       double total = 0;
       for (std::size_t i = 0; i + 1 < l.points.size(); ++i) total += length(l.points[i + 1] - l.points[i]);
       const std::size_t bins = std::max<std::size_t>(1, std::size_t(std::lround(total / gamma)));
       std::vector<std::vector<std::size_t>> on(bins), ring(bins);
-      Box2 b = boxOf(l.points);
-      b.lo = b.lo - Vec2{gamma + w, gamma + w}, b.hi = b.hi + Vec2{gamma + w, gamma + w};
-      forBox(b, [&](std::size_t k) {
-        if (s[k] >= 0) return;
-        const LineFoot foot = nearestOnLine(l.points, pos(k));
+      // Each node's nearest line point, stamped segment by segment over the nodes within
+      // reach of that segment (so a long line costs its area, not nodes x segments); ties go
+      // to the earlier segment.
+      std::vector<std::size_t> touched;
+      double arc = 0;
+      const double reachL = gamma + w;
+      for (std::size_t i = 0; i + 1 < l.points.size(); ++i) {
+        const Vec2 a = l.points[i], ab = l.points[i + 1] - a;
+        const double L2 = dot(ab, ab), L = std::sqrt(L2);
+        Box2 sb = boxOf({a, l.points[i + 1]});
+        sb.lo = sb.lo - Vec2{reachL, reachL}, sb.hi = sb.hi + Vec2{reachL, reachL};
+        forBox(sb, [&](std::size_t k) {
+          if (s[k] >= 0) return;
+          const Vec2 p = pos(k);
+          const double t = L2 > 0 ? std::clamp(dot(p - a, ab) / L2, 0.0, 1.0) : 0.0;
+          const double d = length(p - (a + ab * t));
+          if (!(d < feet[k].distance)) return;
+          if (!std::isfinite(feet[k].distance)) touched.push_back(k);
+          feet[k] = {d, arc + t * L, (i == 0 && t <= 0) || (i + 2 == l.points.size() && t >= 1)};
+        });
+        arc += L;
+      }
+      std::sort(touched.begin(), touched.end());
+      for (std::size_t k : touched) {
+        const LineFoot foot = feet[k];
+        feet[k] = LineFoot{};
         const std::size_t bin = std::min(bins - 1, std::size_t(foot.arc / std::max(total, 1e-300) * double(bins)));
         if (foot.distance <= 0.5 * w) on[bin].push_back(k);
         else if (!foot.atEnd && std::abs(foot.distance - gamma) <= 0.5 * w) ring[bin].push_back(k);
-      });
+      }
       for (std::size_t i = 0; i < bins; ++i) {
         if (on[i].empty() || ring[i].empty()) continue;  // this stretch lies outside the region
         // The line's Laplacian integrates to p per unit length across it, whatever the
