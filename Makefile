@@ -32,7 +32,9 @@ run: build
 	./$(BUILD)/app/blot render scenes/jug.json -o out/jug.png --exact --width 320 --height 240
 	./$(BUILD)/app/blot ink scenes/jug.json -o out/jug.svg
 	./$(BUILD)/app/blot ink scenes/python/steam_train.py -o out/train.svg
-	@echo "run: meshes, a VDB level set, a sketched scene and renders and pen-and-ink drawings written to out/ (gremlin.glb, jug.ply, jug.vdb, dog.json, dog.glb, gremlin.png, dog.png, jug.png, jug.svg, train.svg from a Python script)"
+	./$(BUILD)/app/blot sketch scenes/relief/cat_mask.strokes.json -o out/cat_mask.json
+	./$(BUILD)/app/blot ink out/cat_mask.json -o out/cat_mask.svg
+	@echo "run: meshes, a VDB level set, sketched scenes and renders and pen-and-ink drawings written to out/ (gremlin.glb, jug.ply, jug.vdb, dog.json, dog.glb, gremlin.png, dog.png, jug.png, jug.svg, train.svg from a Python script, cat_mask.json and cat_mask.svg: a relief sketched from strokes)"
 	@# Last, the modeler on the dog: a window when there is a display; without one it writes
 	@# the scene's mesh, image and pen-and-ink drawing into out/modeler/ and says so.
 	./$(BUILD)/app/blot out/dog.json --headless-out out/modeler
