@@ -430,3 +430,19 @@ TEST(Sketcher, BadReliefStrokesAreExplainedAndChangeNothing) {
   EXPECT_NE(errorOf([&] { s.draw(openStroke(Action::SoftBump, {400, 400}, {600, 420}), 3); }).find("stroke 3"), std::string::npos);
   EXPECT_TRUE(s.tree.node(id) == before);
 }
+
+TEST(Sketcher, ABoundaryBesideOrAfterMovingTheReliefStartsANewOne) {
+  Session s(orthoView());
+  const NodeId a = s.draw(ellipseStroke(Action::ReliefBoundary, 300, 400, 100, 100));
+  // Beside it (boxes apart): a second relief, which becomes the current one.
+  const NodeId b = s.draw(ellipseStroke(Action::ReliefBoundary, 700, 400, 100, 100), 1);
+  EXPECT_NE(a, b);
+  EXPECT_EQ(s.tree.node(b).type, NodeType::Relief);
+  EXPECT_EQ(s.sketcher.currentRelief(), b);
+  // Moved, the current relief takes no contour: an overlapping boundary is a new relief.
+  s.history.setTransform(b, Transform{{0, 0, 0.5}, {0, 0, 1}, 0, {1, 1, 1}});
+  const NodeId c = s.draw(ellipseStroke(Action::ReliefBoundary, 700, 400, 40, 40), 2);
+  EXPECT_NE(c, b);
+  EXPECT_EQ(s.tree.node(b).curve.size(), 1u);
+  EXPECT_EQ(s.sketcher.currentRelief(), c);
+}

@@ -63,6 +63,7 @@ std::string surfaceKey(const Node& n) {
 template <class T>
 class Cache {
  public:
+  explicit Cache(std::size_t capacity) : capacity_(capacity) {}
   std::shared_ptr<const T> find(const std::string& key) {
     std::lock_guard lock(mutex_);
     auto it = map_.find(key);
@@ -70,21 +71,24 @@ class Cache {
   }
   std::shared_ptr<const T> insert(const std::string& key, std::shared_ptr<const T> v) {
     std::lock_guard lock(mutex_);
-    if (map_.size() >= 256) map_.clear();
+    if (map_.size() >= capacity_) map_.clear();
     return map_.emplace(key, std::move(v)).first->second;
   }
 
  private:
+  std::size_t capacity_;
   std::mutex mutex_;
   std::unordered_map<std::string, std::shared_ptr<const T>> map_;
 };
 
+// Factorisations are large (a few MB at grid 256, about 50 MB at 512) and a boundary edit in
+// the modeler makes a new one, so few are kept; height fields are a few hundred KB.
 Cache<Domain>& domains() {
-  static Cache<Domain> c;
+  static Cache<Domain> c(16);
   return c;
 }
 Cache<ReliefSurface>& surfaces() {
-  static Cache<ReliefSurface> c;
+  static Cache<ReliefSurface> c(64);
   return c;
 }
 

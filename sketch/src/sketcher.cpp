@@ -137,10 +137,18 @@ SketchResult Sketcher::run(const SketchStroke& s, std::size_t index) {
     return result;
   }
   // 2b. A boundary curve that overlaps the current relief is another contour of it (a hole
-  // inside it, or a piece beside it); one elsewhere starts a new relief (below).
+  // inside it, or a piece beside it); one elsewhere, or when the current relief cannot take a
+  // contour (moved, warped, or edge-on to this view), starts a new relief (below).
+  std::optional<std::vector<Vec2>> reliefContour;
   if (s.action == Action::ReliefBoundary && relief_ != kNoNode && tree.contains(relief_)) {
+    try {
+      reliefContour = ontoPlaneOf(tree, relief_, px, "the current relief");
+    } catch (const Error&) {
+    }
+  }
+  if (reliefContour) {
     const Node& rn = tree.node(relief_);
-    std::vector<Vec2> contour = ontoPlaneOf(tree, relief_, px, "the current relief");
+    std::vector<Vec2> contour = std::move(*reliefContour);
     Box2 rb, sb;
     for (const auto& c : rn.curve)
       for (const auto& p : c) rb.extend(p);
