@@ -44,6 +44,11 @@ std::vector<Vec2> windowPoints(const FilteredStroke& f) {
 // A plane in 3D with an orthonormal in-plane frame (the node's origin, x_axis, y_axis).
 struct PlaneFrame {
   Vec3 origin, x, y;
+  // A planar node's frame: origin, x_axis and y_axis made orthonormal (Gram-Schmidt).
+  static PlaneFrame of(const Node& n) {
+    const Vec3 ex = blobtree::normalize(n.plane_x);
+    return {n.center, ex, blobtree::normalize(n.plane_y - ex * blobtree::dot(n.plane_y, ex))};
+  }
   Vec3 normal() const { return blobtree::cross(x, y); }
   Vec2 coords(const Vec3& w) const { return {blobtree::dot(w - origin, x), blobtree::dot(w - origin, y)}; }
 };
@@ -298,8 +303,7 @@ SketchResult Sketcher::run(const SketchStroke& s, std::size_t index) {
   return result;
 }
 
-std::vector<Vec2> Sketcher::ontoPlaneOf(const Tree& tree, NodeId id, const std::vector<Vec2>& px,
-                                        const std::string& what) const {
+void Sketcher::requireInPlane(const Tree& tree, NodeId id, const std::string& what) const {
   // The plane frame is world space only while neither the node nor an ancestor has been
   // moved or warped since it was drawn.
   for (NodeId a = id; a != kNoNode; a = tree.parentOf(a)) {
@@ -308,9 +312,12 @@ std::vector<Vec2> Sketcher::ontoPlaneOf(const Tree& tree, NodeId id, const std::
       throw Error(what + " has been moved or warped since it was drawn; this stroke can only be added to it "
                   "in its sketch plane");
   }
-  const Node& n = tree.node(id);
-  const Vec3 ex = blobtree::normalize(n.plane_x);
-  const PlaneFrame frame{n.center, ex, blobtree::normalize(n.plane_y - ex * blobtree::dot(n.plane_y, ex))};
+}
+
+std::vector<Vec2> Sketcher::ontoPlaneOf(const Tree& tree, NodeId id, const std::vector<Vec2>& px,
+                                        const std::string& what) const {
+  requireInPlane(tree, id, what);
+  const PlaneFrame frame = PlaneFrame::of(tree.node(id));
   std::vector<Vec2> out;
   for (const auto& p : px) {
     auto w = hitPlane(rays_, p, frame);
@@ -334,10 +341,9 @@ SketchResult Sketcher::reliefDetail(const SketchStroke& s, std::size_t index, co
     // sample is laid on the plane through the relief's origin spanned by its normal and the
     // in-plane direction a of the view's right vector; (u, h) = (position along a, height
     // above the plane) is the boundary-height profile h(u) (seed 000 §4, Fig. 5).
-    ontoPlaneOf(tree, relief_, {}, "the current relief");  // not moved or warped
-    Vec3 ex = blobtree::normalize(rn.plane_x);
-    Vec3 ey = blobtree::normalize(rn.plane_y - ex * blobtree::dot(rn.plane_y, ex));
-    Vec3 ez = blobtree::cross(ex, ey);
+    requireInPlane(tree, relief_, "the current relief");
+    const PlaneFrame plane = PlaneFrame::of(rn);
+    const Vec3 ex = plane.x, ey = plane.y, ez = plane.normal();
     if (std::abs(blobtree::dot(rays_.forward(), ez)) > 0.85)
       throw Error("a refine curve is drawn looking along the relief's plane (from the side), and this view "
                   "looks onto it; orbit to a side view first");
@@ -346,7 +352,7 @@ SketchResult Sketcher::reliefDetail(const SketchStroke& s, std::size_t index, co
     a = blobtree::normalize(a);
     const PlaneFrame side{rn.center, a, ez};
     // Keep the samples that advance along a in the stroke's main direction (a profile is a
-    // function of u), at least half a pixel's worth apart.
+    // function of u).
     std::vector<Vec2> prof;
     for (const auto& p : px) {
       auto w = hitPlane(rays_, p, side);

@@ -51,6 +51,9 @@ class Sketcher {
   SketchResult run(const SketchStroke& stroke, std::size_t index);
   // soft-bump, hard-bump, feature-line and refine strokes: a detail of the current relief.
   SketchResult reliefDetail(const SketchStroke& stroke, std::size_t index, const FilteredStroke& f);
+  // Throws (naming the node as `what`) when node `id` or an ancestor has been moved or warped
+  // since it was drawn, so its plane frame is no longer in world space.
+  void requireInPlane(const blobtree::Tree& tree, blobtree::NodeId id, const std::string& what) const;
   // Window points laid on the plane of node `id` (its frame's 2D coordinates); throws when
   // the node or an ancestor has been moved or warped, or the plane is edge-on. `what` names
   // the node in errors.
