@@ -18,6 +18,12 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
+# ccache, where installed, makes rebuilds (and the sanitizer and fuzz trees) cheaper.
+find_program(BLOT_CCACHE ccache)
+if(BLOT_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${BLOT_CCACHE})
+endif()
+
 # Flags live in INTERFACE targets that every project target links.
 add_library(blot_warnings INTERFACE)
 target_compile_options(blot_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion

@@ -5,7 +5,7 @@ set -euo pipefail
 
 # Packages the current build uses. Later modules add theirs here (Embree, OpenVDB, GLFW, ...).
 packages=(
-  build-essential cmake ninja-build pkg-config
+  build-essential cmake ninja-build pkg-config ccache
   libtbb-dev libeigen3-dev libcli11-dev
   libopenvdb-dev libboost-iostreams-dev   # VDB export (OpenVDB's CMake module needs Boost iostreams)
   libembree-dev libpng-dev   # ray-traced rendering (Embree 3) and PNG output
