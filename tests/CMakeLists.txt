@@ -29,6 +29,9 @@ endif()
 
 # The CLI, end to end (exit codes and messages), driven by a shell script.
 add_test(NAME cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:blot> ${PROJECT_SOURCE_DIR})
+# Outputs that never destroy what they replace (failed writes, empty results, own inputs).
+add_test(NAME cli_outputs COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/outputs_test.sh $<TARGET_FILE:blot> ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli_outputs PROPERTIES TIMEOUT 300)
 
 # The interactive modeler end to end under Xvfb (tests/app_test.sh): stroke-file and session
 # replays, the recovery file after a kill, the headless fallback and bad inputs.

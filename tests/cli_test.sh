@@ -4,40 +4,7 @@
 set -u
 blot="$1"; src="$2"
 tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
-fails=0
-fail() { echo "FAIL $1"; fails=$((fails+1)); }
-
-# check NAME EXPECTED_STATUS PATTERN -- command...
-# EXPECTED_STATUS is a number or "nz" (any non-zero status); PATTERN is an extended regular
-# expression that some line of the combined stdout and stderr must match.
-check() {
-  local name="$1" want="$2" pat="$3"; shift 4
-  local out; out=$("$@" 2>&1); local st=$?
-  if { [ "$want" = "nz" ] && [ "$st" -eq 0 ]; } || { [ "$want" != "nz" ] && [ "$st" -ne "$want" ]; }; then
-    echo "FAIL $name: exit $st, wanted $want"; echo "$out" | head -5; fails=$((fails+1)); return
-  fi
-  if ! grep -qE -- "$pat" <<<"$out"; then
-    echo "FAIL $name: output does not match /$pat/"; echo "$out" | head -5; fails=$((fails+1)); return
-  fi
-  echo "ok   $name"
-}
-
-# check_stderr NAME PATTERN -- command...: fails (non-zero), stdout stays empty, and a line
-# of stderr matches PATTERN.
-check_stderr() {
-  local name="$1" pat="$2"; shift 3
-  "$@" >"$tmp/out" 2>"$tmp/err"; local st=$?
-  if [ "$st" -eq 0 ]; then fail "$name: exit 0, wanted non-zero"; return; fi
-  if [ -s "$tmp/out" ]; then fail "$name: wrote to stdout on failure"; head -3 "$tmp/out"; return; fi
-  if ! grep -qE -- "$pat" "$tmp/err"; then
-    fail "$name: stderr does not match /$pat/"; head -5 "$tmp/err"; return
-  fi
-  echo "ok   $name"
-}
-
-json_ok() { python3 -c 'import json,sys; json.load(sys.stdin)'; }
-# json_get EXPR: evaluates EXPR with d = the JSON document on stdin and prints it.
-json_get() { python3 -c "import json,sys; d=json.load(sys.stdin); print($1)"; }
+source "$(dirname "$0")/test_lib.sh"
 
 [ -x "$blot" ] || { echo "FAIL: $blot is not an executable"; exit 1; }
 cd "$src" || { echo "FAIL: cannot cd to $src"; exit 1; }
@@ -145,7 +112,7 @@ check "mesh --cell" 0 "cell 0.1," -- "$blot" mesh "$sphere" -o "$tmp/cell.stl" -
 check "mesh -q prints nothing" 0 '^$' -- "$blot" mesh "$sphere" -o "$tmp/quiet.stl" -q
 check_stderr "mesh: unknown extension" 'unknown mesh file extension' -- "$blot" mesh "$jug" -o "$tmp/jug.xyz"
 check_stderr "mesh: resolution out of range" 'resolution must be between' -- "$blot" mesh "$jug" -o "$tmp/r.obj" --resolution 1
-check_stderr "mesh: a cell size far too small" 'cells along the scene.s longest side; the limit is' -- "$blot" mesh "$jug" -o "$tmp/tiny.obj" --cell 1e-9
+check_stderr "mesh: a cell size far too small" 'cells along the scene.s longest side \([0-9.]+\); it must give 2 to 4096' -- "$blot" mesh "$jug" -o "$tmp/tiny.obj" --cell 1e-9
 check_stderr "mesh: missing folder" '^blot: ' -- "$blot" mesh "$jug" -o "$tmp/no/such/dir/x.obj"
 check_stderr "mesh: bad scene" "$loc" -- "$blot" mesh "$tmp/malformed.json" -o "$tmp/bad.obj"
 for f in jug.xyz r.obj bad.obj; do
@@ -163,7 +130,9 @@ printf '{"format": "blot-scene", "version": 1, "root": null}\n' >"$tmp/empty.jso
 check "info on an empty scene" 0 'bounds: empty' -- "$blot" info "$tmp/empty.json"
 check "info --json on an empty scene" 0 '"bounds": null' -- "$blot" info "$tmp/empty.json" --json
 check "eval on an empty scene" 0 '^value 0 ' -- "$blot" eval "$tmp/empty.json" 0 0 0
-check "mesh of an empty scene" 0 ' 0 triangles' -- "$blot" mesh "$tmp/empty.json" -o "$tmp/empty.obj"
+check_stderr "mesh of an empty scene is refused" 'empty\.obj: not written: the mesh has 0 triangles' -- "$blot" mesh "$tmp/empty.json" -o "$tmp/empty.obj"
+[ ! -e "$tmp/empty.obj" ] && echo "ok   an empty mesh writes no file" || fail "an empty mesh wrote a file"
+check "mesh --allow-empty of an empty scene" 0 ' 0 triangles' -- "$blot" mesh "$tmp/empty.json" -o "$tmp/empty.obj" --allow-empty
 
 
 # ---- sketch ------------------------------------------------------------------------------
@@ -354,7 +323,7 @@ render_fails "render: --width 0" '^blot: image size 0x600 is out of range' -- "$
 render_fails "render: --height 20000" '^blot: image size 800x20000 is out of range' -- "$sphere" --height 20000
 render_fails "render: --ao 300" '^blot: ambient-occlusion samples must be 0\.\.256' -- "$sphere" --ao 300
 render_fails "render: --supersample 0" '^blot: supersampling must be 1\.\.8' -- "$sphere" --supersample 0
-render_fails "render: --resolution 4" '^blot: --resolution must be between 8 and 2048' -- "$sphere" --resolution 4
+render_fails "render: --resolution 1" '^blot: --resolution must be between 2 and 4096' -- "$sphere" --resolution 1
 render_fails "render: a missing scene" '^blot: .*no-such-scene\.json' -- "$tmp/no-such-scene.json"
 check "render: no output option" nz '.' -- "$blot" render "$sphere"
 check "render: --width that is not a number" nz '.' -- "$blot" render "$sphere" -o "$tmp/w.png" --width wide
@@ -412,6 +381,37 @@ echo sentinel >"$tmp/ink_keep.svg"
 check_stderr "ink: a .pdf output is refused" '^blot: .*x\.pdf: the output of blot ink must be a \.svg or \.png file' -- "$blot" ink "$sphere" -o "$tmp/x.pdf"
 check_stderr "ink: a tiny drawing is refused" '^blot: drawing size 4x48 is out of range' -- "$blot" ink "$sphere" -o "$tmp/ink_keep.svg" --width 4 --height 48
 [ "$(cat "$tmp/ink_keep.svg")" = sentinel ] && echo "ok   ink: a failed drawing leaves the output untouched" || fail "ink overwrote its output on failure"
+
+# ---- messages that name what was wrong ----------------------------------------------------
+check_stderr "a mistyped command is named, with the one it resembles" "^blot: unknown command 'infoo' \(did you mean 'info'\?\)" -- "$blot" infoo "$sphere"
+check_stderr "an unknown word is not opened as a scene" "^blot: unknown command 'frobnicate'" -- "$blot" frobnicate
+check_stderr "CLI11's errors carry the blot: prefix" '^blot: .*(required|SCENE)' -- "$blot" mesh
+check_stderr "info '' names the empty path" "^blot: cannot open '': the file name is empty" -- "$blot" info ""
+check_stderr "info of a device says what it is" '^blot: /dev/null: cannot open: is a character device' -- "$blot" info /dev/null
+check_stderr "ink --particles -1 is refused with the value typed" '\(got -1\)' -- "$blot" ink "$sphere" -o "$tmp/p.svg" --particles -1
+check_stderr "ink --seed -1 is refused with the value typed" '^blot: --seed must be a non-negative integer \(got -1\)' -- "$blot" ink "$sphere" -o "$tmp/p.svg" --seed -1
+check_stderr "mesh --cell 0 is refused" '^blot: --cell must be a positive cell size in world units \(got 0\)' -- "$blot" mesh "$sphere" -o "$tmp/c.ply" --cell 0
+check_stderr "mesh --cell 1e9 is refused with the sizes that would do" 'cell size 1e\+09 gives .* cells along the scene.s longest side \(4\); it must give 2 to 4096, so a cell size between' -- "$blot" mesh "$sphere" -o "$tmp/c.ply" --cell 1e9
+for cmd in mesh:ply render:png; do
+  check_stderr "${cmd%:*} --resolution 1: the one resolution range" '^blot: --resolution must be between 2 and 4096 cells along the longest side \(got 1\)' -- "$blot" "${cmd%:*}" "$sphere" -o "$tmp/r.${cmd#*:}" --resolution 1
+done
+check "render accepts .PNG" 0 '' -- "$blot" render "$sphere" -o "$tmp/UP.PNG" --width 64 --height 48 --resolution 16 -q
+check "ink accepts .SVG" 0 '' -- "$blot" ink "$sphere" -o "$tmp/UP.SVG" --width 64 --height 48 -q
+printf '{"format": "blot-scene", "version": 1, "style": {"hatching": 7}, "root": {"type": "point"}}\n' >"$tmp/bad_style.json"
+check_stderr "info checks the style as ink does" 'bad_style\.json:1:.*hatching' -- "$blot" info "$tmp/bad_style.json"
+printf '{"format": "blot-scene", "version": 1, "lights": [{"direction": [0, 0, 0]}], "root": {"type": "point"}}\n' >"$tmp/bad_lights.json"
+check_stderr "info checks the lights as render does" 'bad_lights\.json:1:' -- "$blot" info "$tmp/bad_lights.json"
+printf '{"format": "blot-scene", "version": 1, "root": {"type": "point", "name": "a\xffb"}}\n' >"$tmp/bad_utf8.json"
+check_stderr "invalid UTF-8 in a name is an error at its byte" 'bad_utf8\.json:1:[0-9]+: invalid UTF-8' -- "$blot" info "$tmp/bad_utf8.json"
+printf '{"format": "blot-scene", "version": 1, "root": {"type": "point", "name": "a\\u0000b"}}\n' >"$tmp/nul.json"
+check_stderr "a NUL in a name is an error" 'nul\.json:1:[0-9]+: .*NUL' -- "$blot" info "$tmp/nul.json"
+printf '{"format": "blot-strokes3d", "version": 1, "strokes": []}\n' >"$tmp/no3d.json"
+check_stderr "strokes3d with no strokes names the file" 'no3d\.json:1:[0-9]+: the 3D stroke file has no strokes' -- "$blot" strokes3d "$tmp/no3d.json" -o "$tmp/no3d_out.json"
+printf '%s\n' '{"format": "blot-scene", "version": 1, "root": {"type": "sweep", "radius": 0.3, "length": 0.2,' \
+  '"curve": [[[1e-9, 0], [0, 1e-9], [-1e-9, 0], [0, -1e-9]]]}}' >"$tmp/speck.json"
+check_stderr "a radius far larger than its curve is refused, naming the cause" 'the radius 0\.3 is too large for a curve of size 2e-09' -- "$blot" info "$tmp/speck.json"
+printf '%s\n' '{"format": "blot-scene", "version": 1, "root": {"type": "sweep", "curve": [[[0, 0], [0.5, 0.5], [1, 1]]]}}' >"$tmp/line.json"
+check_stderr "a contour of collinear points says so" 'contour 0 encloses no area \(its points lie on a line\)' -- "$blot" info "$tmp/line.json"
 
 echo "$fails failure(s)"
 exit $fails

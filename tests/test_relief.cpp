@@ -275,6 +275,14 @@ TEST(Relief, SceneFileRoundTripAndErrors) {
       {head + R"("thickness": 0}})", "thickness = 0"},
       {head + R"("grid": 600}})", "grid = 600 is out of range [16, 512] for a relief"},
       {head + R"("laplacian": "big"}})", "laplacian must be"},
+      // Details that would silently do nothing, or have no consistent inside.
+      {head + R"("soft_bumps": [{"curve": [[3,3],[4,3],[4,4]], "f": 1}]}})", "soft_bumps[0].curve lies outside the relief's region"},
+      {head + R"("hard_bumps": [{"curve": [[3,3],[4,3],[4,4]], "q": 1}]}})", "hard_bumps[0].curve lies outside the relief's region"},
+      {head + R"("hard_bumps": [{"curve": [[-1,-1],[3,-1],[3,3],[-1,3]], "q": 1}]}})", "hard_bumps[0].curve is larger than the relief's region"},
+      {head + R"("hard_bumps": [{"curve": [[0.5,0.5],[1.5,1.5],[1.5,0.5],[0.5,1.5]], "q": 1}]}})", "hard_bumps[0].curve: contour 0 crosses itself"},
+      {head + R"("feature_lines": [{"points": [[3,3],[4,4]], "p": 0.4}]}})", "feature_lines[0] lies outside the relief's region"},
+      {R"({"format": "blot-scene", "version": 1, "root": {"type": "relief", "curve": [[[0,0],[2,0],[2,2],[0,2]], [[0,0],[2,0],[2,2],[0,2]]]}})",
+       "contours 0 and 1 overlap along an edge"},
   };
   for (const Bad& b : bad) {
     const auto err = blot::test::errorOf([&] { parseScene(b.json, "bad.json"); });

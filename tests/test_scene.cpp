@@ -478,15 +478,14 @@ TEST(SceneErrors, MissingFileAndDirectory) {
 }
 
 TEST(SceneErrors, FilesThatAreNotRegularFiles) {
-  // Character devices and pipes have no size up front (shell process substitution gives
-  // /dev/fd/N): they are read as streams, still with the size limit.
-  auto e = errorOf([&] { loadScene("/dev/null"); });
-  ASSERT_TRUE(e);
-  EXPECT_NE(e->message().find("end of file"), std::string::npos) << e->what();
-  EXPECT_EQ(e->location().file, "/dev/null");
-  auto z = errorOf([&] { loadScene("/dev/zero"); });
-  ASSERT_TRUE(z);
-  EXPECT_NE(z->message().find("too large"), std::string::npos) << z->what();
+  // Devices are no scene files: the message says what they are. (Pipes, such as the shell's
+  // process substitution /dev/fd/N, are read as streams with the size limit: cli_test.sh.)
+  for (const char* dev : {"/dev/null", "/dev/zero"}) {
+    auto e = errorOf([&] { loadScene(dev); });
+    ASSERT_TRUE(e);
+    EXPECT_NE(e->message().find("is a character device, not a file"), std::string::npos) << e->what();
+    EXPECT_EQ(e->location().file, dev);
+  }
 }
 
 TEST(SceneErrors, LocationsUseTheFileName) {

@@ -24,15 +24,16 @@ struct InkArgs {
   int width = 800, height = 600;
   // Style options: unset ones keep the scene's style (or the defaults).
   std::optional<double> strokeWidth, taper;
-  std::optional<std::size_t> particles;
-  std::optional<std::uint64_t> seed;
+  // Signed, so that a negative value is refused with the number typed (not wrapped around).
+  std::optional<long long> particles, seed;
   std::optional<std::string> hiddenLines, hatchDirection, hatchMeasure, widthBy;
-  bool timings = false, quiet = false, noHatching = false, stipple = false, noCreases = false, crossHatch = false;
+  bool timings = false, quiet = false, allowEmpty = false, noHatching = false, stipple = false, noCreases = false, crossHatch = false;
 };
 
 int cmdInk(const InkArgs& a) {
-  const bool svg = endsWith(a.out, ".svg"), png = endsWith(a.out, ".png");
+  const bool svg = hasExtension(a.out, ".svg"), png = hasExtension(a.out, ".png");
   if (!svg && !png) throw Error("the output of blot ink must be a .svg or .png file", FileLoc{a.out});
+  refuseOutputOverInputs(a.out, {a.scene}, "blot ink");
   blobtree::Scene scene = loadSceneArg(a.scene, a.frame);
   npr::InkOptions o;
   npr::applyStyle(scene.style, o, a.scene);
@@ -40,12 +41,15 @@ int cmdInk(const InkArgs& a) {
   if (a.strokeWidth) o.style.width = *a.strokeWidth;
   if (a.taper) o.style.taper = *a.taper;
   if (a.particles) {
-    if (*a.particles != 0 && (*a.particles < npr::kMinParticles || *a.particles > npr::kMaxParticles))
+    if (*a.particles != 0 && (*a.particles < (long long)npr::kMinParticles || *a.particles > (long long)npr::kMaxParticles))
       throw Error("--particles must be 0 or between " + std::to_string(npr::kMinParticles) + " and " +
                   std::to_string(npr::kMaxParticles) + " (got " + std::to_string(*a.particles) + ")");
-    o.particles = *a.particles;
+    o.particles = std::size_t(*a.particles);
   }
-  if (a.seed) o.seed = *a.seed;
+  if (a.seed) {
+    if (*a.seed < 0) throw Error("--seed must be a non-negative integer (got " + std::to_string(*a.seed) + ")");
+    o.seed = std::uint64_t(*a.seed);
+  }
   if (a.noHatching) o.hatching = false;
   if (a.stipple) o.stipples = true;
   if (a.noCreases) o.creases = false;
@@ -62,6 +66,8 @@ int cmdInk(const InkArgs& a) {
   o.progress = [&bar](const char*, double f) { bar.update(f); };
   npr::InkDrawing d = npr::drawInk(scene, o);
   bar.finish();
+  refuseEmptyResult(d.strokes.empty(), "the drawing has no strokes (nothing of the model is in view)", a.out,
+                    a.allowEmpty);
   if (svg) blobtree::writeFileAtomic(a.out, npr::toSvg(d.strokes, d.width, d.height));
   else render::writePng(npr::rasterize(d.strokes, d.width, d.height), a.out);
   const npr::InkStats& s = d.stats;
@@ -102,6 +108,7 @@ void addInkCommand(CLI::App& app, Action& action) {
   cmd->add_flag("--no-creases", a->noCreases, "no crease strokes");
   cmd->add_flag("--stipple", a->stipple, "stipple dots where the measure is high (with --no-hatching: stipples alone)");
   cmd->add_flag("--timings", a->timings, "print the time of each stage");
+  cmd->add_flag("--allow-empty", a->allowEmpty, kAllowEmptyHelp);
   cmd->add_flag("-q,--quiet", a->quiet, "print nothing on success");
   cmd->callback([a, &action] { action = [a] { return cmdInk(*a); }; });
 }

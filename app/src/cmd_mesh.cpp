@@ -5,8 +5,10 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 
 #include "blot/blobtree/error.h"
+#include "blot/blobtree/json.h"
 #include "blot/blobtree/scene.h"
 #include "blot/polygonize/export.h"
 #include "blot/polygonize/mesh_checks.h"
@@ -22,17 +24,18 @@ struct MeshArgs {
   std::string scene, out;
   int frame = 0;
   int resolution = 128;
-  double cell = 0;
-  bool quiet = false, check = false, timings = false, cache = false;
+  std::optional<double> cell;
+  bool quiet = false, check = false, timings = false, cache = false, allowEmpty = false;
 };
 
 int cmdMesh(const MeshArgs& a) {
   using namespace blot::polygonize;
   auto format = meshFormatFromPath(a.out);
   if (!format) throw Error("unknown mesh file extension; use .obj, .ply, .stl or .glb", FileLoc{a.out});
-  if (a.cell == 0 && (a.resolution < 2 || a.resolution > 4096))
-    throw Error("--resolution must be between 2 and 4096 (got " + std::to_string(a.resolution) + ")");
-  if (a.cell < 0 || !std::isfinite(a.cell)) throw Error("--cell must be a positive size");
+  if (!a.cell) checkResolution(a.resolution, "--resolution");
+  if (a.cell && !(*a.cell > 0 && std::isfinite(*a.cell)))
+    throw Error("--cell must be a positive cell size in world units (got " + json::formatNumber(*a.cell) + ")");
+  refuseOutputOverInputs(a.out, {a.scene}, "blot mesh");
   auto start = std::chrono::steady_clock::now();
   auto lap = [last = start]() mutable {
     auto t = std::chrono::steady_clock::now();
@@ -44,7 +47,7 @@ int cmdMesh(const MeshArgs& a) {
   double tLoad = lap();
   MeshOptions opt;
   opt.resolution = a.resolution;
-  opt.cellSize = a.cell;
+  opt.cellSize = a.cell.value_or(0.0);
   opt.cache = a.cache;
   // Colours and vertex normals only where the format stores them (STL has facet normals).
   opt.colors = *format != MeshFormat::Stl;
@@ -58,14 +61,10 @@ int cmdMesh(const MeshArgs& a) {
   const Mesh& mesh = mesher.remesh(scene.tree);
   bar.finish();
   double tMesh = lap();
-  writeMesh(mesh, a.out);
-  double tWrite = lap();
-  if (a.timings)
-    std::printf("timings: load %.1f ms, mesh %.1f ms, encode+write %.1f ms\n", tLoad, tMesh, tWrite);
-  double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  if (!a.quiet)
-    std::printf("%s: %zu vertices, %zu triangles, cell %.4g, %zu bricks, %.3f s\n", a.out.c_str(),
-                mesh.vertexCount(), mesh.triangleCount(), mesher.cellSize(), mesher.stats().bricks, secs);
+  // The result is checked before the old file is touched: an empty mesh, or one that fails
+  // --check, leaves it as it was.
+  refuseEmptyResult(mesh.triangleCount() == 0, "the mesh has 0 triangles (the field has no surface inside the scene's bounds)",
+                    a.out, a.allowEmpty);
   if (a.check) {
     // Topology of the mesh: the properties the polygonizer promises for closed surfaces.
     TopologyReport t = analyzeTopology(mesh);
@@ -74,8 +73,18 @@ int cmdMesh(const MeshArgs& a) {
                 t.components, t.euler, t.genus(), t.boundaryEdges, t.nonManifoldEdges, t.misorientedEdges,
                 t.degenerateTriangles, enclosedVolume(mesh));
     if (!t.watertight() || !t.consistentlyOriented() || t.degenerateTriangles)
-      throw Error("the mesh is not a closed, consistently oriented manifold", FileLoc{a.out});
+      throw Error("not written: the mesh is not a closed, consistently oriented manifold", FileLoc{a.out});
   }
+  double tCheck = lap();
+  writeMesh(mesh, a.out);
+  double tWrite = lap();
+  if (a.timings)
+    std::printf("timings: load %.1f ms, mesh %.1f ms, check %.1f ms, encode+write %.1f ms\n", tLoad, tMesh, tCheck,
+                tWrite);
+  double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (!a.quiet)
+    std::printf("%s: %zu vertices, %zu triangles, cell %.4g, %zu bricks, %.3f s\n", a.out.c_str(),
+                mesh.vertexCount(), mesh.triangleCount(), mesher.cellSize(), mesher.stats().bricks, secs);
   return 0;
 }
 
@@ -92,7 +101,8 @@ void addMeshCommand(CLI::App& app, Action& action) {
   cmd->add_flag("-q,--quiet", a->quiet, "print nothing on success");
   cmd->add_flag("--timings", a->timings, "print the time of each phase");
   cmd->add_flag("--cache", a->cache, "evaluate through field caches (for comparison; slower for one mesh)");
-  cmd->add_flag("--check", a->check, "also check and print the mesh's topology (fails if not watertight)");
+  cmd->add_flag("--check", a->check, "check and print the mesh's topology first (fails, writing nothing, if not watertight)");
+  cmd->add_flag("--allow-empty", a->allowEmpty, kAllowEmptyHelp);
   cmd->callback([a, &action] { action = [a] { return cmdMesh(*a); }; });
 }
 

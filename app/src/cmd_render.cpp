@@ -11,6 +11,7 @@
 
 #include "blot/blobtree/error.h"
 #include "blot/blobtree/scene.h"
+#include "blot/polygonize/mesher.h"
 #include "blot/render/renderer.h"
 #include "commands.h"
 #include "progress.h"
@@ -27,9 +28,9 @@ struct RenderArgs {
 };
 
 int cmdRender(const RenderArgs& a) {
-  if (!endsWith(a.out, ".png")) throw Error("the output of blot render must be a .png file", FileLoc{a.out});
-  if (a.resolution < 8 || a.resolution > 2048)
-    throw Error("--resolution must be between 8 and 2048 cells (got " + std::to_string(a.resolution) + ")");
+  requireOutputExtension(a.out, ".png", "blot render");
+  refuseOutputOverInputs(a.out, {a.scene}, "blot render");
+  polygonize::checkResolution(a.resolution, "--resolution");
   blobtree::Scene scene = loadSceneArg(a.scene, a.frame);
   render::RenderOptions o;
   o.width = a.width, o.height = a.height;

@@ -27,10 +27,12 @@ struct SketchArgs {
 int cmdSketch(const SketchArgs& a) {
   if (a.grid < 16 || a.grid > 1024)
     throw Error("--grid must be between 16 and 1024 template nodes (got " + std::to_string(a.grid) + ")");
+  requireOutputExtension(a.out, ".json", "blot sketch");
+  refuseOutputOverInputs(a.out, {a.strokes, a.base}, "blot sketch");
   auto start = std::chrono::steady_clock::now();
   sketch::StrokeFile strokes = sketch::loadStrokeFile(a.strokes);
   blobtree::Scene scene;
-  if (!a.base.empty()) scene = blobtree::loadScene(a.base);
+  if (!a.base.empty()) scene = loadSceneArg(a.base, 0);
   sketch::SketchOptions opt;
   opt.grid = a.grid;
   sketch::playStrokes(strokes, scene, opt);
@@ -49,7 +51,7 @@ void addSketchCommand(CLI::App& app, Action& action) {
   auto* cmd = app.add_subcommand("sketch", "Replay a stroke file through the sketch pipeline into a scene");
   cmd->add_option("STROKES", a->strokes, "stroke file (.json, format blot-strokes)")->required();
   cmd->add_option("-o,--output", a->out, "output scene file (.json)")->required();
-  cmd->add_option("--base", a->base, "scene to sketch onto (default: an empty scene)");
+  cmd->add_option("--base", a->base, "scene file or script to sketch onto (default: an empty scene)");
   cmd->add_option("--grid", a->grid, "template grid nodes per primitive, 16..1024 (default 128)");
   cmd->add_flag("-q,--quiet", a->quiet, "print nothing on success");
   cmd->callback([a, &action] { action = [a] { return cmdSketch(*a); }; });

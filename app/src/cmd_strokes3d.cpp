@@ -24,9 +24,11 @@ struct Strokes3DArgs {
 
 int cmdStrokes3D(const Strokes3DArgs& a) {
   if (!(a.minVotes > 0 && a.minVotes <= 1)) throw Error("--min-votes must be in (0, 1]");
+  requireOutputExtension(a.out, ".json", "blot strokes3d");
+  refuseOutputOverInputs(a.out, {a.strokes, a.base}, "blot strokes3d");
   const sketch::Strokes3DFile f = sketch::loadStrokes3D(a.strokes);
   blobtree::Scene scene;
-  if (!a.base.empty()) scene = blobtree::loadScene(a.base);
+  if (!a.base.empty()) scene = loadSceneArg(a.base, 0);
   sketch::GroupingOptions go;
   go.minVotes = a.minVotes;
   sketch::StrokeGrouper grouper(scene.tree, go);
@@ -48,6 +50,7 @@ int cmdStrokes3D(const Strokes3DArgs& a) {
     const double d = 1.05 * r / std::sin(0.5 * scene.camera.fov * 3.14159265358979 / 180);
     scene.camera.target = c;
     scene.camera.eye = c + blobtree::normalize(blobtree::Vec3{0.35, 0.3, 1}) * d;
+    scene.camera = blobtree::clampCamera(scene.camera);
   }
   blobtree::saveScene(scene, a.out);
   if (!a.quiet)

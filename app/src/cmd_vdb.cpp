@@ -23,7 +23,7 @@ struct VdbArgs {
   std::string scene, out;
   int frame = 0;
   int resolution = polygonize::kVdbDefaultResolution;
-  bool quiet = false;
+  bool quiet = false, allowEmpty = false;
 };
 
 int cmdVdb(const VdbArgs& a) {
@@ -34,6 +34,7 @@ int cmdVdb(const VdbArgs& a) {
                 std::to_string(a.resolution) + ")");
   if (!hasVdbExtension(a.out))
     throw Error("the output of blot vdb must be a .vdb file", FileLoc{a.out});
+  refuseOutputOverInputs(a.out, {a.scene}, "blot vdb");
   auto start = std::chrono::steady_clock::now();
   blobtree::Scene scene = loadSceneArg(a.scene, a.frame);
 
@@ -47,6 +48,8 @@ int cmdVdb(const VdbArgs& a) {
     return true;
   };
   VdbGrid grid = buildVdbGrid(scene.tree, opt);
+  refuseEmptyResult(grid.stats().activeVoxels == 0, "the level set has no active voxels (the field has no surface)",
+                    a.out, a.allowEmpty);
   grid.write(a.out);
   bar.finish();
   double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -69,6 +72,7 @@ void addVdbCommand(CLI::App& app, Action& action) {
   cmd->add_option("-o,--output", a->out, "output file (.vdb)")->required();
   cmd->add_option("--resolution", a->resolution,
                   "voxels along the longest side of the scene's bounds, 8..2048 (default 128)");
+  cmd->add_flag("--allow-empty", a->allowEmpty, kAllowEmptyHelp);
   cmd->add_flag("-q,--quiet", a->quiet, "print nothing on success");
   cmd->callback([a, &action] { action = [a] { return cmdVdb(*a); }; });
 }

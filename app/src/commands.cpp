@@ -1,13 +1,18 @@
 #include "commands.h"
 
 #include <cstdio>
+#include <algorithm>
+#include <filesystem>
 #include <map>
+#include <vector>
 
 #include "blot/blobtree/error.h"
 #include "blot/blobtree/eval_reference.h"
 #include "blot/blobtree/json.h"
 #include "blot/blobtree/program.h"
 #include "blot/blobtree/scene.h"
+#include "blot/npr/ink.h"
+#include "blot/render/renderer.h"
 #include "gui/options.h"
 
 namespace blot::app {
@@ -24,6 +29,11 @@ json::Value vecJson(const Vec3& v) {
 
 int cmdInfo(const std::string& path, int frame, bool asJson) {
   Scene s = loadSceneArg(path, frame);
+  // The scene's style and lights are checked as render and ink check them, so a scene that
+  // info accepts is one they accept.
+  (void)render::readLights(s.lights, s.camera, path);
+  npr::InkOptions ink;
+  npr::applyStyle(s.style, ink, path);
   const Tree& t = s.tree;
   std::map<std::string, int> counts;
   int prims = 0, ops = 0, warps = 0;
@@ -129,6 +139,49 @@ void addInfoCommands(CLI::App& app, Action& action) {
   });
 }
 
+namespace {
+
+// Levenshtein distance, for "did you mean" hints.
+std::size_t editDistance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diag = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      std::size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diag = up;
+    }
+  }
+  return row[b.size()];
+}
+
+// A first argument that is neither a subcommand nor a file the modeler could open (no such
+// path, and no scene extension) was meant as a command: the message names it and, when one is
+// close, the command it resembles. Empty when `word` may be a scene.
+std::string unknownCommandMessage(const CLI::App& app, const std::string& word) {
+  if (word.empty() || word[0] == '-') return {};
+  std::error_code ec;
+  if (std::filesystem::exists(word, ec) || std::filesystem::path(word).has_extension() ||
+      word.find('/') != std::string::npos)
+    return {};
+  std::string best, names;
+  std::size_t bestDist = 3;  // at most two edits away
+  for (const CLI::App* sub : app.get_subcommands({}))
+    if (sub->get_name() == word) return {};  // a command whose own arguments were wrong
+  for (const CLI::App* sub : app.get_subcommands({})) {
+    const std::string& n = sub->get_name();
+    names += (names.empty() ? "" : ", ") + n;
+    if (std::size_t d = editDistance(word, n); d < bestDist) bestDist = d, best = n;
+  }
+  if (!best.empty()) return "unknown command '" + word + "' (did you mean '" + best + "'?)";
+  return "unknown command '" + word + "' (the commands are " + names +
+         "; a scene to open in the modeler is a .json or .py file)";
+}
+
+}  // namespace
+
 // The modeler's options on the top-level command (DESIGN.md: `blot [SCENE]`).
 void addModelerOptions(CLI::App& app, gui::ModelerOptions& o) {
   app.add_option("SCENE", o.scene, "scene file to open in the modeler (.json)");
@@ -164,7 +217,15 @@ int run(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    // --help and --version print as CLI11 prints them; errors carry the program's prefix.
+    if (e.get_exit_code() == 0) return app.exit(e);
+    std::string msg = argc > 1 ? unknownCommandMessage(app, argv[1]) : std::string();
+    std::fprintf(stderr, "blot: %s\n", msg.empty() ? e.what() : msg.c_str());
+    if (msg.empty()) std::fprintf(stderr, "Run with --help for more information.\n");
+    return e.get_exit_code();
+  }
+  if (!action) {
+    if (std::string msg = unknownCommandMessage(app, modeler->scene); !msg.empty()) throw Error(msg);
   }
   if (action) {
     // The modeler's options belong to the top-level command only.

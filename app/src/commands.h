@@ -4,6 +4,7 @@
 
 #include <CLI/CLI.hpp>
 #include <functional>
+#include <initializer_list>
 #include <string>
 
 #include "blot/blobtree/scene.h"
@@ -28,9 +29,18 @@ int run(int argc, char** argv);
 void addFrameOption(CLI::App* cmd, int& frame);
 blobtree::Scene loadSceneArg(const std::string& path, int frame);
 
-// Whether a path ends with a suffix (output formats are chosen by extension).
-inline bool endsWith(const std::string& s, const std::string& suffix) {
-  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
-}
+// Whether a path has an extension (".png"), in any case: output formats are chosen by
+// extension, and "OUT.PNG" is a PNG as "OUT.GLB" is a glTF binary.
+bool hasExtension(const std::string& path, const std::string& ext);
+
+// Output checks every command makes before it touches its output file (output_checks.cpp):
+// - an output with the wrong extension for `command` (`ext`, e.g. ".json");
+void requireOutputExtension(const std::string& out, const std::string& ext, const std::string& command);
+// - an output that is one of the command's inputs (same file through any link);
+void refuseOutputOverInputs(const std::string& out, std::initializer_list<std::string> inputs,
+                            const std::string& command);
+// - a result with nothing in it (`what`: "the mesh has 0 triangles"), unless --allow-empty.
+void refuseEmptyResult(bool empty, const std::string& what, const std::string& out, bool allowEmpty);
+inline constexpr const char* kAllowEmptyHelp = "write the output even when it is empty (no triangles, strokes or voxels)";
 
 }  // namespace blot::app

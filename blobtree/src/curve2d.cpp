@@ -82,9 +82,17 @@ VariationalCurve VariationalCurve::fitContours(std::span<const std::vector<Vec2>
       if (pts.empty() || length(p - pts.back()) > dup_px) pts.push_back(p);
     while (pts.size() > 1 && length(pts.back() - pts.front()) <= dup_px) pts.pop_back();
     c.merged_ += input[k].size() - pts.size();
-    if (pts.size() < 3 || std::abs(signedArea(pts)) <= 0)
-      throw Error("contour " + std::to_string(k) + " encloses no area (" +
-                  std::to_string(pts.size()) + " distinct points); a curve needs a closed contour");
+    // An area below a millionth of the contour's own bounding square is a line drawn back
+    // and forth (its points collinear up to rounding).
+    Vec2 lo = pts.front(), hi = pts.front();
+    for (const Vec2& p : pts) lo = {std::min(lo.x, p.x), std::min(lo.y, p.y)}, hi = {std::max(hi.x, p.x), std::max(hi.y, p.y)};
+    const double own = std::max(hi.x - lo.x, hi.y - lo.y);
+    if (pts.size() < 3)
+      throw Error("contour " + std::to_string(k) + " encloses no area (only " + std::to_string(pts.size()) +
+                  " distinct points); a curve needs a closed contour");
+    if (!(std::abs(signedArea(pts)) > 1e-6 * own * own))
+      throw Error("contour " + std::to_string(k) +
+                  " encloses no area (its points lie on a line); a curve needs a closed contour");
     for (std::size_t i = 0; i < pts.size(); ++i)
       total_len += length(pts[(i + 1) % pts.size()] - pts[i]);
     total_pts += pts.size();

@@ -261,6 +261,10 @@ class Parser {
       char ch = peek();
       if (ch == '"') { advance(); return out; }
       if (static_cast<unsigned char>(ch) < 0x20) fail("control character in a string");
+      if (static_cast<unsigned char>(ch) >= 0x80) {
+        utf8Sequence(out);
+        continue;
+      }
       if (ch != '\\') { out += ch; advance(); continue; }
       advance();
       char e = peek();
@@ -295,6 +299,32 @@ class Parser {
         default: fail(std::string("unknown escape \\") + e);
       }
     }
+  }
+
+  // One UTF-8 encoded character of a string, copied to `out`. JSON text is UTF-8 (RFC 8259):
+  // stray continuation bytes, overlong forms, surrogates and code points past U+10FFFF are
+  // errors at the byte where they start.
+  void utf8Sequence(std::string& out) {
+    const auto lead = static_cast<unsigned char>(peek());
+    int extra = lead >= 0xF0 && lead <= 0xF4 ? 3 : lead >= 0xE0 ? (lead <= 0xEF ? 2 : -1) : lead >= 0xC2 ? 1 : -1;
+    if (extra < 0) fail("invalid UTF-8 in a string (byte 0x" + hexByte(lead) + ")");
+    if (s_.size() - pos_ < std::size_t(extra) + 1) fail("invalid UTF-8 in a string (a cut-off character)");
+    unsigned cp = lead & (0x3Fu >> extra);
+    for (int k = 1; k <= extra; ++k) {
+      const auto b = static_cast<unsigned char>(s_[pos_ + std::size_t(k)]);
+      if ((b & 0xC0) != 0x80) fail("invalid UTF-8 in a string (byte 0x" + hexByte(b) + " where a continuation byte belongs)");
+      cp = (cp << 6) | (b & 0x3Fu);
+    }
+    static constexpr unsigned kMinOf[4] = {0, 0x80, 0x800, 0x10000};
+    if (cp < kMinOf[extra] || cp > 0x10FFFF || (cp >= 0xD800 && cp < 0xE000))
+      fail("invalid UTF-8 in a string (an overlong form, a surrogate or a code point past U+10FFFF)");
+    out.append(s_.substr(pos_, std::size_t(extra) + 1));
+    for (int k = 0; k <= extra; ++k) advance();
+  }
+  static std::string hexByte(unsigned b) {
+    char buf[3];
+    std::snprintf(buf, sizeof buf, "%02X", b & 0xFFu);
+    return buf;
   }
 
   std::string_view s_;

@@ -183,13 +183,37 @@ struct ReliefBuilder {
     // 1. The right-hand side f (in units of S; see relief.h), inside Ω only.
     auto t0 = Clock::now();
     std::vector<double> f(N, 0.0);
+    std::size_t regionNodes = 0;
     for (std::size_t k = 0; k < N; ++k)
-      if (s[k] < 0) f[k] = n.laplacian;
-    // Soft bump regions: their own f inside their contour (later ones over earlier ones).
-    for (const auto& b : n.soft_bumps)
+      if (s[k] < 0) f[k] = n.laplacian, ++regionNodes;
+    // Whether a detail's points all lie outside the region (it would silently do nothing).
+    auto outsideRegion = [&](const std::vector<Vec2>& pts) {
+      for (const Vec2& p : pts)
+        if (tpl.signedDistance(p) < 0) return false;
+      return true;
+    };
+    auto outsideError = [](const std::string& what, const char* inside) {
+      return Error(what + " lies outside the relief's region (no grid node of the region is " + inside +
+                   " it); draw it inside the region");
+    };
+    // Bump contours must be simple: a self-crossing one has no consistent inside.
+    for (std::size_t bi = 0; bi < n.soft_bumps.size(); ++bi)
+      detail::checkContours({n.soft_bumps[bi].points}, "soft_bumps[" + std::to_string(bi) + "].curve");
+    for (std::size_t bi = 0; bi < n.hard_bumps.size(); ++bi)
+      detail::checkContours({n.hard_bumps[bi].points}, "hard_bumps[" + std::to_string(bi) + "].curve");
+    // Soft bump regions: their own f inside their contour (later ones over earlier ones). A
+    // bump with no node of the region inside it would silently do nothing: an error.
+    for (std::size_t bi = 0; bi < n.soft_bumps.size(); ++bi) {
+      const ReliefFeature& b = n.soft_bumps[bi];
+      std::size_t hit = 0;
       forBox(boxOf(b.points), [&](std::size_t k) {
-        if (s[k] < 0 && insidePolygon(b.points, pos(k))) f[k] = b.value;
+        if (s[k] < 0 && insidePolygon(b.points, pos(k))) f[k] = b.value, ++hit;
       });
+      const std::string what = "soft_bumps[" + std::to_string(bi) + "].curve";
+      if (hit == 0 && outsideRegion(b.points)) throw outsideError(what, "inside");
+      if (hit == 0)
+        throw Error(what + " encloses no grid node of the region; draw it larger or raise grid");
+    }
     // Hard bump regions: q in the inner part Ω2, and in the rim band Ω1 (the nodes within
     // `band` of the contour, at least a cell) the constant that makes the sum over the
     // region's nodes zero: f1 |Ω1| + f2 |Ω2| = 0 on the grid, so the bump's Laplacian has no
@@ -203,6 +227,12 @@ struct ReliefBuilder {
         if (s[k] >= 0 || !insidePolygon(b.points, p)) return;
         (polylineDistance(b.points, true, p) <= band ? rim : inner).push_back(k);
       });
+      if (rim.empty() && inner.empty() && outsideRegion(b.points))
+        throw outsideError("hard_bumps[" + std::to_string(bi) + "].curve", "inside");
+      if (rim.size() + inner.size() == regionNodes)
+        throw Error("hard_bumps[" + std::to_string(bi) +
+                    "].curve is larger than the relief's region (it encloses all of it); a hard bump must lie inside "
+                    "the region, with room for its rim band");
       if (rim.empty() || inner.empty())
         throw Error("hard_bumps[" + std::to_string(bi) + "].curve encloses " + std::to_string(inner.size()) +
                     " grid nodes inside its rim band in the region; draw it larger (inside the region) or raise grid");
@@ -255,6 +285,10 @@ struct ReliefBuilder {
         if (foot.distance <= 0.5 * w) on[bin].push_back(k);
         else if (!foot.atEnd && std::abs(foot.distance - gamma) <= 0.5 * w) ring[bin].push_back(k);
       }
+      std::size_t onRegion = 0;
+      for (const auto& o : on) onRegion += o.size();
+      if (onRegion == 0 && outsideRegion(l.points))
+        throw outsideError("feature_lines[" + std::to_string(std::size_t(&l - n.feature_lines.data())) + "]", "on");
       for (std::size_t i = 0; i < bins; ++i) {
         if (on[i].empty() || ring[i].empty()) continue;  // this stretch lies outside the region
         // The line's Laplacian integrates to p per unit length across it, whatever the

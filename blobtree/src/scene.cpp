@@ -1,8 +1,10 @@
 #include "blot/blobtree/scene.h"
 
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
@@ -200,7 +202,11 @@ Pending readNode(const Reader& r, const Value& v, int depth) {
   for (const auto& p : paramSpecs(*type)) allowed.insert(p.key);
   r.onlyKeys(v, allowed, "a " + typeName + " node");
 
-  if (const Value* x = v.find("name")) n.name = r.str(*x, "name");
+  if (const Value* x = v.find("name")) {
+    n.name = r.str(*x, "name");
+    // Names reach C strings, SVG/glTF files and the UI, where a NUL would cut them short.
+    if (n.name.find('\0') != std::string::npos) r.fail(*x, "name must not contain \\u0000 (a NUL character)");
+  }
   if (const Value* x = v.find("id")) {
     double id = r.number(*x, "id");
     if (!(id >= 1 && id <= kMaxFileId && std::floor(id) == id))
@@ -294,10 +300,24 @@ Camera readCamera(const json::Reader& r, const json::Value& v) {
   }
   for (const Vec3* p : {&c.eye, &c.target, &c.up})
     for (int i = 0; i < 3; ++i)
-      if (std::abs((*p)[i]) > 1e6) r.fail(v, "camera coordinates must be within [-1e6, 1e6]");
+      if (!(std::abs((*p)[i]) <= kMaxCameraCoordinate)) r.fail(v, "camera coordinates must be within [-1e9, 1e9]");
   if (length(c.eye - c.target) <= 0) r.fail(v, "camera.eye and camera.target must differ");
   if (length(cross(c.up, c.target - c.eye)) <= 1e-12 * length(c.eye - c.target))
     r.fail(v, "camera.up must not be parallel to the view direction (or zero)");
+  return c;
+}
+
+Camera clampCamera(Camera c) {
+  const double lim = kMaxCameraCoordinate;
+  for (int i = 0; i < 3; ++i) c.target[i] = std::clamp(c.target[i], -0.5 * lim, 0.5 * lim);
+  // The largest t <= 1 that keeps target + t (eye - target) inside the range: the view
+  // direction is kept, the eye only comes closer.
+  const Vec3 off = c.eye - c.target;
+  double t = 1;
+  for (int i = 0; i < 3; ++i)
+    if (off[i] != 0) t = std::min(t, ((off[i] > 0 ? lim : -lim) - c.target[i]) / off[i]);
+  if (t < 1) c.eye = c.target + off * t;
+  if (double u = length(c.up); u > 0 && std::isfinite(u)) c.up = c.up * (1 / u);
   return c;
 }
 
@@ -453,39 +473,47 @@ Scene sceneFromJson(const json::Value& doc, const std::string& file) {
 }
 
 std::string readTextFile(const std::string& path, std::uintmax_t maxBytes) {
-  std::error_code ec;
-  auto status = std::filesystem::status(path, ec);
-  if (ec || !std::filesystem::exists(status))
-    throw Error("cannot open: no such file", FileLoc{path});
-  if (std::filesystem::is_directory(status)) throw Error("cannot open: is a directory", FileLoc{path});
-  if (!std::filesystem::is_regular_file(status)) {
-    // Pipes and devices (e.g. process substitution's /dev/fd/N) have no size up front.
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw Error(std::string("cannot open: ") + std::strerror(errno), FileLoc{path});
-    std::string text;
-    char buf[65536];
-    while (in.read(buf, sizeof buf) || in.gcount() > 0) {
-      text.append(buf, std::size_t(in.gcount()));
-      if (text.size() > maxBytes)
-        throw Error("file is too large (more than the limit of " + std::to_string(maxBytes >> 20) +
-                        " MiB)",
-                    FileLoc{path});
-    }
-    if (in.bad()) throw Error("cannot read the whole file", FileLoc{path});
-    return text;
+  if (path.empty()) throw Error("cannot open '': the file name is empty");
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) {
+    int err = errno;
+    throw Error(err == ENOENT ? std::string("cannot open: no such file") : std::string("cannot open: ") + std::strerror(err),
+                FileLoc{path});
   }
-  auto size = std::filesystem::file_size(path, ec);
-  if (ec) throw Error("cannot open: " + ec.message(), FileLoc{path});
-  if (size > maxBytes)
-    throw Error("file is too large (" + std::to_string(size >> 20) + " MiB; the limit is " +
+  const char* kind = S_ISDIR(st.st_mode)   ? "is a directory"
+                     : S_ISCHR(st.st_mode) ? "is a character device, not a file"
+                     : S_ISBLK(st.st_mode) ? "is a block device, not a file"
+                     : S_ISSOCK(st.st_mode) ? "is a socket, not a file"
+                                            : nullptr;
+  if (kind) throw Error(std::string("cannot open: ") + kind, FileLoc{path});
+  if (S_ISREG(st.st_mode) && std::uintmax_t(st.st_size) > maxBytes)
+    throw Error("file is too large (" + std::to_string(std::uintmax_t(st.st_size) >> 20) + " MiB; the limit is " +
                     std::to_string(maxBytes >> 20) + " MiB)",
                 FileLoc{path});
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(std::string("cannot open: ") + std::strerror(errno), FileLoc{path});
+  int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) throw Error(std::string("cannot open: ") + std::strerror(errno), FileLoc{path});
+  // Read to the end rather than to the size stat reports: pipes (process substitution's
+  // /dev/fd/N) have none, and /proc files report 0.
   std::string text;
-  text.resize(std::size_t(size));
-  in.read(text.data(), std::streamsize(text.size()));
-  if (std::uintmax_t(in.gcount()) != size) throw Error("cannot read the whole file", FileLoc{path});
+  if (S_ISREG(st.st_mode)) text.reserve(std::size_t(st.st_size));
+  char buf[65536];
+  for (;;) {
+    ssize_t n = ::read(fd, buf, sizeof buf);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) {
+      int err = errno;
+      ::close(fd);
+      throw Error(std::string("cannot read: ") + std::strerror(err), FileLoc{path});
+    }
+    if (n == 0) break;
+    text.append(buf, std::size_t(n));
+    if (text.size() > maxBytes) {
+      ::close(fd);
+      throw Error("file is too large (more than the limit of " + std::to_string(maxBytes >> 20) + " MiB)",
+                  FileLoc{path});
+    }
+  }
+  ::close(fd);
   return text;
 }
 
@@ -515,39 +543,16 @@ json::Value sceneToJson(const Scene& scene) {
 
 std::string writeScene(const Scene& scene) { return json::write(sceneToJson(scene)); }
 
-void writeFileAtomic(const std::string& path, std::string_view contents) {
-  namespace fs = std::filesystem;
-  fs::path target(path);
-  fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
-  // A unique temporary name in the same folder, so that rename() is atomic.
-  std::random_device rd;
-  std::string tmp = (dir / ("." + target.filename().string() + ".tmp" + std::to_string(rd()))).string();
-  int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
-  if (fd < 0) throw Error(std::string("cannot write: ") + std::strerror(errno), FileLoc{path});
-  std::size_t done = 0;
-  while (done < contents.size()) {
-    ssize_t w = ::write(fd, contents.data() + done, contents.size() - done);
-    if (w < 0) {
-      if (errno == EINTR) continue;
-      int err = errno;
-      ::close(fd);
-      ::unlink(tmp.c_str());
-      throw Error(std::string("cannot write: ") + std::strerror(err), FileLoc{path});
-    }
-    done += std::size_t(w);
+void saveScene(const Scene& scene, const std::string& path) {
+  std::string text = writeScene(scene);
+  // Never save what cannot be loaded: the text is read back with the loader's own checks
+  // (limits on the camera, sizes, names) before the file is touched.
+  try {
+    (void)parseScene(text, path);
+  } catch (const Error& e) {
+    throw Error("not saved, because the scene would not load back: " + e.message(), FileLoc{path});
   }
-  if (::fsync(fd) != 0 || ::close(fd) != 0) {
-    int err = errno;
-    ::unlink(tmp.c_str());
-    throw Error(std::string("cannot write: ") + std::strerror(err), FileLoc{path});
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    int err = errno;
-    ::unlink(tmp.c_str());
-    throw Error(std::string("cannot replace the file: ") + std::strerror(err), FileLoc{path});
-  }
+  writeFileAtomic(path, text);
 }
-
-void saveScene(const Scene& scene, const std::string& path) { writeFileAtomic(path, writeScene(scene)); }
 
 }  // namespace blot::blobtree

@@ -39,10 +39,24 @@ bool segmentsCross(const Vec2& a, const Vec2& b, const Vec2& c, const Vec2& d) {
   return ((d1 > 0 && d2 < 0) || (d1 < 0 && d2 > 0)) && ((d3 > 0 && d4 < 0) || (d3 < 0 && d4 > 0));
 }
 
-// A curve's contours must be simple and must not cross one another (nested contours are
-// holes, disjoint ones pieces): crossing contours have no consistent inside. Checked per
-// pair of segments with a bounding-box reject; curves are a few hundred points.
-void checkContours(const Contours& curve) {
+// Whether segments [a, b] and [c, d] lie on one line and share more than a point (a contour
+// drawn twice, or two contours along one edge).
+bool segmentsOverlap(const Vec2& a, const Vec2& b, const Vec2& c, const Vec2& d) {
+  if (cross(b - a, c - a) != 0 || cross(b - a, d - a) != 0) return false;
+  const Vec2 u = b - a;
+  const double uu = dot(u, u);
+  if (!(uu > 0)) return false;
+  const double t0 = dot(c - a, u) / uu, t1 = dot(d - a, u) / uu;
+  return std::min(1.0, std::max(t0, t1)) - std::max(0.0, std::min(t0, t1)) > 1e-12;
+}
+
+}  // namespace
+
+// A curve's contours must be simple and must not cross or overlap one another (nested
+// contours are holes, disjoint ones pieces): crossing contours have no consistent inside.
+// Checked per pair of segments with a bounding-box reject; curves are a few hundred points.
+void checkContours(const Contours& curve, const std::string& what) {
+  const std::string prefix = what.empty() ? "" : what + ": ";
   struct Seg {
     Vec2 a, b;
     Box2 box;
@@ -60,14 +74,20 @@ void checkContours(const Contours& curve) {
       const Seg &s = segs[i], &t = segs[j];
       if (s.box.hi.x < t.box.lo.x || t.box.hi.x < s.box.lo.x || s.box.hi.y < t.box.lo.y || t.box.hi.y < s.box.lo.y)
         continue;
-      if (!segmentsCross(s.a, s.b, t.a, t.b)) continue;
-      if (s.contour == t.contour)
-        throw Error("contour " + std::to_string(s.contour) + " crosses itself (segments " + std::to_string(s.index) +
-                    " and " + std::to_string(t.index) + ")");
-      throw Error("contours " + std::to_string(s.contour) + " and " + std::to_string(t.contour) +
-                  " cross each other; a hole must lie inside its contour and pieces apart");
+      if (segmentsCross(s.a, s.b, t.a, t.b)) {
+        if (s.contour == t.contour)
+          throw Error(prefix + "contour " + std::to_string(s.contour) + " crosses itself (segments " +
+                      std::to_string(s.index) + " and " + std::to_string(t.index) + ")");
+        throw Error(prefix + "contours " + std::to_string(s.contour) + " and " + std::to_string(t.contour) +
+                    " cross each other; a hole must lie inside its contour and pieces apart");
+      }
+      if (s.contour != t.contour && segmentsOverlap(s.a, s.b, t.a, t.b))
+        throw Error(prefix + "contours " + std::to_string(s.contour) + " and " + std::to_string(t.contour) +
+                    " overlap along an edge (a contour drawn twice?); each contour must be drawn once");
     }
 }
+
+namespace {
 
 // Sparse polygons (a rectangle given by its 4 corners) leave the thin-plate fit too few
 // constraints to follow the sides: subdivide every edge longer than 1/48 of the curve's

@@ -28,12 +28,18 @@
 #pragma once
 
 #include <memory>
+#include <string>
+#include <vector>
 
 #include "blot/blobtree/math.h"
 #include "blot/blobtree/node.h"
 #include "blot/blobtree/template2d.h"
 
 namespace blot::blobtree::detail {
+
+// Throws blot::Error unless the contours are simple and neither cross nor overlap one another
+// (a contour drawn twice). `what` names them in the message ("hard_bumps[2].curve").
+void checkContours(const std::vector<std::vector<Vec2>>& curve, const std::string& what = "");
 
 // The template of a planar node's curve (cached). Throws blot::Error if it cannot be built.
 std::shared_ptr<const Template2D> sketchTemplate(const Node& n);

@@ -11,6 +11,7 @@
 #include <string>
 
 #include "blot/blobtree/error.h"
+#include "blot/blobtree/json.h"
 #include "grid_interp.h"
 
 namespace blot::blobtree {
@@ -493,6 +494,17 @@ Template2D Template2D::build(const VariationalCurve& curve, const TemplateOption
   const double spare = 4.0 + std::ceil(3.0 * std::max(opt.blur_cells, 0.0)) * 0.5;
   const double reach = (1.0 - t0()) * t.radius_;
   t.cell_ = (side + 2 * reach) / (res - 1 - 2 * spare);
+  // The grid spans the curve and the field's reach: a radius far larger than the curve leaves
+  // too few cells across the curve to sample its shape (a speck meshed as a ring). Refuse it,
+  // with the largest radius this grid would take.
+  constexpr double kMinCellsAcross = 4;
+  if (!(side >= kMinCellsAcross * t.cell_)) {
+    const double maxReach = 0.5 * (side * (res - 1 - 2 * spare) / kMinCellsAcross - side);
+    throw Error("the radius " + json::formatNumber(t.radius_) + " is too large for a curve of size " +
+                json::formatNumber(side) + ": the " + std::to_string(res) + "-node template would have " +
+                json::formatNumber(side / t.cell_) + " cells across the curve (at least 4 are needed); use a radius of at most " +
+                json::formatNumber(std::max(0.0, maxReach / (1.0 - t0()))) + ", or a larger grid");
+  }
   const double margin = reach + spare * t.cell_;
   t.box_.lo = cb.lo - Vec2{margin, margin};
   t.nx_ = static_cast<int>(std::ceil((cb.size().x + 2 * margin) / t.cell_)) + 1;

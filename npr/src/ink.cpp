@@ -213,6 +213,16 @@ InkDrawing drawInk(const blobtree::Scene& scene, const InkOptions& o) {
     d.strokes.push_back(std::move(s));
     ++d.stats.stipples;
   }
+  // Strokes wholly outside the picture (a model beside the view) are no part of the drawing.
+  std::erase_if(d.strokes, [&](const Stroke& s) {
+    double lox = 1e300, loy = 1e300, hix = -1e300, hiy = -1e300;
+    for (std::size_t i = 0; i < s.points.size(); ++i) {
+      const double r = 0.5 * s.widthAt(i);
+      lox = std::min(lox, s.points[i].x - r), hix = std::max(hix, s.points[i].x + r);
+      loy = std::min(loy, s.points[i].y - r), hiy = std::max(hiy, s.points[i].y + r);
+    }
+    return hix < 0 || hiy < 0 || lox > double(d.width) || loy > double(d.height);
+  });
   orderForPlotting(d.strokes);
   d.stats.visibilitySeconds = since(t);
   d.stats.strokes = d.strokes.size();

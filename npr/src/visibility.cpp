@@ -106,6 +106,11 @@ std::vector<char> Visibility::visible(const std::vector<Vec3>& points) const {
         break;
     }
   });
+  // A point behind a perspective eye would project through it, mirrored onto the picture:
+  // it is not seen.
+  if (rays_.view().camera.projection == blobtree::Camera::Projection::Perspective)
+    for (std::size_t i = 0; i < points.size(); ++i)
+      if (!(blobtree::dot(points[i] - rays_.eye(), rays_.forward()) > 0)) out[i] = 0;
   return out;
 }
 

@@ -51,17 +51,31 @@ struct Mesher::BrickMesh {
   std::vector<std::pair<std::uint16_t, std::uint32_t>> byEdge;  // sorted: edge -> vertex
 };
 
+void checkResolution(long long resolution, const std::string& option) {
+  if (resolution < kMinResolution || resolution > kMaxResolution)
+    throw Error(option + " must be between " + std::to_string(kMinResolution) + " and " +
+                std::to_string(kMaxResolution) + " cells along the longest side (got " + std::to_string(resolution) +
+                ")");
+}
+
 Mesher::Mesher(const blobtree::Tree& tree, const MeshOptions& options) : opt_(options) {
-  if (!(opt_.resolution >= 2 && opt_.resolution <= kMaxCells) && !(opt_.cellSize > 0))
-    throw Error("mesh resolution must be in [2, " + std::to_string(kMaxCells) + "]");
+  const bool byCell = opt_.cellSize != 0;
+  if (!byCell) checkResolution(opt_.resolution, "the mesh resolution");
+  if (byCell && !(opt_.cellSize > 0 && std::isfinite(opt_.cellSize)))
+    throw Error("the mesh cell size must be positive and finite (got " + blot::json::formatNumber(opt_.cellSize) + ")");
   Box3 b = tree.worldBounds();
   double longest = b.isEmpty() ? 1.0 : std::max({b.size().x, b.size().y, b.size().z});
-  h_ = opt_.cellSize > 0 ? opt_.cellSize : longest / opt_.resolution;
+  h_ = byCell ? opt_.cellSize : longest / opt_.resolution;
   if (!(h_ > 0) || !std::isfinite(h_)) throw Error("mesh cell size must be positive and finite");
-  // A cell size far below the scene's size would mean billions of cells: refuse it.
-  if (longest / h_ > kMaxCells)
-    throw Error("mesh cell size " + blot::json::formatNumber(h_) + " gives " + std::to_string(std::llround(longest / h_)) +
-                " cells along the scene's longest side; the limit is " + std::to_string(kMaxCells));
+  // A cell size must give a lattice in the resolution range: far below the scene's size it
+  // would mean billions of cells, above half of it no surface (an octahedron at best).
+  const double cells = longest / h_;
+  if (byCell && (cells < kMinResolution || cells > kMaxResolution))
+    throw Error("mesh cell size " + blot::json::formatNumber(h_) + " gives " + blot::json::formatNumber(cells) +
+                " cells along the scene's longest side (" + blot::json::formatNumber(longest) + "); it must give " +
+                std::to_string(kMinResolution) + " to " + std::to_string(kMaxResolution) + ", so a cell size between " +
+                blot::json::formatNumber(longest / kMaxResolution) + " and " +
+                blot::json::formatNumber(longest / kMinResolution));
 }
 
 Mesher::~Mesher() = default;

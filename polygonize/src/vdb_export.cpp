@@ -36,6 +36,7 @@
 #include <vector>
 
 #include "blot/blobtree/error.h"
+#include "blot/blobtree/output.h"
 #include "blot/blobtree/program.h"
 
 #ifndef BLOT_VERSION_STRING
@@ -343,41 +344,42 @@ VdbGrid buildVdbGrid(const blobtree::Tree& tree, const VdbOptions& opt) {
 }
 
 void VdbGrid::write(const std::string& path) const {
-  namespace fs = std::filesystem;
   if (!impl_ || !impl_->grid) throw Error("no grid to write", FileLoc{path});
   openvdb::initialize();
-  fs::path target(path);
-  fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
-  // A unique temporary name in the same folder, so that rename() is atomic. Creating it
-  // ourselves first (O_EXCL) gives a plain error message for a bad folder.
-  std::random_device rd;
-  std::string tmp =
-      (dir / ("." + target.filename().string() + ".tmp" + std::to_string(rd()))).string();
-  int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
-  if (fd < 0) throw Error(std::string("cannot write: ") + std::strerror(errno), FileLoc{path});
-  ::close(fd);
-  try {
-    openvdb::io::File file(tmp);
-    openvdb::GridCPtrVec grids{impl_->grid};
-    file.write(grids);
-    file.close();
-  } catch (const std::exception& e) {
-    ::unlink(tmp.c_str());
-    throw Error(std::string("cannot write: ") + e.what(), FileLoc{path});
-  }
-  fd = ::open(tmp.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd < 0 || ::fsync(fd) != 0) {
-    int err = errno;
-    if (fd >= 0) ::close(fd);
-    ::unlink(tmp.c_str());
-    throw Error(std::string("cannot write: ") + std::strerror(err), FileLoc{path});
-  }
-  ::close(fd);
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    int err = errno;
-    ::unlink(tmp.c_str());
-    throw Error(std::string("cannot replace the file: ") + std::strerror(err), FileLoc{path});
-  }
+  const openvdb::FloatGrid& grid = *impl_->grid;
+  blobtree::writeFileAtomicWith(
+      path,
+      [&](const std::string& tmp) {
+        try {
+          openvdb::io::File file(tmp);
+          file.write(openvdb::GridCPtrVec{impl_->grid});
+          file.close();
+        } catch (const std::exception& e) {
+          throw Error(std::string("cannot write: ") + e.what(), FileLoc{path});
+        }
+      },
+      // OpenVDB's stream writer does not report failed writes (a full disk leaves a cut-off
+      // file and no error), so the file is read back before it replaces the target: the
+      // grid must come back whole, with the same voxels.
+      [&](const std::string& tmp) {
+        try {
+          openvdb::io::File file(tmp);
+          file.open(false);
+          openvdb::GridBase::Ptr back = file.readGrid(grid.getName());
+          file.close();
+          auto fg = openvdb::gridPtrCast<openvdb::FloatGrid>(back);
+          if (!fg || fg->activeVoxelCount() != grid.activeVoxelCount() ||
+              fg->tree().leafCount() != grid.tree().leafCount())
+            throw Error("cannot write: the file read back differs from the grid (is the disk full?)",
+                        FileLoc{path});
+        } catch (const Error&) {
+          throw;
+        } catch (const std::exception& e) {
+          throw Error(std::string("cannot write: the written file does not read back (is the disk full?): ") +
+                          e.what(),
+                      FileLoc{path});
+        }
+      });
 }
 
 void writeVdb(const blobtree::Tree& tree, const std::string& path, const VdbOptions& opt) {

@@ -214,6 +214,7 @@ PyNode translated(const PyNode& n, py::handle t) {
 
 PyNode rotated(const PyNode& n, py::handle axis, double degrees) {
   // R2 (tr + R s p) = R2 tr + (R2 R) s p.
+  if (!std::isfinite(degrees)) throw py::value_error("rotate: the angle must be a finite number of degrees (got " + py::str(py::float_(degrees)).cast<std::string>() + ")");
   const Quat q = quatOf(vecArg(axis, "axis"), degrees);
   Placement p = placementOf(n.json);
   p.translate = rotate(q, p.translate);
@@ -290,6 +291,11 @@ py::array_t<double> pointsArg(const py::handle& obj) {
   if (!a) throw py::type_error("points must be an array of shape (N, 3)");
   if (a.ndim() == 1 && a.shape(0) == 3) a = a.reshape({py::ssize_t(1), py::ssize_t(3)});
   if (a.ndim() != 2 || a.shape(1) != 3) throw py::value_error("points must be an array of shape (N, 3)");
+  // As the CLI's eval: a field value at NaN or infinity is no answer.
+  const double* d = a.data();
+  for (py::ssize_t i = 0; i < 3 * a.shape(0); ++i)
+    if (!std::isfinite(d[i]))
+      throw py::value_error("points must be finite (point " + std::to_string(i / 3) + " is not)");
   return a;
 }
 
@@ -573,7 +579,7 @@ void defineModule(py::module_& m) {
       .def("mesh", [](PyScene& s, int resolution) {
         polygonize::MeshOptions o;
         o.resolution = resolution;
-        if (resolution < 4 || resolution > 2048) throw Error("mesh resolution must be 4..2048");
+        polygonize::checkResolution(resolution, "the mesh resolution");
         PyMesh out;
         py::gil_scoped_release release;
         out.mesh = polygonize::polygonize(s.scene->tree, o);
@@ -582,6 +588,7 @@ void defineModule(py::module_& m) {
       .def("render", [](PyScene& s, const std::string& path, int width, int height, bool exact, int resolution,
                         int supersample) {
         if (withSuffix(path, ".png", ".png").empty()) throw Error("render: the output must be a .png file");
+        polygonize::checkResolution(resolution, "the mesh resolution");
         render::RenderOptions o;
         o.width = width, o.height = height, o.exact = exact, o.meshResolution = resolution, o.supersample = supersample;
         py::gil_scoped_release release;

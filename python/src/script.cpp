@@ -58,7 +58,17 @@ blobtree::Scene runSceneScript(const std::string& path, const ScriptOptions& opt
     globals["__builtins__"] = py::module_::import("builtins");
     // compile() names the file, so tracebacks and syntax errors point into the script.
     py::module_ builtins = py::module_::import("builtins");
-    builtins.attr("exec")(builtins.attr("compile")(text, path, "exec"), globals);
+    // The script's print() goes to stderr: stdout is the command's own output (info --json,
+    // eval --json), which a script's chatter must not corrupt.
+    py::object stdoutBefore = sys.attr("stdout");
+    sys.attr("stdout") = sys.attr("stderr");
+    try {
+      builtins.attr("exec")(builtins.attr("compile")(text, path, "exec"), globals);
+    } catch (...) {
+      sys.attr("stdout") = stdoutBefore;
+      throw;
+    }
+    sys.attr("stdout") = stdoutBefore;
     if (!globals.contains("scene"))
       throw Error("the script defines no `scene` (assign a blot.Scene, or a node, to a global named scene)",
                   FileLoc{path});

@@ -37,6 +37,7 @@ Strokes3DFile parseStrokes3D(std::string_view text, const std::string& file) {
   if (const Value* v = doc.find("buffer")) f.buffer = positive(*v, "buffer", 1e6);
   const Value& strokes = r.require(doc, "strokes", "the 3D stroke file");
   r.expectType(strokes, Type::Array, "strokes");
+  if (strokes.array.empty()) r.fail(strokes, "the 3D stroke file has no strokes (\"strokes\" is empty)");
   if (strokes.array.size() > kMaxStrokes3D)
     r.fail(strokes, "at most " + std::to_string(kMaxStrokes3D) + " strokes (" + std::to_string(strokes.array.size()) + ")");
   for (std::size_t i = 0; i < strokes.array.size(); ++i) {

@@ -28,30 +28,33 @@ int writeHeadless(const std::string& scenePath, const std::string& dir, const st
   if (scenePath.empty())
     throw Error(why + "; give a scene (blot SCENE.json) to write its mesh, image and pen-and-ink drawing instead, "
                       "or run the modeler under xvfb-run");
-  // 1. Load first: a scene that fails to load writes nothing.
+  // 1. Load, mesh, render and draw first: a scene that fails any of them, or has no surface,
+  //    writes nothing (not even the folder).
   blobtree::Scene scene = python::loadSceneOrScript(scenePath);  // a .py script is evaluated
+  polygonize::MeshOptions mo;
+  mo.resolution = resolution;
+  polygonize::Mesh mesh = polygonize::polygonize(scene.tree, mo);
+  if (mesh.triangleCount() == 0)
+    throw Error(why + "; the scene has no surface to mesh, render or draw, so nothing was written", FileLoc{scenePath});
+  render::RenderOptions ro;
+  ro.width = 800, ro.height = 600;
+  ro.meshResolution = resolution;
+  render::Image image = render::renderScene(scene, ro, nullptr, scenePath);
+  npr::InkOptions io;
+  io.width = 800, io.height = 600;
+  npr::InkDrawing d = npr::drawInk(scene, io);
+  // 2. Then the files: the mesh as `blot mesh` writes it, the ray-traced image of the mesh
+  //    from the scene's camera and the pen-and-ink drawing.
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec) throw Error("cannot create the folder: " + ec.message(), FileLoc{dir});
   const std::string stem = fs::path(scenePath).stem().string();
   const fs::path base = fs::path(dir);
-  // 2. The mesh, as `blot mesh` writes it.
-  polygonize::MeshOptions mo;
-  mo.resolution = resolution;
-  polygonize::Mesh mesh = polygonize::polygonize(scene.tree, mo);
   const std::string plyPath = (base / (stem + ".ply")).string();
-  polygonize::writeMesh(mesh, plyPath);
-  // 3. A ray-traced image of the mesh from the scene's camera.
-  render::RenderOptions ro;
-  ro.width = 800, ro.height = 600;
-  ro.meshResolution = resolution;
   const std::string pngPath = (base / (stem + ".png")).string();
-  render::writePng(render::renderScene(scene, ro, nullptr, scenePath), pngPath);
-  // 4. The pen-and-ink drawing.
-  npr::InkOptions io;
-  io.width = 800, io.height = 600;
-  npr::InkDrawing d = npr::drawInk(scene, io);
   const std::string svgPath = (base / (stem + "_ink.svg")).string();
+  polygonize::writeMesh(mesh, plyPath);
+  render::writePng(image, pngPath);
   blobtree::writeFileAtomic(svgPath, npr::toSvg(d.strokes, d.width, d.height));
   std::printf("blot: %s; wrote the mesh, an image and a pen-and-ink drawing of %s instead:\n  %s (%zu triangles)\n  %s\n  %s (%zu strokes)\n",
               why.c_str(), scenePath.c_str(), plyPath.c_str(), mesh.triangleCount(), pngPath.c_str(), svgPath.c_str(),

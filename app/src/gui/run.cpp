@@ -4,6 +4,7 @@
 
 #include "blot/blobtree/error.h"
 #include "blot/blobtree/scene.h"
+#include "blot/polygonize/mesher.h"
 #include "blot/python/script.h"
 #include "headless.h"
 #include "modeler.h"
@@ -21,8 +22,7 @@ bool endsWith(const std::string& s, const std::string& suffix) {
 
 int runModeler(const ModelerOptions& o) {
   // 1. Everything the run reads is checked before a window opens or a file is written.
-  if (o.resolution < 8 || o.resolution > 1024)
-    throw Error("--resolution must be between 8 and 1024 cells (got " + std::to_string(o.resolution) + ")");
+  polygonize::checkResolution(o.resolution, "--resolution");
   if (!(o.autosaveSeconds >= 0.1 && o.autosaveSeconds <= 3600))
     throw Error("--autosave must be between 0.1 and 3600 seconds");
   if (o.width < 320 || o.height < 240 || o.width > 16384 || o.height > 16384)

@@ -38,6 +38,7 @@ void ViewCamera::orbit(double yaw, double pitch) {
   offset = rp * offset, up = rp * up;
   cam_.eye = cam_.target + offset;
   cam_.up = blobtree::normalize(up);
+  cam_ = blobtree::clampCamera(cam_);
 }
 
 void ViewCamera::pan(double dxPx, double dyPx, int heightPx) {
@@ -49,6 +50,8 @@ void ViewCamera::pan(double dxPx, double dyPx, int heightPx) {
   // Dragging right moves the model right: the camera moves left (window y points down).
   Vec3 d = b.right * (-dxPx * px) + b.up * (dyPx * px);
   cam_.eye += d, cam_.target += d;
+  // A long pan when zoomed out stops at the range scene files accept.
+  cam_ = blobtree::clampCamera(cam_);
 }
 
 void ViewCamera::zoom(double factor) {
@@ -60,6 +63,7 @@ void ViewCamera::zoom(double factor) {
   Basis b = basis(cam_);
   double dist = std::clamp(b.distance / factor, 1e-3, 1e5);
   cam_.eye = cam_.target - b.forward * dist;
+  cam_ = blobtree::clampCamera(cam_);
 }
 
 void ViewCamera::standard(StandardView v) {
@@ -69,6 +73,7 @@ void ViewCamera::standard(StandardView v) {
     case StandardView::Side: cam_.eye = cam_.target + Vec3{dist, 0, 0}, cam_.up = {0, 1, 0}; break;
     case StandardView::Top: cam_.eye = cam_.target + Vec3{0, dist, 0}, cam_.up = {0, 0, -1}; break;
   }
+  cam_ = blobtree::clampCamera(cam_);
 }
 
 void ViewCamera::frame(const Box3& box) {
@@ -79,10 +84,11 @@ void ViewCamera::frame(const Box3& box) {
   if (cam_.projection == Camera::Projection::Orthographic) {
     cam_.height = 2 * r / 0.7;
     cam_.eye = cam_.target - b.forward * std::max(b.distance, 3 * r);
-    return;
+  } else {
+    double half = cam_.fov * std::numbers::pi / 360.0;
+    cam_.eye = cam_.target - b.forward * (r / 0.7 / std::tan(half));
   }
-  double half = cam_.fov * std::numbers::pi / 360.0;
-  cam_.eye = cam_.target - b.forward * (r / 0.7 / std::tan(half));
+  cam_ = blobtree::clampCamera(cam_);
 }
 
 Mat4 ViewCamera::viewMatrix() const {

@@ -12,6 +12,7 @@
 #include "blot/blobtree/json.h"
 #include "blot/blobtree/json_reader.h"
 #include "blot/blobtree/node.h"
+#include "blot/blobtree/output.h"
 
 namespace blot::blobtree {
 
@@ -48,17 +49,24 @@ Scene loadScene(const std::string& path);
 
 json::Value sceneToJson(const Scene& scene);
 std::string writeScene(const Scene& scene);
-// Writes atomically (temporary file + rename). Throws blot::Error; the target is untouched
-// on failure.
+// Writes atomically (output.h), after checking that the written text loads back. Throws
+// blot::Error; the target is untouched on failure.
 void saveScene(const Scene& scene, const std::string& path);
 
 // Reads a camera object ("eye", "target", "up", "projection", "fov", "height"), with errors
 // at their location; shared with the stroke-file loader.
 Camera readCamera(const json::Reader& r, const json::Value& v);
 
+// The range of camera coordinates (eye, target and up) that scene files accept. It covers the
+// eye that frames the largest scene the coordinate limits allow (a radius-1e6 part at 1e6,
+// seen with a narrow field of view).
+inline constexpr double kMaxCameraCoordinate = 1e9;
+// The camera moved into that range: the target clamped (to half of it), the eye pulled in
+// along its line of sight, up made unit length. What moves a camera interactively calls it,
+// so a saved camera always loads back.
+Camera clampCamera(Camera c);
+
 // Reads a whole file with a size limit; shared by the scene and stroke loaders.
 std::string readTextFile(const std::string& path, std::uintmax_t maxBytes);
-// Writes a whole file atomically.
-void writeFileAtomic(const std::string& path, std::string_view contents);
 
 }  // namespace blot::blobtree

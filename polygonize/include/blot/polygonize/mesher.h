@@ -47,10 +47,18 @@ struct MesherStats {
   std::size_t seamMisses = 0;      // shared vertices whose owner brick lacked them (should be 0)
 };
 
+// The mesh resolutions (cells along the scene's longest side) that every front end accepts:
+// blot mesh and render, the modeler and Python. A cell size given instead must give a
+// resolution in the same range.
+inline constexpr int kMinResolution = 2;
+inline constexpr int kMaxResolution = 4096;
+// Throws blot::Error "OPTION must be between 2 and 4096 cells along the longest side (got N)".
+void checkResolution(long long resolution, const std::string& option);
+
 class Mesher {
  public:
   static constexpr int kBrick = 8;       // cells per brick side
-  static constexpr int kMaxCells = 8192;  // cells along the longest side, at most
+  static constexpr int kMaxCells = kMaxResolution;  // cells along the longest side, at most
 
   // Fixes the lattice from the tree's bounds and the options; call remesh() to build.
   Mesher(const blobtree::Tree& tree, const MeshOptions& options = {});
