@@ -412,6 +412,9 @@ printf '%s\n' '{"format": "blot-scene", "version": 1, "root": {"type": "sweep", 
 check_stderr "a radius far larger than its curve is refused, naming the cause" 'the radius 0\.3 is too large for a curve of size 2e-09' -- "$blot" info "$tmp/speck.json"
 printf '%s\n' '{"format": "blot-scene", "version": 1, "root": {"type": "sweep", "curve": [[[0, 0], [0.5, 0.5], [1, 1]]]}}' >"$tmp/line.json"
 check_stderr "a contour of collinear points says so" 'contour 0 encloses no area \(its points lie on a line\)' -- "$blot" info "$tmp/line.json"
+printf 'import blot\nwhile True:\n    pass\n' >"$tmp/forever.py"
+check_stderr "a script past --timeout is stopped at its line" 'forever\.py:[23]: the script was stopped: it ran past its time limit of 0\.5 s' -- "$blot" info "$tmp/forever.py" --timeout 0.5
+check_stderr "--timeout must be a number of seconds" 'timeout must be a non-negative' -- "$blot" info "$tmp/forever.py" --timeout -1
 
 echo "$fails failure(s)"
 exit $fails

@@ -6,7 +6,9 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <atomic>
 #include <random>
+#include <thread>
 #include <sstream>
 
 #include "blot/blobtree/program.h"
@@ -119,4 +121,31 @@ TEST(PythonScripts, ErrorsNameTheScriptAndLine) {
   EXPECT_EQ(python::runSceneScript(node).tree.size(), 1u);
   EXPECT_TRUE(python::isScript("a/b.py"));
   EXPECT_FALSE(python::isScript("a/b.json"));
+}
+
+TEST(PythonScripts, ATimeLimitOrCancelStopsTheScript) {
+  // A script that never ends is stopped at its time limit, at the line it had reached.
+  const std::string loop = writeScript("forever.py", "import blot\nn = 0\nwhile True:\n    n += 1\n");
+  python::ScriptOptions o;
+  o.timeoutSeconds = 0.3;
+  std::optional<Error> e = test::errorOf([&] { python::runSceneScript(loop, o); });
+  ASSERT_TRUE(e);
+  EXPECT_NE(std::string(e->what()).find("forever.py:"), std::string::npos) << e->what();
+  EXPECT_NE(e->message().find("the script was stopped: it ran past its time limit of 0.3 s"), std::string::npos)
+      << e->what();
+  // Cancelled from another thread (the modeler's Cancel).
+  std::atomic<bool> cancel{false};
+  python::ScriptOptions c;
+  c.cancel = &cancel;
+  // The flag may be set before or while the script runs: either way it stops.
+  std::thread canceller([&] { cancel.store(true); });
+  e = test::errorOf([&] { python::runSceneScript(loop, c); });
+  canceller.join();
+  ASSERT_TRUE(e);
+  EXPECT_NE(e->message().find("the script was stopped: cancelled"), std::string::npos) << e->what();
+  // A script that ends in time runs as without a limit, and no stop reaches later code.
+  const std::string quick = writeScript("quick.py", "import blot\nscene = blot.point(radius=2)\n");
+  o.timeoutSeconds = 30;
+  EXPECT_EQ(python::runSceneScript(quick, o).tree.size(), 1u);
+  EXPECT_EQ(python::runSceneScript(quick).tree.size(), 1u);
 }

@@ -2,7 +2,11 @@
 
 #include <pybind11/embed.h>
 
+#include <chrono>
+#include <condition_variable>
 #include <filesystem>
+#include <mutex>
+#include <thread>
 
 #include "blot/blobtree/error.h"
 #include "module.h"
@@ -35,6 +39,81 @@ int lineInScript(py::handle tb, const std::string& file) {
   return line ? line : anyLine;
 }
 
+// Stops a running script from another thread when its time is up or `cancel` is set: it
+// raises an exception in the script's thread (PyThreadState_SetAsyncExc, delivered between
+// bytecodes). Created and destroyed on the script's thread with the GIL held.
+class ScriptWatchdog {
+ public:
+  ScriptWatchdog(const ScriptOptions& o) : timeout_(o.timeoutSeconds), cancel_(o.cancel) {
+    if (!(timeout_ > 0) && !cancel_) return;
+    target_ = PyThread_get_thread_ident();
+    thread_ = std::thread([this] { watch(); });
+  }
+  ~ScriptWatchdog() { finish(); }
+
+  // Called when the script's code has returned (or raised), with the GIL held: the watchdog
+  // then never fires, and an exception it posted too late is taken back.
+  void finish() {
+    if (!thread_.joinable()) return;
+    {
+      std::lock_guard lock(mutex_);
+      done_ = true;
+    }
+    wake_.notify_all();
+    PyThreadState_SetAsyncExc(target_, nullptr);
+    // The watchdog may be waiting for the GIL to see `done_`: let it have it.
+    py::gil_scoped_release release;
+    thread_.join();
+  }
+
+  // Why the script was stopped ("" when it was not).
+  std::string reason() const {
+    std::lock_guard lock(mutex_);
+    return reason_;
+  }
+
+ private:
+  void watch() {
+    using Clock = std::chrono::steady_clock;
+    const auto deadline = timeout_ > 0 ? Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                                            std::chrono::duration<double>(timeout_))
+                                       : Clock::time_point::max();
+    std::string why;
+    {
+      std::unique_lock lock(mutex_);
+      // Wake at the deadline, or every 20 ms to look at the cancel flag.
+      while (!done_) {
+        if (cancel_ && cancel_->load()) {
+          why = "cancelled";
+          break;
+        }
+        if (Clock::now() >= deadline) {
+          char buf[96];
+          std::snprintf(buf, sizeof buf, "it ran past its time limit of %g s", timeout_);
+          why = buf;
+          break;
+        }
+        wake_.wait_until(lock, cancel_ ? std::min(deadline, Clock::now() + std::chrono::milliseconds(20)) : deadline);
+      }
+      if (done_) return;
+    }
+    py::gil_scoped_acquire gil;
+    std::lock_guard lock(mutex_);
+    if (done_) return;
+    reason_ = why;
+    PyThreadState_SetAsyncExc(target_, PyExc_TimeoutError);
+  }
+
+  double timeout_;
+  const std::atomic<bool>* cancel_;
+  unsigned long target_ = 0;
+  mutable std::mutex mutex_;
+  std::condition_variable wake_;
+  bool done_ = false;
+  std::string reason_;
+  std::thread thread_;
+};
+
 }  // namespace
 
 bool isScript(const std::string& path) { return path.size() > 3 && path.compare(path.size() - 3, 3, ".py") == 0; }
@@ -53,6 +132,7 @@ blobtree::Scene runSceneScript(const std::string& path, const ScriptOptions& opt
     py::list sysPath = sys.attr("path");
     if (!sysPath.contains(dir)) sysPath.insert(0, dir);
     py::dict globals;
+    ScriptWatchdog watchdog(options);
     globals["__name__"] = "__main__";
     globals["__file__"] = path;
     globals["__builtins__"] = py::module_::import("builtins");
@@ -64,10 +144,18 @@ blobtree::Scene runSceneScript(const std::string& path, const ScriptOptions& opt
     sys.attr("stdout") = sys.attr("stderr");
     try {
       builtins.attr("exec")(builtins.attr("compile")(text, path, "exec"), globals);
+    } catch (py::error_already_set& e) {
+      watchdog.finish();
+      sys.attr("stdout") = stdoutBefore;
+      if (std::string why = watchdog.reason(); !why.empty())
+        throw Error("the script was stopped: " + why, FileLoc{path, lineInScript(e.trace(), path), 0});
+      throw;
     } catch (...) {
+      watchdog.finish();
       sys.attr("stdout") = stdoutBefore;
       throw;
     }
+    watchdog.finish();
     sys.attr("stdout") = stdoutBefore;
     if (!globals.contains("scene"))
       throw Error("the script defines no `scene` (assign a blot.Scene, or a node, to a global named scene)",

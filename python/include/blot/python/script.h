@@ -4,6 +4,7 @@
 // frame number for animations.
 #pragma once
 
+#include <atomic>
 #include <string>
 
 #include "blot/blobtree/scene.h"
@@ -12,6 +13,10 @@ namespace blot::python {
 
 struct ScriptOptions {
   int frame = 0;
+  // Seconds the script may run; past them it is stopped with an error (0: no limit).
+  double timeoutSeconds = 0;
+  // Set (from any thread) to stop the script, e.g. the modeler's Cancel; may be null.
+  const std::atomic<bool>* cancel = nullptr;
 };
 
 // Whether a scene path names a script (ends in .py).
@@ -19,7 +24,10 @@ bool isScript(const std::string& path);
 
 // Runs the script and returns its scene. A Python error is reported as blot::Error at the
 // script's file and line ("scene.py:12: ValueError: ..."; syntax errors also with the
-// column); so is a script that defines no `scene`. Not thread-safe (one interpreter).
+// column); so is a script that defines no `scene`. A script stopped by its time limit or
+// `cancel` is an error at the line it had reached ("... stopped: it ran past its time limit
+// of 5 s"); Python code is stopped between bytecodes, so a long call into C (time.sleep, a
+// big mesh) ends first. One script at a time per process (one interpreter), on any thread.
 blobtree::Scene runSceneScript(const std::string& path, const ScriptOptions& options = {});
 
 // A scene file or a script: loadScene for .json, runSceneScript for .py.
