@@ -16,6 +16,10 @@ foreach(src ${test_srcs})
   blot_test(${name})
 endforeach()
 
+# The modeler's recovery files, tested without a window on the app's source.
+target_sources(test_recovery PRIVATE ${PROJECT_SOURCE_DIR}/app/src/gui/recovery.cpp)
+target_include_directories(test_recovery PRIVATE ${PROJECT_SOURCE_DIR}/app/src/gui)
+
 # Scene scripts run in the embedded interpreter.
 target_link_libraries(test_python PRIVATE blot_script)
 
@@ -32,7 +36,7 @@ add_test(NAME cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:
 
 # The interactive modeler end to end under Xvfb (tests/app_test.sh): stroke-file and session
 # replays, the recovery file after a kill, the headless fallback and bad inputs.
-foreach(case strokes relief session edit operators holes script draw record recovery headless errors)
+foreach(case strokes relief session edit operators holes script draw record recovery windows stream replay_ends headless errors)
   add_test(NAME app_${case} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/app_test.sh $<TARGET_FILE:blot> ${PROJECT_SOURCE_DIR} ${case})
   set_tests_properties(app_${case} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 180)
 endforeach()

@@ -3,7 +3,8 @@
 # llvmpipe gives the OpenGL context): sessions and stroke files are replayed through the
 # app's input path, and the saved scenes and screenshots are checked.
 # Usage: app_test.sh BLOT_BINARY REPOSITORY_ROOT CASE
-#   CASE: strokes | relief | session | edit | operators | holes | script | draw | record | recovery | headless | errors
+#   CASE: strokes | relief | session | edit | operators | holes | script | draw | record | recovery | windows |
+#         stream | replay_ends | headless | errors
 # The exit status is the number of failures; 77 (skipped) only when xvfb-run is missing.
 set -u
 blot="$1"; src="$2"; case="$3"
@@ -45,6 +46,36 @@ replay() {
   if [ "$status" -ne 0 ]; then
     fail "$name: exit status $status"; tail -5 "$tmp/$name.log"; return 1
   fi
+}
+# Background runs: start_bg NAME ARGS... runs the modeler with its stdout through a FIFO;
+# wait_line NAME REGEX reads its lines (kept in NAME.out) until one matches (BASH_REMATCH
+# holds the groups), at most 60 s of silence; stop_bg NAME SIGNAL signals it, reads the rest
+# and sets bg_status. The tests wait for the lines the modeler prints ("autosaved ...",
+# "recording: ...") instead of sleeping.
+declare -A bg_pid bg_fd
+start_bg() {
+  local name="$1"; shift
+  rm -f "$name.fifo" "$name.out"; mkfifo "$name.fifo"
+  "$blot" --resolution 64 "$@" >"$name.fifo" 2>"$name.err" &
+  bg_pid[$name]=$!
+  local fd; exec {fd}<"$name.fifo"; bg_fd[$name]=$fd
+}
+wait_line() {
+  local name="$1" pat="$2" line
+  while IFS= read -r -t 60 -u "${bg_fd[$name]}" line; do
+    echo "$line" >>"$name.out"
+    [[ $line =~ $pat ]] && return 0
+  done
+  return 1
+}
+stop_bg() {
+  local name="$1" sig="$2"
+  local fd="${bg_fd[$name]}"
+  kill -"$sig" "${bg_pid[$name]}" 2>/dev/null
+  # The rest of its output until it exits (bounded: a process that ignores the signal is killed).
+  timeout 60 cat <&"$fd" >>"$name.out" || kill -KILL "${bg_pid[$name]}" 2>/dev/null
+  bg_status=0; wait "${bg_pid[$name]}" 2>/dev/null || bg_status=$?
+  exec {fd}<&-
 }
 # A model pixel at the middle of a stroke's box (stroke i of a stroke file).
 stroke_centre() {
@@ -323,6 +354,125 @@ recovery)
   else
     fail "--recover: exit status $?"; tail -5 run3.log
   fi
+  # A --stay replay that finds an earlier session's file at its --recovery-file still
+  # autosaves: the earlier work moves aside first (no prompt in batch mode).
+  stale="$tmp/stale.json"; cp "$src/scenes/sphere.json" "$stale"
+  start_bg stay --replay "$strokes/inflate.json" --stay --autosave 0.3 --recovery-file "$stale"
+  wait_line stay "autosaved 3 nodes to $stale" || fail "--stay with a stale --recovery-file: no autosave"
+  stop_bg stay KILL
+  same_scene "$src/scenes/sphere.json" "$tmp/stale.kept-1.json" && grep -qF "kept as $tmp/stale.kept-1.json" stay.err \
+    && ok "--stay: the earlier work at --recovery-file is kept aside, and said so" || { fail "--stay: the stale file was not kept aside"; cat stay.err; }
+  [ "$(by_type "$stale" 2>/dev/null)" = "inflation=2 union=1" ] && ok "--stay: autosave goes on with an earlier session's file there" \
+    || fail "--stay: the recovery file holds '$(by_type "$stale" 2>/dev/null)'"
+  # The same in the state folder: the earlier file (the old shared name) stays as it was, the
+  # replay autosaves to its own.
+  mkdir -p "$tmp/st1/blot"; cp "$src/scenes/sphere.json" "$tmp/st1/blot/recovery.json"
+  XDG_STATE_HOME="$tmp/st1" start_bg stay2 --replay "$strokes/inflate.json" --stay --autosave 0.3
+  if wait_line stay2 "autosaved 3 nodes to (.*)"; then
+    own="${BASH_REMATCH[1]}"
+    [ "$own" != "$tmp/st1/blot/recovery.json" ] && [ "$(by_type "$own")" = "inflation=2 union=1" ] && same_scene "$src/scenes/sphere.json" "$tmp/st1/blot/recovery.json" \
+      && ok "--stay in the state folder: its own file autosaved ($(basename "$own")), the earlier one untouched" || fail "--stay in the state folder: $own"
+  else fail "--stay in the state folder with an earlier file: no autosave"; fi
+  stop_bg stay2 KILL
+  # A recovery file that cannot be read: kept aside under a new name, said where; autosave goes on.
+  bad="$tmp/corrupt.json"; printf '{"format": ' >"$bad"
+  start_bg corrupt --recover --replay "$strokes/inflate.json" --stay --autosave 0.3 --recovery-file "$bad"
+  wait_line corrupt "autosaved 3 nodes to $bad" || fail "a corrupt recovery file: autosave stopped"
+  stop_bg corrupt KILL
+  [ "$(cat "$tmp/corrupt.corrupt-1.json" 2>/dev/null)" = '{"format": ' ] && grep -qF "cannot recover: $bad" corrupt.err && grep -qF "kept as $tmp/corrupt.corrupt-1.json" corrupt.err \
+    && ok "a corrupt recovery file is kept aside as corrupt.corrupt-1.json, with its new path on stderr" || { fail "corrupt recovery file: not kept aside"; cat corrupt.err; }
+  [ "$(by_type "$bad" 2>/dev/null)" = "inflation=2 union=1" ] && ok "after a corrupt recovery file autosave goes on" || fail "after the corrupt file: '$(by_type "$bad" 2>/dev/null)'"
+  ;;
+windows)
+  # Two windows at once (XDG_STATE_HOME: one state folder): each owns its recovery file,
+  # neither is an orphan while it runs; a killed window's file is, and --recover takes the
+  # newest orphan.
+  export XDG_STATE_HOME="$tmp/state"; dir="$tmp/state/blot"
+  "$blot" sketch "$strokes/blend.json" -o ref_blend.json -q; want_b=$(by_type ref_blend.json); want_a="inflation=2 union=1"
+  nb=$("$blot" info ref_blend.json --json | python3 -c 'import json,sys; print(sum(json.load(sys.stdin)["by_type"].values()))')
+  start_bg A --replay "$strokes/inflate.json" --stay --autosave 0.3
+  start_bg B --replay "$strokes/blend.json" --stay --autosave 0.3
+  wait_line A "autosaved 3 nodes to (.*)" && fa="${BASH_REMATCH[1]}" || fail "window A did not autosave"
+  wait_line B "autosaved $nb nodes to (.*)" && fb="${BASH_REMATCH[1]}" || fail "window B did not autosave"
+  [ "${fa:-}" != "${fb:-}" ] && [ "$(dirname "${fa:-x}")" = "$dir" ] && [ "$(by_type "$fa")" = "$want_a" ] && [ "$(by_type "$fb")" = "$want_b" ] \
+    && ok "two windows autosave to two files ($(basename "$fa"), $(basename "$fb"))" || fail "two windows: '${fa:-}' '${fb:-}'"
+  [ "$(tr -d '\n' <"$fa.lock" 2>/dev/null)" = "${bg_pid[A]}" ] && ok "the lock file names its window's pid" || fail "lock file: '$(cat "$fa.lock" 2>/dev/null)', pid ${bg_pid[A]}"
+  timeout 60 "$blot" --save c.json >c.log 2>&1
+  grep -q "did not exit cleanly" c.log && fail "a live window's file was offered: $(head -3 c.log)" || ok "live windows' files are not offered"
+  stop_bg A KILL
+  timeout 60 "$blot" --save d.json >d.log 2>&1
+  grep -qF "$fa" d.log && ! grep -qF "$fb" d.log && ok "a killed window's file is offered, the live one's not" || { fail "after the kill"; cat d.log; }
+  # B ends by SIGTERM with unsaved work: its file is kept; now both are orphans, B's newer.
+  stop_bg B TERM
+  [ "$bg_status" = 143 ] && grep -qF "unsaved work is kept in $fb" B.err && ok "SIGTERM: the window exits (143) and keeps its unsaved work" || { fail "SIGTERM: status $bg_status"; cat B.err; }
+  touch -d "2020-01-01 00:00" "$fa"
+  if timeout 60 "$blot" --recover --save e.json >e.log 2>&1; then
+    [ "$(by_type e.json)" = "$want_b" ] && grep -qF "restored the newest of 2 recovery files, $fb" e.log && grep -qF "$fa" e.log \
+      && ok "--recover restores the newest orphan and names the other" || { fail "--recover with two orphans: $(by_type e.json)"; cat e.log; }
+    [ "$(cd "$dir" && ls *.json)" = "$(basename "$fa")" ] && ok "the restored file is gone, the other waits" || fail "after --recover: $(ls "$dir")"
+  else fail "--recover with two orphans: exit status $?"; cat e.log; fi
+  timeout 60 "$blot" --recover --save f.json >f.log 2>&1 && [ "$(by_type f.json)" = "$want_a" ] && [ -z "$(cd "$dir" && ls *.json 2>/dev/null)" ] \
+    && ok "the next --recover restores the other" || { fail "second --recover: $(by_type f.json)"; cat f.log; }
+  # An explicit --recovery-file is locked too: a second window on it is refused.
+  start_bg C --replay "$strokes/inflate.json" --stay --autosave 0.3 --recovery-file "$tmp/shared.json"
+  wait_line C "autosaved" || fail "window C did not autosave"
+  timeout 60 "$blot" --replay "$strokes/blend.json" --stay --recovery-file "$tmp/shared.json" >g.log 2>&1
+  st=$?; [ "$st" = 1 ] && grep -qF "$tmp/shared.json: this is the recovery file of a running blot (pid ${bg_pid[C]})" g.log \
+    && ok "a --recovery-file in use by a running window is refused" || { fail "shared --recovery-file: status $st"; cat g.log; }
+  stop_bg C KILL
+  ;;
+stream)
+  # --record streams. SIGTERM and SIGINT write the recording and exit; after kill -9 the file
+  # is complete up to its last write. Each recording replays to the scene the run saved.
+  for sig in TERM INT; do
+    start_bg "rec$sig" --replay "$strokes/blend.json" --stay --record "rec_$sig.json" --save "first_$sig.json"
+    wait_line "rec$sig" "saved .*first_$sig.json" || fail "SIG$sig run: no save"
+    stop_bg "rec$sig" "$sig"
+    want=$((128 + $(kill -l "$sig")))
+    [ "$bg_status" = "$want" ] && grep -q "recorded the session to rec_$sig.json" "rec$sig.out" && ok "SIG$sig: the recording is written, exit $want" \
+      || { fail "SIG$sig: status $bg_status"; cat "rec$sig.err"; }
+    replay "rr$sig" --replay "rec_$sig.json" --save "second_$sig.json" && { same_scene "first_$sig.json" "second_$sig.json" \
+      && ok "SIG$sig: the recording replays to the same scene" || fail "SIG$sig: the recording replays differently"; }
+  done
+  start_bg kill9 --replay "$strokes/blend.json" --stay --record rec_kill.json --save first_kill.json
+  if wait_line kill9 "recording: [0-9]+ events in rec_kill.json"; then
+    cp rec_kill.json rec_mid.json
+    python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); sys.exit(d["format"] != "blot-session" or not d["events"])' rec_mid.json \
+      && ok "mid-session the recording on disk is a session ($(python3 -c 'import json,sys; print(len(json.load(open(sys.argv[1]))["events"]))' rec_mid.json) events)" || fail "mid-session recording"
+    timeout 60 "$blot" --recovery-file "$tmp/mid.recovery.json" --resolution 64 --replay rec_mid.json >mid.log 2>&1; st=$?
+    [ "$st" -le 1 ] && ! grep -q "events\[" mid.log && ok "the mid-session recording replays to its end (status $st)" || { fail "mid-session replay: status $st"; head -3 mid.log; }
+  else fail "kill -9 run: the recording does not stream"; fi
+  # Once the replay is done, the next streamed write holds every event; then kill -9.
+  if wait_line kill9 "the replay is done; ([0-9]+) events recorded"; then
+    n="${BASH_REMATCH[1]}"
+    grep -q "recording: $n events" kill9.out || wait_line kill9 "recording: $n events" || fail "kill -9: no write of all $n events"
+  else fail "kill -9 run: the replay did not end"; fi
+  stop_bg kill9 KILL
+  replay rrkill --replay rec_kill.json --save second_kill.json && { same_scene first_kill.json second_kill.json \
+    && ok "kill -9: the streamed recording replays to the same scene" || fail "kill -9: the recording replays differently"; }
+  ;;
+replay_ends)
+  # Replays end. A session that ends inside a gesture ends it at the last position (a
+  # warning); a press or an action while the pointer is down is an error at its place.
+  st=0; timeout 60 "$blot" --recovery-file "$tmp/r1.json" --resolution 64 --replay "$sessions/gesture_unreleased.json" --save gu.json >gu.log 2>&1 || st=$?
+  [ "$st" = 0 ] && grep -q "gesture_unreleased.json:2:3: the session ends inside the gesture pressed here" gu.log \
+    && ok "a session ending inside a gesture: ended at the last position, with a located warning" || { fail "unreleased gesture: status $st"; tail -3 gu.log; }
+  st=0; timeout 60 "$blot" --recovery-file "$tmp/r2.json" --resolution 64 --replay "$sessions/gesture_double_press.json" --save gd.json >gd.log 2>&1 || st=$?
+  [ "$st" = 1 ] && [ ! -e gd.json ] && grep -q "^blot: .*gesture_double_press.json:3:3: events\[1\] is a press while the pointer is still down from events\[0\]" gd.log \
+    && ok "press, press, release: a located error, nothing done" || { fail "double press: status $st"; tail -3 gd.log; }
+  st=0; timeout 60 "$blot" --recovery-file "$tmp/r3.json" --resolution 64 --replay "$sessions/gesture_ui_inside.json" >gi.log 2>&1 || st=$?
+  [ "$st" = 1 ] && grep -q "gesture_ui_inside.json:4:3: events\[2\] (ui) comes while the pointer is still down" gi.log \
+    && ok "a UI action inside a gesture: a located error" || { fail "ui inside a gesture: status $st"; tail -3 gi.log; }
+  # Strokes over the tree panel and the navigation column and an open arc are errors at
+  # their places (exit 1); the replay goes on to the good stroke.
+  st=0; timeout 60 "$blot" --recovery-file "$tmp/r4.json" --resolution 64 --replay "$sessions/strokes_off_canvas.json" --save oc.json >oc.log 2>&1 || st=$?
+  [ "$st" = 1 ] && grep -q "strokes_off_canvas.json:2:3: the stroke starts at (180, 400), over the tree panel, not on the canvas" oc.log \
+    && ok "a stroke that starts over the tree panel: a located error" || { fail "stroke over the panel: status $st"; tail -4 oc.log; }
+  grep -q "strokes_off_canvas.json:3:3: the stroke starts at (1260, 300), over the navigation column" oc.log \
+    && ok "a stroke that starts over the navigation column: a located error" || fail "stroke over the navigation column: $(head -3 oc.log)"
+  grep -q "strokes_off_canvas.json:4:3: .*open; a curve needs a closed contour" oc.log \
+    && ok "an open stroke as an inflation: a located error" || fail "open stroke: $(head -3 oc.log)"
+  [ "$(by_type oc.json 2>/dev/null)" = "inflation=1" ] && ok "the replay goes on: the good stroke is drawn" || fail "after the bad strokes: '$(by_type oc.json 2>/dev/null)'"
   ;;
 relief)
   # The relief stroke files (scenes/relief) replayed in the app: boundaries and bumps chosen in
@@ -396,6 +546,29 @@ errors)
   chk "modeler: a scene script that fails" '^blot: badscript\.py:2: ZeroDivisionError' badscript.py
   chk "modeler: a scene given as session" 'format must be "blot-session" or "blot-strokes"' --replay "$src/scenes/sphere.json"
   chk "modeler: a bad screenshot name" 'must be a \.png' --replay "$strokes/inflate.json" --screenshot shot.jpg
+  # An output that cannot be written, or one onto an input: an error at start, before any
+  # window work (these runs have no display).
+  chk0() {
+    local name="$1" pat="$2"; shift 2
+    if "$blot" "$@" >err.out 2>err.log; then fail "$name: exit 0"; return; fi
+    grep -qE -- "$pat" err.log && ok "$name" || { fail "$name: stderr does not match /$pat/"; head -3 err.log; }
+  }
+  chk0 "--record into a missing folder" '^blot: no-such-dir/rec\.json: --record: the folder no-such-dir cannot be used' --replay "$strokes/inflate.json" --record no-such-dir/rec.json
+  touch afile
+  chk0 "--record under a file" '^blot: afile/rec\.json: --record: afile is not a folder' --record afile/rec.json
+  if [ "$(id -u)" = 0 ]; then ro=/sys; else mkdir ro; chmod 555 ro; ro=ro; fi
+  chk0 "--record into a read-only folder" "^blot: $ro/rec\\.json: --record: cannot write in the folder $ro" --record "$ro/rec.json"
+  cp "$src/scenes/sphere.json" scene.json; cp scene.json scene.orig; ln -s scene.json link.json; ln scene.json hard.json
+  for out in scene.json link.json hard.json; do
+    for opt in --save --record; do
+      chk0 "$opt $out onto the scene being opened" "^blot: $out: $opt would write over the scene being opened" scene.json "$opt" "$out"
+    done
+  done
+  cmp -s scene.json scene.orig && ok "the scene is unchanged" || fail "the scene was written over"
+  cp "$strokes/inflate.json" sess.json; ln -s sess.json sess_link.json
+  chk0 "--record onto the session being replayed" '^blot: sess_link\.json: --record would write over the session being replayed \(sess\.json, the same file\)' --replay sess.json --record sess_link.json
+  cmp -s sess.json "$strokes/inflate.json" && ok "the session is unchanged" || fail "the session was written over"
+  chk0 "--record and --save onto one file" '^blot: out\.json: --save and --record name the same file' --replay sess.json --record out.json --save out.json
   if "$blot" --replay x.json info "$src/scenes/sphere.json" >err.out 2>err.log; then fail "modeler options with a subcommand: exit 0"
   else grep -q -- '--replay applies to the modeler' err.log && ok "modeler options with a subcommand" || fail "modeler options with a subcommand: $(head -2 err.log)"; fi
   ;;

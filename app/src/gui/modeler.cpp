@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <csignal>
 #include <filesystem>
 
 #include "blot/blobtree/error.h"
@@ -39,8 +40,14 @@ Modeler::Modeler(const ModelerOptions& options, std::optional<Session> session)
       std::fprintf(stderr, "blot: warning: the window is %dx%d, not the session's %dx%d; pointer events may miss\n",
                    window_.width(), window_.height(), session_->view.width, session_->view.height);
   }
-  if (!opt_.record.empty())
+  for (const std::string& w : session_ ? session_->warnings : std::vector<std::string>{})
+    std::fprintf(stderr, "blot: warning: %s\n", w.c_str());
+  // The recording is on disk from the start (an empty session), then streams.
+  if (!opt_.record.empty()) {
     recorder_.emplace(opt_.record, sketch::View{window_.width(), window_.height(), camera_.camera()});
+    recorder_->flush();
+  }
+  nav_.layout(window_.width(), menuBarHeight_, window_.height() - statusHeight_);
   startRecovery();
   setStatus(doc_.tree().empty() && opt_.scene.empty()
                 ? "Draw a closed contour on the canvas; cross a target in the menu to choose what it becomes."
@@ -55,40 +62,112 @@ std::string Modeler::openedMessage() const {
 }
 
 void Modeler::startRecovery() {
-  // Batch runs that exit by themselves do not autosave; --stay sessions and people do.
+  // Batch runs that exit by themselves do not autosave; --stay sessions and people do. This
+  // process's file is its own, so earlier sessions' files never stop autosave (an explicit
+  // --recovery-file that holds one waits for the decision, see Recovery::blocked).
   recovery_.setEnabled(!opt_.batch() || opt_.stay);
-  if (!recovery_.pending()) {
-    if (opt_.recover) std::fprintf(stderr, "blot: --recover: there is no recovery file at %s\n", recovery_.path().c_str());
+  const auto& orphans = recovery_.orphans();
+  if (orphans.empty()) {
+    if (opt_.recover)
+      std::fprintf(stderr, "blot: --recover: there is no recovery file of an earlier session %s %s\n",
+                   recovery_.explicitPath() ? "at" : "in", recovery_.explicitPath() ? recovery_.path().c_str() : Recovery::stateDir().c_str());
     return;
   }
-  if (opt_.recover) return recoverNow();
-  // Do not overwrite an earlier session's work until the person has decided.
-  recovery_.setEnabled(false);
+  if (opt_.recover) return recoverNewest();
   if (opt_.batch()) {
-    std::fprintf(stderr, "blot: an earlier session did not exit cleanly; its work is in %s (start with --recover to restore it)\n",
-                 recovery_.path().c_str());
+    // No prompt: say where the work is and leave it for a later start.
+    std::string list;
+    for (const Recovery::Orphan& o : orphans) list += "\n  " + o.path + " (autosaved " + o.when + ")";
+    std::fprintf(stderr, "blot: %zu earlier session%s did not exit cleanly; the work is in:%s\n  (start with --recover to restore the newest)\n",
+                 orphans.size(), orphans.size() == 1 ? "" : "s", list.c_str());
+    // A --stay session autosaves: an explicit path's earlier work moves aside for it.
+    while (!recovery_.orphans().empty() && (!recovery_.explicitPath() || opt_.stay)) {
+      const std::string was = recovery_.orphans().front().path, kept = recovery_.keepForLater(0);
+      if (kept.empty()) {
+        report("cannot move " + was + " aside: autosave is off so that it is not overwritten");
+        break;
+      }
+      if (kept != was) std::fprintf(stderr, "blot: the earlier work in %s is kept as %s (open it with: blot %s)\n", was.c_str(), kept.c_str(), kept.c_str());
+    }
     return;
   }
   recoveryPrompt_ = true;
 }
 
-void Modeler::recoverNow() {
+bool Modeler::recoverOrphan(std::size_t i) {
+  const Recovery::Orphan o = recovery_.orphans().at(i);
   try {
-    blobtree::Scene s = recovery_.load();
+    blobtree::Scene s = recovery_.load(i);
     camera_.set(s.camera);
     doc_.reset(std::move(s), "");
     doc_.changed(Box3{});  // recovered work is unsaved work
-    recovery_.setEnabled(true);
-    setStatus("Recovered the unsaved work of the last session from " + recovery_.path() + ".");
-    std::printf("blot: recovered %zu nodes from %s\n", doc_.tree().size(), recovery_.path().c_str());
   } catch (const Error& e) {
-    recovery_.setEnabled(false);
-    report(std::string("cannot recover: ") + e.what());
+    // An unreadable file goes aside under a name of its own; autosave goes on.
+    const std::string aside = recovery_.keepCorrupt(i);
+    const std::string msg = std::string("cannot recover: ") + e.what() +
+                            (aside.empty() ? "; it could not be moved aside either" : "; the file is kept as " + aside);
+    report(msg);
+    if (!opt_.batch()) std::fprintf(stderr, "blot: %s\n", msg.c_str());
+    return false;
+  }
+  // The work goes into this process's recovery file at once; then the orphan goes.
+  const bool own = o.lockFd < 0;
+  if (own) recovery_.restored(i);
+  recovery_.setEnabled(true);
+  bool wrote = false;
+  const std::string err = recovery_.tick(doc_.scene(), doc_.revision(), true, window_.time(), true, &wrote);
+  if (!own) {
+    if (wrote) recovery_.restored(i);
+    else recovery_.keepForLater(i);
+  }
+  if (!err.empty()) report(err + (own ? "" : " (the recovered file " + o.path + " is kept)"));
+  setStatus("Recovered the unsaved work of an earlier session from " + o.path + " (autosaved " + o.when + ").");
+  std::printf("blot: recovered %zu nodes from %s\n", doc_.tree().size(), o.path.c_str());
+  std::fflush(stdout);
+  return true;
+}
+
+void Modeler::recoverNewest() {
+  // --recover: the newest orphan that can be read; the others stay for a later start.
+  const std::size_t n = recovery_.orphans().size();
+  while (!recovery_.orphans().empty()) {
+    const Recovery::Orphan newest = recovery_.orphans().front();
+    if (!recoverOrphan(0)) {
+      if (!recovery_.orphans().empty() && recovery_.orphans().front().path == newest.path) return;  // not moved aside
+      continue;
+    }
+    if (n > 1) {
+      std::string rest;
+      while (!recovery_.orphans().empty()) {
+        const std::string kept = recovery_.keepForLater(0);
+        if (kept.empty()) break;
+        rest += "\n  " + kept;
+      }
+      std::fprintf(stderr, "blot: --recover: restored the newest of %zu recovery files, %s (autosaved %s); %s%s\n", n,
+                   newest.path.c_str(), newest.when.c_str(), rest.empty() ? "" : "these are offered at the next start:", rest.c_str());
+    }
+    return;
   }
 }
 
+namespace {
+
+volatile std::sig_atomic_t gSignal = 0;
+extern "C" void onSignal(int sig) { gSignal = sig; }
+
+}  // namespace
+
 int Modeler::run() {
-  while (!done_) {
+  // SIGINT and SIGTERM end the loop and take the clean exit below (the recording written,
+  // unsaved work kept); a second one kills at once (SA_RESETHAND).
+  struct sigaction sa {}, oldInt {}, oldTerm {};
+  sa.sa_handler = onSignal;
+  sigemptyset(&sa.sa_mask);
+  sa.sa_flags = SA_RESETHAND;
+  gSignal = 0;
+  sigaction(SIGINT, &sa, &oldInt);
+  sigaction(SIGTERM, &sa, &oldTerm);
+  while (!done_ && !gSignal) {
     // Frames are drawn when something happens; while only the mesh worker is busy the loop
     // waits for it (a frame drawn meanwhile would take the worker's CPU).
     const bool input = !queue_.empty() || owner_ != Owner::None;
@@ -96,9 +175,11 @@ int Modeler::run() {
     if (!input && meshing) worker_.wait(opt_.batch() ? 50 : 16);
     const bool busy = input || (!replayDone_ && !meshing) || (opt_.batch() && !meshing);
     window_.poll(!busy && !meshing);
-    if (window_.shouldClose()) break;
+    if (window_.shouldClose() || gSignal) break;
     frame();
   }
+  const int sig = gSignal;
+  if (sig) std::fprintf(stderr, "blot: %s: writing what is to be kept, then exiting\n", sig == SIGINT ? "interrupted (SIGINT)" : "terminated (SIGTERM)");
   // A clean exit: the recording is written; the recovery file goes unless work is unsaved.
   if (recorder_) {
     try {
@@ -108,15 +189,19 @@ int Modeler::run() {
       std::fprintf(stderr, "blot: %s\n", e.what()), ++failures_;
     }
   }
-  if (recovery_.enabled()) {
+  if (recovery_.enabled() && !recovery_.blocked()) {
     if (doc_.modified()) {
-      recovery_.tick(doc_.scene(), doc_.revision(), true, 1e300);
-      if (!opt_.batch())
+      if (std::string err = recovery_.tick(doc_.scene(), doc_.revision(), true, 1e300, true); !err.empty())
+        std::fprintf(stderr, "blot: %s\n", err.c_str()), ++failures_;
+      else if (!opt_.batch() || sig)
         std::fprintf(stderr, "blot: unsaved work is kept in %s; it is offered at the next start\n", recovery_.path().c_str());
     } else {
       recovery_.remove();
     }
   }
+  sigaction(SIGINT, &oldInt, nullptr);
+  sigaction(SIGTERM, &oldTerm, nullptr);
+  if (sig) return 128 + sig;
   return failures_ ? 1 : 0;
 }
 
@@ -145,8 +230,21 @@ void Modeler::frame() {
   // 3. Edits go to the mesh worker; autosave; the title.
   requestMesh();
   updateInk();
-  if (std::string err = recovery_.tick(doc_.scene(), doc_.revision(), doc_.modified(), window_.time()); !err.empty())
+  bool autosaved = false;
+  if (std::string err = recovery_.tick(doc_.scene(), doc_.revision(), doc_.modified(), window_.time(), false, &autosaved); !err.empty())
     report(err);
+  // Batch runs say when they wrote (the tests wait for these lines instead of sleeping).
+  if (autosaved && opt_.batch())
+    std::printf("blot: autosaved %zu nodes to %s\n", doc_.tree().size(), recovery_.path().c_str()), std::fflush(stdout);
+  // The recording streams: the file is complete up to its last write, a few seconds ago.
+  if (recorder_) {
+    try {
+      if (recorder_->stream(window_.time()) && opt_.batch())
+        std::printf("blot: recording: %zu events in %s\n", recorder_->size(), recorder_->path().c_str()), std::fflush(stdout);
+    } catch (const Error& e) {
+      report(std::string("the recording cannot be written: ") + e.what());
+    }
+  }
   std::string title = "Blot - " +
                       (!doc_.path().empty() ? doc_.path() : doc_.script().empty() ? std::string("untitled") : "untitled, from " + doc_.script()) +
                       (doc_.modified() ? " *" : "");
@@ -171,6 +269,7 @@ bool Modeler::batchDone() const {
 
 void Modeler::finish() {
   finishFrames_ = -1000000;  // once
+  if (recorder_) std::printf("blot: the replay is done; %zu events recorded\n", recorder_->size()), std::fflush(stdout);
   if (!opt_.screenshot.empty()) screenshot(opt_.screenshot);
   if (!opt_.save.empty()) {
     try {

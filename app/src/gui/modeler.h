@@ -116,7 +116,9 @@ class Modeler {
 
   // Start-up: the recovery file (modeler.cpp).
   void startRecovery();
-  void recoverNow();
+  // Restores orphan i of recovery_; false (reported, the file kept aside) when unreadable.
+  bool recoverOrphan(std::size_t i);
+  void recoverNewest();  // --recover
 
   // Panels (modeler_ui.cpp).
   void drawUi();

@@ -131,23 +131,44 @@ void Modeler::drawFileDialog() {
 }
 
 void Modeler::drawRecoveryPrompt() {
+  // The orphaned recovery files one after another, newest first.
   if (!recoveryPrompt_) return;
+  if (recovery_.orphans().empty()) {
+    recoveryPrompt_ = false;
+    return;
+  }
   if (!ImGui::IsPopupOpen("Recover unsaved work?")) ImGui::OpenPopup("Recover unsaved work?");
   ImGui::SetNextWindowPos(ImVec2(float(window_.width()) * 0.5f, float(window_.height()) * 0.4f), ImGuiCond_Always,
                           ImVec2(0.5f, 0.5f));
   if (ImGui::BeginPopupModal("Recover unsaved work?", nullptr, ImGuiWindowFlags_AlwaysAutoResize)) {
-    ImGui::Text("The last session did not exit cleanly.\nIts unsaved work was autosaved to\n  %s", recovery_.path().c_str());
+    const Recovery::Orphan o = recovery_.orphans().front();
+    const std::size_t n = recovery_.orphans().size();
+    ImGui::Text("An earlier session did not exit cleanly%s.\nIts unsaved work was autosaved at %s to\n  %s",
+                n > 1 ? (" (" + std::to_string(n) + " recovery files, the newest first)").c_str() : "", o.when.c_str(),
+                o.path.c_str());
+    bool close = false;
     if (ImGui::Button("Recover it", ImVec2(160, 44))) {
-      recoveryPrompt_ = false;
-      recoverNow();
-      ImGui::CloseCurrentPopup();
+      if (recoverOrphan(0)) {
+        // The document holds one scene: the other files stay for a later start.
+        const std::size_t rest = recovery_.orphans().size();
+        while (!recovery_.orphans().empty() && !recovery_.keepForLater(0).empty()) {
+        }
+        if (rest) setStatus(status_ + " " + std::to_string(rest) + " more recovery file" + (rest == 1 ? " is" : "s are") + " offered at the next start.");
+      }
     }
     ImGui::SameLine();
     if (ImGui::Button("Discard it", ImVec2(160, 44))) {
+      recovery_.discard(0);
+      setStatus("Discarded " + o.path + ".");
+    }
+    ImGui::SameLine();
+    if (ImGui::Button("Later", ImVec2(120, 44))) {
+      const std::string kept = recovery_.keepForLater(0);
+      setStatus(kept.empty() ? "Could not move " + o.path + " aside." : "Kept " + kept + " for a later start.");
+    }
+    close = recovery_.orphans().empty();
+    if (close) {
       recoveryPrompt_ = false;
-      recovery_.remove();
-      recovery_.setEnabled(true);
-      setStatus("Discarded the recovery file.");
       ImGui::CloseCurrentPopup();
     }
     ImGui::EndPopup();

@@ -100,6 +100,22 @@ void Modeler::replayStep() {
         ++next_;
         break;
       }
+      // A stroke is drawn on the canvas: one that starts over a panel or the navigation
+      // column would be a click there instead.
+      if (const P2 p0{ev.stroke.points.front().x, ev.stroke.points.front().y}; !canvasArea().contains(p0)) {
+        const Rect c = canvasArea();
+        const char* over = p0.x < 0 || p0.y < 0 || p0.x > window_.width() || p0.y > window_.height() ? "outside the window"
+                           : p0.y < c.y0                                                          ? "the menu bar"
+                           : p0.y > c.y1                                                          ? "the status line"
+                           : p0.x < c.x0                                                          ? "the tree panel"
+                                                                                                  : "the navigation column";
+        report(ev.where.str() + ": the stroke starts at (" + json::formatNumber(p0.x) + ", " + json::formatNumber(p0.y) + "), over " +
+               over + ", not on the canvas (x " + json::formatNumber(c.x0) + " to " + json::formatNumber(c.x1) + ", y " +
+               json::formatNumber(c.y0) + " to " + json::formatNumber(c.y1) + " in this " + std::to_string(window_.width()) + "x" +
+               std::to_string(window_.height()) + " window)");
+        ++next_;
+        break;
+      }
       {
         // The options the stroke file gives (name, colour, placement, ...) go with it, as if
         // set in a panel (a UI action, recorded as such); then it is drawn.

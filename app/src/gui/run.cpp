@@ -1,6 +1,15 @@
 // runModeler(): checks the inputs, then opens the modeler, or without a display writes the
 // headless outputs instead.
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <utility>
+#include <vector>
 
 #include "blot/blobtree/error.h"
 #include "blot/blobtree/scene.h"
@@ -17,6 +26,30 @@ bool endsWith(const std::string& s, const std::string& suffix) {
   return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
 
+// The same file: device and inode (stat follows symbolic links; hard links share the inode).
+bool sameFile(const std::string& a, const std::string& b) {
+  struct stat sa {}, sb {};
+  return ::stat(a.c_str(), &sa) == 0 && ::stat(b.c_str(), &sb) == 0 && sa.st_dev == sb.st_dev && sa.st_ino == sb.st_ino;
+}
+
+// An output's folder takes a new file: a probe is created and removed there (the writes
+// themselves are atomic renames in that folder).
+void checkWritable(const std::string& path, const std::string& option) {
+  namespace fs = std::filesystem;
+  const fs::path p(path);
+  const fs::path dir = p.has_parent_path() ? p.parent_path() : fs::path(".");
+  struct stat st {};
+  if (::stat(dir.c_str(), &st) != 0)
+    throw Error(option + ": the folder " + dir.string() + " cannot be used (" + std::strerror(errno) + ")", FileLoc{path});
+  if (!S_ISDIR(st.st_mode)) throw Error(option + ": " + dir.string() + " is not a folder", FileLoc{path});
+  if (::stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode)) throw Error(option + ": this is a folder, not a file", FileLoc{path});
+  const std::string probe = (dir / ("." + p.filename().string() + ".probe" + std::to_string(::getpid()))).string();
+  const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0600);
+  if (fd < 0) throw Error(option + ": cannot write in the folder " + dir.string() + " (" + std::strerror(errno) + ")", FileLoc{path});
+  ::close(fd);
+  ::unlink(probe.c_str());
+}
+
 }  // namespace
 
 int runModeler(const ModelerOptions& o) {
@@ -30,6 +63,25 @@ int runModeler(const ModelerOptions& o) {
   if (!o.screenshot.empty() && !endsWith(o.screenshot, ".png"))
     throw Error("the screenshot must be a .png file", FileLoc{o.screenshot});
   if (!o.save.empty() && !endsWith(o.save, ".json")) throw Error("--save writes a scene file: give a .json path", FileLoc{o.save});
+  // The outputs go to folders that take them, and never over an input of this run (nor over
+  // each other): a scene or session read and then overwritten would be lost.
+  const std::vector<std::pair<std::string, const std::string*>> outputs = {
+      {"--record", &o.record}, {"--save", &o.save}, {"--screenshot", &o.screenshot}, {"--recovery-file", &o.recoveryFile}};
+  const std::vector<std::pair<std::string, const std::string*>> inputs = {{"the scene being opened", &o.scene},
+                                                                          {"the session being replayed", &o.replay}};
+  for (std::size_t i = 0; i < outputs.size(); ++i) {
+    const auto& [opt, out] = outputs[i];
+    if (out->empty()) continue;
+    for (const auto& [what, in] : inputs)
+      if (!in->empty() && sameFile(*out, *in))
+        throw Error(opt + " would write over " + what + (*in == *out ? "" : " (" + *in + ", the same file)") +
+                        ": give another file",
+                    FileLoc{*out});
+    for (std::size_t j = 0; j < i; ++j)
+      if (!outputs[j].second->empty() && (*outputs[j].second == *out || sameFile(*outputs[j].second, *out)))
+        throw Error(opt + " and " + outputs[j].first + " name the same file: give each its own", FileLoc{*out});
+    if (opt != "--recovery-file") checkWritable(*out, opt);
+  }
   std::optional<Session> session;
   if (!o.replay.empty()) session = loadSession(o.replay);
   if (!o.scene.empty()) (void)python::loadSceneOrScript(o.scene);  // a scene file or a .py script

@@ -194,6 +194,13 @@ Session parseSession(std::string_view text, const std::string& file) {
   const Value& events = r.require(doc, "events", "the session");
   r.expectType(events, Type::Array, "events");
   double lastT = 0;
+  // The gesture in progress: the event that pressed, and where the pointer is.
+  const Value* down = nullptr;
+  std::size_t downIndex = 0;
+  double lastX = 0, lastY = 0;
+  const auto downAt = [&] {
+    return "events[" + std::to_string(downIndex) + "] (line " + std::to_string(down->line) + ")";
+  };
   for (std::size_t i = 0; i < events.array.size(); ++i) {
     const Value& ev = events.array[i];
     const std::string what = "events[" + std::to_string(i) + "]";
@@ -222,6 +229,15 @@ Session parseSession(std::string_view text, const std::string& file) {
       if (std::abs(p.x) > 1e7 || std::abs(p.y) > 1e7) r.fail(ev, what + " lies beyond 1e7 pixels");
       if (wheel) p.wheel = finite(r, r.require(ev, "notches", what), what + ".notches");
       p.t_ms = e.t_ms;
+      if (p.kind == PointerEvent::Kind::Press && down)
+        r.fail(ev, what + " is a press while the pointer is still down from " + downAt() +
+                       ": a gesture ends with a release before the next press");
+      if (p.kind == PointerEvent::Kind::Press) down = &ev, downIndex = i;
+      if (p.kind == PointerEvent::Kind::Release) down = nullptr;
+      if (!wheel) lastX = p.x, lastY = p.y;
+    } else if ((type == "ui" || type == "stroke") && down) {
+      r.fail(ev, what + " (" + type + ") comes while the pointer is still down from " + downAt() +
+                     ": a gesture ends with a release before the next action");
     } else if (type == "ui") {
       e.kind = SessionEvent::Kind::Ui;
       e.ui = readUi(r, ev, s.view, what);
@@ -234,6 +250,19 @@ Session parseSession(std::string_view text, const std::string& file) {
     } else {
       r.fail(ev, what + ".type must be \"press\", \"move\", \"release\", \"wheel\", \"ui\" or \"stroke\"");
     }
+    s.events.push_back(std::move(e));
+  }
+  // A session that ends inside a gesture (a recording cut short): the gesture ends where
+  // the pointer was last.
+  if (down) {
+    SessionEvent e;
+    e.kind = SessionEvent::Kind::Pointer;
+    e.t_ms = lastT;
+    e.pointer = {PointerEvent::Kind::Release, lastX, lastY, lastT, 0};
+    e.where = FileLoc{file, down->line, down->column};
+    s.warnings.push_back(e.where.str() + ": the session ends inside the gesture pressed here (events[" +
+                         std::to_string(downIndex) + "]): it is ended with a release at its last position (" + json::formatNumber(lastX) + ", " +
+                         json::formatNumber(lastY) + ")");
     s.events.push_back(std::move(e));
   }
   return s;
@@ -286,7 +315,14 @@ void SessionRecorder::ui(const UiAction& a, double t_ms) {
   events_.push(std::move(v));
 }
 
-void SessionRecorder::flush() const {
+bool SessionRecorder::stream(double now, double interval) {
+  if (events_.array.size() == writtenEvents_ || now - lastWrite_ < interval) return false;
+  flush();
+  lastWrite_ = now;
+  return true;
+}
+
+void SessionRecorder::flush() {
   Value doc = Value::makeObject();
   doc.set("format", Value::makeString("blot-session"));
   doc.set("version", num(kSessionVersion));
@@ -296,6 +332,7 @@ void SessionRecorder::flush() const {
   doc.set("view", *json::parse(sketch::writeStrokeFile(f), "<view>").find("view"));
   doc.set("events", events_);
   blobtree::writeFileAtomic(path_, json::write(doc));
+  writtenEvents_ = events_.array.size();
 }
 
 }  // namespace blot::app::gui

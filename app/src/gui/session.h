@@ -56,21 +56,31 @@ struct SessionEvent {
 struct Session {
   sketch::View view;
   std::vector<SessionEvent> events;
+  // Located notes on what the reader completed (a gesture the file ends inside is ended
+  // with a release at its last position); printed as warnings before the replay.
+  std::vector<std::string> warnings;
 };
 
 // Reads a session or a stroke file (by its "format"). Throws blot::Error at the location of
-// the first problem; nothing is replayed from a file that fails.
+// the first problem; nothing is replayed from a file that fails. A gesture is a press, moves
+// and a release: a press, a UI action or a stroke while the pointer is down is an error.
 Session parseSession(std::string_view text, const std::string& file);
 Session loadSession(const std::string& path);
 
-// Records a session as it happens and writes it (atomically) on flush().
+// Records a session as it happens. The whole recording is rewritten atomically by flush(),
+// and by stream() every few seconds while events come, so the file on disk is always a
+// complete session up to its last write.
 class SessionRecorder {
  public:
   SessionRecorder(std::string path, const sketch::View& view);
   void pointer(const PointerEvent& e);
   void ui(const UiAction& a, double t_ms);
   void setView(const sketch::View& v) { view_ = v; }
-  void flush() const;  // throws blot::Error
+  void flush();  // throws blot::Error
+  // Flushes when events came since the last write and `intervalSeconds` have passed since
+  // it (`nowSeconds` on any clock that does not go back). Returns whether it wrote.
+  bool stream(double nowSeconds, double intervalSeconds = 2);
+  std::size_t size() const { return events_.array.size(); }
   const std::string& path() const { return path_; }
 
  private:
@@ -80,6 +90,8 @@ class SessionRecorder {
   sketch::View view_;
   double lastT_ = 0;
   json::Value events_ = json::Value::makeArray();
+  std::size_t writtenEvents_ = 0;
+  double lastWrite_ = -1e300;
 };
 
 // The JSON stroke object of a stroke (as a stroke file writes it).
