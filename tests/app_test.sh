@@ -19,6 +19,8 @@ if [ -z "${BLOT_IN_XVFB:-}" ] && [ "$case" != headless ] && [ "$case" != errors 
 fi
 
 tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
+# Recovery files of runs without --recovery-file go to a state folder of the test's own.
+export XDG_STATE_HOME="$tmp/state"
 fails=0
 fail() { echo "FAIL $1"; fails=$((fails+1)); }
 ok() { echo "ok   $1"; }
@@ -387,7 +389,7 @@ windows)
   # Two windows at once (XDG_STATE_HOME: one state folder): each owns its recovery file,
   # neither is an orphan while it runs; a killed window's file is, and --recover takes the
   # newest orphan.
-  export XDG_STATE_HOME="$tmp/state"; dir="$tmp/state/blot"
+  dir="$XDG_STATE_HOME/blot"
   "$blot" sketch "$strokes/blend.json" -o ref_blend.json -q; want_b=$(by_type ref_blend.json); want_a="inflation=2 union=1"
   nb=$("$blot" info ref_blend.json --json | python3 -c 'import json,sys; print(sum(json.load(sys.stdin)["by_type"].values()))')
   start_bg A --replay "$strokes/inflate.json" --stay --autosave 0.3
@@ -460,9 +462,14 @@ replay_ends)
   st=0; timeout 60 "$blot" --recovery-file "$tmp/r2.json" --resolution 64 --replay "$sessions/gesture_double_press.json" --save gd.json >gd.log 2>&1 || st=$?
   [ "$st" = 1 ] && [ ! -e gd.json ] && grep -q "^blot: .*gesture_double_press.json:3:3: events\[1\] is a press while the pointer is still down from events\[0\]" gd.log \
     && ok "press, press, release: a located error, nothing done" || { fail "double press: status $st"; tail -3 gd.log; }
-  st=0; timeout 60 "$blot" --recovery-file "$tmp/r3.json" --resolution 64 --replay "$sessions/gesture_ui_inside.json" >gi.log 2>&1 || st=$?
-  [ "$st" = 1 ] && grep -q "gesture_ui_inside.json:4:3: events\[2\] (ui) comes while the pointer is still down" gi.log \
-    && ok "a UI action inside a gesture: a located error" || { fail "ui inside a gesture: status $st"; tail -3 gi.log; }
+  # A UI action while the pointer is down (a key pressed while dragging) is done at once,
+  # inside the gesture; a stroke event there is an error at its place.
+  st=0; timeout 60 "$blot" --recovery-file "$tmp/r3.json" --resolution 64 --replay "$sessions/gesture_ui_inside.json" --save gi.json >gi.log 2>&1 || st=$?
+  eye=$(python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["camera"]["eye"][2])' gi.json 2>/dev/null)
+  [ "$st" = 0 ] && [ "$eye" = 3 ] && ok "a UI action inside a gesture: done inside it (zoomed to eye z $eye), the replay ends" || { fail "ui inside a gesture: status $st, eye z '$eye'"; tail -3 gi.log; }
+  st=0; timeout 60 "$blot" --recovery-file "$tmp/r5.json" --resolution 64 --replay "$sessions/gesture_stroke_inside.json" >gs.log 2>&1 || st=$?
+  [ "$st" = 1 ] && grep -q "gesture_stroke_inside.json:4:3: events\[2\] (a stroke) comes while the pointer is still down from events\[0\]" gs.log \
+    && ok "a stroke event inside a gesture: a located error" || { fail "stroke inside a gesture: status $st"; tail -3 gs.log; }
   # Strokes over the tree panel and the navigation column and an open arc are errors at
   # their places (exit 1); the replay goes on to the good stroke.
   st=0; timeout 60 "$blot" --recovery-file "$tmp/r4.json" --resolution 64 --replay "$sessions/strokes_off_canvas.json" --save oc.json >oc.log 2>&1 || st=$?

@@ -89,7 +89,9 @@ void Modeler::replayStep() {
       }
       break;
     case SessionEvent::Kind::Ui:
-      if (!settled() || owner_ != Owner::None) return;
+      // An action done while the pointer was down (a key while dragging) does not wait for
+      // the gesture to end: it happens inside it, as it did.
+      if (!ev.duringGesture && (!settled() || owner_ != Owner::None)) return;
       perform(ev.ui);
       ++next_;
       break;

@@ -235,11 +235,12 @@ Session parseSession(std::string_view text, const std::string& file) {
       if (p.kind == PointerEvent::Kind::Press) down = &ev, downIndex = i;
       if (p.kind == PointerEvent::Kind::Release) down = nullptr;
       if (!wheel) lastX = p.x, lastY = p.y;
-    } else if ((type == "ui" || type == "stroke") && down) {
-      r.fail(ev, what + " (" + type + ") comes while the pointer is still down from " + downAt() +
-                     ": a gesture ends with a release before the next action");
+    } else if (type == "stroke" && down) {
+      r.fail(ev, what + " (a stroke) comes while the pointer is still down from " + downAt() +
+                     ": a gesture ends with a release before a stroke is drawn");
     } else if (type == "ui") {
       e.kind = SessionEvent::Kind::Ui;
+      e.duringGesture = down != nullptr;
       e.ui = readUi(r, ev, s.view, what);
     } else if (type == "stroke") {
       r.onlyKeys(ev, {"type", "t", "stroke"}, what);

@@ -50,6 +50,7 @@ struct SessionEvent {
   UiAction ui;                 // Ui
   sketch::SketchStroke stroke; // Stroke (its action is chosen in the menu)
   json::Value strokeJson;      // Stroke: the stroke object, to record it again
+  bool duringGesture = false;  // Ui: done while the pointer was down (a key while dragging)
   FileLoc where;
 };
 
@@ -63,7 +64,8 @@ struct Session {
 
 // Reads a session or a stroke file (by its "format"). Throws blot::Error at the location of
 // the first problem; nothing is replayed from a file that fails. A gesture is a press, moves
-// and a release: a press, a UI action or a stroke while the pointer is down is an error.
+// and a release: a press or a stroke while the pointer is down is an error; a UI action then
+// (a key pressed while dragging) is done at once, inside the gesture.
 Session parseSession(std::string_view text, const std::string& file);
 Session loadSession(const std::string& path);
 
