@@ -137,8 +137,10 @@ void addModelerOptions(CLI::App& app, gui::ModelerOptions& o) {
   app.add_option("--screenshot", o.screenshot, "after the replay, write the final frame to this .png");
   app.add_option("--save", o.save, "after the replay, save the scene to this .json");
   app.add_flag("--stay", o.stay, "keep the window open after the replay");
-  app.add_flag("--recover", o.recover, "restore the recovery file of a session that did not exit cleanly");
-  app.add_option("--recovery-file", o.recoveryFile, "autosave/recovery file (default $XDG_STATE_HOME/blot/recovery.json)");
+  app.add_flag("--recover", o.recover, "restore the newest recovery file of a session that did not exit cleanly");
+  app.add_option("--recovery-file", o.recoveryFile,
+                 "autosave/recovery file, locked while this process runs (default: one per process, "
+                 "$XDG_STATE_HOME/blot/recovery-<pid>-<start>.json)");
   app.add_option("--autosave", o.autosaveSeconds, "seconds between autosaves of unsaved work (default 5)");
   app.add_option("--headless-out", o.headlessOut, "without a display: folder for the mesh, image and drawing (default blot-out)");
   app.add_option("--width", o.width, "window width (default 1280; a replayed session sets its own)");

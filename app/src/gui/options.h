@@ -13,8 +13,8 @@ struct ModelerOptions {
   std::string screenshot;    // --screenshot: the final frame as PNG
   std::string save;          // --save: the final scene (atomic)
   std::string headlessOut = "blot-out";  // --headless-out: folder of the no-display fallback
-  std::string recoveryFile;  // --recovery-file (empty: $XDG_STATE_HOME/blot/recovery.json)
-  bool recover = false;      // --recover: accept a recovery file without asking
+  std::string recoveryFile;  // --recovery-file (empty: this process's own file in the state folder, recovery.h)
+  bool recover = false;      // --recover: restore the newest orphaned recovery file without asking
   bool stay = false;         // --stay: keep the window open after a replay
   double autosaveSeconds = 5;
   int width = 1280, height = 800;  // window size (a replayed session sets its own)
