@@ -8,6 +8,9 @@ ASAN      ?= build-asan
 FUZZBUILD ?= build-fuzz
 FUZZ_SECONDS ?= 45
 CMAKE     := cmake -G Ninja
+# ccache (the compiler launcher where installed) shares its cache between checkouts: paths
+# below this folder are hashed relative to it.
+export CCACHE_BASEDIR := $(CURDIR)
 
 .PHONY: deps build run test test-release test-asan fuzz bench clean
 

@@ -415,6 +415,9 @@ check_stderr "a contour of collinear points says so" 'contour 0 encloses no area
 printf 'import blot\nwhile True:\n    pass\n' >"$tmp/forever.py"
 check_stderr "a script past --timeout is stopped at its line" 'forever\.py:[23]: the script was stopped: it ran past its time limit of 0\.5 s' -- "$blot" info "$tmp/forever.py" --timeout 0.5
 check_stderr "--timeout must be a number of seconds" 'timeout must be a non-negative' -- "$blot" info "$tmp/forever.py" --timeout -1
+doc_line=$(grep -m1 '^    scenes/gremlin.json: ' docs/cli.md | sed 's/^    //')
+[ "$("$blot" info scenes/gremlin.json | head -1)" = "$doc_line" ] && echo "ok   docs/cli.md's gremlin summary matches blot info" \
+  || fail "docs/cli.md says '$doc_line', blot info says '$("$blot" info scenes/gremlin.json | head -1)'"
 
 echo "$fails failure(s)"
 exit $fails
