@@ -431,3 +431,44 @@ TEST(ReferenceField, TaperedPolylineGradientAndLipschitzBound) {
   // Bounds: the thick end's radius around the first point.
   EXPECT_LE(b.lo.x, -0.9 + 1e-12);
 }
+
+// A blend of many children takes its Lipschitz bound's overlap sums from a box tree: the
+// same value as the sums pair by pair (whole field), at most that in a region, and the bound
+// holds for pairs of points in the region.
+TEST(ReferenceField, ManyChildBlendLipschitzMatchesPairwiseSums) {
+  TreeGen g(2024);
+  std::vector<Node> kids;
+  for (int i = 0; i < 600; ++i) {
+    Node n = g.primitive();
+    n.transform = Transform{{g.uni(0, 12), g.uni(0, 12), g.uni(0, 12)}, {0, 0, 1}, 0, {1, 1, 1}};
+    kids.push_back(n);
+  }
+  for (NodeType op : {NodeType::Blend, NodeType::Ricci}) {
+    Tree t = blot::test::combineNodes(op, kids, 2);
+    std::vector<Box3> boxes;
+    std::vector<double> Ls;
+    for (NodeId c : t.node(t.root()).children) boxes.push_back(t.bounds(c)), Ls.push_back(t.lipschitz(c));
+    double pairwise = 0;
+    for (std::size_t i = 0; i < boxes.size(); ++i) {
+      double sum = 0;
+      for (std::size_t j = 0; j < boxes.size(); ++j)
+        if (i == j || boxes[i].overlaps(boxes[j])) sum += Ls[j];
+      pairwise = std::max(pairwise, sum);
+    }
+    const double L = t.lipschitz(t.root());
+    EXPECT_NEAR(L, pairwise, 1e-12 * pairwise);
+    ReferenceEvaluator ev(t);
+    for (int r = 0; r < 20; ++r) {
+      const Vec3 c{g.uni(0, 12), g.uni(0, 12), g.uni(0, 12)};
+      const Vec3 h{g.uni(0.1, 2), g.uni(0.1, 2), g.uni(0.1, 2)};
+      const Box3 region{c - h, c + h};
+      const double Lr = t.lipschitz(t.root(), region);
+      ASSERT_LE(Lr, L * (1 + 1e-12));
+      for (int i = 0; i < 200; ++i) {
+        Vec3 p{g.uni(region.lo.x, region.hi.x), g.uni(region.lo.y, region.hi.y), g.uni(region.lo.z, region.hi.z)};
+        Vec3 q{g.uni(region.lo.x, region.hi.x), g.uni(region.lo.y, region.hi.y), g.uni(region.lo.z, region.hi.z)};
+        ASSERT_LE(std::abs(ev.value(p) - ev.value(q)), Lr * length(p - q) * (1 + 1e-9) + 1e-12);
+      }
+    }
+  }
+}

@@ -3,6 +3,7 @@
 // layouts and thread counts, and the effect of pruning.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <tbb/global_control.h>
 
@@ -242,4 +243,120 @@ TEST(Program, ColoursMatchTheReferenceOnTheSurface) {
     }
   }
   EXPECT_GT(compared, 3000);
+}
+
+namespace {
+
+// An operator over `count` random primitives scattered in a cube of side `side` (fixed seed):
+// some placed by their own transform, a few small blends among them. The difference's first
+// child is a large sphere over the cube; the intersection's children are large spheres that
+// all contain the cube's centre, so that neither is empty.
+Tree manyChildren(NodeType op, std::size_t count, unsigned seed, double side) {
+  TreeGen g(seed);
+  std::vector<Node> kids;
+  for (std::size_t i = 0; i < count; ++i) {
+    Node n = g.primitive();
+    const Vec3 at{g.uni(0, side), g.uni(0, side), g.uni(0, side)};
+    if (op == NodeType::Intersection) {
+      n = makeNode(NodeType::Point);
+      n.center = Vec3{side / 2, side / 2, side / 2} + g.vec(side / 4);
+      n.radius = side;
+    } else if (op == NodeType::Difference && i == 0) {
+      n = makeNode(NodeType::Point);
+      n.center = {side / 2, side / 2, side / 2};
+      n.radius = side;
+    } else if (g.pick(4) == 0) {
+      n.transform = Transform{at, g.unitVec(), g.uni(-90, 90), {1, 1, 1}};
+    } else {
+      n = makeNode(NodeType::Point);
+      n.center = at;
+      n.radius = g.uni(0.5, 1.2);
+    }
+    kids.push_back(n);
+  }
+  Tree t = blot::test::combineNodes(op, kids, op == NodeType::Ricci ? 2.5 : 30);
+  // A few children become blends of two (nested operators under the indexed one).
+  for (int k = 0; k < 8; ++k) {
+    const NodeId parent = t.root();
+    const NodeId child = t.node(parent).children[std::size_t(g.pick(int(count - 1))) + 1];
+    if (t.node(child).type != NodeType::Point) continue;
+    Node extra = makeNode(NodeType::Point);
+    extra.id = t.allocateId();
+    extra.center = t.node(child).center + g.vec(0.5);
+    Node b = makeNode(NodeType::Blend);
+    b.id = t.allocateId();
+    b.children = {child, extra.id};
+    t.put(extra);
+    t.put(b);
+    auto& ch = t.mutableNode(parent).children;
+    *std::find(ch.begin(), ch.end(), child) = b.id;
+  }
+  t.relink();
+  t.checkInvariants();
+  return t;
+}
+
+// Points in the root's box that lie outside the box of every child.
+Points outsideEveryChild(const Tree& t, unsigned seed, std::size_t count) {
+  TreeGen g(seed);
+  const Box3 b = t.worldBounds().grown(0.5);
+  std::vector<Box3> boxes;
+  for (NodeId c : t.node(t.root()).children) boxes.push_back(t.bounds(c));
+  Points pts;
+  for (std::size_t tries = 0; pts.size() < count && tries < 400 * count; ++tries) {
+    const Vec3 p{g.uni(b.lo.x, b.hi.x), g.uni(b.lo.y, b.hi.y), g.uni(b.lo.z, b.hi.z)};
+    const Vec3 q{float(p.x), float(p.y), float(p.z)};
+    if (std::none_of(boxes.begin(), boxes.end(), [&](const Box3& x) { return x.grown(1e-4).contains(q); })) pts.add(q);
+  }
+  return pts;
+}
+
+}  // namespace
+
+// Operators with many children are specialised through a box tree over the children; the
+// pruned program agrees with the reference evaluator everywhere, including between the
+// children (where every child's box misses the point), through every entry point.
+TEST(Program, ManyChildrenPrunedByBoxTreeConform) {
+  const NodeType ops[] = {NodeType::Blend, NodeType::Union, NodeType::Intersection, NodeType::Difference,
+                          NodeType::Ricci, NodeType::BoundedBlend};
+  for (NodeType op : ops) {
+    const std::string what = "many-children " + std::string(nodeTypeName(op));
+    const unsigned seed = 40 + unsigned(op);
+    Tree t = manyChildren(op, 400, seed, 16);
+    expectConforms(t, samplePoints(t, seed, 2000, 600), what);
+    // Between the children: the reference's field there, and the program's.
+    Points gaps = outsideEveryChild(t, seed + 1, 400);
+    if (op != NodeType::Intersection && op != NodeType::Difference) {
+      ASSERT_GE(gaps.size(), 100u) << what;
+      ReferenceEvaluator ref(t);
+      for (std::size_t i = 0; i < gaps.size(); i += 37) ASSERT_EQ(ref.value(gaps.at(i)), 0.0) << what;
+    }
+    expectConforms(t, gaps, what + " (outside every child)");
+    // The parallel path, boxes and intervals.
+    Program prog = Program::compile(t);
+    Points pts = samplePoints(t, seed + 2, 5000, 0);
+    Results serial(pts.size()), par(pts.size());
+    Workspace ws;
+    prog.evaluate(pts.soa(), serial.soa(), ws);
+    prog.evaluateParallel(pts.soa(), par.soa());
+    EXPECT_EQ(serial.v, par.v) << what;
+    ReferenceEvaluator ref(t);
+    TreeGen g(seed + 3);
+    const Box3 world = t.worldBounds();
+    for (int b = 0; b < 40; ++b) {
+      const Vec3 c{g.uni(world.lo.x, world.hi.x), g.uni(world.lo.y, world.hi.y), g.uni(world.lo.z, world.hi.z)};
+      const double r = g.uni(0.05, 2.0);
+      const Box3 box = Box3::of(c - Vec3{r, r, r}, c + Vec3{r, r, r});
+      Points in;
+      for (int i = 0; i < 64; ++i) in.add({g.uni(box.lo.x, box.hi.x), g.uni(box.lo.y, box.hi.y), g.uni(box.lo.z, box.hi.z)});
+      std::vector<float> v(in.size());
+      prog.evaluateInBox(in.soa(), {v.data()}, box, ws);
+      auto [lo, hi] = prog.interval(box, ws);
+      for (std::size_t i = 0; i < in.size(); ++i) {
+        ASSERT_NEAR(v[i], ref.value(in.at(i)), 2e-5) << what << " box " << b;
+        ASSERT_GE(v[i], lo) << what << " box " << b;
+        ASSERT_LE(v[i], hi) << what << " box " << b;
+      }
+    }
+  }
 }

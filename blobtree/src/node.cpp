@@ -6,6 +6,7 @@
 
 #include "blot/blobtree/error.h"
 #include "blot/blobtree/json.h"
+#include "box_tree.h"
 #include "field_math.h"
 #include "blot/blobtree/relief.h"
 #include "sketch_primitive.h"
@@ -17,6 +18,10 @@ namespace {
 // Coordinates and lengths beyond this are rejected: they are typing mistakes, and float
 // evaluation loses all precision there.
 constexpr double kMaxCoord = 1e6;
+
+// Operators with at most this many children sum the overlaps of their children's boxes pair
+// by pair; larger ones use a box tree.
+constexpr std::size_t kDirectOverlapSums = 64;
 
 struct TypeName {
   NodeType type;
@@ -634,12 +639,24 @@ double Tree::lipschitzIn(NodeId id, const Box3* region) const {
       std::vector<Box3> boxes;
       std::vector<double> Ls;
       for (NodeId c : n.children) boxes.push_back(bounds(c)), Ls.push_back(lipschitzIn(c, region));
-      for (std::size_t i = 0; i < boxes.size(); ++i) {
-        double sum = 0;
-        for (std::size_t j = 0; j < boxes.size(); ++j)
-          if (i == j || boxes[i].overlaps(boxes[j])) sum += Ls[j];
-        L = std::max(L, sum);
+      if (boxes.size() <= kDirectOverlapSums) {
+        for (std::size_t i = 0; i < boxes.size(); ++i) {
+          double sum = 0;
+          for (std::size_t j = 0; j < boxes.size(); ++j)
+            if (i == j || boxes[i].overlaps(boxes[j])) sum += Ls[j];
+          L = std::max(L, sum);
+        }
+        break;
       }
+      // Many children: the overlap sums from a box tree. Only children with L_i > 0 can hold
+      // a point of the region in their support, so only their sums are needed.
+      std::vector<detail::BoxTree<double>::Box> tb(boxes.size());
+      for (std::size_t i = 0; i < boxes.size(); ++i)
+        for (int a = 0; a < 3; ++a) tb[i].lo[a] = boxes[i].lo[a], tb[i].hi[a] = boxes[i].hi[a];
+      detail::BoxTree<double> index;
+      index.build(tb, Ls);
+      for (std::size_t i = 0; i < boxes.size(); ++i)
+        if (Ls[i] > 0) L = std::max(L, boxes[i].isEmpty() ? Ls[i] : index.sumOverlapping(tb[i]));
       break;
     }
     case NodeType::Union:

@@ -7,6 +7,7 @@
 #include <functional>
 #include <numbers>
 
+#include "box_tree.h"
 #include "field_math.h"
 #include "sketch_primitive.h"
 
@@ -15,6 +16,10 @@ namespace blot::blobtree {
 namespace {
 
 constexpr std::size_t kB = kBatchSize;
+
+// Operators with more children than this get a box tree over them, so that specialising to
+// a batch visits only the children whose boxes meet it.
+constexpr std::uint32_t kIndexedChildren = 16;
 
 enum class Op : std::uint8_t {
   Point, Segment, Disc, Ring, Sketch, Cone,                    // primitives (Cone: a tapered segment)
@@ -31,6 +36,7 @@ struct CNode {
   Kernel kernel = Kernel::Wyvill;
   Warp warp = Warp::None;
   std::uint32_t first = 0, count = 0;
+  std::int32_t index = -1;  // operators with many children: their box tree in Impl::indexes
   float lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};  // world-space bounds, for pruning
   // Primitives: p0 = centre or end a, p1 = b - a or the unit normal; invR2 = 1/R^2;
   // aux = 1/|b - a|^2 (segment) or the disc/ring radius. Operators: aux = n or tan(angle).
@@ -79,7 +85,7 @@ struct Program::Impl {
   std::vector<CNode> nodes;
   std::vector<std::uint32_t> kids;
   std::int64_t root = -1;
-  std::size_t maxSlots = 1, maxFrames = 1;
+  std::vector<detail::BoxTree<float>> indexes;
   Box3 bounds;
   double lipschitz = 0;
   ProgramStats stats;
@@ -91,6 +97,7 @@ struct Workspace::Impl {
   std::vector<ColorSlot> colors;
   std::vector<Frame> frames;
   std::vector<Step> tape;
+  std::vector<std::uint32_t> hits;   // specialisation scratch: children found in box trees
   std::vector<std::uint32_t> start;  // binning scratch
   std::shared_ptr<void> bins;        // the Bins of evaluate() (defined with the binning code)
   alignas(64) float bx[kB], by[kB], bz[kB], bv[kB], bgx[kB], bgy[kB], bgz[kB];
@@ -135,9 +142,6 @@ class Compiler {
     out_.bounds = tree_.worldBounds();
     out_.lipschitz = tree_.lipschitz(tree_.root());
     out_.stats.nodes = out_.nodes.size();
-    // Upper bounds for the evaluation stacks.
-    out_.maxSlots = out_.stats.primitives + 1;
-    out_.maxFrames = out_.stats.framePushes + 1;
   }
 
  private:
@@ -329,6 +333,13 @@ class Compiler {
         if (n.color) set3(c.color, *n.color), c.hasColor = true;
         if (c.op == Op::Ricci) c.aux = float(n.n);
         if (c.op == Op::Bounded) c.aux = float(std::tan(n.angle * std::numbers::pi / 180.0));
+        if (ch.size() > kIndexedChildren) {
+          std::vector<detail::BoxTree<float>::Box> boxes(ch.size());
+          for (std::size_t i = 0; i < ch.size(); ++i)
+            for (int a = 0; a < 3; ++a) boxes[i].lo[a] = out_.nodes[ch[i]].lo[a], boxes[i].hi[a] = out_.nodes[ch[i]].hi[a];
+          c.index = std::int32_t(out_.indexes.size());
+          out_.indexes.emplace_back().build(boxes);
+        }
         return emit(c, world, ch);
       }
       case NodeType::Transform: return compile(n.children[0], localFromCur, inner);
@@ -388,8 +399,9 @@ inline bool overlaps(const CNode& n, const BatchBox& b) {
 }
 
 // Appends the steps of node `ni` restricted to the batch box; false if the node's field is
-// identically 0 there (nothing appended).
-bool specialise(const Program::Impl& p, std::uint32_t ni, const BatchBox& box, std::vector<Step>& tape) {
+// identically 0 there (nothing appended). `hits` is scratch, left as it was found.
+bool specialise(const Program::Impl& p, std::uint32_t ni, const BatchBox& box, std::vector<Step>& tape,
+                std::vector<std::uint32_t>& hits) {
   const CNode& n = p.nodes[ni];
   if (!overlaps(n, box)) return false;
   std::size_t mark = tape.size();
@@ -403,7 +415,7 @@ bool specialise(const Program::Impl& p, std::uint32_t ni, const BatchBox& box, s
     case Op::External: tape.push_back({&n, StepKind::Exec, 0}); return true;
     case Op::Frame:
       tape.push_back({&n, StepKind::Push, 0});
-      if (!specialise(p, p.kids[n.first], box, tape)) {
+      if (!specialise(p, p.kids[n.first], box, tape, hits)) {
         tape.resize(mark);
         return false;
       }
@@ -412,14 +424,36 @@ bool specialise(const Program::Impl& p, std::uint32_t ni, const BatchBox& box, s
     default: break;
   }
   std::uint32_t active = 0;
-  for (std::uint32_t i = 0; i < n.count; ++i) {
-    bool live = specialise(p, p.kids[n.first + i], box, tape);
-    if (live) {
-      ++active;
-    } else if (n.op == Op::Intersection || (n.op == Op::Difference && i == 0)) {
-      // min(..., 0, ...) = 0, and A - B is 0 where A is.
+  if (n.index >= 0) {
+    // The children whose boxes meet the batch, in their order (the others are 0 there and
+    // would specialise to nothing).
+    const std::size_t from = hits.size();
+    const detail::BoxTree<float>::Box q{{box.lo[0], box.lo[1], box.lo[2]}, {box.hi[0], box.hi[1], box.hi[2]}};
+    p.indexes[std::size_t(n.index)].forEachOverlapping(q, [&](std::uint32_t i) { hits.push_back(i); });
+    const std::size_t found = hits.size() - from;
+    std::sort(hits.begin() + std::ptrdiff_t(from), hits.end());
+    // min(..., 0, ...) = 0, and A - B is 0 where A is.
+    bool dead = (n.op == Op::Intersection && found < n.count) || (n.op == Op::Difference && (found == 0 || hits[from] != 0));
+    for (std::size_t h = from; h < from + found && !dead; ++h) {
+      const std::uint32_t i = hits[h];
+      if (specialise(p, p.kids[n.first + i], box, tape, hits)) ++active;
+      else if (n.op == Op::Intersection || (n.op == Op::Difference && i == 0)) dead = true;
+    }
+    hits.resize(from);
+    if (dead) {
       tape.resize(mark);
       return false;
+    }
+  } else {
+    for (std::uint32_t i = 0; i < n.count; ++i) {
+      bool live = specialise(p, p.kids[n.first + i], box, tape, hits);
+      if (live) {
+        ++active;
+      } else if (n.op == Op::Intersection || (n.op == Op::Difference && i == 0)) {
+        // min(..., 0, ...) = 0, and A - B is 0 where A is.
+        tape.resize(mark);
+        return false;
+      }
     }
   }
   if (active == 0) return false;
@@ -791,9 +825,28 @@ void runColorTape(const std::vector<Step>& tape, Workspace::Impl& ws, std::size_
   }
 }
 
-void ensureCapacity(const Program::Impl& p, Workspace::Impl& ws) {
-  if (ws.slots.size() < p.maxSlots) ws.slots.resize(p.maxSlots);
-  if (ws.frames.size() < p.maxFrames + 1) ws.frames.resize(p.maxFrames + 1);
+// The input frame, for points copied in before a tape exists.
+void ensureCapacity(Workspace::Impl& ws) {
+  if (ws.slots.empty()) ws.slots.resize(1);
+  if (ws.frames.empty()) ws.frames.resize(1);
+}
+
+// Specialises the program to a box into ws.tape and sizes the stacks for that tape (its
+// deepest value and frame stacks, not the whole program's: a batch near a few of many
+// thousand primitives needs a few slots). False if the field is 0 in the box.
+bool specialiseRoot(const Program::Impl& p, const BatchBox& box, Workspace::Impl& ws) {
+  ws.tape.clear();
+  ensureCapacity(ws);
+  if (p.root < 0 || !specialise(p, std::uint32_t(p.root), box, ws.tape, ws.hits)) return false;
+  std::size_t sp = 0, fp = 0, maxSp = 1, maxFp = 0;
+  for (const Step& st : ws.tape) {
+    if (st.kind == StepKind::Push) maxFp = std::max(maxFp, ++fp);
+    else if (st.kind == StepKind::Pop) --fp;
+    else sp = sp + 1 - st.nargs, maxSp = std::max(maxSp, sp);
+  }
+  if (ws.slots.size() < maxSp) ws.slots.resize(maxSp);
+  if (ws.frames.size() < maxFp + 1) ws.frames.resize(maxFp + 1);
+  return true;
 }
 
 // Evaluates m <= kB points already in ws.frames[0] with the current tape; writes outputs.
@@ -914,8 +967,7 @@ void evaluateCell(const Program::Impl& p, const Bins& bins, std::uint32_t c, con
   const bool grad = out.wantsGradient();
   std::uint32_t b = bins.start[c], e = bins.start[c + 1];
   if (b == e) return;
-  ws.tape.clear();
-  specialise(p, std::uint32_t(p.root), bins.box(c), ws.tape);
+  specialiseRoot(p, bins.box(c), ws);
   for (std::uint32_t s = b; s < e; s += std::uint32_t(kB)) {
     std::size_t m = std::min<std::size_t>(kB, e - s);
     for (std::size_t i = 0; i < m; ++i) {
@@ -948,7 +1000,7 @@ void Program::evaluate(const PointsSoA& pts, const FieldSoA& out, Workspace& wsO
     for (std::size_t i = 0; i < n; ++i) zeroOut(out, i, grad);
     return;
   }
-  ensureCapacity(p, ws);
+  ensureCapacity(ws);
 
   // Small inputs: one batch over their own bounding box.
   if (n <= kB) {
@@ -958,8 +1010,7 @@ void Program::evaluate(const PointsSoA& pts, const FieldSoA& out, Workspace& wsO
       for (int a = 0; a < 3; ++a) box.lo[a] = std::min(box.lo[a], q[a]), box.hi[a] = std::max(box.hi[a], q[a]);
       ws.frames[0].x[i] = q[0], ws.frames[0].y[i] = q[1], ws.frames[0].z[i] = q[2];
     }
-    ws.tape.clear();
-    specialise(p, std::uint32_t(p.root), box, ws.tape);
+    specialiseRoot(p, box, ws);
     runBatch(ws, n, grad, out.value, out.gx, out.gy, out.gz);
     return;
   }
@@ -1062,7 +1113,7 @@ void Program::evaluateParallel(const PointsSoA& pts, const FieldSoA& out) const 
   for (std::uint32_t i = bins.start[bins.total]; i < bins.start[bins.total + 1]; ++i) zeroOut(out, bins.order[i], grad);
   tbb::parallel_for(tbb::blocked_range<std::uint32_t>(0, bins.total, 16), [&](const tbb::blocked_range<std::uint32_t>& r) {
     Workspace& w = threadWorkspaces().local();
-    ensureCapacity(p, *w.impl_);
+    ensureCapacity(*w.impl_);
     for (std::uint32_t c = r.begin(); c != r.end(); ++c) evaluateCell(p, bins, c, pts, out, *w.impl_);
   });
 }
@@ -1263,8 +1314,7 @@ void Program::prepareBox(const Box3& box, Workspace& wsOuter) const {
   Workspace::Impl& ws = *wsOuter.impl_;
   ws.tape.clear();
   if (p.root < 0) return;
-  ensureCapacity(p, ws);
-  specialise(p, std::uint32_t(p.root), toBatchBox(box), ws.tape);
+  specialiseRoot(p, toBatchBox(box), ws);
 }
 
 void Program::evaluatePrepared(const PointsSoA& pts, const FieldSoA& out, Workspace& wsOuter) const {
@@ -1314,8 +1364,7 @@ std::pair<float, float> Program::interval(const Box3& box, Workspace& wsOuter) c
   const Impl& p = *impl_;
   Workspace::Impl& ws = *wsOuter.impl_;
   if (p.root < 0 || box.isEmpty()) return {0.f, 0.f};
-  ws.tape.clear();
-  if (!specialise(p, std::uint32_t(p.root), toBatchBox(box), ws.tape)) return {0.f, 0.f};
+  if (!specialiseRoot(p, toBatchBox(box), ws)) return {0.f, 0.f};
   // Run the tape on intervals: a stack of field ranges and a stack of coordinate boxes.
   thread_local std::vector<Iv> stack;
   thread_local std::vector<Box3> frames;

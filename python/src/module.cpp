@@ -1,7 +1,7 @@
-// The `blot` Python module. Nodes are values: each holds its JSON object (docs/scene-format.md),
-// children included, and every constructor checks the node through the scene loader, so a
-// script gets the loader's messages (as blot.Error, a ValueError) at the line that built the
-// bad node. Scenes hold the loaded tree; evaluation, meshing, rendering and drawing run in C++
+// The `blot` Python module. Nodes are values: each holds its JSON object (docs/scene-format.md)
+// and shares its children with the nodes it was built from; every constructor checks the node
+// as the scene loader would, so a script gets the loader's messages (as blot.Error, a
+// ValueError) at the line that built the bad node. Scenes hold the loaded tree; evaluation, meshing, rendering and drawing run in C++
 // on whole NumPy arrays, with the GIL released.
 #include "module.h"
 
@@ -35,9 +35,109 @@ const char* const kWhere = "<python>";
 
 // ---- nodes ---------------------------------------------------------------------------------
 
-struct PyNode {
-  Value json;  // the node's object, children included
+// A node value is immutable and shares its children with the values it was made from, so
+// that `n = n + part` in a loop costs O(1) per step and not a copy of the chain. The children
+// are a persistent list: full chunks of kChunk nodes linked backwards (shared, never changed)
+// and a short tail of the newest ones (copied on append). New objects only ever point to
+// older ones, so the structure has no cycles.
+struct NodeRep;
+using NodePtr = std::shared_ptr<const NodeRep>;
+
+constexpr std::size_t kChunk = 32;
+
+struct Chunk {
+  std::shared_ptr<const Chunk> prev;  // the earlier children
+  std::vector<NodePtr> items;         // kChunk children
+
+  Chunk() = default;
+  Chunk(const Chunk&) = delete;
+  Chunk& operator=(const Chunk&) = delete;
+  // Unlinks a long chain iteratively (a recursive release would overflow the stack).
+  ~Chunk() {
+    std::shared_ptr<const Chunk> p = std::move(prev);
+    while (p && p.use_count() == 1) {
+      std::shared_ptr<const Chunk> next = std::move(const_cast<Chunk&>(*p).prev);
+      p = std::move(next);
+    }
+  }
 };
+
+struct NodeRep {
+  Value own;  // the node's object; its "children" key, when it has one, holds null here
+  std::shared_ptr<const Chunk> chunks;  // children [0, count - tail.size())
+  std::vector<NodePtr> tail;            // the last children, fewer than kChunk
+  std::size_t count = 0;                // number of children
+  int depth = 1;                        // levels of the subtree (a primitive is 1)
+  bool ids = false;                     // an explicit "id" somewhere in the subtree
+};
+
+struct PyNode {
+  NodePtr rep;
+};
+
+// The children in order.
+std::vector<NodePtr> childrenOf(const NodeRep& n) {
+  std::vector<NodePtr> out(n.count);
+  std::size_t k = n.count;
+  for (auto it = n.tail.rbegin(); it != n.tail.rend(); ++it) out[--k] = *it;
+  for (const Chunk* c = n.chunks.get(); c; c = c->prev.get())
+    for (auto it = c->items.rbegin(); it != c->items.rend(); ++it) out[--k] = *it;
+  return out;
+}
+
+// Appends a child to a node's list (the list of `n`, which stays as it was).
+void appendChild(NodeRep& n, NodePtr c) {
+  n.tail.push_back(std::move(c));
+  n.count++;
+  if (n.tail.size() == kChunk) {
+    auto full = std::make_shared<Chunk>();
+    full->prev = std::move(n.chunks);
+    full->items = std::move(n.tail);
+    n.chunks = std::move(full);
+    n.tail.clear();
+  }
+}
+
+// The node's whole JSON object, children included.
+Value jsonOf(const NodeRep& n) {
+  Value o = n.own;
+  for (auto& [k, v] : o.object)
+    if (k == "children") {
+      v = Value::makeArray();
+      v.array.reserve(n.count);
+      for (const NodePtr& c : childrenOf(n)) v.push(jsonOf(*c));
+    }
+  return o;
+}
+
+NodePtr repOf(const Value& json) {
+  auto n = std::make_shared<NodeRep>();
+  n->own = json;
+  n->ids = json.find("id") != nullptr;
+  for (auto& [k, v] : n->own.object)
+    if (k == "children") {
+      for (const Value& c : v.array) {
+        NodePtr r = repOf(c);
+        n->depth = std::max(n->depth, r->depth + 1);
+        n->ids = n->ids || r->ids;
+        appendChild(*n, std::move(r));
+      }
+      v = Value{};
+    }
+  return n;
+}
+
+// Structural equality, as of the JSON documents (shared parts compare by address).
+bool sameNode(const NodeRep& a, const NodeRep& b) {
+  if (&a == &b) return true;
+  if (a.count != b.count || !(a.own == b.own)) return false;
+  const std::vector<NodePtr> ca = childrenOf(a), cb = childrenOf(b);
+  for (std::size_t i = 0; i < ca.size(); ++i)
+    if (!sameNode(*ca[i], *cb[i])) return false;
+  return true;
+}
+
+const Value* key(const PyNode& n, std::string_view k) { return n.rep->own.find(k); }
 
 // The scene document around a root node.
 Value documentFor(const Value* root) {
@@ -50,7 +150,7 @@ Value documentFor(const Value* root) {
 
 // Checks a node (and its subtree) with the scene loader; its message, without the location
 // in the generated document, becomes a blot.Error.
-void checkNode(const Value& node) {
+void checkJson(const Value& node) {
   const Value doc = documentFor(&node);
   try {
     (void)blobtree::sceneFromJson(doc, kWhere);
@@ -59,23 +159,64 @@ void checkNode(const Value& node) {
   }
 }
 
+// Checks a node whose children are valid nodes (every node value is), as the loader would
+// check the whole subtree, in time independent of the subtree's size: the node's own keys
+// are checked over stand-in children (one or two points: the loader's messages about a node's
+// keys do not depend on its children), and the subtree's depth is known. Explicit ids
+// (which must be unique across the subtree) and every failure go through the loader with the
+// whole subtree, so that the message is the loader's own.
+void checkNode(const NodeRep& n) {
+  if (n.ids || n.depth > blobtree::Tree::kMaxDepth) return checkJson(jsonOf(n));
+  Value probe = n.own;
+  for (auto& [k, v] : probe.object)
+    if (k == "children") {
+      v = Value::makeArray();
+      for (std::size_t i = 0; i < std::min<std::size_t>(n.count, 2); ++i) {
+        Value p = Value::makeObject();
+        p.set("type", Value::makeString("point"));
+        v.push(std::move(p));
+      }
+    }
+  try {
+    checkJson(probe);
+  } catch (const Error&) {
+    checkJson(jsonOf(n));
+  }
+}
+
+// A node from its own keys and children: fills in depth and ids, checks it.
+PyNode finish(std::shared_ptr<NodeRep> n) {
+  n->ids = n->own.find("id") != nullptr;
+  n->depth = 1;
+  for (const NodePtr& c : childrenOf(*n)) n->depth = std::max(n->depth, c->depth + 1), n->ids = n->ids || c->ids;
+  checkNode(*n);
+  return PyNode{std::move(n)};
+}
+
+// A copy of n's record with one key set (children shared), checked.
+PyNode withKey(const PyNode& n, const std::string& k, Value v, bool check = true) {
+  auto o = std::make_shared<NodeRep>(*n.rep);
+  o->own.set(k, std::move(v));
+  if (k == "id") o->ids = true;
+  if (check) checkNode(*o);
+  return PyNode{std::move(o)};
+}
+
 PyNode makeNode(const std::string& type, const std::vector<PyNode>& children, const py::dict& params) {
-  PyNode n;
-  n.json = Value::makeObject();
-  n.json.set("type", Value::makeString(type));
+  auto n = std::make_shared<NodeRep>();
+  n->own = Value::makeObject();
+  n->own.set("type", Value::makeString(type));
   for (auto [k, v] : params) {
     const std::string key = k.cast<std::string>();
     if (v.is_none()) continue;  // None: the default
     if (key == "children" || key == "type") throw py::type_error(type + "() does not take '" + key + "'");
-    n.json.set(key, toJson(v, type + "." + key));
+    n->own.set(key, toJson(v, type + "." + key));
   }
   if (!children.empty() || blobtree::nodeClass(*blobtree::nodeTypeFromName(type)) != blobtree::NodeClass::Primitive) {
-    Value ch = Value::makeArray();
-    for (const PyNode& c : children) ch.push(c.json);
-    n.json.set("children", std::move(ch));
+    n->own.set("children", Value{});
+    for (const PyNode& c : children) appendChild(*n, c.rep);
   }
-  checkNode(n.json);
-  return n;
+  return finish(std::move(n));
 }
 
 // Positional parameters: their names in order for each node type.
@@ -179,24 +320,17 @@ Value placementJson(const Placement& p) {
   return t;
 }
 
-PyNode withPlacement(const PyNode& n, const Placement& p) {
-  PyNode out = n;
-  out.json.set("transform", placementJson(p));
-  checkNode(out.json);
-  return out;
-}
+PyNode withPlacement(const PyNode& n, const Placement& p) { return withKey(n, "transform", placementJson(p)); }
 
 // A transform node around n (for a placement the node's own key cannot express).
 PyNode wrapped(const PyNode& n, const Placement& p) {
-  PyNode out;
-  out.json = Value::makeObject();
-  out.json.set("type", Value::makeString("transform"));
-  out.json.set("transform", placementJson(p));
-  Value ch = Value::makeArray();
-  ch.push(n.json);
-  out.json.set("children", std::move(ch));
-  checkNode(out.json);
-  return out;
+  auto out = std::make_shared<NodeRep>();
+  out->own = Value::makeObject();
+  out->own.set("type", Value::makeString("transform"));
+  out->own.set("transform", placementJson(p));
+  out->own.set("children", Value{});
+  appendChild(*out, n.rep);
+  return finish(std::move(out));
 }
 
 Vec3 vecArg(py::handle o, const std::string& what) {
@@ -207,7 +341,7 @@ Vec3 vecArg(py::handle o, const std::string& what) {
 
 PyNode translated(const PyNode& n, py::handle t) {
   // t + (tr + R s p) = (t + tr) + R s p.
-  Placement p = placementOf(n.json);
+  Placement p = placementOf(n.rep->own);
   p.translate = p.translate + vecArg(t, "translate");
   return withPlacement(n, p);
 }
@@ -215,7 +349,7 @@ PyNode translated(const PyNode& n, py::handle t) {
 PyNode rotated(const PyNode& n, py::handle axis, double degrees) {
   // R2 (tr + R s p) = R2 tr + (R2 R) s p.
   const Quat q = quatOf(vecArg(axis, "axis"), degrees);
-  Placement p = placementOf(n.json);
+  Placement p = placementOf(n.rep->own);
   p.translate = rotate(q, p.translate);
   p.rotation = q * p.rotation;
   return withPlacement(n, p);
@@ -223,7 +357,7 @@ PyNode rotated(const PyNode& n, py::handle axis, double degrees) {
 
 PyNode scaled(const PyNode& n, py::handle factor) {
   const Vec3 k = vecArg(factor, "scale");
-  Placement p = placementOf(n.json);
+  Placement p = placementOf(n.rep->own);
   const bool uniform = k.x == k.y && k.y == k.z;
   const bool rotatedAlready = !(p.rotation.x == 0 && p.rotation.y == 0 && p.rotation.z == 0);
   // k (tr + R s p) = k tr + R (k s) p when k is uniform or there is no rotation; otherwise a
@@ -240,18 +374,30 @@ PyNode scaled(const PyNode& n, py::handle factor) {
 
 // a OP b, flattening a left operand that is a plain node of the same operator (all four are
 // associative in this form: min(1, min(1, a + b) + c) = min(1, a + b + c) for fields >= 0).
+// The flattened node shares a's children and appends b: O(1), whatever the chain's length.
 PyNode combine(const std::string& type, const PyNode& a, const PyNode& b) {
-  const Value* t = a.json.find("type");
-  const bool plain = t && t->string == type && !a.json.find("name") && !a.json.find("transform") &&
-                     !a.json.find("color") && !a.json.find("id");
-  std::vector<PyNode> children;
+  const Value* t = key(a, "type");
+  const bool plain = t && t->string == type && !key(a, "name") && !key(a, "transform") && !key(a, "color") &&
+                     !key(a, "id");
+  auto n = std::make_shared<NodeRep>();
   if (plain) {
-    for (const Value& c : a.json.find("children")->array) children.push_back(PyNode{c});
+    *n = *a.rep;
+    appendChild(*n, b.rep);
+    n->depth = std::max(a.rep->depth, b.rep->depth + 1);
+    n->ids = a.rep->ids || b.rep->ids;
   } else {
-    children.push_back(a);
+    n->own = Value::makeObject();
+    n->own.set("type", Value::makeString(type));
+    n->own.set("children", Value{});
+    appendChild(*n, a.rep);
+    appendChild(*n, b.rep);
+    n->depth = std::max(a.rep->depth, b.rep->depth) + 1;
+    n->ids = a.rep->ids || b.rep->ids;
   }
-  children.push_back(b);
-  return makeNode(type, children, py::dict());
+  // A plain operator over valid children has no keys of its own to check: only the depth and
+  // explicit ids can make it invalid (checkNode checks those through the loader).
+  if (n->ids || n->depth > blobtree::Tree::kMaxDepth) checkNode(*n);
+  return PyNode{std::move(n)};
 }
 
 // ---- scenes --------------------------------------------------------------------------------
@@ -273,7 +419,8 @@ PyScene sceneOf(blobtree::Scene s) {
 }
 
 PyScene makeScene(const std::optional<PyNode>& root, py::handle camera, py::handle style, py::handle lights) {
-  Value doc = documentFor(root ? &root->json : nullptr);
+  Value doc = documentFor(nullptr);
+  if (root) doc.set("root", jsonOf(*root->rep));
   if (!camera.is_none()) doc.set("camera", toJson(camera, "camera"));
   if (!style.is_none()) doc.set("style", toJson(style, "style"));
   if (!lights.is_none()) doc.set("lights", toJson(lights, "lights"));
@@ -378,19 +525,18 @@ void defineModule(py::module_& m) {
   py::class_<PyNode>(m, "Node",
                      "A BlobTree node: a primitive, an operator or a warp, with its subtree. Nodes are values:\n"
                      "methods return new nodes and children are copied into their parents.")
-      .def_property_readonly("type", [](const PyNode& n) { return n.json.find("type")->string; })
+      .def_property_readonly("type", [](const PyNode& n) { return key(n, "type")->string; })
       .def_property_readonly("name", [](const PyNode& n) -> py::object {
-        const Value* v = n.json.find("name");
+        const Value* v = key(n, "name");
         return v ? py::object(py::str(v->string)) : py::object(py::none());
       })
       .def_property_readonly("children", [](const PyNode& n) {
         std::vector<PyNode> out;
-        if (const Value* c = n.json.find("children"))
-          for (const Value& x : c->array) out.push_back(PyNode{x});
+        for (NodePtr& c : childrenOf(*n.rep)) out.push_back(PyNode{std::move(c)});
         return out;
       }, "The child nodes (copies).")
       .def_property_readonly("params", [](const PyNode& n) {
-        py::dict d = fromJson(n.json);
+        py::dict d = fromJson(n.rep->own);
         if (d.contains("children")) PyDict_DelItemString(d.ptr(), "children");
         return d;
       }, "The node's keys as in a scene file, without its children.")
@@ -399,28 +545,23 @@ void defineModule(py::module_& m) {
            "This node rotated about axis (through the parent's origin) by degrees, right-handed.")
       .def("scale", &scaled, py::arg("factor"), "This node scaled by a number or [sx, sy, sz] about the parent's origin.")
       .def("named", [](const PyNode& n, const std::string& name) {
-        PyNode o = n;
-        o.json.set("name", Value::makeString(name));
-        return o;
+        return withKey(n, "name", Value::makeString(name), /*check=*/false);
       }, py::arg("name"), "This node with a name.")
       .def("colored", [](const PyNode& n, py::handle rgb) {
-        PyNode o = n;
-        o.json.set("color", toJson(rgb, "color"));
-        checkNode(o.json);
-        return o;
+        return withKey(n, "color", toJson(rgb, "color"));
       }, py::arg("rgb"), "This node with a colour (linear RGB, each in [0, 1]).")
-      .def("to_json", [](const PyNode& n) { return json::write(n.json); }, "The node as scene-file JSON.")
-      .def("_blot_json", [](const PyNode& n) { return fromJson(n.json); })
+      .def("to_json", [](const PyNode& n) { return json::write(jsonOf(*n.rep)); }, "The node as scene-file JSON.")
+      .def("_blot_json", [](const PyNode& n) { return fromJson(jsonOf(*n.rep)); })
       .def("__or__", [](const PyNode& a, const PyNode& b) { return combine("union", a, b); })
       .def("__and__", [](const PyNode& a, const PyNode& b) { return combine("intersection", a, b); })
       .def("__sub__", [](const PyNode& a, const PyNode& b) { return combine("difference", a, b); })
       .def("__add__", [](const PyNode& a, const PyNode& b) { return combine("blend", a, b); })
-      .def("__eq__", [](const PyNode& a, const PyNode& b) { return a.json == b.json; })
+      .def("__eq__", [](const PyNode& a, const PyNode& b) { return sameNode(*a.rep, *b.rep); })
       .def("__repr__", [](const PyNode& n) {
-        const Value* nm = n.json.find("name");
-        const Value* c = n.json.find("children");
-        return "<blot." + n.json.find("type")->string + (nm ? " '" + nm->string + "'" : std::string()) +
-               (c ? " with " + std::to_string(c->array.size()) + " children" : std::string()) + ">";
+        const Value* nm = key(n, "name");
+        const Value* c = key(n, "children");
+        return "<blot." + key(n, "type")->string + (nm ? " '" + nm->string + "'" : std::string()) +
+               (c ? " with " + std::to_string(n.rep->count) + " children" : std::string()) + ">";
       });
 
   // Primitives: positional parameters first, then keywords (scene-file names).
@@ -553,7 +694,7 @@ void defineModule(py::module_& m) {
       .def_property_readonly("root", [](const PyScene& s) -> py::object {
         const Value doc = blobtree::sceneToJson(*s.scene);
         const Value* r = doc.find("root");
-        return r && !r->isNull() ? py::cast(PyNode{*r}) : py::object(py::none());
+        return r && !r->isNull() ? py::cast(PyNode{repOf(*r)}) : py::object(py::none());
       })
       .def_property_readonly("camera", [](const PyScene& s) { return s.scene->camera; })
       .def_property_readonly("style", [](const PyScene& s) { return fromJson(s.scene->style); })
