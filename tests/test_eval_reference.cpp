@@ -472,3 +472,29 @@ TEST(ReferenceField, ManyChildBlendLipschitzMatchesPairwiseSums) {
     }
   }
 }
+
+// Region bounds through a LipschitzIndex equal those without it, for operators with many
+// children and for the random trees.
+TEST(ReferenceField, IndexedRegionLipschitzEqualsUnindexed) {
+  TreeGen g(7);
+  std::vector<Node> kids;
+  for (int i = 0; i < 300; ++i) {
+    Node n = g.primitive();
+    n.transform = Transform{{g.uni(0, 10), g.uni(0, 10), g.uni(0, 10)}, {0, 0, 1}, 0, {1, 1, 1}};
+    kids.push_back(n);
+  }
+  std::vector<Tree> trees;
+  for (NodeType op : {NodeType::Blend, NodeType::Ricci, NodeType::Union, NodeType::Difference}) trees.push_back(blot::test::combineNodes(op, kids, 2));
+  for (unsigned seed = 1; seed <= 10; ++seed) trees.push_back(TreeGen(seed).tree(4));
+  for (const Tree& t : trees) {
+    const LipschitzIndex index(t);
+    const Box3 b = t.worldBounds();
+    for (int r = 0; r < 40; ++r) {
+      const Vec3 c{g.uni(b.lo.x, b.hi.x), g.uni(b.lo.y, b.hi.y), g.uni(b.lo.z, b.hi.z)};
+      const Vec3 h{g.uni(0.05, 2), g.uni(0.05, 2), g.uni(0.05, 2)};
+      const Box3 region{c - h, c + h};
+      const double plain = t.lipschitz(t.root(), region);
+      ASSERT_NEAR(t.lipschitz(t.root(), region, index), plain, 1e-12 * plain);
+    }
+  }
+}

@@ -1,7 +1,9 @@
 #include "blot/blobtree/node.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <functional>
+#include <unordered_map>
 #include <numbers>
 
 #include "blot/blobtree/error.h"
@@ -603,14 +605,59 @@ Box3 Tree::worldBounds(NodeId id) const {
   return b;
 }
 
-double Tree::lipschitz(NodeId id) const { return lipschitzIn(id, nullptr); }
+// The world bounds of every node, and for operators with many children a box tree over the
+// children's world bounds (the children a region can meet).
+struct LipschitzIndex::Impl {
+  std::unordered_map<NodeId, Box3> world;
+  std::unordered_map<NodeId, detail::BoxTree<double>> children;
+};
 
-double Tree::lipschitz(NodeId id, const Box3& worldRegion) const { return lipschitzIn(id, &worldRegion); }
+LipschitzIndex::LipschitzIndex(const Tree& tree) {
+  auto built = std::make_shared<Impl>();
+  impl_ = built;
+  if (tree.empty()) return;
+  Impl& ix = *built;
+  for (NodeId id : tree.subtree(tree.root())) ix.world[id] = tree.worldBounds(id);
+  for (const auto& [id, box] : ix.world) {
+    const Node& n = tree.node(id);
+    if (nodeClass(n.type) != NodeClass::Operator || n.type == NodeType::BoundedBlend ||
+        n.children.size() <= kDirectOverlapSums)
+      continue;
+    std::vector<detail::BoxTree<double>::Box> boxes(n.children.size());
+    for (std::size_t i = 0; i < n.children.size(); ++i) {
+      const Box3& w = ix.world.at(n.children[i]);
+      for (int a = 0; a < 3; ++a) boxes[i].lo[a] = w.lo[a], boxes[i].hi[a] = w.hi[a];
+    }
+    ix.children[id].build(boxes);
+  }
+}
 
-double Tree::lipschitzIn(NodeId id, const Box3* region) const {
+double Tree::lipschitz(NodeId id) const { return lipschitzIn(id, nullptr, nullptr); }
+
+double Tree::lipschitz(NodeId id, const Box3& worldRegion) const { return lipschitzIn(id, &worldRegion, nullptr); }
+
+double Tree::lipschitz(NodeId id, const Box3& worldRegion, const LipschitzIndex& index) const {
+  return lipschitzIn(id, &worldRegion, index.impl_.get());
+}
+
+double Tree::lipschitzIn(NodeId id, const Box3* region, const LipschitzIndex::Impl* index) const {
   const Node& n = node(id);
   // Restricted to a world region: a node whose field is 0 throughout the region adds nothing.
-  if (region && !worldBounds(id).overlaps(*region)) return 0;
+  if (region && !(index ? index->world.at(id) : worldBounds(id)).overlaps(*region)) return 0;
+  // With an index, the children that can meet the region (the others' bounds are 0 there):
+  // all children, or those the operator's box tree finds.
+  std::vector<std::size_t> meet;
+  bool pruned = false;
+  if (region && index) {
+    if (auto it = index->children.find(id); it != index->children.end()) {
+      const detail::BoxTree<double>::Box q{{region->lo.x, region->lo.y, region->lo.z}, {region->hi.x, region->hi.y, region->hi.z}};
+      it->second.forEachOverlapping(q, [&](std::uint32_t i) { meet.push_back(i); });
+      std::sort(meet.begin(), meet.end());
+      pruned = true;
+    }
+  }
+  if (!pruned)
+    for (std::size_t i = 0; i < n.children.size(); ++i) meet.push_back(i);
   double L = 0;
   switch (n.type) {
     case NodeType::Point:
@@ -638,8 +685,8 @@ double Tree::lipschitzIn(NodeId id, const Box3* region) const {
       // over children i, of the sum of L_j over the children j whose boxes meet i's.
       std::vector<Box3> boxes;
       std::vector<double> Ls;
-      for (NodeId c : n.children) boxes.push_back(bounds(c)), Ls.push_back(lipschitzIn(c, region));
-      if (boxes.size() <= kDirectOverlapSums) {
+      for (std::size_t i : meet) boxes.push_back(bounds(n.children[i])), Ls.push_back(lipschitzIn(n.children[i], region, index));
+      if (!pruned && boxes.size() <= kDirectOverlapSums) {
         for (std::size_t i = 0; i < boxes.size(); ++i) {
           double sum = 0;
           for (std::size_t j = 0; j < boxes.size(); ++j)
@@ -653,32 +700,32 @@ double Tree::lipschitzIn(NodeId id, const Box3* region) const {
       std::vector<detail::BoxTree<double>::Box> tb(boxes.size());
       for (std::size_t i = 0; i < boxes.size(); ++i)
         for (int a = 0; a < 3; ++a) tb[i].lo[a] = boxes[i].lo[a], tb[i].hi[a] = boxes[i].hi[a];
-      detail::BoxTree<double> index;
-      index.build(tb, Ls);
+      detail::BoxTree<double> overlaps;
+      overlaps.build(tb, Ls);
       for (std::size_t i = 0; i < boxes.size(); ++i)
-        if (Ls[i] > 0) L = std::max(L, boxes[i].isEmpty() ? Ls[i] : index.sumOverlapping(tb[i]));
+        if (Ls[i] > 0) L = std::max(L, boxes[i].isEmpty() ? Ls[i] : overlaps.sumOverlapping(tb[i]));
       break;
     }
     case NodeType::Union:
     case NodeType::Intersection:
     case NodeType::Difference:
-      for (NodeId c : n.children) L = std::max(L, lipschitzIn(c, region));
+      for (std::size_t i : meet) L = std::max(L, lipschitzIn(n.children[i], region, index));
       break;
     case NodeType::BoundedBlend:
       // |dC/df1| + |dC/df2| <= sqrt(2) on the blend wedge (1 on its edges); 1.5 with margin.
       for (std::size_t i = 0; i < n.children.size(); ++i) {
-        double Lc = lipschitzIn(n.children[i], region);
+        double Lc = lipschitzIn(n.children[i], region, index);
         L = i == 0 ? Lc : 1.5 * std::max(L, Lc);
       }
       break;
     case NodeType::Transform:
-      if (!n.children.empty()) L = lipschitzIn(n.children[0], region);
+      if (!n.children.empty()) L = lipschitzIn(n.children[0], region, index);
       break;
     case NodeType::Twist:
     case NodeType::Taper:
     case NodeType::Bend:
       if (!n.children.empty())
-        L = lipschitzIn(n.children[0], region) * detail::warpLipschitzFactor(n, bounds(n.children[0]));
+        L = lipschitzIn(n.children[0], region, index) * detail::warpLipschitzFactor(n, bounds(n.children[0]));
       break;
   }
   if (n.transform) {

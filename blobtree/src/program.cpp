@@ -98,6 +98,7 @@ struct Workspace::Impl {
   std::vector<Frame> frames;
   std::vector<Step> tape;
   std::vector<std::uint32_t> hits;   // specialisation scratch: children found in box trees
+  std::vector<std::uint32_t> group;  // point indices of a batch being split (evaluateGroup)
   std::vector<std::uint32_t> start;  // binning scratch
   std::shared_ptr<void> bins;        // the Bins of evaluate() (defined with the binning code)
   alignas(64) float bx[kB], by[kB], bz[kB], bv[kB], bgx[kB], bgy[kB], bgz[kB];
@@ -962,12 +963,74 @@ void zeroOut(const FieldSoA& out, std::size_t k, bool grad) {
 }
 
 // Evaluates the points of one cell, in batches of kB, with one specialised tape.
+// A batch whose tape is longer than this is split in two when that shortens the halves'
+// tapes: points spread over a scene of many primitives (a tile's rays, a sparse query) would
+// otherwise each run every primitive near any of them.
+constexpr std::size_t kSplitSteps = 32;
+
+BatchBox boxOf(const PointsSoA& pts, const std::uint32_t* idx, std::size_t m) {
+  BatchBox box{{INFINITY, INFINITY, INFINITY}, {-INFINITY, -INFINITY, -INFINITY}};
+  for (std::size_t i = 0; i < m; ++i) {
+    const float q[3] = {pts.x[idx[i]], pts.y[idx[i]], pts.z[idx[i]]};
+    for (int a = 0; a < 3; ++a) box.lo[a] = std::min(box.lo[a], q[a]), box.hi[a] = std::max(box.hi[a], q[a]);
+  }
+  return box;
+}
+
+// Evaluates the points idx[0 .. m), m <= kB, with the program specialised to their box:
+// while the tape is long and halving the points (at the median of the box's longest side)
+// gives clearly shorter tapes, each half on its own. Results do not depend on the split:
+// pruned children are exactly 0 at the points.
+void evaluateGroup(const Program::Impl& p, const PointsSoA& pts, std::uint32_t* idx, std::size_t m,
+                   const FieldSoA& out, Workspace::Impl& ws) {
+  const bool grad = out.wantsGradient();
+  const BatchBox box = boxOf(pts, idx, m);
+  specialiseRoot(p, box, ws);
+  if (m > 1 && ws.tape.size() > kSplitSteps) {
+    const std::size_t steps = ws.tape.size();
+    int axis = 0;
+    for (int a = 1; a < 3; ++a)
+      if (box.hi[a] - box.lo[a] > box.hi[axis] - box.lo[axis]) axis = a;
+    const float* P = axis == 0 ? pts.x : axis == 1 ? pts.y : pts.z;
+    const std::size_t half = m / 2;
+    std::nth_element(idx, idx + half, idx + m, [&](std::uint32_t a, std::uint32_t b) { return P[a] < P[b]; });
+    specialiseRoot(p, boxOf(pts, idx, half), ws);
+    const std::size_t left = ws.tape.size();
+    specialiseRoot(p, boxOf(pts, idx + half, m - half), ws);
+    if (4 * std::max(left, ws.tape.size()) < 3 * steps) {
+      evaluateGroup(p, pts, idx, half, out, ws);
+      evaluateGroup(p, pts, idx + half, m - half, out, ws);
+      return;
+    }
+    specialiseRoot(p, box, ws);
+  }
+  for (std::size_t i = 0; i < m; ++i) {
+    const std::uint32_t k = idx[i];
+    ws.frames[0].x[i] = pts.x[k], ws.frames[0].y[i] = pts.y[k], ws.frames[0].z[i] = pts.z[k];
+  }
+  runBatch(ws, m, grad, ws.bv, ws.bgx, ws.bgy, ws.bgz);
+  for (std::size_t i = 0; i < m; ++i) {
+    const std::uint32_t k = idx[i];
+    out.value[k] = ws.bv[i];
+    if (grad) out.gx[k] = ws.bgx[i], out.gy[k] = ws.bgy[i], out.gz[k] = ws.bgz[i];
+  }
+}
+
 void evaluateCell(const Program::Impl& p, const Bins& bins, std::uint32_t c, const PointsSoA& pts,
                   const FieldSoA& out, Workspace::Impl& ws) {
   const bool grad = out.wantsGradient();
   std::uint32_t b = bins.start[c], e = bins.start[c + 1];
   if (b == e) return;
   specialiseRoot(p, bins.box(c), ws);
+  if (ws.tape.size() > kSplitSteps) {
+    // A long tape for the cell: each batch over its own box, split further where that helps.
+    for (std::uint32_t s = b; s < e; s += std::uint32_t(kB)) {
+      const std::size_t m = std::min<std::size_t>(kB, e - s);
+      ws.group.assign(bins.order.begin() + s, bins.order.begin() + std::ptrdiff_t(s + m));
+      evaluateGroup(p, pts, ws.group.data(), m, out, ws);
+    }
+    return;
+  }
   for (std::uint32_t s = b; s < e; s += std::uint32_t(kB)) {
     std::size_t m = std::min<std::size_t>(kB, e - s);
     for (std::size_t i = 0; i < m; ++i) {
@@ -1002,7 +1065,7 @@ void Program::evaluate(const PointsSoA& pts, const FieldSoA& out, Workspace& wsO
   }
   ensureCapacity(ws);
 
-  // Small inputs: one batch over their own bounding box.
+  // Small inputs: one batch over their own bounding box (split where its tape is long).
   if (n <= kB) {
     BatchBox box{{INFINITY, INFINITY, INFINITY}, {-INFINITY, -INFINITY, -INFINITY}};
     for (std::size_t i = 0; i < n; ++i) {
@@ -1011,6 +1074,12 @@ void Program::evaluate(const PointsSoA& pts, const FieldSoA& out, Workspace& wsO
       ws.frames[0].x[i] = q[0], ws.frames[0].y[i] = q[1], ws.frames[0].z[i] = q[2];
     }
     specialiseRoot(p, box, ws);
+    if (n > 1 && ws.tape.size() > kSplitSteps) {
+      ws.group.resize(n);
+      for (std::size_t i = 0; i < n; ++i) ws.group[i] = std::uint32_t(i);
+      evaluateGroup(p, pts, ws.group.data(), n, out, ws);
+      return;
+    }
     runBatch(ws, n, grad, out.value, out.gx, out.gy, out.gz);
     return;
   }

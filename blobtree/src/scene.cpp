@@ -176,6 +176,23 @@ const Value& offendingValue(const Node& n, const Value& v) {
   return v;
 }
 
+// The keys a node of type t may have, built once per type.
+const std::set<std::string>& allowedKeys(NodeType t) {
+  static const std::map<NodeType, std::set<std::string>> keys = [] {
+    std::map<NodeType, std::set<std::string>> m;
+    for (int i = 0; i < 256; ++i) {
+      const NodeType type = NodeType(i);
+      if (nodeTypeName(type) == "unknown") continue;
+      std::set<std::string> k{"type", "name", "id", "transform", "color"};
+      if (nodeClass(type) != NodeClass::Primitive) k.insert("children");
+      for (const auto& p : paramSpecs(type)) k.insert(p.key);
+      m[type] = std::move(k);
+    }
+    return m;
+  }();
+  return keys.at(t);
+}
+
 Pending readNode(const Reader& r, const Value& v, int depth) {
   if (depth > Tree::kMaxDepth)
     r.fail(v, "the tree is deeper than " + std::to_string(Tree::kMaxDepth) + " levels");
@@ -195,10 +212,7 @@ Pending readNode(const Reader& r, const Value& v, int depth) {
   n = makeNode(*type);
   NodeClass cls = nodeClass(*type);
 
-  std::set<std::string> allowed{"type", "name", "id", "transform", "color"};
-  if (cls != NodeClass::Primitive) allowed.insert("children");
-  for (const auto& p : paramSpecs(*type)) allowed.insert(p.key);
-  r.onlyKeys(v, allowed, "a " + typeName + " node");
+  r.onlyKeys(v, allowedKeys(*type), "a " + typeName + " node");
 
   if (const Value* x = v.find("name")) n.name = r.str(*x, "name");
   if (const Value* x = v.find("id")) {
@@ -229,9 +243,7 @@ Pending readNode(const Reader& r, const Value& v, int depth) {
     for (const auto& c : ch->array) out.children.push_back(readNode(r, c, depth + 1));
   }
   try {
-    Node probe = n;
-    probe.children.clear();
-    validateNode(probe);
+    validateNode(n);  // its own keys: the children are in out.children
   } catch (const Error& e) {
     r.fail(offendingValue(n, v), e.message());
   }
@@ -255,7 +267,7 @@ const Pending* findId(const Pending& p, NodeId id) {
 NodeId flatten(Pending& p, Tree& tree) {
   if (p.node.id == kNoNode) p.node.id = tree.allocateId();
   else tree.reserveId(p.node.id);
-  Node n = p.node;
+  Node n = std::move(p.node);
   n.children.clear();
   for (auto& c : p.children) n.children.push_back(flatten(c, tree));
   NodeId id = n.id;
@@ -402,6 +414,11 @@ Scene parseScene(std::string_view text, const std::string& file) {
   // A UTF-8 byte-order mark (some editors write one) is not part of the JSON.
   if (text.substr(0, 3) == "\xEF\xBB\xBF") text.remove_prefix(3);
   return sceneFromJson(json::parse(text, file), file);
+}
+
+void checkNodeJson(const json::Value& node, const std::string& file) {
+  Reader r(file);
+  (void)readNode(r, node, 1);
 }
 
 Scene sceneFromJson(const json::Value& doc, const std::string& file) {

@@ -178,7 +178,7 @@ void checkNode(const NodeRep& n) {
       }
     }
   try {
-    checkJson(probe);
+    blobtree::checkNodeJson(probe, kWhere);
   } catch (const Error&) {
     checkJson(jsonOf(n));
   }
@@ -512,6 +512,11 @@ std::string withSuffix(const std::string& path, const char* a, const char* b) {
 }
 
 }  // namespace
+
+std::optional<blobtree::Scene> sceneOfObject(py::handle obj) {
+  if (!py::isinstance<PyScene>(obj)) return std::nullopt;
+  return *obj.cast<const PyScene&>().scene;
+}
 
 void defineModule(py::module_& m) {
   m.doc() =

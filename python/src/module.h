@@ -5,8 +5,15 @@
 
 #include <pybind11/pybind11.h>
 
+#include <optional>
+
+#include "blot/blobtree/scene.h"
+
 namespace blot::python {
 
 void defineModule(pybind11::module_& m);
+
+// A copy of the C++ scene behind a blot.Scene object; nullopt for any other object.
+std::optional<blobtree::Scene> sceneOfObject(pybind11::handle obj);
 
 }  // namespace blot::python

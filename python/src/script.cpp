@@ -69,8 +69,8 @@ blobtree::Scene runSceneScript(const std::string& path, const ScriptOptions& opt
       throw Error("`scene` must be a blot.Scene or a blot node, not " +
                       s.get_type().attr("__name__").cast<std::string>(),
                   FileLoc{path});
-    // Round trip through the scene document: the C++ scene behind the Python object.
-    return blobtree::parseScene(s.attr("to_json")().cast<std::string>(), path);
+    // The C++ scene behind the Python object (what its document would load as).
+    return *sceneOfObject(s);
   } catch (py::error_already_set& e) {
     // Syntax errors carry their own place; other errors the traceback's frame in the script.
     if (e.matches(PyExc_SyntaxError)) {

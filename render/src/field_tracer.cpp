@@ -44,7 +44,7 @@ std::uint64_t FieldTracer::trace(const std::vector<TraceRay>& rays, std::vector<
   //     and the ray skips the part in one step).
   double L[kParts];
   for (int k = 0; k < kParts; ++k)
-    L[k] = tree_.lipschitz(tree_.root(), region[k].grown(1e-9 * (1 + blobtree::length(region[k].hi - region[k].lo))));
+    L[k] = tree_.lipschitz(tree_.root(), region[k].grown(1e-9 * (1 + blobtree::length(region[k].hi - region[k].lo))), index_);
   auto partOf = [&](std::uint32_t i) {
     return dts[i] > 0 ? std::clamp(int((t[i] - t0s[i]) / dts[i]), 0, kParts - 1) : kParts - 1;
   };

@@ -33,7 +33,7 @@ class FieldTracer {
   // box of its clipped segments): far from most primitives the bound, and so the step, is
   // much better than the whole field's.
   FieldTracer(const blobtree::Program& program, const blobtree::Tree& tree, const Box3& bounds, double minStep)
-      : program_(program), tree_(tree), bounds_(bounds), minStep_(minStep) {}
+      : program_(program), tree_(tree), index_(tree), bounds_(bounds), minStep_(minStep) {}
 
   // Traces every ray within [tmin, tmax] clipped to the field's bounds. With wantSurface the
   // hits get the field's outward normal and colour. Returns the number of field samples.
@@ -42,6 +42,7 @@ class FieldTracer {
  private:
   const blobtree::Program& program_;
   const blobtree::Tree& tree_;
+  blobtree::LipschitzIndex index_;  // for the bounds per region
   Box3 bounds_;
   double minStep_;
 };

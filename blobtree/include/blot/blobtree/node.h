@@ -11,6 +11,7 @@
 
 #include <cstdint>
 #include <map>
+#include <memory>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -216,6 +217,23 @@ inline double polylineRadius(const Node& n, std::size_t i) { return n.radii.empt
 // A segment with a == b is allowed: it is a point.
 void validateNode(const Node& n);
 
+class Tree;
+
+// Precomputed data for many region-restricted Lipschitz queries on one tree (sphere tracing
+// asks one per part of every batch of rays): the world bounds of every node, and box trees
+// over the children of operators with many children, so that a query visits only the
+// children whose bounds meet its region. Built in O(n log n); it describes the tree as it was
+// when built (build a new one after an edit). Immutable; thread-safe.
+class LipschitzIndex {
+ public:
+  explicit LipschitzIndex(const Tree& tree);
+  struct Impl;
+
+ private:
+  friend class Tree;
+  std::shared_ptr<const Impl> impl_;
+};
+
 // The tree: nodes by id, one root, parent links. Structural invariants (checked by the loader
 // and kept by every edit): operators have >= 1 child, warps exactly 1, primitives none; no
 // cycles; every node reachable from the root.
@@ -248,6 +266,9 @@ class Tree {
   // The same bound for the field restricted to a world-space region: subtrees whose world
   // bounds miss the region are left out (sphere tracing uses it per tile).
   double lipschitz(NodeId id, const Box3& worldRegion) const;
+  // The same through an index built from this tree: the same value, found in time that grows
+  // with the children near the region rather than with all of them.
+  double lipschitz(NodeId id, const Box3& worldRegion, const LipschitzIndex& index) const;
 
   // Low-level structure changes used by the loader and the edit transactions. They keep ids
   // and parent links consistent but do not check the operator arity invariants.
@@ -270,7 +291,7 @@ class Tree {
   void checkInvariants() const;
 
  private:
-  double lipschitzIn(NodeId id, const Box3* region) const;
+  double lipschitzIn(NodeId id, const Box3* region, const LipschitzIndex::Impl* index) const;
 
   std::map<NodeId, Node> nodes_;
   std::map<NodeId, NodeId> parent_;

@@ -43,6 +43,10 @@ inline constexpr std::uintmax_t kMaxSceneBytes = 64ull << 20;  // 64 MiB
 Scene parseScene(std::string_view text, const std::string& file = "<scene>");
 // Builds a scene from a parsed document (the Python interface builds documents directly).
 Scene sceneFromJson(const json::Value& doc, const std::string& file = "<scene>");
+// Checks one node object and its subtree as sceneFromJson reads a scene's root (keys, values,
+// arity, depth) without building a tree; ids are not checked for uniqueness. Throws
+// blot::Error at the offending value, as sceneFromJson does.
+void checkNodeJson(const json::Value& node, const std::string& file = "<scene>");
 // Reads and parses a file (at most kMaxSceneBytes). Throws blot::Error.
 Scene loadScene(const std::string& path);
 
