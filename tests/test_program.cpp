@@ -360,3 +360,26 @@ TEST(Program, ManyChildrenPrunedByBoxTreeConform) {
     }
   }
 }
+
+// Small batches spread over a scene of thousands of primitives (as a tile's rays are) are
+// split before their tape is built: the values are those of each point on its own, bit for
+// bit, and the reference's.
+TEST(Program, SpreadBatchesOverManyChildrenSplitAndAgree) {
+  Tree t = manyChildren(NodeType::Blend, 3000, 9, 30);
+  Program prog = Program::compile(t);
+  ReferenceEvaluator ref(t);
+  Points pts = samplePoints(t, 10, 2000, 0);
+  Workspace ws;
+  std::vector<float> v(pts.size()), gx(pts.size()), gy(pts.size()), gz(pts.size());
+  for (std::size_t s = 0; s < pts.size(); s += 50)
+    prog.evaluate({pts.x.data() + s, pts.y.data() + s, pts.z.data() + s, 50},
+                  {v.data() + s, gx.data() + s, gy.data() + s, gz.data() + s}, ws);
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    const FieldSample one = prog.sample(pts.at(i));
+    ASSERT_EQ(float(one.value), v[i]) << i;
+    ASSERT_EQ(float(one.gradient.y), gy[i]) << i;
+    if (i % 5 == 0) {
+      ASSERT_NEAR(ref.value(pts.at(i)), v[i], 2e-5) << i;
+    }
+  }
+}

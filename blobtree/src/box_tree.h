@@ -48,10 +48,10 @@ class BoxTree {
   bool empty() const { return items_.empty(); }
 
   // Calls f(i) for every box i that overlaps q (closed intervals, as Box3::overlaps), in no
-  // particular order.
+  // particular order, until f returns false; false if it was stopped.
   template <class F>
-  void forEachOverlapping(const Box& q, F&& f) const {
-    if (nodes_.empty()) return;
+  bool forEachOverlapping(const Box& q, F&& f) const {
+    if (nodes_.empty()) return true;
     std::uint32_t stack[kMaxDepth];
     int sp = 0;
     stack[sp++] = 0;
@@ -61,12 +61,13 @@ class BoxTree {
       if (n.right == 0 || covers(n, q)) {
         // A leaf, or a node whose boxes all overlap q.
         for (std::uint32_t k = n.begin; k < n.end; ++k)
-          if (n.right != 0 || overlaps(sorted_[k], q)) f(items_[k]);
+          if ((n.right != 0 || overlaps(sorted_[k], q)) && !f(items_[k])) return false;
         continue;
       }
       stack[sp++] = n.right;
       stack[sp++] = n.left;
     }
+    return true;
   }
 
   // The sum of the weights of the boxes that overlap q.

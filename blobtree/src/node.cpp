@@ -651,7 +651,7 @@ double Tree::lipschitzIn(NodeId id, const Box3* region, const LipschitzIndex::Im
   if (region && index) {
     if (auto it = index->children.find(id); it != index->children.end()) {
       const detail::BoxTree<double>::Box q{{region->lo.x, region->lo.y, region->lo.z}, {region->hi.x, region->hi.y, region->hi.z}};
-      it->second.forEachOverlapping(q, [&](std::uint32_t i) { meet.push_back(i); });
+      it->second.forEachOverlapping(q, [&](std::uint32_t i) { return meet.push_back(i), true; });
       std::sort(meet.begin(), meet.end());
       pruned = true;
     }

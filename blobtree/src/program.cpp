@@ -399,11 +399,23 @@ inline bool overlaps(const CNode& n, const BatchBox& b) {
          n.lo[2] <= b.hi[2] && n.hi[2] >= b.lo[2];
 }
 
+// Where specialisation writes: the tape, scratch for the children found in box trees (left
+// as it was found), and a budget: past `limit` steps it gives up and sets `over`.
+struct SpecOut {
+  std::vector<Step>& tape;
+  std::vector<std::uint32_t>& hits;
+  std::size_t limit = SIZE_MAX;
+  bool over = false;
+};
+
 // Appends the steps of node `ni` restricted to the batch box; false if the node's field is
-// identically 0 there (nothing appended). `hits` is scratch, left as it was found.
-bool specialise(const Program::Impl& p, std::uint32_t ni, const BatchBox& box, std::vector<Step>& tape,
-                std::vector<std::uint32_t>& hits) {
+// identically 0 there (nothing appended), or when over budget (out.over; the tape is then
+// incomplete).
+bool specialise(const Program::Impl& p, std::uint32_t ni, const BatchBox& box, SpecOut& out) {
+  std::vector<Step>& tape = out.tape;
+  std::vector<std::uint32_t>& hits = out.hits;
   const CNode& n = p.nodes[ni];
+  if (out.over || tape.size() > out.limit) return out.over = true, false;
   if (!overlaps(n, box)) return false;
   std::size_t mark = tape.size();
   switch (n.op) {
@@ -416,7 +428,7 @@ bool specialise(const Program::Impl& p, std::uint32_t ni, const BatchBox& box, s
     case Op::External: tape.push_back({&n, StepKind::Exec, 0}); return true;
     case Op::Frame:
       tape.push_back({&n, StepKind::Push, 0});
-      if (!specialise(p, p.kids[n.first], box, tape, hits)) {
+      if (!specialise(p, p.kids[n.first], box, out)) {
         tape.resize(mark);
         return false;
       }
@@ -430,14 +442,21 @@ bool specialise(const Program::Impl& p, std::uint32_t ni, const BatchBox& box, s
     // would specialise to nothing).
     const std::size_t from = hits.size();
     const detail::BoxTree<float>::Box q{{box.lo[0], box.lo[1], box.lo[2]}, {box.hi[0], box.hi[1], box.hi[2]}};
-    p.indexes[std::size_t(n.index)].forEachOverlapping(q, [&](std::uint32_t i) { hits.push_back(i); });
+    const std::size_t budget = out.limit - std::min(out.limit, tape.size());
+    if (!p.indexes[std::size_t(n.index)].forEachOverlapping(q, [&](std::uint32_t i) {
+          hits.push_back(i);
+          return hits.size() - from <= budget;
+        })) {
+      hits.resize(from);
+      return out.over = true, false;
+    }
     const std::size_t found = hits.size() - from;
     std::sort(hits.begin() + std::ptrdiff_t(from), hits.end());
     // min(..., 0, ...) = 0, and A - B is 0 where A is.
     bool dead = (n.op == Op::Intersection && found < n.count) || (n.op == Op::Difference && (found == 0 || hits[from] != 0));
     for (std::size_t h = from; h < from + found && !dead; ++h) {
       const std::uint32_t i = hits[h];
-      if (specialise(p, p.kids[n.first + i], box, tape, hits)) ++active;
+      if (specialise(p, p.kids[n.first + i], box, out)) ++active;
       else if (n.op == Op::Intersection || (n.op == Op::Difference && i == 0)) dead = true;
     }
     hits.resize(from);
@@ -447,7 +466,7 @@ bool specialise(const Program::Impl& p, std::uint32_t ni, const BatchBox& box, s
     }
   } else {
     for (std::uint32_t i = 0; i < n.count; ++i) {
-      bool live = specialise(p, p.kids[n.first + i], box, tape, hits);
+      bool live = specialise(p, p.kids[n.first + i], box, out);
       if (live) {
         ++active;
       } else if (n.op == Op::Intersection || (n.op == Op::Difference && i == 0)) {
@@ -834,11 +853,17 @@ void ensureCapacity(Workspace::Impl& ws) {
 
 // Specialises the program to a box into ws.tape and sizes the stacks for that tape (its
 // deepest value and frame stacks, not the whole program's: a batch near a few of many
-// thousand primitives needs a few slots). False if the field is 0 in the box.
-bool specialiseRoot(const Program::Impl& p, const BatchBox& box, Workspace::Impl& ws) {
+// thousand primitives needs a few slots). False if the field is 0 in the box, or if the tape
+// would be longer than `limit` (then *over is set and the tape is empty).
+bool specialiseRoot(const Program::Impl& p, const BatchBox& box, Workspace::Impl& ws, std::size_t limit = SIZE_MAX,
+                    bool* over = nullptr) {
   ws.tape.clear();
   ensureCapacity(ws);
-  if (p.root < 0 || !specialise(p, std::uint32_t(p.root), box, ws.tape, ws.hits)) return false;
+  SpecOut out{ws.tape, ws.hits, limit};
+  const bool live = p.root >= 0 && specialise(p, std::uint32_t(p.root), box, out);
+  if (over) *over = out.over;
+  if (out.over) ws.tape.clear();
+  if (!live || out.over) return false;
   std::size_t sp = 0, fp = 0, maxSp = 1, maxFp = 0;
   for (const Step& st : ws.tape) {
     if (st.kind == StepKind::Push) maxFp = std::max(maxFp, ++fp);
@@ -967,6 +992,9 @@ void zeroOut(const FieldSoA& out, std::size_t k, bool grad) {
 // tapes: points spread over a scene of many primitives (a tile's rays, a sparse query) would
 // otherwise each run every primitive near any of them.
 constexpr std::size_t kSplitSteps = 32;
+// A batch of several points whose tape would be longer than this is split before its tape is
+// finished.
+constexpr std::size_t kMaxSteps = 1024;
 
 BatchBox boxOf(const PointsSoA& pts, const std::uint32_t* idx, std::size_t m) {
   BatchBox box{{INFINITY, INFINITY, INFINITY}, {-INFINITY, -INFINITY, -INFINITY}};
@@ -985,15 +1013,22 @@ void evaluateGroup(const Program::Impl& p, const PointsSoA& pts, std::uint32_t* 
                    const FieldSoA& out, Workspace::Impl& ws) {
   const bool grad = out.wantsGradient();
   const BatchBox box = boxOf(pts, idx, m);
-  specialiseRoot(p, box, ws);
-  if (m > 1 && ws.tape.size() > kSplitSteps) {
-    const std::size_t steps = ws.tape.size();
+  // Points spread over much of a large scene: split without building the long tape.
+  bool over = false;
+  specialiseRoot(p, box, ws, m > 1 ? kMaxSteps : SIZE_MAX, &over);
+  if (over || (m > 1 && ws.tape.size() > kSplitSteps)) {
+    const std::size_t steps = over ? SIZE_MAX : ws.tape.size();
     int axis = 0;
     for (int a = 1; a < 3; ++a)
       if (box.hi[a] - box.lo[a] > box.hi[axis] - box.lo[axis]) axis = a;
     const float* P = axis == 0 ? pts.x : axis == 1 ? pts.y : pts.z;
     const std::size_t half = m / 2;
     std::nth_element(idx, idx + half, idx + m, [&](std::uint32_t a, std::uint32_t b) { return P[a] < P[b]; });
+    if (over) {
+      evaluateGroup(p, pts, idx, half, out, ws);
+      evaluateGroup(p, pts, idx + half, m - half, out, ws);
+      return;
+    }
     specialiseRoot(p, boxOf(pts, idx, half), ws);
     const std::size_t left = ws.tape.size();
     specialiseRoot(p, boxOf(pts, idx + half, m - half), ws);
@@ -1021,8 +1056,9 @@ void evaluateCell(const Program::Impl& p, const Bins& bins, std::uint32_t c, con
   const bool grad = out.wantsGradient();
   std::uint32_t b = bins.start[c], e = bins.start[c + 1];
   if (b == e) return;
-  specialiseRoot(p, bins.box(c), ws);
-  if (ws.tape.size() > kSplitSteps) {
+  bool over = false;
+  specialiseRoot(p, bins.box(c), ws, kMaxSteps, &over);
+  if (over || ws.tape.size() > kSplitSteps) {
     // A long tape for the cell: each batch over its own box, split further where that helps.
     for (std::uint32_t s = b; s < e; s += std::uint32_t(kB)) {
       const std::size_t m = std::min<std::size_t>(kB, e - s);
@@ -1073,8 +1109,9 @@ void Program::evaluate(const PointsSoA& pts, const FieldSoA& out, Workspace& wsO
       for (int a = 0; a < 3; ++a) box.lo[a] = std::min(box.lo[a], q[a]), box.hi[a] = std::max(box.hi[a], q[a]);
       ws.frames[0].x[i] = q[0], ws.frames[0].y[i] = q[1], ws.frames[0].z[i] = q[2];
     }
-    specialiseRoot(p, box, ws);
-    if (n > 1 && ws.tape.size() > kSplitSteps) {
+    bool over = false;
+    specialiseRoot(p, box, ws, n > 1 ? kMaxSteps : SIZE_MAX, &over);
+    if (over || (n > 1 && ws.tape.size() > kSplitSteps)) {
       ws.group.resize(n);
       for (std::size_t i = 0; i < n; ++i) ws.group[i] = std::uint32_t(i);
       evaluateGroup(p, pts, ws.group.data(), n, out, ws);
