@@ -113,3 +113,4 @@ BENCHMARK(BM_Compile)->Arg(10000)->Arg(100000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_EvaluateParallel)->Args({10000, kBlend})->Args({100000, kBlend})->Args({100000, kUnion})->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_EvaluateSpreadBatches)->Arg(25000)->Arg(100000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_RegionLipschitz)->Arg(25000)->Arg(100000)->Unit(benchmark::kMillisecond);
+BENCHMARK_MAIN();

@@ -45,6 +45,65 @@ class Nodes(unittest.TestCase):
         self.assertEqual(len((blot.blend(a, b, name="pair") + c).children), 2)
         self.assertEqual(len(blot.union([a, b], c).children), 3)
 
+    def test_a_loop_of_additions_equals_one_n_ary_blend(self):
+        # n = n + part in a loop builds the same node as blend(parts): the same document, the
+        # same field; nodes made along the way keep their own children (values share, never
+        # change), and a branch off an earlier node does not see later parts.
+        rng = np.random.default_rng(5)
+        parts = [blot.point(tuple(c), float(r)) for c, r in zip(rng.uniform(0, 12, (3000, 3)), rng.uniform(0.6, 1.4, 3000))]
+        n = parts[0]
+        seen = []
+        for i, p in enumerate(parts[1:], start=2):
+            n = n + p
+            if i in (2, 40, 1000):
+                seen.append((i, n))
+        direct = blot.blend(parts)
+        self.assertEqual(n, direct)
+        self.assertEqual(n.to_json(), direct.to_json())
+        self.assertEqual(json.loads(n.to_json())["children"], [json.loads(p.to_json()) for p in parts])
+        for i, earlier in seen:
+            self.assertEqual(len(earlier.children), i)
+            self.assertEqual(earlier, blot.blend(parts[:i]))
+        branch = seen[1][1] + parts[0]
+        self.assertEqual(branch.children[-1], parts[0])
+        self.assertEqual(len(branch.children), 41)
+        self.assertEqual(len(seen[1][1].children), 40)
+        self.assertEqual(n.children[1234], parts[1234])
+        pts = np.concatenate([rng.uniform(-1, 13, (4000, 3)), rng.uniform(20, 30, (100, 3))])
+        a, b = blot.Scene(n), blot.Scene(direct)
+        self.assertEqual(a, b)
+        np.testing.assert_array_equal(a.value(pts), b.value(pts))
+        np.testing.assert_allclose(a.value(pts), b.value(pts, exact=True), atol=2e-5)
+        self.assertEqual(a.value(pts[-100:]).max(), 0.0)
+        # The same for the other chains, and names and placements keep the shared children.
+        for op, make in ((lambda x, y: x | y, blot.union), (lambda x, y: x & y, blot.intersection),
+                         (lambda x, y: x - y, blot.difference)):
+            m = parts[0]
+            for p in parts[1:50]:
+                m = op(m, p)
+            self.assertEqual(m, make(parts[:50]))
+        moved = n.translate((1, 0, 0)).named("cloud")
+        self.assertEqual(len(moved.children), 3000)
+        self.assertEqual(moved.params["name"], "cloud")
+        self.assertEqual(len((moved + parts[0]).children), 2)
+
+    def test_checks_of_extended_chains_are_the_loaders(self):
+        # Chains are checked without re-reading the subtree; the loader's rules still hold.
+        deep = blot.point()
+        for _ in range(255):
+            deep = blot.transform(deep, translate=(0.1, 0, 0))
+        with self.assertRaisesRegex(blot.Error, r"deeper than 256 levels"):
+            blot.transform(deep)
+        with self.assertRaisesRegex(blot.Error, r"deeper than 256 levels"):
+            deep + blot.point()
+        a = blot.point(id=7)
+        with self.assertRaisesRegex(blot.Error, r"duplicate node id 7"):
+            (a + blot.point()) + a
+        with self.assertRaisesRegex(blot.Error, r"color"):
+            (blot.point() + blot.point()).colored((2, 0, 0))
+        with self.assertRaisesRegex(blot.Error, r"angle"):
+            blot.bounded_blend(blot.point(), blot.point(), angle=90)
+
     def test_bad_parameters_raise_blot_errors(self):
         with self.assertRaisesRegex(blot.Error, r"radius = -1 is out of range"):
             blot.point(radius=-1)
