@@ -39,7 +39,7 @@ set_tests_properties(cli_outputs PROPERTIES TIMEOUT 300)
 
 # The interactive modeler end to end under Xvfb (tests/app_test.sh): stroke-file and session
 # replays, the recovery file after a kill, the headless fallback and bad inputs.
-foreach(case strokes relief session edit operators holes script draw record recovery windows stream replay_ends headless errors)
+foreach(case strokes relief session edit operators holes script script_run draw record recovery windows stream replay_ends headless errors)
   add_test(NAME app_${case} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/app_test.sh $<TARGET_FILE:blot> ${PROJECT_SOURCE_DIR} ${case})
   set_tests_properties(app_${case} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 180)
 endforeach()

@@ -3,7 +3,7 @@
 # llvmpipe gives the OpenGL context): sessions and stroke files are replayed through the
 # app's input path, and the saved scenes and screenshots are checked.
 # Usage: app_test.sh BLOT_BINARY REPOSITORY_ROOT CASE
-#   CASE: strokes | relief | session | edit | operators | holes | script | draw | record | recovery | windows |
+#   CASE: strokes | relief | session | edit | operators | holes | script | script_run | draw | record | recovery | windows |
 #         stream | replay_ends | headless | errors
 # The exit status is the number of failures; 77 (skipped) only when xvfb-run is missing.
 set -u
@@ -271,6 +271,47 @@ script)
   else grep -q "pysave.json:3:3: Save writes a scene file: give a .json path, not jug.py (jug.py is a Python script" ps.log && cmp -s jug.py "$jug" \
     && ok "a save over the script: a located error, the script unchanged" || fail "save over the script: $(head -2 ps.log)"
     [ "$(by_type jug_session.json)" = "$want" ] && ok "the open action takes a script; the save action writes its scene as JSON" || fail "open jug.py, save: $(by_type jug_session.json)"
+  fi
+  ;;
+script_run)
+  # Scripts run off the UI thread: a script past --timeout, and one cancelled by the session's
+  # "cancel-script", leave the document as it was with the message at the script's line; a
+  # cancel is not a failure, a time limit is; the start scene's failure writes nothing.
+  printf 'import blot\nwhile True:\n    pass\n' >forever.py
+  cp "$src/scenes/sphere.json" sphere.json
+  printf '{"format": "blot-session", "version": 1, "view": {"width": 1280, "height": 800}, "events": [\n  {"type": "ui", "action": "open", "path": "sphere.json"},\n  {"type": "ui", "action": "save", "path": "before.json"},\n  {"type": "ui", "action": "open", "path": "forever.py"},\n  {"type": "ui", "action": "save", "path": "after_timeout.json"}]}\n' >to.json
+  status=0; timeout 60 "$blot" --recovery-file "$tmp/to.rec.json" --resolution 64 --timeout 1 --replay to.json >to.log 2>&1 || status=$?
+  if [ "$status" = 1 ]; then ok "a script past --timeout: exit status 1"; else fail "a script past --timeout: exit status $status"; tail -3 to.log; fi
+  grep -qE '^blot: to\.json:4:3: forever\.py:[23]: the script was stopped: it ran past its time limit of 1 s$' to.log \
+    && ok "the time limit: the session's place and the script's line" || { fail "the time limit's message"; head -3 to.log; }
+  [ -s after_timeout.json ] && same_scene before.json after_timeout.json && ok "the time limit: the document is unchanged" || fail "the time limit changed the document"
+  printf '{"format": "blot-session", "version": 1, "view": {"width": 1280, "height": 800}, "events": [\n  {"type": "ui", "action": "open", "path": "sphere.json"},\n  {"type": "ui", "action": "save", "path": "before_c.json"},\n  {"type": "ui", "action": "open", "path": "forever.py"},\n  {"type": "ui", "action": "cancel-script"},\n  {"type": "ui", "action": "save", "path": "after_cancel.json"}]}\n' >cancel.json
+  t0=$(date +%s)
+  status=0; timeout 60 "$blot" --recovery-file "$tmp/c.rec.json" --resolution 64 --replay cancel.json --record cancel_rec.json >cancel.log 2>&1 || status=$?
+  t1=$(date +%s)
+  if [ "$status" = 0 ] && [ $((t1 - t0)) -lt 30 ]; then ok "cancel-script: exit status 0 after $((t1 - t0)) s"; else fail "cancel-script: exit status $status after $((t1 - t0)) s"; tail -3 cancel.log; fi
+  grep -qE '^blot: cancel\.json:4:3: forever\.py:[23]: the script was stopped: cancelled$' cancel.log \
+    && ok "cancel-script: the cancel message at the script's line" || { fail "cancel-script's message"; head -3 cancel.log; }
+  [ -s after_cancel.json ] && same_scene before_c.json after_cancel.json && ok "cancel-script: the document is unchanged" || fail "cancel-script changed the document"
+  python3 -c 'import json,sys; a=[e.get("action") for e in json.load(open(sys.argv[1]))["events"]]; sys.exit(a != ["open", "save", "open", "cancel-script", "save"])' cancel_rec.json \
+    && ok "cancel-script is recorded" || fail "the recording: $(head -c 300 cancel_rec.json)"
+  # The command line's script: past its time limit nothing is written; cancelled, the
+  # session goes on with the empty document.
+  status=0; timeout 60 "$blot" --recovery-file "$tmp/s.rec.json" --resolution 64 forever.py --timeout 1 --save never.json >start.log 2>&1 || status=$?
+  if [ "$status" = 1 ] && [ ! -e never.json ] && grep -qE '^blot: forever\.py:[23]: the script was stopped: it ran past its time limit of 1 s$' start.log; then
+    ok "blot forever.py --timeout 1: stopped, exit status 1, nothing written"
+  else fail "blot forever.py --timeout 1: status $status, $(head -2 start.log)"; fi
+  printf '{"format": "blot-session", "version": 1, "view": {"width": 1280, "height": 800}, "events": [\n  {"type": "ui", "action": "cancel-script"}]}\n' >cancel_start.json
+  if replay cstart forever.py --replay cancel_start.json --save cancelled_start.json; then
+    grep -qE '^blot: forever\.py:[23]: the script was stopped: cancelled$' cstart.log && [ -z "$(by_type cancelled_start.json)" ] \
+      && ok "the start script cancelled by the session: an empty document" || fail "cancelling the start script: $(head -3 cstart.log)"
+  fi
+  # A quick script after a cancelled one: the interpreter serves the next script.
+  cp "$src/scenes/python/jug.py" jug.py
+  printf '{"format": "blot-session", "version": 1, "view": {"width": 1280, "height": 800}, "events": [\n  {"type": "ui", "action": "open", "path": "forever.py"},\n  {"type": "ui", "action": "cancel-script"},\n  {"type": "ui", "action": "open", "path": "jug.py"},\n  {"type": "ui", "action": "save", "path": "jug_after.json"}]}\n' >again.json
+  if replay again --replay again.json; then
+    [ "$(by_type jug_after.json)" = "$(by_type jug.py)" ] && grep -q '^blot: ran the script jug.py: ' again.log \
+      && ok "a script opened after a cancelled one runs" || fail "after a cancel: $(by_type jug_after.json)"
   fi
   ;;
 draw)
@@ -576,6 +617,9 @@ errors)
   chk0 "--record onto the session being replayed" '^blot: sess_link\.json: --record would write over the session being replayed \(sess\.json, the same file\)' --replay sess.json --record sess_link.json
   cmp -s sess.json "$strokes/inflate.json" && ok "the session is unchanged" || fail "the session was written over"
   chk0 "--record and --save onto one file" '^blot: out\.json: --save and --record name the same file' --replay sess.json --record out.json --save out.json
+  chk0 "the modeler's --timeout is checked" '^blot: --timeout must be a non-negative number' scene.json --timeout -1
+  if "$blot" --timeout 1 info "$src/scenes/sphere.json" >err.out 2>err.log; then fail "the modeler's --timeout before a command: exit 0"
+  else grep -q -- '--timeout applies to the modeler' err.log && ok "the modeler's --timeout before a command is refused" || fail "--timeout before a command: $(head -2 err.log)"; fi
   if "$blot" --replay x.json info "$src/scenes/sphere.json" >err.out 2>err.log; then fail "modeler options with a subcommand: exit 0"
   else grep -q -- '--replay applies to the modeler' err.log && ok "modeler options with a subcommand" || fail "modeler options with a subcommand: $(head -2 err.log)"; fi
   ;;

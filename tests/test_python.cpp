@@ -7,6 +7,8 @@
 #include <filesystem>
 #include <fstream>
 #include <atomic>
+#include <chrono>
+#include <future>
 #include <random>
 #include <thread>
 #include <sstream>
@@ -147,5 +149,44 @@ TEST(PythonScripts, ATimeLimitOrCancelStopsTheScript) {
   const std::string quick = writeScript("quick.py", "import blot\nscene = blot.point(radius=2)\n");
   o.timeoutSeconds = 30;
   EXPECT_EQ(python::runSceneScript(quick, o).tree.size(), 1u);
+  EXPECT_EQ(python::runSceneScript(quick).tree.size(), 1u);
+}
+
+TEST(PythonScripts, ScriptsRunOnAnyThreadOneAtATime) {
+  // The interpreter is started on this thread; a script then runs on another thread (the
+  // modeler's worker), which deadlocks if the starting thread kept the GIL.
+  const std::string quick = writeScript("quick_any.py", "import blot\nscene = blot.point(radius=2)\n");
+  EXPECT_EQ(python::runSceneScript(quick).tree.size(), 1u);
+  const auto onThread = [&](const std::string& path, const python::ScriptOptions& o) {
+    auto result = std::make_shared<std::promise<std::size_t>>();
+    std::future<std::size_t> f = result->get_future();
+    std::thread([=] {
+      try {
+        result->set_value(python::runSceneScript(path, o).tree.size());
+      } catch (...) {
+        result->set_exception(std::current_exception());
+      }
+    }).detach();
+    return f;
+  };
+  const auto within = [](std::future<std::size_t>& f) {
+    if (f.wait_for(std::chrono::seconds(60)) != std::future_status::ready) {
+      ADD_FAILURE() << "a script on another thread did not finish (the GIL was not released)";
+      std::_Exit(1);  // a deadlocked thread cannot be joined
+    }
+    return f.get();
+  };
+  std::future<std::size_t> other = onThread(quick, {});
+  EXPECT_EQ(within(other), 1u);
+  // Two at once: the second waits for the first (they share sys.stdout, sys.argv and
+  // blot.frame); both finish with their own scenes, and this thread can still run one.
+  const std::string two = writeScript("two_any.py",
+                                      "import blot\nn = 0\nfor i in range(200000):\n    n += i\n"
+                                      "scene = blot.blend(blot.point(radius=1), blot.point(center=[3, 0, 0], radius=1))\n");
+  python::ScriptOptions limited;
+  limited.timeoutSeconds = 30;
+  std::future<std::size_t> a = onThread(two, limited), b = onThread(quick, {});
+  EXPECT_EQ(within(a), 3u);
+  EXPECT_EQ(within(b), 1u);
   EXPECT_EQ(python::runSceneScript(quick).tree.size(), 1u);
 }

@@ -184,7 +184,7 @@ std::string unknownCommandMessage(const CLI::App& app, const std::string& word) 
 
 // The modeler's options on the top-level command (DESIGN.md: `blot [SCENE]`).
 void addModelerOptions(CLI::App& app, gui::ModelerOptions& o) {
-  app.add_option("SCENE", o.scene, "scene file to open in the modeler (.json)");
+  app.add_option("SCENE", o.scene, "scene file (.json) or scene script (.py) to open in the modeler");
   app.add_option("--replay", o.replay, "play a session or stroke file through the modeler, then exit");
   app.add_option("--record", o.record, "record the session (pointer events, UI actions) to this file");
   app.add_option("--screenshot", o.screenshot, "after the replay, write the final frame to this .png");
@@ -199,6 +199,9 @@ void addModelerOptions(CLI::App& app, gui::ModelerOptions& o) {
   app.add_option("--width", o.width, "window width (default 1280; a replayed session sets its own)");
   app.add_option("--height", o.height, "window height (default 800)");
   app.add_option("--resolution", o.resolution, "mesh cells along the model's longest side (default 128)");
+  // The commands' own --timeout is theirs (each subcommand has its options); this one is the modeler's.
+  app.add_option("--timeout", o.scriptTimeout,
+                 "seconds a .py scene script the modeler opens may run before it is stopped (default 0: no limit)");
 }
 
 int run(int argc, char** argv) {

@@ -20,11 +20,23 @@ namespace py = pybind11;
 
 namespace {
 
+// Scripts run one at a time: they share the interpreter's sys.argv, sys.stdout, sys.path
+// and blot.frame. Taken before the GIL (never the other way round).
+std::mutex& scriptMutex() {
+  static std::mutex m;
+  return m;
+}
+
 // One interpreter for the process, started on first use and left running (finalising and
-// restarting CPython with extension modules such as NumPy loaded is not supported).
+// restarting CPython with extension modules such as NumPy loaded is not supported). Starting
+// it leaves the GIL held by the starting thread; it is released at once, so that a script can
+// run on any thread later (each run takes the GIL for itself). Called with scriptMutex held.
 void ensureInterpreter() {
   if (Py_IsInitialized()) return;
   py::initialize_interpreter(/*init_signal_handlers=*/false);
+  // The main thread state stays alive (kept here); gil_scoped_acquire takes it back on this thread.
+  static PyThreadState* const starter = PyEval_SaveThread();
+  (void)starter;
 }
 
 // The innermost traceback frame in `file` (the script), or the innermost frame at all.
@@ -120,6 +132,7 @@ bool isScript(const std::string& path) { return path.size() > 3 && path.compare(
 
 blobtree::Scene runSceneScript(const std::string& path, const ScriptOptions& options) {
   const std::string text = blobtree::readTextFile(path, 16u << 20);
+  std::lock_guard one(scriptMutex());
   ensureInterpreter();
   py::gil_scoped_acquire gil;
   try {

@@ -1,24 +1,18 @@
 #include "document.h"
 
-#include "blot/python/script.h"
-
 namespace blot::app::gui {
 
 Document::Document() = default;
 
-namespace {
-
-bool isScript(const std::string& path) { return path.size() > 3 && path.compare(path.size() - 3, 3, ".py") == 0; }
-
-}  // namespace
-
 void Document::open(const std::string& path) {
-  // A scene file, or a script run in the embedded interpreter (throws before anything changes).
-  blobtree::Scene s = python::loadSceneOrScript(path);
-  if (!isScript(path)) return reset(std::move(s), path);
+  // A scene file (throws before anything changes).
+  reset(blobtree::loadScene(path), path);
+}
+
+void Document::openScript(blobtree::Scene scene, const std::string& script) {
   // A script's scene has no file of its own: Save asks for a .json path.
-  reset(std::move(s), "");
-  script_ = path;
+  reset(std::move(scene), "");
+  script_ = script;
 }
 
 void Document::reset(blobtree::Scene scene, std::string path) {

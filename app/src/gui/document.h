@@ -34,10 +34,13 @@ class Document {
   std::uint64_t revision() const { return revision_; }
   bool modified() const { return revision_ != savedRevision_; }
 
-  // Replaces the document (a failed load throws blot::Error and changes nothing). A .py
-  // path is a scene script, evaluated (python::loadSceneOrScript); the document then has no
-  // path, and script() names it.
+  // Replaces the document with a scene file (a failed load throws blot::Error and changes
+  // nothing).
   void open(const std::string& path);
+  // Replaces the document with the scene a Python scene script made (the modeler runs the
+  // script off the UI thread, script_job.h); the document then has no path, and script()
+  // names the script.
+  void openScript(blobtree::Scene scene, const std::string& script);
   void reset(blobtree::Scene scene, std::string path);
   // Atomic save with `camera` as the scene's camera; sets the path. Throws blot::Error.
   void save(const std::string& path, const blobtree::Camera& camera);

@@ -24,13 +24,16 @@ std::string noDisplayReason() {
   return "no display ($DISPLAY and $WAYLAND_DISPLAY are empty)";
 }
 
-int writeHeadless(const std::string& scenePath, const std::string& dir, const std::string& why, int resolution) {
+int writeHeadless(const std::string& scenePath, const std::string& dir, const std::string& why, int resolution,
+                  double scriptTimeout) {
   if (scenePath.empty())
     throw Error(why + "; give a scene (blot SCENE.json) to write its mesh, image and pen-and-ink drawing instead, "
                       "or run the modeler under xvfb-run");
   // 1. Load, mesh, render and draw first: a scene that fails any of them, or has no surface,
   //    writes nothing (not even the folder).
-  blobtree::Scene scene = python::loadSceneOrScript(scenePath);  // a .py script is evaluated
+  python::ScriptOptions so;
+  so.timeoutSeconds = scriptTimeout;
+  blobtree::Scene scene = python::loadSceneOrScript(scenePath, so);  // a .py script is evaluated
   polygonize::MeshOptions mo;
   mo.resolution = resolution;
   polygonize::Mesh mesh = polygonize::polygonize(scene.tree, mo);

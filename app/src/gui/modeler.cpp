@@ -12,6 +12,7 @@
 
 #include "blot/blobtree/error.h"
 #include "blot/blobtree/program.h"
+#include "blot/python/script.h"
 #include "blot/render/image.h"
 #include "blot/sketch/stroke.h"
 #include "blot/sketch/view.h"
@@ -29,8 +30,10 @@ Modeler::Modeler(const ModelerOptions& options, std::optional<Session> session)
       worker_(options.resolution),
       recovery_(options.recoveryFile, options.autosaveSeconds),
       session_(std::move(session)) {
-  // 1. The document: the scene given, with its camera as the start view.
-  if (!opt_.scene.empty()) doc_.open(opt_.scene);
+  // 1. The document: the scene file given, with its camera as the start view (a script
+  //    runs once the window is up, below).
+  const bool startScript = !opt_.scene.empty() && python::isScript(opt_.scene);
+  if (!opt_.scene.empty() && !startScript) doc_.open(opt_.scene);
   camera_.set(doc_.scene().camera);
   // 2. A replayed session starts from its own view (the strokes were drawn in it).
   if (session_) {
@@ -52,6 +55,7 @@ Modeler::Modeler(const ModelerOptions& options, std::optional<Session> session)
   setStatus(doc_.tree().empty() && opt_.scene.empty()
                 ? "Draw a closed contour on the canvas; cross a target in the menu to choose what it becomes."
                 : openedMessage());
+  if (startScript) this->startScript(opt_.scene, FileLoc{}, true);
 }
 
 Modeler::~Modeler() = default;
@@ -170,10 +174,13 @@ int Modeler::run() {
   while (!done_ && !gSignal) {
     // Frames are drawn when something happens; while only the mesh worker is busy the loop
     // waits for it (a frame drawn meanwhile would take the worker's CPU).
+    // While a script runs, frames come with events, every 50 ms (its modal counts seconds)
+    // and when it ends (the job wakes the loop).
     const bool input = !queue_.empty() || owner_ != Owner::None;
     const bool meshing = !worker_.idle();
+    const bool scripting = scriptJob_ && !scriptJob_->finished();
     if (!input && meshing) worker_.wait(opt_.batch() ? 50 : 16);
-    const bool busy = input || (!replayDone_ && !meshing) || (opt_.batch() && !meshing);
+    const bool busy = input || (!scripting && ((!replayDone_ && !meshing) || (opt_.batch() && !meshing)));
     window_.poll(!busy && !meshing);
     if (window_.shouldClose() || gSignal) break;
     frame();
@@ -206,15 +213,19 @@ int Modeler::run() {
 }
 
 void Modeler::frame() {
-  // 1. Input: the replay feeds events when the queue is drained; mesh results come in.
+  // 1. Input: the replay feeds events when the queue is drained (or cancels the script that
+  //    runs); a finished script's scene and mesh results come in.
+  ++frames_;
   replayStep();
+  takeScript();
   takeMesh();
   FrameInput in = queue_.nextFrame();
-  const bool imguiHovered = ImGui::GetIO().WantCaptureMouse;
+  // While a script runs the pointer is ImGui's, where the script's modal takes it.
+  const bool imguiHovered = ImGui::GetIO().WantCaptureMouse || scriptJob_;
   // The press decides the owner before ImGui sees it: ImGui gets the button only for its own.
   double imguiWheel = 0;
   for (const PointerEvent& e : in.events)
-    if (e.kind == PointerEvent::Kind::Press && imguiHovered) owner_ = Owner::ImGui;
+    if (e.kind == PointerEvent::Kind::Press && imguiHovered && owner_ != Owner::Blocked) owner_ = Owner::ImGui;
   window_.beginFrame(in, owner_ == Owner::ImGui, 0);
   nav_.layout(window_.width(), menuBarHeight_, window_.height() - statusHeight_);
   for (const PointerEvent& e : in.events) handle(e, imguiHovered, imguiWheel);
@@ -262,7 +273,7 @@ void Modeler::frame() {
 }
 
 bool Modeler::batchDone() const {
-  return opt_.batch() && finishFrames_ >= 0 && replayDone_ && queue_.empty() && owner_ == Owner::None &&
+  return opt_.batch() && finishFrames_ >= 0 && replayDone_ && !scriptJob_ && queue_.empty() && owner_ == Owner::None &&
          worker_.idle() && shownGeneration_ == requestedGeneration_ &&
          (!inkMode_ || (!ink_.busy() && ink_.strokesFor(inkKey())));
 }
@@ -335,7 +346,7 @@ void Modeler::handle(const PointerEvent& e, bool imguiHovered, double& imguiWhee
       camera_.zoom(std::pow(1.15, e.wheel));
       return;
     case K::Press: {
-      if (owner_ == Owner::ImGui) return;  // decided in frame()
+      if (owner_ == Owner::ImGui || owner_ == Owner::Blocked) return;  // decided in frame()
       record();
       gesture_ = {{e.x, e.y, e.t_ms}};
       if (NavPart part = nav_.hit(p); part != NavPart::None) {
@@ -353,7 +364,7 @@ void Modeler::handle(const PointerEvent& e, bool imguiHovered, double& imguiWhee
       return;
     }
     case K::Move: {
-      if (owner_ == Owner::None || owner_ == Owner::ImGui) return;  // hovering
+      if (owner_ == Owner::None || owner_ == Owner::ImGui || owner_ == Owner::Blocked) return;  // hovering
       record();
       const P2 last = gesture_.empty() ? p : P2{gesture_.back().x, gesture_.back().y};
       gesture_.push_back({e.x, e.y, e.t_ms});
@@ -376,7 +387,7 @@ void Modeler::handle(const PointerEvent& e, bool imguiHovered, double& imguiWhee
     case K::Release: {
       const Owner o = owner_;
       owner_ = Owner::None;
-      if (o == Owner::ImGui || o == Owner::None) return;
+      if (o == Owner::ImGui || o == Owner::None || o == Owner::Blocked) return;
       record();
       gesture_.push_back({e.x, e.y, e.t_ms});
       if (o == Owner::Nav) {
@@ -535,6 +546,12 @@ void Modeler::performNav(NavPart part) {
 }
 
 void Modeler::perform(const UiAction& a, bool record) {
+  // While a script runs nothing touches the document: only its cancel gets through.
+  if (scriptJob_ && a.action != "cancel-script") {
+    report((a.where.file.empty() ? "" : a.where.str() + ": ") + a.action + " waits: the script " + scriptJob_->path() +
+           " is running (cancel it first)");
+    return;
+  }
   if (record && recorder_) recorder_->ui(a, now());
   try {
     if (a.action == "undo" || a.action == "redo") {
@@ -559,11 +576,15 @@ void Modeler::perform(const UiAction& a, bool record) {
       camera_.orbit(a.a, a.b);
     } else if (a.action == "zoom") {
       camera_.zoom(a.a);
+    } else if (a.action == "open" && python::isScript(a.text)) {
+      startScript(a.text, a.where, false);  // its scene comes later (takeScript)
     } else if (a.action == "open") {
       doc_.open(a.text);
       camera_.set(doc_.scene().camera);
       menu_.close(), pending_.clear();
       setStatus(openedMessage());
+    } else if (a.action == "cancel-script") {
+      cancelScript();
     } else if (a.action == "save") {
       // Scenes are saved as scene files: never over a script (or anything not .json).
       if (a.text.size() < 5 || a.text.compare(a.text.size() - 5, 5, ".json") != 0)
@@ -604,9 +625,14 @@ void Modeler::perform(const UiAction& a, bool record) {
 void Modeler::keyboard() {
   // Accelerators, only when no text field has the keyboard.
   ImGuiIO& io = ImGui::GetIO();
-  if (io.WantCaptureKeyboard) return;
   auto pressed = [](int key) { return ImGui::IsKeyPressed(key, false); };
   UiAction a;
+  // While a script runs, Escape cancels it (as its Cancel button); no other key does anything.
+  if (scriptJob_) {
+    if (pressed(GLFW_KEY_ESCAPE) && !scriptJob_->cancelling()) a.action = "cancel-script", perform(a);
+    return;
+  }
+  if (io.WantCaptureKeyboard) return;
   if (io.KeyCtrl && pressed(GLFW_KEY_Z)) a.action = io.KeyShift ? "redo" : "undo";
   else if (io.KeyCtrl && pressed(GLFW_KEY_Y)) a.action = "redo";
   else if (io.KeyCtrl && pressed(GLFW_KEY_S)) saveCommand(false);
@@ -628,6 +654,61 @@ void Modeler::keyboard() {
     setStatus("Stroke put away.");
   }
   if (!a.action.empty()) perform(a);
+}
+
+// ---- Scene scripts ------------------------------------------------------------------------
+
+void Modeler::startScript(const std::string& path, const FileLoc& where, bool atStart) {
+  if (scriptJob_) throw Error("the script " + scriptJob_->path() + " is running: one script at a time");
+  // A gesture in progress ends here: a drag keeps what it did so far; the rest of the
+  // gesture goes nowhere.
+  if (owner_ == Owner::Handle) endDrag(gesture_);
+  if (owner_ != Owner::None && owner_ != Owner::ImGui) owner_ = Owner::Blocked;
+  gesture_.clear();
+  menu_.close(), pending_.clear(), pendingOptions_.reset();
+  scriptJob_ = std::make_unique<ScriptJob>(path, opt_.scriptTimeout, [] { Window::wake(); });
+  scriptAtStart_ = atStart, scriptWhere_ = where, scriptFrame_ = frames_;
+  setStatus("Running the Python script " + path + " (Escape or Cancel stops it)...");
+}
+
+void Modeler::cancelScript() {
+  if (!scriptJob_) return setStatus("No script is running: there is nothing to cancel.");
+  scriptJob_->cancel();
+  setStatus("Stopping the script " + scriptJob_->path() + "...");
+}
+
+void Modeler::takeScript() {
+  // Not in the frame it started in: a cancel that follows the open (a replay's next event)
+  // always finds it running, however fast the script is.
+  if (!scriptJob_ || !scriptJob_->finished() || scriptFrame_ == frames_) return;
+  ScriptJob::Outcome r = scriptJob_->take();
+  const std::string path = scriptJob_->path();
+  const bool atStart = scriptAtStart_;
+  const std::string where = scriptWhere_.file.empty() ? "" : scriptWhere_.str() + ": ";
+  scriptJob_.reset();
+  if (r.scene) {
+    doc_.openScript(std::move(*r.scene), path);
+    // A replayed session keeps its own start view; the recording's view is the scene's.
+    if (!(atStart && session_)) camera_.set(doc_.scene().camera);
+    if (atStart && recorder_ && recorder_->size() == 0)
+      recorder_->setView(sketch::View{window_.width(), window_.height(), camera_.camera()});
+    setStatus(openedMessage());
+    if (opt_.batch()) std::printf("blot: ran the script %s: %zu nodes\n", path.c_str(), doc_.tree().size()), std::fflush(stdout);
+    return;
+  }
+  // The document is as it was. A cancel is what the person asked for, not a failure.
+  const std::string msg = where + r.error->what();
+  if (r.cancelled) {
+    setStatus(msg);
+    if (opt_.batch()) std::fprintf(stderr, "blot: %s\n", msg.c_str());
+    return;
+  }
+  report(msg);
+  // A batch run whose own scene (the command line's) fails writes nothing and plays nothing.
+  if (atStart && opt_.batch()) {
+    finishFrames_ = -1000000, replayDone_ = true;
+    if (!opt_.stay) done_ = true;
+  }
 }
 
 // ---- Meshing ------------------------------------------------------------------------------

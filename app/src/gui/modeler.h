@@ -20,6 +20,7 @@
 #include "nav_widgets.h"
 #include "options.h"
 #include "recovery.h"
+#include "script_job.h"
 #include "session.h"
 #include "tree_panel.h"
 #include "view_camera.h"
@@ -40,7 +41,8 @@ class Modeler {
   int run();
 
  private:
-  enum class Owner { None, ImGui, Nav, Menu, Handle, Canvas };
+  // Blocked: a gesture that was in progress when a script started; its rest goes nowhere.
+  enum class Owner { None, ImGui, Nav, Menu, Handle, Canvas, Blocked };
 
   // Frame steps (modeler.cpp).
   void frame();
@@ -50,6 +52,11 @@ class Modeler {
   // A menu target chosen: its action, or the tube of an open stroke.
   void choose(const MenuTarget& target);
   void perform(const UiAction& a, bool record = true);
+  // Scene scripts (modeler.cpp): run off the UI thread (script_job.h); while one runs, input
+  // goes nowhere but its Cancel, and the replay waits. `where`: the session action, if any.
+  void startScript(const std::string& path, const FileLoc& where, bool atStart);
+  void takeScript();  // applies a finished script's scene, or reports its error or cancel
+  void cancelScript();
   void performNav(NavPart part);
   void keyboard();
   void takeMesh();
@@ -128,6 +135,7 @@ class Modeler {
   // (new, or made by a .py script) opens the dialog on a .json path and says why.
   void saveCommand(bool saveAs);
   void drawRecoveryPrompt();
+  void drawScriptModal();  // "Running scene.py... (N s)" with Cancel
   void drawStatusBar();
   void drawOverlay();
 
@@ -205,6 +213,14 @@ class Modeler {
   std::string fileDialogExport_;  // an export-* action: the dialog names its file
   std::string fileDialogPath_;
   bool recoveryPrompt_ = false;
+
+  // The scene script running (one at a time: one interpreter per process), and what
+  // opened it: the command line (at start) or an action (its place in a session file).
+  // Declared after the window: its thread wakes the window's event loop when it ends.
+  std::unique_ptr<ScriptJob> scriptJob_;
+  bool scriptAtStart_ = false;
+  FileLoc scriptWhere_;
+  std::uint64_t scriptFrame_ = 0, frames_ = 0;  // the frame it started in; frames drawn
 
   // Exit.
   int finishFrames_ = 0;

@@ -11,6 +11,9 @@
 namespace blot::app::gui {
 
 void Modeler::drawUi() {
+  // While a script runs the panels are shown but take no input (its modal has the pointer).
+  const bool scripting = scriptJob_ != nullptr;
+  if (scripting) ImGui::BeginDisabled();
   drawMenuBar();
   const ImGuiWindowFlags fixed = ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse |
                                  ImGuiWindowFlags_NoSavedSettings;
@@ -31,8 +34,45 @@ void Modeler::drawUi() {
   (void)w;
   drawStatusBar();
   drawFileDialog();
-  drawRecoveryPrompt();
+  if (scripting) ImGui::EndDisabled();
+  // The recovery prompt waits for the script (both would replace the document).
+  if (!scripting) drawRecoveryPrompt();
+  drawScriptModal();
   drawOverlay();
+}
+
+void Modeler::drawScriptModal() {
+  const char* id = "Running a scene script";
+  const bool running = scriptJob_ != nullptr;
+  if (running && !ImGui::IsPopupOpen(id)) ImGui::OpenPopup(id);
+  if (!ImGui::IsPopupOpen(id)) return;
+  ImGui::SetNextWindowPos(ImVec2(float(window_.width()) * 0.5f, float(window_.height()) * 0.4f), ImGuiCond_Always,
+                          ImVec2(0.5f, 0.5f));
+  if (!ImGui::BeginPopupModal(id, nullptr, ImGuiWindowFlags_AlwaysAutoResize | ImGuiWindowFlags_NoMove |
+                                               ImGuiWindowFlags_NoSavedSettings))
+    return;
+  if (!running) {
+    ImGui::CloseCurrentPopup();
+    ImGui::EndPopup();
+    return;
+  }
+  const std::string name = std::filesystem::path(scriptJob_->path()).filename().string();
+  const int seconds = int(scriptJob_->seconds());
+  if (scriptJob_->cancelling()) {
+    ImGui::Text("Stopping %s... (%d s)", name.c_str(), seconds);
+    ImGui::TextDisabled("Python stops between bytecodes: a long call into C ends first.");
+  } else {
+    ImGui::Text("Running %s... (%d s)", name.c_str(), seconds);
+    if (opt_.scriptTimeout > 0) ImGui::TextDisabled("It is stopped after %g s (--timeout).", opt_.scriptTimeout);
+  }
+  ImGui::BeginDisabled(scriptJob_->cancelling());
+  if (ImGui::Button("Cancel", ImVec2(120, 36))) {
+    UiAction a;
+    a.action = "cancel-script";
+    perform(a);
+  }
+  ImGui::EndDisabled();
+  ImGui::EndPopup();
 }
 
 void Modeler::drawMenuBar() {

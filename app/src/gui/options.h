@@ -19,6 +19,7 @@ struct ModelerOptions {
   double autosaveSeconds = 5;
   int width = 1280, height = 800;  // window size (a replayed session sets its own)
   int resolution = 128;      // mesh cells along the longest side of the model
+  double scriptTimeout = 0;  // --timeout: seconds a .py scene script may run (0: no limit)
 
   // Batch mode: a replay or an output was asked for, so the app exits when they are done.
   bool batch() const { return !replay.empty() || !screenshot.empty() || !save.empty(); }

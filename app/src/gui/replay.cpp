@@ -1,8 +1,9 @@
 // Session replay: the session's events go into the same InputQueue as live pointer events,
 // as fast as frames go, but each step waits until what it depends on has settled — the
-// queue drained, no gesture in progress, the mesh worker idle — so a replay does the same
-// thing on a fast or a slow machine. A "stroke" event is drawn as pointer events; its action
-// is then chosen as a person would, by a drag across that action's target in the menu.
+// queue drained, no gesture in progress, the mesh worker idle, a scene script that an
+// "open" runs finished — so a replay does the same thing on a fast or a slow machine. A
+// "stroke" event is drawn as pointer events; its action is then chosen as a person would,
+// by a drag across that action's target in the menu.
 #include <algorithm>
 #include <cstdio>
 
@@ -35,6 +36,17 @@ void Modeler::pushCrossing(const MenuTarget& t) {
 
 void Modeler::replayStep() {
   if (!session_ || replayDone_) return;
+  // A script that runs (opened at start or by an "open") holds the replay until it has
+  // finished or failed; only a "cancel-script" next is done while it runs, as the person
+  // pressed Cancel then.
+  if (scriptJob_) {
+    if (phase_ == ReplayPhase::Idle && next_ < session_->events.size() && session_->events[next_].kind == SessionEvent::Kind::Ui &&
+        session_->events[next_].ui.action == "cancel-script" && queue_.empty()) {
+      perform(session_->events[next_].ui);
+      if (++next_ >= session_->events.size()) replayDone_ = true;
+    }
+    return;
+  }
   // The previous step's events are handled first; a step that needs the gesture to be over
   // (a menu choice, a UI action, a new stroke) also waits for that.
   if (!queue_.empty()) return;

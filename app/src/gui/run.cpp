@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -56,6 +57,8 @@ void checkWritable(const std::string& path, const std::string& option) {
 int runModeler(const ModelerOptions& o) {
   // 1. Everything the run reads is checked before a window opens or a file is written.
   polygonize::checkResolution(o.resolution, "--resolution");
+  if (!(o.scriptTimeout >= 0) || !std::isfinite(o.scriptTimeout))
+    throw Error("--timeout must be a non-negative number of seconds (0: no limit)");
   if (!(o.autosaveSeconds >= 0.1 && o.autosaveSeconds <= 3600))
     throw Error("--autosave must be between 0.1 and 3600 seconds");
   if (o.width < 320 || o.height < 240 || o.width > 16384 || o.height > 16384)
@@ -84,21 +87,23 @@ int runModeler(const ModelerOptions& o) {
   }
   std::optional<Session> session;
   if (!o.replay.empty()) session = loadSession(o.replay);
-  if (!o.scene.empty()) (void)python::loadSceneOrScript(o.scene);  // a scene file or a .py script
+  // A scene file is read now; a .py script runs in the window, where it can be cancelled
+  // (without a window, in writeHeadless).
+  if (!o.scene.empty() && !python::isScript(o.scene)) (void)blobtree::loadScene(o.scene);
   // 2. No display: the scene's mesh, image and drawing instead.
   std::string why = noDisplayReason();
   const bool needsWindow = session || !o.record.empty() || !o.screenshot.empty() || o.recover;
   if (!why.empty()) {
     if (needsWindow)
       throw Error(why + ": --replay, --record, --screenshot and --recover need a window (run under xvfb-run)");
-    return writeHeadless(o.scene, o.headlessOut, why, o.resolution);
+    return writeHeadless(o.scene, o.headlessOut, why, o.resolution, o.scriptTimeout);
   }
   try {
     Modeler m(o, std::move(session));
     return m.run();
   } catch (const NoWindow& e) {
     if (needsWindow || o.batch()) throw;
-    return writeHeadless(o.scene, o.headlessOut, e.message(), o.resolution);
+    return writeHeadless(o.scene, o.headlessOut, e.message(), o.resolution, o.scriptTimeout);
   }
 }
 

@@ -39,6 +39,7 @@ const std::vector<std::pair<std::string, std::set<std::string>>>& uiActions() {
       {"set-color", {"node", "value"}},
       {"set-type", {"node", "value"}},  // an operator kind
       {"stroke-options", {"stroke"}},
+      {"cancel-script", {}},  // stops the scene script that runs (its modal's Cancel, Escape)
   };
   return k;
 }

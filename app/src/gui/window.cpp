@@ -103,6 +103,8 @@ void Window::setTitle(const std::string& title) { glfwSetWindowTitle(window_, ti
 double Window::time() const { return glfwGetTime() - t0_; }
 void Window::swap() { glfwSwapBuffers(window_); }
 
+void Window::wake() { glfwPostEmptyEvent(); }
+
 void Window::poll(bool wait) {
   if (wait) glfwWaitEventsTimeout(0.05);
   else glfwPollEvents();

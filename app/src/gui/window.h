@@ -33,6 +33,8 @@ class Window {
   void requestClose();
   void setTitle(const std::string& title);
   void poll(bool wait);  // processes window events; `wait` sleeps until one (or 50 ms)
+  // Ends a poll(true) that is waiting, from any thread (while a window exists).
+  static void wake();
   // Starts an ImGui frame with the pointer state of `in`.
   void beginFrame(const FrameInput& in, bool imguiGetsButton, double wheel);
   void endFrame();  // renders ImGui's draw data (call before swap)

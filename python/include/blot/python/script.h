@@ -27,7 +27,9 @@ bool isScript(const std::string& path);
 // column); so is a script that defines no `scene`. A script stopped by its time limit or
 // `cancel` is an error at the line it had reached ("... stopped: it ran past its time limit
 // of 5 s"); Python code is stopped between bytecodes, so a long call into C (time.sleep, a
-// big mesh) ends first. One script at a time per process (one interpreter), on any thread.
+// big mesh) ends first. Thread-safe: any thread may run a script (the interpreter's GIL is
+// not held between runs), one at a time per process (one interpreter): a second call waits
+// for the first to end. Not to be called from Python code (it takes the GIL itself).
 blobtree::Scene runSceneScript(const std::string& path, const ScriptOptions& options = {});
 
 // A scene file or a script: loadScene for .json, runSceneScript for .py.
