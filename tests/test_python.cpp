@@ -145,6 +145,16 @@ TEST(PythonScripts, ATimeLimitOrCancelStopsTheScript) {
   canceller.join();
   ASSERT_TRUE(e);
   EXPECT_NE(e->message().find("the script was stopped: cancelled"), std::string::npos) << e->what();
+  // A script that catches exceptions as it goes (`except Exception`, even a bare `except`
+  // once) is stopped all the same.
+  const std::string stubborn = writeScript("stubborn.py",
+                                           "import blot\ntry:\n    while True:\n        pass\nexcept:\n    pass\n"
+                                           "while True:\n    try:\n        pass\n    except Exception:\n        pass\n");
+  o.timeoutSeconds = 0.3;
+  e = test::errorOf([&] { python::runSceneScript(stubborn, o); });
+  ASSERT_TRUE(e);
+  EXPECT_NE(e->message().find("the script was stopped: it ran past its time limit of 0.3 s"), std::string::npos)
+      << e->what();
   // A script that ends in time runs as without a limit, and no stop reaches later code.
   const std::string quick = writeScript("quick.py", "import blot\nscene = blot.point(radius=2)\n");
   o.timeoutSeconds = 30;

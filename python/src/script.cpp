@@ -109,11 +109,20 @@ class ScriptWatchdog {
       }
       if (done_) return;
     }
-    py::gil_scoped_acquire gil;
-    std::lock_guard lock(mutex_);
-    if (done_) return;
-    reason_ = why;
-    PyThreadState_SetAsyncExc(target_, PyExc_TimeoutError);
+    // KeyboardInterrupt (Python's own stop, as for Ctrl-C) passes `except Exception:`; it is
+    // raised again every 100 ms while the script goes on, so one that swallows it (a bare
+    // `except:`) is stopped at its next bytecode outside such a handler.
+    for (;;) {
+      {
+        py::gil_scoped_acquire gil;
+        std::lock_guard lock(mutex_);
+        if (done_) return;
+        reason_ = why;
+        PyThreadState_SetAsyncExc(target_, PyExc_KeyboardInterrupt);
+      }
+      std::unique_lock lock(mutex_);
+      if (wake_.wait_for(lock, std::chrono::milliseconds(100), [&] { return done_; })) return;
+    }
   }
 
   double timeout_;
