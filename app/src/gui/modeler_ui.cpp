@@ -42,12 +42,13 @@ void Modeler::drawUi() {
 }
 
 void Modeler::drawScriptModal() {
-  const char* id = "Running a scene script";
+  const char* id = "Scene script";
   const bool running = scriptJob_ != nullptr;
   if (running && !ImGui::IsPopupOpen(id)) ImGui::OpenPopup(id);
   if (!ImGui::IsPopupOpen(id)) return;
   ImGui::SetNextWindowPos(ImVec2(float(window_.width()) * 0.5f, float(window_.height()) * 0.4f), ImGuiCond_Always,
                           ImVec2(0.5f, 0.5f));
+  ImGui::SetNextWindowSizeConstraints(ImVec2(280, 0), ImVec2(1e6f, 1e6f));
   if (!ImGui::BeginPopupModal(id, nullptr, ImGuiWindowFlags_AlwaysAutoResize | ImGuiWindowFlags_NoMove |
                                                ImGuiWindowFlags_NoSavedSettings))
     return;
