@@ -20,8 +20,11 @@ endforeach()
 target_sources(test_recovery PRIVATE ${PROJECT_SOURCE_DIR}/app/src/gui/recovery.cpp)
 target_include_directories(test_recovery PRIVATE ${PROJECT_SOURCE_DIR}/app/src/gui)
 
-# Scene scripts run in the embedded interpreter.
+# Scene scripts run in the embedded interpreter; the modeler's script jobs, without a window.
 target_link_libraries(test_python PRIVATE blot_script)
+target_sources(test_script_job PRIVATE ${PROJECT_SOURCE_DIR}/app/src/gui/script_job.cpp)
+target_include_directories(test_script_job PRIVATE ${PROJECT_SOURCE_DIR}/app/src/gui)
+target_link_libraries(test_script_job PRIVATE blot_script)
 
 # The Python module in Debian's python3 (not under the sanitizers: the extension would need the
 # sanitizer runtime preloaded into an uninstrumented interpreter).
