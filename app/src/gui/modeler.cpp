@@ -187,6 +187,15 @@ int Modeler::run() {
   }
   const int sig = gSignal;
   if (sig) std::fprintf(stderr, "blot: %s: writing what is to be kept, then exiting\n", sig == SIGINT ? "interrupted (SIGINT)" : "terminated (SIGTERM)");
+  // A script still running is stopped (its scene is not wanted any more); one inside a long
+  // call into C ends that call first, so say what the exit waits for.
+  if (scriptJob_) {
+    scriptJob_->cancel();
+    if (!scriptJob_->wait(1000))
+      std::fprintf(stderr, "blot: waiting for the script %s to stop (a call into C it is in ends first)\n",
+                   scriptJob_->path().c_str());
+    scriptJob_.reset();
+  }
   // A clean exit: the recording is written; the recovery file goes unless work is unsaved.
   if (recorder_) {
     try {
