@@ -173,9 +173,9 @@ int Modeler::run() {
   sigaction(SIGTERM, &sa, &oldTerm);
   while (!done_ && !gSignal) {
     // Frames are drawn when something happens; while only the mesh worker is busy the loop
-    // waits for it (a frame drawn meanwhile would take the worker's CPU).
-    // While a script runs, frames come with events, every 50 ms (its modal counts seconds)
-    // and when it ends (the job wakes the loop).
+    // waits for it (a frame drawn meanwhile would take the worker's CPU). While a script
+    // runs, frames come with events, every 50 ms (its modal counts seconds) and when it
+    // ends (the job wakes the loop), not as fast as they can: the script has the CPU.
     const bool input = !queue_.empty() || owner_ != Owner::None;
     const bool meshing = !worker_.idle();
     const bool scripting = scriptJob_ && !scriptJob_->finished();
@@ -557,8 +557,8 @@ void Modeler::performNav(NavPart part) {
 void Modeler::perform(const UiAction& a, bool record) {
   // While a script runs nothing touches the document: only its cancel gets through.
   if (scriptJob_ && a.action != "cancel-script") {
-    report((a.where.file.empty() ? "" : a.where.str() + ": ") + a.action + " waits: the script " + scriptJob_->path() +
-           " is running (cancel it first)");
+    report((a.where.file.empty() ? "" : a.where.str() + ": ") + a.action + " is not done while the script " + scriptJob_->path() +
+           " runs (cancel it first)");
     return;
   }
   if (record && recorder_) recorder_->ui(a, now());
