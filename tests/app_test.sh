@@ -563,6 +563,14 @@ headless)
   else
     fail "headless jug.py: exit status $?"; echo "$out" | head -5
   fi
+  # A scene with no surface writes nothing, not even the folder.
+  printf '{"format": "blot-scene", "version": 1, "root": null}\n' >empty.json
+  if env -u DISPLAY -u WAYLAND_DISPLAY "$blot" empty.json --headless-out emptyout >e.out 2>e.err; then
+    fail "headless: an empty scene succeeded"
+  else
+    grep -q "no surface to mesh, render or draw, so nothing was written" e.err && [ ! -e emptyout ] \
+      && ok "headless: an empty scene writes nothing and says why" || fail "headless empty scene: $(cat e.err); $(ls emptyout 2>&1)"
+  fi
   env -u DISPLAY -u WAYLAND_DISPLAY "$blot" >nosc.out 2>nosc.err && fail "headless without a scene succeeded" \
     || { grep -q "give a scene" nosc.err && ok "headless without a scene: a clear message" || fail "headless without a scene: $(cat nosc.err)"; }
   env -u DISPLAY -u WAYLAND_DISPLAY "$blot" --replay "$strokes/inflate.json" >r.out 2>r.err && fail "headless --replay succeeded" \

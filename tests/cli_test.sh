@@ -418,6 +418,14 @@ check_stderr "--timeout must be a number of seconds" 'timeout must be a non-nega
 doc_line=$(grep -m1 '^    scenes/gremlin.json: ' docs/cli.md | sed 's/^    //')
 [ "$("$blot" info scenes/gremlin.json | head -1)" = "$doc_line" ] && echo "ok   docs/cli.md's gremlin summary matches blot info" \
   || fail "docs/cli.md says '$doc_line', blot info says '$("$blot" info scenes/gremlin.json | head -1)'"
+# Out of memory (a 1.5 GB address-space limit): the message says what was being built and
+# what to lower. Not under AddressSanitizer, whose shadow memory needs more address space.
+if [ -z "${ASAN_OPTIONS:-}" ]; then
+  echo old >"$tmp/huge.ply"
+  check_stderr "out of memory names the work and what to lower" '^blot: out of memory while meshing scenes/sphere\.json at --resolution 4096; lower --resolution' -- \
+    bash -c 'ulimit -v 1500000; exec "$0" "$@"' "$blot" mesh "$sphere" -o "$tmp/huge.ply" --resolution 4096 -q
+  [ "$(cat "$tmp/huge.ply")" = old ] && echo "ok   out of memory leaves the old file" || fail "out of memory changed the output"
+fi
 
 echo "$fails failure(s)"
 exit $fails

@@ -62,6 +62,8 @@ int cmdInk(const InkArgs& a) {
   } catch (const Error& e) {
     throw Error("blot ink: " + e.message());
   }
+  setTaskNote("drawing " + a.scene + " in ink at " + std::to_string(o.width) + "x" + std::to_string(o.height) +
+              " with " + std::to_string(o.particles) + " particles");
   ProgressBar bar("ink", !a.quiet);
   o.progress = [&bar](const char*, double f) { bar.update(f); };
   npr::InkDrawing d = npr::drawInk(scene, o);

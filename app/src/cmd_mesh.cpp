@@ -58,6 +58,8 @@ int cmdMesh(const MeshArgs& a) {
     return true;
   };
   Mesher mesher(scene.tree, opt);
+  setTaskNote("meshing " + a.scene + (a.cell ? " with --cell " + json::formatNumber(*a.cell)
+                                              : " at --resolution " + std::to_string(a.resolution)));
   const Mesh& mesh = mesher.remesh(scene.tree);
   bar.finish();
   double tMesh = lap();

@@ -39,6 +39,8 @@ int cmdRender(const RenderArgs& a) {
   o.aoSamples = a.ao;
   o.shadows = !a.noShadows;
   o.supersample = a.supersample;
+  setTaskNote("rendering " + a.scene + " at " + std::to_string(a.width) + "x" + std::to_string(a.height) +
+              (a.exact ? " on the exact field" : " from a mesh at --resolution " + std::to_string(a.resolution)));
   ProgressBar bar("render", !a.quiet);
   o.progress = [&bar](double f) {
     bar.update(f);

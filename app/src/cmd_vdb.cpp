@@ -47,6 +47,7 @@ int cmdVdb(const VdbArgs& a) {
     bar.update(0.95 * f);
     return true;
   };
+  setTaskNote("building the level set of " + a.scene + " at --resolution " + std::to_string(a.resolution));
   VdbGrid grid = buildVdbGrid(scene.tree, opt);
   refuseEmptyResult(grid.stats().activeVoxels == 0, "the level set has no active voxels (the field has no surface)",
                     a.out, a.allowEmpty);

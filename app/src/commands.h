@@ -21,6 +21,11 @@ void addRenderCommand(CLI::App& app, Action& action); // render (cmd_render.cpp)
 void addInkCommand(CLI::App& app, Action& action);    // ink (cmd_ink.cpp)
 void addStrokes3DCommand(CLI::App& app, Action& action);  // strokes3d (cmd_strokes3d.cpp)
 
+// What the running command is building and how big, for the out-of-memory message
+// (main.cpp): "meshing s.json at 4096 cells along the longest side".
+void setTaskNote(std::string note);
+const std::string& taskNote();
+
 // Parses the command line and runs a subcommand; returns the process exit status.
 int run(int argc, char** argv);
 

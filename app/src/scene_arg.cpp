@@ -10,7 +10,11 @@ namespace blot::app {
 namespace {
 // --timeout of the command being run (one command per process).
 double gScriptTimeout = 0;
+std::string gTaskNote;
 }  // namespace
+
+void setTaskNote(std::string note) { gTaskNote = std::move(note); }
+const std::string& taskNote() { return gTaskNote; }
 
 void addFrameOption(CLI::App* cmd, int& frame) {
   cmd->add_option("--frame", frame, "frame number a .py scene script reads as blot.frame (default 0)");

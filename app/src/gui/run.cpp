@@ -17,6 +17,7 @@
 #include "blot/polygonize/mesher.h"
 #include "blot/python/script.h"
 #include "headless.h"
+#include "../commands.h"
 #include "modeler.h"
 #include "options.h"
 
@@ -24,15 +25,7 @@ namespace blot::app::gui {
 
 namespace {
 
-bool endsWith(const std::string& s, const std::string& suffix) {
-  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
-}
-
-// The same file: device and inode (stat follows symbolic links; hard links share the inode).
-bool sameFile(const std::string& a, const std::string& b) {
-  struct stat sa {}, sb {};
-  return ::stat(a.c_str(), &sa) == 0 && ::stat(b.c_str(), &sb) == 0 && sa.st_dev == sb.st_dev && sa.st_ino == sb.st_ino;
-}
+using blobtree::sameFile;  // device and inode, through symbolic and hard links
 
 // An output's folder takes a new file: a probe is created and removed there (the writes
 // themselves are atomic renames in that folder).
@@ -63,9 +56,9 @@ int runModeler(const ModelerOptions& o) {
     throw Error("--autosave must be between 0.1 and 3600 seconds");
   if (o.width < 320 || o.height < 240 || o.width > 16384 || o.height > 16384)
     throw Error("--width and --height must be at least 320 x 240 pixels (and at most 16384)");
-  if (!o.screenshot.empty() && !endsWith(o.screenshot, ".png"))
+  if (!o.screenshot.empty() && !hasExtension(o.screenshot, ".png"))
     throw Error("the screenshot must be a .png file", FileLoc{o.screenshot});
-  if (!o.save.empty() && !endsWith(o.save, ".json")) throw Error("--save writes a scene file: give a .json path", FileLoc{o.save});
+  if (!o.save.empty() && !hasExtension(o.save, ".json")) throw Error("--save writes a scene file: give a .json path", FileLoc{o.save});
   // The outputs go to folders that take them, and never over an input of this run (nor over
   // each other): a scene or session read and then overwritten would be lost.
   const std::vector<std::pair<std::string, const std::string*>> outputs = {
