@@ -126,6 +126,13 @@ session)
     { same_scene first.json second.json && ok "a recording replays to the same scene" || fail "a recording replays differently"; }
   python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); t={e["type"] for e in d["events"]}; sys.exit(d["format"] != "blot-session" or "stroke" in t or not {"press","move","release","ui"} <= t)' rec.json \
     && ok "the recording holds pointer events and UI actions" || fail "the recording's events"
+  # View > Fit on the largest part the scene format allows (a radius-1e6 point at 1e6), then
+  # zooming far out: the camera stays in the range scene files accept, so the save loads back.
+  printf '{"format": "blot-scene", "version": 1, "root": {"type": "point", "center": [1e6, 0, 0], "radius": 1e6}}\n' >huge.json
+  printf '{"format": "blot-session", "version": 1, "view": {"width": 800, "height": 600}, "events": [\n  {"type": "ui", "action": "view", "view": "fit"}, {"type": "ui", "action": "zoom", "factor": 0.001}]}\n' >fitfar.json
+  replay fitfar huge.json --replay fitfar.json --save fitfar.scene.json &&
+    { "$blot" info fitfar.scene.json >/dev/null 2>fitfar.err && ok "Fit and zoom out on a radius-1e6 part: the saved scene loads" \
+        || fail "the fitted scene does not load: $(cat fitfar.err)"; }
   ;;
 edit)
   # Canvas edits and exports (select_move_scribble_export.json): two shapes; a tap selects the
