@@ -11,7 +11,7 @@
 #include <cstdlib>
 #include <ctime>
 #include <filesystem>
-#include <regex>
+#include <string_view>
 #include <system_error>
 
 #include "blot/blobtree/error.h"
@@ -21,6 +21,26 @@ namespace blot::app::gui {
 namespace fs = std::filesystem;
 
 namespace {
+
+// Whether a file name is a recovery file or its lock: "recovery.json" or
+// "recovery-PID-START.json", each optionally followed by ".lock" (isLock then set).
+bool isRecoveryName(std::string_view n, bool& isLock) {
+  isLock = n.size() > 5 && n.substr(n.size() - 5) == ".lock";
+  if (isLock) n.remove_suffix(5);
+  if (n.size() < 13 || n.substr(0, 8) != "recovery" || n.substr(n.size() - 5) != ".json") return false;
+  n = n.substr(8, n.size() - 13);  // "" or "-PID-START"
+  if (n.empty()) return true;
+  // Two runs of digits, each after a '-'.
+  int runs = 0;
+  for (std::size_t i = 0; i < n.size();) {
+    if (n[i] != '-') return false;
+    std::size_t j = i + 1;
+    while (j < n.size() && n[j] >= '0' && n[j] <= '9') ++j;
+    if (j == i + 1) return false;
+    ++runs, i = j;
+  }
+  return runs == 2;
+}
 
 std::string lockPathOf(const std::string& path) { return path + ".lock"; }
 
@@ -139,12 +159,10 @@ Recovery::Recovery(std::string explicitPath, double intervalSeconds) : explicit_
       if (lockFd_ >= 0) ::close(lockFd_), lockFd_ = -1;
     }
     if (lockFd_ >= 0) writePid(lockFd_);
-    static const std::regex name(R"(recovery(-[0-9]+-[0-9]+)?\.json(\.lock)?)");
     for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
       const std::string fname = it->path().filename().string(), file = it->path().string();
-      std::smatch m;
-      if (!std::regex_match(fname, m, name) || file == path_ || file == lockPathOf(path_)) continue;
-      const bool isLock = m[2].matched;
+      bool isLock = false;
+      if (!isRecoveryName(fname, isLock) || file == path_ || file == lockPathOf(path_)) continue;
       const std::string json = isLock ? file.substr(0, file.size() - 5) : file;
       std::error_code e2;
       if (isLock && fs::exists(json, e2)) continue;  // looked at with its recovery file
