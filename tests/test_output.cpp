@@ -49,7 +49,8 @@ std::string slurp(const std::string& path) {
 void put(const std::string& path, const std::string& text) { std::ofstream(path, std::ios::binary) << text; }
 
 // In a death-test child: a 4 KiB file-size limit, then a 1 MiB write; exits 3 after printing
-// the error, 0 if the write went through.
+// the error, 0 if the write went through. _exit, not exit: the forked child must not run the
+// exit-time handlers (LeakSanitizer's check hangs in a forked child under the sanitizer build).
 [[noreturn]] void writeUnderFileSizeLimit(const std::string& path) {
   ::signal(SIGXFSZ, SIG_IGN);
   struct rlimit lim {};
@@ -59,9 +60,9 @@ void put(const std::string& path, const std::string& text) { std::ofstream(path,
     writeFileAtomic(path, std::string(1 << 20, 'x'));
   } catch (const Error& e) {
     std::fprintf(stderr, "%s\n", e.what());
-    std::exit(3);
+    ::_exit(3);
   }
-  std::exit(0);
+  ::_exit(0);
 }
 
 }  // namespace
