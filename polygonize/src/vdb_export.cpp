@@ -16,23 +16,18 @@
 //      the tiles inside the surface the value -background.
 #include "blot/polygonize/vdb_export.h"
 
-#include <fcntl.h>
 #include <openvdb/io/File.h>
 #include <openvdb/openvdb.h>
 #include <openvdb/tools/SignedFloodFill.h>
 #include <tbb/blocked_range.h>
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <cctype>
-#include <cerrno>
 #include <cmath>
 #include <cstdio>
-#include <cstring>
 #include <filesystem>
-#include <random>
 #include <vector>
 
 #include "blot/blobtree/error.h"
