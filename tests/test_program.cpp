@@ -13,6 +13,7 @@
 
 using namespace blot::blobtree;
 using blot::test::TreeGen;
+using blot::test::translated;
 
 namespace {
 
@@ -26,11 +27,13 @@ struct Results {
 
 // Uniform points in the (slightly grown) bounds, and points near the surface found by
 // rejection with the reference field in [0.3, 0.7].
-Points samplePoints(const Tree& t, unsigned seed, std::size_t uniform, std::size_t nearSurface) {
+Points samplePoints(const Tree& t, unsigned seed, std::size_t uniform, std::size_t nearSurface,
+                    const Vec3& origin = {}) {
   ReferenceEvaluator ev(t);
   TreeGen g(seed);
   Box3 b = t.worldBounds().grown(0.2);
   Points pts;
+  pts.origin = origin;
   auto rnd = [&] { return Vec3{g.uni(b.lo.x, b.hi.x), g.uni(b.lo.y, b.hi.y), g.uni(b.lo.z, b.hi.z)}; };
   for (std::size_t i = 0; i < uniform; ++i) pts.add(rnd());
   std::size_t found = 0;
@@ -85,6 +88,41 @@ TEST(Program, ConformsOnEveryBundledScene) {
     ++scenes;
   }
   EXPECT_GE(scenes, 1);
+}
+
+// Far from the origin (inside the documented +-1e6) the program agrees with the reference as
+// closely as at the origin: with points given relative to an origin near them, and with
+// points given as world floats (coarse out there, but both evaluators see the same ones).
+TEST(Program, ConformsFarFromTheOrigin) {
+  for (double d : {1e3, 1e5, 1e6}) {
+    const Vec3 offset{d, -0.6 * d, 0.3 * d};
+    for (unsigned seed = 1; seed <= 12; ++seed) {
+      TreeGen g(seed + 900);
+      Tree t = translated(g.tree(5), offset);
+      const std::string what = "offset " + std::to_string(d) + " seed " + std::to_string(seed);
+      const Box3 b = t.worldBounds();
+      expectConforms(t, samplePoints(t, seed, 500, 300, (b.lo + b.hi) * 0.5), what + " relative");
+      expectConforms(t, samplePoints(t, seed, 300, 100), what + " world floats");
+    }
+    for (const char* name : {"jug.json", "gremlin.json"}) {
+      Scene s = loadScene(std::string(BLOT_SOURCE_DIR) + "/scenes/" + name);
+      Tree t = translated(s.tree, offset);
+      const Box3 b = t.worldBounds();
+      expectConforms(t, samplePoints(t, 5, 1500, 800, b.lo), name + std::string(" at ") + std::to_string(d));
+    }
+  }
+}
+
+// A single sample takes its point in double: out at 1e6 it is not rounded to float's 1/16.
+TEST(Program, SampleTakesItsPointInDouble) {
+  Tree t = translated(blot::test::combineNodes(NodeType::Blend, {makeNode(NodeType::Point)}), {1e6, 0, 0});
+  ReferenceEvaluator ref(t);
+  Program prog = Program::compile(t);
+  for (double x : {1e6 + 0.01, 1e6 + 0.3, 1e6 + 0.51, 1e6 - 0.77}) {
+    const Vec3 p{x, 0.02, -0.01};
+    EXPECT_NEAR(prog.value(p), ref.value(p), 2e-6) << x;
+    EXPECT_NEAR(prog.sample(p).gradient.x, ref.sample(p).gradient.x, 2e-4) << x;
+  }
 }
 
 TEST(Program, SameResultsForAnyBatchLayoutAndThreadCount) {

@@ -11,14 +11,33 @@ namespace blot::test {
 
 using namespace blot::blobtree;
 
-// Points as float structure-of-arrays, for the compiled program.
+// Points as float structure-of-arrays relative to an origin, for the compiled program.
 struct Points {
   std::vector<float> x, y, z;
+  Vec3 origin{};
   std::size_t size() const { return x.size(); }
-  void add(const Vec3& p) { x.push_back(float(p.x)), y.push_back(float(p.y)), z.push_back(float(p.z)); }
-  Vec3 at(std::size_t i) const { return {x[i], y[i], z[i]}; }
-  PointsSoA soa() const { return {x.data(), y.data(), z.data(), x.size()}; }
+  void add(const Vec3& p) {
+    x.push_back(float(p.x - origin.x)), y.push_back(float(p.y - origin.y)), z.push_back(float(p.z - origin.z));
+  }
+  // The world point that the program sees (the float offset from the origin, in double).
+  Vec3 at(std::size_t i) const { return origin + Vec3{x[i], y[i], z[i]}; }
+  PointsSoA soa() const { return {x.data(), y.data(), z.data(), x.size(), origin}; }
 };
+
+// The tree moved by `offset`: its root under a translation.
+inline Tree translated(const Tree& t, const Vec3& offset) {
+  Tree out = t;
+  Node move = makeNode(NodeType::Transform);
+  move.id = out.allocateId();
+  move.transform = Transform{};
+  move.transform->translate = offset;
+  move.children = {t.root()};
+  out.put(move);
+  out.setRoot(move.id);
+  out.relink();
+  out.checkInvariants();
+  return out;
+}
 
 // A tree op(kids...) with fresh ids (a lone kid is the root itself when op is Blend).
 inline Tree combineNodes(NodeType op, std::vector<Node> kids, double param = 0) {

@@ -40,7 +40,9 @@ struct CNode {
   float lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};  // world-space bounds, for pruning
   // Primitives: p0 = centre or end a, p1 = b - a or the unit normal; invR2 = 1/R^2;
   // aux = 1/|b - a|^2 (segment) or the disc/ring radius. Operators: aux = n or tan(angle).
-  float p0[3] = {0, 0, 0}, p1[3] = {0, 0, 0};
+  // p0 is the float nearest the double position and p0lo the remainder, so that a point's
+  // offset (x - p0) - p0lo keeps float precision even a million units out.
+  float p0[3] = {0, 0, 0}, p0lo[3] = {0, 0, 0}, p1[3] = {0, 0, 0};
   float invR2 = 1, aux = 0;
   // Cone (a tapered polyline segment): the support radius r0 + t dr at parameter t along it;
   // invR2 is then 1 / min(R)^2 and rmax the larger end radius (for intervals).
@@ -79,6 +81,29 @@ struct alignas(64) Frame {
   float J[9][kB];  // d(child coords)/d(parent coords), row-major, per point
 };
 
+// A double as the nearest float and the remainder. The rounded value goes through a volatile:
+// this file is built with -fno-trapping-math, under which GCC 12 takes double(float(x)) for
+// x itself and the remainder comes out as 0.
+inline void splitFloat(double x, float& hi, float& lo) {
+  volatile float rounded = float(x);
+  hi = rounded;
+  lo = float(x - double(hi));
+}
+
+// The origin that a batch's world-frame points are relative to: in double, and as a float
+// pair (the nearest float and the remainder) for the primitives' offsets. Frames pushed
+// below the world's have their own coordinates and the zero origin.
+struct BatchOrigin {
+  double d[3] = {0, 0, 0};
+  float hi[3] = {0, 0, 0}, lo[3] = {0, 0, 0};
+  bool zero = true;
+  void set(const Vec3& o) {
+    zero = o == Vec3{};
+    for (int a = 0; a < 3; ++a) d[a] = o[a], splitFloat(o[a], hi[a], lo[a]);
+  }
+};
+constexpr BatchOrigin kNoOrigin{};
+
 }  // namespace
 
 struct Program::Impl {
@@ -101,6 +126,7 @@ struct Workspace::Impl {
   std::vector<std::uint32_t> group;  // point indices of a batch being split (evaluateGroup)
   std::vector<std::uint32_t> start;  // binning scratch
   std::shared_ptr<void> bins;        // the Bins of evaluate() (defined with the binning code)
+  BatchOrigin origin;                // of the points in frames[0]
   alignas(64) float bx[kB], by[kB], bz[kB], bv[kB], bgx[kB], bgy[kB], bgz[kB];
 };
 
@@ -173,6 +199,10 @@ class Compiler {
   }
 
   static void set3(float* d, const Vec3& v) { d[0] = float(v.x), d[1] = float(v.y), d[2] = float(v.z); }
+  // A position as a float and its remainder.
+  static void setSplit(CNode& c, const Vec3& v) {
+    for (int i = 0; i < 3; ++i) splitFloat(v[i], c.p0[i], c.p0lo[i]);
+  }
 
   // A frame push: child coordinates = F^T warp(F (A p + b)).
   std::uint32_t emitFrame(const Affine& acc, const Node* warpNode, std::uint32_t child,
@@ -208,8 +238,11 @@ class Compiler {
     double s = 1;
     bool folded = similarityScale(localFromCur, s);
     // Folded: bake the skeleton into current coordinates (radius R/s). Otherwise the
-    // primitive keeps local coordinates and a frame push feeds it.
-    Affine curFromLocal = folded ? localFromCur.inverse() : Affine{};
+    // primitive keeps local coordinates, taken relative to its anchor (so they stay small
+    // however far out it sits), and a frame push feeds it.
+    const Vec3 anchor = type == NodeType::Disc || type == NodeType::Ring ? n.center : pa;
+    const Affine toAnchor{Mat3::identity(), -anchor};
+    Affine curFromLocal = folded ? localFromCur.inverse() : toAnchor;
     double scale = folded ? s : 1;
     CNode c;
     c.kernel = n.kernel;
@@ -220,12 +253,12 @@ class Compiler {
     switch (type) {
       case NodeType::Point:
         c.op = Op::Point;
-        set3(c.p0, curFromLocal.apply(pa));
+        setSplit(c, curFromLocal.apply(pa));
         break;
       case NodeType::Segment: {
         c.op = Op::Segment;
-        Vec3 a = curFromLocal.apply(pa), ab = curFromLocal.apply(pb) - a;
-        set3(c.p0, a);
+        Vec3 a = curFromLocal.apply(pa), ab = curFromLocal.linear * (pb - pa);
+        setSplit(c, a);
         set3(c.p1, ab);
         double l2 = dot(ab, ab);
         c.aux = l2 > 0 ? float(1 / l2) : 0.f;
@@ -241,7 +274,7 @@ class Compiler {
       case NodeType::Disc:
       case NodeType::Ring: {
         c.op = type == NodeType::Disc ? Op::Disc : Op::Ring;
-        set3(c.p0, curFromLocal.apply(n.center));
+        setSplit(c, curFromLocal.apply(n.center));
         set3(c.p1, normalize(curFromLocal.linear * normalize(n.normal)));
         c.aux = float((type == NodeType::Disc ? n.disc_radius : n.ring_radius) / scale);
         break;
@@ -250,7 +283,7 @@ class Compiler {
     }
     out_.stats.primitives++;
     std::uint32_t id = emit(c, world, {});
-    if (!folded) id = emitFrame(localFromCur, nullptr, id, world);
+    if (!folded) id = emitFrame(toAnchor * localFromCur, nullptr, id, world);
     return id;
   }
 
@@ -498,14 +531,22 @@ inline void finishPrimitive(Slot& s, std::size_t i, float d2, float dx, float dy
 
 // Height h along the normal and radial offset r; the disc's distance is 0 radially inside
 // its radius, the ring's is |r - rho| (rho on its axis, where the radial part is 0).
+// The skeleton's anchor p0 relative to the batch's origin, as a float pair: the offset of a
+// point x is (x - hi) - lo, exact in its first step for points near the anchor (Sterbenz).
+struct Anchor {
+  float hx, hy, hz, lx, ly, lz;
+  Anchor(const CNode& n, const BatchOrigin& o)
+      : hx(n.p0[0] - o.hi[0]), hy(n.p0[1] - o.hi[1]), hz(n.p0[2] - o.hi[2]),
+        lx(n.p0lo[0] - o.lo[0]), ly(n.p0lo[1] - o.lo[1]), lz(n.p0lo[2] - o.lo[2]) {}
+};
+
 template <bool G, Kernel K, bool Disc>
-void discOrRing(const CNode& n, const float* __restrict X, const float* __restrict Y,
+void discOrRing(const CNode& n, const Anchor& c, const float* __restrict X, const float* __restrict Y,
                 const float* __restrict Z, Slot& s, std::size_t m) {
-  const float ax = n.p0[0], ay = n.p0[1], az = n.p0[2];
   const float bx = n.p1[0], by = n.p1[1], bz = n.p1[2];
   const float invR2 = n.invR2, rho = n.aux;
   for (std::size_t i = 0; i < m; ++i) {
-    float wx = X[i] - ax, wy = Y[i] - ay, wz = Z[i] - az;
+    float wx = (X[i] - c.hx) - c.lx, wy = (Y[i] - c.hy) - c.ly, wz = (Z[i] - c.hz) - c.lz;
     float h = wx * bx + wy * by + wz * bz;
     float rx = wx - h * bx, ry = wy - h * by, rz = wz - h * bz;
     float r = std::sqrt(rx * rx + ry * ry + rz * rz);
@@ -518,23 +559,24 @@ void discOrRing(const CNode& n, const float* __restrict X, const float* __restri
 }
 
 template <bool G, Kernel K>
-void runPrimitive(const CNode& n, const Frame& fr, Slot& s, std::size_t m) {
+void runPrimitive(const CNode& n, const Frame& fr, const BatchOrigin& o, Slot& s, std::size_t m) {
   const float* __restrict X = fr.x;
   const float* __restrict Y = fr.y;
   const float* __restrict Z = fr.z;
-  const float ax = n.p0[0], ay = n.p0[1], az = n.p0[2];
+  const Anchor c(n, o);
+  const float ax = c.hx, ay = c.hy, az = c.hz, alx = c.lx, aly = c.ly, alz = c.lz;
   const float bx = n.p1[0], by = n.p1[1], bz = n.p1[2];
   const float invR2 = n.invR2, aux = n.aux;
   switch (n.op) {
     case Op::Point:
       for (std::size_t i = 0; i < m; ++i) {
-        float dx = X[i] - ax, dy = Y[i] - ay, dz = Z[i] - az;
+        float dx = (X[i] - ax) - alx, dy = (Y[i] - ay) - aly, dz = (Z[i] - az) - alz;
         finishPrimitive<G, K>(s, i, dx * dx + dy * dy + dz * dz, dx, dy, dz, invR2);
       }
       break;
     case Op::Segment:
       for (std::size_t i = 0; i < m; ++i) {
-        float px = X[i] - ax, py = Y[i] - ay, pz = Z[i] - az;
+        float px = (X[i] - ax) - alx, py = (Y[i] - ay) - aly, pz = (Z[i] - az) - alz;
         float t = std::min(1.f, std::max(0.f, (px * bx + py * by + pz * bz) * aux));
         float dx = px - t * bx, dy = py - t * by, dz = pz - t * bz;
         finishPrimitive<G, K>(s, i, dx * dx + dy * dy + dz * dz, dx, dy, dz, invR2);
@@ -544,7 +586,7 @@ void runPrimitive(const CNode& n, const Frame& fr, Slot& s, std::size_t m) {
       // f = g(d^2 / R^2), R = r0 + t dr at the nearest point's parameter t; the gradient
       // adds -2 g' d^2 / R^3 grad R, grad R = dr (b - a) / |b - a|^2 inside the segment.
       for (std::size_t i = 0; i < m; ++i) {
-        float px = X[i] - ax, py = Y[i] - ay, pz = Z[i] - az;
+        float px = (X[i] - ax) - alx, py = (Y[i] - ay) - aly, pz = (Z[i] - az) - alz;
         float t = std::min(1.f, std::max(0.f, (px * bx + py * by + pz * bz) * aux));
         float dx = px - t * bx, dy = py - t * by, dz = pz - t * bz;
         float R = n.r0 + t * n.dr, ir2 = 1 / (R * R), d2 = dx * dx + dy * dy + dz * dz, dg;
@@ -556,8 +598,8 @@ void runPrimitive(const CNode& n, const Frame& fr, Slot& s, std::size_t m) {
         }
       }
       break;
-    case Op::Disc: discOrRing<G, K, true>(n, X, Y, Z, s, m); break;
-    case Op::Ring: discOrRing<G, K, false>(n, X, Y, Z, s, m); break;
+    case Op::Disc: discOrRing<G, K, true>(n, c, X, Y, Z, s, m); break;
+    case Op::Ring: discOrRing<G, K, false>(n, c, X, Y, Z, s, m); break;
     default: break;
   }
 }
@@ -565,10 +607,10 @@ void runPrimitive(const CNode& n, const Frame& fr, Slot& s, std::size_t m) {
 // A sketch primitive, point by point in double: map to node-local coordinates, evaluate,
 // and take the gradient back through the transpose of the map.
 template <bool G>
-void runSketch(const CNode& n, const Frame& fr, Slot& s, std::size_t m) {
+void runSketch(const CNode& n, const Frame& fr, const BatchOrigin& o, Slot& s, std::size_t m) {
   const double* A = n.A;
   for (std::size_t i = 0; i < m; ++i) {
-    const double x = fr.x[i], y = fr.y[i], z = fr.z[i];
+    const double x = fr.x[i] + o.d[0], y = fr.y[i] + o.d[1], z = fr.z[i] + o.d[2];
     const Vec3 p{A[0] * x + A[1] * y + A[2] * z + n.b[0], A[3] * x + A[4] * y + A[5] * z + n.b[1],
                  A[6] * x + A[7] * y + A[8] * z + n.b[2]};
     Vec3 g;
@@ -692,12 +734,12 @@ void runOperator(const CNode& n, Slot* base, std::uint32_t nargs, std::size_t m)
 // double (large translations, large bend radii) with float trigonometry, the same way for
 // values and gradients so both give identical coordinates.
 template <bool G, Warp W>
-void runPushWarp(const CNode& n, const Frame& in, Frame& out, std::size_t m) {
+void runPushWarp(const CNode& n, const Frame& in, const BatchOrigin& o, Frame& out, std::size_t m) {
   const double* A = n.A;
   const double* F = n.F;
   const double* FA = n.FA;
   for (std::size_t i = 0; i < m; ++i) {
-    double px = in.x[i], py = in.y[i], pz = in.z[i];
+    double px = in.x[i] + o.d[0], py = in.y[i] + o.d[1], pz = in.z[i] + o.d[2];
     if constexpr (W == Warp::None) {
       // Affine only: a = A p + b.
       out.x[i] = float(A[0] * px + A[1] * py + A[2] * pz + n.b[0]);
@@ -731,13 +773,30 @@ void runPushWarp(const CNode& n, const Frame& in, Frame& out, std::size_t m) {
 }
 
 template <bool G>
-void runPush(const CNode& n, const Frame& in, Frame& out, std::size_t m) {
+void runPush(const CNode& n, const Frame& in, const BatchOrigin& o, Frame& out, std::size_t m) {
   switch (n.warp) {
-    case Warp::None: runPushWarp<G, Warp::None>(n, in, out, m); break;
-    case Warp::Twist: runPushWarp<G, Warp::Twist>(n, in, out, m); break;
-    case Warp::Taper: runPushWarp<G, Warp::Taper>(n, in, out, m); break;
-    case Warp::Bend: runPushWarp<G, Warp::Bend>(n, in, out, m); break;
+    case Warp::None: runPushWarp<G, Warp::None>(n, in, o, out, m); break;
+    case Warp::Twist: runPushWarp<G, Warp::Twist>(n, in, o, out, m); break;
+    case Warp::Taper: runPushWarp<G, Warp::Taper>(n, in, o, out, m); break;
+    case Warp::Bend: runPushWarp<G, Warp::Bend>(n, in, o, out, m); break;
   }
+}
+
+// The origin of frame fp's points: the batch's in the world frame, none below it.
+inline const BatchOrigin& originOf(const Workspace::Impl& ws, std::size_t fp) { return fp == 0 ? ws.origin : kNoOrigin; }
+
+// A field source at frame fp's points (world points: sources only replace subtrees in the
+// world frame), rounded to float as sources take them.
+void runExternal(const CNode& n, Workspace::Impl& ws, std::size_t fp, Slot& out, std::size_t m, bool grad) {
+  const Frame& f = ws.frames[fp];
+  const float *x = f.x, *y = f.y, *z = f.z;
+  const BatchOrigin& o = originOf(ws, fp);
+  if (!o.zero) {
+    for (std::size_t i = 0; i < m; ++i)
+      ws.bx[i] = float(f.x[i] + o.d[0]), ws.by[i] = float(f.y[i] + o.d[1]), ws.bz[i] = float(f.z[i] + o.d[2]);
+    x = ws.bx, y = ws.by, z = ws.bz;
+  }
+  n.source->evaluate(x, y, z, m, out.v, grad ? out.gx : nullptr, out.gy, out.gz);
 }
 
 // Pulls the gradient back through a frame: grad_parent = J^T grad_child.
@@ -756,22 +815,20 @@ void runTape(const std::vector<Step>& tape, Workspace::Impl& ws, std::size_t m) 
   for (const Step& st : tape) {
     const CNode& n = *st.node;
     switch (st.kind) {
-      case StepKind::Push: runPush<G>(n, ws.frames[fp], ws.frames[fp + 1], m); ++fp; break;
+      case StepKind::Push: runPush<G>(n, ws.frames[fp], originOf(ws, fp), ws.frames[fp + 1], m); ++fp; break;
       case StepKind::Pop:
         if constexpr (G) runPop(ws.frames[fp], ws.slots[sp - 1], m);
         --fp;
         break;
       case StepKind::Exec:
         if (n.op == Op::External) {
-          const Frame& f = ws.frames[fp];
-          Slot& out = ws.slots[sp++];
-          n.source->evaluate(f.x, f.y, f.z, m, out.v, G ? out.gx : nullptr, out.gy, out.gz);
+          runExternal(n, ws, fp, ws.slots[sp++], m, G);
         } else if (n.op == Op::Sketch) {
-          runSketch<G>(n, ws.frames[fp], ws.slots[sp], m);
+          runSketch<G>(n, ws.frames[fp], originOf(ws, fp), ws.slots[sp], m);
           ++sp;
         } else if (st.nargs == 0) {
-          if (n.kernel == Kernel::Wyvill) runPrimitive<G, Kernel::Wyvill>(n, ws.frames[fp], ws.slots[sp], m);
-          else runPrimitive<G, Kernel::SoftObject>(n, ws.frames[fp], ws.slots[sp], m);
+          if (n.kernel == Kernel::Wyvill) runPrimitive<G, Kernel::Wyvill>(n, ws.frames[fp], originOf(ws, fp), ws.slots[sp], m);
+          else runPrimitive<G, Kernel::SoftObject>(n, ws.frames[fp], originOf(ws, fp), ws.slots[sp], m);
           ++sp;
         } else {
           sp -= st.nargs;
@@ -793,20 +850,19 @@ void runColorTape(const std::vector<Step>& tape, Workspace::Impl& ws, std::size_
   for (const Step& st : tape) {
     const CNode& n = *st.node;
     switch (st.kind) {
-      case StepKind::Push: runPush<false>(n, ws.frames[fp], ws.frames[fp + 1], m); ++fp; break;
+      case StepKind::Push: runPush<false>(n, ws.frames[fp], originOf(ws, fp), ws.frames[fp + 1], m); ++fp; break;
       case StepKind::Pop: --fp; break;
       case StepKind::Exec: {
         if (n.op == Op::External || st.nargs == 0) {
           ColorSlot& c = ws.colors[sp];
           if (n.op == Op::External) {
-            const Frame& f = ws.frames[fp];
-            n.source->evaluate(f.x, f.y, f.z, m, ws.slots[sp].v, nullptr, nullptr, nullptr);
+            runExternal(n, ws, fp, ws.slots[sp], m, false);
           } else if (n.op == Op::Sketch) {
-            runSketch<false>(n, ws.frames[fp], ws.slots[sp], m);
+            runSketch<false>(n, ws.frames[fp], originOf(ws, fp), ws.slots[sp], m);
           } else if (n.kernel == Kernel::Wyvill) {
-            runPrimitive<false, Kernel::Wyvill>(n, ws.frames[fp], ws.slots[sp], m);
+            runPrimitive<false, Kernel::Wyvill>(n, ws.frames[fp], originOf(ws, fp), ws.slots[sp], m);
           } else {
-            runPrimitive<false, Kernel::SoftObject>(n, ws.frames[fp], ws.slots[sp], m);
+            runPrimitive<false, Kernel::SoftObject>(n, ws.frames[fp], originOf(ws, fp), ws.slots[sp], m);
           }
           for (std::size_t i = 0; i < m; ++i) c.r[i] = n.color[0], c.g[i] = n.color[1], c.b[i] = n.color[2];
           ++sp;
@@ -897,6 +953,26 @@ void runBatch(Workspace::Impl& ws, std::size_t m, bool grad, float* v, float* gx
 
 namespace {
 
+// A box of points relative to the batch's origin, as a world box for pruning (rounded
+// outwards), and a compiled node's world box relative to the origin.
+BatchBox worldBox(const BatchBox& rel, const BatchOrigin& o) {
+  if (o.zero) return rel;
+  BatchBox w;
+  for (int a = 0; a < 3; ++a) {
+    w.lo[a] = std::nextafter(float(double(rel.lo[a]) + o.d[a]), -INFINITY);
+    w.hi[a] = std::nextafter(float(double(rel.hi[a]) + o.d[a]), INFINITY);
+  }
+  return w;
+}
+BatchBox relativeBox(const CNode& n, const BatchOrigin& o) {
+  BatchBox r;
+  for (int a = 0; a < 3; ++a) {
+    r.lo[a] = o.zero ? n.lo[a] : std::nextafter(float(double(n.lo[a]) - o.d[a]), -INFINITY);
+    r.hi[a] = o.zero ? n.hi[a] : std::nextafter(float(double(n.hi[a]) - o.d[a]), INFINITY);
+  }
+  return r;
+}
+
 // Points binned into a grid of cells over the bounding box of the points that lie in the
 // root's box (a counting sort), so that each batch is spatially coherent and prunes well.
 // Cell `total` collects the points outside the root's box, whose field is 0.
@@ -912,7 +988,7 @@ struct Bins {
 
   static constexpr double kPointsPerCell = 192;
 
-  void setup(const CNode& root, const float lo_[3], const float hi_[3], std::size_t inside) {
+  void setup(const BatchBox& root, const float lo_[3], const float hi_[3], std::size_t inside) {
     double vol = 1;
     for (int a = 0; a < 3; ++a) {
       lo[a] = lo_[a], hi[a] = hi_[a];
@@ -946,8 +1022,9 @@ struct Bins {
 
 // Approximate bounding box of the points in [b, e), from about 4096 of them, clipped to the
 // root's box. Points outside it are clamped into the edge cells, whose boxes reach the root's
-// box, so an approximate box only costs pruning, never correctness.
-void pointBounds(const CNode& root, const PointsSoA& pts, std::size_t b, std::size_t e, float lo[3],
+// box, so an approximate box only costs pruning, never correctness. Boxes here are relative
+// to the points' origin.
+void pointBounds(const BatchBox& root, const PointsSoA& pts, std::size_t b, std::size_t e, float lo[3],
                  float hi[3]) {
   const std::size_t stride = std::max<std::size_t>(1, (e - b) / 4096);
   const float* P[3] = {pts.x, pts.y, pts.z};
@@ -960,7 +1037,7 @@ void pointBounds(const CNode& root, const PointsSoA& pts, std::size_t b, std::si
 }
 
 // Cell index of each point in [b, e) (branch-free); `total` marks points outside the root.
-void cellsOf(const Bins& bins, const CNode& root, const PointsSoA& pts, std::size_t b, std::size_t e,
+void cellsOf(const Bins& bins, const BatchBox& root, const PointsSoA& pts, std::size_t b, std::size_t e,
              std::uint32_t* __restrict cell) {
   const float* __restrict X = pts.x;
   const float* __restrict Y = pts.y;
@@ -1015,7 +1092,7 @@ void evaluateGroup(const Program::Impl& p, const PointsSoA& pts, std::uint32_t* 
   const BatchBox box = boxOf(pts, idx, m);
   // Points spread over much of a large scene: split without building the long tape.
   bool over = false;
-  specialiseRoot(p, box, ws, m > 1 ? kMaxSteps : SIZE_MAX, &over);
+  specialiseRoot(p, worldBox(box, ws.origin), ws, m > 1 ? kMaxSteps : SIZE_MAX, &over);
   if (over || (m > 1 && ws.tape.size() > kSplitSteps)) {
     const std::size_t steps = over ? SIZE_MAX : ws.tape.size();
     int axis = 0;
@@ -1029,15 +1106,15 @@ void evaluateGroup(const Program::Impl& p, const PointsSoA& pts, std::uint32_t* 
       evaluateGroup(p, pts, idx + half, m - half, out, ws);
       return;
     }
-    specialiseRoot(p, boxOf(pts, idx, half), ws);
+    specialiseRoot(p, worldBox(boxOf(pts, idx, half), ws.origin), ws);
     const std::size_t left = ws.tape.size();
-    specialiseRoot(p, boxOf(pts, idx + half, m - half), ws);
+    specialiseRoot(p, worldBox(boxOf(pts, idx + half, m - half), ws.origin), ws);
     if (4 * std::max(left, ws.tape.size()) < 3 * steps) {
       evaluateGroup(p, pts, idx, half, out, ws);
       evaluateGroup(p, pts, idx + half, m - half, out, ws);
       return;
     }
-    specialiseRoot(p, box, ws);
+    specialiseRoot(p, worldBox(box, ws.origin), ws);
   }
   for (std::size_t i = 0; i < m; ++i) {
     const std::uint32_t k = idx[i];
@@ -1057,7 +1134,7 @@ void evaluateCell(const Program::Impl& p, const Bins& bins, std::uint32_t c, con
   std::uint32_t b = bins.start[c], e = bins.start[c + 1];
   if (b == e) return;
   bool over = false;
-  specialiseRoot(p, bins.box(c), ws, kMaxSteps, &over);
+  specialiseRoot(p, worldBox(bins.box(c), ws.origin), ws, kMaxSteps, &over);
   if (over || ws.tape.size() > kSplitSteps) {
     // A long tape for the cell: each batch over its own box, split further where that helps.
     for (std::uint32_t s = b; s < e; s += std::uint32_t(kB)) {
@@ -1100,6 +1177,7 @@ void Program::evaluate(const PointsSoA& pts, const FieldSoA& out, Workspace& wsO
     return;
   }
   ensureCapacity(ws);
+  ws.origin.set(pts.origin);
 
   // Small inputs: one batch over their own bounding box (split where its tape is long).
   if (n <= kB) {
@@ -1110,7 +1188,7 @@ void Program::evaluate(const PointsSoA& pts, const FieldSoA& out, Workspace& wsO
       ws.frames[0].x[i] = q[0], ws.frames[0].y[i] = q[1], ws.frames[0].z[i] = q[2];
     }
     bool over = false;
-    specialiseRoot(p, box, ws, n > 1 ? kMaxSteps : SIZE_MAX, &over);
+    specialiseRoot(p, worldBox(box, ws.origin), ws, n > 1 ? kMaxSteps : SIZE_MAX, &over);
     if (over || (n > 1 && ws.tape.size() > kSplitSteps)) {
       ws.group.resize(n);
       for (std::size_t i = 0; i < n; ++i) ws.group[i] = std::uint32_t(i);
@@ -1121,7 +1199,7 @@ void Program::evaluate(const PointsSoA& pts, const FieldSoA& out, Workspace& wsO
     return;
   }
 
-  const CNode& root = p.nodes[std::size_t(p.root)];
+  const BatchBox root = relativeBox(p.nodes[std::size_t(p.root)], ws.origin);
   // Per workspace, not per thread: a FieldSource may evaluate another program re-entrantly.
   if (!ws.bins) ws.bins = std::make_shared<Bins>();
   Bins& bins = *static_cast<Bins*>(ws.bins.get());
@@ -1151,7 +1229,9 @@ void Program::evaluateParallel(const PointsSoA& pts, const FieldSoA& out) const 
     evaluate(pts, out, threadWorkspaces().local());
     return;
   }
-  const CNode& root = p.nodes[std::size_t(p.root)];
+  BatchOrigin origin;
+  origin.set(pts.origin);
+  const BatchBox root = relativeBox(p.nodes[std::size_t(p.root)], origin);
   // The same binning as evaluate(), built in parallel over a fixed number of chunks (so the
   // work split, though not the results, which are exact regardless, is thread-independent).
   constexpr std::size_t kChunks = 16;
@@ -1220,6 +1300,7 @@ void Program::evaluateParallel(const PointsSoA& pts, const FieldSoA& out) const 
   tbb::parallel_for(tbb::blocked_range<std::uint32_t>(0, bins.total, 16), [&](const tbb::blocked_range<std::uint32_t>& r) {
     Workspace& w = threadWorkspaces().local();
     ensureCapacity(*w.impl_);
+    w.impl_->origin = origin;
     for (std::uint32_t c = r.begin(); c != r.end(); ++c) evaluateCell(p, bins, c, pts, out, *w.impl_);
   });
 }
@@ -1268,6 +1349,10 @@ double boxBoxDist2(const Box3& a, const Box3& b) {
 }
 
 Vec3 v3(const float* f) { return {f[0], f[1], f[2]}; }
+// A primitive's anchor in double, from its float pair.
+Vec3 anchorOf(const CNode& n) {
+  return {double(n.p0[0]) + n.p0lo[0], double(n.p0[1]) + n.p0lo[1], double(n.p0[2]) + n.p0lo[2]};
+}
 
 Iv primitiveInterval(const CNode& n, const Box3& b) {
   if (n.op == Op::Sketch) {
@@ -1279,7 +1364,7 @@ Iv primitiveInterval(const CNode& n, const Box3& b) {
     const double f = n.sketch->value(p, nullptr), r = n.sketchL * 0.5 * length(b.hi - b.lo);
     return {float(std::max(0.0, f - r) * (1 - 1e-6)), float(std::min(1.0, f + r + 1e-6))};
   }
-  Vec3 a = v3(n.p0), d = v3(n.p1);
+  Vec3 a = anchorOf(n), d = v3(n.p1);
   double lo2 = 0, hi2 = 0;
   switch (n.op) {
     case Op::Point:
@@ -1426,6 +1511,7 @@ void Program::prepareBox(const Box3& box, Workspace& wsOuter) const {
 void Program::evaluatePrepared(const PointsSoA& pts, const FieldSoA& out, Workspace& wsOuter) const {
   Workspace::Impl& ws = *wsOuter.impl_;
   const bool grad = out.wantsGradient();
+  ws.origin.set(pts.origin);
   for (std::size_t s = 0; s < pts.n; s += kB) {
     std::size_t m = std::min(kB, pts.n - s);
     if (!ws.tape.empty()) {
@@ -1446,6 +1532,7 @@ void Program::evaluateInBox(const PointsSoA& pts, const FieldSoA& out, const Box
 void Program::colorsPrepared(const PointsSoA& pts, float* r, float* g, float* b, Workspace& wsOuter) const {
   Workspace::Impl& ws = *wsOuter.impl_;
   const Color d = kDefaultColor;
+  ws.origin.set(pts.origin);
   for (std::size_t s = 0; s < pts.n; s += kB) {
     std::size_t m = std::min(kB, pts.n - s);
     if (ws.tape.empty()) {
@@ -1499,8 +1586,8 @@ std::pair<float, float> Program::interval(const Box3& box, Workspace& wsOuter) c
 
 FieldSample Program::sample(const Vec3& p) const {
   thread_local Workspace ws;
-  float x = float(p.x), y = float(p.y), z = float(p.z), v, gx, gy, gz;
-  evaluate({&x, &y, &z, 1}, {&v, &gx, &gy, &gz}, ws);
+  float x = 0, y = 0, z = 0, v, gx, gy, gz;
+  evaluate({&x, &y, &z, 1, p}, {&v, &gx, &gy, &gz}, ws);
   return {v, {gx, gy, gz}};
 }
 

@@ -11,7 +11,12 @@
 // coordinate frame for their subtree.
 //
 // Precision: float, against the double-precision ReferenceEvaluator; the conformance suite
-// checks agreement within float tolerance. Surface colours come from colorsInBox().
+// checks agreement within float tolerance, also for models a million units from the origin.
+// Two things keep it there: skeleton positions are stored as a float pair (high part and
+// rounding remainder), so a point's offset from a skeleton is formed without cancellation;
+// and points may be given relative to an origin in double (PointsSoA::origin), so that
+// points far out are not rounded to float's coarse spacing there (0.0625 at 1e6). Surface
+// colours come from colorsInBox().
 #pragma once
 
 #include <cstddef>
@@ -25,12 +30,15 @@ namespace blot::blobtree {
 
 inline constexpr std::size_t kBatchSize = 256;
 
-// Points in structure-of-arrays form.
+// Points in structure-of-arrays form: point i is origin + (x[i], y[i], z[i]) in world space.
+// Far from the world's origin, give an origin near the points (a brick corner, a tile's
+// eye) so that the float offsets stay small and exact.
 struct PointsSoA {
   const float* x = nullptr;
   const float* y = nullptr;
   const float* z = nullptr;
   std::size_t n = 0;
+  Vec3 origin{};
 };
 
 // Outputs: value always; the gradient when gx, gy and gz are all set.
@@ -58,7 +66,7 @@ class Workspace {
 
 // A field computed elsewhere that the program can call for a whole subtree (the field cache
 // of polygonize/ is one). It is called once per batch, never per point, and must be
-// thread-safe. Points are in world coordinates.
+// thread-safe. Points are in world coordinates, rounded to float.
 class FieldSource {
  public:
   virtual ~FieldSource() = default;
@@ -125,7 +133,8 @@ class Program {
   // Used to skip empty and full space when meshing.
   std::pair<float, float> interval(const Box3& box, Workspace& ws) const;
 
-  // One point (uses a thread-local workspace); convenient, not fast.
+  // One point (uses a thread-local workspace); convenient, not fast. The point is the batch's
+  // origin, so it is not rounded to float.
   FieldSample sample(const Vec3& p) const;
   double value(const Vec3& p) const { return sample(p).value; }
 
