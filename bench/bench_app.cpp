@@ -242,7 +242,7 @@ void BM_OrbitFrame(benchmark::State& state) {
   o.resolution = kResolution;
   const polygonize::Mesh mesh = polygonize::polygonize(s.tree, o);
   Box3 bounds;
-  for (const auto& p : mesh.positions) bounds.extend(Vec3{p.x, p.y, p.z});
+  for (const auto& p : mesh.positions) bounds.extend(mesh.origin + Vec3{p.x, p.y, p.z});
   app::gui::MeshView view;
   view.upload(noModel ? polygonize::Mesh{} : mesh);
   app::gui::ViewCamera camera(s.camera);

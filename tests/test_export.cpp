@@ -599,6 +599,63 @@ TEST(ExportGlb, OddSizedBufferStillAligned) {
 
 // ---- Empty meshes and invalid input ----------------------------------------------------------
 
+// A mesh with an origin (as the mesher makes far from the world's origin): OBJ and PLY carry
+// the world positions origin + offset in double, glTF the offsets and the origin as the
+// node's translation, STL the world positions rounded to float.
+TEST(ExportOrigin, WorldPositionsInEveryFormat) {
+  Mesh m = tetrahedron();
+  for (Vec3f& p : m.positions) p = {p.x * 0.01f, p.y * 0.01f + 0.3f, p.z * 0.01f};
+  m.origin = {1e6 + 0.3, -2e6, 5e5 + 0.123};
+  auto world = [&](std::size_t i) { return m.origin + blot::blobtree::Vec3{m.positions[i].x, m.positions[i].y, m.positions[i].z}; };
+
+  const std::string obj = encodeMesh(m, MeshFormat::Obj);
+  std::istringstream lines(obj);
+  std::size_t v = 0;
+  for (std::string line; std::getline(lines, line);) {
+    if (line.rfind("v ", 0) != 0) continue;
+    std::istringstream in(line.substr(2));
+    double x, y, z;
+    in >> x >> y >> z;
+    ASSERT_LT(v, m.positions.size());
+    EXPECT_EQ(x, world(v).x) << line;
+    EXPECT_EQ(y, world(v).y) << line;
+    EXPECT_EQ(z, world(v).z) << line;
+    ++v;
+  }
+  EXPECT_EQ(v, m.positions.size());
+
+  auto ply = blot::test::readPly(encodeMesh(m, MeshFormat::Ply));
+  ASSERT_EQ(ply.propertyNames("vertex")[0], "x");
+  EXPECT_EQ(ply.element("vertex")->properties[0].type, "double");
+  for (std::size_t i = 0; i < m.positions.size(); ++i) {
+    EXPECT_EQ(ply.scalars["vertex"]["x"][i], world(i).x);
+    EXPECT_EQ(ply.scalars["vertex"]["y"][i], world(i).y);
+    EXPECT_EQ(ply.scalars["vertex"]["z"][i], world(i).z);
+  }
+
+  const std::string glb = encodeMesh(m, MeshFormat::Glb);
+  auto d = blot::test::readGlb(glb);
+  expectGlbContainerRules(d, glb.size());
+  const json::Value* t = d.json.find("nodes")->array[0].find("translation");
+  ASSERT_TRUE(t);
+  ASSERT_EQ(t->array.size(), 3u);
+  EXPECT_EQ(t->array[0].number, m.origin.x);
+  EXPECT_EQ(t->array[1].number, m.origin.y);
+  EXPECT_EQ(t->array[2].number, m.origin.z);
+  expectBitEqual(d.vec3Accessor(0), m.positions, "POSITION");
+
+  auto stl = blot::test::readStl(encodeMesh(m, MeshFormat::Stl));
+  ASSERT_EQ(stl.facets.size(), m.triangles.size());
+  for (std::size_t f = 0; f < m.triangles.size(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const auto w = world(m.triangles[f][k]);
+      EXPECT_EQ(stl.facets[f].v[k], (Vec3f{float(w.x), float(w.y), float(w.z)}));
+    }
+
+  m.origin.y = std::numeric_limits<double>::quiet_NaN();
+  for (MeshFormat f : kAllFormats) EXPECT_THROW(encodeMesh(m, f), Error);
+}
+
 TEST(ExportEmpty, EveryFormatIsValid) {
   Mesh m;
   auto obj = blot::test::readObj(encodeMesh(m, MeshFormat::Obj));

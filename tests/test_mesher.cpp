@@ -64,6 +64,34 @@ TEST(Mesher, PointPrimitiveHasTheAnalyticRadiusAndVolume) {
   EXPECT_EQ(mesher.stats().seamMisses, 0u);
 }
 
+// A million units out the lattice and the vertices are floats relative to an origin near the
+// scene: the sphere meshes as it does at the origin (no degenerate triangles, vertices on
+// the analytic sphere, the same volume), and the exporters' world positions are exact.
+TEST(Mesher, FarFromTheOriginMeshesAsAtTheOrigin) {
+  const double R = 1.3, radius = kernelIsoRadius(Kernel::Wyvill) * R;
+  MeshOptions o;
+  o.resolution = 128;
+  const Mesh near = polygonize(fromNodes(NodeType::Blend, {point({0.2, -0.1, 0.3}, R)}), o);
+  for (const Vec3 c : {Vec3{1e3 + 0.2, -0.1, 0.3}, Vec3{1e6 + 0.2, -1e6 - 0.1, 0.5e6 + 0.3}}) {
+    Tree t = blot::test::translated(fromNodes(NodeType::Blend, {point({0.2, -0.1, 0.3}, R)}), c - Vec3{0.2, -0.1, 0.3});
+    Mesher mesher(t, o);
+    const Mesh& m = mesher.remesh(t);
+    const std::string what = "sphere at " + std::to_string(c.x);
+    expectClosedManifold(m, what);
+    EXPECT_EQ(m.origin, mesher.origin());
+    EXPECT_LT(length(m.origin - c), Mesher::kOriginSpan * mesher.cellSize()) << what;
+    double worst = 0;
+    for (std::size_t i = 0; i < m.vertexCount(); ++i) {
+      const Vec3 p = m.origin + Vec3{m.positions[i].x, m.positions[i].y, m.positions[i].z} - c;
+      worst = std::max(worst, std::abs(length(p) - radius));
+      Vec3 n{m.normals[i].x, m.normals[i].y, m.normals[i].z};
+      ASSERT_GT(dot(n, p / length(p)), 0.999) << what;
+    }
+    EXPECT_LT(worst, 1e-3 * R) << what;
+    EXPECT_NEAR(enclosedVolume(m), enclosedVolume(near), 2e-3 * enclosedVolume(near)) << what;
+  }
+}
+
 TEST(Mesher, TopologyOfRingTwoBlobsAndPiercedSphere) {
   MeshOptions o;
   o.resolution = 64;

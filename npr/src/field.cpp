@@ -8,6 +8,20 @@ namespace blot::npr {
 Field::Field(const blobtree::Tree& tree) : ref_(tree), program_(blobtree::Program::compile(tree)) {
   bounds_ = tree.empty() ? Box3{} : tree.worldBounds();
   size_ = bounds_.isEmpty() ? 1 : std::max(1e-12, blobtree::length(bounds_.hi - bounds_.lo));
+  if (!bounds_.isEmpty()) {
+    const double span = 1024 * size_;
+    for (int a = 0; a < 3; ++a) origin_[a] = std::round(bounds_.center()[a] / span) * span;
+  }
+}
+
+blobtree::PointsSoA Field::offsets(std::span<const Vec3> p, std::vector<float>& x, std::vector<float>& y,
+                                   std::vector<float>& z) const {
+  x.resize(p.size()), y.resize(p.size()), z.resize(p.size());
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const Vec3 d = p[i] - origin_;
+    x[i] = float(d.x), y[i] = float(d.y), z[i] = float(d.z);
+  }
+  return {x.data(), y.data(), z.data(), p.size(), origin_};
 }
 
 double Field::valueAndGradient(const Vec3& p, Vec3& g) const {
@@ -22,14 +36,12 @@ Mat3 Field::hessian(const Vec3& p, double h) const {
   // tenth of the cost of the double-precision reference, and the differences stay accurate
   // to ~1e-7 |grad| / h, far below the Hessian's own scale at the surface.
   thread_local blobtree::Workspace ws;
-  float x[6], y[6], z[6], v[6], gx[6], gy[6], gz[6];
-  for (int k = 0; k < 6; ++k) {
-    Vec3 q = p;
-    q[k / 2] += (k % 2 ? -h : h);
-    x[k] = float(q.x), y[k] = float(q.y), z[k] = float(q.z);
-  }
+  // The six points as offsets from p itself, so they are exact wherever p is.
+  float x[6] = {}, y[6] = {}, z[6] = {}, v[6], gx[6], gy[6], gz[6];
+  float* axes[3] = {x, y, z};
+  for (int k = 0; k < 6; ++k) axes[k / 2][k] = float(k % 2 ? -h : h);
   const Box3 box{p - Vec3{2 * h, 2 * h, 2 * h}, p + Vec3{2 * h, 2 * h, 2 * h}};
-  program_.evaluateInBox({x, y, z, 6}, {v, gx, gy, gz}, box, ws);
+  program_.evaluateInBox({x, y, z, 6, p}, {v, gx, gy, gz}, box, ws);
   Vec3 cols[3];
   for (int k = 0; k < 3; ++k)
     cols[k] = Vec3{gx[2 * k] - gx[2 * k + 1], gy[2 * k] - gy[2 * k + 1], gz[2 * k] - gz[2 * k + 1]} / (2 * h);
@@ -40,17 +52,15 @@ Mat3 Field::hessian(const Vec3& p, double h) const {
 }
 
 void Field::values(std::span<const Vec3> p, std::span<double> out) const {
-  std::vector<float> x(p.size()), y(p.size()), z(p.size()), v(p.size());
-  for (std::size_t i = 0; i < p.size(); ++i) x[i] = float(p[i].x), y[i] = float(p[i].y), z[i] = float(p[i].z);
-  program_.evaluateParallel({x.data(), y.data(), z.data(), p.size()}, {v.data()});
+  std::vector<float> x, y, z, v(p.size());
+  program_.evaluateParallel(offsets(p, x, y, z), {v.data()});
   for (std::size_t i = 0; i < p.size(); ++i) out[i] = v[i];
 }
 
 void Field::valuesAndGradients(std::span<const Vec3> p, std::span<double> v, std::span<Vec3> g) const {
   const std::size_t n = p.size();
-  std::vector<float> x(n), y(n), z(n), fv(n), gx(n), gy(n), gz(n);
-  for (std::size_t i = 0; i < n; ++i) x[i] = float(p[i].x), y[i] = float(p[i].y), z[i] = float(p[i].z);
-  program_.evaluateParallel({x.data(), y.data(), z.data(), n}, {fv.data(), gx.data(), gy.data(), gz.data()});
+  std::vector<float> x, y, z, fv(n), gx(n), gy(n), gz(n);
+  program_.evaluateParallel(offsets(p, x, y, z), {fv.data(), gx.data(), gy.data(), gz.data()});
   for (std::size_t i = 0; i < n; ++i) v[i] = fv[i], g[i] = {gx[i], gy[i], gz[i]};
 }
 

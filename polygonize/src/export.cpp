@@ -26,6 +26,8 @@ bool finite(const Vec3f& v) { return std::isfinite(v.x) && std::isfinite(v.y) &&
 // The mesh invariants every encoder relies on; a broken mesh must not become a broken file.
 void checkMesh(const Mesh& mesh) {
   const std::size_t n = mesh.positions.size();
+  if (!(std::isfinite(mesh.origin.x) && std::isfinite(mesh.origin.y) && std::isfinite(mesh.origin.z)))
+    throw Error("cannot export the mesh: its origin is not finite");
   if (!mesh.normals.empty() && mesh.normals.size() != n)
     throw Error("cannot export the mesh: " + std::to_string(mesh.normals.size()) + " normals for " +
                 std::to_string(n) + " vertices (need none or one per vertex)");
@@ -123,6 +125,21 @@ void putLE(std::string& out, T v) {
 }
 void putU16(std::string& out, std::uint16_t v) { putLE(out, v); }
 void putU32(std::string& out, std::uint32_t v) { putLE(out, v); }
+void putF64(std::string& out, double v) {
+  const std::uint64_t b = std::bit_cast<std::uint64_t>(v);
+  for (int i = 0; i < 8; ++i) out += char((b >> (8 * i)) & 0xff);
+}
+
+// A vertex's world position: the mesh's origin plus its float offset, in double.
+blobtree::Vec3 worldPosition(const Mesh& mesh, const Vec3f& p) {
+  return {mesh.origin.x + double(p.x), mesh.origin.y + double(p.y), mesh.origin.z + double(p.z)};
+}
+Vec3f worldPositionF(const Mesh& mesh, const Vec3f& p) {
+  if (mesh.origin == blobtree::Vec3{}) return p;
+  const blobtree::Vec3 w = worldPosition(mesh, p);
+  return {float(w.x), float(w.y), float(w.z)};
+}
+
 void putVec3(std::string& out, const Vec3f& v) {
   if constexpr (std::endian::native == std::endian::little) {
     static_assert(sizeof(Vec3f) == 12);
@@ -139,6 +156,11 @@ void putText(std::string& out, float v) {
   auto r = std::to_chars(buf, buf + sizeof buf, v);
   out.append(buf, r.ptr);
 }
+void putText(std::string& out, double v) {
+  char buf[32];
+  auto r = std::to_chars(buf, buf + sizeof buf, v);
+  out.append(buf, r.ptr);
+}
 void putText(std::string& out, std::uint64_t v) {
   char buf[32];
   auto r = std::to_chars(buf, buf + sizeof buf, v);
@@ -149,7 +171,9 @@ void putText(std::string& out, std::uint64_t v) {
 // Layout (Wavefront "Object Files (.obj)", Advanced Visualizer manual, Appendix B1):
 //   # comment lines
 //   v x y z [r g b]     one per vertex; the colour triple is the de-facto extension read by
-//                       MeshLab, Blender and Open3D, in sRGB [0, 1]
+//                       MeshLab, Blender and Open3D, in sRGB [0, 1]; world positions, printed
+//                       as the shortest decimal of the float (or, for a mesh with an
+//                       origin, of the double origin + offset)
 //   vn nx ny nz         one per vertex when the mesh has normals
 //   f a//a b//b c//c    1-based indices, counter-clockwise seen from outside ("f a b c"
 //                       without normals)
@@ -166,11 +190,13 @@ std::string encodeObj(const Mesh& mesh) {
   for (std::size_t i = 0; i < mesh.positions.size(); ++i) {
     const Vec3f& p = mesh.positions[i];
     out += "v ";
-    putText(out, p.x);
-    out += ' ';
-    putText(out, p.y);
-    out += ' ';
-    putText(out, p.z);
+    // Each coordinate as its float, or as the double origin + offset where the origin has one.
+    const float f[3] = {p.x, p.y, p.z};
+    for (int a = 0; a < 3; ++a) {
+      if (a) out += ' ';
+      if (mesh.origin[a] == 0) putText(out, f[a]);
+      else putText(out, mesh.origin[a] + double(f[a]));
+    }
     if (colors) {
       const Vec3f& c = mesh.colors[i];
       for (float channel : {c.x, c.y, c.z}) {
@@ -211,23 +237,31 @@ std::string encodeObj(const Mesh& mesh) {
 // vertex its properties in header order, then for each face a uchar count (3) and three uint
 // indices, all little-endian:
 //   ply / format binary_little_endian 1.0 / comment ...
-//   element vertex N: float x y z [float nx ny nz] [uchar red green blue]   (colours sRGB)
+//   element vertex N: float x y z [float nx ny nz] [uchar red green blue]   (colours sRGB;
+//                     x y z are double for a mesh with an origin: its world positions)
 //   element face M: property list uchar uint vertex_indices
 std::string encodePly(const Mesh& mesh) {
   const bool normals = !mesh.normals.empty(), colors = !mesh.colors.empty();
+  const bool wide = !(mesh.origin == blobtree::Vec3{});
   std::string out = "ply\nformat binary_little_endian 1.0\ncomment Blot mesh\nelement vertex ";
   putText(out, std::uint64_t(mesh.positions.size()));
-  out += "\nproperty float x\nproperty float y\nproperty float z\n";
+  out += wide ? "\nproperty double x\nproperty double y\nproperty double z\n"
+              : "\nproperty float x\nproperty float y\nproperty float z\n";
   if (normals) out += "property float nx\nproperty float ny\nproperty float nz\n";
   if (colors) out += "property uchar red\nproperty uchar green\nproperty uchar blue\n";
   out += "element face ";
   putText(out, std::uint64_t(mesh.triangles.size()));
   out += "\nproperty list uchar uint vertex_indices\nend_header\n";
 
-  const std::size_t vertexBytes = 12 + (normals ? 12 : 0) + (colors ? 3 : 0);
+  const std::size_t vertexBytes = (wide ? 24 : 12) + (normals ? 12 : 0) + (colors ? 3 : 0);
   out.reserve(out.size() + mesh.positions.size() * vertexBytes + mesh.triangles.size() * 13);
   for (std::size_t i = 0; i < mesh.positions.size(); ++i) {
-    putVec3(out, mesh.positions[i]);
+    if (wide) {
+      const blobtree::Vec3 w = worldPosition(mesh, mesh.positions[i]);
+      putF64(out, w.x), putF64(out, w.y), putF64(out, w.z);
+    } else {
+      putVec3(out, mesh.positions[i]);
+    }
     if (normals) putVec3(out, mesh.normals[i]);
     if (colors) {
       const Vec3f& c = mesh.colors[i];
@@ -250,6 +284,7 @@ std::string encodePly(const Mesh& mesh) {
 //   uint32 triangle count
 //   per triangle: float normal[3], float v1[3], v2[3], v3[3] (counter-clockwise seen from
 //   outside, the normal pointing outwards), uint16 attribute byte count (0)
+// STL has only float world positions: far from the origin they are as coarse as float is.
 Vec3f facetNormal(const Vec3f& a, const Vec3f& b, const Vec3f& c) {
   double ux = double(b.x) - a.x, uy = double(b.y) - a.y, uz = double(b.z) - a.z;
   double vx = double(c.x) - a.x, vy = double(c.y) - a.y, vz = double(c.z) - a.z;
@@ -273,9 +308,9 @@ std::string encodeStl(const Mesh& mesh) {
     const Vec3f& b = mesh.positions[t[1]];
     const Vec3f& c = mesh.positions[t[2]];
     putVec3(out, facetNormal(a, b, c));
-    putVec3(out, a);
-    putVec3(out, b);
-    putVec3(out, c);
+    putVec3(out, worldPositionF(mesh, a));
+    putVec3(out, worldPositionF(mesh, b));
+    putVec3(out, worldPositionF(mesh, c));
     putU16(out, 0);
   }
   return out;
@@ -291,6 +326,8 @@ std::string encodeStl(const Mesh& mesh) {
 // (SCALAR uint32). One bufferView per attribute (target 34962 ARRAY_BUFFER, 34963
 // ELEMENT_ARRAY_BUFFER for the indices), one accessor per bufferView, one primitive (mode 4,
 // triangles, counter-clockwise front faces as glTF requires), one mesh, one node, one scene.
+// A mesh with an origin keeps its float offsets and puts the origin in the node's
+// translation (section 5.25 "Node"), which glTF readers compose in double or better.
 constexpr std::uint32_t kGlbMagic = 0x46546C67;      // "glTF"
 constexpr std::uint32_t kChunkJson = 0x4E4F534A;     // "JSON"
 constexpr std::uint32_t kChunkBin = 0x004E4942;      // "BIN\0"
@@ -386,6 +423,11 @@ std::string encodeGlb(const Mesh& mesh) {
     Value node = Value::makeObject();
     node.set("name", Value::makeString("blot"));
     node.set("mesh", number(0));
+    if (!(mesh.origin == blobtree::Vec3{})) {
+      json::Value t = json::Value::makeArray();
+      for (double c : {mesh.origin.x, mesh.origin.y, mesh.origin.z}) t.push(number(c));
+      node.set("translation", std::move(t));
+    }
     doc.set("nodes", Value::makeArray()).push(std::move(node));
 
     doc.set("meshes", Value::makeArray()).push(std::move(gltfMesh));

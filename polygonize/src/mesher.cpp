@@ -76,6 +76,13 @@ Mesher::Mesher(const blobtree::Tree& tree, const MeshOptions& options) : opt_(op
                 std::to_string(kMinResolution) + " to " + std::to_string(kMaxResolution) + ", so a cell size between " +
                 blot::json::formatNumber(longest / kMaxResolution) + " and " +
                 blot::json::formatNumber(longest / kMinResolution));
+  // The lattice's origin: the multiple of kOriginSpan cells nearest the scene's centre (0 for
+  // scenes near the world's origin). Lattice points and vertices are floats relative to it,
+  // so their spacing keeps float precision however far out the scene is.
+  if (!b.isEmpty()) {
+    const double span = kOriginSpan * h_, c[3] = {b.center().x, b.center().y, b.center().z};
+    for (int a = 0; a < 3; ++a) origin_[a] = std::round(c[a] / span) * span;
+  }
 }
 
 Mesher::~Mesher() = default;
@@ -98,7 +105,7 @@ std::vector<Mesher::BrickKey> Mesher::discover(const BrickKey& lo, const BrickKe
   // Recursive subdivision of the brick range [lo, hi]; halves run in parallel when large.
   // The output order (left half before right half) does not depend on the threads.
   std::function<std::vector<BrickKey>(BrickKey, BrickKey)> rec = [&](BrickKey a, BrickKey b) {
-    Box3 box{{a[0] * bs, a[1] * bs, a[2] * bs}, {(b[0] + 1) * bs, (b[1] + 1) * bs, (b[2] + 1) * bs}};
+    Box3 box{origin_ + Vec3{a[0] * bs, a[1] * bs, a[2] * bs}, origin_ + Vec3{(b[0] + 1) * bs, (b[1] + 1) * bs, (b[2] + 1) * bs}};
     ++tested;
     auto [flo, fhi] = program_.interval(box, workspaces.local());
     std::vector<BrickKey> out;
@@ -140,12 +147,18 @@ std::vector<Mesher::BrickKey> Mesher::discover(const BrickKey& lo, const BrickKe
 
 namespace {
 
-std::shared_ptr<const Mesher::BrickMesh> meshBrick(const Mesher::BrickKey& key, double h,
+// Points relative to the lattice's origin, as the program takes them.
+blobtree::PointsSoA latticePoints(const Scratch& s, std::size_t n, const Vec3& origin) {
+  return {s.x.data(), s.y.data(), s.z.data(), n, origin};
+}
+
+std::shared_ptr<const Mesher::BrickMesh> meshBrick(const Mesher::BrickKey& key, double h, const Vec3& origin,
                                                    const blobtree::Program& prog,
                                                    const MeshOptions& opt, Scratch& s) {
   const double ox = key[0] * kB * h, oy = key[1] * kB * h, oz = key[2] * kB * h;
-  Box3 box{{ox, oy, oz}, {ox + kB * h, oy + kB * h, oz + kB * h}};
-  // Lattice coordinates as floats, exactly as every brick sharing them computes them.
+  Box3 box{origin + Vec3{ox, oy, oz}, origin + Vec3{ox + kB * h, oy + kB * h, oz + kB * h}};
+  // Lattice coordinates relative to the origin as floats, exactly as every brick sharing them
+  // computes them.
   float lx[kP], ly[kP], lz[kP];
   for (int i = 0; i < kP; ++i) lx[i] = float(ox + i * h), ly[i] = float(oy + i * h), lz[i] = float(oz + i * h);
 
@@ -160,7 +173,7 @@ std::shared_ptr<const Mesher::BrickMesh> meshBrick(const Mesher::BrickKey& key, 
       }
   // The program is specialised to the brick once, for all of the brick's evaluations.
   prog.prepareBox(box, s.ws);
-  prog.evaluatePrepared({s.x.data(), s.y.data(), s.z.data(), std::size_t(np)}, {s.corner.data()}, s.ws);
+  prog.evaluatePrepared(latticePoints(s, std::size_t(np), origin), {s.corner.data()}, s.ws);
   int insideCount = 0;
   for (int p = 0; p < np; ++p) insideCount += s.inside[p] = s.corner[p] >= kIso;
   auto out = std::make_shared<Mesher::BrickMesh>();
@@ -235,7 +248,7 @@ std::shared_ptr<const Mesher::BrickMesh> meshBrick(const Mesher::BrickKey& key, 
       std::uint32_t v = active[q];
       s.x[q] = ax[v] + t[v] * dx[v], s.y[q] = ay[v] + t[v] * dy[v], s.z[q] = az[v] + t[v] * dz[v];
     }
-    prog.evaluatePrepared({s.x.data(), s.y.data(), s.z.data(), na}, {s.v.data()}, s.ws);
+    prog.evaluatePrepared(latticePoints(s, na, origin), {s.v.data()}, s.ws);
     still.clear();
     for (std::size_t q = 0; q < na; ++q) {
       std::uint32_t v = active[q];
@@ -272,8 +285,7 @@ std::shared_ptr<const Mesher::BrickMesh> meshBrick(const Mesher::BrickKey& key, 
   // 4. Normals from the gradient (the field increases inwards), colours from the field.
   if (opt.normals) {
     s.gx.resize(nv), s.gy.resize(nv), s.gz.resize(nv);
-    prog.evaluatePrepared({s.x.data(), s.y.data(), s.z.data(), nv}, {s.v.data(), s.gx.data(), s.gy.data(), s.gz.data()},
-                          s.ws);
+    prog.evaluatePrepared(latticePoints(s, nv, origin), {s.v.data(), s.gx.data(), s.gy.data(), s.gz.data()}, s.ws);
     out->nrm.resize(nv);
     for (std::size_t v = 0; v < nv; ++v) {
       float nx = -s.gx[v], ny = -s.gy[v], nz = -s.gz[v];
@@ -290,7 +302,7 @@ std::shared_ptr<const Mesher::BrickMesh> meshBrick(const Mesher::BrickKey& key, 
   if (opt.colors) {
     out->col.resize(nv);
     s.gx.resize(nv), s.gy.resize(nv), s.gz.resize(nv);
-    prog.colorsPrepared({s.x.data(), s.y.data(), s.z.data(), nv}, s.gx.data(), s.gy.data(), s.gz.data(), s.ws);
+    prog.colorsPrepared(latticePoints(s, nv, origin), s.gx.data(), s.gy.data(), s.gz.data(), s.ws);
     for (std::size_t v = 0; v < nv; ++v) out->col[v] = {s.gx[v], s.gy[v], s.gz[v]};
   }
   out->byEdge.resize(nv);
@@ -311,7 +323,7 @@ void Mesher::meshBricks(const std::vector<BrickKey>& keys) {
     tbb::parallel_for(tbb::blocked_range<std::size_t>(b, e, 4), [&](const tbb::blocked_range<std::size_t>& r) {
       Scratch& s = scratch.local();
       for (std::size_t i = r.begin(); i != r.end(); ++i)
-        results[i] = meshBrick(keys[i], h_, program_, opt_, s);
+        results[i] = meshBrick(keys[i], h_, origin_, program_, opt_, s);
     });
     if (opt_.progress && !opt_.progress(double(c + 1) / double(chunks))) throw Error("cancelled");
   }
@@ -385,6 +397,7 @@ void Mesher::assemble() {
     }
   });
   Mesh m;
+  m.origin = origin_;
   std::size_t nv = vOffset[nb];
   m.positions.resize(nv);
   if (opt_.normals) m.normals.resize(nv);
@@ -443,6 +456,7 @@ const Mesh& Mesher::remesh(const blobtree::Tree& tree) {
   Box3 b = tree.worldBounds();
   if (b.isEmpty()) {
     mesh_ = Mesh{};
+    mesh_.origin = origin_;
     if (opt_.normals) mesh_.normals.clear();
     stats_ = {};
     return mesh_;
@@ -451,7 +465,7 @@ const Mesh& Mesher::remesh(const blobtree::Tree& tree) {
   // must close the surface beyond it.
   b = b.grown(h_);
   const double bs = kB * h_;
-  std::vector<BrickKey> keys = discover(brickOf(b.lo, bs, false), brickOf(b.hi, bs, true));
+  std::vector<BrickKey> keys = discover(brickOf(b.lo - origin_, bs, false), brickOf(b.hi - origin_, bs, true));
   meshBricks(keys);
   assemble();
   return mesh_;
@@ -470,7 +484,7 @@ const Mesh& Mesher::update(const blobtree::Tree& tree, const Box3& dirty) {
   // limit where new bricks can appear.
   Box3 region = dirty.grown(1e-9 * (1 + bs));
   Box3 wb = tree.worldBounds();
-  BrickKey lo = brickOf(region.lo, bs, false), hi = brickOf(region.hi, bs, true);
+  BrickKey lo = brickOf(region.lo - origin_, bs, false), hi = brickOf(region.hi - origin_, bs, true);
   for (auto it = bricks_.begin(); it != bricks_.end();) {
     const BrickKey& k = it->first;
     bool in = k[0] >= lo[0] && k[0] <= hi[0] && k[1] >= lo[1] && k[1] <= hi[1] && k[2] >= lo[2] && k[2] <= hi[2];
@@ -480,7 +494,7 @@ const Mesh& Mesher::update(const blobtree::Tree& tree, const Box3& dirty) {
   if (!wb.isEmpty()) {
     Box3 clip = region.intersected(wb.grown(h_));
     if (!clip.isEmpty()) {
-      BrickKey a = brickOf(clip.lo, bs, false), b = brickOf(clip.hi, bs, true);
+      BrickKey a = brickOf(clip.lo - origin_, bs, false), b = brickOf(clip.hi - origin_, bs, true);
       for (int i = 0; i < 3; ++i) a[i] = std::max(a[i], lo[i]), b[i] = std::min(b[i], hi[i]);
       if (a[0] <= b[0] && a[1] <= b[1] && a[2] <= b[2]) keys = discover(a, b);
     }

@@ -499,6 +499,14 @@ py::array_t<float> table(const std::vector<polygonize::Vec3f>& rows) {
   return a;
 }
 
+// World positions as floats (coarse far out, where origin + offsets keeps the precision).
+std::vector<polygonize::Vec3f> worldPositions(const polygonize::Mesh& m) {
+  std::vector<polygonize::Vec3f> w = m.positions;
+  if (m.origin == blobtree::Vec3{}) return w;
+  for (auto& p : w) p = {float(m.origin.x + p.x), float(m.origin.y + p.y), float(m.origin.z + p.z)};
+  return w;
+}
+
 py::array_t<std::uint32_t> table(const std::vector<std::array<std::uint32_t, 3>>& rows) {
   py::array_t<std::uint32_t> a({py::ssize_t(rows.size()), py::ssize_t(3)});
   std::uint32_t* d = a.mutable_data();
@@ -688,7 +696,9 @@ void defineModule(py::module_& m) {
       });
 
   py::class_<PyMesh>(m, "Mesh", "A triangle mesh: vertices (N, 3), triangles (M, 3), normals and colours (N, 3).")
-      .def_property_readonly("vertices", [](const PyMesh& x) { return table(x.mesh.positions); })
+      .def_property_readonly("vertices", [](const PyMesh& x) { return table(worldPositions(x.mesh)); })
+      .def_property_readonly("origin", [](const PyMesh& x) { return py::make_tuple(x.mesh.origin.x, x.mesh.origin.y, x.mesh.origin.z); })
+      .def_property_readonly("offsets", [](const PyMesh& x) { return table(x.mesh.positions); })
       .def_property_readonly("normals", [](const PyMesh& x) { return table(x.mesh.normals); })
       .def_property_readonly("colors", [](const PyMesh& x) { return table(x.mesh.colors); })
       .def_property_readonly("triangles", [](const PyMesh& x) { return table(x.mesh.triangles); })

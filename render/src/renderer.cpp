@@ -119,10 +119,12 @@ bool rayBox(const Vec3& o, const Vec3& d, const Box3& b, double tmin, double tma
   return blobtree::clipRayToBox(o, d, b, t0, t1);
 }
 
-// An Embree ray-hit record for a ray over [0, inf).
-RTCRayHit rayHit(const Ray& r) {
+// An Embree ray-hit record for a ray over [0, inf), in a scene whose geometry is relative to
+// `origin` (a far mesh's origin; float coordinates of the whole world would be coarse there).
+RTCRayHit rayHit(const Ray& r, const Vec3& origin = {}) {
   RTCRayHit rh{};
-  rh.ray.org_x = float(r.origin.x), rh.ray.org_y = float(r.origin.y), rh.ray.org_z = float(r.origin.z);
+  const Vec3 o = r.origin - origin;
+  rh.ray.org_x = float(o.x), rh.ray.org_y = float(o.y), rh.ray.org_z = float(o.z);
   rh.ray.dir_x = float(r.dir.x), rh.ray.dir_y = float(r.dir.y), rh.ray.dir_z = float(r.dir.z);
   rh.ray.tnear = 0, rh.ray.tfar = INFINITY, rh.ray.mask = ~0u;
   rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
@@ -233,7 +235,7 @@ struct Renderer::Impl {
   SurfaceHit intersectMesh(const Ray& r) const {
     RTCIntersectContext ctx;
     rtcInitIntersectContext(&ctx);
-    RTCRayHit rh = rayHit(r);
+    RTCRayHit rh = rayHit(r, mesh.origin);
     rtcIntersect1(scene, &ctx, &rh);
     SurfaceHit h;
     if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return h;
@@ -256,7 +258,8 @@ struct Renderer::Impl {
     RTCIntersectContext ctx;
     rtcInitIntersectContext(&ctx);
     RTCRay ray{};
-    ray.org_x = float(o.x), ray.org_y = float(o.y), ray.org_z = float(o.z);
+    const Vec3 rel = o - mesh.origin;
+    ray.org_x = float(rel.x), ray.org_y = float(rel.y), ray.org_z = float(rel.z);
     ray.dir_x = float(d.x), ray.dir_y = float(d.y), ray.dir_z = float(d.z);
     ray.tnear = 0, ray.tfar = float(tmax), ray.mask = ~0u;
     rtcOccluded1(scene, &ctx, &ray);
@@ -543,7 +546,8 @@ std::uint64_t Renderer::castRays(const sketch::View& view, const Vec3* shadowTo,
           const int x = 4 * i + (k & 3), y = 4 * j + (k >> 2);
           valid[k] = x < view.width && y < view.height ? -1 : 0;
           Ray ray = rays.ray(x + 0.5, y + 0.5);
-          rh.ray.org_x[k] = float(ray.origin.x), rh.ray.org_y[k] = float(ray.origin.y), rh.ray.org_z[k] = float(ray.origin.z);
+          const Vec3 o = ray.origin - m.mesh.origin;  // the mesh's vertices are relative to its origin
+          rh.ray.org_x[k] = float(o.x), rh.ray.org_y[k] = float(o.y), rh.ray.org_z[k] = float(o.z);
           rh.ray.dir_x[k] = float(ray.dir.x), rh.ray.dir_y[k] = float(ray.dir.y), rh.ray.dir_z[k] = float(ray.dir.z);
           rh.ray.tnear[k] = 0, rh.ray.tfar[k] = INFINITY, rh.ray.time[k] = 0;
           rh.ray.mask[k] = ~0u, rh.ray.id[k] = unsigned(k), rh.ray.flags[k] = 0;

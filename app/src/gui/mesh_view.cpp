@@ -132,6 +132,7 @@ MeshView::~MeshView() {
 }
 
 void MeshView::upload(const polygonize::Mesh& mesh) {
+  origin_ = mesh.origin;
   // Interleave position, normal and colour; fill in what the mesh lacks.
   const std::size_t n = mesh.positions.size();
   std::vector<float> v(n * 9);
@@ -178,7 +179,7 @@ void MeshView::draw(const ViewCamera& camera, const blobtree::Box3& bounds, int 
   if (indexCount_ > 0) {
     glEnable(GL_DEPTH_TEST);
     glDepthFunc(GL_LESS);
-    const Mat4 view = camera.viewMatrix();
+    const Mat4 view = camera.viewMatrix(origin_);
     const Mat4 mvp = multiply(camera.projectionMatrix(aspect, bounds), view);
     glUseProgram(meshProgram_);
     glUniformMatrix4fv(uMvp_, 1, GL_FALSE, mvp.data());

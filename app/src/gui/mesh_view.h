@@ -32,6 +32,7 @@ class MeshView {
   GLuint vao_ = 0, vbo_ = 0, ibo_ = 0, emptyVao_ = 0;
   GLint uMvp_ = -1, uView_ = -1;
   GLsizei indexCount_ = 0;
+  blobtree::Vec3 origin_{};  // of the uploaded mesh's vertices
 };
 
 }  // namespace blot::app::gui

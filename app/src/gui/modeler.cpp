@@ -742,7 +742,7 @@ void Modeler::takeMesh() {
   meshView_.upload(*r->mesh);
   shownMesh_ = r->mesh;
   meshBounds_ = Box3{};
-  for (const auto& p : r->mesh->positions) meshBounds_.extend(Vec3{p.x, p.y, p.z});
+  for (const auto& p : r->mesh->positions) meshBounds_.extend(r->mesh->origin + Vec3{p.x, p.y, p.z});
   triangles_ = r->mesh->triangleCount();
   meshMs_ = r->milliseconds;
   meshIncremental_ = r->incremental;

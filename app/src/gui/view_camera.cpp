@@ -91,10 +91,10 @@ void ViewCamera::frame(const Box3& box) {
   cam_ = blobtree::clampCamera(cam_);
 }
 
-Mat4 ViewCamera::viewMatrix() const {
+Mat4 ViewCamera::viewMatrix(const Vec3& modelOrigin) const {
   // The look-at matrix: rows right, up, -forward; the eye at the origin.
   Basis b = basis(cam_);
-  const Vec3& e = cam_.eye;
+  const Vec3 e = cam_.eye - modelOrigin;
   Mat4 m{};
   m[0] = float(b.right.x), m[4] = float(b.right.y), m[8] = float(b.right.z);
   m[1] = float(b.up.x), m[5] = float(b.up.y), m[9] = float(b.up.z);

@@ -43,7 +43,9 @@ class ViewCamera {
 
   // OpenGL matrices for a window of the given aspect ratio (width / height); near and far
   // planes bracket `bounds` (the model's box).
-  Mat4 viewMatrix() const;
+  // The view of geometry given relative to `modelOrigin` (a far mesh's origin): the eye's
+  // offset from it is taken in double, so the float matrix stays exact.
+  Mat4 viewMatrix(const Vec3& modelOrigin = {}) const;
   Mat4 projectionMatrix(double aspect, const Box3& bounds) const;
 
  private:

@@ -47,6 +47,11 @@ class Field {
   blobtree::Program program_;
   Box3 bounds_;
   double size_ = 1;
+  // Batches of points go to the program as float offsets from this origin: 0 near the world's
+  // origin, near the model far out (where world floats are coarse).
+  Vec3 origin_{};
+  blobtree::PointsSoA offsets(std::span<const Vec3> p, std::vector<float>& x, std::vector<float>& y,
+                              std::vector<float>& z) const;
 };
 
 // Moves p onto the iso-surface by Newton steps along the gradient (p -= F g / |g|^2 with

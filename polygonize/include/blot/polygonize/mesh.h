@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "blot/blobtree/math.h"
+
 namespace blot::polygonize {
 
 struct Vec3f {
@@ -14,8 +16,12 @@ struct Vec3f {
   bool operator==(const Vec3f&) const = default;
 };
 
+// Vertex i lies at origin + positions[i] in world space. The origin is 0 for scenes near the
+// world's origin; far out (a scene a million units away) it is near the scene, so that the
+// float offsets keep their precision. Exporters, renderers and viewers add it back in double.
 struct Mesh {
-  std::vector<Vec3f> positions;  // world units
+  blobtree::Vec3 origin{};
+  std::vector<Vec3f> positions;  // world units, relative to origin
   std::vector<Vec3f> normals;    // unit, outward (empty or one per vertex)
   std::vector<Vec3f> colors;     // linear RGB in [0, 1] (empty or one per vertex)
   std::vector<std::array<std::uint32_t, 3>> triangles;  // counter-clockwise seen from outside

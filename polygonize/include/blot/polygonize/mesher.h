@@ -64,7 +64,11 @@ class Mesher {
   Mesher(const blobtree::Tree& tree, const MeshOptions& options = {});
   ~Mesher();
 
+  // The lattice origin is a multiple of this many cells: the one nearest the scene's centre.
+  static constexpr double kOriginSpan = 8192;
+
   double cellSize() const { return h_; }
+  const blobtree::Vec3& origin() const { return origin_; }  // the meshes' origin (Mesh::origin)
   const Mesh& mesh() const { return mesh_; }
   const MesherStats& stats() const { return stats_; }
 
@@ -75,7 +79,7 @@ class Mesher {
   const Mesh& update(const blobtree::Tree& tree, const blobtree::Box3& dirty);
 
   struct BrickMesh;
-  using BrickKey = std::array<std::int32_t, 3>;
+  using BrickKey = std::array<std::int32_t, 3>;  // brick index from the lattice's origin
 
  private:
   void compile(const blobtree::Tree& tree);
@@ -85,6 +89,7 @@ class Mesher {
 
   MeshOptions opt_;
   double h_ = 0;
+  blobtree::Vec3 origin_{};
   blobtree::Program program_;
   std::unique_ptr<CacheSet> caches_;
   std::map<BrickKey, std::shared_ptr<const BrickMesh>> bricks_;
