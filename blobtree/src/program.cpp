@@ -604,23 +604,12 @@ void runPrimitive(const CNode& n, const Frame& fr, const BatchOrigin& o, Slot& s
   }
 }
 
-// A sketch primitive, point by point in double: map to node-local coordinates, evaluate,
-// and take the gradient back through the transpose of the map.
+// A sketch primitive or relief: one call for the batch, which maps the points to node-local
+// coordinates and evaluates them (in float, vectorised, for the sketch primitives).
 template <bool G>
 void runSketch(const CNode& n, const Frame& fr, const BatchOrigin& o, Slot& s, std::size_t m) {
-  const double* A = n.A;
-  for (std::size_t i = 0; i < m; ++i) {
-    const double x = fr.x[i] + o.d[0], y = fr.y[i] + o.d[1], z = fr.z[i] + o.d[2];
-    const Vec3 p{A[0] * x + A[1] * y + A[2] * z + n.b[0], A[3] * x + A[4] * y + A[5] * z + n.b[1],
-                 A[6] * x + A[7] * y + A[8] * z + n.b[2]};
-    Vec3 g;
-    s.v[i] = float(n.sketch->value(p, G ? &g : nullptr));
-    if constexpr (G) {
-      s.gx[i] = float(A[0] * g.x + A[3] * g.y + A[6] * g.z);
-      s.gy[i] = float(A[1] * g.x + A[4] * g.y + A[7] * g.z);
-      s.gz[i] = float(A[2] * g.x + A[5] * g.y + A[8] * g.z);
-    }
-  }
+  static_assert(kB <= detail::kPlanarBatch);
+  n.sketch->evaluateBatch(n.A, n.b, {fr.x, fr.y, fr.z, o.d, m, s.v, G ? s.gx : nullptr, s.gy, s.gz});
 }
 
 template <bool G>

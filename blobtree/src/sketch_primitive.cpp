@@ -202,6 +202,7 @@ std::shared_ptr<const Template2D> sketchTemplate(const Node& n) {
 SketchPrimitive::SketchPrimitive(const Node& n)
     : type_(n.type), kernel_(n.kernel), tpl_(sketchTemplate(n)), origin_(n.center) {
   planeFrame(n, ex_, ey_, ez_);
+  grid_ = PaddedGrid::of(tpl_->nodeValues(), tpl_->nx(), tpl_->ny(), tpl_->gridBox(), tpl_->cellSize());
   R_ = n.radius;
   t0_ = kernelIsoRadius(n.kernel);
   const double gmax = kernelLipschitz(n.kernel);

@@ -44,6 +44,27 @@ void checkContours(const std::vector<std::vector<Vec2>>& curve, const std::strin
 // The template of a planar node's curve (cached). Throws blot::Error if it cannot be built.
 std::shared_ptr<const Template2D> sketchTemplate(const Node& n);
 
+// A batch of points for PlanarField::evaluateBatch, in the compiled program's current frame:
+// point i is origin + (x[i], y[i], z[i]), i < m <= kPlanarBatch. Outputs: v, and the
+// gradient in the frame's coordinates when gx is set.
+inline constexpr std::size_t kPlanarBatch = 256;
+struct PlanarBatch {
+  const float *x, *y, *z;
+  const double* origin;  // 3 values
+  std::size_t m;
+  float *v, *gx, *gy, *gz;
+};
+
+// A regular grid of values as floats, padded with a copy of the border nodes on every side,
+// so that a Catmull-Rom stencil (grid_interp.h) never needs clamped indices: the batch
+// kernels' form of a template or height field.
+struct PaddedGrid {
+  std::vector<float> v;  // (nx + 2) x (ny + 2), row-major; node (i, j) at (j + 1) stride + i + 1
+  int nx = 0, ny = 0, stride = 0;
+  double lox = 0, loy = 0, invCell = 1;  // grid coordinates are (p - lo) * invCell
+  static PaddedGrid of(const std::vector<double>& nodes, int nx, int ny, const Box2& box, double cell);
+};
+
 // The field of a primitive defined in a plane (sketch primitives and reliefs), evaluated by
 // the reference evaluator and the compiled program alike, in node-local coordinates.
 class PlanarField {
@@ -51,6 +72,10 @@ class PlanarField {
   virtual ~PlanarField() = default;
   // The field at p; the gradient too when grad is not null.
   virtual double value(const Vec3& p, Vec3* grad) const = 0;
+  // The field at a batch of points mapped to node-local coordinates by local = A p + b
+  // (A row-major): what the compiled program calls, once per batch. The default runs
+  // value() point by point in double.
+  virtual void evaluateBatch(const double* A, const double* b, const PlanarBatch& batch) const;
   // Node-local box outside which the field is 0.
   virtual Box3 bounds() const = 0;
   // Lipschitz bound of the field in node-local coordinates.
@@ -70,6 +95,9 @@ class SketchPrimitive final : public PlanarField {
 
   // The field at p (node-local coordinates); the gradient too when grad is not null.
   double value(const Vec3& p, Vec3* grad) const override;
+  // In float, vectorised over the batch: the map to plane coordinates (in double), the
+  // template's bicubic look-up, the primitive's formula and kernel (planar_batch.cpp).
+  void evaluateBatch(const double* A, const double* b, const PlanarBatch& batch) const override;
   Box3 bounds() const override { return bounds_; }
   double lipschitz() const override { return lipschitz_; }
   const Template2D& shape() const { return *tpl_; }
@@ -81,6 +109,7 @@ class SketchPrimitive final : public PlanarField {
   NodeType type_;
   Kernel kernel_;
   std::shared_ptr<const Template2D> tpl_;
+  PaddedGrid grid_;  // the template's signed distance, for evaluateBatch
   Vec3 origin_, ex_, ey_, ez_;
   double R_ = 1, t0_ = 0.5;
   double width_ = 1, half_ = 0.5, dmax_ = 1, Rp_ = 1;

@@ -1,0 +1,210 @@
+// Batch evaluation of the sketch primitives for the compiled program (program.cpp): the same
+// fields as SketchPrimitive::value (sketch_primitive.cpp, ALGORITHMS.md §2.2-2.5), in float
+// over a whole batch, in three passes that the compiler vectorises where it can:
+//   1. the affine map to plane coordinates, in double (large translations, points far out),
+//      rounded to float: plane coordinates are small wherever the field is not 0;
+//   2. the template's Catmull-Rom bicubic look-up on its float grid, padded so that the 4x4
+//      stencil needs no clamped indices (one gather of 16 nodes per point);
+//   3. the primitive's formula, its kernel and the gradient, taken back to the frame's
+//      coordinates through the transpose of the map.
+#include <algorithm>
+#include <cmath>
+
+#include "field_math.h"
+#include "sketch_primitive.h"
+
+namespace blot::blobtree::detail {
+
+PaddedGrid PaddedGrid::of(const std::vector<double>& nodes, int nx, int ny, const Box2& box, double cell) {
+  PaddedGrid g;
+  g.nx = nx, g.ny = ny, g.stride = nx + 2;
+  g.lox = box.lo.x, g.loy = box.lo.y, g.invCell = 1 / cell;
+  g.v.resize(std::size_t(nx + 2) * std::size_t(ny + 2));
+  for (int j = -1; j <= ny; ++j)
+    for (int i = -1; i <= nx; ++i) {
+      const int ci = std::clamp(i, 0, nx - 1), cj = std::clamp(j, 0, ny - 1);
+      g.v[std::size_t(j + 1) * std::size_t(g.stride) + std::size_t(i + 1)] =
+          float(nodes[std::size_t(cj) * std::size_t(nx) + std::size_t(ci)]);
+    }
+  return g;
+}
+
+void PlanarField::evaluateBatch(const double* A, const double* b, const PlanarBatch& q) const {
+  for (std::size_t i = 0; i < q.m; ++i) {
+    const double x = q.x[i] + q.origin[0], y = q.y[i] + q.origin[1], z = q.z[i] + q.origin[2];
+    const Vec3 p{A[0] * x + A[1] * y + A[2] * z + b[0], A[3] * x + A[4] * y + A[5] * z + b[1],
+                 A[6] * x + A[7] * y + A[8] * z + b[2]};
+    Vec3 g;
+    q.v[i] = float(value(p, q.gx ? &g : nullptr));
+    if (q.gx) {
+      q.gx[i] = float(A[0] * g.x + A[3] * g.y + A[6] * g.z);
+      q.gy[i] = float(A[1] * g.x + A[4] * g.y + A[7] * g.z);
+      q.gz[i] = float(A[2] * g.x + A[5] * g.y + A[8] * g.z);
+    }
+  }
+}
+
+namespace {
+
+// The Catmull-Rom bicubic of grid_interp.h in float on a padded grid, for m points at grid
+// coordinates (u[i], w[i]): the value, and its derivatives per grid unit (0 outside the grid,
+// where the value is the nearest border point's).
+void bicubicBatch(const PaddedGrid& g, const float* __restrict u, const float* __restrict w, std::size_t m,
+                  float* __restrict s, float* __restrict su, float* __restrict sw) {
+  const float umax = float(g.nx - 1), wmax = float(g.ny - 1);
+  const int imax = g.nx - 2, jmax = g.ny - 2;
+  const float* __restrict V = g.v.data();
+  for (std::size_t k = 0; k < m; ++k) {
+    const bool inside = u[k] >= 0.f && w[k] >= 0.f && u[k] <= umax && w[k] <= wmax;
+    const float gu = std::clamp(u[k], 0.f, umax), gw = std::clamp(w[k], 0.f, wmax);
+    const int i = std::min(int(gu), imax), j = std::min(int(gw), jmax);
+    const float a = gu - float(i), c = gw - float(j);
+    // Weights of the nodes at -1, 0, 1, 2 and their derivatives.
+    const float a2 = a * a, a3 = a2 * a, c2 = c * c, c3 = c2 * c;
+    const float wx[4] = {0.5f * (-a3 + 2 * a2 - a), 0.5f * (3 * a3 - 5 * a2 + 2), 0.5f * (-3 * a3 + 4 * a2 + a),
+                         0.5f * (a3 - a2)};
+    const float dwx[4] = {0.5f * (-3 * a2 + 4 * a - 1), 0.5f * (9 * a2 - 10 * a), 0.5f * (-9 * a2 + 8 * a + 1),
+                          0.5f * (3 * a2 - 2 * a)};
+    const float wy[4] = {0.5f * (-c3 + 2 * c2 - c), 0.5f * (3 * c3 - 5 * c2 + 2), 0.5f * (-3 * c3 + 4 * c2 + c),
+                         0.5f * (c3 - c2)};
+    const float dwy[4] = {0.5f * (-3 * c2 + 4 * c - 1), 0.5f * (9 * c2 - 10 * c), 0.5f * (-9 * c2 + 8 * c + 1),
+                          0.5f * (3 * c2 - 2 * c)};
+    // Node (i - 1 + a, j - 1 + b) is at padded (j + b) stride + i + a.
+    const float* row = V + std::size_t(j) * std::size_t(g.stride) + std::size_t(i);
+    float v = 0, dx = 0, dy = 0;
+    for (int b = 0; b < 4; ++b, row += g.stride) {
+      const float r = wx[0] * row[0] + wx[1] * row[1] + wx[2] * row[2] + wx[3] * row[3];
+      const float dr = dwx[0] * row[0] + dwx[1] * row[1] + dwx[2] * row[2] + dwx[3] * row[3];
+      v += wy[b] * r, dx += wy[b] * dr, dy += dwy[b] * r;
+    }
+    s[k] = v;
+    su[k] = inside ? dx : 0.f;
+    sw[k] = inside ? dy : 0.f;
+  }
+}
+
+// g(t) = K(t^2) and dg/dt for t in [0, 1].
+template <Kernel K>
+inline float kernelOf(float t, float& dgdt) {
+  float dg2;
+  const float g = K == Kernel::Wyvill ? wyvillKernel(t * t, dg2) : softKernel(t * t, dg2);
+  dgdt = 2 * t * dg2;
+  return g;
+}
+
+}  // namespace
+
+void SketchPrimitive::evaluateBatch(const double* A, const double* b, const PlanarBatch& q) const {
+  const std::size_t m = std::min(q.m, kPlanarBatch);
+  // 1. Plane coordinates: plane = P p + c, P = E A (E's rows the plane axes) and
+  //    c = E (A o + b - origin) for the batch's origin o, in double.
+  const Vec3 E[3] = {ex_, ey_, ez_};
+  double P[9], c[3];
+  const Vec3 ob{A[0] * q.origin[0] + A[1] * q.origin[1] + A[2] * q.origin[2] + b[0],
+                A[3] * q.origin[0] + A[4] * q.origin[1] + A[5] * q.origin[2] + b[1],
+                A[6] * q.origin[0] + A[7] * q.origin[1] + A[8] * q.origin[2] + b[2]};
+  for (int r = 0; r < 3; ++r) {
+    for (int k = 0; k < 3; ++k) P[r * 3 + k] = E[r].x * A[k] + E[r].y * A[3 + k] + E[r].z * A[6 + k];
+    c[r] = dot(E[r], ob - origin_);
+  }
+  alignas(64) float px[kPlanarBatch], py[kPlanarBatch], pz[kPlanarBatch];
+  for (std::size_t i = 0; i < m; ++i) {
+    const double x = q.x[i], y = q.y[i], z = q.z[i];
+    px[i] = float(P[0] * x + P[1] * y + P[2] * z + c[0]);
+    py[i] = float(P[3] * x + P[4] * y + P[5] * z + c[1]);
+    pz[i] = float(P[6] * x + P[7] * y + P[8] * z + c[2]);
+  }
+  // 2. The template at (x, y), or at (side r, y) about a revolution's axis, in grid units.
+  alignas(64) float u[kPlanarBatch], w[kPlanarBatch], s[kPlanarBatch], su[kPlanarBatch], sw[kPlanarBatch];
+  alignas(64) float rr[kPlanarBatch];
+  const float lox = float(grid_.lox), loy = float(grid_.loy), inv = float(grid_.invCell), side = float(side_);
+  if (type_ == NodeType::Revolution) {
+    for (std::size_t i = 0; i < m; ++i) {
+      rr[i] = std::sqrt(px[i] * px[i] + pz[i] * pz[i]);
+      u[i] = (side * rr[i] - lox) * inv, w[i] = (py[i] - loy) * inv;
+    }
+  } else {
+    for (std::size_t i = 0; i < m; ++i) u[i] = (px[i] - lox) * inv, w[i] = (py[i] - loy) * inv;
+  }
+  bicubicBatch(grid_, u, w, m, s, su, sw);
+  // 3. The field and its gradient in plane coordinates (gp), then in the frame's.
+  const bool grad = q.gx != nullptr;
+  alignas(64) float gpx[kPlanarBatch], gpy[kPlanarBatch], gpz[kPlanarBatch];
+  const float R = float(R_), t0 = float(t0_), invCellF = inv;
+  auto run = [&](auto kernelTag) {
+    constexpr Kernel K = decltype(kernelTag)::value;
+    switch (type_) {
+      case NodeType::Inflation: {
+        // g3 = D (2 Dmax - D) - (z / w)^2, D = -s; t = (t0 R' - g3) / R'.
+        const float dmax = float(dmax_), Rp = float(Rp_), iw2 = float(1 / (width_ * width_));
+        for (std::size_t i = 0; i < m; ++i) {
+          const float D = -s[i];
+          const float g3 = D * (2 * dmax - D) - pz[i] * pz[i] * iw2;
+          const float t = (t0 * Rp - g3) / Rp;
+          const float tc = std::clamp(t, 0.f, 1.f);
+          float dgdt;
+          const float f = kernelOf<K>(tc, dgdt);
+          const bool live = t > 0.f && t < 1.f;
+          q.v[i] = t >= 1.f ? 0.f : (t <= 0.f ? 1.f : f);
+          // dg3/dD = 2 Dmax - 2 D and dD = -ds; dt = -dg3 / R'.
+          const float a = live ? (2 * dmax - 2 * D) * dgdt / Rp : 0.f;
+          gpx[i] = a * su[i] * invCellF, gpy[i] = a * sw[i] * invCellF;
+          gpz[i] = live ? dgdt * (2 * pz[i] * iw2) / Rp : 0.f;
+        }
+        break;
+      }
+      case NodeType::Sweep: {
+        const float shift = t0 * R, hz = float(half_) - t0 * R;
+        for (std::size_t i = 0; i < m; ++i) {
+          const float dA = std::max(0.f, s[i] + shift);
+          const float dz = std::max(0.f, std::abs(pz[i]) - hz);
+          float d, ga, gz;  // d and its partial derivatives by dA and dz
+          if (round_) {
+            d = std::sqrt(dA * dA + dz * dz);
+            const float id = d > 0.f ? 1 / d : 0.f;
+            ga = dA * id, gz = dz * id;
+          } else {
+            d = std::max(dA, dz);
+            ga = dA >= dz ? 1.f : 0.f, gz = 1 - ga;
+          }
+          const float t = d / R;
+          float dgdt;
+          const float f = kernelOf<K>(std::min(t, 1.f), dgdt);
+          const bool live = t < 1.f && d > 0.f;
+          q.v[i] = t >= 1.f ? 0.f : f;
+          const float k = live ? dgdt / R : 0.f;
+          gpx[i] = dA > 0.f ? k * ga * su[i] * invCellF : 0.f;
+          gpy[i] = dA > 0.f ? k * ga * sw[i] * invCellF : 0.f;
+          gpz[i] = dz > 0.f ? k * gz * (pz[i] >= 0.f ? 1.f : -1.f) : 0.f;
+        }
+        break;
+      }
+      default: {  // revolution: f = g(dA / R), dA = max(0, s + t0 R) at (side r, y)
+        const float shift = t0 * R;
+        for (std::size_t i = 0; i < m; ++i) {
+          const float dA = std::max(0.f, s[i] + shift);
+          const float t = dA / R;
+          float dgdt;
+          const float f = kernelOf<K>(std::min(t, 1.f), dgdt);
+          q.v[i] = t >= 1.f ? 0.f : f;
+          const float k = t < 1.f && dA > 0.f ? dgdt / R : 0.f;
+          // d/dx = ds/du side x / r (0 on the axis).
+          const float gu = rr[i] > 1e-12f ? k * su[i] * invCellF * side / rr[i] : 0.f;
+          gpx[i] = gu * px[i], gpy[i] = k * sw[i] * invCellF, gpz[i] = gu * pz[i];
+        }
+        break;
+      }
+    }
+  };
+  if (kernel_ == Kernel::Wyvill) run(std::integral_constant<Kernel, Kernel::Wyvill>{});
+  else run(std::integral_constant<Kernel, Kernel::SoftObject>{});
+  if (!grad) return;
+  for (std::size_t i = 0; i < m; ++i) {
+    const float x = gpx[i], y = gpy[i], z = gpz[i];
+    q.gx[i] = float(P[0] * x + P[3] * y + P[6] * z);
+    q.gy[i] = float(P[1] * x + P[4] * y + P[7] * z);
+    q.gz[i] = float(P[2] * x + P[5] * y + P[8] * z);
+  }
+}
+
+}  // namespace blot::blobtree::detail
