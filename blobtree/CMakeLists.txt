@@ -5,4 +5,8 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 target_link_libraries(blot_blobtree PUBLIC TBB::tbb Threads::Threads PRIVATE Eigen3::Eigen)
 # The batch kernels clamp with compares; without -fno-trapping-math GCC will not if-convert
 # (and so not vectorise) them. It changes no results, only floating-point exception flags.
-set_source_files_properties(src/program.cpp src/planar_batch.cpp PROPERTIES COMPILE_OPTIONS "-fno-trapping-math")
+# -ffp-contract=off: the kernels built for AVX2 and AVX-512 (isa.h) must not fuse a multiply
+# and an add in one place and not in another (a vector loop and its scalar remainder), or a
+# point's value would depend on its place in the batch.
+set_source_files_properties(src/program.cpp src/planar_batch.cpp PROPERTIES COMPILE_OPTIONS
+                            "-fno-trapping-math;-ffp-contract=off")

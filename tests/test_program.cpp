@@ -4,9 +4,12 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
+#include <functional>
 #include <tbb/global_control.h>
 
+#include "blot/blobtree/isa.h"
 #include "blot/blobtree/program.h"
 #include "blot/blobtree/scene.h"
 #include "tree_gen.h"
@@ -111,6 +114,113 @@ TEST(Program, ConformsFarFromTheOrigin) {
       expectConforms(t, samplePoints(t, 5, 1500, 800, b.lo), name + std::string(" at ") + std::to_string(d));
     }
   }
+}
+
+namespace {
+
+// Every instruction set this CPU runs (isa.h), in turn; the one in use is restored after.
+void forEachIsa(const std::function<void(const std::string&)>& body) {
+  const Isa was = activeIsa();
+  for (Isa isa : supportedIsas()) {
+    setActiveIsa(isa);
+    body(std::string(" [") + isaName(isa) + "]");
+  }
+  setActiveIsa(was);
+}
+
+// The sketch primitives and reliefs of the scene format: an inflation with a hole, sweeps
+// with round and sharp caps, revolutions beside and across their axis, in tilted planes,
+// blended; and the bundled reliefs (bumps, feature lines, holes).
+std::vector<std::pair<std::string, Tree>> planarTrees() {
+  using blot::test::combineNodes;
+  auto ring = [](Vec2 c, double r, int n) {
+    std::vector<Vec2> p;
+    for (int i = 0; i < n; ++i) p.push_back(c + Vec2{r * std::cos(6.283185307179586 * i / n), r * std::sin(6.283185307179586 * i / n)});
+    return p;
+  };
+  std::vector<Node> kids;
+  auto add = [&](NodeType type, std::vector<std::vector<Vec2>> curve, Vec3 at, double R) {
+    Node n = makeNode(type);
+    n.curve = std::move(curve);
+    n.center = at, n.radius = R;
+    n.plane_x = {1, 0.2, 0.1}, n.plane_y = {-0.1, 1, 0.3};
+    kids.push_back(n);
+    return &kids.back();
+  };
+  add(NodeType::Inflation, {ring({0, 0}, 0.8, 60), ring({0.1, 0}, 0.3, 30)}, {0, 0, 0}, 0.3)->width = 0.7;
+  add(NodeType::Sweep, {ring({0, 0}, 0.6, 50)}, {1.2, 0.3, 0}, 0.25)->length = 0.8;
+  Node* sharp = add(NodeType::Sweep, {ring({0, 0}, 0.5, 50)}, {-1.1, 0.2, 0.3}, 0.25);
+  sharp->length = 0.6, sharp->caps = Caps::Sharp;
+  add(NodeType::Revolution, {ring({0.9, 0}, 0.3, 40)}, {0, 1.4, 0}, 0.2);
+  add(NodeType::Revolution, {ring({0.1, 0}, 0.5, 40)}, {0, -1.3, 0.2}, 0.25);
+  std::vector<std::pair<std::string, Tree>> out;
+  out.push_back({"sketch primitives", combineNodes(NodeType::Blend, kids)});
+  for (const char* name : {"leaf.json", "cat_mask.json", "butterfly.json"})
+    out.push_back({name, loadScene(std::string(BLOT_SOURCE_DIR) + "/scenes/relief/" + name).tree});
+  return out;
+}
+
+// The same trees under every warp and a non-uniform transform.
+std::vector<std::pair<std::string, Tree>> warped(const std::string& name, const Tree& t) {
+  using blot::test::under;
+  std::vector<std::pair<std::string, Tree>> out{{name, t}};
+  Node twist = makeNode(NodeType::Twist);
+  twist.axis = {0, 1, 0}, twist.rate = 0.8;
+  Node taper = makeNode(NodeType::Taper);
+  taper.axis = {0, 1, 0}, taper.rate = 0.25;
+  Node bend = makeNode(NodeType::Bend);
+  bend.axis = {1, 0, 0}, bend.direction = {0, 1, 0}, bend.rate = 0.4, bend.range_lo = -1, bend.range_hi = 1;
+  Node squash = makeNode(NodeType::Transform);
+  squash.transform = Transform{{0.1, 0.2, 0}, {0, 1, 1}, 20, {1, 1.5, 0.8}};
+  out.push_back({name + " twisted", under(t, twist)});
+  out.push_back({name + " tapered", under(t, taper)});
+  out.push_back({name + " bent", under(t, bend)});
+  out.push_back({name + " squashed", under(t, squash)});
+  return out;
+}
+
+}  // namespace
+
+// Sketch primitives and reliefs conform like the skeletal primitives: under every warp, far
+// from the origin, with every instruction set.
+TEST(Program, SketchPrimitivesAndReliefsConform) {
+  for (const auto& [name, tree] : planarTrees())
+    for (const auto& [what, t] : warped(name, tree)) {
+      const Points pts = samplePoints(t, 21, 1200, 600);
+      const Box3 b = t.worldBounds();
+      const Tree far = translated(t, {1e5, -2e5, 3e4});
+      const Points farPts = samplePoints(far, 22, 400, 200, (b.lo + b.hi) * 0.5 + Vec3{1e5, -2e5, 3e4});
+      forEachIsa([&](const std::string& isa) {
+        expectConforms(t, pts, what + isa);
+        expectConforms(far, farPts, what + " at 1e5" + isa);
+      });
+    }
+}
+
+// The skeletal kernels built for each instruction set agree with the reference as the
+// baseline's do, and give the same results for any batch layout.
+TEST(Program, ConformsWithEveryInstructionSet) {
+  for (unsigned seed = 1; seed <= 20; ++seed) {
+    TreeGen g(seed + 300);
+    Tree t = g.tree(5);
+    const Points pts = samplePoints(t, seed, 1000, 400);
+    forEachIsa([&](const std::string& isa) { expectConforms(t, pts, "random tree seed " + std::to_string(seed) + isa); });
+  }
+  Scene s = loadScene(std::string(BLOT_SOURCE_DIR) + "/scenes/gremlin.json");
+  const Points pts = samplePoints(s.tree, 5, 4000, 2000);
+  Program prog = Program::compile(s.tree);
+  forEachIsa([&](const std::string& isa) {
+    expectConforms(s.tree, pts, "gremlin" + isa);
+    Results serial(pts.size()), parallel(pts.size());
+    Workspace ws;
+    prog.evaluate(pts.soa(), serial.soa(), ws);
+    prog.evaluateParallel(pts.soa(), parallel.soa());
+    EXPECT_EQ(serial.v, parallel.v) << isa;
+    EXPECT_EQ(serial.gx, parallel.gx) << isa;
+    std::vector<float> valuesOnly(pts.size());
+    prog.evaluate(pts.soa(), {valuesOnly.data()}, ws);
+    EXPECT_EQ(valuesOnly, serial.v) << isa;
+  });
 }
 
 // A single sample takes its point in double: out at 1e6 it is not rounded to float's 1/16.

@@ -24,19 +24,26 @@ struct Points {
   PointsSoA soa() const { return {x.data(), y.data(), z.data(), x.size(), origin}; }
 };
 
-// The tree moved by `offset`: its root under a translation.
-inline Tree translated(const Tree& t, const Vec3& offset) {
+// The tree with its root under `parent` (a warp or transform node; its id and children are
+// set here).
+inline Tree under(const Tree& t, Node parent) {
   Tree out = t;
-  Node move = makeNode(NodeType::Transform);
-  move.id = out.allocateId();
-  move.transform = Transform{};
-  move.transform->translate = offset;
-  move.children = {t.root()};
-  out.put(move);
-  out.setRoot(move.id);
+  out.reserveId(t.nextId());
+  parent.id = out.allocateId();
+  parent.children = {t.root()};
+  out.put(parent);
+  out.setRoot(parent.id);
   out.relink();
   out.checkInvariants();
   return out;
+}
+
+// The tree moved by `offset`: its root under a translation.
+inline Tree translated(const Tree& t, const Vec3& offset) {
+  Node move = makeNode(NodeType::Transform);
+  move.transform = Transform{};
+  move.transform->translate = offset;
+  return under(t, move);
 }
 
 // A tree op(kids...) with fresh ids (a lone kid is the root itself when op is Blend).

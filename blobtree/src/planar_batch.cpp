@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "blot/blobtree/isa.h"
 #include "field_math.h"
 #include "sketch_primitive.h"
 
@@ -94,18 +95,23 @@ inline float kernelOf(float t, float& dgdt) {
 
 }  // namespace
 
-void SketchPrimitive::evaluateBatch(const double* A, const double* b, const PlanarBatch& q) const {
+// The batch evaluation's body, and one entry per instruction set: each wrapper inlines the
+// whole body (flatten), so its loops are compiled and vectorised for that ISA; what the body
+// calls out of line keeps the default target, so no copy built for a wider ISA can reach
+// callers on a CPU without it.
+struct SketchBatchKernels {
+  static inline void body(const SketchPrimitive& p, const double* A, const double* b, const PlanarBatch& q) {
   const std::size_t m = std::min(q.m, kPlanarBatch);
   // 1. Plane coordinates: plane = P p + c, P = E A (E's rows the plane axes) and
   //    c = E (A o + b - origin) for the batch's origin o, in double.
-  const Vec3 E[3] = {ex_, ey_, ez_};
+  const Vec3 E[3] = {p.ex_, p.ey_, p.ez_};
   double P[9], c[3];
   const Vec3 ob{A[0] * q.origin[0] + A[1] * q.origin[1] + A[2] * q.origin[2] + b[0],
                 A[3] * q.origin[0] + A[4] * q.origin[1] + A[5] * q.origin[2] + b[1],
                 A[6] * q.origin[0] + A[7] * q.origin[1] + A[8] * q.origin[2] + b[2]};
   for (int r = 0; r < 3; ++r) {
     for (int k = 0; k < 3; ++k) P[r * 3 + k] = E[r].x * A[k] + E[r].y * A[3 + k] + E[r].z * A[6 + k];
-    c[r] = dot(E[r], ob - origin_);
+    c[r] = dot(E[r], ob - p.origin_);
   }
   alignas(64) float px[kPlanarBatch], py[kPlanarBatch], pz[kPlanarBatch];
   for (std::size_t i = 0; i < m; ++i) {
@@ -117,8 +123,8 @@ void SketchPrimitive::evaluateBatch(const double* A, const double* b, const Plan
   // 2. The template at (x, y), or at (side r, y) about a revolution's axis, in grid units.
   alignas(64) float u[kPlanarBatch], w[kPlanarBatch], s[kPlanarBatch], su[kPlanarBatch], sw[kPlanarBatch];
   alignas(64) float rr[kPlanarBatch];
-  const float lox = float(grid_.lox), loy = float(grid_.loy), inv = float(grid_.invCell), side = float(side_);
-  if (type_ == NodeType::Revolution) {
+  const float lox = float(p.grid_.lox), loy = float(p.grid_.loy), inv = float(p.grid_.invCell), side = float(p.side_);
+  if (p.type_ == NodeType::Revolution) {
     for (std::size_t i = 0; i < m; ++i) {
       rr[i] = std::sqrt(px[i] * px[i] + pz[i] * pz[i]);
       u[i] = (side * rr[i] - lox) * inv, w[i] = (py[i] - loy) * inv;
@@ -126,17 +132,17 @@ void SketchPrimitive::evaluateBatch(const double* A, const double* b, const Plan
   } else {
     for (std::size_t i = 0; i < m; ++i) u[i] = (px[i] - lox) * inv, w[i] = (py[i] - loy) * inv;
   }
-  bicubicBatch(grid_, u, w, m, s, su, sw);
+  bicubicBatch(p.grid_, u, w, m, s, su, sw);
   // 3. The field and its gradient in plane coordinates (gp), then in the frame's.
   const bool grad = q.gx != nullptr;
   alignas(64) float gpx[kPlanarBatch], gpy[kPlanarBatch], gpz[kPlanarBatch];
-  const float R = float(R_), t0 = float(t0_), invCellF = inv;
+  const float R = float(p.R_), t0 = float(p.t0_), invCellF = inv;
   auto run = [&](auto kernelTag) {
     constexpr Kernel K = decltype(kernelTag)::value;
-    switch (type_) {
+    switch (p.type_) {
       case NodeType::Inflation: {
         // g3 = D (2 Dmax - D) - (z / w)^2, D = -s; t = (t0 R' - g3) / R'.
-        const float dmax = float(dmax_), Rp = float(Rp_), iw2 = float(1 / (width_ * width_));
+        const float dmax = float(p.dmax_), Rp = float(p.Rp_), iw2 = float(1 / (p.width_ * p.width_));
         for (std::size_t i = 0; i < m; ++i) {
           const float D = -s[i];
           const float g3 = D * (2 * dmax - D) - pz[i] * pz[i] * iw2;
@@ -154,12 +160,12 @@ void SketchPrimitive::evaluateBatch(const double* A, const double* b, const Plan
         break;
       }
       case NodeType::Sweep: {
-        const float shift = t0 * R, hz = float(half_) - t0 * R;
+        const float shift = t0 * R, hz = float(p.half_) - t0 * R;
         for (std::size_t i = 0; i < m; ++i) {
           const float dA = std::max(0.f, s[i] + shift);
           const float dz = std::max(0.f, std::abs(pz[i]) - hz);
           float d, ga, gz;  // d and its partial derivatives by dA and dz
-          if (round_) {
+          if (p.round_) {
             d = std::sqrt(dA * dA + dz * dz);
             const float id = d > 0.f ? 1 / d : 0.f;
             ga = dA * id, gz = dz * id;
@@ -196,7 +202,7 @@ void SketchPrimitive::evaluateBatch(const double* A, const double* b, const Plan
       }
     }
   };
-  if (kernel_ == Kernel::Wyvill) run(std::integral_constant<Kernel, Kernel::Wyvill>{});
+  if (p.kernel_ == Kernel::Wyvill) run(std::integral_constant<Kernel, Kernel::Wyvill>{});
   else run(std::integral_constant<Kernel, Kernel::SoftObject>{});
   if (!grad) return;
   for (std::size_t i = 0; i < m; ++i) {
@@ -204,6 +210,27 @@ void SketchPrimitive::evaluateBatch(const double* A, const double* b, const Plan
     q.gx[i] = float(P[0] * x + P[3] * y + P[6] * z);
     q.gy[i] = float(P[1] * x + P[4] * y + P[7] * z);
     q.gz[i] = float(P[2] * x + P[5] * y + P[8] * z);
+  }
+  }
+  __attribute__((flatten)) static void sse2(const SketchPrimitive& p, const double* A, const double* b,
+                                            const PlanarBatch& q) {
+    body(p, A, b, q);
+  }
+  __attribute__((target("avx2,fma"), flatten)) static void avx2(const SketchPrimitive& p, const double* A,
+                                                                 const double* b, const PlanarBatch& q) {
+    body(p, A, b, q);
+  }
+  __attribute__((target("avx512f,avx512vl,avx512bw,avx512dq,avx2,fma"), flatten)) static void avx512(
+      const SketchPrimitive& p, const double* A, const double* b, const PlanarBatch& q) {
+    body(p, A, b, q);
+  }
+};
+
+void SketchPrimitive::evaluateBatch(const double* A, const double* b, const PlanarBatch& q) const {
+  switch (activeIsa()) {
+    case Isa::Avx512: SketchBatchKernels::avx512(*this, A, b, q); break;
+    case Isa::Avx2: SketchBatchKernels::avx2(*this, A, b, q); break;
+    default: SketchBatchKernels::sse2(*this, A, b, q); break;
   }
 }
 

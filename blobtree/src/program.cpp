@@ -7,6 +7,7 @@
 #include <functional>
 #include <numbers>
 
+#include "blot/blobtree/isa.h"
 #include "box_tree.h"
 #include "field_math.h"
 #include "sketch_primitive.h"
@@ -890,6 +891,52 @@ void runColorTape(const std::vector<Step>& tape, Workspace::Impl& ws, std::size_
   }
 }
 
+// The tape runners per instruction set (isa.h): each wrapper inlines the whole runner
+// (flatten), so the kernels' loops are compiled and vectorised for that ISA; what they call out
+// of line (libm, field sources, planar primitives, which dispatch on their own) keeps the
+// default target, so no copy built for a wider ISA can reach a CPU without it.
+template <bool G>
+__attribute__((flatten)) void runTapeSse2(const std::vector<Step>& tape, Workspace::Impl& ws, std::size_t m) {
+  runTape<G>(tape, ws, m);
+}
+template <bool G>
+__attribute__((target("avx2,fma"), flatten)) void runTapeAvx2(const std::vector<Step>& tape, Workspace::Impl& ws,
+                                                               std::size_t m) {
+  runTape<G>(tape, ws, m);
+}
+template <bool G>
+__attribute__((target("avx512f,avx512vl,avx512bw,avx512dq,avx2,fma"), flatten)) void runTapeAvx512(
+    const std::vector<Step>& tape, Workspace::Impl& ws, std::size_t m) {
+  runTape<G>(tape, ws, m);
+}
+__attribute__((flatten)) void runColorTapeSse2(const std::vector<Step>& tape, Workspace::Impl& ws, std::size_t m) {
+  runColorTape(tape, ws, m);
+}
+__attribute__((target("avx2,fma"), flatten)) void runColorTapeAvx2(const std::vector<Step>& tape, Workspace::Impl& ws,
+                                                                    std::size_t m) {
+  runColorTape(tape, ws, m);
+}
+__attribute__((target("avx512f,avx512vl,avx512bw,avx512dq,avx2,fma"), flatten)) void runColorTapeAvx512(
+    const std::vector<Step>& tape, Workspace::Impl& ws, std::size_t m) {
+  runColorTape(tape, ws, m);
+}
+// Values (and gradients when G) or colours, with the kernels built for `isa`.
+template <bool G>
+void runTapeFor(Isa isa, const std::vector<Step>& tape, Workspace::Impl& ws, std::size_t m) {
+  switch (isa) {
+    case Isa::Avx512: runTapeAvx512<G>(tape, ws, m); break;
+    case Isa::Avx2: runTapeAvx2<G>(tape, ws, m); break;
+    default: runTapeSse2<G>(tape, ws, m); break;
+  }
+}
+void runColorTapeFor(Isa isa, const std::vector<Step>& tape, Workspace::Impl& ws, std::size_t m) {
+  switch (isa) {
+    case Isa::Avx512: runColorTapeAvx512(tape, ws, m); break;
+    case Isa::Avx2: runColorTapeAvx2(tape, ws, m); break;
+    default: runColorTapeSse2(tape, ws, m); break;
+  }
+}
+
 // The input frame, for points copied in before a tape exists.
 void ensureCapacity(Workspace::Impl& ws) {
   if (ws.slots.empty()) ws.slots.resize(1);
@@ -928,8 +975,9 @@ void runBatch(Workspace::Impl& ws, std::size_t m, bool grad, float* v, float* gx
       for (std::size_t i = 0; i < m; ++i) gx[i] = gy[i] = gz[i] = 0;
     return;
   }
-  if (grad) runTape<true>(ws.tape, ws, m);
-  else runTape<false>(ws.tape, ws, m);
+  const Isa isa = activeIsa();
+  if (grad) runTapeFor<true>(isa, ws.tape, ws, m);
+  else runTapeFor<false>(isa, ws.tape, ws, m);
   const Slot& s = ws.slots[0];
   for (std::size_t i = 0; i < m; ++i) v[i] = s.v[i];
   if (grad)
@@ -1531,7 +1579,7 @@ void Program::colorsPrepared(const PointsSoA& pts, float* r, float* g, float* b,
     std::copy_n(pts.x + s, m, ws.frames[0].x);
     std::copy_n(pts.y + s, m, ws.frames[0].y);
     std::copy_n(pts.z + s, m, ws.frames[0].z);
-    runColorTape(ws.tape, ws, m);
+    runColorTapeFor(activeIsa(), ws.tape, ws, m);
     std::copy_n(ws.colors[0].r, m, r + s), std::copy_n(ws.colors[0].g, m, g + s), std::copy_n(ws.colors[0].b, m, b + s);
   }
 }

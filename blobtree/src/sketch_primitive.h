@@ -105,6 +105,7 @@ class SketchPrimitive final : public PlanarField {
  private:
   // The kernel g at t in [0, 1] and its derivative dg/dt.
   double kernel(double t, double& dgdt) const;
+  friend struct SketchBatchKernels;
 
   NodeType type_;
   Kernel kernel_;
