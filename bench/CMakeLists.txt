@@ -22,3 +22,7 @@ endif()
 # Writes scenes/blob64.json (the 64-blob shape as a scene, for timing `blot mesh`).
 add_executable(make_blob64_scene make_blob64_scene.cpp)
 target_link_libraries(make_blob64_scene PRIVATE blot_blobtree blot_warnings)
+
+# Writes the 40 spheres sketched and skeletal (for timing `blot mesh` on both).
+add_executable(make_sketch40_scenes make_sketch40_scenes.cpp)
+target_link_libraries(make_sketch40_scenes PRIVATE blot_blobtree blot_warnings)

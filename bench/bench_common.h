@@ -1,7 +1,9 @@
-// Shared by the benchmarks (and make_blob64_scene): the 64-blob shape of issue 2, float point
-// clouds, and near-surface point sampling.
+// Shared by the benchmarks (and make_blob64_scene, make_sketch40_scenes): the 64-blob shape,
+// the 40 sketched or skeletal spheres, float point clouds, and near-surface point sampling.
 #pragma once
 
+#include <cmath>
+#include <numbers>
 #include <random>
 #include <vector>
 
@@ -53,6 +55,43 @@ inline blobtree::Tree makeBlob64() {
     p.center = {x, y, z};
     blend.children.push_back(p.id);
     t.put(p);
+  }
+  t.put(blend);
+  t.setRoot(blend.id);
+  t.relink();
+  return t;
+}
+
+// Forty spheres blended, as a sketcher would draw them (circles inflated: `sketched`) or as
+// point primitives (the skeletal model of the same shape): centres uniform in [-3, 3]^3 and
+// radii r in [0.3, 0.6] from std::mt19937 seed 40 (x, y, z, r per sphere). The point's
+// support radius r / t0 puts its surface at r; the inflation takes the same field radius, so
+// both reach as far and mesh over the same lattice. Circles have 48 points.
+inline blobtree::Tree makeSpheres40(bool sketched) {
+  using namespace blot::blobtree;
+  Tree t;
+  std::mt19937 rng(40);
+  std::uniform_real_distribution<double> u(-3, 3), ur(0.3, 0.6);
+  Node blend = makeNode(NodeType::Blend);
+  blend.id = t.allocateId();
+  blend.name = sketched ? "40 inflated circles" : "40 point spheres";
+  const double t0 = kernelIsoRadius(Kernel::Wyvill);
+  for (int i = 0; i < 40; ++i) {
+    const double x = u(rng), y = u(rng), z = u(rng), r = ur(rng);
+    Node n = makeNode(sketched ? NodeType::Inflation : NodeType::Point);
+    n.id = t.allocateId();
+    n.center = {x, y, z};
+    n.radius = r / t0;
+    if (sketched) {
+      std::vector<Vec2> circle;
+      for (int k = 0; k < 48; ++k) {
+        const double a = 2 * std::numbers::pi * k / 48;
+        circle.push_back({r * std::cos(a), r * std::sin(a)});
+      }
+      n.curve = {circle};
+    }
+    blend.children.push_back(n.id);
+    t.put(n);
   }
   t.put(blend);
   t.setRoot(blend.id);

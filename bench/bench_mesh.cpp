@@ -8,6 +8,7 @@
 
 #include "blot/blobtree/edit.h"
 #include "blot/blobtree/scene.h"
+#include "bench_common.h"
 #include "blot/polygonize/mesher.h"
 
 using namespace blot::blobtree;
@@ -32,7 +33,31 @@ void meshScene(benchmark::State& state, const char* name) {
   state.counters["bricks"] = double(bricks);
 }
 
+void meshTree(benchmark::State& state, const Tree& tree) {
+  MeshOptions o;
+  o.resolution = int(state.range(0));
+  std::size_t tris = 0, bricks = 0;
+  for (auto _ : state) {
+    Mesher m(tree, o);
+    const Mesh& mesh = m.remesh(tree);
+    tris = mesh.triangleCount(), bricks = m.stats().bricks;
+    benchmark::DoNotOptimize(mesh.positions.data());
+  }
+  state.counters["tris"] = double(tris);
+  state.counters["bricks"] = double(bricks);
+}
+
 void BM_MeshGremlin(benchmark::State& s) { meshScene(s, "gremlin.json"); }
+// The same 40 spheres sketched (inflated circles) and skeletal (points): the sketched
+// model's meshing cost against the skeletal one's (templates are built once, before).
+void BM_MeshSpheres40Sketched(benchmark::State& s) {
+  static const Tree t = blot::bench::makeSpheres40(true);
+  meshTree(s, t);
+}
+void BM_MeshSpheres40Points(benchmark::State& s) {
+  static const Tree t = blot::bench::makeSpheres40(false);
+  meshTree(s, t);
+}
 void BM_MeshBlob64(benchmark::State& s) { meshScene(s, "blob64.json"); }
 
 // Move one primitive back and forth and update the mesh incrementally.
@@ -64,6 +89,8 @@ void BM_MeshGremlinMoveOne(benchmark::State& state) {
 
 BENCHMARK(BM_MeshGremlin)->Arg(128)->Arg(256)->Arg(512)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_MeshBlob64)->Arg(256)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_MeshSpheres40Sketched)->Arg(256)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_MeshSpheres40Points)->Arg(256)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_MeshGremlinMoveOne)->Arg(128)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 BENCHMARK_MAIN();

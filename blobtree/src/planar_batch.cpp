@@ -48,8 +48,9 @@ void PlanarField::evaluateBatch(const double* A, const double* b, const PlanarBa
 namespace {
 
 // The Catmull-Rom bicubic of grid_interp.h in float on a padded grid, for m points at grid
-// coordinates (u[i], w[i]): the value, and its derivatives per grid unit (0 outside the grid,
-// where the value is the nearest border point's).
+// coordinates (u[i], w[i]): the value, and when G its derivatives per grid unit (0 outside
+// the grid, where the value is the nearest border point's).
+template <bool G>
 void bicubicBatch(const PaddedGrid& g, const float* __restrict u, const float* __restrict w, std::size_t m,
                   float* __restrict s, float* __restrict su, float* __restrict sw) {
   const float umax = float(g.nx - 1), wmax = float(g.ny - 1);
@@ -64,23 +65,32 @@ void bicubicBatch(const PaddedGrid& g, const float* __restrict u, const float* _
     const float a2 = a * a, a3 = a2 * a, c2 = c * c, c3 = c2 * c;
     const float wx[4] = {0.5f * (-a3 + 2 * a2 - a), 0.5f * (3 * a3 - 5 * a2 + 2), 0.5f * (-3 * a3 + 4 * a2 + a),
                          0.5f * (a3 - a2)};
-    const float dwx[4] = {0.5f * (-3 * a2 + 4 * a - 1), 0.5f * (9 * a2 - 10 * a), 0.5f * (-9 * a2 + 8 * a + 1),
-                          0.5f * (3 * a2 - 2 * a)};
     const float wy[4] = {0.5f * (-c3 + 2 * c2 - c), 0.5f * (3 * c3 - 5 * c2 + 2), 0.5f * (-3 * c3 + 4 * c2 + c),
                          0.5f * (c3 - c2)};
-    const float dwy[4] = {0.5f * (-3 * c2 + 4 * c - 1), 0.5f * (9 * c2 - 10 * c), 0.5f * (-9 * c2 + 8 * c + 1),
-                          0.5f * (3 * c2 - 2 * c)};
     // Node (i - 1 + a, j - 1 + b) is at padded (j + b) stride + i + a.
     const float* row = V + std::size_t(j) * std::size_t(g.stride) + std::size_t(i);
-    float v = 0, dx = 0, dy = 0;
-    for (int b = 0; b < 4; ++b, row += g.stride) {
-      const float r = wx[0] * row[0] + wx[1] * row[1] + wx[2] * row[2] + wx[3] * row[3];
-      const float dr = dwx[0] * row[0] + dwx[1] * row[1] + dwx[2] * row[2] + dwx[3] * row[3];
-      v += wy[b] * r, dx += wy[b] * dr, dy += dwy[b] * r;
+    if constexpr (!G) {
+      float v = 0;
+      for (int b = 0; b < 4; ++b, row += g.stride)
+        v += wy[b] * (wx[0] * row[0] + wx[1] * row[1] + wx[2] * row[2] + wx[3] * row[3]);
+      s[k] = v;
+      su[k] = sw[k] = 0.f;  // not asked for
+      (void)inside;
+    } else {
+      const float dwx[4] = {0.5f * (-3 * a2 + 4 * a - 1), 0.5f * (9 * a2 - 10 * a), 0.5f * (-9 * a2 + 8 * a + 1),
+                            0.5f * (3 * a2 - 2 * a)};
+      const float dwy[4] = {0.5f * (-3 * c2 + 4 * c - 1), 0.5f * (9 * c2 - 10 * c), 0.5f * (-9 * c2 + 8 * c + 1),
+                            0.5f * (3 * c2 - 2 * c)};
+      float v = 0, dx = 0, dy = 0;
+      for (int b = 0; b < 4; ++b, row += g.stride) {
+        const float r = wx[0] * row[0] + wx[1] * row[1] + wx[2] * row[2] + wx[3] * row[3];
+        const float dr = dwx[0] * row[0] + dwx[1] * row[1] + dwx[2] * row[2] + dwx[3] * row[3];
+        v += wy[b] * r, dx += wy[b] * dr, dy += dwy[b] * r;
+      }
+      s[k] = v;
+      su[k] = inside ? dx : 0.f;
+      sw[k] = inside ? dy : 0.f;
     }
-    s[k] = v;
-    su[k] = inside ? dx : 0.f;
-    sw[k] = inside ? dy : 0.f;
   }
 }
 
@@ -100,6 +110,7 @@ inline float kernelOf(float t, float& dgdt) {
 // calls out of line keeps the default target, so no copy built for a wider ISA can reach
 // callers on a CPU without it.
 struct SketchBatchKernels {
+  template <bool G>
   static inline void body(const SketchPrimitive& p, const double* A, const double* b, const PlanarBatch& q) {
   const std::size_t m = std::min(q.m, kPlanarBatch);
   // 1. Plane coordinates: plane = P p + c, P = E A (E's rows the plane axes) and
@@ -132,9 +143,9 @@ struct SketchBatchKernels {
   } else {
     for (std::size_t i = 0; i < m; ++i) u[i] = (px[i] - lox) * inv, w[i] = (py[i] - loy) * inv;
   }
-  bicubicBatch(p.grid_, u, w, m, s, su, sw);
+  bicubicBatch<G>(p.grid_, u, w, m, s, su, sw);
   // 3. The field and its gradient in plane coordinates (gp), then in the frame's.
-  const bool grad = q.gx != nullptr;
+  constexpr bool grad = G;
   alignas(64) float gpx[kPlanarBatch], gpy[kPlanarBatch], gpz[kPlanarBatch];
   const float R = float(p.R_), t0 = float(p.t0_), invCellF = inv;
   auto run = [&](auto kernelTag) {
@@ -214,15 +225,15 @@ struct SketchBatchKernels {
   }
   __attribute__((flatten)) static void sse2(const SketchPrimitive& p, const double* A, const double* b,
                                             const PlanarBatch& q) {
-    body(p, A, b, q);
+    q.gx ? body<true>(p, A, b, q) : body<false>(p, A, b, q);
   }
   __attribute__((target("avx2,fma"), flatten)) static void avx2(const SketchPrimitive& p, const double* A,
                                                                  const double* b, const PlanarBatch& q) {
-    body(p, A, b, q);
+    q.gx ? body<true>(p, A, b, q) : body<false>(p, A, b, q);
   }
   __attribute__((target("avx512f,avx512vl,avx512bw,avx512dq,avx2,fma"), flatten)) static void avx512(
       const SketchPrimitive& p, const double* A, const double* b, const PlanarBatch& q) {
-    body(p, A, b, q);
+    q.gx ? body<true>(p, A, b, q) : body<false>(p, A, b, q);
   }
 };
 
