@@ -47,49 +47,55 @@ void PlanarField::evaluateBatch(const double* A, const double* b, const PlanarBa
 
 namespace {
 
-// The Catmull-Rom bicubic of grid_interp.h in float on a padded grid, for m points at grid
-// coordinates (u[i], w[i]): the value, and when G its derivatives per grid unit (0 outside
-// the grid, where the value is the nearest border point's).
+// The Catmull-Rom bicubic of grid_interp.h in float on a padded grid, for m <= kPlanarBatch
+// points at grid coordinates (u[i], w[i]): the value, and when G its derivatives per grid
+// unit (0 outside the grid, where the value is the nearest border point's). Two passes, so
+// that both vectorise: the stencil's corner and weights per point, then the 16 taps (a
+// gather each where the ISA has one).
 template <bool G>
 void bicubicBatch(const PaddedGrid& g, const float* __restrict u, const float* __restrict w, std::size_t m,
                   float* __restrict s, float* __restrict su, float* __restrict sw) {
   const float umax = float(g.nx - 1), wmax = float(g.ny - 1);
-  const int imax = g.nx - 2, jmax = g.ny - 2;
+  const int imax = g.nx - 2, jmax = g.ny - 2, stride = g.stride;
   const float* __restrict V = g.v.data();
+  alignas(64) int base[kPlanarBatch];
+  alignas(64) float in[kPlanarBatch], A[kPlanarBatch], C[kPlanarBatch];
+  // 1. The cell (i, j) holding the point, clamped to the grid, and the offsets in it. Node
+  //    (i - 1 + a, j - 1 + b) is at padded index (j + b) stride + i + a.
   for (std::size_t k = 0; k < m; ++k) {
-    const bool inside = u[k] >= 0.f && w[k] >= 0.f && u[k] <= umax && w[k] <= wmax;
+    in[k] = u[k] >= 0.f && w[k] >= 0.f && u[k] <= umax && w[k] <= wmax ? 1.f : 0.f;
     const float gu = std::clamp(u[k], 0.f, umax), gw = std::clamp(w[k], 0.f, wmax);
     const int i = std::min(int(gu), imax), j = std::min(int(gw), jmax);
-    const float a = gu - float(i), c = gw - float(j);
-    // Weights of the nodes at -1, 0, 1, 2 and their derivatives.
-    const float a2 = a * a, a3 = a2 * a, c2 = c * c, c3 = c2 * c;
-    const float wx[4] = {0.5f * (-a3 + 2 * a2 - a), 0.5f * (3 * a3 - 5 * a2 + 2), 0.5f * (-3 * a3 + 4 * a2 + a),
-                         0.5f * (a3 - a2)};
-    const float wy[4] = {0.5f * (-c3 + 2 * c2 - c), 0.5f * (3 * c3 - 5 * c2 + 2), 0.5f * (-3 * c3 + 4 * c2 + c),
-                         0.5f * (c3 - c2)};
-    // Node (i - 1 + a, j - 1 + b) is at padded (j + b) stride + i + a.
-    const float* row = V + std::size_t(j) * std::size_t(g.stride) + std::size_t(i);
-    if constexpr (!G) {
-      float v = 0;
-      for (int b = 0; b < 4; ++b, row += g.stride)
-        v += wy[b] * (wx[0] * row[0] + wx[1] * row[1] + wx[2] * row[2] + wx[3] * row[3]);
-      s[k] = v;
-      su[k] = sw[k] = 0.f;  // not asked for
-      (void)inside;
+    A[k] = gu - float(i), C[k] = gw - float(j);
+    base[k] = j * stride + i;
+  }
+  // 2. Catmull-Rom weights of the nodes at -1, 0, 1, 2 along each axis, and the 16 taps.
+  for (std::size_t k = 0; k < m; ++k) {
+    const float a = A[k], c = C[k], a2 = a * a, a3 = a2 * a, c2 = c * c, c3 = c2 * c;
+    const float x0 = 0.5f * (-a3 + 2 * a2 - a), x1 = 0.5f * (3 * a3 - 5 * a2 + 2), x2 = 0.5f * (-3 * a3 + 4 * a2 + a),
+                x3 = 0.5f * (a3 - a2);
+    const float y0 = 0.5f * (-c3 + 2 * c2 - c), y1 = 0.5f * (3 * c3 - 5 * c2 + 2), y2 = 0.5f * (-3 * c3 + 4 * c2 + c),
+                y3 = 0.5f * (c3 - c2);
+    const int o = base[k];
+    const float* r0 = V + o;
+    const float t00 = r0[0], t01 = r0[1], t02 = r0[2], t03 = r0[3];
+    const float t10 = r0[stride], t11 = r0[stride + 1], t12 = r0[stride + 2], t13 = r0[stride + 3];
+    const float t20 = r0[2 * stride], t21 = r0[2 * stride + 1], t22 = r0[2 * stride + 2], t23 = r0[2 * stride + 3];
+    const float t30 = r0[3 * stride], t31 = r0[3 * stride + 1], t32 = r0[3 * stride + 2], t33 = r0[3 * stride + 3];
+    const float q0 = x0 * t00 + x1 * t01 + x2 * t02 + x3 * t03, q1 = x0 * t10 + x1 * t11 + x2 * t12 + x3 * t13;
+    const float q2 = x0 * t20 + x1 * t21 + x2 * t22 + x3 * t23, q3 = x0 * t30 + x1 * t31 + x2 * t32 + x3 * t33;
+    s[k] = y0 * q0 + y1 * q1 + y2 * q2 + y3 * q3;
+    if constexpr (G) {
+      const float dx0 = 0.5f * (-3 * a2 + 4 * a - 1), dx1 = 0.5f * (9 * a2 - 10 * a), dx2 = 0.5f * (-9 * a2 + 8 * a + 1),
+                  dx3 = 0.5f * (3 * a2 - 2 * a);
+      const float dy0 = 0.5f * (-3 * c2 + 4 * c - 1), dy1 = 0.5f * (9 * c2 - 10 * c), dy2 = 0.5f * (-9 * c2 + 8 * c + 1),
+                  dy3 = 0.5f * (3 * c2 - 2 * c);
+      const float e0 = dx0 * t00 + dx1 * t01 + dx2 * t02 + dx3 * t03, e1 = dx0 * t10 + dx1 * t11 + dx2 * t12 + dx3 * t13;
+      const float e2 = dx0 * t20 + dx1 * t21 + dx2 * t22 + dx3 * t23, e3 = dx0 * t30 + dx1 * t31 + dx2 * t32 + dx3 * t33;
+      su[k] = in[k] * (y0 * e0 + y1 * e1 + y2 * e2 + y3 * e3);
+      sw[k] = in[k] * (dy0 * q0 + dy1 * q1 + dy2 * q2 + dy3 * q3);
     } else {
-      const float dwx[4] = {0.5f * (-3 * a2 + 4 * a - 1), 0.5f * (9 * a2 - 10 * a), 0.5f * (-9 * a2 + 8 * a + 1),
-                            0.5f * (3 * a2 - 2 * a)};
-      const float dwy[4] = {0.5f * (-3 * c2 + 4 * c - 1), 0.5f * (9 * c2 - 10 * c), 0.5f * (-9 * c2 + 8 * c + 1),
-                            0.5f * (3 * c2 - 2 * c)};
-      float v = 0, dx = 0, dy = 0;
-      for (int b = 0; b < 4; ++b, row += g.stride) {
-        const float r = wx[0] * row[0] + wx[1] * row[1] + wx[2] * row[2] + wx[3] * row[3];
-        const float dr = dwx[0] * row[0] + dwx[1] * row[1] + dwx[2] * row[2] + dwx[3] * row[3];
-        v += wy[b] * r, dx += wy[b] * dr, dy += dwy[b] * r;
-      }
-      s[k] = v;
-      su[k] = inside ? dx : 0.f;
-      sw[k] = inside ? dy : 0.f;
+      su[k] = sw[k] = 0.f;  // not asked for
     }
   }
 }
