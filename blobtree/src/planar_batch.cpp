@@ -1,10 +1,11 @@
-// Batch evaluation of the sketch primitives for the compiled program (program.cpp): the same
-// fields as SketchPrimitive::value (sketch_primitive.cpp, ALGORITHMS.md §2.2-2.5), in float
-// over a whole batch, in three passes that the compiler vectorises where it can:
+// Batch evaluation of the sketch primitives and reliefs for the compiled program (program.cpp):
+// the same fields as SketchPrimitive::value (sketch_primitive.cpp, ALGORITHMS.md §2.2-2.5) and
+// ReliefPrimitive::value (relief_primitive.cpp), in float over a whole batch, in three passes
+// that the compiler vectorises where it can:
 //   1. the affine map to plane coordinates, in double (large translations, points far out),
 //      rounded to float: plane coordinates are small wherever the field is not 0;
-//   2. the template's Catmull-Rom bicubic look-up on its float grid, padded so that the 4x4
-//      stencil needs no clamped indices (one gather of 16 nodes per point);
+//   2. the template's (and the relief's height field's) Catmull-Rom bicubic look-up on a float
+//      grid, padded so that the 4x4 stencil needs no clamped indices;
 //   3. the primitive's formula, its kernel and the gradient, taken back to the frame's
 //      coordinates through the transpose of the map.
 #include <algorithm>
@@ -12,6 +13,7 @@
 
 #include "blot/blobtree/isa.h"
 #include "field_math.h"
+#include "relief_primitive.h"
 #include "sketch_primitive.h"
 
 namespace blot::blobtree::detail {
@@ -48,13 +50,14 @@ void PlanarField::evaluateBatch(const double* A, const double* b, const PlanarBa
 namespace {
 
 // The Catmull-Rom bicubic of grid_interp.h in float on a padded grid, for m <= kPlanarBatch
-// points at grid coordinates (u[i], w[i]): the value, and when G its derivatives per grid
-// unit (0 outside the grid, where the value is the nearest border point's). Two passes, so
-// that both vectorise: the stencil's corner and weights per point, then the 16 taps (a
-// gather each where the ISA has one).
-template <bool G>
+// points at grid coordinates (u[i], w[i]), per grid unit: the value; from order 1 its first
+// derivatives (su, sw); at order 2 also the second ones (suu, suw, sww). Derivatives are 0
+// outside the grid, where the value is the nearest border point's. Two passes, so that both
+// vectorise: the stencil's corner and offsets per point, then the weights and the 16 taps.
+template <int Order>
 void bicubicBatch(const PaddedGrid& g, const float* __restrict u, const float* __restrict w, std::size_t m,
-                  float* __restrict s, float* __restrict su, float* __restrict sw) {
+                  float* __restrict s, float* __restrict su, float* __restrict sw, float* __restrict suu = nullptr,
+                  float* __restrict suw = nullptr, float* __restrict sww = nullptr) {
   const float umax = float(g.nx - 1), wmax = float(g.ny - 1);
   const int imax = g.nx - 2, jmax = g.ny - 2, stride = g.stride;
   const float* __restrict V = g.v.data();
@@ -69,31 +72,39 @@ void bicubicBatch(const PaddedGrid& g, const float* __restrict u, const float* _
     A[k] = gu - float(i), C[k] = gw - float(j);
     base[k] = j * stride + i;
   }
-  // 2. Catmull-Rom weights of the nodes at -1, 0, 1, 2 along each axis, and the 16 taps.
+  // 2. Catmull-Rom weights of the nodes at -1, 0, 1, 2 along each axis (and their
+  //    derivatives), and the 16 taps: q[b] is row b weighted along u.
   for (std::size_t k = 0; k < m; ++k) {
     const float a = A[k], c = C[k], a2 = a * a, a3 = a2 * a, c2 = c * c, c3 = c2 * c;
-    const float x0 = 0.5f * (-a3 + 2 * a2 - a), x1 = 0.5f * (3 * a3 - 5 * a2 + 2), x2 = 0.5f * (-3 * a3 + 4 * a2 + a),
-                x3 = 0.5f * (a3 - a2);
-    const float y0 = 0.5f * (-c3 + 2 * c2 - c), y1 = 0.5f * (3 * c3 - 5 * c2 + 2), y2 = 0.5f * (-3 * c3 + 4 * c2 + c),
-                y3 = 0.5f * (c3 - c2);
-    const int o = base[k];
-    const float* r0 = V + o;
-    const float t00 = r0[0], t01 = r0[1], t02 = r0[2], t03 = r0[3];
-    const float t10 = r0[stride], t11 = r0[stride + 1], t12 = r0[stride + 2], t13 = r0[stride + 3];
-    const float t20 = r0[2 * stride], t21 = r0[2 * stride + 1], t22 = r0[2 * stride + 2], t23 = r0[2 * stride + 3];
-    const float t30 = r0[3 * stride], t31 = r0[3 * stride + 1], t32 = r0[3 * stride + 2], t33 = r0[3 * stride + 3];
-    const float q0 = x0 * t00 + x1 * t01 + x2 * t02 + x3 * t03, q1 = x0 * t10 + x1 * t11 + x2 * t12 + x3 * t13;
-    const float q2 = x0 * t20 + x1 * t21 + x2 * t22 + x3 * t23, q3 = x0 * t30 + x1 * t31 + x2 * t32 + x3 * t33;
-    s[k] = y0 * q0 + y1 * q1 + y2 * q2 + y3 * q3;
-    if constexpr (G) {
-      const float dx0 = 0.5f * (-3 * a2 + 4 * a - 1), dx1 = 0.5f * (9 * a2 - 10 * a), dx2 = 0.5f * (-9 * a2 + 8 * a + 1),
-                  dx3 = 0.5f * (3 * a2 - 2 * a);
-      const float dy0 = 0.5f * (-3 * c2 + 4 * c - 1), dy1 = 0.5f * (9 * c2 - 10 * c), dy2 = 0.5f * (-9 * c2 + 8 * c + 1),
-                  dy3 = 0.5f * (3 * c2 - 2 * c);
-      const float e0 = dx0 * t00 + dx1 * t01 + dx2 * t02 + dx3 * t03, e1 = dx0 * t10 + dx1 * t11 + dx2 * t12 + dx3 * t13;
-      const float e2 = dx0 * t20 + dx1 * t21 + dx2 * t22 + dx3 * t23, e3 = dx0 * t30 + dx1 * t31 + dx2 * t32 + dx3 * t33;
-      su[k] = in[k] * (y0 * e0 + y1 * e1 + y2 * e2 + y3 * e3);
-      sw[k] = in[k] * (dy0 * q0 + dy1 * q1 + dy2 * q2 + dy3 * q3);
+    const float x[4] = {0.5f * (-a3 + 2 * a2 - a), 0.5f * (3 * a3 - 5 * a2 + 2), 0.5f * (-3 * a3 + 4 * a2 + a),
+                        0.5f * (a3 - a2)};
+    const float y[4] = {0.5f * (-c3 + 2 * c2 - c), 0.5f * (3 * c3 - 5 * c2 + 2), 0.5f * (-3 * c3 + 4 * c2 + c),
+                        0.5f * (c3 - c2)};
+    const float* r = V + base[k];
+    float t[4][4];
+    for (int b = 0; b < 4; ++b)
+      for (int i = 0; i < 4; ++i) t[b][i] = r[b * stride + i];
+    float q[4];
+    for (int b = 0; b < 4; ++b) q[b] = x[0] * t[b][0] + x[1] * t[b][1] + x[2] * t[b][2] + x[3] * t[b][3];
+    s[k] = y[0] * q[0] + y[1] * q[1] + y[2] * q[2] + y[3] * q[3];
+    if constexpr (Order >= 1) {
+      const float dx[4] = {0.5f * (-3 * a2 + 4 * a - 1), 0.5f * (9 * a2 - 10 * a), 0.5f * (-9 * a2 + 8 * a + 1),
+                           0.5f * (3 * a2 - 2 * a)};
+      const float dy[4] = {0.5f * (-3 * c2 + 4 * c - 1), 0.5f * (9 * c2 - 10 * c), 0.5f * (-9 * c2 + 8 * c + 1),
+                           0.5f * (3 * c2 - 2 * c)};
+      float e[4];
+      for (int b = 0; b < 4; ++b) e[b] = dx[0] * t[b][0] + dx[1] * t[b][1] + dx[2] * t[b][2] + dx[3] * t[b][3];
+      su[k] = in[k] * (y[0] * e[0] + y[1] * e[1] + y[2] * e[2] + y[3] * e[3]);
+      sw[k] = in[k] * (dy[0] * q[0] + dy[1] * q[1] + dy[2] * q[2] + dy[3] * q[3]);
+      if constexpr (Order >= 2) {
+        const float ddx[4] = {0.5f * (-6 * a + 4), 0.5f * (18 * a - 10), 0.5f * (-18 * a + 8), 0.5f * (6 * a - 2)};
+        const float ddy[4] = {0.5f * (-6 * c + 4), 0.5f * (18 * c - 10), 0.5f * (-18 * c + 8), 0.5f * (6 * c - 2)};
+        float h[4];
+        for (int b = 0; b < 4; ++b) h[b] = ddx[0] * t[b][0] + ddx[1] * t[b][1] + ddx[2] * t[b][2] + ddx[3] * t[b][3];
+        suu[k] = in[k] * (y[0] * h[0] + y[1] * h[1] + y[2] * h[2] + y[3] * h[3]);
+        suw[k] = in[k] * (dy[0] * e[0] + dy[1] * e[1] + dy[2] * e[2] + dy[3] * e[3]);
+        sww[k] = in[k] * (ddy[0] * q[0] + ddy[1] * q[1] + ddy[2] * q[2] + ddy[3] * q[3]);
+      }
     } else {
       su[k] = sw[k] = 0.f;  // not asked for
     }
@@ -149,7 +160,7 @@ struct SketchBatchKernels {
   } else {
     for (std::size_t i = 0; i < m; ++i) u[i] = (px[i] - lox) * inv, w[i] = (py[i] - loy) * inv;
   }
-  bicubicBatch<G>(p.grid_, u, w, m, s, su, sw);
+  bicubicBatch<G ? 1 : 0>(p.grid_, u, w, m, s, su, sw);
   // 3. The field and its gradient in plane coordinates (gp), then in the frame's.
   constexpr bool grad = G;
   alignas(64) float gpx[kPlanarBatch], gpy[kPlanarBatch], gpz[kPlanarBatch];
@@ -248,6 +259,98 @@ void SketchPrimitive::evaluateBatch(const double* A, const double* b, const Plan
     case Isa::Avx512: SketchBatchKernels::avx512(*this, A, b, q); break;
     case Isa::Avx2: SketchBatchKernels::avx2(*this, A, b, q); break;
     default: SketchBatchKernels::sse2(*this, A, b, q); break;
+  }
+}
+
+// The relief's field (relief_primitive.h) over a batch: the region's distance s and the
+// height φ with its slope (and curvature, for gradients) from their float grids, then the
+// shell's distance, kernel and gradient.
+struct ReliefBatchKernels {
+  template <bool G>
+  static inline void body(const ReliefPrimitive& p, const double* A, const double* b, const PlanarBatch& q) {
+    const std::size_t m = std::min(q.m, kPlanarBatch);
+    // 1. Plane coordinates, as for the sketch primitives.
+    const Vec3 E[3] = {p.ex_, p.ey_, p.ez_};
+    double P[9], c[3];
+    const Vec3 ob{A[0] * q.origin[0] + A[1] * q.origin[1] + A[2] * q.origin[2] + b[0],
+                  A[3] * q.origin[0] + A[4] * q.origin[1] + A[5] * q.origin[2] + b[1],
+                  A[6] * q.origin[0] + A[7] * q.origin[1] + A[8] * q.origin[2] + b[2]};
+    for (int r = 0; r < 3; ++r) {
+      for (int k = 0; k < 3; ++k) P[r * 3 + k] = E[r].x * A[k] + E[r].y * A[3 + k] + E[r].z * A[6 + k];
+      c[r] = dot(E[r], ob - p.origin_);
+    }
+    alignas(64) float u[kPlanarBatch], w[kPlanarBatch], pz[kPlanarBatch];
+    const float lox = float(p.region_.lox), loy = float(p.region_.loy), inv = float(p.region_.invCell);
+    for (std::size_t i = 0; i < m; ++i) {
+      const double x = q.x[i], y = q.y[i], z = q.z[i];
+      u[i] = (float(P[0] * x + P[1] * y + P[2] * z + c[0]) - lox) * inv;
+      w[i] = (float(P[3] * x + P[4] * y + P[5] * z + c[1]) - loy) * inv;
+      pz[i] = float(P[6] * x + P[7] * y + P[8] * z + c[2]);
+    }
+    // 2. The region's distance, and φ with its derivatives (per grid unit).
+    alignas(64) float s[kPlanarBatch], su[kPlanarBatch], sw[kPlanarBatch];
+    alignas(64) float phi[kPlanarBatch], fu[kPlanarBatch], fw[kPlanarBatch], fuu[kPlanarBatch], fuw[kPlanarBatch],
+        fww[kPlanarBatch];
+    bicubicBatch<G ? 1 : 0>(p.region_, u, w, m, s, su, sw);
+    if constexpr (G) bicubicBatch<2>(p.heights_, u, w, m, phi, fu, fw, fuu, fuw, fww);
+    else bicubicBatch<1>(p.heights_, u, w, m, phi, fu, fw);
+    // 3. d = |(max(0, s + t/2), e)| - t/2 with e = (z - φ) / N, N = sqrt(1 + |∇φ|²), and
+    //    f = g(clamp(t0 + d / R, 0, 1)).
+    const float R = float(p.R_), t0 = float(p.t0_), half = float(p.half_), reach = (1 - t0) * R;
+    alignas(64) float gpx[kPlanarBatch], gpy[kPlanarBatch], gpz[kPlanarBatch];
+    const Kernel kern = p.kernel_;
+    for (std::size_t i = 0; i < m; ++i) {
+      const float gx = fu[i] * inv, gy = fw[i] * inv;
+      const float N = std::sqrt(1 + gx * gx + gy * gy);
+      const float dz = pz[i] - phi[i], e = dz / N;
+      const float a = std::max(0.f, s[i] + half);
+      const float len = std::sqrt(a * a + e * e);
+      const float t = t0 + (len - half) / R;
+      const float tc = std::clamp(t, 0.f, 1.f);
+      float dg2;
+      const float f = kern == Kernel::Wyvill ? wyvillKernel(tc * tc, dg2) : softKernel(tc * tc, dg2);
+      const bool off = s[i] >= reach || t >= 1.f;
+      q.v[i] = off ? 0.f : (t <= 0.f ? 1.f : f);
+      if constexpr (G) {
+        const bool live = !off && t > 0.f && len > 0.f;
+        const float k = live ? 2 * tc * dg2 / R : 0.f;
+        const float i2 = inv * inv;
+        const float hxx = fuu[i] * i2, hxy = fuw[i] * i2, hyy = fww[i] * i2;
+        const float Nx = (hxx * gx + hxy * gy) / N, Ny = (hxy * gx + hyy * gy) / N;
+        const float ex = -gx / N - dz / (N * N) * Nx, ey = -gy / N - dz / (N * N) * Ny;
+        const float il = len > 0.f ? 1 / len : 0.f, wa = a * il, we = e * il;
+        gpx[i] = k * (wa * su[i] * inv + we * ex);
+        gpy[i] = k * (wa * sw[i] * inv + we * ey);
+        gpz[i] = k * (we / N);
+      }
+    }
+    if constexpr (G)
+      for (std::size_t i = 0; i < m; ++i) {
+        const float x = gpx[i], y = gpy[i], z = gpz[i];
+        q.gx[i] = float(P[0] * x + P[3] * y + P[6] * z);
+        q.gy[i] = float(P[1] * x + P[4] * y + P[7] * z);
+        q.gz[i] = float(P[2] * x + P[5] * y + P[8] * z);
+      }
+  }
+  __attribute__((flatten)) static void sse2(const ReliefPrimitive& p, const double* A, const double* b,
+                                            const PlanarBatch& q) {
+    q.gx ? body<true>(p, A, b, q) : body<false>(p, A, b, q);
+  }
+  __attribute__((target("avx2,fma"), flatten)) static void avx2(const ReliefPrimitive& p, const double* A,
+                                                                 const double* b, const PlanarBatch& q) {
+    q.gx ? body<true>(p, A, b, q) : body<false>(p, A, b, q);
+  }
+  __attribute__((target("avx512f,avx512vl,avx512bw,avx512dq,avx2,fma"), flatten)) static void avx512(
+      const ReliefPrimitive& p, const double* A, const double* b, const PlanarBatch& q) {
+    q.gx ? body<true>(p, A, b, q) : body<false>(p, A, b, q);
+  }
+};
+
+void ReliefPrimitive::evaluateBatch(const double* A, const double* b, const PlanarBatch& q) const {
+  switch (activeIsa()) {
+    case Isa::Avx512: ReliefBatchKernels::avx512(*this, A, b, q); break;
+    case Isa::Avx2: ReliefBatchKernels::avx2(*this, A, b, q); break;
+    default: ReliefBatchKernels::sse2(*this, A, b, q); break;
   }
 }
 

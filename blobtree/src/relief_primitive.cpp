@@ -18,6 +18,9 @@ ReliefPrimitive::ReliefPrimitive(const Node& n)
   R_ = n.radius;
   t0_ = kernelIsoRadius(n.kernel);
   half_ = 0.5 * n.thickness * surf_->size();
+  const Template2D& tpl = surf_->region();
+  region_ = PaddedGrid::of(tpl.nodeValues(), tpl.nx(), tpl.ny(), tpl.gridBox(), tpl.cellSize());
+  heights_ = PaddedGrid::of(surf_->heights(), tpl.nx(), tpl.ny(), tpl.gridBox(), tpl.cellSize());
   // Where f > 0: d < (1 - t0) R, so |e| < t/2 + (1 - t0) R and |z - φ| < that times
   // sqrt(1 + |∇φ|²).
   const double reach = half_ + (1 - t0_) * R_;

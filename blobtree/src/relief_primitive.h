@@ -27,13 +27,17 @@ class ReliefPrimitive final : public PlanarField {
   // Throws blot::Error (from the height field's build) for an unusable relief.
   explicit ReliefPrimitive(const Node& n);
   double value(const Vec3& p, Vec3* grad) const override;
+  // In float over the batch, like the sketch primitives' (planar_batch.cpp).
+  void evaluateBatch(const double* A, const double* b, const PlanarBatch& batch) const override;
   Box3 bounds() const override { return bounds_; }
   double lipschitz() const override { return lipschitz_; }
   const ReliefSurface& surface() const { return *surf_; }
 
  private:
   Kernel kernel_;
+  friend struct ReliefBatchKernels;
   std::shared_ptr<const ReliefSurface> surf_;
+  PaddedGrid region_, heights_;  // the region's signed distance and φ, for evaluateBatch
   Vec3 origin_, ex_, ey_, ez_;
   double R_ = 1, t0_ = 0.5, half_ = 0.02;
   Box3 bounds_;
