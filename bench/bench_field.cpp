@@ -79,6 +79,36 @@ void runReference(benchmark::State& state, const Tree& tree, const Cloud& pts, b
   state.counters["threads"] = 1;
 }
 
+// The kernels on coherent work, as the mesher gives them: the 64-blob's box cut into bricks
+// of 9^3 lattice points, each evaluated with the program prepared for the brick (one thread;
+// run with BLOT_ISA=sse2|avx2|avx512 to compare the kernels built for each).
+void BM_Blob64_Bricks(benchmark::State& state) {
+  const Tree t = blob64();
+  Program prog = Program::compile(t);
+  const bool grad = state.range(0);
+  const Box3 box = t.worldBounds();
+  const int bricks = 12;  // per side
+  const Vec3 step = (box.hi - box.lo) / double(bricks);
+  std::vector<float> x(729), y(729), z(729), v(729), gx(729), gy(729), gz(729);
+  for (int k = 0, i = 0; k < 9; ++k)
+    for (int j = 0; j < 9; ++j)
+      for (int l = 0; l < 9; ++l, ++i)
+        x[i] = float(step.x * l / 8), y[i] = float(step.y * j / 8), z[i] = float(step.z * k / 8);
+  Workspace ws;
+  const FieldSoA out = grad ? FieldSoA{v.data(), gx.data(), gy.data(), gz.data()} : FieldSoA{v.data()};
+  for (auto _ : state)
+    for (int a = 0; a < bricks; ++a)
+      for (int b = 0; b < bricks; ++b)
+        for (int c = 0; c < bricks; ++c) {
+          const Vec3 lo = box.lo + Vec3{step.x * a, step.y * b, step.z * c};
+          prog.prepareBox({lo, lo + step}, ws);
+          prog.evaluatePrepared({x.data(), y.data(), z.data(), 729, lo}, out, ws);
+          benchmark::DoNotOptimize(v.data());
+        }
+  state.counters["samples"] =
+      benchmark::Counter(double(729 * bricks * bricks * bricks), benchmark::Counter::kIsIterationInvariantRate);
+}
+
 void BM_Blob64_Program(benchmark::State& s) { runProgram(s, blob64(), blobPoints(), s.range(0), int(s.range(1))); }
 void BM_Blob64_Reference(benchmark::State& s) { runReference(s, blob64(), blobPoints(), s.range(0)); }
 void BM_Gremlin_Program(benchmark::State& s) {
@@ -90,6 +120,7 @@ void BM_Gremlin_Reference(benchmark::State& s) { runReference(s, gremlin().tree,
 
 // Args: gradient (0/1), threads (1/2) [, near surface (0 = uniform in bounds, 1 = near)].
 BENCHMARK(BM_Blob64_Program)->ArgsProduct({{0, 1}, {1, 2}})->ArgNames({"grad", "threads"})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_Blob64_Bricks)->Arg(0)->Arg(1)->ArgNames({"grad"})->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Blob64_Reference)->Arg(0)->Arg(1)->ArgNames({"grad"})->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Gremlin_Program)->ArgsProduct({{0, 1}, {1, 2}, {0, 1}})->ArgNames({"grad", "threads", "near"})->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_Gremlin_Reference)->ArgsProduct({{0, 1}, {0, 1}})->ArgNames({"grad", "near"})->Unit(benchmark::kMillisecond);
