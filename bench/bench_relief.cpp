@@ -59,8 +59,13 @@ void BM_ReliefBuild(benchmark::State& state) {
 BENCHMARK(BM_ReliefBuild)->Args({1, 96})->Args({0, 224})->Args({2, 160})->Args({1, 192})->Unit(benchmark::kMillisecond);
 
 void BM_ReliefResolve(benchmark::State& state) {
-  Node n = example(int(state.range(0)), int(state.range(1)));
-  ReliefSurface::of(n);  // the boundary's factorisation, kept
+  // The boundary's factorisation, kept in the derived data of the node's tree record (which
+  // the copy shares while its boundary stays the same).
+  const Node e = example(int(state.range(0)), int(state.range(1)));
+  Tree tree;
+  tree.put(e);
+  Node n = tree.node(e.id);
+  ReliefSurface::of(n);
   std::shared_ptr<const ReliefSurface> r;
   for (auto _ : state) {
     n.laplacian += 1e-6;

@@ -8,6 +8,7 @@
 #include <numbers>
 #include <random>
 
+#include "blot/blobtree/edit.h"
 #include "blot/blobtree/error.h"
 #include "blot/blobtree/eval_reference.h"
 #include "blot/blobtree/program.h"
@@ -71,10 +72,13 @@ TEST(Relief, DiscWithConstantLaplacianIsTheParaboloid) {
 }
 
 TEST(Relief, SolutionIsLinearInTheLaplacianAndReusesTheFactorisation) {
-  Node a = reliefNode({circle({0.3, -0.2}, 1.2)}, 0.7);
-  Node b = a;
-  b.laplacian = 2.1;
-  auto ra = ReliefSurface::of(a), rb = ReliefSurface::of(b);
+  // The factorisation is kept with the node: an edit of its f in the tree re-solves only.
+  Tree t = single(reliefNode({circle({0.3, -0.2}, 1.2)}, 0.7));
+  const Node a = t.node(t.root());
+  auto ra = ReliefSurface::of(a);
+  EditHistory h(t);
+  h.setParam(t.root(), "laplacian", 2.1);
+  auto rb = ReliefSurface::of(t.node(t.root()));
   EXPECT_TRUE(rb->stats().factor_reused) << "a new f must re-solve on the kept factorisation";
   ASSERT_EQ(ra->heights().size(), rb->heights().size());
   for (std::size_t k = 0; k < ra->heights().size(); k += 7)

@@ -4,6 +4,7 @@
 #include <exception>
 
 #include "blot/blobtree/error.h"
+#include "derived.h"
 
 namespace blot::blobtree {
 
@@ -102,6 +103,10 @@ EditResult EditHistory::add(NodeId parent, Node node, std::size_t index) {
                 " is an operator; insert operators with wrap() so they always have a child");
   node.children.clear();
   validateNode(node);
+  // What only a build can find (a curve without interior) rejects the edit too; the built
+  // objects stay with the node.
+  detail::renewDerived(node, nullptr);
+  detail::buildDerived(node);
   if (node.id != kNoNode && tree_.contains(node.id))
     throw Error("add: id " + std::to_string(node.id) + " is already used");
   if (parent == kNoNode) {
@@ -213,6 +218,10 @@ EditResult EditHistory::reparent(NodeId id, NodeId newParent, std::size_t index)
 
 EditResult EditHistory::replace(const char* label, Node n, bool fieldChanges) {
   validateNode(n);  // throws before any change
+  // Built before the change too, keeping what the node's parameters still share with its
+  // current record (a move keeps the template).
+  detail::renewDerived(n, tree_.find(n.id));
+  detail::buildDerived(n);
   open(label);
   Guard guard(*this);
   NodeId id = n.id;

@@ -9,6 +9,7 @@
 #include "blot/blobtree/error.h"
 #include "blot/blobtree/json.h"
 #include "box_tree.h"
+#include "derived.h"
 #include "field_math.h"
 #include "blot/blobtree/relief.h"
 #include "sketch_primitive.h"
@@ -165,22 +166,21 @@ const std::map<NodeType, std::vector<ParamSpec>>& specs() {
   return s;
 }
 
-[[noreturn]] void fail(const Node& n, const std::string& what) {
-  std::string who = std::string(nodeTypeName(n.type));
-  if (!n.name.empty()) who += " \"" + n.name + "\"";
-  if (n.id != kNoNode) who += " (id " + std::to_string(n.id) + ")";
-  throw Error(who + ": " + what);
-}
+// The scene-file key at the start of a parameter path ("transform.scale" -> "transform",
+// "hard_bumps[2].band" -> "hard_bumps").
+std::string topKey(std::string_view path) { return std::string(path.substr(0, path.find_first_of(" .["))); }
+
+[[noreturn]] void fail(const Node& n, const std::string& key, const std::string& what) { detail::failNode(n, key, what); }
 
 std::string fmt(double v) { return json::formatNumber(v); }
 
 void checkNumber(const Node& n, const char* key, double v, double lo, double hi, bool loOpen,
                  bool hiOpen) {
-  if (!std::isfinite(v)) fail(n, std::string(key) + " must be a finite number");
+  if (!std::isfinite(v)) fail(n, topKey(key), std::string(key) + " must be a finite number");
   bool bad = loOpen ? v <= lo : v < lo;
   bad = bad || (hiOpen ? v >= hi : v > hi);
   if (bad)
-    fail(n, std::string(key) + " = " + fmt(v) + " is out of range " + (loOpen ? "(" : "[") +
+    fail(n, topKey(key), std::string(key) + " = " + fmt(v) + " is out of range " + (loOpen ? "(" : "[") +
                 fmt(lo) + ", " + fmt(hi) + (hiOpen ? ")" : "]"));
 }
 
@@ -196,14 +196,14 @@ const ReliefFeatureKeys kRefine{"profile", nullptr, nullptr, 0, true, 2, 0, 0};
 
 void checkFeatures(const Node& n, const char* key, const ReliefFeatures& list) {
   const ReliefFeatureKeys& k = reliefFeatureKeys(key);
-  if (list.size() > 256) fail(n, std::string(key) + " has " + std::to_string(list.size()) + " entries; at most 256");
+  if (list.size() > 256) fail(n, key, std::string(key) + " has " + std::to_string(list.size()) + " entries; at most 256");
   std::size_t total = 0;
   for (std::size_t i = 0; i < list.size(); ++i) {
     const ReliefFeature& f = list[i];
     const std::string at = std::string(key) + "[" + std::to_string(i) + "]";
     const std::string pk = at + "." + k.points;
     if (f.points.size() < k.min_points)
-      fail(n, pk + " has " + std::to_string(f.points.size()) + " points; it needs at least " +
+      fail(n, key, pk + " has " + std::to_string(f.points.size()) + " points; it needs at least " +
                   std::to_string(k.min_points));
     total += f.points.size();
     for (const auto& q : f.points) {
@@ -215,18 +215,29 @@ void checkFeatures(const Node& n, const char* key, const ReliefFeatures& list) {
     if (k.axis) {
       checkNumber(n, (at + ".axis").c_str(), f.axis.x, -kMaxCoord, kMaxCoord, false, false);
       checkNumber(n, (at + ".axis").c_str(), f.axis.y, -kMaxCoord, kMaxCoord, false, false);
-      if (length(f.axis) < 1e-12) fail(n, at + ".axis must be non-zero");
+      if (length(f.axis) < 1e-12) fail(n, key, at + ".axis must be non-zero");
       // u strictly increasing or strictly decreasing: the profile is a function h(u).
       const double dir = f.points.back().x - f.points.front().x;
       for (std::size_t j = 1; j < f.points.size(); ++j)
         if ((f.points[j].x - f.points[j - 1].x) * dir <= 0)
-          fail(n, pk + " must be monotonic in u (point " + std::to_string(j) + " goes back)");
+          fail(n, key, pk + " must be monotonic in u (point " + std::to_string(j) + " goes back)");
     }
   }
-  if (total > 20000) fail(n, std::string(key) + " has " + std::to_string(total) + " points; at most 20000");
+  if (total > 20000) fail(n, key, std::string(key) + " has " + std::to_string(total) + " points; at most 20000");
 }
 
 }  // namespace
+
+namespace detail {
+
+[[noreturn]] void failNode(const Node& n, const std::string& key, const std::string& what) {
+  std::string who = std::string(nodeTypeName(n.type));
+  if (!n.name.empty()) who += " \"" + n.name + "\"";
+  if (n.id != kNoNode) who += " (id " + std::to_string(n.id) + ")";
+  throw NodeError(who + ": " + what, key);
+}
+
+}  // namespace detail
 
 const ReliefFeatureKeys& reliefFeatureKeys(std::string_view list_key) {
   if (list_key == "soft_bumps") return kSoftBumps;
@@ -312,12 +323,12 @@ void setParam(Node& n, const ParamSpec& spec, const ParamValue& v) {
         using M = decltype(m);
         if constexpr (std::is_same_v<M, std::monostate>) {
           auto* r = std::get_if<std::pair<double, double>>(&v);
-          if (!r) fail(n, std::string(spec.key) + " expects [lo, hi]");
+          if (!r) fail(n, spec.key, std::string(spec.key) + " expects [lo, hi]");
           next.range_lo = r->first, next.range_hi = r->second;
         } else {
           using V = std::remove_reference_t<decltype(next.*m)>;
           auto* x = std::get_if<V>(&v);
-          if (!x) fail(n, std::string(spec.key) + " has the wrong kind of value");
+          if (!x) fail(n, spec.key, std::string(spec.key) + " has the wrong kind of value");
           next.*m = *x;
         }
       },
@@ -391,79 +402,84 @@ void validateNode(const Node& n) {
     checkNumber(n, "transform.rotate angle", t.angle, -1e6, 1e6, false, false);
     checkVec(n, "transform.scale", t.scale);
     for (int i = 0; i < 3; ++i)
-      if (std::abs(t.scale[i]) < 1e-6) fail(n, "transform.scale must be non-zero on every axis");
-    if (t.angle != 0 && length(t.axis) < 1e-12) fail(n, "transform.rotate axis must be non-zero");
+      if (std::abs(t.scale[i]) < 1e-6) fail(n, "transform", "transform.scale must be non-zero on every axis");
+    if (t.angle != 0 && length(t.axis) < 1e-12) fail(n, "transform", "transform.rotate axis must be non-zero");
   }
   // Kind-specific rules.
   switch (n.type) {
     case NodeType::Disc:
     case NodeType::Ring:
-      if (length(n.normal) < 1e-12) fail(n, "normal must be non-zero");
+      if (length(n.normal) < 1e-12) fail(n, "normal", "normal must be non-zero");
       break;
     case NodeType::Polyline:
-      if (n.points.size() < 2) fail(n, "points needs at least 2 points");
+      if (n.points.size() < 2) fail(n, "points", "points needs at least 2 points");
       if (!n.radii.empty() && n.radii.size() != n.points.size())
-        fail(n, "radii has " + std::to_string(n.radii.size()) + " values for " + std::to_string(n.points.size()) +
+        fail(n, "radii", "radii has " + std::to_string(n.radii.size()) + " values for " + std::to_string(n.points.size()) +
                     " points (give one radius per point, or none)");
       break;
     case NodeType::Twist:
     case NodeType::Taper:
-      if (length(n.axis) < 1e-12) fail(n, "axis must be non-zero");
+      if (length(n.axis) < 1e-12) fail(n, "axis", "axis must be non-zero");
       break;
     case NodeType::Inflation:
     case NodeType::Sweep:
     case NodeType::Revolution:
     case NodeType::Relief: {
-      if (n.curve.empty()) fail(n, "curve needs at least one closed contour");
+      if (n.curve.empty()) fail(n, "curve", "curve needs at least one closed contour");
       std::size_t total = 0;
       for (const auto& c : n.curve) total += c.size();
       // The fit subsamples beyond a few hundred points anyway; this bounds the crossing
       // checks and the file's size.
       if (total > 20000)
-        fail(n, "curve has " + std::to_string(total) + " points; at most 20000 are accepted");
+        fail(n, "curve", "curve has " + std::to_string(total) + " points; at most 20000 are accepted");
       for (std::size_t i = 0; i < n.curve.size(); ++i)
         if (n.curve[i].size() < 3)
-          fail(n, "curve contour " + std::to_string(i) + " has " + std::to_string(n.curve[i].size()) +
+          fail(n, "curve", "curve contour " + std::to_string(i) + " has " + std::to_string(n.curve[i].size()) +
                       " points; a closed contour needs at least 3");
       if (length(n.plane_x) < 1e-12 || length(n.plane_y) < 1e-12)
-        fail(n, "x_axis and y_axis must be non-zero");
+        fail(n, "x_axis", "x_axis and y_axis must be non-zero");
       Vec3 ex = normalize(n.plane_x);
       if (length(n.plane_y - ex * dot(n.plane_y, ex)) < 1e-6 * length(n.plane_y))
-        fail(n, "y_axis must not be parallel to x_axis");
-      if (n.grid != std::floor(n.grid)) fail(n, "grid = " + fmt(n.grid) + " must be a whole number");
-      // Build (and cache) the template now, so a curve without an interior is reported
-      // where the node is defined, not when the field is first evaluated.
+        fail(n, "y_axis", "y_axis must not be parallel to x_axis");
+      if (n.grid != std::floor(n.grid)) fail(n, "grid", "grid = " + fmt(n.grid) + " must be a whole number");
+      // The contours must be simple and apart or nested (a check of the points, not a fit):
+      // a curve that crosses itself has no inside.
       try {
-        detail::sketchTemplate(n);
+        detail::checkContours(n.curve);
       } catch (const Error& e) {
-        fail(n, std::string("curve: ") + e.what());
+        fail(n, "curve", std::string("curve: ") + e.what());
       }
-      // A relief's height field too (cached): a detail stroke that cannot be used is named.
       if (n.type == NodeType::Relief) {
         // The Poisson factorisation grows faster than grid²: 0.6 s at 512, 4 s at 1024.
-        if (n.grid > 512) fail(n, "grid = " + fmt(n.grid) + " is out of range [16, 512] for a relief");
-        try {
-          ReliefSurface::of(n);
-        } catch (const Error& e) {
-          fail(n, e.what());
+        if (n.grid > 512) fail(n, "grid", "grid = " + fmt(n.grid) + " is out of range [16, 512] for a relief");
+        // Bump contours too: a self-crossing one has no consistent inside.
+        for (const char* key : {"soft_bumps", "hard_bumps"}) {
+          const ReliefFeatures& list = n.*std::get<ReliefFeatures Node::*>(findParam(n.type, key)->member);
+          for (std::size_t i = 0; i < list.size(); ++i) {
+            try {
+              detail::checkContours({list[i].points}, std::string(key) + "[" + std::to_string(i) + "].curve");
+            } catch (const Error& e) {
+              fail(n, key, e.what());
+            }
+          }
         }
       }
       break;
     }
     case NodeType::Bend: {
-      if (length(n.axis) < 1e-12) fail(n, "axis must be non-zero");
+      if (length(n.axis) < 1e-12) fail(n, "axis", "axis must be non-zero");
       Vec3 a = normalize(n.axis);
       if (length(n.direction - a * dot(n.direction, a)) < 1e-6)
-        fail(n, "direction must not be parallel to axis");
-      if (!(n.range_lo < n.range_hi)) fail(n, "range must be [lo, hi] with lo < hi");
+        fail(n, "direction", "direction must not be parallel to axis");
+      if (!(n.range_lo < n.range_hi)) fail(n, "range", "range must be [lo, hi] with lo < hi");
       if (std::abs(n.rate) * (n.range_hi - n.range_lo) > std::numbers::pi + 1e-9)
-        fail(n, "|rate| * (hi - lo) = " + fmt(std::abs(n.rate) * (n.range_hi - n.range_lo)) +
+        fail(n, "", "|rate| * (hi - lo) = " + fmt(std::abs(n.rate) * (n.range_hi - n.range_lo)) +
                     " bends more than half a turn (pi); shorten the range or lower the rate");
       break;
     }
     default: break;
   }
-  if (isPrimitive(n.type) && !n.children.empty()) fail(n, "a primitive has no children");
+  if (isPrimitive(n.type) && !n.children.empty()) fail(n, "", "a primitive has no children");
 }
 
 // ---- Tree --------------------------------------------------------------------------------
@@ -482,6 +498,9 @@ const Node& Tree::node(NodeId id) const {
 Node& Tree::mutableNode(NodeId id) {
   auto it = nodes_.find(id);
   if (it == nodes_.end()) throw Error("no node with id " + std::to_string(id));
+  // The caller may change anything: the bounds of the node and its ancestors are dropped now
+  // (its built objects are checked against its parameters whenever they are used).
+  dropBoundsFrom(id);
   return it->second;
 }
 
@@ -490,12 +509,34 @@ NodeId Tree::parentOf(NodeId id) const {
   return it == parent_.end() ? kNoNode : it->second;
 }
 
+void Tree::dropBoundsFrom(NodeId id) {
+  // Up the parent links, at most once per node (a guard against a cycle left half-way
+  // through a sequence of low-level changes).
+  std::size_t steps = 0;
+  for (NodeId p = id; p != kNoNode && steps <= nodes_.size(); p = parentOf(p), ++steps) {
+    auto it = nodes_.find(p);
+    if (it == nodes_.end()) break;
+    it->second.derived.ptr = detail::withFreshBounds(it->second.derived.get());
+  }
+}
+
 void Tree::put(Node n) {
   reserveId(n.id);
   NodeId id = n.id;
+  auto old = nodes_.find(id);
+  if (old != nodes_.end() && old->second == n) {
+    // The same revision again (an undo step that restores an unchanged record): the record
+    // and everything derived from it stay.
+    return;
+  }
+  // New derived data: the built objects of the replaced record (or of the revision n was
+  // copied from) that n's parameters still match are kept; the bounds of n and of its
+  // ancestors are recomputed on use.
+  detail::renewDerived(n, old == nodes_.end() ? nullptr : &old->second);
+  dropBoundsFrom(parentOf(id));
   // Keep parent links of the (new) children list current.
-  if (auto it = nodes_.find(id); it != nodes_.end())
-    for (NodeId c : it->second.children)
+  if (old != nodes_.end())
+    for (NodeId c : old->second.children)
       if (parentOf(c) == id) parent_.erase(c);
   for (NodeId c : n.children) parent_[c] = id;
   nodes_[id] = std::move(n);
@@ -504,6 +545,7 @@ void Tree::put(Node n) {
 void Tree::erase(NodeId id) {
   auto it = nodes_.find(id);
   if (it == nodes_.end()) return;
+  dropBoundsFrom(parentOf(id));
   for (NodeId c : it->second.children)
     if (parentOf(c) == id) parent_.erase(c);
   nodes_.erase(it);
@@ -512,9 +554,16 @@ void Tree::erase(NodeId id) {
 }
 
 void Tree::relink() {
+  std::map<NodeId, NodeId> before = std::move(parent_);
   parent_.clear();
   for (const auto& [id, n] : nodes_)
     for (NodeId c : n.children) parent_[c] = id;
+  // A node whose parent changed changes its new ancestors' subtrees (and its old ones', when
+  // they are still here): drop their bounds.
+  for (const auto& [c, p] : parent_)
+    if (auto it = before.find(c); it == before.end() || it->second != p) dropBoundsFrom(p);
+  for (const auto& [c, p] : before)
+    if (auto it = parent_.find(c); it == parent_.end() || it->second != p) dropBoundsFrom(p);
 }
 
 std::vector<NodeId> Tree::subtree(NodeId id) const {
@@ -542,12 +591,24 @@ int Tree::depth() const {
 
 Box3 Tree::bounds(NodeId id) const {
   const Node& n = node(id);
-  Box3 raw = localBounds(id);
-  if (n.transform && !raw.isEmpty()) raw = transformBox(n.transform->matrix(), raw);
-  return raw;
+  auto compute = [&] {
+    Box3 raw = localBounds(id);
+    if (n.transform && !raw.isEmpty()) raw = transformBox(n.transform->matrix(), raw);
+    return raw;
+  };
+  // Once per revision of the subtree, kept in the node's derived data.
+  if (const detail::NodeDerived* d = n.derived.get()) return d->bounds.get(compute);
+  return compute();
 }
 
 Box3 Tree::localBounds(NodeId id) const {
+  const Node& n = node(id);
+  if (const detail::NodeDerived* d = n.derived.get()) return d->localBounds.get([&] { return computeLocalBounds(id); });
+  return computeLocalBounds(id);
+}
+
+Box3 Tree::computeLocalBounds(NodeId id) const {
+  detail::derivedCounters().bounds++;
   const Node& n = node(id);
   Box3 raw;
   switch (n.type) {
@@ -632,7 +693,16 @@ LipschitzIndex::LipschitzIndex(const Tree& tree) {
   }
 }
 
-double Tree::lipschitz(NodeId id) const { return lipschitzIn(id, nullptr, nullptr); }
+double Tree::lipschitz(NodeId id) const {
+  // Once per revision of the subtree, kept in the node's derived data.
+  if (const detail::NodeDerived* d = node(id).derived.get()) return d->lipschitz.get([&] { return computeLipschitz(id); });
+  return computeLipschitz(id);
+}
+
+double Tree::computeLipschitz(NodeId id) const {
+  detail::derivedCounters().lipschitz++;
+  return lipschitzIn(id, nullptr, nullptr);
+}
 
 double Tree::lipschitz(NodeId id, const Box3& worldRegion) const { return lipschitzIn(id, &worldRegion, nullptr); }
 
@@ -642,6 +712,9 @@ double Tree::lipschitz(NodeId id, const Box3& worldRegion, const LipschitzIndex&
 
 double Tree::lipschitzIn(NodeId id, const Box3* region, const LipschitzIndex::Impl* index) const {
   const Node& n = node(id);
+  // A child's bound: for the whole field the one kept with the child (computed once per
+  // revision of its subtree), else restricted to the region.
+  auto childL = [&](NodeId c) { return region ? lipschitzIn(c, region, index) : lipschitz(c); };
   // Restricted to a world region: a node whose field is 0 throughout the region adds nothing.
   if (region && !(index ? index->world.at(id) : worldBounds(id)).overlaps(*region)) return 0;
   // With an index, the children that can meet the region (the others' bounds are 0 there):
@@ -685,7 +758,7 @@ double Tree::lipschitzIn(NodeId id, const Box3* region, const LipschitzIndex::Im
       // over children i, of the sum of L_j over the children j whose boxes meet i's.
       std::vector<Box3> boxes;
       std::vector<double> Ls;
-      for (std::size_t i : meet) boxes.push_back(bounds(n.children[i])), Ls.push_back(lipschitzIn(n.children[i], region, index));
+      for (std::size_t i : meet) boxes.push_back(bounds(n.children[i])), Ls.push_back(childL(n.children[i]));
       if (!pruned && boxes.size() <= kDirectOverlapSums) {
         for (std::size_t i = 0; i < boxes.size(); ++i) {
           double sum = 0;
@@ -709,23 +782,23 @@ double Tree::lipschitzIn(NodeId id, const Box3* region, const LipschitzIndex::Im
     case NodeType::Union:
     case NodeType::Intersection:
     case NodeType::Difference:
-      for (std::size_t i : meet) L = std::max(L, lipschitzIn(n.children[i], region, index));
+      for (std::size_t i : meet) L = std::max(L, childL(n.children[i]));
       break;
     case NodeType::BoundedBlend:
       // |dC/df1| + |dC/df2| <= sqrt(2) on the blend wedge (1 on its edges); 1.5 with margin.
       for (std::size_t i = 0; i < n.children.size(); ++i) {
-        double Lc = lipschitzIn(n.children[i], region, index);
+        double Lc = childL(n.children[i]);
         L = i == 0 ? Lc : 1.5 * std::max(L, Lc);
       }
       break;
     case NodeType::Transform:
-      if (!n.children.empty()) L = lipschitzIn(n.children[0], region, index);
+      if (!n.children.empty()) L = childL(n.children[0]);
       break;
     case NodeType::Twist:
     case NodeType::Taper:
     case NodeType::Bend:
       if (!n.children.empty())
-        L = lipschitzIn(n.children[0], region, index) * detail::warpLipschitzFactor(n, bounds(n.children[0]));
+        L = childL(n.children[0]) * detail::warpLipschitzFactor(n, bounds(n.children[0]));
       break;
   }
   if (n.transform) {
@@ -775,8 +848,8 @@ void Tree::checkInvariants() const {
     if (seen[id]++) throw Error("node id " + std::to_string(id) + " appears twice in the tree");
     if (n->id != id) throw Error("node record id mismatch");
     NodeClass c = nodeClass(n->type);
-    if (c == NodeClass::Operator && n->children.empty()) fail(*n, "an operator needs at least one child");
-    if (c == NodeClass::Warp && n->children.size() != 1) fail(*n, "needs exactly one child");
+    if (c == NodeClass::Operator && n->children.empty()) fail(*n, "", "an operator needs at least one child");
+    if (c == NodeClass::Warp && n->children.size() != 1) fail(*n, "", "needs exactly one child");
     validateNode(*n);
     for (NodeId ch : n->children) {
       if (parentOf(ch) != id) throw Error("parent link of node " + std::to_string(ch) + " is stale");

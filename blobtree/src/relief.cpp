@@ -6,12 +6,11 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
-#include <mutex>
 #include <string>
-#include <unordered_map>
 
 #include "blot/blobtree/error.h"
 #include "blot/blobtree/poisson2d.h"
+#include "derived.h"
 #include "grid_interp.h"
 #include "sketch_primitive.h"
 
@@ -22,90 +21,37 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double msSince(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
 
-// Byte-exact cache keys: the numbers of a node's parameters, appended raw.
-void put(std::string& k, const void* p, std::size_t n) { k.append(static_cast<const char*>(p), n); }
-void put(std::string& k, double x) { put(k, &x, sizeof x); }
-void put(std::string& k, const std::vector<Vec2>& pts) {
-  put(k, double(pts.size()));
-  put(k, pts.data(), pts.size() * sizeof(Vec2));
-}
+using detail::ReliefDomain;
 
-// The boundary: its template (shared with the sketch primitives' cache) and the kept
-// factorisation of the Laplacian on its inside nodes.
-struct Domain {
-  std::shared_ptr<const Template2D> tpl;
-  PoissonGrid grid;
-  double template_ms = 0, factor_ms = 0;
-};
-
-std::string domainKey(const Node& n) {
-  std::string k;
-  for (const auto& c : n.curve) put(k, c);
-  put(k, n.grid);
-  put(k, n.radius);
-  return k;
-}
-
-std::string surfaceKey(const Node& n) {
-  std::string k = domainKey(n);
-  put(k, n.laplacian);
-  for (const ReliefFeatures* list : {&n.soft_bumps, &n.hard_bumps, &n.feature_lines, &n.refine}) {
-    put(k, double(list->size()));
-    for (const auto& f : *list) {
-      put(k, f.points);
-      put(k, f.value), put(k, f.width), put(k, f.axis.x), put(k, f.axis.y);
-    }
-  }
-  return k;
-}
-
-// A bounded cache of shared values by key (cleared when full; holders keep their values).
-template <class T>
-class Cache {
- public:
-  explicit Cache(std::size_t capacity) : capacity_(capacity) {}
-  std::shared_ptr<const T> find(const std::string& key) {
-    std::lock_guard lock(mutex_);
-    auto it = map_.find(key);
-    return it == map_.end() ? nullptr : it->second;
-  }
-  std::shared_ptr<const T> insert(const std::string& key, std::shared_ptr<const T> v) {
-    std::lock_guard lock(mutex_);
-    if (map_.size() >= capacity_) map_.clear();
-    return map_.emplace(key, std::move(v)).first->second;
-  }
-
- private:
-  std::size_t capacity_;
-  std::mutex mutex_;
-  std::unordered_map<std::string, std::shared_ptr<const T>> map_;
-};
-
-// Factorisations are large (a few MB at grid 256, about 50 MB at 512) and a boundary edit in
-// the modeler makes a new one, so few are kept; height fields are a few hundred KB.
-Cache<Domain>& domains() {
-  static Cache<Domain> c(16);
-  return c;
-}
-Cache<ReliefSurface>& surfaces() {
-  static Cache<ReliefSurface> c(64);
-  return c;
-}
-
-std::shared_ptr<const Domain> domainOf(const Node& n, bool fresh, bool& reused) {
-  const std::string key = domainKey(n);
-  reused = false;
-  if (!fresh)
-    if (auto d = domains().find(key)) return reused = true, d;
+// The boundary's template (the node's, from its derived data) and a new factorisation of the
+// Laplacian on its inside nodes.
+std::shared_ptr<const ReliefDomain> buildDomain(const Node& n) {
+  detail::derivedCounters().factorisations++;
   auto t0 = Clock::now();
   auto tpl = detail::sketchTemplate(n);
   const double tms = msSince(t0);
   t0 = Clock::now();
   // Ω = {s < 0} on the template's nodes; the boundary sits where s crosses zero.
   PoissonGrid grid(tpl->nx(), tpl->ny(), tpl->cellSize(), tpl->nodeValues());
-  auto d = std::make_shared<Domain>(Domain{tpl, std::move(grid), tms, msSince(t0)});
-  return fresh ? d : domains().insert(key, d);
+  return std::make_shared<const ReliefDomain>(ReliefDomain{tpl, std::move(grid), tms, msSince(t0)});
 }
+
+// The node's factorisation: kept in its derived data (built there on first use) unless a
+// fresh one is asked for. `reused` says whether it was there already.
+std::shared_ptr<const ReliefDomain> domainOf(const Node& n, bool fresh, bool& reused) {
+  reused = false;
+  if (!fresh)
+    if (const detail::ShapeSlot* slot = detail::shapeSlot(n)) {
+      bool built = false;
+      auto d = slot->domain.get([&] { return buildDomain(n); }, &built);
+      reused = !built;
+      return d;
+    }
+  return buildDomain(n);
+}
+
+// A detail that cannot be used: the error names its list's key.
+NodeError detailError(const char* list, const std::string& message) { return NodeError(message, list); }
 
 // Even-odd point-in-polygon test (the polygon closed implicitly).
 bool insidePolygon(const std::vector<Vec2>& poly, const Vec2& p) {
@@ -147,6 +93,7 @@ Box2 boxOf(const std::vector<Vec2>& pts) {
 
 struct ReliefBuilder {
   static std::shared_ptr<const ReliefSurface> build(const Node& n, bool fresh) {
+    detail::derivedCounters().surfaces++;
     bool reused = false;
     auto dom = domainOf(n, fresh, reused);
     const Template2D& tpl = *dom->tpl;
@@ -192,15 +139,23 @@ struct ReliefBuilder {
         if (tpl.signedDistance(p) < 0) return false;
       return true;
     };
-    auto outsideError = [](const std::string& what, const char* inside) {
-      return Error(what + " lies outside the relief's region (no grid node of the region is " + inside +
-                   " it); draw it inside the region");
+    auto outsideError = [](const char* list, const std::string& what, const char* inside) {
+      return detailError(list, what + " lies outside the relief's region (no grid node of the region is " + inside +
+                                   " it); draw it inside the region");
     };
     // Bump contours must be simple: a self-crossing one has no consistent inside.
-    for (std::size_t bi = 0; bi < n.soft_bumps.size(); ++bi)
-      detail::checkContours({n.soft_bumps[bi].points}, "soft_bumps[" + std::to_string(bi) + "].curve");
-    for (std::size_t bi = 0; bi < n.hard_bumps.size(); ++bi)
-      detail::checkContours({n.hard_bumps[bi].points}, "hard_bumps[" + std::to_string(bi) + "].curve");
+    try {
+      for (std::size_t bi = 0; bi < n.soft_bumps.size(); ++bi)
+        detail::checkContours({n.soft_bumps[bi].points}, "soft_bumps[" + std::to_string(bi) + "].curve");
+    } catch (const Error& e) {
+      throw detailError("soft_bumps", e.message());
+    }
+    try {
+      for (std::size_t bi = 0; bi < n.hard_bumps.size(); ++bi)
+        detail::checkContours({n.hard_bumps[bi].points}, "hard_bumps[" + std::to_string(bi) + "].curve");
+    } catch (const Error& e) {
+      throw detailError("hard_bumps", e.message());
+    }
     // Soft bump regions: their own f inside their contour (later ones over earlier ones). A
     // bump with no node of the region inside it would silently do nothing: an error.
     for (std::size_t bi = 0; bi < n.soft_bumps.size(); ++bi) {
@@ -210,9 +165,9 @@ struct ReliefBuilder {
         if (s[k] < 0 && insidePolygon(b.points, pos(k))) f[k] = b.value, ++hit;
       });
       const std::string what = "soft_bumps[" + std::to_string(bi) + "].curve";
-      if (hit == 0 && outsideRegion(b.points)) throw outsideError(what, "inside");
+      if (hit == 0 && outsideRegion(b.points)) throw outsideError("soft_bumps", what, "inside");
       if (hit == 0)
-        throw Error(what + " encloses no grid node of the region; draw it larger or raise grid");
+        throw detailError("soft_bumps", what + " encloses no grid node of the region; draw it larger or raise grid");
     }
     // Hard bump regions: q in the inner part Ω2, and in the rim band Ω1 (the nodes within
     // `band` of the contour, at least a cell) the constant that makes the sum over the
@@ -228,13 +183,13 @@ struct ReliefBuilder {
         (polylineDistance(b.points, true, p) <= band ? rim : inner).push_back(k);
       });
       if (rim.empty() && inner.empty() && outsideRegion(b.points))
-        throw outsideError("hard_bumps[" + std::to_string(bi) + "].curve", "inside");
+        throw outsideError("hard_bumps", "hard_bumps[" + std::to_string(bi) + "].curve", "inside");
       if (rim.size() + inner.size() == regionNodes)
-        throw Error("hard_bumps[" + std::to_string(bi) +
+        throw detailError("hard_bumps", "hard_bumps[" + std::to_string(bi) +
                     "].curve is larger than the relief's region (it encloses all of it); a hard bump must lie inside "
                     "the region, with room for its rim band");
       if (rim.empty() || inner.empty())
-        throw Error("hard_bumps[" + std::to_string(bi) + "].curve encloses " + std::to_string(inner.size()) +
+        throw detailError("hard_bumps", "hard_bumps[" + std::to_string(bi) + "].curve encloses " + std::to_string(inner.size()) +
                     " grid nodes inside its rim band in the region; draw it larger (inside the region) or raise grid");
       const double f2 = b.value, f1 = -f2 * double(inner.size()) / double(rim.size());
       for (std::size_t k : inner) f[k] += f2;
@@ -288,7 +243,7 @@ struct ReliefBuilder {
       std::size_t onRegion = 0;
       for (const auto& o : on) onRegion += o.size();
       if (onRegion == 0 && outsideRegion(l.points))
-        throw outsideError("feature_lines[" + std::to_string(std::size_t(&l - n.feature_lines.data())) + "]", "on");
+        throw outsideError("feature_lines", "feature_lines[" + std::to_string(std::size_t(&l - n.feature_lines.data())) + "]", "on");
       for (std::size_t i = 0; i < bins; ++i) {
         if (on[i].empty() || ring[i].empty()) continue;  // this stretch lies outside the region
         // The line's Laplacian integrates to p per unit length across it, whatever the
@@ -423,9 +378,11 @@ struct ReliefBuilder {
 };
 
 std::shared_ptr<const ReliefSurface> ReliefSurface::of(const Node& n) {
-  const std::string key = surfaceKey(n);
-  if (auto r = surfaces().find(key)) return r;
-  return surfaces().insert(key, ReliefBuilder::build(n, false));
+  // Solved once per revision of the node's detail and kept in its derived data; a node without
+  // derived data for its current parameters gets its own.
+  if (const detail::SurfaceSlot* slot = detail::surfaceSlot(n))
+    return slot->surface.get([&] { return ReliefBuilder::build(n, false); });
+  return ReliefBuilder::build(n, false);
 }
 
 std::shared_ptr<const ReliefSurface> ReliefSurface::build(const Node& n, bool fresh_factor) {

@@ -12,6 +12,8 @@
 #include <set>
 #include <sstream>
 
+#include "derived.h"
+
 namespace blot::blobtree {
 
 namespace {
@@ -154,28 +156,6 @@ void readParam(const Reader& r, Node& n, const ParamSpec& p, const Value& v) {
   }
 }
 
-// Where a node that fails validateNode() went wrong: the value of the key its message names
-// ("<type>: radius = -1 is out of range ...", "<type>: transform.scale must ..."), or the
-// node itself for rules that involve several keys.
-const Value& offendingValue(const Node& n, const Value& v) {
-  Node anonymous = n;  // without name and id the message starts with "<type>: <key>"
-  anonymous.name.clear();
-  anonymous.id = kNoNode;
-  anonymous.children.clear();
-  try {
-    validateNode(anonymous);
-  } catch (const Error& e) {
-    std::string prefix = std::string(nodeTypeName(n.type)) + ": ";
-    const std::string& m = e.message();
-    if (m.rfind(prefix, 0) == 0) {
-      std::size_t end = m.find_first_of(" .[", prefix.size());
-      std::string key = m.substr(prefix.size(), end == std::string::npos ? end : end - prefix.size());
-      if (const Value* x = v.find(key)) return *x;
-    }
-  }
-  return v;
-}
-
 // The keys a node of type t may have, built once per type.
 const std::set<std::string>& allowedKeys(NodeType t) {
   static const std::map<NodeType, std::set<std::string>> keys = [] {
@@ -193,7 +173,13 @@ const std::set<std::string>& allowedKeys(NodeType t) {
   return keys.at(t);
 }
 
-Pending readNode(const Reader& r, const Value& v, int depth) {
+// Whether the loader builds what is derived from each node's parameters (a planar node's
+// template and height field) as it reads it, so that a curve without interior or an unusable
+// relief detail is reported at its node; the built objects stay with the node. A scene read
+// back only to check it (saveScene) and a lone node checked for Python skip it.
+enum class Build : bool { No, Yes };
+
+Pending readNode(const Reader& r, const Value& v, int depth, Build build) {
   if (depth > Tree::kMaxDepth)
     r.fail(v, "the tree is deeper than " + std::to_string(Tree::kMaxDepth) + " levels");
   r.expectType(v, Type::Object, "a node");
@@ -244,12 +230,18 @@ Pending readNode(const Reader& r, const Value& v, int depth) {
     if (cls == NodeClass::Warp && ch->array.size() != 1)
       r.fail(*ch, "a " + typeName + " node takes exactly one child (got " +
                       std::to_string(ch->array.size()) + "); put several under a blend");
-    for (const auto& c : ch->array) out.children.push_back(readNode(r, c, depth + 1));
+    for (const auto& c : ch->array) out.children.push_back(readNode(r, c, depth + 1, build));
   }
   try {
     validateNode(n);  // its own keys: the children are in out.children
-  } catch (const Error& e) {
-    r.fail(offendingValue(n, v), e.message());
+    if (build == Build::Yes) {
+      detail::renewDerived(n, nullptr);
+      detail::buildDerived(n);
+    }
+  } catch (const NodeError& e) {
+    // At the offending key's value, or at the node for rules that involve several keys.
+    const Value* x = e.key().empty() ? nullptr : v.find(e.key());
+    r.fail(x ? *x : v, e.message());
   }
   return out;
 }
@@ -436,10 +428,12 @@ Scene parseScene(std::string_view text, const std::string& file) {
 
 void checkNodeJson(const json::Value& node, const std::string& file) {
   Reader r(file);
-  (void)readNode(r, node, 1);
+  (void)readNode(r, node, 1, Build::No);
 }
 
-Scene sceneFromJson(const json::Value& doc, const std::string& file) {
+namespace {
+
+Scene sceneFrom(const json::Value& doc, const std::string& file, Build build) {
   Reader r(file);
   r.expectType(doc, Type::Object, "a scene file");
   // The format first, so that another kind of file is named as such.
@@ -467,7 +461,7 @@ Scene sceneFromJson(const json::Value& doc, const std::string& file) {
   }
   const Value& rootV = r.require(doc, "root", "the scene");
   if (rootV.isNull()) return scene;  // "root": null is an empty scene
-  Pending root = readNode(r, rootV, 1);
+  Pending root = readNode(r, rootV, 1, build);
   std::set<NodeId> ids;
   std::size_t missing = 0;
   collectIds(r, root, ids, missing);
@@ -486,6 +480,10 @@ Scene sceneFromJson(const json::Value& doc, const std::string& file) {
   }
   return scene;
 }
+
+}  // namespace
+
+Scene sceneFromJson(const json::Value& doc, const std::string& file) { return sceneFrom(doc, file, Build::Yes); }
 
 std::string readTextFile(const std::string& path, std::uintmax_t maxBytes) {
   if (path.empty()) throw Error("cannot open '': the file name is empty");
@@ -563,7 +561,11 @@ void saveScene(const Scene& scene, const std::string& path) {
   // Never save what cannot be loaded: the text is read back with the loader's own checks
   // (limits on the camera, sizes, names) before the file is touched.
   try {
-    (void)parseScene(text, path);
+    std::string_view body = text;
+    (void)sceneFrom(json::parse(body, path), path, Build::No);
+    // What only a build finds, from the scene's own nodes (their derived data holds it).
+    if (!scene.tree.empty())
+      for (NodeId id : scene.tree.subtree(scene.tree.root())) detail::buildDerived(scene.tree.node(id));
   } catch (const Error& e) {
     throw Error("not saved, because the scene would not load back: " + e.message(), FileLoc{path});
   }

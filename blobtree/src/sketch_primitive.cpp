@@ -3,11 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
-#include <mutex>
-#include <unordered_map>
 
 #include "blot/blobtree/curve2d.h"
 #include "blot/blobtree/error.h"
+#include "derived.h"
 #include "field_math.h"
 #include "relief_primitive.h"
 
@@ -20,7 +19,7 @@ namespace {
 // Tested against sampled gradients in test_sketch_primitive.cpp.
 constexpr double kDistanceSlope = 1.5;
 
-// The largest variational system a sketch primitive solves (see TemplateCache::get).
+// The largest variational system a sketch primitive solves (see buildTemplate).
 constexpr std::size_t kMaxCentres = 800;
 
 // Whether a revolution curve crosses its axis (x = 0): then the solid is spherical and the
@@ -111,73 +110,29 @@ Contours densify(const Contours& curve) {
   return out;
 }
 
-// ---- Template cache ------------------------------------------------------------------------
-// Keyed by the curve's points and the build options; a full comparison resolves hash clashes.
-struct Key {
-  Contours curve;
-  int grid;
-  double radius;
-  bool mirror;
-  bool operator==(const Key&) const = default;
-};
+// The template of a planar node's curve, built now: the contours checked, fitted with a
+// variational curve and sampled on the template grid.
+std::shared_ptr<const Template2D> buildTemplate(const Node& n) {
+  derivedCounters().templates++;
+  checkContours(n.curve);
+  // At most kMaxCentres RBF centres (on-curve plus offset): the dense LU costs n^3, and
+  // 800 keeps a primitive of any stroke within ~0.1 s (a long wild stroke filters to
+  // 1000 samples, which would be 2000 centres and seconds).
+  CurveFitOptions fit;
+  fit.max_centres = kMaxCentres;
+  auto curve = VariationalCurve::fitContours(densify(n.curve), fit);
+  TemplateOptions opt;
+  opt.resolution = int(std::lround(n.grid));
+  opt.radius = n.radius;
+  opt.mirror_x = n.type == NodeType::Revolution && crossesAxis(n.curve);
+  return std::make_shared<const Template2D>(Template2D::build(curve, opt));
+}
 
-struct KeyHash {
-  std::size_t operator()(const Key& k) const {
-    // FNV-1a over the raw bytes of every number.
-    std::uint64_t h = 1469598103934665603ull;
-    auto mix = [&](const void* p, std::size_t n) {
-      const auto* b = static_cast<const unsigned char*>(p);
-      for (std::size_t i = 0; i < n; ++i) h = (h ^ b[i]) * 1099511628211ull;
-    };
-    for (const auto& c : k.curve) {
-      std::size_t n = c.size();
-      mix(&n, sizeof n);
-      mix(c.data(), n * sizeof(Vec2));
-    }
-    mix(&k.grid, sizeof k.grid);
-    mix(&k.radius, sizeof k.radius);
-    mix(&k.mirror, sizeof k.mirror);
-    return std::size_t(h);
-  }
-};
-
-class TemplateCache {
- public:
-  std::shared_ptr<const Template2D> get(const Key& key) {
-    {
-      std::lock_guard lock(mutex_);
-      if (auto it = map_.find(key); it != map_.end()) return it->second;
-    }
-    // Build outside the lock: builds of different curves run in parallel (two threads
-    // building the same curve both succeed; one result is kept).
-    checkContours(key.curve);
-    // At most kMaxCentres RBF centres (on-curve plus offset): the dense LU costs n^3, and
-    // 800 keeps a primitive of any stroke within ~0.1 s (a long wild stroke filters to
-    // 1000 samples, which would be 2000 centres and seconds).
-    CurveFitOptions fit;
-    fit.max_centres = kMaxCentres;
-    auto curve = VariationalCurve::fitContours(densify(key.curve), fit);
-    TemplateOptions opt;
-    opt.resolution = key.grid;
-    opt.radius = key.radius;
-    opt.mirror_x = key.mirror;
-    auto tpl = std::make_shared<const Template2D>(Template2D::build(curve, opt));
-    std::lock_guard lock(mutex_);
-    // Bounded memory: a template is ~130 KiB at 128^2; drop everything past the limit (the
-    // programs that use a template keep their own reference).
-    if (map_.size() >= kMaxEntries) map_.clear();
-    return map_.emplace(key, std::move(tpl)).first->second;
-  }
-
- private:
-  static constexpr std::size_t kMaxEntries = 512;
-  std::mutex mutex_;
-  std::unordered_map<Key, std::shared_ptr<const Template2D>, KeyHash> map_;
-};
-
-TemplateCache& cache() {
-  static TemplateCache c;
-  return c;
+// The field object of a planar node, built now.
+std::shared_ptr<const PlanarField> buildField(const Node& n) {
+  derivedCounters().fields++;
+  if (n.type == NodeType::Relief) return std::make_shared<const ReliefPrimitive>(n);
+  return std::make_shared<const SketchPrimitive>(n);
 }
 
 }  // namespace
@@ -189,14 +144,15 @@ void planeFrame(const Node& n, Vec3& ex, Vec3& ey, Vec3& ez) {
 }
 
 std::shared_ptr<const PlanarField> planarField(const Node& n) {
-  if (n.type == NodeType::Relief) return std::make_shared<const ReliefPrimitive>(n);
-  return std::make_shared<const SketchPrimitive>(n);
+  // Built once per revision of the node and kept in its derived data; a node without derived
+  // data for its current parameters (not in a tree, or changed since) gets its own.
+  if (const FieldSlot* slot = fieldSlot(n)) return slot->field.get([&] { return buildField(n); });
+  return buildField(n);
 }
 
 std::shared_ptr<const Template2D> sketchTemplate(const Node& n) {
-  Key key{n.curve, int(std::lround(n.grid)), n.radius,
-          n.type == NodeType::Revolution && crossesAxis(n.curve)};
-  return cache().get(key);
+  if (const ShapeSlot* slot = shapeSlot(n)) return slot->tpl.get([&] { return buildTemplate(n); });
+  return buildTemplate(n);
 }
 
 SketchPrimitive::SketchPrimitive(const Node& n)

@@ -22,9 +22,10 @@
 //               uses the template of the region united with its mirror image (even in x,
 //               so the surface is smooth where it meets the axis): a spherical solid.
 //
-// Templates are built once per distinct (curve, grid, radius, mirror) and shared through a
-// process-wide cache, so compiling a program or validating a node again costs nothing.
-// Thread-safety: SketchPrimitive is immutable after construction.
+// A node's template and field object are built once per revision of the node and kept in its
+// derived data (derived.h), shared by every program and evaluator made from the tree and its
+// copies; moving the node keeps its template. Thread-safety: SketchPrimitive is immutable
+// after construction.
 #pragma once
 
 #include <memory>
@@ -41,7 +42,8 @@ namespace blot::blobtree::detail {
 // (a contour drawn twice). `what` names them in the message ("hard_bumps[2].curve").
 void checkContours(const std::vector<std::vector<Vec2>>& curve, const std::string& what = "");
 
-// The template of a planar node's curve (cached). Throws blot::Error if it cannot be built.
+// The template of a planar node's curve, from the node's derived data (built on first use).
+// Throws blot::Error if it cannot be built.
 std::shared_ptr<const Template2D> sketchTemplate(const Node& n);
 
 // The field of a primitive defined in a plane (sketch primitives and reliefs), evaluated by
@@ -57,7 +59,8 @@ class PlanarField {
   virtual double lipschitz() const = 0;
 };
 
-// The field of a planar node (isPlanarPrimitive). Throws blot::Error as the constructors do.
+// The field of a planar node (isPlanarPrimitive), from the node's derived data (built on first
+// use, then shared). Throws blot::Error as the constructors do.
 std::shared_ptr<const PlanarField> planarField(const Node& n);
 
 // The plane frame of a node: orthonormal x, y (Gram-Schmidt from plane_x, plane_y) and z.

@@ -18,10 +18,15 @@
 #include <variant>
 #include <vector>
 
+#include "blot/blobtree/error.h"
 #include "blot/blobtree/math.h"
 #include "blot/blobtree/vec2.h"
 
 namespace blot::blobtree {
+
+namespace detail {
+struct NodeDerived;  // blobtree/src/derived.h
+}  // namespace detail
 
 using NodeId = std::uint64_t;  // stable, positive; 0 means "none"
 inline constexpr NodeId kNoNode = 0;
@@ -104,6 +109,19 @@ struct Transform {
 using Color = Vec3;  // linear RGB in [0, 1]
 inline constexpr Color kDefaultColor{0.8, 0.8, 0.8};
 
+// What is derived from one revision of a node: a planar primitive's built object (curve fit
+// and template, a relief's factorisation and height field) and the node's bounds and
+// Lipschitz bound. Immutable and held through a shared pointer, so copies of a node (and of a
+// tree) share it; Tree gives a node a new one whenever the node or its subtree changes,
+// keeping the built objects whose inputs did not change. Each part is built on first use,
+// once, by the first thread that asks (the others wait): safe for concurrent readers. It is
+// no parameter of the node: equality ignores it.
+struct DerivedData {
+  std::shared_ptr<const detail::NodeDerived> ptr;  // null until the node enters a tree
+  const detail::NodeDerived* get() const { return ptr.get(); }
+  bool operator==(const DerivedData&) const { return true; }
+};
+
 // One node of the tree. All parameters of all kinds live here; the ParamSpec table says
 // which apply to which kind, their scene-file names, defaults and valid ranges.
 struct Node {
@@ -159,6 +177,8 @@ struct Node {
   double rate = 0.0;               // twist: rad/unit; taper: 1/unit; bend: curvature (rad/unit)
   double range_lo = -1.0, range_hi = 1.0;  // bend: extent along the axis that bends
 
+  DerivedData derived;  // not a parameter (see DerivedData)
+
   bool operator==(const Node&) const = default;
 };
 
@@ -212,9 +232,24 @@ Node makeNode(NodeType t);
 // A polyline's support radius at point i: radii[i], or radius without radii.
 inline double polylineRadius(const Node& n, std::size_t i) { return n.radii.empty() ? n.radius : n.radii[i]; }
 
+// A node that breaks a rule of its parameters: the message names the node and the rule, and
+// key() is the scene-file key of the offending value ("radius", "transform", "curve",
+// "hard_bumps"; empty for rules about the node as a whole), so a loader can point at it.
+class NodeError : public Error {
+ public:
+  NodeError(std::string message, std::string key) : Error(std::move(message)), key_(std::move(key)) {}
+  const std::string& key() const { return key_; }
+
+ private:
+  std::string key_;
+};
+
 // Checks every parameter of a node against its table and the kind-specific rules (non-zero
-// normals and axes, polyline length, bend range...). Throws blot::Error naming the parameter.
-// A segment with a == b is allowed: it is a point.
+// normals and axes, polyline length, bend range, simple contours...). Throws NodeError naming
+// the parameter. Builds nothing (no curve fit, template or Poisson solve): what only a build
+// can find (a curve without interior, a relief detail outside its region) is reported by the
+// loader and the edit transactions, which build the node's derived data. A segment with
+// a == b is allowed: it is a point.
 void validateNode(const Node& n);
 
 class Tree;
@@ -253,6 +288,10 @@ class Tree {
   int depth() const;  // levels from the root (a lone primitive is 1)
   NodeId nextId() const { return next_id_; }
 
+  // Bounds and Lipschitz bounds are computed once per revision of the node's subtree and kept
+  // in its derived data (shared with copies of the tree); edits through put(), erase(),
+  // mutableNode() and relink() drop them for the node and its ancestors.
+
   // Bounds of a node's field in its parent's space (its own transform applied); empty when
   // the field is 0 everywhere.
   Box3 bounds(NodeId id) const;
@@ -271,7 +310,10 @@ class Tree {
   double lipschitz(NodeId id, const Box3& worldRegion, const LipschitzIndex& index) const;
 
   // Low-level structure changes used by the loader and the edit transactions. They keep ids
-  // and parent links consistent but do not check the operator arity invariants.
+  // and parent links consistent but do not check the operator arity invariants. put() gives
+  // the node new derived data, keeping the built objects of the record it replaces (or that
+  // the node carries) whose inputs are unchanged; mutableNode() drops the node's bounds and
+  // those of its ancestors (its built objects are checked against its parameters on use).
   NodeId allocateId() { return next_id_++; }
   void reserveId(NodeId id) { if (id >= next_id_) next_id_ = id + 1; }
   void put(Node n);                  // insert or replace by n.id (children must exist later)
@@ -292,6 +334,11 @@ class Tree {
 
  private:
   double lipschitzIn(NodeId id, const Box3* region, const LipschitzIndex::Impl* index) const;
+  Box3 computeLocalBounds(NodeId id) const;
+  double computeLipschitz(NodeId id) const;
+  // Drops the bounds and Lipschitz bounds of id and of its ancestors (new derived data that
+  // keeps their built objects).
+  void dropBoundsFrom(NodeId id);
 
   std::map<NodeId, Node> nodes_;
   std::map<NodeId, NodeId> parent_;

@@ -16,8 +16,9 @@
 // Discretisation: the nodes of the boundary's 2D template grid (template2d.h: its signed
 // distance s < 0 is Ω, so holes and pieces come from the same sketch machinery as the other
 // planar primitives), the 5-point Laplacian with the boundary placed between nodes
-// (poisson2d.h). The factorisation depends only on the boundary curve and grid, so it is kept
-// (a process-wide cache): changing f, bumps, lines or boundary heights re-solves only.
+// (poisson2d.h). The factorisation depends only on the boundary curve, grid and radius, so it is
+// kept with the node (its derived data, node.h DerivedData) across edits of the rest: changing
+// f, bumps, lines or boundary heights re-solves only.
 //
 // As a BlobTree primitive the height field is a thin shell |z - φ(x, y)| <= t/2 over Ω
 // (detail in ../src/relief_primitive.h), so it blends, cuts and renders like the rest.
@@ -35,21 +36,24 @@ namespace blot::blobtree {
 struct ReliefStats {
   std::size_t unknowns = 0;   // inside nodes (the "vertices" of the height field)
   int nx = 0, ny = 0;         // grid nodes
-  double template_ms = 0;     // boundary fit and template (0 when it came from the cache)
-  double factor_ms = 0;       // assembling and factorising the Laplacian (0 when cached)
+  double template_ms = 0;     // boundary fit and template (0 when the node already had it)
+  double factor_ms = 0;       // assembling and factorising the Laplacian (0 when kept)
   double rhs_ms = 0;          // rasterising f from the region and its detail strokes
   double solve_ms = 0;        // the two triangular solves and the extension beyond Ω
-  bool factor_reused = false; // the boundary's factorisation came from the cache
+  bool factor_reused = false; // the boundary's factorisation was kept from an earlier build
 };
 
 class ReliefSurface {
  public:
-  // The height field of a relief node (any validated relief), shared through a cache keyed
-  // by the node's curve, grid, radius and detail parameters. Throws blot::Error for a region
-  // without interior or a detail stroke that cannot be used.
+  // The height field of a relief node (any validated relief), solved once per revision of its
+  // curve, grid, radius and detail parameters and kept in the node's derived data (shared by
+  // copies of the node and its tree); a node without derived data for its parameters (not in
+  // a tree, or changed by hand since) is solved now. Throws blot::Error for a region without
+  // interior, NodeError naming the list for a detail stroke that cannot be used.
   static std::shared_ptr<const ReliefSurface> of(const Node& n);
-  // The same, built now: reuses the cached factorisation unless fresh_factor is set (used
-  // by the benchmarks to time a full build).
+  // The same, solved now: reuses the factorisation kept in the node's derived data (when it
+  // was made for the same boundary) unless fresh_factor is set (used by the benchmarks to
+  // time a full build).
   static std::shared_ptr<const ReliefSurface> build(const Node& n, bool fresh_factor);
 
   // φ at a point of the plane (world units) and its gradient, Hessian (xx, xy, yy) when

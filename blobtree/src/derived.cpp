@@ -1,0 +1,126 @@
+// Derived data per node revision: which inputs each built object depends on, how a new
+// revision keeps the objects of an older one, and the explicit build used by the loader and
+// the edit transactions (derived.h).
+#include "derived.h"
+
+#include "blot/blobtree/relief.h"
+#include "sketch_primitive.h"
+
+namespace blot::blobtree::detail {
+
+bool sameShape(const Node& a, const Node& b) {
+  return (a.type == NodeType::Revolution) == (b.type == NodeType::Revolution) && a.grid == b.grid &&
+         a.radius == b.radius && a.curve == b.curve;
+}
+
+bool sameSurface(const Node& a, const Node& b) {
+  return a.type == NodeType::Relief && b.type == NodeType::Relief && sameShape(a, b) && a.kernel == b.kernel &&
+         a.laplacian == b.laplacian && a.soft_bumps == b.soft_bumps && a.hard_bumps == b.hard_bumps &&
+         a.feature_lines == b.feature_lines && a.refine == b.refine;
+}
+
+bool sameField(const Node& a, const Node& b) {
+  if (a.type != b.type || a.kernel != b.kernel || a.center != b.center || a.plane_x != b.plane_x ||
+      a.plane_y != b.plane_y || !sameShape(a, b))
+    return false;
+  switch (a.type) {
+    case NodeType::Inflation: return a.width == b.width;
+    case NodeType::Sweep: return a.length == b.length && a.caps == b.caps;
+    case NodeType::Relief: return a.thickness == b.thickness && sameSurface(a, b);
+    default: return true;
+  }
+}
+
+const ShapeSlot* shapeSlot(const Node& n) {
+  const NodeDerived* d = n.derived.get();
+  return d && d->shape && sameShape(*d->shape->source, n) ? d->shape.get() : nullptr;
+}
+
+const SurfaceSlot* surfaceSlot(const Node& n) {
+  const NodeDerived* d = n.derived.get();
+  return d && d->surface && sameSurface(*d->surface->source, n) ? d->surface.get() : nullptr;
+}
+
+const FieldSlot* fieldSlot(const Node& n) {
+  const NodeDerived* d = n.derived.get();
+  return d && d->field && sameField(*d->field->source, n) ? d->field.get() : nullptr;
+}
+
+void renewDerived(Node& n, const Node* previous) {
+  auto d = std::make_shared<NodeDerived>();
+  if (isPlanarPrimitive(n.type)) {
+    // The earlier revisions whose built objects may be kept: the record being replaced, and
+    // the revision the node was copied from.
+    const NodeDerived* olds[2] = {previous ? previous->derived.get() : nullptr, n.derived.get()};
+    Source source;
+    auto snapshot = [&] {
+      if (!source) {
+        Node s = n;
+        s.derived = {};
+        source = std::make_shared<const Node>(std::move(s));
+      }
+      return source;
+    };
+    // Each slot: an old one made for the same inputs, else a new empty one for this revision.
+    for (const NodeDerived* o : olds)
+      if (!d->shape && o && o->shape && sameShape(*o->shape->source, n)) d->shape = o->shape;
+    if (!d->shape) {
+      auto s = std::make_shared<ShapeSlot>();
+      s->source = snapshot();
+      d->shape = std::move(s);
+    }
+    if (n.type == NodeType::Relief) {
+      for (const NodeDerived* o : olds)
+        if (!d->surface && o && o->surface && sameSurface(*o->surface->source, n)) d->surface = o->surface;
+      if (!d->surface) {
+        auto s = std::make_shared<SurfaceSlot>();
+        s->source = snapshot();
+        d->surface = std::move(s);
+      }
+    }
+    for (const NodeDerived* o : olds)
+      if (!d->field && o && o->field && sameField(*o->field->source, n)) d->field = o->field;
+    if (!d->field) {
+      auto s = std::make_shared<FieldSlot>();
+      s->source = snapshot();
+      d->field = std::move(s);
+    }
+  }
+  n.derived.ptr = std::move(d);
+}
+
+std::shared_ptr<const NodeDerived> withFreshBounds(const NodeDerived* d) {
+  auto out = std::make_shared<NodeDerived>();
+  if (d) out->shape = d->shape, out->surface = d->surface, out->field = d->field;
+  return out;
+}
+
+void buildDerived(const Node& n) {
+  if (!isPlanarPrimitive(n.type)) return;
+  // The template first: its errors are about the curve.
+  try {
+    sketchTemplate(n);
+  } catch (const NodeError&) {
+    throw;
+  } catch (const Error& e) {
+    failNode(n, "curve", std::string("curve: ") + e.what());
+  }
+  // A relief's height field: its errors name the detail list that cannot be used.
+  if (n.type == NodeType::Relief) {
+    try {
+      ReliefSurface::of(n);
+    } catch (const NodeError& e) {
+      failNode(n, e.key(), e.message());
+    } catch (const Error& e) {
+      failNode(n, "", e.what());
+    }
+  }
+  planarField(n);
+}
+
+DerivedCounters& derivedCounters() {
+  static DerivedCounters c;
+  return c;
+}
+
+}  // namespace blot::blobtree::detail
