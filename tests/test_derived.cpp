@@ -287,3 +287,25 @@ TEST(Derived, LoadingBuildsEachPlanarNodeOnceAndSavingBuildsNothingMore) {
   EXPECT_EQ(d.surfaces, 1u);
   EXPECT_TRUE(ReliefSurface::of(s.tree.node(relief))->stats().factor_reused);
 }
+
+TEST(Derived, OnlyTheLatestHistoryStepsKeepWhatWasBuiltForThem) {
+  Tree t = threeParts();
+  Program::compile(t);
+  EditHistory h(t);
+  for (int i = 1; i <= 10; ++i) h.setParam(3, "width", 1.0 + 0.1 * i);
+  // The latest 8 steps undo without building anything.
+  Counts c0 = Counts::now();
+  for (int i = 0; i < 8; ++i) h.undo();
+  Program::compile(t);
+  EXPECT_EQ(Counts::now().since(c0).fields, 0u);
+  // The two oldest kept their parameters only: the field object of the revision they bring
+  // back is built again, on the template the node still shares.
+  c0 = Counts::now();
+  h.undo();
+  h.undo();
+  Program::compile(t);
+  const Counts d = Counts::now().since(c0);
+  EXPECT_EQ(d.fields, 1u);
+  EXPECT_EQ(d.templates, 0u);
+  EXPECT_EQ(t.node(3).width, 1.0);
+}

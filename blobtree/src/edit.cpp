@@ -12,6 +12,21 @@ namespace {
 
 std::string nodeRef(NodeId id) { return "node " + std::to_string(id); }
 
+// The node snapshots of the latest steps of each history keep what was built for them (the
+// derived data they share with the tree they came from), so undoing or redoing those rebuilds
+// nothing; older steps keep parameters only, so that a long history of shape edits does not
+// hold a template or a factorisation per step.
+constexpr std::size_t kStepsWithDerived = 8;
+
+template <class Steps>
+void forgetOldDerived(Steps& steps) {
+  if (steps.size() <= kStepsWithDerived) return;
+  for (auto& c : steps[steps.size() - 1 - kStepsWithDerived].changes) {
+    if (c.before) c.before->derived = {};
+    if (c.after) c.after->derived = {};
+  }
+}
+
 }  // namespace
 
 EditHistory::Guard::Guard(EditHistory& hist) : h(hist), exceptions(std::uncaught_exceptions()) {}
@@ -47,6 +62,7 @@ EditResult EditHistory::close(EditResult r) {
   t.rootAfter = tree_.root();
   if (!t.changes.empty() || t.rootBefore != t.rootAfter) {
     undo_.push_back(std::move(t));
+    forgetOldDerived(undo_);
     redo_.clear();
   }
   return r;
@@ -306,6 +322,7 @@ EditResult EditHistory::step(bool forward) {
   apply(t, forward);
   EditResult r{t.dirty, kNoNode};
   to.push_back(std::move(t));
+  forgetOldDerived(to);
   return r;
 }
 
