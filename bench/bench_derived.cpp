@@ -1,15 +1,18 @@
 // Edits of one part of a large sketched model (issue 16: derived data per tree revision). The
-// model is 100 inflations of seeded circles and ellipses (64 points each, template grid 128),
-// blended together on a 10 x 10 layout in the view plane so that neighbours overlap. One part
-// (the middle one) is moved by an edit transaction, as the modeler's move handle does; what
-// follows the edit should cost in proportion to that part, not to the model:
-//   BM_MoveSketchedPartCompile: the move and Program::compile of the edited tree.
-//   BM_MoveSketchedPartRemesh: the move, the worker's copy of the tree and the incremental
-//     re-mesh at resolution 128 (polygonize::Mesher::update, which compiles the program too).
+// model is N inflations of seeded circles and ellipses (64 points each, template grid 128),
+// blended together on a square layout in the view plane so that neighbours overlap (N = 100:
+// 10 x 10). One part (the middle one) is moved by an edit transaction, as the modeler's move
+// handle does; what follows the edit should cost in proportion to that part, not to the model:
+//   BM_MoveSketchedPartCompile/N: the move and Program::compile of the edited tree.
+//   BM_MoveSketchedPartRemesh/N: the move, the worker's copy of the tree and the incremental
+//     re-mesh (polygonize::Mesher::update, which compiles the program too) at the cell size of
+//     resolution 128 on the 100-part model, so that N = 25 and 400 mesh the moved part with
+//     the same cells (resolution 64 and 256 over their models).
 // Counters: parts, bricks_meshed (bricks the update re-meshed), updates_per_s.
 // Run: build/bench/bench_derived --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 #include <numbers>
@@ -24,8 +27,7 @@ using namespace blot::blobtree;
 
 namespace {
 
-constexpr int kParts = 100;
-constexpr int kResolution = 128;
+constexpr int kResolution = 128;  // over the 100-part model
 
 // The model and the part that is moved.
 struct Model {
@@ -33,20 +35,20 @@ struct Model {
   NodeId moved = kNoNode;
 };
 
-// 100 inflations on a 10 x 10 layout 0.8 apart, each an ellipse with semi-axes in [0.3, 0.5]
-// turned by a random angle and jittered by up to 0.1 (std::mt19937 seed 16), blended.
-Model makeModel() {
+// side x side inflations 0.8 apart, each an ellipse with semi-axes in [0.3, 0.5] turned by a
+// random angle and jittered by up to 0.1 (std::mt19937 seed 16), blended.
+Model makeModel(int side) {
   Model m;
   std::mt19937 rng(16);
   std::uniform_real_distribution<double> axis(0.3, 0.5), turn(0, std::numbers::pi), jitter(-0.1, 0.1);
   Node blend = makeNode(NodeType::Blend);
   blend.id = m.tree.allocateId();
   blend.name = "100 sketched parts";
-  for (int i = 0; i < kParts; ++i) {
+  for (int i = 0; i < side * side; ++i) {
     Node p = makeNode(NodeType::Inflation);
     p.id = m.tree.allocateId();
     const double a = axis(rng), b = axis(rng), phi = turn(rng);
-    const double x = 0.8 * (i % 10 - 4.5) + jitter(rng), y = 0.8 * (i / 10 - 4.5) + jitter(rng);
+    const double x = 0.8 * (i % side - 0.5 * (side - 1)) + jitter(rng), y = 0.8 * (i / side - 0.5 * (side - 1)) + jitter(rng);
     std::vector<Vec2> c;
     for (int k = 0; k < 64; ++k) {
       const double t = 2 * std::numbers::pi * k / 64;
@@ -59,7 +61,7 @@ Model makeModel() {
     p.name = "part " + std::to_string(i);
     validateNode(p);
     blend.children.push_back(p.id);
-    if (i == 55) m.moved = p.id;
+    if (i == (side / 2) * side + side / 2) m.moved = p.id;
     m.tree.put(p);
   }
   m.tree.put(blend);
@@ -75,8 +77,10 @@ Transform dragStep(int step) {
   return t;
 }
 
+int sideOf(const benchmark::State& state) { return int(std::lround(std::sqrt(double(state.range(0))))); }
+
 void BM_MoveSketchedPartCompile(benchmark::State& state) {
-  Model m = makeModel();
+  Model m = makeModel(sideOf(state));
   Program::compile(m.tree);  // the model as it was before the drag
   EditHistory h(m.tree);
   h.beginGroup("drag");  // one drag = one undo step
@@ -89,14 +93,18 @@ void BM_MoveSketchedPartCompile(benchmark::State& state) {
     benchmark::DoNotOptimize(r.dirty);
   }
   h.endGroup();
-  state.counters["parts"] = kParts;
+  state.counters["parts"] = double(state.range(0));
 }
-BENCHMARK(BM_MoveSketchedPartCompile)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_MoveSketchedPartCompile)->Arg(25)->Arg(100)->Arg(400)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_MoveSketchedPartRemesh(benchmark::State& state) {
-  Model m = makeModel();
+  Model m = makeModel(sideOf(state));
   polygonize::MeshOptions o;
-  o.resolution = kResolution;
+  static const double cell = [] {
+    const Box3 b = makeModel(10).tree.worldBounds();
+    return std::max({b.hi.x - b.lo.x, b.hi.y - b.lo.y, b.hi.z - b.lo.z}) / kResolution;
+  }();
+  o.cellSize = cell;
   polygonize::Mesher mesher(m.tree, o);
   mesher.remesh(m.tree);  // the mesh shown before the drag
   EditHistory h(m.tree);
@@ -113,11 +121,11 @@ void BM_MoveSketchedPartRemesh(benchmark::State& state) {
     benchmark::DoNotOptimize(mesh.triangleCount());
   }
   h.endGroup();
-  state.counters["parts"] = kParts;
+  state.counters["parts"] = double(state.range(0));
   state.counters["bricks_meshed"] = double(bricks);
   state.counters["updates_per_s"] = benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
 }
-BENCHMARK(BM_MoveSketchedPartRemesh)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_MoveSketchedPartRemesh)->Arg(25)->Arg(100)->Arg(400)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 
