@@ -4,12 +4,28 @@
 #include <exception>
 
 #include "blot/blobtree/error.h"
+#include "derived.h"
 
 namespace blot::blobtree {
 
 namespace {
 
 std::string nodeRef(NodeId id) { return "node " + std::to_string(id); }
+
+// The node snapshots of the latest steps of each history keep what was built for them (the
+// derived data they share with the tree they came from), so undoing or redoing those rebuilds
+// nothing; older steps keep parameters only, so that a long history of shape edits does not
+// hold a template or a factorisation per step.
+constexpr std::size_t kStepsWithDerived = 8;
+
+template <class Steps>
+void forgetOldDerived(Steps& steps) {
+  if (steps.size() <= kStepsWithDerived) return;
+  for (auto& c : steps[steps.size() - 1 - kStepsWithDerived].changes) {
+    if (c.before) c.before->derived = {};
+    if (c.after) c.after->derived = {};
+  }
+}
 
 }  // namespace
 
@@ -46,6 +62,7 @@ EditResult EditHistory::close(EditResult r) {
   t.rootAfter = tree_.root();
   if (!t.changes.empty() || t.rootBefore != t.rootAfter) {
     undo_.push_back(std::move(t));
+    forgetOldDerived(undo_);
     redo_.clear();
   }
   return r;
@@ -102,6 +119,10 @@ EditResult EditHistory::add(NodeId parent, Node node, std::size_t index) {
                 " is an operator; insert operators with wrap() so they always have a child");
   node.children.clear();
   validateNode(node);
+  // What only a build can find (a curve without interior) rejects the edit too; the built
+  // objects stay with the node.
+  detail::renewDerived(node, nullptr);
+  detail::buildDerived(node);
   if (node.id != kNoNode && tree_.contains(node.id))
     throw Error("add: id " + std::to_string(node.id) + " is already used");
   if (parent == kNoNode) {
@@ -213,6 +234,10 @@ EditResult EditHistory::reparent(NodeId id, NodeId newParent, std::size_t index)
 
 EditResult EditHistory::replace(const char* label, Node n, bool fieldChanges) {
   validateNode(n);  // throws before any change
+  // Built before the change too, keeping what the node's parameters still share with its
+  // current record (a move keeps the template).
+  detail::renewDerived(n, tree_.find(n.id));
+  detail::buildDerived(n);
   open(label);
   Guard guard(*this);
   NodeId id = n.id;
@@ -297,6 +322,7 @@ EditResult EditHistory::step(bool forward) {
   apply(t, forward);
   EditResult r{t.dirty, kNoNode};
   to.push_back(std::move(t));
+  forgetOldDerived(to);
   return r;
 }
 
