@@ -32,3 +32,17 @@ target_link_libraries(blot PRIVATE blot_script blot_npr blot_polygonize blot_blo
 if(TARGET CLI11::CLI11)
   target_link_libraries(blot PRIVATE CLI11::CLI11)
 endif()
+
+# blot-vdb: `blot vdb`'s OpenVDB export as a program of its own, built beside blot (the same
+# folder: blot runs it from its own, /proc/self/exe), so that blot itself does not link
+# OpenVDB and starts in a few milliseconds (vdb/blot_vdb.cpp, src/cmd_vdb.cpp).
+add_executable(blot-vdb vdb/blot_vdb.cpp src/scene_arg.cpp src/output_checks.cpp)
+target_include_directories(blot-vdb PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(blot-vdb PRIVATE blot_script blot_vdb blot_polygonize blot_blobtree Threads::Threads
+                      blot_warnings blot_options)
+if(TARGET CLI11::CLI11)
+  target_link_libraries(blot-vdb PRIVATE CLI11::CLI11)
+endif()
+# `blot vdb` needs the helper: building blot builds it.
+add_dependencies(blot blot-vdb)
+install(TARGETS blot blot-vdb RUNTIME DESTINATION bin)

@@ -7,6 +7,9 @@ foreach(src ${bench_srcs})
   target_compile_definitions(${name} PRIVATE BLOT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()
 
+# The VDB export lives in blot_vdb (polygonize/CMakeLists.txt).
+target_link_libraries(bench_vdb PRIVATE blot_vdb)
+
 # bench_app's orbit frame: the modeler's GL mesh view and camera (app/src/gui) in an
 # OpenGL context from EGL without a display (Mesa's surfaceless platform), when EGL is there.
 # (The one place outside app/ that compiles app sources: a benchmark of the app's own frame

@@ -2,13 +2,25 @@
 blot_module(polygonize)
 target_link_libraries(blot_polygonize PUBLIC blot_sketch blot_blobtree TBB::tbb)
 
+# The VDB export is a library of its own, blot_vdb: linking OpenVDB costs every process that
+# loads it about 60 ms of dynamic loading (57 k of blot's 63 k symbol bindings), so only the
+# blot-vdb helper program (app/), the VDB test and benchmark link it; the blot executable runs
+# blot-vdb for `blot vdb`. Same folder and header (vdb_export.h): it is this module's code.
+get_target_property(_blot_polygonize_srcs blot_polygonize SOURCES)
+list(FILTER _blot_polygonize_srcs EXCLUDE REGEX "/vdb_export\\.cpp$")
+set_target_properties(blot_polygonize PROPERTIES SOURCES "${_blot_polygonize_srcs}")
+add_library(blot_vdb STATIC src/vdb_export.cpp)
+add_library(blot::vdb ALIAS blot_vdb)
+target_include_directories(blot_vdb PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(blot_vdb PUBLIC blot_polygonize PRIVATE blot_warnings)
+
 # OpenVDB 10 (Debian's libopenvdb-dev) for the VDB export. Its find module ships beside the
 # library; it also needs Boost iostreams. OpenVDB stays a private dependency: no public header
 # of this module includes it, only src/vdb_export.cpp (and the VDB test and benchmark).
 list(APPEND CMAKE_MODULE_PATH /usr/lib/x86_64-linux-gnu/cmake/OpenVDB)
 find_package(OpenVDB REQUIRED)
 # The test and benchmark folders include OpenVDB headers and link the library through
-# blot_polygonize, so its imported targets must be visible outside this folder.
+# blot_vdb, so its imported targets must be visible outside this folder.
 foreach(t OpenVDB::openvdb Boost::iostreams Boost::headers Boost::boost Imath::Imath IlmBase::Half
     Blosc::blosc ZLIB::ZLIB)
   if(TARGET ${t})
@@ -23,7 +35,7 @@ endforeach()
 # (and -Werror) do not apply to them.
 get_target_property(_blot_vdb_inc OpenVDB::openvdb INTERFACE_INCLUDE_DIRECTORIES)
 set_target_properties(OpenVDB::openvdb PROPERTIES INTERFACE_SYSTEM_INCLUDE_DIRECTORIES "${_blot_vdb_inc}")
-target_link_libraries(blot_polygonize PRIVATE OpenVDB::openvdb)
+target_link_libraries(blot_vdb PRIVATE OpenVDB::openvdb)
 # The version recorded in the VDB files' "blot_version" metadata.
 set_source_files_properties(src/vdb_export.cpp PROPERTIES
   COMPILE_DEFINITIONS "BLOT_VERSION_STRING=\"${PROJECT_VERSION}\"")

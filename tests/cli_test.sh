@@ -124,6 +124,20 @@ check "vdb writes a level set" 0 '/s\.vdb: [0-9]+ active voxels in [0-9]+ leaves
 check_stderr "vdb rejects a bad resolution" '^blot: --resolution must be between 8 and 2048' -- "$blot" vdb "$sphere" -o "$tmp/r.vdb" --resolution 4
 check_stderr "vdb rejects other extensions" '^blot: .*/x\.obj: the output of blot vdb must be a \.vdb file$' -- "$blot" vdb "$sphere" -o "$tmp/x.obj"
 if [ -s "$tmp/s.vdb" ] && [ ! -e "$tmp/r.vdb" ] && [ ! -e "$tmp/x.obj" ]; then echo "ok   vdb writes only successful outputs"; else echo "FAIL vdb outputs"; fails=$((fails+1)); fi
+check "vdb -q prints nothing" 0 '^$' -- "$blot" vdb "$sphere" -o "$tmp/q.vdb" --resolution 16 -q
+check "vdb of a scene script at a frame" 0 '/p\.vdb: [0-9]+ active voxels' -- "$blot" vdb scenes/python/steam_train.py --frame 2 -o "$tmp/p.vdb" --resolution 16
+check "vdb --help lists its options" 0 '--resolution' -- "$blot" vdb --help
+
+# Only blot-vdb, beside blot, links OpenVDB: blot runs it for `blot vdb`, and its other
+# commands never load libopenvdb (its loading is most of a process's start-up).
+if ldd "$blot" | grep -q openvdb; then fail "blot links libopenvdb"; else echo "ok   blot does not link libopenvdb"; fi
+loaded=$(LD_DEBUG=files "$blot" --version 2>&1; LD_DEBUG=files "$blot" mesh "$sphere" -o "$tmp/nv.ply" --resolution 16 -q 2>&1)
+if grep -q 'libopenvdb' <<<"$loaded"; then fail "blot --version or blot mesh loads libopenvdb"; else echo "ok   blot --version and blot mesh load no libopenvdb"; fi
+[ -x "$(dirname "$blot")/blot-vdb" ] && echo "ok   blot-vdb is beside blot" || fail "no blot-vdb beside $blot"
+mkdir -p "$tmp/lonely" && cp "$blot" "$tmp/lonely/blot"
+check_stderr "vdb without its helper names it" '^blot: blot vdb needs blot-vdb, .*lonely/blot-vdb: No such file' -- \
+  "$tmp/lonely/blot" vdb "$sphere" -o "$tmp/lonely.vdb" --resolution 16
+[ ! -e "$tmp/lonely.vdb" ] && echo "ok   vdb without its helper writes nothing" || fail "vdb without its helper wrote a file"
 
 # An empty scene ("root": null) is a valid document with no surface.
 printf '{"format": "blot-scene", "version": 1, "root": null}\n' >"$tmp/empty.json"

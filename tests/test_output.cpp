@@ -6,11 +6,14 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 
+#include "blot/blobtree/byte_sink.h"
 #include "blot/blobtree/error.h"
 #include "blot/blobtree/json.h"
 #include "blot/blobtree/output.h"
@@ -51,13 +54,16 @@ void put(const std::string& path, const std::string& text) { std::ofstream(path,
 // In a death-test child: a 4 KiB file-size limit, then a 1 MiB write; exits 3 after printing
 // the error, 0 if the write went through. _exit, not exit: the forked child must not run the
 // exit-time handlers (LeakSanitizer's check hangs in a forked child under the sanitizer build).
-[[noreturn]] void writeUnderFileSizeLimit(const std::string& path) {
+[[noreturn]] void writeUnderFileSizeLimit(const std::string& path, bool streamed = false) {
   ::signal(SIGXFSZ, SIG_IGN);
   struct rlimit lim {};
   lim.rlim_cur = lim.rlim_max = 4096;
   ::setrlimit(RLIMIT_FSIZE, &lim);
   try {
-    writeFileAtomic(path, std::string(1 << 20, 'x'));
+    if (streamed)
+      writeFileAtomicStreamed(path, [](ByteSink& out) { out.append(std::string(3 << 20, 'x')); });
+    else
+      writeFileAtomic(path, std::string(1 << 20, 'x'));
   } catch (const Error& e) {
     std::fprintf(stderr, "%s\n", e.what());
     ::_exit(3);
@@ -103,6 +109,82 @@ TEST(Output, AFileSizeLimitIsAWriteError) {
   EXPECT_EXIT(writeUnderFileSizeLimit(path),
       ::testing::ExitedWithCode(3), "big.bin: cannot write: File too large");
   EXPECT_EQ(slurp(t / "big.bin"), "old");
+  EXPECT_EQ(t.temporaries(), 0);
+}
+
+// Bytes 0, 1, ..., 250, 0, 1, ...: a pattern in which a lost, doubled or reordered chunk shows.
+std::string pattern(std::size_t n) {
+  std::string s(n, '\0');
+  for (std::size_t i = 0; i < n; ++i) s[i] = char(i % 251);
+  return s;
+}
+
+// Streams `bytes` through every way into a sink: single bytes, room/advance, short and long
+// appends (longer than the sink's buffer).
+void streamPattern(ByteSink& out, const std::string& bytes) {
+  std::size_t i = 0, step = 0;
+  while (i < bytes.size()) {
+    const std::size_t n = std::min(bytes.size() - i, std::size_t(1) << (step++ % 23));
+    switch (step % 3) {
+      case 0:
+        for (std::size_t k = 0; k < n; ++k) out.put(bytes[i + k]);
+        break;
+      case 1:
+        if (n <= 64) {
+          std::memcpy(out.room(64), bytes.data() + i, n);
+          out.advance(n);
+          break;
+        }
+        [[fallthrough]];
+      default: out.append(bytes.data() + i, n);
+    }
+    i += n;
+  }
+}
+
+TEST(Output, StreamedWritesAreExact) {
+  TempDir t;
+  const std::string bytes = pattern((5 << 20) + 12345);  // several of the writer's chunks
+  put(t / "a.bin", "old");
+  writeFileAtomicStreamed(t / "a.bin", [&](ByteSink& out) {
+    streamPattern(out, bytes);
+    EXPECT_EQ(out.size(), bytes.size());
+  });
+  EXPECT_EQ(slurp(t / "a.bin"), bytes);
+  // Again, with the thread's buffer reused, and with a nested write inside the encoder.
+  writeFileAtomicStreamed(t / "a.bin", [&](ByteSink& out) {
+    out.append("head ");
+    writeFileAtomicStreamed(t / "b.bin", [&](ByteSink& inner) { streamPattern(inner, bytes); });
+    out.append("tail");
+  });
+  EXPECT_EQ(slurp(t / "a.bin"), "head tail");
+  EXPECT_EQ(slurp(t / "b.bin"), bytes);
+  // An empty stream is an empty file, as writeFileAtomic of an empty string.
+  writeFileAtomicStreamed(t / "c.bin", [](ByteSink&) {});
+  EXPECT_EQ(slurp(t / "c.bin"), "");
+  // A StringSink collects the same bytes.
+  StringSink s;
+  streamPattern(s, bytes);
+  EXPECT_EQ(s.take(), bytes);
+  EXPECT_EQ(t.temporaries(), 0);
+}
+
+TEST(Output, AStreamedWriteThatFailsLeavesTheOldFile) {
+  // The encoder fails after megabytes have reached the temporary file.
+  TempDir t;
+  put(t / "a.stl", "old");
+  EXPECT_THROW(writeFileAtomicStreamed(t / "a.stl",
+                                       [](ByteSink& out) {
+                                         out.append(pattern(4 << 20));
+                                         throw Error("encoder failed");
+                                       }),
+               Error);
+  EXPECT_EQ(slurp(t / "a.stl"), "old");
+  EXPECT_EQ(t.temporaries(), 0);
+  // A write error part-way (the file-size limit, as a full disk) names the file.
+  const std::string path = t / "a.stl";
+  EXPECT_EXIT(writeUnderFileSizeLimit(path, true), ::testing::ExitedWithCode(3), "a.stl: cannot write: File too large");
+  EXPECT_EQ(slurp(t / "a.stl"), "old");
   EXPECT_EQ(t.temporaries(), 0);
 }
 

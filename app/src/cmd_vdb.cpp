@@ -4,78 +4,80 @@
 // 128). On success one summary line goes to stdout (unless -q); a progress bar goes to stderr
 // only when stderr is a terminal. Errors throw blot::Error (main prints "blot: FILE: message");
 // nothing is written to OUT on failure.
-#include <chrono>
+//
+// The work is done by the blot-vdb program in this executable's folder (app/vdb/blot_vdb.cpp),
+// which alone links OpenVDB: blot parses the arguments (for its help and its errors), then
+// replaces itself with blot-vdb and the same arguments, so the exit status, the output and
+// signals are blot-vdb's.
+#include <unistd.h>
+
+#include <cerrno>
+#include <charconv>
 #include <cstdio>
+#include <cstring>
+#include <filesystem>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "blot/blobtree/error.h"
-#include "blot/blobtree/scene.h"
-#include "blot/polygonize/vdb_export.h"
 #include "commands.h"
-#include "progress.h"
+#include "vdb_args.h"
 
 namespace blot::app {
 
 namespace {
 
-struct VdbArgs {
-  std::string scene, out;
-  int frame = 0;
-  int resolution = polygonize::kVdbDefaultResolution;
-  bool quiet = false, allowEmpty = false;
-};
+// blot-vdb beside the running executable (/proc/self/exe: the build tree and an installation
+// alike, wherever blot was started from).
+std::string vdbHelperPath() {
+  std::error_code ec;
+  const std::filesystem::path self = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (ec)
+    throw Error(std::string("blot vdb runs ") + kVdbHelperName +
+                " from blot's folder, but that folder is unknown (/proc/self/exe: " + ec.message() + ")");
+  return (self.parent_path() / kVdbHelperName).string();
+}
 
-int cmdVdb(const VdbArgs& a) {
-  using namespace blot::polygonize;
-  if (a.resolution < kVdbMinResolution || a.resolution > kVdbMaxResolution)
-    throw Error("--resolution must be between " + std::to_string(kVdbMinResolution) + " and " +
-                std::to_string(kVdbMaxResolution) + " voxels along the longest side (got " +
-                std::to_string(a.resolution) + ")");
-  if (!hasVdbExtension(a.out))
-    throw Error("the output of blot vdb must be a .vdb file", FileLoc{a.out});
-  refuseOutputOverInputs(a.out, {a.scene}, "blot vdb");
-  auto start = std::chrono::steady_clock::now();
-  blobtree::Scene scene = loadSceneArg(a.scene, a.frame);
-
-  VdbOptions opt;
-  opt.resolution = a.resolution;
-  opt.sourceScene = a.scene;
-  ProgressBar bar("vdb", !a.quiet);  // draws only when stderr is a terminal
-  // Building is most of the work; the write takes the last few percent.
-  opt.progress = [&bar](double f) {
-    bar.update(0.95 * f);
-    return true;
+// The helper's command line for the parsed arguments: every option spelled out, the scene
+// after "--" (so that a name starting with '-' stays a name).
+std::vector<std::string> helperArgs(const VdbArgs& a) {
+  auto text = [](double v) {
+    char buf[32];
+    return std::string(buf, std::to_chars(buf, buf + sizeof buf, v).ptr);
   };
-  setTaskNote("building the level set of " + a.scene + " at --resolution " + std::to_string(a.resolution));
-  VdbGrid grid = buildVdbGrid(scene.tree, opt);
-  refuseEmptyResult(grid.stats().activeVoxels == 0, "the level set has no active voxels (the field has no surface)",
-                    a.out, a.allowEmpty);
-  grid.write(a.out);
-  bar.finish();
-  double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  const VdbStats& s = grid.stats();
-  if (!a.quiet)
-    std::printf("%s: %llu active voxels in %llu leaves, voxel size %.4g, resolution %d, %.3f s\n",
-                a.out.c_str(), static_cast<unsigned long long>(s.activeVoxels),
-                static_cast<unsigned long long>(s.leaves), s.voxelSize, s.resolution, secs);
-  return 0;
+  std::vector<std::string> args = {"--output", a.out, "--resolution", std::to_string(a.resolution),
+                                   "--frame", std::to_string(a.frame), "--timeout", text(scriptTimeout())};
+  if (a.allowEmpty) args.push_back("--allow-empty");
+  if (a.quiet) args.push_back("--quiet");
+  args.push_back("--");
+  args.push_back(a.scene);
+  return args;
+}
+
+// Replaces this process with blot-vdb and `args`; returns only by throwing, when it cannot.
+int runVdbHelper(const std::vector<std::string>& args) {
+  const std::string helper = vdbHelperPath();
+  std::vector<char*> argv;
+  argv.push_back(const_cast<char*>(helper.c_str()));
+  for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  // What this process printed must come out before the helper's output.
+  std::fflush(stdout);
+  std::fflush(stderr);
+  ::execv(helper.c_str(), argv.data());
+  const int err = errno;
+  throw Error("blot vdb needs " + std::string(kVdbHelperName) + ", the OpenVDB exporter installed beside blot, and cannot run " +
+              helper + ": " + std::strerror(err) + " (rebuild or reinstall blot)");
 }
 
 }  // namespace
 
 void addVdbCommand(CLI::App& app, Action& action) {
   auto a = std::make_shared<VdbArgs>();
-  auto* cmd =
-      app.add_subcommand("vdb", "Write the field as an OpenVDB narrow-band level set (.vdb)");
-  cmd->add_option("SCENE", a->scene, "scene file (.json) or script (.py)")->required();
-  addFrameOption(cmd, a->frame);
-  cmd->add_option("-o,--output", a->out, "output file (.vdb)")->required();
-  cmd->add_option("--resolution", a->resolution,
-                  "voxels along the longest side of the scene's bounds, 8..2048 (default 128)");
-  cmd->add_flag("--allow-empty", a->allowEmpty, kAllowEmptyHelp);
-  cmd->add_flag("-q,--quiet", a->quiet, "print nothing on success");
-  cmd->callback([a, &action] { action = [a] { return cmdVdb(*a); }; });
+  auto* cmd = app.add_subcommand("vdb", "Write the field as an OpenVDB narrow-band level set (.vdb)");
+  addVdbOptions(cmd, *a);
+  cmd->callback([a, &action] { action = [a] { return runVdbHelper(helperArgs(*a)); }; });
 }
 
 }  // namespace blot::app

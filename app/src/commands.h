@@ -32,6 +32,7 @@ int run(int argc, char** argv);
 // SCENE arguments are scene files (.json) or scene scripts (.py, run in the embedded Python
 // interpreter with blot.frame = --frame N; docs/python.md).
 void addFrameOption(CLI::App* cmd, int& frame);
+double scriptTimeout();  // the --timeout given with addFrameOption's options (0: no limit)
 blobtree::Scene loadSceneArg(const std::string& path, int frame);
 
 // Whether a path has an extension (".png"), in any case: output formats are chosen by

@@ -21,6 +21,8 @@ void addFrameOption(CLI::App* cmd, int& frame) {
   cmd->add_option("--timeout", gScriptTimeout, "seconds a .py scene script may run before it is stopped (default: no limit)");
 }
 
+double scriptTimeout() { return gScriptTimeout; }
+
 blobtree::Scene loadSceneArg(const std::string& path, int frame) {
   if (!(gScriptTimeout >= 0) || !std::isfinite(gScriptTimeout))
     throw Error("--timeout must be a non-negative number of seconds (0: no limit)");

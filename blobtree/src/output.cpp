@@ -1,4 +1,5 @@
 #include "blot/blobtree/output.h"
+#include "blot/blobtree/byte_sink.h"
 
 #include <dirent.h>
 #include <fcntl.h>
@@ -7,11 +8,13 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <memory>
 #include <mutex>
 #include <random>
 
@@ -130,9 +133,11 @@ int writeAll(int fd, std::string_view data) {
 }
 
 // The temporary-file-and-rename protocol. `fill(fd, tmp)` writes the contents (through `fd`,
-// or by name and then returns); `expectedSize` (or -1) is checked against the file on disk.
-void replaceAtomically(const std::string& path, const std::function<void(int fd, const std::string& tmp)>& fill,
-                       long long expectedSize, const std::function<void(const std::string&)>& verify) {
+// or by name and then returns); `*expectedSize` (or -1), read after `fill` returns, is checked
+// against the file on disk.
+void replaceAtomicallyImpl(const std::string& path, const std::function<void(int fd, const std::string& tmp)>& fill,
+                           const long long* expectedSizeAfterFill,
+                           const std::function<void(const std::string&)>& verify) {
   if (path.empty()) throw Error("no output file name given");
   const fs::path target(resolveOutputPath(path));
   const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
@@ -164,6 +169,7 @@ void replaceAtomically(const std::string& path, const std::function<void(int fd,
     abandon(fd);
     throw;
   }
+  const long long expectedSize = *expectedSizeAfterFill;
   // The data must be on the disk before the rename makes it the target: fsync reports the
   // delayed write errors (a full disk on many file systems shows only here).
   if (::fsync(fd) != 0) {
@@ -218,6 +224,25 @@ void replaceAtomically(const std::string& path, const std::function<void(int fd,
                   " hard links; it is now a new file, and its other links keep the old contents");
 }
 
+void replaceAtomically(const std::string& path, const std::function<void(int fd, const std::string& tmp)>& fill,
+                       long long expectedSize, const std::function<void(const std::string&)>& verify) {
+  replaceAtomicallyImpl(path, fill, &expectedSize, verify);
+}
+
+// For a fill that counts its bytes as it goes: `total` is the size to check once it is done.
+void replaceAtomicallyCounted(const std::string& path,
+                              const std::function<void(int fd, const std::string& tmp)>& fill,
+                              const std::uint64_t& total) {
+  long long expected = -1;
+  replaceAtomicallyImpl(
+      path,
+      [&](int fd, const std::string& tmp) {
+        fill(fd, tmp);
+        expected = static_cast<long long>(total);
+      },
+      &expected, {});
+}
+
 }  // namespace
 
 void removePendingOutputs() noexcept {
@@ -267,6 +292,92 @@ void writeFileAtomic(const std::string& path, std::string_view contents) {
 void writeFileAtomicWith(const std::string& path, const std::function<void(const std::string& tmp)>& write,
                          const std::function<void(const std::string& tmp)>& verify) {
   replaceAtomically(path, [&](int, const std::string& tmp) { write(tmp); }, -1, verify);
+}
+
+void ByteSink::flush() {
+  if (cur_ == begin_) return;
+  const std::string_view bytes(begin_, std::size_t(cur_ - begin_));
+  // Empty first: a drain that throws leaves no bytes to hand on twice.
+  cur_ = begin_;
+  drained_ += bytes.size();
+  drain(bytes);
+}
+
+void ByteSink::appendLong(const char* data, std::size_t n) {
+  // Fill the buffer, hand it on, and repeat; the tail stays buffered.
+  while (n > 0) {
+    if (cur_ == end_) flush();
+    const std::size_t k = std::min(n, std::size_t(end_ - cur_));
+    std::memcpy(cur_, data, k);
+    cur_ += k, data += k, n -= k;
+  }
+}
+
+namespace {
+
+// The chunk a streamed write hands to the kernel at a time: large enough that the syscalls
+// cost nothing next to the encoding, small enough to stay in the L2/L3 cache while it fills.
+constexpr std::size_t kStreamChunk = std::size_t(1) << 20;
+
+// A sink that writes its chunks to the temporary file. The buffer is the thread's own and
+// outlives the write, so a process that writes many files allocates (and page-faults) it once;
+// a nested write on the same thread (an encoder that writes another file) gets a fresh one.
+class FileSink final : public ByteSink {
+ public:
+  FileSink(int fd, const std::string& path, char* buf) : ByteSink(buf, buf + kStreamChunk), fd_(fd), path_(path) {}
+
+ private:
+  void drain(std::string_view bytes) override {
+    if (int err = writeAll(fd_, bytes)) fail("cannot write", err, path_);
+    // Start the write-back of this chunk now, while the encoder makes the next one; without it
+    // the whole file waits in the page cache for the final fsync.
+    (void)::sync_file_range(fd_, off_t(written_), off_t(bytes.size()), SYNC_FILE_RANGE_WRITE);
+    written_ += bytes.size();
+  }
+  int fd_;
+  const std::string& path_;
+  std::uint64_t written_ = 0;
+};
+
+struct StreamBuffer {
+  std::unique_ptr<char[]> bytes;
+  bool busy = false;
+};
+
+}  // namespace
+
+void writeFileAtomicStreamed(const std::string& path, const std::function<void(ByteSink&)>& encode) {
+  // The thread's chunk buffer, or a fresh one when a write on this thread already holds it.
+  thread_local StreamBuffer tls;
+  std::unique_ptr<char[]> own;
+  char* buf;
+  if (!tls.busy) {
+    if (!tls.bytes) tls.bytes = std::make_unique_for_overwrite<char[]>(kStreamChunk);
+    buf = tls.bytes.get();
+    tls.busy = true;
+  } else {
+    own = std::make_unique_for_overwrite<char[]>(kStreamChunk);
+    buf = own.get();
+  }
+  struct Release {
+    StreamBuffer& tls;
+    bool held;
+    ~Release() {
+      if (held) tls.busy = false;
+    }
+  } release{tls, !own};
+
+  // The size is known only once the encoder is done: the protocol checks it after the fill.
+  std::uint64_t total = 0;
+  replaceAtomicallyCounted(
+      path,
+      [&](int fd, const std::string&) {
+        FileSink sink(fd, path, buf);
+        encode(sink);
+        sink.flush();
+        total = sink.size();
+      },
+      total);
 }
 
 }  // namespace blot::blobtree

@@ -9,15 +9,22 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <memory>
 #include <string_view>
+
+#include <tbb/parallel_pipeline.h>
 
 #include "blot/blobtree/error.h"
 #include "blot/blobtree/json.h"
+#include "blot/blobtree/byte_sink.h"
+#include "blot/blobtree/output.h"
 #include "blot/blobtree/scene.h"
 
 namespace blot::polygonize {
 
 namespace {
+
+using blobtree::ByteSink;
 
 // ---- Checks and conversions shared by the encoders ------------------------------------------
 
@@ -101,12 +108,101 @@ float linearToSrgb(float linear) {
   return float(std::clamp(s, 0.0, 1.0));
 }
 
-std::uint8_t linearToSrgb8(float linear) {
-  return std::uint8_t(std::lround(double(linearToSrgb(linear)) * 255.0));
+
+// The sRGB value of a linear colour channel, memoised: a mesh's colours come from a few
+// primitives' colours blended, so most channels repeat and std::pow runs once per distinct
+// value. A direct-mapped table keyed by the float's bits; a miss computes and replaces. The
+// results are those of linearToSrgb bit for bit.
+class SrgbCache {
+ public:
+  SrgbCache() { keys_.fill(kEmpty); }
+  float srgb(float linear) {
+    const std::uint32_t bits = std::bit_cast<std::uint32_t>(linear);
+    const std::size_t slot = ((bits * 2654435761u) >> 20) & (kSlots - 1);
+    if (keys_[slot] != bits) {
+      keys_[slot] = bits;
+      values_[slot] = linearToSrgb(linear);
+    }
+    return values_[slot];
+  }
+  // The 8-bit sRGB value, rounded to nearest.
+  std::uint8_t srgb8(float linear) { return std::uint8_t(std::lround(double(srgb(linear)) * 255.0)); }
+
+ private:
+  static constexpr std::size_t kSlots = 4096;
+  static constexpr std::uint32_t kEmpty = 0xFFFFFFFFu;  // a NaN: colours are finite (checkMesh)
+  std::array<std::uint32_t, kSlots> keys_;
+  std::array<float, kSlots> values_{};
+};
+
+// ---- Output buffers -------------------------------------------------------------------------
+// The encoders write through room(n)/advance(k), put and append, either straight into the
+// output's ByteSink or, for blocks encoded in parallel, into a Chunk: a growable buffer that
+// keeps its capacity from one block to the next.
+class Chunk {
+ public:
+  char* room(std::size_t n) {
+    if (cap_ - len_ < n) grow(n);
+    return data_.get() + len_;
+  }
+  void advance(std::size_t k) { len_ += k; }
+  void put(char c) {
+    *room(1) = c;
+    ++len_;
+  }
+  void append(const void* p, std::size_t n) {
+    std::memcpy(room(n), p, n);
+    len_ += n;
+  }
+  void append(std::string_view s) { append(s.data(), s.size()); }
+  void clear() { len_ = 0; }
+  std::string_view view() const { return {data_.get(), len_}; }
+
+ private:
+  void grow(std::size_t n) {
+    const std::size_t cap = std::max({cap_ * 2, len_ + n, std::size_t(1) << 16});
+    auto data = std::make_unique_for_overwrite<char[]>(cap);
+    if (len_) std::memcpy(data.get(), data_.get(), len_);
+    data_ = std::move(data);
+    cap_ = cap;
+  }
+  std::unique_ptr<char[]> data_;
+  std::size_t cap_ = 0, len_ = 0;
+};
+
+// Encodes items [0, count) in blocks of `block` items: `encode(begin, end, chunk)` writes a
+// block's bytes into `chunk`, blocks are encoded on TBB's threads, and their bytes reach `out`
+// in order. A few blocks are in flight at a time (each of a few hundred kB), so the file never
+// sits whole in memory; the chunk buffers are reused round-robin (the last stage runs blocks
+// in order, so block i + kTokens only starts once block i has been written).
+template <class Encode>
+void encodeBlocks(ByteSink& out, std::size_t count, std::size_t block, const Encode& encode) {
+  constexpr std::size_t kTokens = 8;
+  if (count == 0) return;
+  std::array<Chunk, kTokens> chunks;
+  std::size_t next = 0;
+  tbb::parallel_pipeline(
+      kTokens,
+      tbb::make_filter<void, std::size_t>(tbb::filter_mode::serial_in_order,
+                                          [&](tbb::flow_control& fc) -> std::size_t {
+                                            if (next * block >= count) {
+                                              fc.stop();
+                                              return 0;
+                                            }
+                                            return next++;
+                                          }) &
+          tbb::make_filter<std::size_t, std::size_t>(tbb::filter_mode::parallel,
+                                                     [&](std::size_t b) {
+                                                       Chunk& c = chunks[b % kTokens];
+                                                       c.clear();
+                                                       encode(b * block, std::min(count, (b + 1) * block), c);
+                                                       return b;
+                                                     }) &
+          tbb::make_filter<std::size_t, void>(tbb::filter_mode::serial_in_order,
+                                              [&](std::size_t b) { out.append(chunks[b % kTokens].view()); }));
 }
 
 // Little-endian binary output, independent of the host's byte order.
-void putU8(std::string& out, std::uint8_t v) { out.push_back(char(v)); }
 template <class T>
 T byteswap(T v) {
   T r = 0;
@@ -116,19 +212,21 @@ T byteswap(T v) {
 
 // Little-endian integers: the bytes as they are on a little-endian host (one append instead
 // of a push_back per byte: the encoders write hundreds of megabytes at high resolutions).
-template <class T>
-void putLE(std::string& out, T v) {
+template <class T, class Out>
+void putLE(Out& out, T v) {
   if constexpr (std::endian::native != std::endian::little) v = byteswap(v);
   char bytes[sizeof(T)];
   std::memcpy(bytes, &v, sizeof(T));
   out.append(bytes, sizeof(T));
 }
-void putU16(std::string& out, std::uint16_t v) { putLE(out, v); }
-void putU32(std::string& out, std::uint32_t v) { putLE(out, v); }
-void putF64(std::string& out, double v) {
-  const std::uint64_t b = std::bit_cast<std::uint64_t>(v);
-  for (int i = 0; i < 8; ++i) out += char((b >> (8 * i)) & 0xff);
-}
+template <class Out>
+void putU8(Out& out, std::uint8_t v) { out.put(char(v)); }
+template <class Out>
+void putU16(Out& out, std::uint16_t v) { putLE(out, v); }
+template <class Out>
+void putU32(Out& out, std::uint32_t v) { putLE(out, v); }
+template <class Out>
+void putF64(Out& out, double v) { putLE(out, std::bit_cast<std::uint64_t>(v)); }
 
 // A vertex's world position: the mesh's origin plus its float offset, in double.
 blobtree::Vec3 worldPosition(const Mesh& mesh, const Vec3f& p) {
@@ -140,31 +238,24 @@ Vec3f worldPositionF(const Mesh& mesh, const Vec3f& p) {
   return {float(w.x), float(w.y), float(w.z)};
 }
 
-void putVec3(std::string& out, const Vec3f& v) {
+template <class Out>
+void putVec3(Out& out, const Vec3f& v) {
   if constexpr (std::endian::native == std::endian::little) {
     static_assert(sizeof(Vec3f) == 12);
-    out.append(reinterpret_cast<const char*>(&v), 12);
+    out.append(&v, 12);
   } else {
     for (float c : {v.x, v.y, v.z}) putU32(out, std::bit_cast<std::uint32_t>(c));
   }
 }
 
 // The shortest decimal text that reads back as exactly `v` (at most 9 significant digits, like
-// %.9g, but locale-independent and without trailing noise: 0.1f prints as "0.1").
-void putText(std::string& out, float v) {
-  char buf[32];
-  auto r = std::to_chars(buf, buf + sizeof buf, v);
-  out.append(buf, r.ptr);
-}
-void putText(std::string& out, double v) {
-  char buf[32];
-  auto r = std::to_chars(buf, buf + sizeof buf, v);
-  out.append(buf, r.ptr);
-}
-void putText(std::string& out, std::uint64_t v) {
-  char buf[32];
-  auto r = std::to_chars(buf, buf + sizeof buf, v);
-  out.append(buf, r.ptr);
+// %.9g, but locale-independent and without trailing noise: 0.1f prints as "0.1"), formatted
+// in place in the output's buffer.
+template <class Out, class T>
+void putText(Out& out, T v) {
+  constexpr std::size_t kMax = 32;  // the longest double ("-2.2250738585072014e-308") fits
+  char* p = out.room(kMax);
+  out.advance(std::size_t(std::to_chars(p, p + kMax, v).ptr - p));
 }
 
 // ---- Wavefront OBJ --------------------------------------------------------------------------
@@ -177,58 +268,69 @@ void putText(std::string& out, std::uint64_t v) {
 //   vn nx ny nz         one per vertex when the mesh has normals
 //   f a//a b//b c//c    1-based indices, counter-clockwise seen from outside ("f a b c"
 //                       without normals)
-std::string encodeObj(const Mesh& mesh) {
-  std::string out;
-  out.reserve(64 + mesh.positions.size() * 80 + mesh.triangles.size() * 40);
-  out += "# Blot mesh: ";
+// Number formatting is most of the work: the lines are formatted in parallel blocks.
+constexpr std::size_t kTextBlock = 8192;  // lines per block (about 0.5 MB of text)
+
+void encodeObj(const Mesh& mesh, ByteSink& out) {
+  out.append("# Blot mesh: ");
   putText(out, std::uint64_t(mesh.positions.size()));
-  out += " vertices, ";
+  out.append(" vertices, ");
   putText(out, std::uint64_t(mesh.triangles.size()));
-  out += " triangles\n";
-  if (!mesh.colors.empty()) out += "# vertex colours: v x y z r g b, sRGB in [0, 1]\n";
+  out.append(" triangles\n");
   const bool colors = !mesh.colors.empty();
-  for (std::size_t i = 0; i < mesh.positions.size(); ++i) {
-    const Vec3f& p = mesh.positions[i];
-    out += "v ";
-    // Each coordinate as its float, or as the double origin + offset where the origin has one.
-    const float f[3] = {p.x, p.y, p.z};
-    for (int a = 0; a < 3; ++a) {
-      if (a) out += ' ';
-      if (mesh.origin[a] == 0) putText(out, f[a]);
-      else putText(out, mesh.origin[a] + double(f[a]));
-    }
-    if (colors) {
-      const Vec3f& c = mesh.colors[i];
-      for (float channel : {c.x, c.y, c.z}) {
-        out += ' ';
-        putText(out, linearToSrgb(channel));
+  if (colors) out.append("# vertex colours: v x y z r g b, sRGB in [0, 1]\n");
+  // Vertices: each coordinate as its float, or as the double origin + offset where the origin
+  // has one; colours in sRGB.
+  encodeBlocks(out, mesh.positions.size(), kTextBlock, [&](std::size_t begin, std::size_t end, Chunk& c) {
+    SrgbCache srgb;
+    for (std::size_t i = begin; i < end; ++i) {
+      const Vec3f& p = mesh.positions[i];
+      c.append("v ", 2);
+      const float f[3] = {p.x, p.y, p.z};
+      for (int a = 0; a < 3; ++a) {
+        if (a) c.put(' ');
+        if (mesh.origin[a] == 0) putText(c, f[a]);
+        else putText(c, mesh.origin[a] + double(f[a]));
       }
+      if (colors) {
+        const Vec3f& col = mesh.colors[i];
+        for (float channel : {col.x, col.y, col.z}) {
+          c.put(' ');
+          putText(c, srgb.srgb(channel));
+        }
+      }
+      c.put('\n');
     }
-    out += '\n';
-  }
-  for (const Vec3f& n : mesh.normals) {
-    out += "vn ";
-    putText(out, n.x);
-    out += ' ';
-    putText(out, n.y);
-    out += ' ';
-    putText(out, n.z);
-    out += '\n';
-  }
+  });
+  // Normals.
+  encodeBlocks(out, mesh.normals.size(), kTextBlock, [&](std::size_t begin, std::size_t end, Chunk& c) {
+    for (std::size_t i = begin; i < end; ++i) {
+      const Vec3f& n = mesh.normals[i];
+      c.append("vn ", 3);
+      putText(c, n.x);
+      c.put(' ');
+      putText(c, n.y);
+      c.put(' ');
+      putText(c, n.z);
+      c.put('\n');
+    }
+  });
+  // Faces, 1-based.
   const bool normals = !mesh.normals.empty();
-  for (const auto& t : mesh.triangles) {
-    out += 'f';
-    for (std::uint32_t v : t) {
-      out += ' ';
-      putText(out, std::uint64_t(v) + 1);
-      if (normals) {
-        out += "//";
-        putText(out, std::uint64_t(v) + 1);
+  encodeBlocks(out, mesh.triangles.size(), kTextBlock, [&](std::size_t begin, std::size_t end, Chunk& c) {
+    for (std::size_t t = begin; t < end; ++t) {
+      c.put('f');
+      for (std::uint32_t v : mesh.triangles[t]) {
+        c.put(' ');
+        putText(c, std::uint64_t(v) + 1);
+        if (normals) {
+          c.append("//", 2);
+          putText(c, std::uint64_t(v) + 1);
+        }
       }
+      c.put('\n');
     }
-    out += '\n';
-  }
-  return out;
+  });
 }
 
 // ---- PLY ------------------------------------------------------------------------------------
@@ -240,21 +342,21 @@ std::string encodeObj(const Mesh& mesh) {
 //   element vertex N: float x y z [float nx ny nz] [uchar red green blue]   (colours sRGB;
 //                     x y z are double for a mesh with an origin: its world positions)
 //   element face M: property list uchar uint vertex_indices
-std::string encodePly(const Mesh& mesh) {
+void encodePly(const Mesh& mesh, ByteSink& out) {
   const bool normals = !mesh.normals.empty(), colors = !mesh.colors.empty();
   const bool wide = !(mesh.origin == blobtree::Vec3{});
-  std::string out = "ply\nformat binary_little_endian 1.0\ncomment Blot mesh\nelement vertex ";
+  out.append("ply\nformat binary_little_endian 1.0\ncomment Blot mesh\nelement vertex ");
   putText(out, std::uint64_t(mesh.positions.size()));
-  out += wide ? "\nproperty double x\nproperty double y\nproperty double z\n"
-              : "\nproperty float x\nproperty float y\nproperty float z\n";
-  if (normals) out += "property float nx\nproperty float ny\nproperty float nz\n";
-  if (colors) out += "property uchar red\nproperty uchar green\nproperty uchar blue\n";
-  out += "element face ";
+  out.append(wide ? "\nproperty double x\nproperty double y\nproperty double z\n"
+                  : "\nproperty float x\nproperty float y\nproperty float z\n");
+  if (normals) out.append("property float nx\nproperty float ny\nproperty float nz\n");
+  if (colors) out.append("property uchar red\nproperty uchar green\nproperty uchar blue\n");
+  out.append("element face ");
   putText(out, std::uint64_t(mesh.triangles.size()));
-  out += "\nproperty list uchar uint vertex_indices\nend_header\n";
+  out.append("\nproperty list uchar uint vertex_indices\nend_header\n");
 
-  const std::size_t vertexBytes = (wide ? 24 : 12) + (normals ? 12 : 0) + (colors ? 3 : 0);
-  out.reserve(out.size() + mesh.positions.size() * vertexBytes + mesh.triangles.size() * 13);
+  // Vertices: position, normal, colour, interleaved.
+  SrgbCache srgb;
   for (std::size_t i = 0; i < mesh.positions.size(); ++i) {
     if (wide) {
       const blobtree::Vec3 w = worldPosition(mesh, mesh.positions[i]);
@@ -265,16 +367,22 @@ std::string encodePly(const Mesh& mesh) {
     if (normals) putVec3(out, mesh.normals[i]);
     if (colors) {
       const Vec3f& c = mesh.colors[i];
-      putU8(out, linearToSrgb8(c.x));
-      putU8(out, linearToSrgb8(c.y));
-      putU8(out, linearToSrgb8(c.z));
+      putU8(out, srgb.srgb8(c.x));
+      putU8(out, srgb.srgb8(c.y));
+      putU8(out, srgb.srgb8(c.z));
     }
   }
+  // Faces: the count 3, then the indices; a record is 13 bytes.
   for (const auto& t : mesh.triangles) {
-    putU8(out, 3);
-    for (std::uint32_t v : t) putU32(out, v);
+    char rec[13];
+    rec[0] = 3;
+    for (int k = 0; k < 3; ++k) {
+      std::uint32_t v = t[std::size_t(k)];
+      if constexpr (std::endian::native != std::endian::little) v = byteswap(v);
+      std::memcpy(rec + 1 + 4 * k, &v, 4);
+    }
+    out.append(rec, sizeof rec);
   }
-  return out;
 }
 
 // ---- STL ------------------------------------------------------------------------------------
@@ -294,26 +402,31 @@ Vec3f facetNormal(const Vec3f& a, const Vec3f& b, const Vec3f& c) {
   return {float(nx / len), float(ny / len), float(nz / len)};
 }
 
-std::string encodeStl(const Mesh& mesh) {
+void checkStl(const Mesh& mesh) {
   if (mesh.triangles.size() > std::numeric_limits<std::uint32_t>::max())
     throw Error("cannot export the mesh as STL: more than 2^32 triangles");
-  std::string out;
-  out.reserve(84 + mesh.triangles.size() * 50);
-  std::string header = "Blot binary STL";
-  header.resize(80, '\0');
-  out += header;
+}
+
+constexpr std::size_t kBinaryBlock = 16384;  // triangles per block (800 kB of STL)
+
+void encodeStl(const Mesh& mesh, ByteSink& out) {
+  char header[80] = "Blot binary STL";  // the rest zeros
+  out.append(header, sizeof header);
   putU32(out, std::uint32_t(mesh.triangles.size()));
-  for (const auto& t : mesh.triangles) {
-    const Vec3f& a = mesh.positions[t[0]];
-    const Vec3f& b = mesh.positions[t[1]];
-    const Vec3f& c = mesh.positions[t[2]];
-    putVec3(out, facetNormal(a, b, c));
-    putVec3(out, worldPositionF(mesh, a));
-    putVec3(out, worldPositionF(mesh, b));
-    putVec3(out, worldPositionF(mesh, c));
-    putU16(out, 0);
-  }
-  return out;
+  // The facets, in parallel blocks (a facet normal is a square root and three divisions).
+  encodeBlocks(out, mesh.triangles.size(), kBinaryBlock, [&](std::size_t begin, std::size_t end, Chunk& c) {
+    for (std::size_t i = begin; i < end; ++i) {
+      const auto& t = mesh.triangles[i];
+      const Vec3f& a = mesh.positions[t[0]];
+      const Vec3f& b = mesh.positions[t[1]];
+      const Vec3f& d = mesh.positions[t[2]];
+      putVec3(c, facetNormal(a, b, d));
+      putVec3(c, worldPositionF(mesh, a));
+      putVec3(c, worldPositionF(mesh, b));
+      putVec3(c, worldPositionF(mesh, d));
+      putU16(c, 0);
+    }
+  });
 }
 
 // ---- glTF 2.0 binary (GLB) ------------------------------------------------------------------
@@ -328,6 +441,8 @@ std::string encodeStl(const Mesh& mesh) {
 // triangles, counter-clockwise front faces as glTF requires), one mesh, one node, one scene.
 // A mesh with an origin keeps its float offsets and puts the origin in the node's
 // translation (section 5.25 "Node"), which glTF readers compose in double or better.
+// Every part's size is known from the counts, so the JSON is made first and the BIN chunk
+// streamed after it.
 constexpr std::uint32_t kGlbMagic = 0x46546C67;      // "glTF"
 constexpr std::uint32_t kChunkJson = 0x4E4F534A;     // "JSON"
 constexpr std::uint32_t kChunkBin = 0x004E4942;      // "BIN\0"
@@ -345,7 +460,14 @@ json::Value vec3Array(const Vec3f& v) {
   return a;
 }
 
-std::string encodeGlb(const Mesh& mesh) {
+// The GLB's JSON chunk (padded) and the BIN chunk's size, for streaming the rest.
+struct GlbLayout {
+  std::string json;     // padded with spaces to a multiple of 4
+  std::size_t bin = 0;  // BIN chunk bytes (a multiple of 4: every part is), 0 for none
+  std::size_t total = 0;
+};
+
+GlbLayout layoutGlb(const Mesh& mesh) {
   using json::Value;
   Value doc = Value::makeObject();
   Value asset = Value::makeObject();
@@ -361,53 +483,45 @@ std::string encodeGlb(const Mesh& mesh) {
   if (hasMesh) scene.set("nodes", Value::makeArray()).push(number(0));
   doc.set("scenes", Value::makeArray()).push(std::move(scene));
 
-  std::string bin;
+  std::size_t bin = 0;
   if (hasMesh) {
-    const std::size_t n = mesh.positions.size();
     Value views = Value::makeArray(), accessors = Value::makeArray();
     Value attributes = Value::makeObject();
-    // Appends one tightly packed bufferView and the accessor that reads all of it.
-    auto addView = [&](std::size_t begin, int target) {
+    // Appends one tightly packed bufferView of `bytes` bytes and returns its index.
+    auto addView = [&](std::size_t bytes, int target) {
       Value view = Value::makeObject();
       view.set("buffer", number(0));
-      view.set("byteOffset", number(double(begin)));
-      view.set("byteLength", number(double(bin.size() - begin)));
+      view.set("byteOffset", number(double(bin)));
+      view.set("byteLength", number(double(bytes)));
       view.set("target", number(target));
       views.push(std::move(view));
+      bin += bytes;
       return double(views.array.size() - 1);
     };
-    auto addVec3 = [&](const char* semantic, const std::vector<Vec3f>& data, bool clamp,
-                       bool bounds) {
-      const std::size_t begin = bin.size();
-      Vec3f lo = data[0], hi = data[0];
-      for (Vec3f v : data) {
-        if (clamp) v = {clamp01(v.x), clamp01(v.y), clamp01(v.z)};
-        putVec3(bin, v);
-        lo = {std::min(lo.x, v.x), std::min(lo.y, v.y), std::min(lo.z, v.z)};
-        hi = {std::max(hi.x, v.x), std::max(hi.y, v.y), std::max(hi.z, v.z)};
-      }
+    auto addVec3 = [&](const char* semantic, const std::vector<Vec3f>& data, bool bounds) {
       Value accessor = Value::makeObject();
-      accessor.set("bufferView", number(addView(begin, kArrayBuffer)));
+      accessor.set("bufferView", number(addView(data.size() * 12, kArrayBuffer)));
       accessor.set("componentType", number(kFloat));
       accessor.set("count", number(double(data.size())));
       accessor.set("type", Value::makeString("VEC3"));
       if (bounds) {  // required for POSITION (glTF 2.0 section 3.7.2.1)
+        Vec3f lo = data[0], hi = data[0];
+        for (const Vec3f& v : data) {
+          lo = {std::min(lo.x, v.x), std::min(lo.y, v.y), std::min(lo.z, v.z)};
+          hi = {std::max(hi.x, v.x), std::max(hi.y, v.y), std::max(hi.z, v.z)};
+        }
         accessor.set("min", vec3Array(lo));
         accessor.set("max", vec3Array(hi));
       }
       accessors.push(std::move(accessor));
       attributes.set(semantic, number(double(accessors.array.size() - 1)));
     };
-    bin.reserve(n * 36 + mesh.triangles.size() * 12);
-    addVec3("POSITION", mesh.positions, false, true);
-    if (!mesh.normals.empty()) addVec3("NORMAL", mesh.normals, false, false);
-    if (!mesh.colors.empty()) addVec3("COLOR_0", mesh.colors, true, false);
+    addVec3("POSITION", mesh.positions, true);
+    if (!mesh.normals.empty()) addVec3("NORMAL", mesh.normals, false);
+    if (!mesh.colors.empty()) addVec3("COLOR_0", mesh.colors, false);
 
-    const std::size_t indexBegin = bin.size();
-    for (const auto& t : mesh.triangles)
-      for (std::uint32_t v : t) putU32(bin, v);
     Value indices = Value::makeObject();
-    indices.set("bufferView", number(addView(indexBegin, kElementArrayBuffer)));
+    indices.set("bufferView", number(addView(mesh.triangles.size() * 12, kElementArrayBuffer)));
     indices.set("componentType", number(kUnsignedInt));
     indices.set("count", number(double(mesh.triangles.size() * 3)));
     indices.set("type", Value::makeString("SCALAR"));
@@ -434,32 +548,68 @@ std::string encodeGlb(const Mesh& mesh) {
     doc.set("accessors", std::move(accessors));
     doc.set("bufferViews", std::move(views));
     Value buffer = Value::makeObject();
-    buffer.set("byteLength", number(double(bin.size())));
+    buffer.set("byteLength", number(double(bin)));
     doc.set("buffers", Value::makeArray()).push(std::move(buffer));
   }
 
-  // Chunks: JSON padded with spaces, BIN with zeros, each to a multiple of 4 bytes.
-  std::string text = json::write(doc);
-  text.resize((text.size() + 3) & ~std::size_t(3), ' ');
-  bin.resize((bin.size() + 3) & ~std::size_t(3), '\0');
-  const std::size_t total = 12 + 8 + text.size() + (bin.empty() ? 0 : 8 + bin.size());
-  if (total > std::numeric_limits<std::uint32_t>::max())
+  // Chunks: JSON padded with spaces, BIN with zeros (its parts are multiples of 4 already).
+  GlbLayout g;
+  g.json = json::write(doc);
+  g.json.resize((g.json.size() + 3) & ~std::size_t(3), ' ');
+  g.bin = bin;
+  g.total = 12 + 8 + g.json.size() + (bin == 0 ? 0 : 8 + bin);
+  if (g.total > std::numeric_limits<std::uint32_t>::max())
     throw Error("cannot export the mesh as GLB: the file would exceed 4 GiB");
+  return g;
+}
 
-  std::string out;
-  out.reserve(total);
+void encodeGlb(const Mesh& mesh, const GlbLayout& g, ByteSink& out) {
+  // Header and the JSON chunk.
   putU32(out, kGlbMagic);
   putU32(out, 2);
-  putU32(out, std::uint32_t(total));
-  putU32(out, std::uint32_t(text.size()));
+  putU32(out, std::uint32_t(g.total));
+  putU32(out, std::uint32_t(g.json.size()));
   putU32(out, kChunkJson);
-  out += text;
-  if (!bin.empty()) {
-    putU32(out, std::uint32_t(bin.size()));
-    putU32(out, kChunkBin);
-    out += bin;
+  out.append(g.json);
+  if (g.bin == 0) return;
+  // The BIN chunk: positions, normals, colours (clamped to [0, 1]), indices.
+  putU32(out, std::uint32_t(g.bin));
+  putU32(out, kChunkBin);
+  for (const Vec3f& v : mesh.positions) putVec3(out, v);
+  for (const Vec3f& v : mesh.normals) putVec3(out, v);
+  for (const Vec3f& v : mesh.colors) putVec3(out, Vec3f{clamp01(v.x), clamp01(v.y), clamp01(v.z)});
+  for (const auto& t : mesh.triangles)
+    for (std::uint32_t v : t) putU32(out, v);
+}
+
+// A mesh checked and ready to encode: its normals repaired where needed (a copy only then),
+// and what a format must know before its first byte (the GLB's JSON and sizes). Everything
+// that can reject a mesh happens here, before an output file is touched.
+struct Prepared {
+  Mesh repaired;
+  const Mesh* mesh = nullptr;
+  GlbLayout glb;
+};
+
+void prepare(const Mesh& mesh, MeshFormat format, Prepared& p) {
+  checkMesh(mesh);
+  p.mesh = &mesh;
+  if (!std::all_of(mesh.normals.begin(), mesh.normals.end(), unitLength)) {
+    p.repaired = withUnitNormals(mesh);
+    p.mesh = &p.repaired;
   }
-  return out;
+  if (format == MeshFormat::Stl) checkStl(*p.mesh);
+  if (format == MeshFormat::Glb) p.glb = layoutGlb(*p.mesh);
+}
+
+void encode(const Prepared& p, MeshFormat format, ByteSink& out) {
+  switch (format) {
+    case MeshFormat::Obj: return encodeObj(*p.mesh, out);
+    case MeshFormat::Ply: return encodePly(*p.mesh, out);
+    case MeshFormat::Stl: return encodeStl(*p.mesh, out);
+    case MeshFormat::Glb: return encodeGlb(*p.mesh, p.glb, out);
+  }
+  throw Error("unknown mesh format");
 }
 
 }  // namespace
@@ -489,34 +639,25 @@ const char* meshFormatExtension(MeshFormat format) {
 }
 
 std::string encodeMesh(const Mesh& mesh, MeshFormat format) {
-  checkMesh(mesh);
-  // A copy only when some normal needs repair.
-  Mesh repaired;
-  const Mesh* m = &mesh;
-  if (!std::all_of(mesh.normals.begin(), mesh.normals.end(), unitLength)) {
-    repaired = withUnitNormals(mesh);
-    m = &repaired;
-  }
-  switch (format) {
-    case MeshFormat::Obj: return encodeObj(*m);
-    case MeshFormat::Ply: return encodePly(*m);
-    case MeshFormat::Stl: return encodeStl(*m);
-    case MeshFormat::Glb: return encodeGlb(*m);
-  }
-  throw Error("unknown mesh format");
+  Prepared p;
+  prepare(mesh, format, p);
+  blobtree::StringSink sink;
+  encode(p, format, sink);
+  return sink.take();
 }
 
 void writeMesh(const Mesh& mesh, const std::string& path) {
   std::optional<MeshFormat> format = meshFormatFromPath(path);
   if (!format)
     throw Error("unknown mesh file extension; use .obj, .ply, .stl or .glb", FileLoc{path});
-  std::string bytes;
+  Prepared p;
   try {
-    bytes = encodeMesh(mesh, *format);
+    prepare(mesh, *format, p);
   } catch (const Error& e) {
     throw Error(e.message(), FileLoc{path});  // say which output failed
   }
-  blobtree::writeFileAtomic(path, bytes);
+  // Streamed to the file in chunks; errors of the write itself name the path already.
+  blobtree::writeFileAtomicStreamed(path, [&](blobtree::ByteSink& sink) { encode(p, *format, sink); });
 }
 
 }  // namespace blot::polygonize
