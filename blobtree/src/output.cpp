@@ -328,15 +328,12 @@ class FileSink final : public ByteSink {
 
  private:
   void drain(std::string_view bytes) override {
+    // (Starting each chunk's write-back at once with sync_file_range did not make the final
+    // fsync shorter on the measured machine, and slowed the encoder: the disk is the limit.)
     if (int err = writeAll(fd_, bytes)) fail("cannot write", err, path_);
-    // Start the write-back of this chunk now, while the encoder makes the next one; without it
-    // the whole file waits in the page cache for the final fsync.
-    (void)::sync_file_range(fd_, off_t(written_), off_t(bytes.size()), SYNC_FILE_RANGE_WRITE);
-    written_ += bytes.size();
   }
   int fd_;
   const std::string& path_;
-  std::uint64_t written_ = 0;
 };
 
 struct StreamBuffer {

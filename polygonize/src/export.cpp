@@ -407,26 +407,22 @@ void checkStl(const Mesh& mesh) {
     throw Error("cannot export the mesh as STL: more than 2^32 triangles");
 }
 
-constexpr std::size_t kBinaryBlock = 16384;  // triangles per block (800 kB of STL)
-
 void encodeStl(const Mesh& mesh, ByteSink& out) {
   char header[80] = "Blot binary STL";  // the rest zeros
   out.append(header, sizeof header);
   putU32(out, std::uint32_t(mesh.triangles.size()));
-  // The facets, in parallel blocks (a facet normal is a square root and three divisions).
-  encodeBlocks(out, mesh.triangles.size(), kBinaryBlock, [&](std::size_t begin, std::size_t end, Chunk& c) {
-    for (std::size_t i = begin; i < end; ++i) {
-      const auto& t = mesh.triangles[i];
-      const Vec3f& a = mesh.positions[t[0]];
-      const Vec3f& b = mesh.positions[t[1]];
-      const Vec3f& d = mesh.positions[t[2]];
-      putVec3(c, facetNormal(a, b, d));
-      putVec3(c, worldPositionF(mesh, a));
-      putVec3(c, worldPositionF(mesh, b));
-      putVec3(c, worldPositionF(mesh, d));
-      putU16(c, 0);
-    }
-  });
+  // The facets, straight into the sink (a facet is a few dozen cycles of work: formatting in
+  // parallel blocks would cost more in copies and hand-overs than it saves).
+  for (const auto& t : mesh.triangles) {
+    const Vec3f& a = mesh.positions[t[0]];
+    const Vec3f& b = mesh.positions[t[1]];
+    const Vec3f& c = mesh.positions[t[2]];
+    putVec3(out, facetNormal(a, b, c));
+    putVec3(out, worldPositionF(mesh, a));
+    putVec3(out, worldPositionF(mesh, b));
+    putVec3(out, worldPositionF(mesh, c));
+    putU16(out, 0);
+  }
 }
 
 // ---- glTF 2.0 binary (GLB) ------------------------------------------------------------------
@@ -642,6 +638,16 @@ std::string encodeMesh(const Mesh& mesh, MeshFormat format) {
   Prepared p;
   prepare(mesh, format, p);
   blobtree::StringSink sink;
+  // The string's size up front (exact for the binary formats, an estimate for OBJ): growing it
+  // by doubling would copy and page-fault the file's bytes several times over.
+  const Mesh& m = *p.mesh;
+  const std::size_t n = m.positions.size(), t = m.triangles.size();
+  switch (format) {
+    case MeshFormat::Obj: sink.reserve(128 + n * 80 + t * 40); break;
+    case MeshFormat::Ply: sink.reserve(512 + n * 39 + t * 13); break;
+    case MeshFormat::Stl: sink.reserve(84 + t * 50); break;
+    case MeshFormat::Glb: sink.reserve(p.glb.total); break;
+  }
   encode(p, format, sink);
   return sink.take();
 }

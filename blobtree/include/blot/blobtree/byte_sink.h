@@ -83,9 +83,9 @@ class StringSink final : public ByteSink {
 
 // Writes the file that `encode` streams into its sink, atomically and with the same checks
 // as writeFileAtomic (the size on disk must be the number of bytes encoded). The bytes go to
-// the temporary file in chunks of a buffer reused from one write to the next (per thread), and
-// the kernel is asked to start writing each chunk back at once, so the final fsync has little
-// left to wait for. An exception from `encode` leaves the target untouched and is rethrown.
+// the temporary file in chunks of a buffer reused from one write to the next (per thread). An
+// exception from `encode` (or a failed write, thrown as blot::Error naming `path`) leaves the
+// target untouched and is rethrown.
 void writeFileAtomicStreamed(const std::string& path, const std::function<void(ByteSink&)>& encode);
 
 }  // namespace blot::blobtree
