@@ -9,8 +9,11 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <optional>
 #include <set>
 #include <sstream>
+
+#include <tbb/parallel_for.h>
 
 #include "derived.h"
 
@@ -174,10 +177,18 @@ const std::set<std::string>& allowedKeys(NodeType t) {
 }
 
 // Whether the loader builds what is derived from each node's parameters (a planar node's
-// template and height field) as it reads it, so that a curve without interior or an unusable
-// relief detail is reported at its node; the built objects stay with the node. A scene read
-// back only to check it (saveScene) and a lone node checked for Python skip it.
+// template and height field) once the tree is read (buildAll), so that a curve without
+// interior or an unusable relief detail is reported at its node; the built objects stay with
+// the node. A scene read back only to check it (saveScene) and a lone node checked for Python
+// skip it.
 enum class Build : bool { No, Yes };
+
+// A node's error at the offending key's value, or at the node for rules that involve
+// several keys.
+[[noreturn]] void failAtKey(const Reader& r, const Value& v, const NodeError& e) {
+  const Value* x = e.key().empty() ? nullptr : v.find(e.key());
+  r.fail(x ? *x : v, e.message());
+}
 
 Pending readNode(const Reader& r, const Value& v, int depth, Build build) {
   if (depth > Tree::kMaxDepth)
@@ -234,16 +245,35 @@ Pending readNode(const Reader& r, const Value& v, int depth, Build build) {
   }
   try {
     validateNode(n);  // its own keys: the children are in out.children
-    if (build == Build::Yes) {
-      detail::renewDerived(n, nullptr);
-      detail::buildDerived(n);
-    }
+    if (build == Build::Yes) detail::renewDerived(n, nullptr);
   } catch (const NodeError& e) {
-    // At the offending key's value, or at the node for rules that involve several keys.
-    const Value* x = e.key().empty() ? nullptr : v.find(e.key());
-    r.fail(x ? *x : v, e.message());
+    failAtKey(r, v, e);
   }
   return out;
+}
+
+// Builds the derived data of every planar node read (curve fits, templates, relief height
+// fields), in parallel: they are independent, and each takes milliseconds to tenths of a
+// second. The first failure in file order is reported, at its node.
+void buildAll(const Reader& r, Pending& root) {
+  std::vector<Pending*> planar;
+  std::vector<Pending*> todo{&root};
+  while (!todo.empty()) {
+    Pending* p = todo.back();
+    todo.pop_back();
+    if (isPlanarPrimitive(p->node.type)) planar.push_back(p);
+    for (auto it = p->children.rbegin(); it != p->children.rend(); ++it) todo.push_back(&*it);
+  }
+  std::vector<std::optional<NodeError>> errors(planar.size());
+  tbb::parallel_for(std::size_t(0), planar.size(), [&](std::size_t i) {
+    try {
+      detail::buildDerived(planar[i]->node);
+    } catch (const NodeError& e) {
+      errors[i] = e;
+    }
+  });
+  for (std::size_t i = 0; i < planar.size(); ++i)
+    if (errors[i]) failAtKey(r, *planar[i]->where, *errors[i]);
 }
 
 void collectIds(const Reader& r, const Pending& p, std::set<NodeId>& ids, std::size_t& missing) {
@@ -462,6 +492,7 @@ Scene sceneFrom(const json::Value& doc, const std::string& file, Build build) {
   const Value& rootV = r.require(doc, "root", "the scene");
   if (rootV.isNull()) return scene;  // "root": null is an empty scene
   Pending root = readNode(r, rootV, 1, build);
+  if (build == Build::Yes) buildAll(r, root);
   std::set<NodeId> ids;
   std::size_t missing = 0;
   collectIds(r, root, ids, missing);
