@@ -34,8 +34,13 @@ void ScriptJob::run(double timeoutSeconds) {
     scene_ = std::move(scene), error_ = std::move(error), timedOut_ = timedOut;
     finished_.store(true);
   }
-  done_.notify_all();
+  // The callback first, then the waiters: wait() returns only once the callback has run.
   if (onFinished_) onFinished_();
+  {
+    std::lock_guard lock(mutex_);
+    settled_ = true;
+  }
+  done_.notify_all();
 }
 
 double ScriptJob::seconds() const {
@@ -44,7 +49,7 @@ double ScriptJob::seconds() const {
 
 bool ScriptJob::wait(int ms) {
   std::unique_lock lock(mutex_);
-  return done_.wait_for(lock, std::chrono::milliseconds(ms), [&] { return finished_.load(); });
+  return done_.wait_for(lock, std::chrono::milliseconds(ms), [&] { return settled_; });
 }
 
 ScriptJob::Outcome ScriptJob::take() {

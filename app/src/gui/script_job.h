@@ -37,7 +37,8 @@ class ScriptJob {
   bool cancelling() const { return cancel_.load(); }
 
   bool finished() const { return finished_.load(); }
-  // Waits up to `ms` milliseconds for the script to end; returns finished().
+  // Waits up to `ms` milliseconds for the script to end and its `finished` callback to have
+  // run; returns whether both happened.
   bool wait(int ms);
 
   // After finished(): the script's scene, or why there is none (its error, or the cancel).
@@ -56,6 +57,7 @@ class ScriptJob {
   std::function<void()> onFinished_;
   std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
   std::atomic<bool> cancel_{false}, finished_{false};
+  bool settled_ = false;  // the finished callback has run (under mutex_)
   std::mutex mutex_;
   std::condition_variable done_;
   std::optional<blobtree::Scene> scene_;
