@@ -5,6 +5,7 @@
 #include <cmath>
 #include <numbers>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "blot/blobtree/node.h"
@@ -39,27 +40,37 @@ inline Cloud sampleCloud(const blobtree::Program& prog, const blobtree::Box3& bo
   return out;
 }
 
-inline blobtree::Tree makeBlob64() {
+// A tree whose root is an operator `op` named `name` over the given nodes (ids assigned here).
+inline blobtree::Tree treeOf(blobtree::NodeType op, const std::string& name, std::vector<blobtree::Node> kids) {
   using namespace blot::blobtree;
   Tree t;
+  Node root = makeNode(op);
+  root.id = t.allocateId();
+  root.name = name;
+  for (Node& k : kids) {
+    k.id = t.allocateId();
+    root.children.push_back(k.id);
+    t.put(std::move(k));
+  }
+  t.put(root);
+  t.setRoot(root.id);
+  t.relink();
+  return t;
+}
+
+inline blobtree::Tree makeBlob64() {
+  using namespace blot::blobtree;
   std::mt19937 rng(1);
   std::uniform_real_distribution<double> u(-1, 1);
-  Node blend = makeNode(NodeType::Blend);
-  blend.id = t.allocateId();
-  blend.name = "64 blobs";
+  std::vector<Node> points;
   for (int i = 0; i < 64; ++i) {
     Node p = makeNode(NodeType::Point);
-    p.id = t.allocateId();
     p.radius = 0.5;
     double x = u(rng), y = u(rng), z = u(rng);  // in this order: argument order is unspecified
     p.center = {x, y, z};
-    blend.children.push_back(p.id);
-    t.put(p);
+    points.push_back(p);
   }
-  t.put(blend);
-  t.setRoot(blend.id);
-  t.relink();
-  return t;
+  return treeOf(NodeType::Blend, "64 blobs", std::move(points));
 }
 
 // Forty spheres blended, as a sketcher would draw them (circles inflated: `sketched`) or as
@@ -69,17 +80,13 @@ inline blobtree::Tree makeBlob64() {
 // both reach as far and mesh over the same lattice. Circles have 48 points.
 inline blobtree::Tree makeSpheres40(bool sketched) {
   using namespace blot::blobtree;
-  Tree t;
   std::mt19937 rng(40);
   std::uniform_real_distribution<double> u(-3, 3), ur(0.3, 0.6);
-  Node blend = makeNode(NodeType::Blend);
-  blend.id = t.allocateId();
-  blend.name = sketched ? "40 inflated circles" : "40 point spheres";
   const double t0 = kernelIsoRadius(Kernel::Wyvill);
+  std::vector<Node> spheres;
   for (int i = 0; i < 40; ++i) {
     const double x = u(rng), y = u(rng), z = u(rng), r = ur(rng);
     Node n = makeNode(sketched ? NodeType::Inflation : NodeType::Point);
-    n.id = t.allocateId();
     n.center = {x, y, z};
     n.radius = r / t0;
     if (sketched) {
@@ -90,13 +97,9 @@ inline blobtree::Tree makeSpheres40(bool sketched) {
       }
       n.curve = {circle};
     }
-    blend.children.push_back(n.id);
-    t.put(n);
+    spheres.push_back(n);
   }
-  t.put(blend);
-  t.setRoot(blend.id);
-  t.relink();
-  return t;
+  return treeOf(NodeType::Blend, sketched ? "40 inflated circles" : "40 point spheres", std::move(spheres));
 }
 
 }  // namespace blot::bench

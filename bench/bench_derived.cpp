@@ -1,4 +1,5 @@
-// Edits of one part of a large sketched model (issue 16: derived data per tree revision). The
+// Edits of one part of a large sketched model, whose templates are derived data kept per node
+// revision (blobtree/src/derived.h). The
 // model is N inflations of seeded circles and ellipses (64 points each, template grid 128),
 // blended together on a square layout in the view plane so that neighbours overlap (N = 100:
 // 10 x 10). One part (the middle one) is moved by an edit transaction, as the modeler's move

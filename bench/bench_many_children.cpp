@@ -22,20 +22,13 @@ Tree manyPoints(NodeType op, std::size_t count) {
   std::mt19937 rng(1);
   const double side = 2 * std::cbrt(double(count));
   std::uniform_real_distribution<double> u(0, side);
-  Tree t;
-  Node root = makeNode(op);
-  root.id = t.allocateId();
+  std::vector<Node> points;
   for (std::size_t i = 0; i < count; ++i) {
     Node p = makeNode(NodeType::Point);
-    p.id = t.allocateId();
     p.center = {u(rng), u(rng), u(rng)};
-    root.children.push_back(p.id);
-    t.put(p);
+    points.push_back(p);
   }
-  t.put(root);
-  t.setRoot(root.id);
-  t.relink();
-  return t;
+  return blot::bench::treeOf(op, "", std::move(points));
 }
 
 const Tree& cached(NodeType op, std::size_t count) {

@@ -31,20 +31,21 @@ bool sameField(const Node& a, const Node& b) {
   }
 }
 
-const ShapeSlot* shapeSlot(const Node& n) {
+namespace {
+
+// The slot `member` of n's derived data when it was made for n's inputs (`same`).
+template <class Slot>
+const Slot* slotFor(const Node& n, std::shared_ptr<const Slot> NodeDerived::*member,
+                    bool (*same)(const Node&, const Node&)) {
   const NodeDerived* d = n.derived.get();
-  return d && d->shape && sameShape(*d->shape->source, n) ? d->shape.get() : nullptr;
+  return d && d->*member && same(*(d->*member)->source, n) ? (d->*member).get() : nullptr;
 }
 
-const SurfaceSlot* surfaceSlot(const Node& n) {
-  const NodeDerived* d = n.derived.get();
-  return d && d->surface && sameSurface(*d->surface->source, n) ? d->surface.get() : nullptr;
-}
+}  // namespace
 
-const FieldSlot* fieldSlot(const Node& n) {
-  const NodeDerived* d = n.derived.get();
-  return d && d->field && sameField(*d->field->source, n) ? d->field.get() : nullptr;
-}
+const ShapeSlot* shapeSlot(const Node& n) { return slotFor(n, &NodeDerived::shape, sameShape); }
+const SurfaceSlot* surfaceSlot(const Node& n) { return slotFor(n, &NodeDerived::surface, sameSurface); }
+const FieldSlot* fieldSlot(const Node& n) { return slotFor(n, &NodeDerived::field, sameField); }
 
 void renewDerived(Node& n, const Node* previous) {
   auto d = std::make_shared<NodeDerived>();
@@ -62,29 +63,19 @@ void renewDerived(Node& n, const Node* previous) {
       return source;
     };
     // Each slot: an old one made for the same inputs, else a new empty one for this revision.
-    for (const NodeDerived* o : olds)
-      if (!d->shape && o && o->shape && sameShape(*o->shape->source, n)) d->shape = o->shape;
-    if (!d->shape) {
-      auto s = std::make_shared<ShapeSlot>();
-      s->source = snapshot();
-      d->shape = std::move(s);
-    }
-    if (n.type == NodeType::Relief) {
+    auto keepOrMake = [&]<class Slot>(std::shared_ptr<const Slot> NodeDerived::*member,
+                                      bool (*same)(const Node&, const Node&)) {
       for (const NodeDerived* o : olds)
-        if (!d->surface && o && o->surface && sameSurface(*o->surface->source, n)) d->surface = o->surface;
-      if (!d->surface) {
-        auto s = std::make_shared<SurfaceSlot>();
+        if (!(d.get()->*member) && o && o->*member && same(*(o->*member)->source, n)) d.get()->*member = o->*member;
+      if (!(d.get()->*member)) {
+        auto s = std::make_shared<Slot>();
         s->source = snapshot();
-        d->surface = std::move(s);
+        d.get()->*member = std::move(s);
       }
-    }
-    for (const NodeDerived* o : olds)
-      if (!d->field && o && o->field && sameField(*o->field->source, n)) d->field = o->field;
-    if (!d->field) {
-      auto s = std::make_shared<FieldSlot>();
-      s->source = snapshot();
-      d->field = std::move(s);
-    }
+    };
+    keepOrMake(&NodeDerived::shape, sameShape);
+    if (n.type == NodeType::Relief) keepOrMake(&NodeDerived::surface, sameSurface);
+    keepOrMake(&NodeDerived::field, sameField);
   }
   n.derived.ptr = std::move(d);
 }

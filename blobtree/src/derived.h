@@ -1,4 +1,4 @@
-// Derived data per node revision (DESIGN.md "Edits, caches and interactivity"): what is built
+// Derived data per node revision, so that an edit rebuilds only what depends on it: what is built
 // from a node's parameters — a planar primitive's template (curve fit and distance grid), a
 // relief's factorisation and height field, the primitive's field object — and the node's
 // bounds and Lipschitz bound, kept with the node (Node::derived) instead of in process-wide

@@ -1,6 +1,7 @@
 // Batch evaluation of the sketch primitives and reliefs for the compiled program (program.cpp):
-// the same fields as SketchPrimitive::value (sketch_primitive.cpp, ALGORITHMS.md §2.2-2.5) and
-// ReliefPrimitive::value (relief_primitive.cpp), in float over a whole batch, in three passes
+// the same fields as SketchPrimitive::value (sketch_primitive.cpp: Schmidt, Wyvill, Sousa &
+// Jorge, SBIM 2005; Schmidt & Wyvill, GRAPHITE 2005) and ReliefPrimitive::value
+// (relief_primitive.cpp), in float over a whole batch, in three passes
 // that the compiler vectorises where it can:
 //   1. the affine map to plane coordinates, in double (large translations, points far out),
 //      rounded to float: plane coordinates are small wherever the field is not 0;
@@ -31,21 +32,6 @@ PaddedGrid PaddedGrid::of(const std::vector<double>& nodes, int nx, int ny, cons
           float(nodes[std::size_t(cj) * std::size_t(nx) + std::size_t(ci)]);
     }
   return g;
-}
-
-void PlanarField::evaluateBatch(const double* A, const double* b, const PlanarBatch& q) const {
-  for (std::size_t i = 0; i < q.m; ++i) {
-    const double x = q.x[i] + q.origin[0], y = q.y[i] + q.origin[1], z = q.z[i] + q.origin[2];
-    const Vec3 p{A[0] * x + A[1] * y + A[2] * z + b[0], A[3] * x + A[4] * y + A[5] * z + b[1],
-                 A[6] * x + A[7] * y + A[8] * z + b[2]};
-    Vec3 g;
-    q.v[i] = float(value(p, q.gx ? &g : nullptr));
-    if (q.gx) {
-      q.gx[i] = float(A[0] * g.x + A[3] * g.y + A[6] * g.z);
-      q.gy[i] = float(A[1] * g.x + A[4] * g.y + A[7] * g.z);
-      q.gz[i] = float(A[2] * g.x + A[5] * g.y + A[8] * g.z);
-    }
-  }
 }
 
 namespace {

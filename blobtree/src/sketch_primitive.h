@@ -75,9 +75,9 @@ class PlanarField {
   // The field at p; the gradient too when grad is not null.
   virtual double value(const Vec3& p, Vec3* grad) const = 0;
   // The field at a batch of points mapped to node-local coordinates by local = A p + b
-  // (A row-major): what the compiled program calls, once per batch. The default runs
-  // value() point by point in double.
-  virtual void evaluateBatch(const double* A, const double* b, const PlanarBatch& batch) const;
+  // (A row-major): what the compiled program calls, once per batch; in float, agreeing with
+  // value() within float rounding.
+  virtual void evaluateBatch(const double* A, const double* b, const PlanarBatch& batch) const = 0;
   // Node-local box outside which the field is 0.
   virtual Box3 bounds() const = 0;
   // Lipschitz bound of the field in node-local coordinates.
