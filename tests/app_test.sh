@@ -497,6 +497,8 @@ stream)
     n="${BASH_REMATCH[1]}"
     grep -q "recording: $n events" kill9.out || wait_line kill9 "recording: $n events" || fail "kill -9: no write of all $n events"
   else fail "kill -9 run: the replay did not end"; fi
+  # The scene to compare with is saved after the replay ends: wait for it before the kill.
+  grep -q "saved .*first_kill.json" kill9.out || wait_line kill9 "saved .*first_kill.json" || fail "kill -9 run: no save"
   stop_bg kill9 KILL
   replay rrkill --replay rec_kill.json --save second_kill.json && { same_scene first_kill.json second_kill.json \
     && ok "kill -9: the streamed recording replays to the same scene" || fail "kill -9: the recording replays differently"; }
