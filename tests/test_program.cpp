@@ -197,6 +197,49 @@ TEST(Program, SketchPrimitivesAndReliefsConform) {
     }
 }
 
+// Over boxes, the sketch primitives' and reliefs' interval bounds hold every value (through
+// every warp), the program specialised to a box gives the same bits as the unspecialised one,
+// and the bounds are tight enough to prove most boxes where the field is 0 to be 0 (they are
+// built from the template's distance, not from a Lipschitz bound over the whole primitive).
+TEST(Program, PlanarIntervalsHoldAndProveZero) {
+  for (const auto& [name, tree] : planarTrees())
+    for (const auto& [what, t] : warped(name, tree)) {
+      Program prog = Program::compile(t);
+      Workspace ws;
+      TreeGen g(31);
+      const Box3 world = t.worldBounds();
+      int zero = 0, proven = 0;
+      for (int b = 0; b < 150; ++b) {
+        const Vec3 c{g.uni(world.lo.x, world.hi.x), g.uni(world.lo.y, world.hi.y), g.uni(world.lo.z, world.hi.z)};
+        const double r = g.uni(0.01, 0.3);
+        const Box3 box = Box3::of(c - Vec3{r, r, r}, c + Vec3{r, r, r});
+        auto [lo, hi] = prog.interval(box, ws);
+        Points pts;
+        for (int i = 0; i < 200; ++i) pts.add({g.uni(box.lo.x, box.hi.x), g.uni(box.lo.y, box.hi.y), g.uni(box.lo.z, box.hi.z)});
+        for (int i = 0; i < 8; ++i) pts.add(box.corner(i));
+        Results inBox(pts.size()), whole(pts.size());
+        prog.evaluateInBox(pts.soa(), inBox.soa(), box, ws);
+        prog.evaluate(pts.soa(), whole.soa(), ws);
+        bool allZero = true;
+        for (std::size_t i = 0; i < pts.size(); ++i) {
+          ASSERT_EQ(inBox.v[i], whole.v[i]) << what << " box " << b << " point " << i;
+          ASSERT_EQ(inBox.gx[i], whole.gx[i]) << what << " box " << b << " point " << i;
+          ASSERT_GE(inBox.v[i], lo) << what << " box " << b;
+          ASSERT_LE(inBox.v[i], hi) << what << " box " << b;
+          allZero = allZero && whole.v[i] == 0.f;
+        }
+        zero += allZero;
+        proven += hi == 0.f;
+      }
+      // Sketch primitives prove emptiness from their template; reliefs use the Lipschitz
+      // bound at the box centre, which never reaches 0.
+      if (name == "sketch primitives") {
+        EXPECT_GE(zero, 20) << what;
+        EXPECT_GE(proven, zero * 4 / 10) << what << ": " << proven << " of " << zero << " empty boxes proven";
+      }
+    }
+}
+
 // The skeletal kernels built for each instruction set agree with the reference as the
 // baseline's do, and give the same results for any batch layout.
 TEST(Program, ConformsWithEveryInstructionSet) {

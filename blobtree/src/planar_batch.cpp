@@ -13,6 +13,7 @@
 #include <cmath>
 
 #include "blot/blobtree/isa.h"
+#include "isa_dispatch.h"
 #include "field_math.h"
 #include "relief_primitive.h"
 #include "sketch_primitive.h"
@@ -147,38 +148,17 @@ struct PlaneMap {
   }
 };
 
-// A primitive's batch body (Kernels::body<G>) compiled for each instruction set: each entry
-// inlines the whole body (flatten), so its loops are compiled and vectorised for that ISA;
-// what the body calls out of line keeps the default target, so no copy built for a wider ISA
-// can reach callers on a CPU without it.
-template <class Kernels, class Prim>
-__attribute__((flatten)) void runSse2(const Prim& p, const double* A, const double* b,
-                                      const PlanarBatch& q) {
-  q.gx ? Kernels::template body<true>(p, A, b, q) : Kernels::template body<false>(p, A, b, q);
-}
-template <class Kernels, class Prim>
-__attribute__((target("avx2,fma"), flatten)) void runAvx2(const Prim& p, const double* A,
-                                                          const double* b, const PlanarBatch& q) {
-  q.gx ? Kernels::template body<true>(p, A, b, q) : Kernels::template body<false>(p, A, b, q);
-}
-template <class Kernels, class Prim>
-__attribute__((target("avx512f,avx512vl,avx512bw,avx512dq,avx2,fma"), flatten)) void runAvx512(
-    const Prim& p, const double* A, const double* b, const PlanarBatch& q) {
-  q.gx ? Kernels::template body<true>(p, A, b, q) : Kernels::template body<false>(p, A, b, q);
-}
+// A primitive's batch body (Kernels::body<G>), built per instruction set (isa_dispatch.h).
+template <class Kernels>
+struct BatchRunner {
+  template <class Prim>
+  static void run(const Prim& p, const double* A, const double* b, const PlanarBatch& q) {
+    q.gx ? Kernels::template body<true>(p, A, b, q) : Kernels::template body<false>(p, A, b, q);
+  }
+};
 template <class Kernels, class Prim>
 void dispatch(const Prim& p, const double* A, const double* b, const PlanarBatch& q) {
-  switch (activeIsa()) {
-    case Isa::Avx512:
-      runAvx512<Kernels>(p, A, b, q);
-      break;
-    case Isa::Avx2:
-      runAvx2<Kernels>(p, A, b, q);
-      break;
-    default:
-      runSse2<Kernels>(p, A, b, q);
-      break;
-  }
+  runFor<BatchRunner<Kernels>>(activeIsa(), p, A, b, q);
 }
 
 }  // namespace

@@ -10,6 +10,7 @@
 #include "blot/blobtree/isa.h"
 #include "box_tree.h"
 #include "field_math.h"
+#include "isa_dispatch.h"
 #include "sketch_primitive.h"
 
 namespace blot::blobtree {
@@ -55,10 +56,8 @@ struct CNode {
   double k = 0;
   detail::BendConsts<double> bend;
   const FieldSource* source = nullptr;  // External
-  // Sketch: the primitive (owned by Program::Impl), fed local = A p + b; Lipschitz bound
-  // in current coordinates for intervals.
+  // Sketch: the primitive (owned by Program::Impl), fed local = A p + b.
   const detail::PlanarField* sketch = nullptr;  // sketch primitives and reliefs
-  double sketchL = 0;
   // Colour: a primitive's own (or the default); an operator's override when hasColor.
   float color[3] = {0.8f, 0.8f, 0.8f};
   bool hasColor = false;
@@ -322,10 +321,6 @@ class Compiler {
         for (int i = 0; i < 9; ++i) c.A[i] = localFromCur.linear.m[i];
         for (int i = 0; i < 3; ++i) c.b[i] = localFromCur.offset[i];
         auto sp = detail::planarField(n);
-        // |A| (Frobenius, >= the operator norm) scales the local Lipschitz bound.
-        double a2 = 0;
-        for (double v : c.A) a2 += v * v;
-        c.sketchL = sp->lipschitz() * std::sqrt(a2);
         c.sketch = sp.get();
         out_.sketches.push_back(std::move(sp));
         out_.stats.primitives++;
@@ -440,7 +435,15 @@ struct SpecOut {
   std::vector<std::uint32_t>& hits;
   std::size_t limit = SIZE_MAX;
   bool over = false;
+  Box3 frame;  // the batch box in the current frame's coordinates
 };
+
+// A field's range over a box.
+struct Iv {
+  float lo = 0, hi = 0;
+};
+Iv primitiveInterval(const CNode& n, const Box3& b);
+Box3 pushBox(const CNode& n, const Box3& b);
 
 // Appends the steps of node `ni` restricted to the batch box; false if the node's field is
 // identically 0 there (nothing appended), or when over budget (out.over; the tape is then
@@ -459,15 +462,24 @@ bool specialise(const Program::Impl& p, std::uint32_t ni, const BatchBox& box, S
     case Op::Disc:
     case Op::Ring:
     case Op::Sketch:
+      // A primitive whose box meets the batch's may still be 0 all over it (the corners of
+      // a sphere's box, a sketch primitive's support inside its box).
+      if (primitiveInterval(n, out.frame).hi <= 0.f) return false;
+      [[fallthrough]];
     case Op::External: tape.push_back({&n, StepKind::Exec, 0}); return true;
-    case Op::Frame:
+    case Op::Frame: {
       tape.push_back({&n, StepKind::Push, 0});
-      if (!specialise(p, p.kids[n.first], box, out)) {
+      const Box3 outer = out.frame;
+      out.frame = pushBox(n, outer);
+      const bool live = specialise(p, p.kids[n.first], box, out);
+      out.frame = outer;
+      if (!live) {
         tape.resize(mark);
         return false;
       }
       tape.push_back({&n, StepKind::Pop, 0});
       return true;
+    }
     default: break;
   }
   std::uint32_t active = 0;
@@ -891,50 +903,21 @@ void runColorTape(const std::vector<Step>& tape, Workspace::Impl& ws, std::size_
   }
 }
 
-// The tape runners per instruction set (isa.h): each wrapper inlines the whole runner
-// (flatten), so the kernels' loops are compiled and vectorised for that ISA; what they call out
-// of line (libm, field sources, planar primitives, which dispatch on their own) keeps the
-// default target, so no copy built for a wider ISA can reach a CPU without it.
+// The tape runners, built per instruction set (isa_dispatch.h).
 template <bool G>
-__attribute__((flatten)) void runTapeSse2(const std::vector<Step>& tape, Workspace::Impl& ws, std::size_t m) {
-  runTape<G>(tape, ws, m);
-}
-template <bool G>
-__attribute__((target("avx2,fma"), flatten)) void runTapeAvx2(const std::vector<Step>& tape, Workspace::Impl& ws,
-                                                               std::size_t m) {
-  runTape<G>(tape, ws, m);
-}
-template <bool G>
-__attribute__((target("avx512f,avx512vl,avx512bw,avx512dq,avx2,fma"), flatten)) void runTapeAvx512(
-    const std::vector<Step>& tape, Workspace::Impl& ws, std::size_t m) {
-  runTape<G>(tape, ws, m);
-}
-__attribute__((flatten)) void runColorTapeSse2(const std::vector<Step>& tape, Workspace::Impl& ws, std::size_t m) {
-  runColorTape(tape, ws, m);
-}
-__attribute__((target("avx2,fma"), flatten)) void runColorTapeAvx2(const std::vector<Step>& tape, Workspace::Impl& ws,
-                                                                    std::size_t m) {
-  runColorTape(tape, ws, m);
-}
-__attribute__((target("avx512f,avx512vl,avx512bw,avx512dq,avx2,fma"), flatten)) void runColorTapeAvx512(
-    const std::vector<Step>& tape, Workspace::Impl& ws, std::size_t m) {
-  runColorTape(tape, ws, m);
-}
+struct TapeRunner {
+  static void run(const std::vector<Step>& tape, Workspace::Impl& ws, std::size_t m) { runTape<G>(tape, ws, m); }
+};
+struct ColorTapeRunner {
+  static void run(const std::vector<Step>& tape, Workspace::Impl& ws, std::size_t m) { runColorTape(tape, ws, m); }
+};
 // Values (and gradients when G) or colours, with the kernels built for `isa`.
 template <bool G>
 void runTapeFor(Isa isa, const std::vector<Step>& tape, Workspace::Impl& ws, std::size_t m) {
-  switch (isa) {
-    case Isa::Avx512: runTapeAvx512<G>(tape, ws, m); break;
-    case Isa::Avx2: runTapeAvx2<G>(tape, ws, m); break;
-    default: runTapeSse2<G>(tape, ws, m); break;
-  }
+  detail::runFor<TapeRunner<G>>(isa, tape, ws, m);
 }
 void runColorTapeFor(Isa isa, const std::vector<Step>& tape, Workspace::Impl& ws, std::size_t m) {
-  switch (isa) {
-    case Isa::Avx512: runColorTapeAvx512(tape, ws, m); break;
-    case Isa::Avx2: runColorTapeAvx2(tape, ws, m); break;
-    default: runColorTapeSse2(tape, ws, m); break;
-  }
+  detail::runFor<ColorTapeRunner>(isa, tape, ws, m);
 }
 
 // The input frame, for points copied in before a tape exists.
@@ -951,7 +934,7 @@ bool specialiseRoot(const Program::Impl& p, const BatchBox& box, Workspace::Impl
                     bool* over = nullptr) {
   ws.tape.clear();
   ensureCapacity(ws);
-  SpecOut out{ws.tape, ws.hits, limit};
+  SpecOut out{ws.tape, ws.hits, limit, false, Box3{{box.lo[0], box.lo[1], box.lo[2]}, {box.hi[0], box.hi[1], box.hi[2]}}};
   const bool live = p.root >= 0 && specialise(p, std::uint32_t(p.root), box, out);
   if (over) *over = out.over;
   if (out.over) ws.tape.clear();
@@ -1355,16 +1338,13 @@ BatchBox toBatchBox(const Box3& b) {
 
 // ---- Interval arithmetic over boxes --------------------------------------------------------
 
-struct Iv {
-  float lo = 0, hi = 0;
-};
-
 // Range of a kernel over a range of squared distances (kernels decrease with distance).
 Iv kernelRange(Kernel k, double d2lo, double d2hi, double invR2) {
   double dg;
   double a = detail::kernel(k, d2hi * invR2, dg), b = detail::kernel(k, d2lo * invR2, dg);
-  // Round outwards: the batch kernels run in float.
-  return {std::max(0.f, float(a) - 1e-6f), std::min(1.f, float(b) + 1e-6f)};
+  // Round outwards: the batch kernels run in float. Past the support (d2lo, already rounded
+  // down, at least R^2) they give exactly 0.
+  return {std::max(0.f, float(a) - 1e-6f), b > 0 ? std::min(1.f, float(b) + 1e-6f) : 0.f};
 }
 
 double boxDist2(const Box3& b, const Vec3& p) {
@@ -1393,13 +1373,9 @@ Vec3 anchorOf(const CNode& n) {
 
 Iv primitiveInterval(const CNode& n, const Box3& b) {
   if (n.op == Op::Sketch) {
-    // The value at the box centre, widened by the Lipschitz bound over half the diagonal.
-    const Vec3 c = (b.lo + b.hi) * 0.5;
-    const double* A = n.A;
-    const Vec3 p{A[0] * c.x + A[1] * c.y + A[2] * c.z + n.b[0], A[3] * c.x + A[4] * c.y + A[5] * c.z + n.b[1],
-                 A[6] * c.x + A[7] * c.y + A[8] * c.z + n.b[2]};
-    const double f = n.sketch->value(p, nullptr), r = n.sketchL * 0.5 * length(b.hi - b.lo);
-    return {float(std::max(0.0, f - r) * (1 - 1e-6)), float(std::min(1.0, f + r + 1e-6))};
+    double lo, hi;
+    n.sketch->range(n.A, n.b, b, lo, hi);
+    return {float(lo), float(hi)};
   }
   Vec3 a = anchorOf(n), d = v3(n.p1);
   double lo2 = 0, hi2 = 0;

@@ -290,4 +290,84 @@ double SketchPrimitive::value(const Vec3& p, Vec3* grad) const {
   }
 }
 
+namespace {
+
+// The centre of the box's image under local = A p + b and the half extents of that image's
+// bounding box.
+void localBox(const double* A, const double* b, const Box3& box, Vec3& c, Vec3& h) {
+  const Vec3 m = (box.lo + box.hi) * 0.5, e = (box.hi - box.lo) * 0.5;
+  c = {A[0] * m.x + A[1] * m.y + A[2] * m.z + b[0], A[3] * m.x + A[4] * m.y + A[5] * m.z + b[1],
+       A[6] * m.x + A[7] * m.y + A[8] * m.z + b[2]};
+  h = {std::abs(A[0]) * e.x + std::abs(A[1]) * e.y + std::abs(A[2]) * e.z,
+       std::abs(A[3]) * e.x + std::abs(A[4]) * e.y + std::abs(A[5]) * e.z,
+       std::abs(A[6]) * e.x + std::abs(A[7]) * e.y + std::abs(A[8]) * e.z};
+}
+
+}  // namespace
+
+void PlanarField::range(const double* A, const double* b, const Box3& box, double& lo, double& hi) const {
+  Vec3 c, h;
+  localBox(A, b, box, c, h);
+  const double f = value(c, nullptr), r = lipschitz() * length(h);
+  lo = std::max(0.0, f - r) * (1 - 1e-6);
+  hi = std::min(1.0, f + r + 1e-6);
+}
+
+void SketchPrimitive::range(const double* A, const double* b, const Box3& box, double& lo, double& hi) const {
+  // 1. The box in plane coordinates: centre (px, py, pz) and half extents (hx, hy, hz) of the
+  //    bounding box of its image.
+  Vec3 c, h;
+  localBox(A, b, box, c, h);
+  const Vec3 q = c - origin_;
+  const double px = dot(q, ex_), py = dot(q, ey_), pz = dot(q, ez_);
+  auto half = [&](const Vec3& e) { return std::abs(e.x) * h.x + std::abs(e.y) * h.y + std::abs(e.z) * h.z; };
+  const double hx = half(ex_), hy = half(ey_), hz = half(ez_);
+  // Allowance for rounding: the batch kernels work in float, on a float copy of the grid.
+  const double slack = 1e-5 * (1 + std::abs(px) + std::abs(py) + std::abs(pz) + hx + hy + hz + R_);
+  // 2. The template's distance s over the box, from its value at the centre and its slope;
+  //    a revolution reads it at (side r, y), and (r, y) moves no faster than the point.
+  double sc, rho;
+  if (type_ == NodeType::Revolution) {
+    sc = tpl_->signedDistance({side_ * std::hypot(px, pz), py});
+    rho = std::sqrt(hx * hx + hy * hy + hz * hz);
+  } else {
+    sc = tpl_->signedDistance({px, py});
+    rho = std::hypot(hx, hy);
+  }
+  const double slo = sc - kDistanceSlope * rho - slack, shi = sc + kDistanceSlope * rho + slack;
+  // 3. The kernel's argument t over the box: every formula is monotone in s and |z|.
+  const double azlo = std::max(0.0, std::abs(pz) - hz - slack), azhi = std::abs(pz) + hz + slack;
+  double tlo, thi;
+  switch (type_) {
+    case NodeType::Inflation: {
+      // g3 = D (2 Dmax - D) - (z / w)^2, D = -s: a parabola in D peaking at Dmax.
+      const double Dlo = -shi, Dhi = -slo;
+      auto para = [&](double D) { return D * (2 * dmax_ - D); };
+      const double pmax = para(std::clamp(dmax_, Dlo, Dhi)), pmin = std::min(para(Dlo), para(Dhi));
+      const double iw = 1 / width_;
+      const double g3hi = pmax - azlo * azlo * iw * iw, g3lo = pmin - azhi * azhi * iw * iw;
+      tlo = (t0_ * Rp_ - g3hi) / Rp_ - 1e-5, thi = (t0_ * Rp_ - g3lo) / Rp_ + 1e-5;
+      break;
+    }
+    case NodeType::Sweep: {
+      const double dAlo = std::max(0.0, slo + t0_ * R_), dAhi = std::max(0.0, shi + t0_ * R_);
+      const double hz0 = half_ - t0_ * R_;
+      const double dzlo = std::max(0.0, azlo - hz0), dzhi = std::max(0.0, azhi - hz0);
+      const double dlo = round_ ? std::hypot(dAlo, dzlo) : std::max(dAlo, dzlo);
+      const double dhi = round_ ? std::hypot(dAhi, dzhi) : std::max(dAhi, dzhi);
+      tlo = dlo / R_ - 1e-5, thi = dhi / R_ + 1e-5;
+      break;
+    }
+    default: {  // revolution
+      tlo = std::max(0.0, slo + t0_ * R_) / R_ - 1e-5, thi = std::max(0.0, shi + t0_ * R_) / R_ + 1e-5;
+      break;
+    }
+  }
+  // 4. The kernel is decreasing in t: f = 0 for t >= 1 exactly, and 1 at t <= 0 (which only
+  //    the inflation reaches).
+  double dg;
+  hi = tlo >= 1 ? 0.0 : std::min(1.0, kernel(std::max(tlo, 0.0), dg) + 1e-6);
+  lo = thi >= 1 ? 0.0 : std::max(0.0, kernel(std::clamp(thi, 0.0, 1.0), dg) - 1e-6);
+}
+
 }  // namespace blot::blobtree::detail

@@ -78,6 +78,10 @@ class PlanarField {
   // (A row-major): what the compiled program calls, once per batch; in float, agreeing with
   // value() within float rounding.
   virtual void evaluateBatch(const double* A, const double* b, const PlanarBatch& batch) const = 0;
+  // Bounds [lo, hi] of the field over the image of the box under local = A p + b (A
+  // row-major), holding what value() and evaluateBatch() give there; hi is 0 only where both
+  // give exactly 0. By default the value at the centre widened by the Lipschitz bound.
+  virtual void range(const double* A, const double* b, const Box3& box, double& lo, double& hi) const;
   // Node-local box outside which the field is 0.
   virtual Box3 bounds() const = 0;
   // Lipschitz bound of the field in node-local coordinates.
@@ -101,6 +105,9 @@ class SketchPrimitive final : public PlanarField {
   // In float, vectorised over the batch: the map to plane coordinates (in double), the
   // template's bicubic look-up, the primitive's formula and kernel (planar_batch.cpp).
   void evaluateBatch(const double* A, const double* b, const PlanarBatch& batch) const override;
+  // From bounds on the template's distance and on z over the box, through the formula: as
+  // tight as the points' and segments' bounds, and 0 wherever the support ends.
+  void range(const double* A, const double* b, const Box3& box, double& lo, double& hi) const override;
   Box3 bounds() const override { return bounds_; }
   double lipschitz() const override { return lipschitz_; }
   const Template2D& shape() const { return *tpl_; }

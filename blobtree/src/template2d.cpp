@@ -12,7 +12,9 @@
 
 #include "blot/blobtree/error.h"
 #include "blot/blobtree/json.h"
+#include "blot/blobtree/isa.h"
 #include "grid_interp.h"
+#include "isa_dispatch.h"
 
 namespace blot::blobtree {
 
@@ -318,6 +320,22 @@ std::vector<double> sampleVariational(const VariationalCurve& curve, const Latti
   return h;
 }
 
+// The innermost loop of step 3b: the squared distance from each of n nodes to each candidate
+// segment, the least kept in best; built per instruction set (isa_dispatch.h).
+struct NearestOfCandidates {
+  static void run(const double* __restrict px, const double* __restrict py, int n, const Segment* segs,
+                  const int* cand, std::size_t nc, double* __restrict best) {
+    for (std::size_t c = 0; c < nc; ++c) {
+      const Segment& s = segs[static_cast<std::size_t>(cand[c])];
+      const double ax = s.a.x, ay = s.a.y, abx = s.ab.x, aby = s.ab.y, il = s.inv_ll;
+      for (int q = 0; q < n; ++q) {
+        const double d2 = segmentDistance2(px[q], py[q], ax, ay, abx, aby, il);
+        best[q] = d2 < best[q] ? d2 : best[q];
+      }
+    }
+  }
+};
+
 // Unsigned distance from every node to the nearest segment, by brute force (the reference)
 // or through a bucket grid; see step 3 of build().
 std::vector<double> nodeDistances(const Lattice& g, const std::vector<Segment>& segs,
@@ -454,14 +472,7 @@ std::vector<double> nodeDistances(const Lattice& g, const std::vector<Segment>& 
             const Vec2 p = g.node(i, j);
             px[n] = p.x, py[n] = p.y, best[n] = std::numeric_limits<double>::infinity();
           }
-        for (int k : cand) {
-          const Segment& s = segs[static_cast<std::size_t>(k)];
-          const double ax = s.a.x, ay = s.a.y, abx = s.ab.x, aby = s.ab.y, il = s.inv_ll;
-          for (int q = 0; q < n; ++q) {
-            const double d2 = segmentDistance2(px[q], py[q], ax, ay, abx, aby, il);
-            best[q] = d2 < best[q] ? d2 : best[q];
-          }
-        }
+        detail::runFor<NearestOfCandidates>(activeIsa(), px, py, n, segs.data(), cand.data(), cand.size(), best);
         n = 0;
         for (int j = j0; j <= j1; ++j)
           for (int i = i0; i <= i1; ++i, ++n) dist[g.at(i, j)] = std::sqrt(best[n]);
