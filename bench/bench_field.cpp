@@ -1,6 +1,7 @@
 // Field evaluation throughput: the compiled program against the recursive reference
 // evaluator, value and value+gradient, 1 and 2 threads, on the gremlin scene (points uniform
-// in its bounds, and points near its surface) and on the 64-blob shape of issue 2.
+// in its bounds, and points near its surface), on the centipede (100 sketched parts) and on
+// the 64-blob.
 // Run: build/bench/bench_field --benchmark_format=json. Counter "samples" is per second.
 #include <benchmark/benchmark.h>
 #include <tbb/global_control.h>
@@ -46,6 +47,20 @@ const Cloud& gremlinPoints(bool nearSurface) {
   const Tree& t = gremlin().tree;
   c = nearSurface ? blot::bench::sampleCloud(Program::compile(t), t.worldBounds(), 1u << 20, 3, 0.25f, 0.75f)
                   : blot::bench::sampleCloud(Program::compile(t), t.worldBounds(), 1u << 20, 3);
+  return c;
+}
+
+// The centipede of 100 sketched parts (scenes/strokes/centipede.json, sketched), and points
+// near its surface as for the gremlin (mt19937 seed 4).
+const Scene& centipede() {
+  static Scene s = loadScene(std::string(BLOT_SOURCE_DIR) + "/scenes/centipede.json");
+  return s;
+}
+const Cloud& centipedePoints() {
+  static Cloud c = [] {
+    const Tree& t = centipede().tree;
+    return blot::bench::sampleCloud(Program::compile(t), t.worldBounds(), 1u << 20, 4, 0.25f, 0.75f);
+  }();
   return c;
 }
 
@@ -114,6 +129,9 @@ void BM_Blob64_Reference(benchmark::State& s) { runReference(s, blob64(), blobPo
 void BM_Gremlin_Program(benchmark::State& s) {
   runProgram(s, gremlin().tree, gremlinPoints(s.range(2)), s.range(0), int(s.range(1)));
 }
+void BM_Centipede_Program(benchmark::State& s) {
+  runProgram(s, centipede().tree, centipedePoints(), s.range(0), int(s.range(1)));
+}
 void BM_Gremlin_Reference(benchmark::State& s) { runReference(s, gremlin().tree, gremlinPoints(s.range(1)), s.range(0)); }
 
 }  // namespace
@@ -123,6 +141,8 @@ BENCHMARK(BM_Blob64_Program)->ArgsProduct({{0, 1}, {1, 2}})->ArgNames({"grad", "
 BENCHMARK(BM_Blob64_Bricks)->Arg(0)->Arg(1)->ArgNames({"grad"})->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Blob64_Reference)->Arg(0)->Arg(1)->ArgNames({"grad"})->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Gremlin_Program)->ArgsProduct({{0, 1}, {1, 2}, {0, 1}})->ArgNames({"grad", "threads", "near"})->Unit(benchmark::kMillisecond)->UseRealTime();
+// Near the surface only.
+BENCHMARK(BM_Centipede_Program)->ArgsProduct({{0, 1}, {1, 2}})->ArgNames({"grad", "threads"})->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_Gremlin_Reference)->ArgsProduct({{0, 1}, {0, 1}})->ArgNames({"grad", "near"})->Unit(benchmark::kMillisecond);
 
 BENCHMARK_MAIN();

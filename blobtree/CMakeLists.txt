@@ -8,5 +8,5 @@ target_link_libraries(blot_blobtree PUBLIC TBB::tbb Threads::Threads PRIVATE Eig
 # -ffp-contract=off: the kernels built for AVX2 and AVX-512 (isa.h) must not fuse a multiply
 # and an add in one place and not in another (a vector loop and its scalar remainder), or a
 # point's value would depend on its place in the batch.
-set_source_files_properties(src/program.cpp src/planar_batch.cpp src/template2d.cpp PROPERTIES COMPILE_OPTIONS
+set_source_files_properties(src/program.cpp src/planar_batch.cpp src/template2d.cpp src/curve2d.cpp PROPERTIES COMPILE_OPTIONS
                             "-fno-trapping-math;-ffp-contract=off")

@@ -158,18 +158,20 @@ sketch_topology() {
     inflate_hole) echo "1 components, Euler characteristic 0, genus 1" ;;  # a contour hole
     sweep) echo "2 components, Euler characteristic 4, genus 0" ;;
     revolve) echo "2 components, Euler characteristic 2, genus 1" ;;   # a torus and a top
-    blend|dog) echo "1 components, Euler characteristic 2, genus 0" ;;
+    blend|dog|centipede) echo "1 components, Euler characteristic 2, genus 0" ;;
     cut) echo "1 components, Euler characteristic 0, genus 1" ;;       # a hole through a block
-    *) echo "components" ;;
+    *) echo "no expected topology for $1: add it to sketch_topology" ;;
   esac
 }
+# The resolution to check them at: the centipede's legs are thinner than a cell at 64.
+sketch_resolution() { case "$1" in centipede) echo 256 ;; *) echo 64 ;; esac; }
 nstrokes=0
 for f in scenes/strokes/*.json; do
   b=$(basename "$f" .json); nstrokes=$((nstrokes+1))
   check "sketch $b" 0 "^$tmp/sk_$b\.json: [0-9]+ strokes, [0-9]+ nodes, " -- "$blot" sketch "$f" -o "$tmp/sk_$b.json"
   check "sketch $b: the scene loads" 0 "^$tmp/sk_$b\.json: [0-9]+ nodes \([0-9]+ primitives" -- "$blot" info "$tmp/sk_$b.json"
   check "sketch $b: a closed manifold" 0 "$(sketch_topology "$b"), 0 boundary edges, 0 non-manifold edges, 0 misoriented" -- \
-    "$blot" mesh "$tmp/sk_$b.json" -o "$tmp/sk_$b.ply" --resolution 64 --check
+    "$blot" mesh "$tmp/sk_$b.json" -o "$tmp/sk_$b.ply" --resolution "$(sketch_resolution "$b")" --check
 done
 [ "$nstrokes" -ge 7 ] && echo "ok   sketch: $nstrokes bundled stroke files" || fail "sketch: only $nstrokes bundled stroke files"
 # The revolve torus on its own: one component of genus 1.

@@ -5,12 +5,15 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <numbers>
 #include <random>
 
 #include "blot/blobtree/error.h"
 #include "blot/blobtree/curve2d.h"
 #include "blot/sketch/stroke.h"
+#include "isa_helpers.h"
+#include "thin_plate.h"
 
 using namespace blot::blobtree;
 using namespace blot::sketch;
@@ -126,6 +129,48 @@ TEST(Curve, GradientMatchesCentralDifferencesAndPointsInward) {
     Vec2 d{std::cos(k * kPi / 18), std::sin(k * kPi / 18)};
     EXPECT_LT(dot(h.gradient(d * 80), d), 0);  // grows inward
   }
+}
+
+// The thin-plate kernel's logarithm agrees with the C library's to 2 ulp from the smallest
+// normal double to the largest, around 1 (where log is near 0) and across exponent steps.
+TEST(Curve, ThinPlateLogarithmWithinTwoUlp) {
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> e(-1021, 1023), f(0.999, 1.001);
+  std::vector<double> xs{std::numeric_limits<double>::min(), std::numeric_limits<double>::max(), 1.0,
+                         std::nextafter(1.0, 0.0), std::nextafter(1.0, 2.0), 2.0, 0.5, std::sqrt(2.0),
+                         std::nextafter(std::sqrt(2.0), 2.0), std::sqrt(0.5)};
+  for (int i = 0; i < 100000; ++i) xs.push_back(std::exp2(e(rng)));
+  for (int i = 0; i < 20000; ++i) xs.push_back(f(rng));
+  for (double x : xs) {
+    const double want = std::log(x), got = detail::logNormal(x);
+    const double ulp = std::abs(std::nextafter(want, INFINITY) - want);
+    ASSERT_LE(std::abs(got - want), 2 * ulp) << "x = " << x;
+  }
+  EXPECT_EQ(detail::phiSq(0.0), 0.0);
+  EXPECT_EQ(detail::phiSq(1e-320), 0.0);  // subnormal squared distances count as 0
+  EXPECT_NEAR(detail::phiSq(std::exp(2.0)), 0.5 * std::exp(2.0) * 2.0, 1e-14);
+}
+
+// A curve's value is the same, bit for bit, with every instruction set, and value() agrees
+// with valueAndGradient() (two summation orders) to rounding.
+TEST(Curve, ValueIsTheSameWithEveryInstructionSet) {
+  VariationalCurve h = fitStrokes({circleStroke({400, 300}, 100, 150, false, 1.5, 9)});
+  ASSERT_GT(h.centreCount(), 8u);
+  std::vector<Vec2> pts;
+  std::mt19937 rng(6);
+  std::uniform_real_distribution<double> u(-2, 2);
+  for (int i = 0; i < 500; ++i) pts.push_back({u(rng), u(rng)});
+  std::vector<double> first;
+  blot::test::forEachIsa([&](const std::string& isa) {
+    std::vector<double> v;
+    for (const Vec2& p : pts) {
+      v.push_back(h.value(p));
+      Vec2 g;
+      ASSERT_NEAR(h.valueAndGradient(p, g), v.back(), 1e-12 * (1 + std::abs(v.back()))) << isa;
+    }
+    if (first.empty()) first = v;
+    EXPECT_EQ(v, first) << isa;
+  });
 }
 
 TEST(Curve, TwoDisjointCirclesGiveTwoPieces) {

@@ -12,6 +12,7 @@
 #include "blot/blobtree/isa.h"
 #include "blot/blobtree/program.h"
 #include "blot/blobtree/scene.h"
+#include "isa_helpers.h"
 #include "tree_gen.h"
 
 using namespace blot::blobtree;
@@ -19,6 +20,8 @@ using blot::test::TreeGen;
 using blot::test::translated;
 
 namespace {
+
+using blot::test::forEachIsa;
 
 using blot::test::Points;
 
@@ -118,15 +121,6 @@ TEST(Program, ConformsFarFromTheOrigin) {
 
 namespace {
 
-// Every instruction set this CPU runs (isa.h), in turn; the one in use is restored after.
-void forEachIsa(const std::function<void(const std::string&)>& body) {
-  const Isa was = activeIsa();
-  for (Isa isa : supportedIsas()) {
-    setActiveIsa(isa);
-    body(std::string(" [") + isaName(isa) + "]");
-  }
-  setActiveIsa(was);
-}
 
 // The sketch primitives and reliefs of the scene format: an inflation with a hole, sweeps
 // with round and sharp caps, revolutions beside and across their axis, in tilted planes,

@@ -338,6 +338,23 @@ TEST(Sketcher, PlayingAStrokeFileIsDeterministic) {
   EXPECT_TRUE(parseScene(writeScene(a), "dog").tree == a.tree);
 }
 
+// The bundled centipede (scenes/centipede.json) is its stroke file played: 100 sketched parts
+// in one blend, one closed piece.
+TEST(Sketcher, TheBundledCentipedeIsItsStrokesPlayed) {
+  StrokeFile f = loadStrokeFile(std::string(BLOT_SOURCE_DIR) + "/scenes/strokes/centipede.json");
+  ASSERT_EQ(f.strokes.size(), 100u);
+  Scene played;
+  playStrokes(f, played);
+  const Scene bundled = loadScene(std::string(BLOT_SOURCE_DIR) + "/scenes/centipede.json");
+  EXPECT_TRUE(played.tree == bundled.tree);
+  const Node& root = played.tree.node(played.tree.root());
+  EXPECT_EQ(root.type, NodeType::Blend);
+  EXPECT_EQ(root.children.size(), 100u);
+  TopologyReport r = analyzeTopology(meshOf(played.tree, 256));
+  EXPECT_TRUE(r.watertight());
+  EXPECT_EQ(r.components, 1u);
+}
+
 // ---- relief strokes (seed 000) ---------------------------------------------------------
 
 namespace {

@@ -12,10 +12,16 @@
 #include <string>
 
 #include "blot/blobtree/error.h"
+#include "blot/blobtree/isa.h"
+#include "isa_dispatch.h"
+#include "thin_plate.h"
 
 namespace blot::blobtree {
 
 namespace {
+
+using detail::logNormal;
+using detail::phiSq;
 
 std::string num(double v) {
   char buf[32];
@@ -23,8 +29,40 @@ std::string num(double v) {
   return buf;
 }
 
-// Thin-plate kernel on the squared distance d = r^2: phi = r^2 log r = d log(d) / 2.
-inline double phiSq(double d) { return d > 0 ? 0.5 * d * std::log(d) : 0.0; }
+// col[i] = phi(|c_i - c_j|^2) for j < i < m: the part of the kernel matrix's column j below the
+// diagonal, built per instruction set (isa_dispatch.h).
+struct ThinPlateColumn {
+  static void run(const double* __restrict cx, const double* __restrict cy, std::size_t j, std::size_t m,
+                  double* __restrict col) {
+    const double x = cx[j], y = cy[j];
+    for (std::size_t i = j + 1; i < m; ++i) {
+      const double dx = cx[i] - x, dy = cy[i] - y;
+      col[i] = phiSq(dx * dx + dy * dy);
+    }
+  }
+};
+
+// sum_j w_j phi(|q - c_j|^2) over n centres, built per instruction set (isa_dispatch.h): eight
+// partial sums, centre j in sum j mod 8, added in a fixed order at the end, so that the vector
+// width does not change the result.
+struct ThinPlateSum {
+  static void run(const double* __restrict cx, const double* __restrict cy, const double* __restrict w,
+                  std::size_t n, double qx, double qy, double& out) {
+    constexpr std::size_t kLanes = 8;
+    double acc[kLanes] = {};
+    std::size_t j = 0;
+    for (; j + kLanes <= n; j += kLanes)
+      for (std::size_t l = 0; l < kLanes; ++l) {
+        const double dx = qx - cx[j + l], dy = qy - cy[j + l];
+        acc[l] += w[j + l] * phiSq(dx * dx + dy * dy);
+      }
+    for (std::size_t l = 0; j + l < n; ++l) {
+      const double dx = qx - cx[j + l], dy = qy - cy[j + l];
+      acc[l] += w[j + l] * phiSq(dx * dx + dy * dy);
+    }
+    out = ((acc[0] + acc[1]) + (acc[2] + acc[3])) + ((acc[4] + acc[5]) + (acc[6] + acc[7]));
+  }
+};
 
 struct Centre {
   Vec2 q;    // unit-box position
@@ -207,16 +245,15 @@ VariationalCurve VariationalCurve::fitContours(std::span<const std::vector<Vec2>
   // The kernel matrix, lower triangle only (the diagonal phi(0) = 0); column j holds
   // phi(|c_i - c_j|) for i >= j, filled in parallel by columns.
   Eigen::MatrixXd A(m, m);
+  std::vector<double> kx(kept.size()), ky(kept.size());
+  for (std::size_t i = 0; i < kept.size(); ++i) kx[i] = kept[i].q.x, ky[i] = kept[i].q.y;
+  const Isa isa = activeIsa();
   tbb::parallel_for(tbb::blocked_range<Eigen::Index>(0, m, 16),
                     [&](const tbb::blocked_range<Eigen::Index>& r) {
                       for (Eigen::Index j = r.begin(); j < r.end(); ++j) {
-                        const Vec2 qj = kept[static_cast<std::size_t>(j)].q;
                         double* col = A.col(j).data();
                         col[j] = 0.0;
-                        for (Eigen::Index i = j + 1; i < m; ++i) {
-                          const Vec2 d = kept[static_cast<std::size_t>(i)].q - qj;
-                          col[i] = phiSq(dot(d, d));
-                        }
+                        detail::runFor<ThinPlateColumn>(isa, kx.data(), ky.data(), std::size_t(j), std::size_t(m), col);
                       }
                     });
 
@@ -313,12 +350,9 @@ VariationalCurve VariationalCurve::fitContours(std::span<const std::vector<Vec2>
 double VariationalCurve::value(const Vec2& p) const {
   // Sum the thin-plate terms and the affine part in unit-box coordinates.
   Vec2 q = (p - origin_) * scale_;
-  double v = p0_ + p1_ * q.x + p2_ * q.y;
-  for (std::size_t j = 0; j < cx_.size(); ++j) {
-    double dx = q.x - cx_[j], dy = q.y - cy_[j];
-    v += w_[j] * phiSq(dx * dx + dy * dy);
-  }
-  return v;
+  double sum = 0;
+  detail::runFor<ThinPlateSum>(activeIsa(), cx_.data(), cy_.data(), w_.data(), cx_.size(), q.x, q.y, sum);
+  return (p0_ + p1_ * q.x + p2_ * q.y) + sum;
 }
 
 double VariationalCurve::valueAndGradient(const Vec2& p, Vec2& grad) const {
@@ -328,9 +362,9 @@ double VariationalCurve::valueAndGradient(const Vec2& p, Vec2& grad) const {
   for (std::size_t j = 0; j < cx_.size(); ++j) {
     double dx = q.x - cx_[j], dy = q.y - cy_[j];
     double d = dx * dx + dy * dy;
-    if (d <= 0) continue;
+    if (d < std::numeric_limits<double>::min()) continue;
     // d phi / d x = (x - c)(2 log r + 1) = (x - c)(log d + 1), which tends to 0 at c.
-    double l = std::log(d);
+    double l = logNormal(d);
     v += w_[j] * 0.5 * d * l;
     double f = w_[j] * (l + 1.0);
     gx += f * dx;

@@ -128,6 +128,30 @@ def main():
         strokes.append({"action": "blend", "name": name, "depth": depth, "color": brown,
                         "points": ellipse(x, 540, 34, 120)})
     write("dog.json", strokes)
+    # A centipede of 100 sketched parts (a model the size ShapeShop handled interactively):
+    # 34 body segments along a wave, the first inflated and the others blended on, a leg
+    # either side of each of the 32 middle segments, and two antennae.
+    green, dark_green = [0.45, 0.62, 0.3], [0.25, 0.35, 0.18]
+    strokes = []
+    for k in range(34):
+        x = 1080 - 26 * k
+        y = 400 + 40 * math.sin(k / 34 * 2 * math.pi)
+        r = 34 if k == 0 else 26 - 8 * (k / 33) ** 2
+        stroke = {"action": "inflate" if k == 0 else "blend", "name": "head" if k == 0 else "segment",
+                  "points": ellipse(x, y, r, r * 0.95, n=64), "color": dark_green if k == 0 else green}
+        if k > 0:
+            stroke["place"] = "middle"
+        strokes.append(stroke)
+    for k in range(1, 33):
+        x = 1080 - 26 * k
+        y = 400 + 40 * math.sin(k / 34 * 2 * math.pi)
+        for depth, lean in ((-0.06, -18), (0.06, 18)):
+            strokes.append({"action": "blend", "name": "leg", "depth": depth, "color": dark_green,
+                            "points": ellipse(x + lean * 0.4, y + 34, 5, 30, n=48, angle=lean)})
+    for depth in (-0.04, 0.04):
+        strokes.append({"action": "blend", "name": "antenna", "depth": depth, "color": dark_green,
+                        "points": ellipse(1092, 372, 6, 55, n=48, angle=-40)})
+    write("centipede.json", strokes)
 
 
 if __name__ == "__main__":
