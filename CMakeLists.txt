@@ -71,8 +71,10 @@ function(blot_interface_module name)
   target_include_directories(blot_${name} INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
 endfunction()
 
-# Dependencies run one way: blobtree <- sketch <- polygonize <- render <- npr <- python <- app.
+# Dependencies run one way: blobtree <- view <- sketch; blobtree <- polygonize; view, polygonize
+# <- render <- npr <- python <- app (view: cameras, rays and what is under the pen).
 add_subdirectory(blobtree)
+add_subdirectory(view)
 add_subdirectory(sketch)
 add_subdirectory(polygonize)
 add_subdirectory(render)

@@ -27,7 +27,7 @@ endif()
 
 file(GLOB app_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/src/gui/*.cpp)
 add_executable(blot ${app_srcs})
-target_link_libraries(blot PRIVATE blot_script blot_npr blot_polygonize blot_blobtree blot_imgui_backends Threads::Threads
+target_link_libraries(blot PRIVATE blot_script blot_npr blot_sketch blot_polygonize blot_blobtree blot_imgui_backends Threads::Threads
                       blot_warnings blot_options)
 if(TARGET CLI11::CLI11)
   target_link_libraries(blot PRIVATE CLI11::CLI11)

@@ -80,7 +80,7 @@ const polygonize::Mesh& workerMesh(std::unique_ptr<polygonize::Mesher>& mesher, 
 
 void BM_StrokeToMesh(benchmark::State& state) {
   const bool overModel = state.range(0) != 0;
-  sketch::View view;  // 1280 x 800, the default camera
+  view::View view;  // 1280 x 800, the default camera
   Tree base;
   if (overModel) {
     EditHistory h(base);
@@ -112,7 +112,7 @@ void BM_StrokeToMesh(benchmark::State& state) {
 BENCHMARK(BM_StrokeToMesh)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_StrokeToCoarseMesh(benchmark::State& state) {
-  sketch::View view;
+  view::View view;
   static unsigned seed = 5000;
   std::size_t triangles = 0;
   for (auto _ : state) {

@@ -30,8 +30,8 @@ render::Renderer& meshRenderer() {
   return *r;
 }
 
-sketch::View view(int w, int h) {
-  sketch::View v;
+view::View view(int w, int h) {
+  view::View v;
   v.width = w, v.height = h;
   v.camera = gremlin().camera;
   return v;
@@ -39,7 +39,7 @@ sketch::View view(int w, int h) {
 
 void BM_PrimaryRays(benchmark::State& state) {
   render::Renderer& r = meshRenderer();
-  const sketch::View v = view(1024, 1024);
+  const view::View v = view(1024, 1024);
   std::uint64_t hits = 0;
   for (auto _ : state) hits = r.castRays(v);
   state.SetItemsProcessed(state.iterations() * 1024 * 1024);
@@ -50,7 +50,7 @@ BENCHMARK(BM_PrimaryRays)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_PrimaryShadowRays(benchmark::State& state) {
   render::Renderer& r = meshRenderer();
-  const sketch::View v = view(1024, 1024);
+  const view::View v = view(1024, 1024);
   const render::Vec3 light{-0.5, 0.7, 0.5};
   std::uint64_t shadows = 0;
   for (auto _ : state) r.castRays(v, &light, &shadows);

@@ -35,7 +35,7 @@ sketch::SketchStroke makeStroke(double dx, unsigned seed) {
 
 void BM_StrokeToPrimitive(benchmark::State& state) {
   const bool overModel = state.range(0) != 0;
-  sketch::View view;
+  view::View view;
   blobtree::Tree base;
   if (overModel) {
     // The model under the stroke: the dog's body, drawn first.

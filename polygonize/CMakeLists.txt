@@ -1,6 +1,6 @@
 # Field cache, marching cubes, incremental re-meshing, mesh and VDB export.
 blot_module(polygonize)
-target_link_libraries(blot_polygonize PUBLIC blot_sketch blot_blobtree TBB::tbb)
+target_link_libraries(blot_polygonize PUBLIC blot_blobtree TBB::tbb)
 
 # The VDB export is a library of its own, blot_vdb: linking OpenVDB costs every process that
 # loads it about 60 ms of dynamic loading (57 k of blot's 63 k symbol bindings), so only the

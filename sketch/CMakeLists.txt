@@ -1,4 +1,4 @@
 # Strokes -> filtered contours -> sketch primitives placed in the scene (ALGORITHMS.md §2.1);
 # the variational curves and 2D templates the primitives evaluate live in blobtree/.
 blot_module(sketch)
-target_link_libraries(blot_sketch PUBLIC blot_blobtree PRIVATE TBB::tbb)
+target_link_libraries(blot_sketch PUBLIC blot_view blot_blobtree PRIVATE TBB::tbb)

@@ -26,8 +26,8 @@ const double kIso = blobtree::kernelIsoRadius(Kernel::Wyvill);
 const HiddenLineMethod kMethods[] = {HiddenLineMethod::RayMesh, HiddenLineMethod::RayField,
                                      HiddenLineMethod::Surfels};
 
-sketch::View viewOf(const blobtree::Scene& s, int w = 800, int h = 800) {
-  sketch::View v;
+view::View viewOf(const blobtree::Scene& s, int w = 800, int h = 800) {
+  view::View v;
   v.width = w, v.height = h;
   v.camera = s.camera;
   return v;
@@ -179,7 +179,7 @@ TEST(Hatching, MeasuresPickTheirParticles) {
   blobtree::Scene two = spheres({{{-0.8, 0, 1.0}, 1.2}, {{0.8, 0, -1.0}, 1.2}}, false);
   o.hatchOptions.measure = HatchMeasure::Depth;
   o.hatchOptions.threshold = 0.5;
-  sketch::ViewRays rays(viewOf(two));
+  view::ViewRays rays(viewOf(two));
   const Vec2 nearC = rays.project({-0.8, 0, 1.0}), farC = rays.project({0.8, 0, -1.0});
   int nearN = 0, farN = 0;
   for (const Vec2& p : pointsOfKind(drawInk(two, o), "hatch"))
@@ -297,7 +297,7 @@ TEST(Strokes, WidthByDepthAndTone) {
   o.creases = false;
   o.style.widthBy = WidthBy::Depth;
   o.style.taper = 0;
-  sketch::ViewRays rays(viewOf(two));
+  view::ViewRays rays(viewOf(two));
   const Vec2 nearC = rays.project({-0.8, 0, 1.0}), farC = rays.project({0.8, 0, -1.0});
   double nearW = 0, farW = 0;
   int nearN = 0, farN = 0;

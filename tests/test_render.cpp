@@ -22,7 +22,7 @@
 #include "blot/render/renderer.h"
 #include "blot/sketch/sketcher.h"
 #include "blot/sketch/stroke_file.h"
-#include "blot/sketch/view.h"
+#include "blot/view/view.h"
 #include "test_files.h"
 #include "tree_gen.h"
 
@@ -32,8 +32,8 @@ using blot::render::Light;
 using blot::render::Pick;
 using blot::render::RenderOptions;
 using blot::render::Renderer;
-using blot::sketch::View;
-using blot::sketch::ViewRays;
+using blot::view::View;
+using blot::view::ViewRays;
 using blot::test::combineNodes;
 
 namespace {
@@ -213,7 +213,7 @@ TEST(RenderDisc, MeshRaysDoNotLeakThroughSharedEdges) {
     int leaks = 0, checked = 0;
     for (int y = 0; y < view.height; ++y)
       for (int x = 0; x < view.width; ++x) {
-        const blot::sketch::Ray ray = rays.ray(x + 0.5, y + 0.5);
+        const blot::view::Ray ray = rays.ray(x + 0.5, y + 0.5);
         const double rho = std::hypot(ray.origin.x, ray.origin.y);
         if (rho > r - 0.02) continue;
         ++checked;
@@ -328,7 +328,7 @@ void expectPicks(const Tree& tree, const View& view, const std::vector<std::pair
       ASSERT_TRUE(p.hit) << "no hit over primitive " << id;
       EXPECT_EQ(p.primitive, id);
       EXPECT_NEAR(ref.value(p.point), 0.5, exact ? 2e-3 : 2e-2);
-      const blot::sketch::Ray ray = rays.ray(px.x, px.y);
+      const blot::view::Ray ray = rays.ray(px.x, px.y);
       EXPECT_LT(dot(p.normal, ray.dir), -0.9) << "the normal faces the viewer";
       EXPECT_NEAR(length(p.normal), 1, 1e-6);
       EXPECT_LT(length(ray.at(p.distance) - p.point), 1e-4);

@@ -59,14 +59,14 @@ TEST(Silhouette, PerspectiveSphereOutlineIsTheTangentCone) {
   blobtree::Scene s = spheres({{{0, 0, 0}, 2.0}}, false);
   InkDrawing d = drawInk(s, options());
   ASSERT_FALSE(d.strokes.empty());
-  sketch::View v;
+  view::View v;
   v.width = v.height = 800;
   v.camera = s.camera;
-  sketch::ViewRays rays(v);
+  view::ViewRays rays(v);
   const double theta = std::asin(r / 6);
   for (const Stroke& st : d.strokes)
     for (const Vec2& p : st.points) {
-      sketch::Ray ray = rays.ray(p.x, p.y);
+      view::Ray ray = rays.ray(p.x, p.y);
       double ang = std::acos(std::clamp(blobtree::dot(ray.dir, rays.forward()), -1.0, 1.0));
       ASSERT_NEAR(ang, theta, 0.6 * rays.pixelSize({0, 0, 0}) / 6) << p.x << "," << p.y;
     }

@@ -16,6 +16,7 @@
 #include "blot/polygonize/mesh_checks.h"
 #include "blot/polygonize/mesher.h"
 #include "blot/sketch/sketcher.h"
+#include "blot/view/surface_query.h"
 #include "blot/sketch/stroke_file.h"
 
 using namespace blot::blobtree;
@@ -76,8 +77,7 @@ blot::polygonize::Mesh meshOf(const Tree& t, int resolution = 96) {
 
 // Whether the ray through a window pixel hits the model.
 bool hits(const Tree& t, const ViewRays& rays, double px, double py) {
-  Program p = Program::compile(t);
-  return castRay(p, rays.ray(px, py)).has_value();
+  return blot::view::SurfaceQuery(t).cast(rays.ray(px, py)).has_value();
 }
 
 std::string errorOf(const std::function<void()>& f, blot::FileLoc* where = nullptr) {
@@ -108,8 +108,7 @@ TEST(Sketcher, CircleOverEmptySpaceInflatesOnTheOriginPlane) {
     EXPECT_TRUE(hits(s.tree, rays, 500 + 196 * std::cos(a), 400 + 196 * std::sin(a))) << k;
     EXPECT_FALSE(hits(s.tree, rays, 500 + 204 * std::cos(a), 400 + 204 * std::sin(a))) << k;
   }
-  Program p = Program::compile(s.tree);
-  auto t = castRay(p, rays.ray(500, 400));
+  auto t = blot::view::SurfaceQuery(s.tree).cast(rays.ray(500, 400));
   ASSERT_TRUE(t.has_value());
   EXPECT_NEAR(rays.ray(500, 400).at(*t).z, 1.0, 0.02) << "width 1: as thick as it is wide";
 }

@@ -63,11 +63,11 @@ using detail::PointGrid;
 }  // namespace
 
 std::vector<SurfaceCurve> traceCreases(const Field& field, const std::vector<Particle>& particles,
-                                       const sketch::View& view, const CreaseOptions& o, CreaseStats* stats) {
+                                       const view::View& view, const CreaseOptions& o, CreaseStats* stats) {
   std::vector<SurfaceCurve> curves;
   CreaseStats st;
   if (particles.empty() || field.bounds().isEmpty()) return curves;
-  const sketch::ViewRays rays(view);
+  const view::ViewRays rays(view);
   const double minAngle = o.angleDegrees * std::numbers::pi / 180;
   const double tol = 1e-7 * field.size();
   const double s0 = o.stepPx * rays.pixelSize(field.bounds().center());

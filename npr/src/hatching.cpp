@@ -84,7 +84,7 @@ double meanCurvature(const Field& field, const Vec3& p) {
 namespace {
 
 // The view direction at p (from the eye towards p; the forward axis when orthographic).
-Vec3 viewDir(const sketch::ViewRays& rays, const Vec3& p) {
+Vec3 viewDir(const view::ViewRays& rays, const Vec3& p) {
   return rays.view().camera.projection == blobtree::Camera::Projection::Orthographic
              ? rays.forward()
              : blobtree::normalize(p - rays.eye());
@@ -96,7 +96,7 @@ double uniform(std::uint64_t seed, std::size_t i, std::uint64_t stream) {
 }
 
 // The stroke direction field at x: a principal direction, or the contour direction n x v.
-Vec3 strokeDirection(const Field& field, const sketch::ViewRays& rays, const Vec3& x, HatchDirection dir,
+Vec3 strokeDirection(const Field& field, const view::ViewRays& rays, const Vec3& x, HatchDirection dir,
                      const Vec3& light, bool* umbilic = nullptr) {
   if (dir != HatchDirection::Contour) return principalDirection(field, x, dir, light, umbilic);
   if (umbilic) *umbilic = false;
@@ -115,8 +115,8 @@ HatchDirection across(HatchDirection dir) {
 }  // namespace
 
 std::vector<double> particleMeasures(const Field& field, const std::vector<Particle>& particles,
-                                     const sketch::View& view, HatchMeasure measure, const Vec3& lightIn) {
-  const sketch::ViewRays rays(view);
+                                     const view::View& view, HatchMeasure measure, const Vec3& lightIn) {
+  const view::ViewRays rays(view);
   const Vec3 light = blobtree::normalize(lightIn);
   std::vector<double> m(particles.size(), -1.0);
   std::vector<double> raw;
@@ -151,7 +151,7 @@ std::vector<double> particleMeasures(const Field& field, const std::vector<Parti
   return m;
 }
 
-std::vector<Vec3> placeStipples(const Field& field, const std::vector<Particle>& particles, const sketch::View& view,
+std::vector<Vec3> placeStipples(const Field& field, const std::vector<Particle>& particles, const view::View& view,
                                 const HatchOptions& o) {
   std::vector<Vec3> out;
   const std::vector<double> m = particleMeasures(field, particles, view, o.measure, o.light);
@@ -164,10 +164,10 @@ std::vector<Vec3> placeStipples(const Field& field, const std::vector<Particle>&
 }
 
 std::vector<SurfaceCurve> traceHatching(const Field& field, const std::vector<Particle>& particles,
-                                        const sketch::View& view, const HatchOptions& o, HatchStats* stats) {
+                                        const view::View& view, const HatchOptions& o, HatchStats* stats) {
   std::vector<SurfaceCurve> out;
   HatchStats st;
-  const sketch::ViewRays rays(view);
+  const view::ViewRays rays(view);
   const Vec3 light = blobtree::normalize(o.light);
   const double tol = 1e-6 * field.size();
   const std::vector<double> m = particleMeasures(field, particles, view, o.measure, light);

@@ -36,7 +36,7 @@ void checkOptions(const InkOptions& o) {
 namespace {
 
 // The visible runs of a curve whose points' visibility is known (vis[i] for point i).
-std::vector<Stroke> strokesOf(const SurfaceCurve& curve, const char* vis, const sketch::ViewRays& rays,
+std::vector<Stroke> strokesOf(const SurfaceCurve& curve, const char* vis, const view::ViewRays& rays,
                               const std::string& kind, double width, std::size_t* hidden,
                               const std::function<double(const Vec3&)>& widthScale) {
   std::vector<Stroke> out;
@@ -89,10 +89,10 @@ InkDrawing drawInk(const blobtree::Scene& scene, const InkOptions& o) {
   InkDrawing d;
   d.width = o.width, d.height = o.height;
   if (scene.tree.empty()) return d;
-  sketch::View view;
+  view::View view;
   view.width = o.width, view.height = o.height;
   view.camera = scene.camera;
-  const sketch::ViewRays rays(view);
+  const view::ViewRays rays(view);
   const Vec3 light = render::defaultLights(scene.camera).front().direction;
   // 1. The mesh that seed and visibility rays are cast against.
   progress("mesh", 0);

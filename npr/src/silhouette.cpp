@@ -10,8 +10,8 @@ namespace blot::npr {
 
 namespace {
 
-using sketch::Ray;
-using sketch::ViewRays;
+using view::Ray;
+using view::ViewRays;
 
 bool orthographic(const ViewRays& rays) {
   return rays.view().camera.projection == blobtree::Camera::Projection::Orthographic;
@@ -68,7 +68,7 @@ bool projectToSilhouette(const Field& field, const ViewRays& rays, Vec3& p, doub
 }
 
 std::vector<SurfaceCurve> traceSilhouettes(const Field& field, const render::Renderer& tracer,
-                                           const sketch::View& view, const SilhouetteOptions& o,
+                                           const view::View& view, const SilhouetteOptions& o,
                                            SilhouetteStats* stats, const std::vector<Vec3>& extraSeeds) {
   std::vector<SurfaceCurve> curves;
   SilhouetteStats st;

@@ -28,7 +28,7 @@ HiddenLineMethod parseHiddenLineMethod(const std::string& s) {
   throw Error("unknown hidden-line method \"" + s + "\" (expected \"mesh\", \"field\" or \"surfels\")");
 }
 
-Visibility::Visibility(const blobtree::Tree& tree, const sketch::View& view, const render::Renderer* meshTracer,
+Visibility::Visibility(const blobtree::Tree& tree, const view::View& view, const render::Renderer* meshTracer,
                        const std::vector<Particle>& particles, const VisibilityOptions& o)
     : rays_(view), options_(o), mesh_(meshTracer) {
   if (!(o.biasPx >= 0 && o.biasPx <= 100)) throw Error("the hidden-line bias must be in [0, 100] pixels");
@@ -63,7 +63,7 @@ Visibility::Visibility(const blobtree::Tree& tree, const sketch::View& view, con
         const int y0 = std::max(0, int(std::floor(c.y - rpx))), y1 = std::min(height_ - 1, int(std::ceil(c.y + rpx)));
         for (int y = y0; y <= y1; ++y)
           for (int x = x0; x <= x1; ++x) {
-            const sketch::Ray ray = rays_.ray(x + 0.5, y + 0.5);
+            const view::Ray ray = rays_.ray(x + 0.5, y + 0.5);
             const double dn = blobtree::dot(ray.dir, s.normal);
             if (std::abs(dn) < 1e-3) continue;  // edge-on: the disc covers no area here
             const double t = blobtree::dot(s.position - ray.origin, s.normal) / dn;
@@ -114,18 +114,18 @@ std::vector<char> Visibility::visible(const std::vector<Vec3>& points) const {
   return out;
 }
 
-sketch::Ray Visibility::rayTo(const Vec3& p, double& length) const {
+view::Ray Visibility::rayTo(const Vec3& p, double& length) const {
   const bool ortho = rays_.view().camera.projection == blobtree::Camera::Projection::Orthographic;
   const Vec3 dir = ortho ? rays_.forward() : blobtree::normalize(p - rays_.eye());
   const double back = ortho ? 2 * (1 + blobtree::length(p - rays_.eye())) : 0;
-  const sketch::Ray ray{ortho ? p - dir * back : rays_.eye(), dir};
+  const view::Ray ray{ortho ? p - dir * back : rays_.eye(), dir};
   length = blobtree::length(p - ray.origin) - options_.biasPx * rays_.pixelSize(p);
   return ray;
 }
 
 void Visibility::rayVisible(const render::Renderer& tracer, const Vec3* p, std::size_t n, char* out) const {
   // Visible when nothing lies between the eye and the point moved the bias towards the eye.
-  std::vector<sketch::Ray> rays(n);
+  std::vector<view::Ray> rays(n);
   std::vector<double> lengths(n);
   for (std::size_t i = 0; i < n; ++i) rays[i] = rayTo(p[i], lengths[i]);
   std::vector<char> hit = tracer.occluded(rays, lengths);

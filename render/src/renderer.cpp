@@ -16,7 +16,7 @@
 #include "blot/blobtree/json_reader.h"
 #include "blot/blobtree/program.h"
 #include "blot/polygonize/mesher.h"
-#include "field_tracer.h"
+#include "blot/view/surface_query.h"
 
 namespace blot::render {
 
@@ -25,14 +25,17 @@ using blobtree::Node;
 using blobtree::NodeId;
 using blobtree::Program;
 using blobtree::Tree;
-using sketch::Ray;
+using view::FieldTracer;
+using view::Ray;
+using view::TraceHit;
+using view::TraceRay;
 
 // ---- Lights --------------------------------------------------------------------------------
 
 std::vector<Light> defaultLights(const blobtree::Camera& camera) {
-  sketch::View v;
+  view::View v;
   v.camera = camera;
-  sketch::ViewRays rays(v);
+  view::ViewRays rays(v);
   // Camera space (x right, y up, z towards the viewer) to world.
   auto world = [&](Vec3 d) { return blobtree::normalize(rays.right() * d.x + rays.up() * d.y - rays.forward() * d.z); };
   return {{world({-0.5, 0.7, 0.55}), {1.0, 0.97, 0.92}, 0.85, true},   // key: upper left, front
@@ -44,9 +47,9 @@ std::vector<Light> readLights(const json::Value& v, const blobtree::Camera& came
   if (v.isNull()) return defaultLights(camera);
   json::Reader r(file);
   r.expectType(v, json::Type::Array, "lights");
-  sketch::View view;
+  view::View view;
   view.camera = camera;
-  sketch::ViewRays rays(view);
+  view::ViewRays rays(view);
   std::vector<Light> out;
   for (std::size_t i = 0; i < v.array.size(); ++i) {
     const json::Value& l = v.array[i];
@@ -386,41 +389,23 @@ std::vector<char> Renderer::occluded(const std::vector<Ray>& rays, const std::ve
   return impl_->occluded(tr);
 }
 
-Pick Renderer::pick(const sketch::View& view, double px, double py) const {
-  sketch::ViewRays rays(view);
+Pick Renderer::pick(const view::View& view, double px, double py) const {
+  view::ViewRays rays(view);
   auto p = trace(rays.ray(px, py));
   if (!p) return {};
-  // The primitive that contributes most at the hit: each primitive's field pushed through
-  // the transforms and warps above it (its path from the root, each operator on the path
-  // keeping only that child: a one-child blend, union, CSG or Ricci node is the identity).
-  const Tree& t = *impl_->tree;
-  double best = -1;
-  for (NodeId id : t.subtree(t.root())) {
-    if (!blobtree::isPrimitive(t.node(id).type) || !t.worldBounds(id).grown(impl_->bias()).contains(p->point)) continue;
-    Tree path;
-    NodeId child = id;
-    path.put(t.node(id));
-    for (NodeId a = t.parentOf(id); a != blobtree::kNoNode; child = a, a = t.parentOf(a)) {
-      Node n = t.node(a);
-      n.children = {child};
-      path.put(n);
-    }
-    path.setRoot(child == id && t.parentOf(id) == blobtree::kNoNode ? id : child);
-    path.relink();
-    double v = Program::compile(path).value(p->point);
-    if (v > best) best = v, p->primitive = id;
-  }
+  // The primitive that contributes most at the hit (the one answer every picker uses).
+  p->primitive = view::primitiveAt(*impl_->tree, p->point, impl_->bias());
   return *p;
 }
 
-Image Renderer::render(const sketch::View& view, const std::vector<Light>& lights) {
+Image Renderer::render(const view::View& view, const std::vector<Light>& lights) {
   auto start = std::chrono::steady_clock::now();
   Impl& m = *impl_;
   const RenderOptions& o = m.options;
   if (view.width < 1 || view.height < 1 || view.width > 16384 || view.height > 16384)
     throw Error("image size " + std::to_string(view.width) + "x" + std::to_string(view.height) +
                 " is out of range (1..16384 per side)");
-  sketch::ViewRays rays(view);
+  view::ViewRays rays(view);
   Image img(view.width, view.height);
   const int tile = 16, ss = o.supersample;
   const int tilesX = (view.width + tile - 1) / tile, tilesY = (view.height + tile - 1) / tile;
@@ -530,10 +515,10 @@ Image Renderer::render(const sketch::View& view, const std::vector<Light>& light
   return img;
 }
 
-std::uint64_t Renderer::castRays(const sketch::View& view, const Vec3* shadowTo, std::uint64_t* shadowRays) const {
+std::uint64_t Renderer::castRays(const view::View& view, const Vec3* shadowTo, std::uint64_t* shadowRays) const {
   const Impl& m = *impl_;
   if (m.options.exact) throw Error("castRays: the throughput probe is for the mesh path");
-  sketch::ViewRays rays(view);
+  view::ViewRays rays(view);
   std::atomic<std::uint64_t> hits{0}, shadows{0};
   const int bx = (view.width + 3) / 4, by = (view.height + 3) / 4;
   tbb::parallel_for(tbb::blocked_range<int>(0, by), [&](const tbb::blocked_range<int>& r) {
@@ -590,7 +575,7 @@ std::uint64_t Renderer::castRays(const sketch::View& view, const Vec3* shadowTo,
 Image renderScene(const blobtree::Scene& scene, const RenderOptions& options, RenderStats* stats, const std::string& file) {
   std::vector<Light> lights = readLights(scene.lights, scene.camera, file);
   Renderer r(scene.tree, options);
-  sketch::View view;
+  view::View view;
   view.width = options.width, view.height = options.height;
   view.camera = scene.camera;
   Image img = r.render(view, lights);

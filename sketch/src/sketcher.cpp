@@ -5,6 +5,7 @@
 
 #include "blot/blobtree/error.h"
 #include "blot/blobtree/program.h"
+#include "blot/view/surface_query.h"
 
 namespace blot::sketch {
 
@@ -62,20 +63,6 @@ std::optional<Vec3> hitPlane(const ViewRays& rays, const Vec2& px, const PlaneFr
   double t = blobtree::dot(f.origin - r.origin, n) / den;
   if (!(t > 0)) return std::nullopt;
   return r.at(t);
-}
-
-// The top-level part of the model under a world point: the child of a root union (or
-// the root itself) whose field there is largest.
-NodeId partAt(const Tree& tree, const Vec3& p) {
-  const Node& root = tree.node(tree.root());
-  if (root.type != NodeType::Union || root.transform) return tree.root();
-  NodeId best = root.children.front();
-  double bestValue = -1;
-  for (NodeId c : root.children) {
-    double v = Program::compile(tree.worldSubtree(c)).value(p);
-    if (v > bestValue) bestValue = v, best = c;
-  }
-  return best;
 }
 
 // Adds `prim` under an operator of type `op` that holds `target`: into target itself when it
@@ -170,21 +157,22 @@ SketchResult Sketcher::run(const SketchStroke& s, std::size_t index) {
 
   // 3. Placement: cast rays against the current model.
   std::optional<Vec3> hit;
-  std::optional<Program> program;
+  std::optional<view::SurfaceQuery> surface;
   if (!tree.empty()) {
-    program = Program::compile(tree);
+    surface.emplace(tree);
     const Vec3& fw = rays_.forward();
     Ray centreRay = rays_.ray(centrePx.x, centrePx.y);
-    if (auto t = castRay(*program, centreRay)) hit = centreRay.at(*t);
+    if (auto t = surface->cast(centreRay)) hit = centreRay.at(*t);
     if (!hit) {
       // No surface under the centre: the sample ray hit of median depth (a real surface
-      // point, so that the part it lies on can be found).
-      std::vector<std::pair<double, Vec3>> hits;
+      // point, so that the part it lies on can be found), the sample rays cast together.
+      std::vector<Ray> sample;
       const std::size_t stride = std::max<std::size_t>(1, px.size() / kPlacementRays);
-      for (std::size_t i = 0; i < px.size(); i += stride) {
-        Ray r = rays_.ray(px[i].x, px[i].y);
-        if (auto t = castRay(*program, r)) hits.push_back({blobtree::dot(r.at(*t) - rays_.eye(), fw), r.at(*t)});
-      }
+      for (std::size_t i = 0; i < px.size(); i += stride) sample.push_back(rays_.ray(px[i].x, px[i].y));
+      std::vector<std::pair<double, Vec3>> hits;
+      const std::vector<view::TraceHit> found = surface->cast(sample);
+      for (const view::TraceHit& h : found)
+        if (h.hit) hits.push_back({blobtree::dot(h.point - rays_.eye(), fw), h.point});
       if (!hits.empty()) {
         auto mid = hits.begin() + std::ptrdiff_t(hits.size() / 2);
         std::nth_element(hits.begin(), mid, hits.end(),
@@ -200,7 +188,7 @@ SketchResult Sketcher::run(const SketchStroke& s, std::size_t index) {
   if (!hit && (needsPart || s.place == Placement::Surface))
     throw Error(std::string("this stroke must be drawn over the model (") + std::string(actionName(s.action)) +
                 ", place \"" + std::string(placementName(place)) + "\"), and no part of the model lies under it");
-  const NodeId part = hit && needsPart ? partAt(tree, *hit) : kNoNode;
+  const NodeId part = hit && needsPart ? view::partAt(tree, *hit) : kNoNode;
   if (place == Placement::Origin) hit.reset();
   result.overSurface = hit.has_value();
 
@@ -213,10 +201,10 @@ SketchResult Sketcher::run(const SketchStroke& s, std::size_t index) {
     // Halfway between where the centre ray enters and leaves the model; when the centre
     // ray misses, the middle depth of the part's box.
     Ray r = rays_.ray(centrePx.x, centrePx.y);
-    std::optional<double> tin = castRay(*program, r), tout;
+    std::optional<double> tin = surface->cast(r), tout;
     if (tin) {
       const double far = *tin + 4 * blobtree::length(tree.worldBounds().hi - tree.worldBounds().lo) + 1;
-      if (auto back = castRay(*program, Ray{r.at(far), -r.dir})) tout = far - *back;
+      if (auto back = surface->cast(Ray{r.at(far), -r.dir})) tout = far - *back;
     }
     if (tin && tout) {
       planePoint = r.at(0.5 * (*tin + *tout));

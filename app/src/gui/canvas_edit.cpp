@@ -9,7 +9,7 @@
 
 #include "blot/blobtree/error.h"
 #include "blot/blobtree/program.h"
-#include "blot/render/renderer.h"
+#include "blot/view/surface_query.h"
 #include "modeler.h"
 
 namespace blot::app::gui {
@@ -46,19 +46,33 @@ void axisAngle(const blobtree::Mat3& r, Vec3& axis, double& angleDeg) {
 
 }  // namespace
 
-sketch::View Modeler::view() const { return sketch::View{window_.width(), window_.height(), camera_.camera()}; }
+view::View Modeler::view() const { return view::View{window_.width(), window_.height(), camera_.camera()}; }
+
+const view::SurfaceQuery& Modeler::surface() const {
+  // Every edit gives the root new derived data, so its identity names the tree's revision.
+  const blobtree::Tree& t = doc_.tree();
+  std::shared_ptr<const void> key;
+  if (!t.empty()) key = t.node(t.root()).derived.ptr;
+  if (!surface_ || key != surfaceOf_ || (!key && !t.empty())) {
+    surface_.reset();  // it refers to the tree: never keep one built for another revision
+    surface_ = std::make_unique<view::SurfaceQuery>(t);
+    surfaceOf_ = key;
+  }
+  return *surface_;
+}
 
 std::vector<NodeId> Modeler::pickAt(const std::vector<P2>& pixels) const {
-  // The renderer's pick on the exact field: the first surface hit along each pixel's ray and
-  // the primitive that contributes most there (the same rays the sketcher casts).
+  // The first surface hit along each pixel's ray (one batch) and the primitive that
+  // contributes most there.
   std::vector<NodeId> out;
   if (doc_.tree().empty()) return out;
-  render::RenderOptions ro;
-  ro.exact = true;
-  render::Renderer r(doc_.tree(), ro);
-  for (const P2& p : pixels) {
-    render::Pick k = r.pick(view(), p.x, p.y);
-    if (k.hit && k.primitive != blobtree::kNoNode) out.push_back(k.primitive);
+  const view::ViewRays rays(view());
+  std::vector<view::Ray> r;
+  for (const P2& p : pixels) r.push_back(rays.ray(p.x, p.y));
+  for (const view::TraceHit& h : surface().cast(r)) {
+    if (!h.hit) continue;
+    const NodeId id = view::primitiveAt(doc_.tree(), h.point);
+    if (id != blobtree::kNoNode) out.push_back(id);
   }
   return out;
 }
@@ -70,65 +84,45 @@ NodeId Modeler::cutterAt(P2 p, double hitDistance) const {
   // (f >= 0.5) and a cutter is solid too (f >= 0.5 - kWall): that material is not there
   // because of the cutter. Of several such cutters, the one met first along the ray wins.
   constexpr double kWall = 0.01;  // field slack at the wall, where the cutter's f is 0.5
-  constexpr int kSteps = 512;     // samples along the ray inside a cutter's bounds
   const blobtree::Tree& t = doc_.tree();
   if (t.empty()) return blobtree::kNoNode;
-  const sketch::Ray ray = sketch::ViewRays(view()).ray(p.x, p.y);
+  const view::Ray ray = view::ViewRays(view()).ray(p.x, p.y);
   NodeId best = blobtree::kNoNode;
   double bestT = INFINITY;
-  blobtree::Workspace ws;
   for (NodeId d : t.subtree(t.root())) {
     const blobtree::Node& dn = t.node(d);
     if (dn.type != blobtree::NodeType::Difference || dn.children.size() < 2) continue;
-    try {
-      // 1. The first child's field and each cutter's, in world space.
-      const blobtree::Program base = blobtree::Program::compile(t.worldSubtree(dn.children[0]));
-      for (std::size_t i = 1; i < dn.children.size(); ++i) {
-        const NodeId cutter = dn.children[i];
-        const blobtree::Program cut = blobtree::Program::compile(t.worldSubtree(cutter));
-        // 2. The stretch of the ray inside the cutter's bounds, up to a little past the hit.
-        double t0 = 0, t1 = INFINITY;
-        if (!blobtree::clipRayToBox(ray.origin, ray.dir, cut.bounds(), t0, t1) || !(t0 < t1)) continue;
-        const double slack = 1e-3 * (t1 - t0);
-        t1 = std::min({t1, hitDistance + slack, bestT});
-        if (!(t0 < t1)) continue;
-        // 3. Samples along it, both fields in one batch each; the first removed-material
-        //    sample is where the ray enters the hole.
-        std::vector<float> x(kSteps + 1), y(kSteps + 1), z(kSteps + 1), fb(kSteps + 1), fc(kSteps + 1);
-        for (int k = 0; k <= kSteps; ++k) {
-          // The last sample lies at the hit itself (a tap on the wall).
-          const Vec3 q = ray.at(k == kSteps && std::isfinite(hitDistance) && hitDistance <= t1 ? hitDistance
-                                                                                                 : t0 + (t1 - t0) * k / kSteps);
-          x[k] = float(q.x), y[k] = float(q.y), z[k] = float(q.z);
-        }
-        base.evaluate({x.data(), y.data(), z.data(), x.size()}, {fb.data()}, ws);
-        cut.evaluate({x.data(), y.data(), z.data(), x.size()}, {fc.data()}, ws);
-        for (int k = 0; k <= kSteps; ++k) {
-          if (fb[k] < 0.5f - float(kWall) || fc[k] < 0.5f - float(kWall)) continue;
-          const double tk = t0 + (t1 - t0) * k / kSteps;
-          if (tk < bestT) bestT = tk, best = cutter;
-          break;
-        }
+    for (std::size_t i = 1; i < dn.children.size(); ++i) {
+      const NodeId cutter = dn.children[i];
+      try {
+        // 1. Where both the first child and this cutter are solid: the difference in world
+        //    space, made the intersection of those two children.
+        blobtree::Tree probe = t.worldSubtree(d);  // node ids kept; transforms above folded in
+        for (std::size_t k = 1; k < dn.children.size(); ++k)
+          if (k != i)
+            for (NodeId gone : probe.subtree(dn.children[k])) probe.erase(gone);
+        blobtree::Node& both = probe.mutableNode(d);
+        both.type = blobtree::NodeType::Intersection;
+        both.children = {dn.children[0], cutter};
+        probe.relink();
+        // 2. The first point along the ray, up to a little past the model's hit (a tap on
+        //    the hole's wall), where that intersection reaches the wall's slack: where the
+        //    ray enters the hole.
+        const view::SurfaceQuery q(probe, 0.5 - kWall);
+        if (q.bounds().isEmpty()) continue;
+        const double slack = 1e-3 * blobtree::length(q.bounds().hi - q.bounds().lo);
+        const double tmax = std::min(hitDistance + slack, bestT);
+        const view::TraceHit h = q.cast(std::vector<view::TraceRay>{{ray.origin, ray.dir, 0, tmax}})[0];
+        if (h.hit && h.t < bestT) bestT = h.t, best = cutter;
+      } catch (const Error&) {
+        continue;  // a difference under a bending warp: its holes are picked as before
       }
-    } catch (const Error&) {
-      continue;  // a difference under a bending warp: its holes are picked as before
     }
   }
   if (best == blobtree::kNoNode || isPrimitive(t.node(best).type)) return best;
-  // 4. A cutter that is itself an operator: its primitive with the largest field where the
+  // 3. A cutter that is itself an operator: its primitive that contributes most where the
   //    ray enters the hole.
-  const Vec3 q = ray.at(bestT);
-  NodeId prim = blobtree::kNoNode;
-  double fmax = -1;
-  for (NodeId c : t.subtree(best)) {
-    if (!isPrimitive(t.node(c).type)) continue;
-    try {
-      const double f = blobtree::Program::compile(t.worldSubtree(c)).value(q);
-      if (f > fmax) fmax = f, prim = c;
-    } catch (const Error&) {
-    }
-  }
-  return prim;
+  return view::primitiveAt(t, ray.at(bestT), 0, best);
 }
 
 void Modeler::tapSelect(P2 p) {
@@ -137,12 +131,11 @@ void Modeler::tapSelect(P2 p) {
   std::vector<NodeId> hit;
   double hitDistance = INFINITY;
   if (!doc_.tree().empty()) {
-    render::RenderOptions ro;
-    ro.exact = true;
-    render::Renderer r(doc_.tree(), ro);
-    render::Pick k = r.pick(view(), p.x, p.y);
-    if (k.hit) hitDistance = k.distance;
-    if (k.hit && k.primitive != blobtree::kNoNode) hit.push_back(k.primitive);
+    const view::Ray ray = view::ViewRays(view()).ray(p.x, p.y);
+    if (std::optional<double> t = surface().cast(ray)) {
+      hitDistance = *t;
+      if (NodeId id = view::primitiveAt(doc_.tree(), ray.at(*t)); id != blobtree::kNoNode) hit.push_back(id);
+    }
   }
   bool hole = false;
   if (NodeId c = cutterAt(p, hitDistance); c != blobtree::kNoNode) hit = {c}, hole = true;
@@ -188,7 +181,7 @@ std::optional<P2> Modeler::handlePos() const {
   if (id == blobtree::kNoNode || id == handleHiddenFor_ || !doc_.tree().contains(id)) return std::nullopt;
   Box3 b = doc_.tree().worldBounds(id);
   if (b.isEmpty()) return std::nullopt;
-  sketch::ViewRays rays(view());
+  view::ViewRays rays(view());
   blobtree::Vec2 q = rays.project(centre(b));
   if (!std::isfinite(q.x) || !std::isfinite(q.y)) return std::nullopt;
   return P2{q.x, q.y};
@@ -226,7 +219,7 @@ void Modeler::beginDrag(P2 p, HandlePart part) {
   drag_.worldToParent = toParent.linear;
   drag_.anchorParent = toParent.apply(drag_.anchor);
   // The view axis towards the viewer, in the parent's frame: rotations turn about it.
-  sketch::ViewRays rays(view());
+  view::ViewRays rays(view());
   drag_.viewAxisParent = blobtree::normalize(toParent.linear * (rays.forward() * -1.0));
 }
 
@@ -236,7 +229,7 @@ blobtree::Transform Modeler::dragTransform(P2 p) const {
   if (drag_.part == HandlePart::Move) {
     // View-plane translation: the anchor follows the pointer on the plane through it that
     // faces the viewer.
-    sketch::ViewRays rays(view());
+    view::ViewRays rays(view());
     Vec3 d = rays.onViewPlane(p.x, p.y, drag_.anchor) - rays.onViewPlane(drag_.start.x, drag_.start.y, drag_.anchor);
     t.translate = t.translate + drag_.worldToParent * d;
   } else if (drag_.part == HandlePart::Rotate) {

@@ -42,7 +42,7 @@ sketch::SketchResult Document::sketch(sketch::SketchStroke stroke, std::size_t i
   // One sketcher per window size (it keeps the previous primitive for contours); the
   // camera goes with each stroke, as a stroke file's per-stroke camera does.
   if (!sketcher_ || width != sketchWidth_ || height != sketchHeight_) {
-    sketcher_ = std::make_unique<sketch::Sketcher>(history_, sketch::View{width, height, camera});
+    sketcher_ = std::make_unique<sketch::Sketcher>(history_, view::View{width, height, camera});
     sketchWidth_ = width, sketchHeight_ = height;
   }
   stroke.camera = camera;

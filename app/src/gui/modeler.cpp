@@ -15,7 +15,7 @@
 #include "blot/python/script.h"
 #include "blot/render/image.h"
 #include "blot/sketch/stroke.h"
-#include "blot/sketch/view.h"
+#include "blot/view/view.h"
 
 namespace blot::app::gui {
 
@@ -47,7 +47,7 @@ Modeler::Modeler(const ModelerOptions& options, std::optional<Session> session)
     std::fprintf(stderr, "blot: warning: %s\n", w.c_str());
   // The recording is on disk from the start (an empty session), then streams.
   if (!opt_.record.empty()) {
-    recorder_.emplace(opt_.record, sketch::View{window_.width(), window_.height(), camera_.camera()});
+    recorder_.emplace(opt_.record, view::View{window_.width(), window_.height(), camera_.camera()});
     recorder_->flush();
   }
   nav_.layout(window_.width(), menuBarHeight_, window_.height() - statusHeight_);
@@ -431,15 +431,14 @@ bool Modeler::overModel(const std::vector<StrokeSample>& samples) const {
   // Rays through the centre of the stroke's box and 16 of its samples against the field (the
   // sketcher's placement rays, fewer of them).
   if (doc_.tree().empty()) return false;
-  blobtree::Program prog = blobtree::Program::compile(doc_.tree());
-  sketch::ViewRays rays(sketch::View{window_.width(), window_.height(), camera_.camera()});
+  const view::ViewRays rays(view());
   double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
   for (const auto& s : samples) x0 = std::min(x0, s.x), y0 = std::min(y0, s.y), x1 = std::max(x1, s.x), y1 = std::max(y1, s.y);
-  if (sketch::castRay(prog, rays.ray(0.5 * (x0 + x1), 0.5 * (y0 + y1)), 256)) return true;
+  std::vector<view::Ray> r{rays.ray(0.5 * (x0 + x1), 0.5 * (y0 + y1))};
   const std::size_t step = std::max<std::size_t>(1, samples.size() / 16);
-  for (std::size_t i = 0; i < samples.size(); i += step)
-    if (sketch::castRay(prog, rays.ray(samples[i].x, samples[i].y), 256)) return true;
-  return false;
+  for (std::size_t i = 0; i < samples.size(); i += step) r.push_back(rays.ray(samples[i].x, samples[i].y));
+  const std::vector<view::TraceHit> hits = surface().cast(r);
+  return std::any_of(hits.begin(), hits.end(), [](const view::TraceHit& h) { return h.hit; });
 }
 
 void Modeler::finishStroke(const std::vector<StrokeSample>& samples) {
@@ -700,7 +699,7 @@ void Modeler::takeScript() {
     // A replayed session keeps its own start view; the recording's view is the scene's.
     if (!(atStart && session_)) camera_.set(doc_.scene().camera);
     if (atStart && recorder_ && recorder_->size() == 0)
-      recorder_->setView(sketch::View{window_.width(), window_.height(), camera_.camera()});
+      recorder_->setView(view::View{window_.width(), window_.height(), camera_.camera()});
     setStatus(openedMessage());
     if (opt_.batch()) std::printf("blot: ran the script %s: %zu nodes\n", path.c_str(), doc_.tree().size()), std::fflush(stdout);
     return;

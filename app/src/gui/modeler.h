@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "blot/view/surface_query.h"
 #include "crossing_menu.h"
 #include "gestures.h"
 #include "ink_preview.h"
@@ -72,7 +73,11 @@ class Modeler {
   bool overModel(const std::vector<sketch::StrokeSample>& samples) const;
 
   // Canvas edits (canvas_edit.cpp): tap to select, the move handle, scribble to delete.
-  sketch::View view() const;  // the window and the current camera
+  view::View view() const;  // the window and the current camera
+  // What is under the pen in the current tree (surface_query.h): built on first use after a
+  // change of the tree and kept while it stays the same, for taps, scribbles, strokes over
+  // the model and surface strokes alike.
+  const view::SurfaceQuery& surface() const;
   std::vector<NodeId> pickAt(const std::vector<P2>& pixels) const;  // primitives hit, in order
   void tapSelect(P2 p);
   // The cutter (a primitive under a difference's second or later child) of a hole tapped
@@ -150,6 +155,8 @@ class Modeler {
   MeshView meshView_;
   MeshWorker worker_;
   Document doc_;
+  mutable std::unique_ptr<view::SurfaceQuery> surface_;
+  mutable std::shared_ptr<const void> surfaceOf_;  // the root's derived data surface_ was built for
   ViewCamera camera_;
   NavWidgets nav_;
   CrossingMenu menu_;

@@ -6,7 +6,7 @@
 #include <cmath>
 
 #include "blot/blobtree/error.h"
-#include "blot/sketch/view.h"
+#include "blot/view/view.h"
 #include "modeler.h"
 
 namespace blot::app::gui {
@@ -30,7 +30,7 @@ bool Modeler::oversketch(const std::vector<sketch::StrokeSample>& samples) {
   const blobtree::Affine toLocal = toWorld.inverse();
   const Vec3 ox = blobtree::normalize(n.plane_x), oy = blobtree::normalize(n.plane_y);
   auto world = [&](const blobtree::Vec2& c) { return toWorld.apply(n.center + ox * c.x + oy * c.y); };
-  const sketch::ViewRays rays(view());
+  const view::ViewRays rays(view());
   // 2. The contour point nearest to each end of the stroke (on screen), on one contour.
   auto nearest = [&](P2 p, std::size_t& contour, std::size_t& index) {
     double best = 1e300;
@@ -52,7 +52,7 @@ bool Modeler::oversketch(const std::vector<sketch::StrokeSample>& samples) {
   const Vec3 normal = blobtree::normalize(blobtree::cross(toWorld.linear * ox, toWorld.linear * oy));
   std::vector<blobtree::Vec2> line;
   for (const auto& s : samples) {
-    const sketch::Ray r = rays.ray(s.x, s.y);
+    const view::Ray r = rays.ray(s.x, s.y);
     const double den = blobtree::dot(r.dir, normal);
     if (std::abs(den) < 1e-6) return false;  // the plane is seen edge on
     const Vec3 local = toLocal.apply(r.at(blobtree::dot(planeO - r.origin, normal) / den)) - n.center;

@@ -58,9 +58,9 @@ double finite(const Reader& r, const Value& v, const std::string& what) {
   return x;
 }
 
-sketch::SketchStroke readStroke(const Reader& r, const Value& s, const sketch::View& view, const std::string& what);
+sketch::SketchStroke readStroke(const Reader& r, const Value& s, const view::View& view, const std::string& what);
 
-UiAction readUi(const Reader& r, const Value& e, const sketch::View& view, const std::string& what) {
+UiAction readUi(const Reader& r, const Value& e, const view::View& view, const std::string& what) {
   UiAction a;
   a.where = FileLoc{r.file(), e.line, e.column};
   const Value& act = r.require(e, "action", what);
@@ -136,7 +136,7 @@ UiAction readUi(const Reader& r, const Value& e, const sketch::View& view, const
 
 // A stroke object, checked by the stroke-file reader itself: it is wrapped in a one-stroke
 // stroke file; a problem is reported at the stroke object with the reader's message.
-sketch::SketchStroke readStroke(const Reader& r, const Value& s, const sketch::View& view, const std::string& what) {
+sketch::SketchStroke readStroke(const Reader& r, const Value& s, const view::View& view, const std::string& what) {
   r.expectType(s, Type::Object, what);
   Value doc = Value::makeObject();
   doc.set("format", Value::makeString("blot-strokes"));
@@ -281,7 +281,7 @@ json::Value strokeToJson(const sketch::SketchStroke& s) {
   return doc.find("strokes")->array.at(0);
 }
 
-SessionRecorder::SessionRecorder(std::string path, const sketch::View& view) : path_(std::move(path)), view_(view) {}
+SessionRecorder::SessionRecorder(std::string path, const view::View& view) : path_(std::move(path)), view_(view) {}
 
 double SessionRecorder::time(double t_ms) {
   lastT_ = std::max(lastT_, std::round(t_ms * 10) / 10);

@@ -55,7 +55,7 @@ struct SessionEvent {
 };
 
 struct Session {
-  sketch::View view;
+  view::View view;
   std::vector<SessionEvent> events;
   // Located notes on what the reader completed (a gesture the file ends inside is ended
   // with a release at its last position); printed as warnings before the replay.
@@ -74,10 +74,10 @@ Session loadSession(const std::string& path);
 // complete session up to its last write.
 class SessionRecorder {
  public:
-  SessionRecorder(std::string path, const sketch::View& view);
+  SessionRecorder(std::string path, const view::View& view);
   void pointer(const PointerEvent& e);
   void ui(const UiAction& a, double t_ms);
-  void setView(const sketch::View& v) { view_ = v; }
+  void setView(const view::View& v) { view_ = v; }
   void flush();  // throws blot::Error
   // Flushes when events came since the last write and `intervalSeconds` have passed since
   // it (`nowSeconds` on any clock that does not go back). Returns whether it wrote.
@@ -89,7 +89,7 @@ class SessionRecorder {
   double time(double t_ms);  // recorded times never go back
 
   std::string path_;
-  sketch::View view_;
+  view::View view_;
   double lastT_ = 0;
   json::Value events_ = json::Value::makeArray();
   std::size_t writtenEvents_ = 0;

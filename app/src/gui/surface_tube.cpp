@@ -7,7 +7,7 @@
 
 #include "blot/blobtree/error.h"
 #include "blot/blobtree/program.h"
-#include "blot/sketch/view.h"
+#include "blot/view/view.h"
 #include "modeler.h"
 
 namespace blot::app::gui {
@@ -21,24 +21,21 @@ constexpr double kTubeRadiusPx = 6;   // the tube's radius, in pixels where it i
 
 bool Modeler::surfaceTube(const std::vector<sketch::StrokeSample>& samples) {
   if (doc_.tree().empty() || samples.size() < 2) return false;
-  const blobtree::Program prog = blobtree::Program::compile(doc_.tree());
-  const sketch::ViewRays rays(view());
+  const view::ViewRays rays(view());
   // 1. The centre line: the surface point under every 6 px of the stroke (the sketcher's
   //    placement rays). A stroke that is mostly off the model is not a surface stroke.
-  std::vector<Vec3> line;
-  std::size_t tried = 0;
+  std::vector<view::Ray> under;
   P2 last{1e300, 1e300};
   for (std::size_t i = 0; i < samples.size(); ++i) {
     const P2 q{samples[i].x, samples[i].y};
     if (i + 1 < samples.size() && distance(q, last) < kSpacingPx) continue;
-    last = q, ++tried;
-    const sketch::Ray ray = rays.ray(q.x, q.y);
-    if (std::optional<double> t = sketch::castRay(prog, ray, 256)) {
-      const Vec3 p = ray.at(*t);
-      if (line.empty() || blobtree::length(p - line.back()) > 1e-9) line.push_back(p);
-    }
+    last = q;
+    under.push_back(rays.ray(q.x, q.y));
   }
-  if (line.size() < 2 || 2 * line.size() < tried) return false;
+  std::vector<Vec3> line;
+  for (const view::TraceHit& h : surface().cast(under))
+    if (h.hit && (line.empty() || blobtree::length(h.point - line.back()) > 1e-9)) line.push_back(h.point);
+  if (line.size() < 2 || 2 * line.size() < under.size()) return false;
   // 2. The tube: a polyline primitive whose surface is 6 px from the centre line, at the
   //    depth of the stroke's middle (the support radius is the iso radius scaled up).
   blobtree::Node tube = blobtree::makeNode(blobtree::NodeType::Polyline);

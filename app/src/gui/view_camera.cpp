@@ -15,7 +15,7 @@ struct Basis {
   double distance;
 };
 
-// The orthonormal camera basis exactly as sketch::ViewRays builds it.
+// The orthonormal camera basis exactly as view::ViewRays builds it.
 Basis basis(const Camera& c) {
   Basis b;
   Vec3 d = c.target - c.eye;

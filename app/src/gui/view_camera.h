@@ -1,4 +1,4 @@
-// The modeler's view: the scene's camera (blobtree::Camera, the same one sketch::ViewRays
+// The modeler's view: the scene's camera (blobtree::Camera, the same one view::ViewRays
 // turns into rays, so the GL image and the sketcher agree pixel for pixel) and the one-pointer
 // navigation on it: orbit about the target, pan in the view plane, zoom, and the front, side
 // and top views.

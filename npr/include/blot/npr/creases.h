@@ -31,7 +31,7 @@ struct CreaseStats {
 
 // Crease curves on the surface near the given particles. `view` sets the trace step.
 std::vector<SurfaceCurve> traceCreases(const Field& field, const std::vector<Particle>& particles,
-                                       const sketch::View& view, const CreaseOptions& options = {},
+                                       const view::View& view, const CreaseOptions& options = {},
                                        CreaseStats* stats = nullptr);
 
 // The design lines of the tree's reliefs (blobtree/relief.h): their feature lines and hard

@@ -67,16 +67,16 @@ double meanCurvature(const Field& field, const Vec3& p);
 
 // The measure of every particle (see above); particles facing away from the viewer get -1.
 std::vector<double> particleMeasures(const Field& field, const std::vector<Particle>& particles,
-                                     const sketch::View& view, HatchMeasure measure, const Vec3& light);
+                                     const view::View& view, HatchMeasure measure, const Vec3& light);
 
 // Stipples: a dot at each particle facing the viewer whose per-particle random number (from
 // the seed) falls below m^1.5 for its measure m, above the threshold.
 std::vector<Vec3> placeStipples(const Field& field, const std::vector<Particle>& particles,
-                                const sketch::View& view, const HatchOptions& options);
+                                const view::View& view, const HatchOptions& options);
 
 // Hatching curves on the surface for the particles facing the viewer in `view`.
 std::vector<SurfaceCurve> traceHatching(const Field& field, const std::vector<Particle>& particles,
-                                        const sketch::View& view, const HatchOptions& options = {},
+                                        const view::View& view, const HatchOptions& options = {},
                                         HatchStats* stats = nullptr);
 
 }  // namespace blot::npr

@@ -20,7 +20,7 @@
 
 #include "blot/npr/field.h"
 #include "blot/render/renderer.h"
-#include "blot/sketch/view.h"
+#include "blot/view/view.h"
 
 namespace blot::npr {
 
@@ -46,11 +46,11 @@ struct SilhouetteStats {
 // `extraSeeds` (surface points, e.g. particles near the contour) are tried before the seeds
 // the rays find.
 std::vector<SurfaceCurve> traceSilhouettes(const Field& field, const render::Renderer& tracer,
-                                           const sketch::View& view, const SilhouetteOptions& options = {},
+                                           const view::View& view, const SilhouetteOptions& options = {},
                                            SilhouetteStats* stats = nullptr,
                                            const std::vector<Vec3>& extraSeeds = {});
 
 // Moves p onto F = G = 0 (the silhouette seen from `rays`' camera). False if it fails.
-bool projectToSilhouette(const Field& field, const sketch::ViewRays& rays, Vec3& p, double tol, int maxSteps = 40);
+bool projectToSilhouette(const Field& field, const view::ViewRays& rays, Vec3& p, double tol, int maxSteps = 40);
 
 }  // namespace blot::npr

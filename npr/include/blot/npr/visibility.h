@@ -30,7 +30,7 @@
 
 #include "blot/npr/particles.h"
 #include "blot/render/renderer.h"
-#include "blot/sketch/view.h"
+#include "blot/view/view.h"
 
 namespace blot::npr {
 
@@ -53,7 +53,7 @@ class Visibility {
   // `meshTracer` (a mesh-path renderer of the same tree, which must outlive this) answers the
   // mesh method; the field method builds an exact-path renderer of `tree`; the surfel method
   // splats `particles` (it throws blot::Error when there are none).
-  Visibility(const blobtree::Tree& tree, const sketch::View& view, const render::Renderer* meshTracer,
+  Visibility(const blobtree::Tree& tree, const view::View& view, const render::Renderer* meshTracer,
              const std::vector<Particle>& particles, const VisibilityOptions& options);
   ~Visibility();
   Visibility(const Visibility&) = delete;
@@ -64,7 +64,7 @@ class Visibility {
   // tracer advances a batch of rays together).
   std::vector<char> visible(const std::vector<Vec3>& points) const;
 
-  const sketch::ViewRays& rays() const { return rays_; }
+  const view::ViewRays& rays() const { return rays_; }
   HiddenLineMethod method() const { return options_.method; }
   // Surfel method: the fraction of depth-buffer pixels some disc covers (0 otherwise).
   double surfelCoverage() const;
@@ -72,12 +72,12 @@ class Visibility {
  private:
   // The ray from the eye (orthographic: from in front of p along the view) towards p, and
   // the length within which a hit hides p.
-  sketch::Ray rayTo(const Vec3& p, double& length) const;
+  view::Ray rayTo(const Vec3& p, double& length) const;
   void rayVisible(const render::Renderer& tracer, const Vec3* p, std::size_t n, char* out) const;
   bool surfelVisible(const Vec3& p) const;
   double depth(const Vec3& p) const;  // along the view direction from the eye
 
-  sketch::ViewRays rays_;
+  view::ViewRays rays_;
   VisibilityOptions options_;
   const render::Renderer* mesh_ = nullptr;
   std::unique_ptr<render::Renderer> exact_;

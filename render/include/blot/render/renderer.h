@@ -1,7 +1,7 @@
 // The ray-traced renderer (Embree 3): images of a scene's mesh, or of its exact field, with
 // the scene's camera and lights; and picking for the app.
 //
-// Two geometry paths share one camera (sketch::ViewRays, so pixels mean the same as in the
+// Two geometry paths share one camera (view::ViewRays, so pixels mean the same as in the
 // sketcher) and one shading model:
 //   mesh   the polygonizer's mesh as an Embree triangle geometry; normals and colours are
 //          the mesh's per-vertex ones (from the field's gradient and colour), interpolated.
@@ -28,7 +28,7 @@
 #include "blot/blobtree/node.h"
 #include "blot/blobtree/scene.h"
 #include "blot/render/image.h"
-#include "blot/sketch/view.h"
+#include "blot/view/view.h"
 
 namespace blot::render {
 
@@ -87,19 +87,19 @@ class Renderer {
   Renderer(const Renderer&) = delete;
   Renderer& operator=(const Renderer&) = delete;
 
-  Image render(const sketch::View& view, const std::vector<Light>& lights);
-  Pick pick(const sketch::View& view, double px, double py) const;
+  Image render(const view::View& view, const std::vector<Light>& lights);
+  Pick pick(const view::View& view, double px, double py) const;
   // The first surface hit along a ray (no shading); nothing if it misses.
-  std::optional<Pick> trace(const sketch::Ray& ray) const;
+  std::optional<Pick> trace(const view::Ray& ray) const;
   // Whether the surface crosses each ray within (0, lengths[i]] (ray directions are unit
   // vectors): shadow and hidden-line tests in batches (the exact path advances a batch
   // together, so large batches are much faster than single rays). Thread-safe.
-  std::vector<char> occluded(const std::vector<sketch::Ray>& rays, const std::vector<double>& lengths) const;
+  std::vector<char> occluded(const std::vector<view::Ray>& rays, const std::vector<double>& lengths) const;
 
   // Throughput probe for benchmarks (mesh path): one primary ray per pixel centre, traced in
   // 4x4 packets, and with `shadowTo` one shadow ray per hit towards that direction. Returns
   // the number of primary hits; `shadowRays` receives the number of shadow rays cast.
-  std::uint64_t castRays(const sketch::View& view, const Vec3* shadowTo = nullptr,
+  std::uint64_t castRays(const view::View& view, const Vec3* shadowTo = nullptr,
                          std::uint64_t* shadowRays = nullptr) const;
 
   const RenderStats& stats() const { return stats_; }

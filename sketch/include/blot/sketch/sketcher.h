@@ -16,7 +16,7 @@
 #include "blot/blobtree/edit.h"
 #include "blot/blobtree/scene.h"
 #include "blot/sketch/stroke_file.h"
-#include "blot/sketch/view.h"
+#include "blot/view/view.h"
 
 namespace blot::sketch {
 

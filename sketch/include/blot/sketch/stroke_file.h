@@ -16,9 +16,18 @@
 #include "blot/blobtree/json_reader.h"
 #include "blot/blobtree/node.h"
 #include "blot/sketch/stroke.h"
-#include "blot/sketch/view.h"
+#include "blot/view/view.h"
 
 namespace blot::sketch {
+
+using blobtree::Box3;
+using blobtree::Camera;
+using blobtree::Vec2;
+using blobtree::Vec3;
+// The camera types of the view layer, as the sketcher names them.
+using view::Ray;
+using view::View;
+using view::ViewRays;
 
 enum class Action : std::uint8_t {
   Inflate,  // a blobby inflation, united with the model

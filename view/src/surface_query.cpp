@@ -1,9 +1,9 @@
-#include "field_tracer.h"
+#include "blot/view/surface_query.h"
 
 #include <algorithm>
 #include <cmath>
 
-namespace blot::render {
+namespace blot::view {
 
 namespace {
 
@@ -61,14 +61,14 @@ std::uint64_t FieldTracer::trace(const std::vector<TraceRay>& rays, std::vector<
     for (std::size_t k = 0; k < active.size(); ++k) {
       const std::uint32_t i = active[k];
       const double f = b.v[k];
-      if (f >= 0.5) {
+      if (f >= iso_) {
         crossed.push_back(i);  // the surface lies in [tprev, t]
         continue;
       }
       // The step may not leave the part whose bound it uses; a zero bound skips the part.
       const int part = partOf(i);
       const double partEnd = t0s[i] + (part + 1) * dts[i];
-      double step = L[part] > 0 ? (0.5 - f) / L[part] : partEnd - t[i];
+      double step = L[part] > 0 ? (iso_ - f) / L[part] : partEnd - t[i];
       step = std::max(std::min(step, partEnd - t[i]), minStep_);
       tprev[i] = t[i];
       t[i] += step;
@@ -76,7 +76,7 @@ std::uint64_t FieldTracer::trace(const std::vector<TraceRay>& rays, std::vector<
     }
     active.swap(next);
   }
-  // 3. Bisect each crossing (the field is >= 0.5 at t and < 0.5 at tprev, or the ray started
+  // 3. Bisect each crossing (the field is >= iso at t and < iso at tprev, or the ray started
   //    inside), all rays together.
   std::vector<double> lo(rays.size()), hi(rays.size());
   for (std::uint32_t i : crossed) lo[i] = tprev[i], hi[i] = t[i];
@@ -90,7 +90,7 @@ std::uint64_t FieldTracer::trace(const std::vector<TraceRay>& rays, std::vector<
     samples += crossed.size();
     for (std::size_t k = 0; k < crossed.size(); ++k) {
       const std::uint32_t i = crossed[k];
-      (b.v[k] >= 0.5 ? hi[i] : lo[i]) = 0.5 * (lo[i] + hi[i]);
+      (b.v[k] >= iso_ ? hi[i] : lo[i]) = 0.5 * (lo[i] + hi[i]);
     }
   }
   for (std::uint32_t i : crossed) {
@@ -120,4 +120,65 @@ std::uint64_t FieldTracer::trace(const std::vector<TraceRay>& rays, std::vector<
   return samples;
 }
 
-}  // namespace blot::render
+SurfaceQuery::SurfaceQuery(const blobtree::Tree& tree, double iso)
+    : tree_(tree), program_(blobtree::Program::compile(tree)) {
+  if (tree.empty()) return;
+  bounds_ = tree.worldBounds();
+  if (bounds_.isEmpty()) return;
+  minStep_ = 1e-5 * blobtree::length(bounds_.hi - bounds_.lo);
+  tracer_.emplace(program_, tree_, bounds_, minStep_, iso);
+}
+
+std::vector<TraceHit> SurfaceQuery::cast(const std::vector<TraceRay>& rays, bool wantSurface) const {
+  std::vector<TraceHit> out(rays.size());
+  if (tracer_) tracer_->trace(rays, out, wantSurface);
+  return out;
+}
+
+std::vector<TraceHit> SurfaceQuery::cast(const std::vector<Ray>& rays, bool wantSurface) const {
+  std::vector<TraceRay> tr(rays.size());
+  for (std::size_t i = 0; i < rays.size(); ++i) tr[i] = {rays[i].origin, rays[i].dir, 0, INFINITY};
+  return cast(tr, wantSurface);
+}
+
+std::optional<double> SurfaceQuery::cast(const Ray& ray) const {
+  const std::vector<TraceHit> h = cast(std::vector<Ray>{ray});
+  if (!h[0].hit) return std::nullopt;
+  return h[0].t;
+}
+
+NodeId primitiveAt(const blobtree::Tree& t, const Vec3& p, double slack, NodeId within) {
+  if (t.empty()) return blobtree::kNoNode;
+  NodeId best = blobtree::kNoNode;
+  double bestValue = 0;
+  for (NodeId id : t.subtree(within == blobtree::kNoNode ? t.root() : within)) {
+    if (!blobtree::isPrimitive(t.node(id).type) || !t.worldBounds(id).grown(slack).contains(p)) continue;
+    // The path from the root to the primitive, each operator keeping only the child on it.
+    blobtree::Tree path;
+    NodeId child = id;
+    path.put(t.node(id));
+    for (NodeId a = t.parentOf(id); a != blobtree::kNoNode; child = a, a = t.parentOf(a)) {
+      blobtree::Node n = t.node(a);
+      n.children = {child};
+      path.put(n);
+    }
+    path.setRoot(child);
+    path.relink();
+    const double v = blobtree::Program::compile(path).value(p);
+    if (v > bestValue) bestValue = v, best = id;
+  }
+  return best;
+}
+
+NodeId partAt(const blobtree::Tree& tree, const Vec3& p) {
+  if (tree.empty()) return blobtree::kNoNode;
+  const blobtree::Node& root = tree.node(tree.root());
+  if (root.type != blobtree::NodeType::Union || root.transform) return tree.root();
+  // The root's child on the path from the root to the primitive.
+  NodeId n = primitiveAt(tree, p);
+  if (n == blobtree::kNoNode) return root.children.front();
+  while (tree.parentOf(n) != tree.root()) n = tree.parentOf(n);
+  return n;
+}
+
+}  // namespace blot::view

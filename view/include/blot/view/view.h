@@ -1,20 +1,18 @@
-// The sketch view: a camera and a window size, mapping window pixels (x right, y down,
-// origin top-left) to rays and to points on planes facing the viewer, and world points back
-// to pixels. The same conventions serve the stroke file, `blot sketch` and the app.
+// A view: a camera and a window size, mapping window pixels (x right, y down, origin
+// top-left) to rays and to points on planes facing the viewer, and world points back to
+// pixels. The same conventions serve the stroke file, `blot sketch`, the renderer, the
+// pen-and-ink drawings and the app.
 //
 // Perspective: the vertical field of view spans the window height; orthographic: `height`
 // world units span it. Pixel coordinates are continuous (the window's top-left corner is
 // (0, 0), its bottom-right (width, height)).
 #pragma once
 
-#include <optional>
-
 #include "blot/blobtree/math.h"
-#include "blot/blobtree/program.h"
 #include "blot/blobtree/scene.h"
 #include "blot/blobtree/vec2.h"
 
-namespace blot::sketch {
+namespace blot::view {
 
 using blobtree::Box3;
 using blobtree::Camera;
@@ -57,9 +55,4 @@ class ViewRays {
   double tanHalf_ = 1, aspect_ = 1;
 };
 
-// The first crossing of the 0.5 iso-surface along the ray (distance along dir), or nothing.
-// The field is sampled at `steps` even steps through its bounding box, then the crossing is
-// bisected; features thinner than a step (box length / steps) can be missed.
-std::optional<double> castRay(const blobtree::Program& program, const Ray& ray, int steps = 1024);
-
-}  // namespace blot::sketch
+}  // namespace blot::view

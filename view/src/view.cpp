@@ -1,11 +1,11 @@
-#include "blot/sketch/view.h"
+#include "blot/view/view.h"
 
 #include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <vector>
 
-namespace blot::sketch {
+namespace blot::view {
 
 ViewRays::ViewRays(const View& v) : view_(v), eye_(v.camera.eye) {
   // An orthonormal camera basis from eye, target and up (the loader rejects degenerate ones).
@@ -54,36 +54,4 @@ double ViewRays::pixelSize(const Vec3& p) const {
   return 2 * depth * tanHalf_ / view_.height;
 }
 
-namespace {
-
-}  // namespace
-
-std::optional<double> castRay(const blobtree::Program& program, const Ray& ray, int steps) {
-  const Box3 b = program.bounds();
-  if (b.isEmpty()) return std::nullopt;
-  double t0 = 0, t1 = INFINITY;
-  if (!blobtree::clipRayToBox(ray.origin, ray.dir, b, t0, t1) || !(t0 < t1)) return std::nullopt;
-  // Sample the whole segment in one batch, then bisect the first sign change.
-  const int n = std::max(steps, 2) + 1;
-  std::vector<float> x(n), y(n), z(n), v(n);
-  const double dt = (t1 - t0) / (n - 1);
-  for (int i = 0; i < n; ++i) {
-    Vec3 p = ray.at(t0 + dt * i);
-    x[i] = float(p.x), y[i] = float(p.y), z[i] = float(p.z);
-  }
-  blobtree::Workspace ws;
-  program.evaluate({x.data(), y.data(), z.data(), std::size_t(n)}, {v.data()}, ws);
-  for (int i = 0; i < n; ++i) {
-    if (v[i] < 0.5f) continue;
-    if (i == 0) return t0;
-    double lo = t0 + dt * (i - 1), hi = t0 + dt * i;
-    for (int k = 0; k < 40; ++k) {
-      double mid = 0.5 * (lo + hi);
-      (program.value(ray.at(mid)) >= 0.5 ? hi : lo) = mid;
-    }
-    return hi;
-  }
-  return std::nullopt;
-}
-
-}  // namespace blot::sketch
+}  // namespace blot::view
