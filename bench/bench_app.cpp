@@ -16,6 +16,11 @@
 //     (ViewCamera, MeshView) in an EGL context without a display; N = 0 the CPU side
 //     (camera update + draw-call submission), 1 the whole frame on Mesa's llvmpipe.
 //   BM_OrbitCamera: the camera update and the frame's matrices alone, without GL.
+//   BM_TapGremlin/N: a tap on the gremlin (its camera, 1280x800, a pixel on the chest): the
+//     ray cast and the primitive under it, as Modeler::tapSelect does. N = 0: the first tap
+//     after an edit (the surface query is built: compile and tracer); 1: a later tap (the
+//     query kept for the tree's revision). BM_TapGremlinRenderer: the same through an exact
+//     render::Renderer built for the tap, as the modeler did before the view layer.
 // Run: build/bench/bench_app --benchmark_repetitions=3 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
@@ -28,7 +33,9 @@
 #include "blot/blobtree/edit.h"
 #include "blot/blobtree/scene.h"
 #include "blot/polygonize/mesher.h"
+#include "blot/render/renderer.h"
 #include "blot/sketch/sketcher.h"
+#include "blot/view/surface_query.h"
 
 #ifdef BLOT_BENCH_EGL
 #include <EGL/egl.h>
@@ -165,6 +172,45 @@ void BM_DragGremlin(benchmark::State& state) {
   state.counters["updates_per_s"] = benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_DragGremlin)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The gremlin and the pixel of the tap.
+const Scene& gremlin() {
+  static Scene s = loadScene(std::string(BLOT_SOURCE_DIR) + "/scenes/gremlin.json");
+  return s;
+}
+view::View tapView() { return view::View{1280, 800, gremlin().camera}; }
+constexpr double kTapX = 640, kTapY = 420;
+
+void BM_TapGremlin(benchmark::State& state) {
+  const Tree& t = gremlin().tree;
+  const view::Ray ray = view::ViewRays(tapView()).ray(kTapX, kTapY);
+  std::optional<view::SurfaceQuery> kept;
+  if (state.range(0) == 1) kept.emplace(t);
+  NodeId picked = kNoNode;
+  for (auto _ : state) {
+    std::optional<view::SurfaceQuery> fresh;
+    if (state.range(0) == 0) fresh.emplace(t);
+    const view::SurfaceQuery& q = fresh ? *fresh : *kept;
+    if (std::optional<double> d = q.cast(ray)) picked = view::primitiveAt(t, ray.at(*d));
+    benchmark::DoNotOptimize(picked);
+  }
+  if (picked == kNoNode) state.SkipWithError("the tap missed the gremlin");
+}
+BENCHMARK(BM_TapGremlin)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_TapGremlinRenderer(benchmark::State& state) {
+  const Tree& t = gremlin().tree;
+  render::RenderOptions ro;
+  ro.exact = true;
+  NodeId picked = kNoNode;
+  for (auto _ : state) {
+    render::Renderer r(t, ro);
+    picked = r.pick(tapView(), kTapX, kTapY).primitive;
+    benchmark::DoNotOptimize(picked);
+  }
+  if (picked == kNoNode) state.SkipWithError("the tap missed the gremlin");
+}
+BENCHMARK(BM_TapGremlinRenderer)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 #ifdef BLOT_BENCH_EGL
 // An OpenGL 3.3 core context without a display: Mesa's EGL on the surfaceless platform
