@@ -16,6 +16,8 @@
 //     (ViewCamera, MeshView) in an EGL context without a display; N = 0 the CPU side
 //     (camera update + draw-call submission), 1 the whole frame on Mesa's llvmpipe.
 //   BM_OrbitCamera: the camera update and the frame's matrices alone, without GL.
+//   BM_EditOnScreen/N: from a drag's pointer move (BM_DragGremlin/N) to the mesh on screen:
+//     the re-mesh, MeshView::upload and the frame drawn, to glFinish, on Mesa's llvmpipe.
 //   BM_TapGremlin/N: a tap on the gremlin (its camera, 1280x800, a pixel on the chest): the
 //     ray cast and the primitive under it, as Modeler::tapSelect does. N = 0: the first tap
 //     after an edit (the surface query is built: compile and tracer); 1: a later tap (the
@@ -142,32 +144,45 @@ void BM_StrokeToCoarseMesh(benchmark::State& state) {
 }
 BENCHMARK(BM_StrokeToCoarseMesh)->Unit(benchmark::kMillisecond)->UseRealTime();
 
-void BM_DragGremlin(benchmark::State& state) {
+// A drag of one gremlin part (0: the last point primitive, a claw tip; 1: "chest") through
+// the drag's open EditHistory group, as the canvas move handle does: each step() is one
+// pointer move (2 px of view-plane motion, back and forth across 20 moves) and the worker's
+// incremental re-mesh of the tree copy it is sent, and returns the mesh the worker publishes.
+struct GremlinDrag {
   Scene s = loadScene(std::string(BLOT_SOURCE_DIR) + "/scenes/gremlin.json");
-  EditHistory h(s.tree);
+  EditHistory h{s.tree};
   NodeId target = kNoNode;
-  for (NodeId id : s.tree.subtree(s.tree.root())) {
-    const Node& n = s.tree.node(id);
-    if (state.range(0) == 0 ? n.type == NodeType::Point : n.name == "chest") target = id;
-  }
   std::unique_ptr<polygonize::Mesher> mesher;
-  workerMesh(mesher, s.tree, Box3{});
-  Transform t0 = s.tree.node(target).transform.value_or(Transform{});
-  h.beginGroup("drag");  // one drag = one undo step
-  int step = 0;
-  std::size_t bricks = 0;
-  for (auto _ : state) {
-    // A pointer move: 2 px of view-plane motion, back and forth across 20 moves.
+  Transform t0;
+  int moves = 0;
+  explicit GremlinDrag(int part) {
+    for (NodeId id : s.tree.subtree(s.tree.root())) {
+      const Node& n = s.tree.node(id);
+      if (part == 0 ? n.type == NodeType::Point : n.name == "chest") target = id;
+    }
+    workerMesh(mesher, s.tree, Box3{});
+    t0 = s.tree.node(target).transform.value_or(Transform{});
+    h.beginGroup("drag");  // one drag = one undo step
+  }
+  ~GremlinDrag() { h.endGroup(); }
+  std::shared_ptr<const polygonize::Mesh> step() {
     Transform t = t0;
-    t.translate.x += 0.01 * double(step < 10 ? step : 20 - step);
-    step = (step + 1) % 20;
+    t.translate.x += 0.01 * double(moves < 10 ? moves : 20 - moves);
+    moves = (moves + 1) % 20;
     EditResult r = h.setTransform(target, t);
     Tree request = s.tree;
-    auto mesh = std::make_shared<const polygonize::Mesh>(workerMesh(mesher, request, r.dirty));
-    bricks = mesher->stats().bricksMeshed;
+    return std::make_shared<const polygonize::Mesh>(workerMesh(mesher, request, r.dirty));
+  }
+};
+
+void BM_DragGremlin(benchmark::State& state) {
+  GremlinDrag drag(int(state.range(0)));
+  std::size_t bricks = 0;
+  for (auto _ : state) {
+    auto mesh = drag.step();
+    bricks = drag.mesher->stats().bricksMeshed;
     benchmark::DoNotOptimize(mesh);
   }
-  h.endGroup();
   state.counters["bricks_meshed"] = double(bricks);
   state.counters["updates_per_s"] = benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
 }
@@ -308,6 +323,32 @@ void BM_OrbitFrame(benchmark::State& state) {
   state.SetLabel(gl.renderer);
 }
 BENCHMARK(BM_OrbitFrame)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMicrosecond)->UseRealTime();
+
+// From an edit to the updated mesh on screen: the drag's pointer move and incremental re-mesh
+// (GremlinDrag), the UI thread's upload of the published mesh (MeshView::upload) and one frame
+// drawn with it (frame:1; frame:0 stops after the upload), to glFinish (Mesa's llvmpipe
+// rasterizes on the CPU: a GPU would be faster).
+void BM_EditOnScreen(benchmark::State& state) {
+  constexpr int kW = 1280, kH = 800;
+  HeadlessGl gl(kW, kH);
+  if (!gl.error.empty()) {
+    state.SkipWithError(gl.error.c_str());
+    return;
+  }
+  GremlinDrag drag(int(state.range(0)));
+  const bool frame = state.range(1) == 1;
+  app::gui::MeshView view;
+  app::gui::ViewCamera camera(drag.s.camera);
+  const Box3 bounds = drag.s.tree.worldBounds();
+  for (auto _ : state) {
+    auto mesh = drag.step();
+    view.upload(*mesh);
+    if (frame) view.draw(camera, bounds, kW, kH, double(kW) / kH);
+    glFinish();
+  }
+  state.SetLabel(gl.renderer);
+}
+BENCHMARK(BM_EditOnScreen)->ArgsProduct({{0, 1}, {0, 1}})->ArgNames({"part", "frame"})->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // The modeler's own CPU work per orbit frame without the driver: the camera update and the
 // matrices MeshView::draw hands to GL (view, projection bracketing the model, their product).

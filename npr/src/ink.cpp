@@ -80,7 +80,40 @@ std::vector<Stroke> visibleStrokes(const SurfaceCurve& curve, const Visibility& 
   return strokesOf(curve, vis.data(), visibility.rays(), kind, width, hidden, widthScale);
 }
 
-InkDrawing drawInk(const blobtree::Scene& scene, const InkOptions& o) {
+// What a drawing keeps of its model between views (InkSession), and what it was made from.
+struct InkSession::Model {
+  std::shared_ptr<const void> revision;  // the tree's root's derived data
+  int meshResolution = 0;
+  const polygonize::Mesh* givenMesh = nullptr;
+  std::size_t particleTarget = 0;
+  std::uint64_t seed = 0;
+  blobtree::Tree tree;  // the model's own copy, which the objects below refer to
+  std::unique_ptr<render::Renderer> tracer;
+  std::unique_ptr<Field> field;
+  std::vector<Particle> particles;
+  ParticleStats particleStats;
+  std::vector<SurfaceCurve> designLines;
+  double meshSeconds = 0, particleSeconds = 0;
+  // Creases, traced at a pixel size with options.
+  bool haveCreases = false;
+  double creasePixel = 0;
+  CreaseOptions creaseOptions;
+  std::vector<SurfaceCurve> creases;
+  CreaseStats creaseStats;
+  double creaseSeconds = 0;
+
+  bool madeFor(const blobtree::Tree& t, const InkOptions& o, const polygonize::Mesh* mesh) const {
+    return revision && !t.empty() && t.node(t.root()).derived.ptr == revision && givenMesh == mesh &&
+           (mesh || meshResolution == o.meshResolution) && particleTarget == o.particles && seed == o.seed;
+  }
+};
+
+InkSession::InkSession() = default;
+InkSession::~InkSession() = default;
+
+InkDrawing drawInk(const blobtree::Scene& scene, const InkOptions& o) { return InkSession().draw(scene, o); }
+
+InkDrawing InkSession::draw(const blobtree::Scene& scene, const InkOptions& o, std::shared_ptr<const polygonize::Mesh> mesh) {
   checkOptions(o);
   const auto start = std::chrono::steady_clock::now();
   auto progress = [&](const char* stage, double f) {
@@ -88,57 +121,91 @@ InkDrawing drawInk(const blobtree::Scene& scene, const InkOptions& o) {
   };
   InkDrawing d;
   d.width = o.width, d.height = o.height;
+  keptModel_ = keptCreases_ = false;
   if (scene.tree.empty()) return d;
   view::View view;
   view.width = o.width, view.height = o.height;
   view.camera = scene.camera;
   const view::ViewRays rays(view);
   const Vec3 light = render::defaultLights(scene.camera).front().direction;
-  // 1. The mesh that seed and visibility rays are cast against.
-  progress("mesh", 0);
   auto t = std::chrono::steady_clock::now();
-  render::RenderOptions ro;
-  ro.width = o.width, ro.height = o.height;
-  ro.meshResolution = o.meshResolution;
-  render::Renderer tracer(scene.tree, ro);
-  d.stats.meshSeconds = since(t);
-  // 2. Particles on the surface; those nearly edge-on to the view seed silhouettes.
-  progress("particles", 0.1);
-  Field field(scene.tree);
+  // 1. The model's stages, kept when the tree and their options are the same: the mesh that
+  //    seed and visibility rays are cast against, the field, the surface particles (whose
+  //    relaxation does not depend on the view) and the reliefs' design lines.
+  keptModel_ = model_ && model_->madeFor(scene.tree, o, mesh.get());
+  if (!keptModel_) {
+    model_.reset();  // its objects refer to its tree: drop them together
+    auto m = std::make_unique<Model>();
+    m->revision = scene.tree.node(scene.tree.root()).derived.ptr;
+    m->meshResolution = o.meshResolution, m->givenMesh = mesh.get();
+    m->particleTarget = o.particles, m->seed = o.seed;
+    m->tree = scene.tree;
+    progress("mesh", 0);
+    render::RenderOptions ro;
+    ro.width = o.width, ro.height = o.height;
+    ro.meshResolution = o.meshResolution;
+    m->tracer = std::make_unique<render::Renderer>(m->tree, std::move(mesh), ro);
+    m->meshSeconds = since(t);
+    progress("particles", 0.1);
+    m->field = std::make_unique<Field>(m->tree);
+    if (o.particles > 0) {
+      t = std::chrono::steady_clock::now();
+      ParticleOptions po;
+      po.target = o.particles;
+      po.seed = o.seed;
+      m->particles = sampleSurface(*m->field, po, &m->particleStats);
+      m->particleSeconds = since(t);
+    }
+    m->designLines = reliefDesignLines(m->tree);
+    model_ = std::move(m);
+  }
+  Model& m = *model_;
+  const render::Renderer& tracer = *m.tracer;
+  const Field& field = *m.field;
+  const std::vector<Particle>& particles = m.particles;
+  d.stats.meshSeconds = keptModel_ ? 0 : m.meshSeconds;
+  d.stats.particles = m.particleStats;
+  d.stats.particleCount = particles.size();
+  d.stats.particleSeconds = keptModel_ ? 0 : m.particleSeconds;
+  // 2. The particles nearly edge-on to the view seed silhouettes.
   std::vector<Vec3> seeds;
-  std::vector<Particle> particles;
-  if (o.particles > 0) {
-    t = std::chrono::steady_clock::now();
-    ParticleOptions po;
-    po.target = o.particles;
-    po.seed = o.seed;
+  if (!particles.empty()) {
     const bool ortho = view.camera.projection == blobtree::Camera::Projection::Orthographic;
-    particles = sampleSurface(field, po, &d.stats.particles);
-    d.stats.particleCount = particles.size();
     for (const Particle& p : particles) {
       const Vec3 v = ortho ? rays.forward() : blobtree::normalize(p.position - rays.eye());
       if (std::abs(blobtree::dot(p.normal, v)) < 0.1) seeds.push_back(p.position);
     }
     d.stats.particleSeeds = seeds.size();
-    d.stats.particleSeconds = since(t);
   }
   // 3. Silhouettes on the exact field.
   progress("silhouettes", 0.45);
   t = std::chrono::steady_clock::now();
   std::vector<SurfaceCurve> curves = traceSilhouettes(field, tracer, view, o.silhouettes, &d.stats.silhouettes, seeds);
   d.stats.silhouetteSeconds = since(t);
-  // 4. Creases near the particles.
+  // 4. Creases near the particles, kept while the view's pixel size at the model (their
+  //    trace step) stays within 10 %.
   progress("creases", 0.6);
-  std::vector<SurfaceCurve> creases;
+  static const std::vector<SurfaceCurve> kNone;
   if (o.creases && !particles.empty()) {
-    t = std::chrono::steady_clock::now();
-    creases = traceCreases(field, particles, view, o.creaseOptions, &d.stats.creases);
-    d.stats.creaseSeconds = since(t);
+    const double px = rays.pixelSize(field.bounds().center());
+    const CreaseOptions& co = o.creaseOptions;
+    keptCreases_ = m.haveCreases && std::abs(px - m.creasePixel) <= 0.1 * m.creasePixel &&
+                   co.angleDegrees == m.creaseOptions.angleDegrees && co.stepPx == m.creaseOptions.stepPx &&
+                   co.maxSteps == m.creaseOptions.maxSteps;
+    if (!keptCreases_) {
+      t = std::chrono::steady_clock::now();
+      m.creaseStats = {};
+      m.creases = traceCreases(field, particles, view, co, &m.creaseStats);
+      m.creaseSeconds = since(t);
+      m.haveCreases = true, m.creasePixel = px, m.creaseOptions = co;
+    }
+    d.stats.creases = m.creaseStats;
+    d.stats.creaseSeconds = keptCreases_ ? 0 : m.creaseSeconds;
   }
+  const std::vector<SurfaceCurve>& creases = o.creases && !particles.empty() ? m.creases : kNone;
   // ... and the reliefs' design lines (feature lines, hard bumps' rims), which are creases
   // by the person's intent.
-  std::vector<SurfaceCurve> designLines;
-  if (o.creases) designLines = reliefDesignLines(scene.tree);
+  const std::vector<SurfaceCurve>& designLines = o.creases ? m.designLines : kNone;
   // 5. Interior strokes and stipples at the particles the measure picks.
   progress("hatching", 0.7);
   HatchOptions ho = o.hatchOptions;
@@ -155,7 +222,7 @@ InkDrawing drawInk(const blobtree::Scene& scene, const InkOptions& o) {
   // 6. Hidden-line removal, stylisation (width by depth or tone, tapered ends), projection.
   progress("hidden lines", 0.8);
   t = std::chrono::steady_clock::now();
-  const Visibility visibility(scene.tree, view, &tracer, particles, o.visibility);
+  const Visibility visibility(m.tree, view, &tracer, particles, o.visibility);
   const StrokeStyle& st = o.style;
   std::function<double(const Vec3&)> widthScale;
   if (st.widthBy == WidthBy::Depth) {

@@ -164,7 +164,7 @@ struct Renderer::Impl {
   Box3 bounds;
   double diag = 1;
   // Mesh path.
-  polygonize::Mesh mesh;
+  std::shared_ptr<const polygonize::Mesh> mesh = std::make_shared<const polygonize::Mesh>();
   // Exact path: leaf boxes and the field tracer.
   std::vector<Box3> leaves;
   std::unique_ptr<FieldTracer> tracer;
@@ -176,20 +176,25 @@ struct Renderer::Impl {
 
   double bias() const { return 2e-4 * diag; }
 
-  void buildMesh() {
-    polygonize::MeshOptions mo;
-    mo.resolution = options.meshResolution;
-    mesh = polygonize::polygonize(*tree, mo);
+  // Mesh path: the given mesh, or the tree meshed at the options' resolution.
+  void buildMesh(std::shared_ptr<const polygonize::Mesh> given) {
+    if (given) {
+      mesh = std::move(given);
+    } else {
+      polygonize::MeshOptions mo;
+      mo.resolution = options.meshResolution;
+      mesh = std::make_shared<const polygonize::Mesh>(polygonize::polygonize(*tree, mo));
+    }
     RTCGeometry g = rtcNewGeometry(device.device, RTC_GEOMETRY_TYPE_TRIANGLE);
     auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
-                                                          3 * sizeof(float), std::max<std::size_t>(mesh.vertexCount(), 1)));
+                                                          3 * sizeof(float), std::max<std::size_t>(mesh->vertexCount(), 1)));
     auto* ix = static_cast<unsigned*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
-                                                              3 * sizeof(unsigned), mesh.triangleCount()));
+                                                              3 * sizeof(unsigned), mesh->triangleCount()));
     device.check("building the mesh scene");
-    for (std::size_t i = 0; i < mesh.vertexCount(); ++i)
-      v[3 * i] = mesh.positions[i].x, v[3 * i + 1] = mesh.positions[i].y, v[3 * i + 2] = mesh.positions[i].z;
-    for (std::size_t i = 0; i < mesh.triangleCount(); ++i)
-      for (int k = 0; k < 3; ++k) ix[3 * i + k] = mesh.triangles[i][k];
+    for (std::size_t i = 0; i < mesh->vertexCount(); ++i)
+      v[3 * i] = mesh->positions[i].x, v[3 * i + 1] = mesh->positions[i].y, v[3 * i + 2] = mesh->positions[i].z;
+    for (std::size_t i = 0; i < mesh->triangleCount(); ++i)
+      for (int k = 0; k < 3; ++k) ix[3 * i + k] = mesh->triangles[i][k];
     rtcCommitGeometry(g);
     rtcAttachGeometry(scene, g);
     rtcReleaseGeometry(g);
@@ -238,22 +243,22 @@ struct Renderer::Impl {
   SurfaceHit intersectMesh(const Ray& r) const {
     RTCIntersectContext ctx;
     rtcInitIntersectContext(&ctx);
-    RTCRayHit rh = rayHit(r, mesh.origin);
+    RTCRayHit rh = rayHit(r, mesh->origin);
     rtcIntersect1(scene, &ctx, &rh);
     SurfaceHit h;
     if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return h;
     h.hit = true;
     h.t = rh.ray.tfar;
     h.point = r.at(h.t);
-    const auto& tri = mesh.triangles[rh.hit.primID];
+    const auto& tri = mesh->triangles[rh.hit.primID];
     const double u = rh.hit.u, v = rh.hit.v, w = 1 - u - v;
     auto lerp = [&](const std::vector<polygonize::Vec3f>& a) {
       const auto &p0 = a[tri[0]], &p1 = a[tri[1]], &p2 = a[tri[2]];
       return Vec3{w * p0.x + u * p1.x + v * p2.x, w * p0.y + u * p1.y + v * p2.y, w * p0.z + u * p1.z + v * p2.z};
     };
     Vec3 ng = blobtree::normalize(Vec3{rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z});
-    h.normal = mesh.normals.empty() ? ng : blobtree::normalize(lerp(mesh.normals));
-    h.albedo = mesh.colors.empty() ? blobtree::kDefaultColor : lerp(mesh.colors);
+    h.normal = mesh->normals.empty() ? ng : blobtree::normalize(lerp(mesh->normals));
+    h.albedo = mesh->colors.empty() ? blobtree::kDefaultColor : lerp(mesh->colors);
     return h;
   }
 
@@ -261,7 +266,7 @@ struct Renderer::Impl {
     RTCIntersectContext ctx;
     rtcInitIntersectContext(&ctx);
     RTCRay ray{};
-    const Vec3 rel = o - mesh.origin;
+    const Vec3 rel = o - mesh->origin;
     ray.org_x = float(rel.x), ray.org_y = float(rel.y), ray.org_z = float(rel.z);
     ray.dir_x = float(d.x), ray.dir_y = float(d.y), ray.dir_z = float(d.z);
     ray.tnear = 0, ray.tfar = float(tmax), ray.mask = ~0u;
@@ -331,7 +336,10 @@ struct Renderer::Impl {
   }
 };
 
-Renderer::Renderer(const Tree& tree, const RenderOptions& options) : impl_(std::make_unique<Impl>()) {
+Renderer::Renderer(const Tree& tree, const RenderOptions& options) : Renderer(tree, nullptr, options) {}
+
+Renderer::Renderer(const Tree& tree, std::shared_ptr<const polygonize::Mesh> mesh, const RenderOptions& options)
+    : impl_(std::make_unique<Impl>()) {
   if (options.width < 1 || options.height < 1 || options.width > 16384 || options.height > 16384)
     throw Error("image size " + std::to_string(options.width) + "x" + std::to_string(options.height) +
                 " is out of range (1..16384 per side)");
@@ -356,7 +364,7 @@ Renderer::Renderer(const Tree& tree, const RenderOptions& options) : impl_(std::
       m.tracer = std::make_unique<FieldTracer>(m.program, tree, m.bounds, 1e-5 * m.diag);
       m.buildLeaves();
     } else {
-      m.buildMesh();
+      m.buildMesh(std::move(mesh));
     }
   }
   rtcCommitScene(m.scene);
@@ -366,7 +374,7 @@ Renderer::Renderer(const Tree& tree, const RenderOptions& options) : impl_(std::
 
 Renderer::~Renderer() = default;
 
-std::size_t Renderer::triangleCount() const { return impl_->mesh.triangleCount(); }
+std::size_t Renderer::triangleCount() const { return impl_->mesh->triangleCount(); }
 
 std::optional<Pick> Renderer::trace(const Ray& ray) const {
   Impl& m = *impl_;
@@ -531,7 +539,7 @@ std::uint64_t Renderer::castRays(const view::View& view, const Vec3* shadowTo, s
           const int x = 4 * i + (k & 3), y = 4 * j + (k >> 2);
           valid[k] = x < view.width && y < view.height ? -1 : 0;
           Ray ray = rays.ray(x + 0.5, y + 0.5);
-          const Vec3 o = ray.origin - m.mesh.origin;  // the mesh's vertices are relative to its origin
+          const Vec3 o = ray.origin - m.mesh->origin;  // the mesh's vertices are relative to its origin
           rh.ray.org_x[k] = float(o.x), rh.ray.org_y[k] = float(o.y), rh.ray.org_z[k] = float(o.z);
           rh.ray.dir_x[k] = float(ray.dir.x), rh.ray.dir_y[k] = float(ray.dir.y), rh.ray.dir_z[k] = float(ray.dir.z);
           rh.ray.tnear[k] = 0, rh.ray.tfar[k] = INFINITY, rh.ray.time[k] = 0;

@@ -14,8 +14,11 @@ InkPreview::Key Modeler::inkKey() const { return {doc_.revision(), camera_.camer
 void Modeler::updateInk() {
   if (std::string err = ink_.poll(); !err.empty()) report("pen-and-ink preview: " + err);
   // A new drawing once the mesh is current (the two would compete for the cores).
+  // The worker's mesh of this very tree, when it is the full one, serves the drawing's
+  // visibility rays (no meshing again).
   if (inkMode_ && worker_.idle() && shownGeneration_ == requestedGeneration_)
-    ink_.update(doc_.scene(), doc_.path().empty() ? "<scene>" : doc_.path(), inkKey(), opt_.resolution);
+    ink_.update(doc_.scene(), doc_.path().empty() ? "<scene>" : doc_.path(), inkKey(), opt_.resolution,
+                shownMeshGeneration_ == requestedGeneration_ ? shownMesh_ : nullptr);
 }
 
 bool Modeler::drawInkCanvas() {

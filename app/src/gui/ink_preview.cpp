@@ -11,13 +11,15 @@ InkPreview::~InkPreview() {
   if (running_.valid()) running_.wait();
 }
 
-void InkPreview::update(const blobtree::Scene& scene, const std::string& file, const Key& key, int meshResolution) {
+void InkPreview::update(const blobtree::Scene& scene, const std::string& file, const Key& key, int meshResolution,
+                        std::shared_ptr<const polygonize::Mesh> mesh) {
   if (running_.valid() || (shown_ && *shown_ == key)) return;
   runningKey_ = key;
   // The drawing's own copy of the scene, seen from the current camera.
   blobtree::Scene s = scene;
   s.camera = key.camera;
-  running_ = std::async(std::launch::async, [s = std::move(s), file, key, meshResolution] {
+  running_ = std::async(std::launch::async, [s = std::move(s), file, key, meshResolution, mesh = std::move(mesh),
+                                             session = session_] {
     Result r;
     const auto start = std::chrono::steady_clock::now();
     try {
@@ -25,7 +27,8 @@ void InkPreview::update(const blobtree::Scene& scene, const std::string& file, c
       o.width = key.width, o.height = key.height;
       o.meshResolution = meshResolution;
       npr::applyStyle(s.style, o, file);
-      if (!s.tree.empty()) r.strokes = npr::drawInk(s, o).strokes;
+      if (!s.tree.empty()) r.strokes = session->draw(s, o, mesh).strokes;
+      r.keptModel = session->keptModel();
     } catch (const std::exception& e) {
       r.error = e.what();
     }
@@ -41,6 +44,7 @@ std::string InkPreview::poll() {
   shown_ = runningKey_;
   strokes_ = std::move(r.strokes);
   ms_ = r.ms;
+  keptModel_ = r.keptModel;
   return r.error;
 }
 

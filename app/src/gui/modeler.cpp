@@ -740,6 +740,7 @@ void Modeler::takeMesh() {
   }
   meshView_.upload(*r->mesh);
   shownMesh_ = r->mesh;
+  shownMeshGeneration_ = r->preview ? 0 : r->generation;
   meshBounds_ = Box3{};
   for (const auto& p : r->mesh->positions) meshBounds_.extend(r->mesh->origin + Vec3{p.x, p.y, p.z});
   triangles_ = r->mesh->triangleCount();

@@ -210,6 +210,7 @@ class Modeler {
   double meshMs_ = 0;
   bool meshIncremental_ = false;
   std::uint64_t shownGeneration_ = 0, requestedGeneration_ = 0;
+  std::uint64_t shownMeshGeneration_ = 0;  // the request shownMesh_ fully answers (0: a coarse preview)
   std::string status_;
   bool statusError_ = false;
   std::string lastTitle_;

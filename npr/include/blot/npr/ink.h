@@ -6,6 +6,7 @@
 #pragma once
 
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -16,6 +17,7 @@
 #include "blot/npr/silhouette.h"
 #include "blot/npr/strokes.h"
 #include "blot/npr/visibility.h"
+#include "blot/polygonize/mesh.h"
 
 namespace blot::npr {
 
@@ -81,6 +83,36 @@ struct InkDrawing {
 
 // Draws the scene from its camera. Throws blot::Error.
 InkDrawing drawInk(const blobtree::Scene& scene, const InkOptions& options);
+
+// Drawings of one model from changing views, for a live preview: what depends only on the
+// model (the mesh the visibility rays are cast against, the field, the surface particles, the
+// reliefs' design lines, and the creases, traced with a step of a few pixels) is kept while
+// the tree and the options it was made with stay the same, so that after a view change only
+// the view's stages run: silhouette seeds and traces, hatching, hidden lines and the stroke
+// layout. Creases are traced again when the view's pixel size at the model changes by more
+// than 10 %. A drawing equals drawInk's for the same scene apart from that. Not thread-safe:
+// one drawing at a time.
+class InkSession {
+ public:
+  InkSession();
+  ~InkSession();
+  InkSession(const InkSession&) = delete;
+  InkSession& operator=(const InkSession&) = delete;
+
+  // As drawInk. `mesh`, when given, is a mesh of this very tree (the modeler's worker's) that
+  // the visibility rays are cast against instead of meshing it again at the options'
+  // resolution.
+  InkDrawing draw(const blobtree::Scene& scene, const InkOptions& options,
+                  std::shared_ptr<const polygonize::Mesh> mesh = nullptr);
+  // Whether the last draw() kept the model's stages (and whether it kept the creases).
+  bool keptModel() const { return keptModel_; }
+  bool keptCreases() const { return keptCreases_; }
+
+ private:
+  struct Model;
+  std::unique_ptr<Model> model_;
+  bool keptModel_ = false, keptCreases_ = false;
+};
 
 // The visible runs of a surface curve, as image-plane strokes of the given kind and width;
 // `widthScale` (optional) scales the width at each curve point.

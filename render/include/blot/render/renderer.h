@@ -27,6 +27,7 @@
 
 #include "blot/blobtree/node.h"
 #include "blot/blobtree/scene.h"
+#include "blot/polygonize/mesh.h"
 #include "blot/render/image.h"
 #include "blot/view/view.h"
 
@@ -83,6 +84,9 @@ class Renderer {
   // The renderer refers to the tree (picking evaluates it), which must outlive it.
   Renderer(const blobtree::Tree& tree, const RenderOptions& options);
   Renderer(const blobtree::Tree&& tree, const RenderOptions& options) = delete;
+  // The mesh path over a mesh already made for this tree (the modeler's worker's): no meshing.
+  // Null meshes the tree as the other constructor does.
+  Renderer(const blobtree::Tree& tree, std::shared_ptr<const polygonize::Mesh> mesh, const RenderOptions& options);
   ~Renderer();
   Renderer(const Renderer&) = delete;
   Renderer& operator=(const Renderer&) = delete;
