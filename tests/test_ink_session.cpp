@@ -1,8 +1,9 @@
 // Drawings kept between views (npr::InkSession): after a view change the model's stages are
 // kept and the drawing has the fresh one's statistics (its creases are traced at the old
 // view's pixel size, within 10 % of the new), or is the fresh one when the creases are traced
-// again; after an edit everything is made again; a given mesh of the tree is used instead of
-// meshing it.
+// again; after an edit the model is made again around the change, with the fresh drawing's
+// statistics through a sequence of edits and view changes; a given mesh of the tree is used
+// instead of meshing it.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -108,28 +109,85 @@ TEST(InkSession, AViewChangeKeepsTheModelAndMatchesAFreshDrawing) {
   EXPECT_TRUE(sameStrokes(zoomed.strokes, drawInk(s, o).strokes)) << "creases traced again: the fresh drawing";
 }
 
-TEST(InkSession, AnEditMakesTheModelAgain) {
+// The fraction of the length of `a`'s strokes that lies within `px` pixels of one of `b`'s
+// (sampled every pixel, against every segment of b).
+double coverage(const std::vector<Stroke>& a, const std::vector<Stroke>& b, double px) {
+  auto distToSegment = [](const Vec2& p, const Vec2& u, const Vec2& v) {
+    const Vec2 d = v - u;
+    const double l2 = d.x * d.x + d.y * d.y;
+    const double t = l2 > 0 ? std::clamp(((p.x - u.x) * d.x + (p.y - u.y) * d.y) / l2, 0.0, 1.0) : 0.0;
+    return std::hypot(p.x - (u.x + d.x * t), p.y - (u.y + d.y * t));
+  };
+  double total = 0, near = 0;
+  for (const Stroke& s : a)
+    for (std::size_t k = 1; k < s.points.size(); ++k) {
+      const Vec2 u = s.points[k - 1], v = s.points[k];
+      const double len = std::hypot(v.x - u.x, v.y - u.y);
+      const int n = std::max(1, int(std::ceil(len)));
+      for (int q = 0; q < n; ++q) {
+        const Vec2 p = u + (v - u) * ((q + 0.5) / n);
+        bool hit = false;
+        for (const Stroke& t : b)
+          for (std::size_t m = 1; m < t.points.size() && !hit; ++m) hit = distToSegment(p, t.points[m - 1], t.points[m]) <= px;
+        total += len / n, near += hit ? len / n : 0;
+      }
+    }
+  return total > 0 ? near / total : 1;
+}
+
+// The statistics a preview must share with a fresh drawing: the silhouettes cover each other
+// (90 % of each within 2 px of the other), as many particles within 10 %, and as much ink in
+// creases and hatching within 20 % (two fresh drawings with different particle seeds differ
+// by up to 13 % in these at this size: which creases and hatches a sampling finds varies).
+void expectLikeFresh(const InkDrawing& d, const InkDrawing& fresh, const std::string& what) {
+  const std::vector<Stroke> a = ofKind(d, "silhouette", true), b = ofKind(fresh, "silhouette", true);
+  EXPECT_GE(coverage(a, b, 2), 0.9) << what << ": the preview's silhouettes where the fresh drawing has none";
+  EXPECT_GE(coverage(b, a, 2), 0.9) << what << ": the fresh drawing's silhouettes missing from the preview";
+  for (const char* k : {"crease", "hatch"}) {
+    const double x = inkLength(ofKind(d, k, true)), y = inkLength(ofKind(fresh, k, true));
+    EXPECT_NEAR(x, y, 0.2 * y) << what << " " << k;
+  }
+  EXPECT_NEAR(double(d.stats.particleCount), double(fresh.stats.particleCount), 0.1 * double(fresh.stats.particleCount))
+      << what;
+}
+
+// After moving a part the model is made again, keeping the particles and creases away from
+// the change; a sequence of edits and view changes keeps the fresh drawing's statistics.
+TEST(InkSession, EditsAndViewChangesKeepAFreshDrawingsStatistics) {
   Scene s = gremlin();
-  const InkOptions o = small();
+  InkOptions o = small();
+  o.width = 1280, o.height = 800, o.particles = 2000;  // the modeler's window
   InkSession session;
   session.draw(s, o);
-  // Move one part, as the canvas handle does.
   EditHistory h(s.tree);
-  NodeId part = kNoNode;
-  for (NodeId id : s.tree.subtree(s.tree.root()))
-    if (s.tree.node(id).name == "chest") part = id;
-  ASSERT_NE(part, kNoNode);
-  Transform t = s.tree.node(part).transform.value_or(Transform{});
-  t.translate.x += 0.2;
-  h.setTransform(part, t);
-  const InkDrawing edited = session.draw(s, o);
-  EXPECT_FALSE(session.keptModel());
-  EXPECT_TRUE(sameStrokes(edited.strokes, drawInk(s, o).strokes));
-  // Other options of the model's stages make it again too.
+  NodeId chest = kNoNode, claw = kNoNode;
+  for (NodeId id : s.tree.subtree(s.tree.root())) {
+    if (s.tree.node(id).name == "chest") chest = id;
+    if (s.tree.node(id).type == NodeType::Point) claw = id;
+  }
+  ASSERT_NE(chest, kNoNode);
+  for (int step = 0; step < 6; ++step) {
+    const std::string what = "step " + std::to_string(step);
+    if (step % 2 == 0) {
+      // Move a part, as the canvas handle does.
+      const NodeId part = step == 2 ? chest : claw;
+      Transform t = s.tree.node(part).transform.value_or(Transform{});
+      t.translate.x += step == 4 ? -0.05 : 0.05;
+      h.setTransform(part, t);
+    } else {
+      s.camera = orbited(s.camera, 5);
+    }
+    const InkDrawing d = session.draw(s, o);
+    EXPECT_EQ(session.keptModel(), step % 2 == 1) << what;
+    const InkDrawing f = drawInk(s, o);
+    expectLikeFresh(d, f, what);
+  }
+  // Other options of the model's stages make it afresh: the fresh drawing exactly.
   InkOptions more = o;
   more.particles = 900;
-  session.draw(s, more);
+  const InkDrawing d = session.draw(s, more);
   EXPECT_FALSE(session.keptModel());
+  EXPECT_TRUE(sameStrokes(d.strokes, drawInk(s, more).strokes));
 }
 
 // With the tree's own mesh given, the drawing is the one that meshes it at that resolution.

@@ -264,6 +264,65 @@ TEST(Particles, GremlinOnItsSurface) {
   EXPECT_EQ(st.initial, 3000u);
 }
 
+// After moving one part of the gremlin, resampling keeps every particle away from the change
+// exactly, puts the new ones on the new surface, and leaves a sampling with a fresh one's
+// density (count within 10 %) and spacing, also after a sequence of moves; bad radii are errors.
+TEST(Particles, ResamplingAfterAnEditKeepsTheRestAndTheDensity) {
+  Scene scene = loadScene(std::string(BLOT_SOURCE_DIR) + "/scenes/gremlin.json");
+  ParticleOptions o;
+  o.target = 2000;
+  ParticleStats st;
+  std::vector<Particle> ps;
+  {
+    const Field field(scene.tree);
+    ps = sampleSurface(field, o, &st);
+  }
+  const double sigmaHat = st.sigmaHat;
+  NodeId part = kNoNode;
+  for (NodeId id : scene.tree.subtree(scene.tree.root()))
+    if (scene.tree.node(id).type == NodeType::Point) part = id;
+  for (int move = 0; move < 4; ++move) {
+    SCOPED_TRACE("move " + std::to_string(move));
+    // Move the part; the change is its bounds before and after.
+    Box3 changed = scene.tree.worldBounds(part);
+    Node& n = scene.tree.mutableNode(part);
+    n.center.x += move % 2 ? -0.05 : 0.08;
+    changed.extend(scene.tree.worldBounds(part));
+    const Field field(scene.tree);
+    ParticleStats rs;
+    const std::vector<Particle> after = blot::npr::resampleSurface(field, ps, changed, sigmaHat, o, &rs);
+    expectOnSurface(field, after);
+    // Away from the change (beyond the zone and the halo) every particle is kept as it was.
+    double sMax = 0;
+    for (const Particle& p : ps) sMax = std::max(sMax, p.sigma);
+    const Box3 halo = changed.grown(2 * sigmaHat + 6 * sMax);
+    std::size_t away = 0, keptAway = 0;
+    for (const Particle& p : ps) {
+      if (halo.contains(p.position)) continue;
+      ++away;
+      keptAway += std::any_of(after.begin(), after.end(), [&](const Particle& q) {
+        return q.position.x == p.position.x && q.position.y == p.position.y && q.position.z == p.position.z;
+      });
+    }
+    EXPECT_GT(away, ps.size() / 2);
+    EXPECT_EQ(keptAway, away);
+    EXPECT_GT(rs.initial, 0u);
+    // The density of a fresh sampling of the moved model.
+    const std::vector<Particle> fresh = sampleSurface(field, o);
+    EXPECT_NEAR(double(after.size()), double(fresh.size()), 0.1 * double(fresh.size()));
+    const MeanCv a = meanCv(nearestDistances(after)), f = meanCv(nearestDistances(fresh));
+    EXPECT_NEAR(a.mean, f.mean, 0.1 * f.mean);
+    // The same inputs give the same particles.
+    const std::vector<Particle> again = blot::npr::resampleSurface(field, ps, changed, sigmaHat, o);
+    ASSERT_EQ(again.size(), after.size());
+    for (std::size_t i = 0; i < after.size(); ++i) ASSERT_EQ(again[i].position.x, after[i].position.x);
+    ps = after;
+  }
+  const Field field(scene.tree);
+  for (double bad : {0.0, -1.0, double(NAN), double(INFINITY)})
+    EXPECT_TRUE(blot::test::errorOf([&] { blot::npr::resampleSurface(field, ps, Box3{}, bad, o); })) << bad;
+}
+
 TEST(Particles, Errors) {
   const Tree sphere = sphereTree({0, 0, 0}, 1);
   const Field field(sphere);

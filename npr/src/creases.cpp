@@ -35,17 +35,20 @@ struct CreasePoint {
 
 // Bisects between surface points a and b (normals differing by more than minAngle) to where
 // the normal switches sides. Fails if the sides stop differing or a projection fails.
+// On a smooth surface the normals at the interval's ends come together as it shrinks, while
+// across a crease they stay apart: the search stops as soon as they come within minAngle.
 std::optional<CreasePoint> locate(const Field& f, Vec3 a, Vec3 b, double minAngle, double tol) {
   Vec3 na = normalAt(f, a), nb = normalAt(f, b);
   if (angleBetween(na, nb) < minAngle) return std::nullopt;
+  const Vec3 n0a = na, n0b = nb;  // the sides, as first seen
   for (int it = 0; it < 40 && blobtree::length(b - a) > tol; ++it) {
     auto m = onSurface(f, (a + b) * 0.5, tol * 0.01);
     if (!m) return std::nullopt;
     const Vec3 nm = normalAt(f, *m);
-    (angleBetween(nm, na) < angleBetween(nm, nb) ? a : b) = *m;
+    if (angleBetween(nm, n0a) < angleBetween(nm, n0b)) a = *m, na = nm;
+    else b = *m, nb = nm;
+    if (angleBetween(na, nb) < minAngle) return std::nullopt;
   }
-  na = normalAt(f, a), nb = normalAt(f, b);
-  if (angleBetween(na, nb) < minAngle) return std::nullopt;
   auto c = onSurface(f, (a + b) * 0.5, tol * 0.01);
   if (!c) return std::nullopt;
   return CreasePoint{*c, na, nb};
@@ -63,8 +66,9 @@ using detail::PointGrid;
 }  // namespace
 
 std::vector<SurfaceCurve> traceCreases(const Field& field, const std::vector<Particle>& particles,
-                                       const view::View& view, const CreaseOptions& o, CreaseStats* stats) {
-  std::vector<SurfaceCurve> curves;
+                                       const view::View& view, const CreaseOptions& o, CreaseStats* stats,
+                                       const std::vector<SurfaceCurve>& known) {
+  std::vector<SurfaceCurve> curves = known;
   CreaseStats st;
   if (particles.empty() || field.bounds().isEmpty()) return curves;
   const view::ViewRays rays(view);
@@ -75,31 +79,38 @@ std::vector<SurfaceCurve> traceCreases(const Field& field, const std::vector<Par
   // bisection steps.
   const double locateTol = std::max(tol, 0.02 * rays.pixelSize(field.bounds().center()));
   PointGrid traced(2 * s0);
-  // 1. Detect, for all particles at once: surface points 1.5 sigma off either side in four
-  //    tangent directions, projected in batches (float; the located crease is refined in
-  //    double below), and their normals.
-  const std::size_t np = particles.size();
+  for (const SurfaceCurve& c : known)
+    for (const Vec3& p : c.points) traced.add(p);
+  // 1. Detect, for all particles at once (but those a known crease explains): surface points
+  //    1.5 sigma off either side in four tangent directions, projected in batches (float; the
+  //    located crease is refined in double below), and their normals.
+  std::vector<std::size_t> live;
+  for (std::size_t i = 0; i < particles.size(); ++i)
+    if (known.empty() || !traced.near(particles[i].position, 1.5 * particles[i].sigma + 3 * s0)) live.push_back(i);
+  const std::size_t np = live.size();
   std::vector<Vec3> probe(np * 8);
-  for (std::size_t i = 0; i < np; ++i) {
+  for (std::size_t j = 0; j < np; ++j) {
+    const Particle& q = particles[live[j]];
     Vec3 t1, t2;
-    tangents(particles[i].normal, t1, t2);
+    tangents(q.normal, t1, t2);
     const Vec3 dirs[4] = {t1, t2, blobtree::normalize(t1 + t2), blobtree::normalize(t1 - t2)};
-    const double d = 1.5 * particles[i].sigma;
+    const double d = 1.5 * q.sigma;
     for (int k = 0; k < 4; ++k) {
-      probe[8 * i + 2 * std::size_t(k)] = particles[i].position - dirs[k] * d;
-      probe[8 * i + 2 * std::size_t(k) + 1] = particles[i].position + dirs[k] * d;
+      probe[8 * j + 2 * std::size_t(k)] = q.position - dirs[k] * d;
+      probe[8 * j + 2 * std::size_t(k) + 1] = q.position + dirs[k] * d;
     }
   }
   std::vector<char> ok;
   std::vector<Vec3> normals;
   projectToSurface(field, probe, ok, 1e-5 * field.size(), 8, &normals);
-  for (std::size_t i = 0; i < np; ++i) {
+  for (std::size_t j = 0; j < np; ++j) {
+    const Particle& q = particles[live[j]];
     std::optional<CreasePoint> seed;
     for (std::size_t k = 0; k < 4 && !seed; ++k) {
-      const std::size_t a = 8 * i + 2 * k, b = a + 1;
+      const std::size_t a = 8 * j + 2 * k, b = a + 1;
       if (!ok[a] || !ok[b] || angleBetween(normals[a], normals[b]) < minAngle) continue;
       // A crease already traced within the probe's reach explains this one.
-      if (traced.near(particles[i].position, 1.5 * particles[i].sigma + 3 * s0)) break;
+      if (traced.near(q.position, 1.5 * q.sigma + 3 * s0)) break;
       ++st.candidates;
       // 2. Locate it (double precision from here on).
       auto pa = onSurface(field, probe[a], tol), pb = onSurface(field, probe[b], tol);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 
 #include "blot/blobtree/error.h"
 
@@ -108,6 +109,32 @@ struct InkSession::Model {
   }
 };
 
+namespace {
+
+// Where the field of `after` can differ from that of `before`: the world bounds, in both
+// trees, of every node whose record differs (parameters, transform, children) or that only
+// one of them has. A node's field outside its bounds is 0 whatever its parameters, and every
+// operator combines its children point by point, so the field is the same elsewhere. Empty
+// when the trees are equal; everything when their roots differ.
+Box3 changedRegion(const blobtree::Tree& before, const blobtree::Tree& after) {
+  Box3 out;
+  if (before.empty() || after.empty() || before.root() != after.root()) {
+    if (!before.empty()) out.extend(before.worldBounds());
+    if (!after.empty()) out.extend(after.worldBounds());
+    return out.isEmpty() ? Box3{{-1e300, -1e300, -1e300}, {1e300, 1e300, 1e300}} : out;
+  }
+  for (blobtree::NodeId id : before.subtree(before.root()))
+    if (!after.contains(id) || !(after.node(id) == before.node(id))) {
+      out.extend(before.worldBounds(id));
+      if (after.contains(id)) out.extend(after.worldBounds(id));
+    }
+  for (blobtree::NodeId id : after.subtree(after.root()))
+    if (!before.contains(id)) out.extend(after.worldBounds(id));
+  return out;
+}
+
+}  // namespace
+
 InkSession::InkSession() = default;
 InkSession::~InkSession() = default;
 
@@ -133,6 +160,33 @@ InkDrawing InkSession::draw(const blobtree::Scene& scene, const InkOptions& o, s
   //    seed and visibility rays are cast against, the field, the surface particles (whose
   //    relaxation does not depend on the view) and the reliefs' design lines.
   keptModel_ = model_ && model_->madeFor(scene.tree, o, mesh.get());
+  // After an edit, the particles and creases away from what changed are still on the surface:
+  // they are carried into the new model, and only the rest is made again (when the change is
+  // a small part of the model; a large one is drawn afresh).
+  std::vector<SurfaceCurve> carried;
+  bool carry = false;
+  double carriedPixel = 0;
+  CreaseOptions carriedOptions;
+  std::vector<Particle> carriedParticles;
+  double carriedSigma = 0;
+  Box3 changed;
+  if (!keptModel_ && model_ && !scene.tree.empty()) {
+    changed = changedRegion(model_->tree, scene.tree);
+    const Box3 all = scene.tree.worldBounds();
+    auto volume = [](const Box3& b) { return b.isEmpty() ? 0.0 : b.size().x * b.size().y * b.size().z; };
+    const bool small = !changed.isEmpty() && changed.lo.x > -1e299 && volume(changed.intersected(all)) < 0.25 * volume(all);
+    if (small && model_->particleTarget == o.particles && model_->seed == o.seed && model_->particleStats.sigmaHat > 0)
+      carriedParticles = std::move(model_->particles), carriedSigma = model_->particleStats.sigmaHat;
+    if (small && model_->haveCreases) {
+      // The reach of a trace step: a crease's points are located that far across it.
+      const double margin = 4 * model_->creaseOptions.stepPx * model_->creasePixel;
+      const Box3 near = changed.grown(margin);
+      for (const SurfaceCurve& c : model_->creases)
+        if (std::none_of(c.points.begin(), c.points.end(), [&](const Vec3& p) { return near.contains(p); }))
+          carried.push_back(c);
+      carry = true, carriedPixel = model_->creasePixel, carriedOptions = model_->creaseOptions;
+    }
+  }
   if (!keptModel_) {
     model_.reset();  // its objects refer to its tree: drop them together
     auto m = std::make_unique<Model>();
@@ -153,7 +207,12 @@ InkDrawing InkSession::draw(const blobtree::Scene& scene, const InkOptions& o, s
       ParticleOptions po;
       po.target = o.particles;
       po.seed = o.seed;
-      m->particles = sampleSurface(*m->field, po, &m->particleStats);
+      if (carriedSigma > 0) {
+        m->particles = resampleSurface(*m->field, carriedParticles, changed, carriedSigma, po, &m->particleStats);
+        m->particleStats.sigmaHat = carriedSigma;
+      } else {
+        m->particles = sampleSurface(*m->field, po, &m->particleStats);
+      }
       m->particleSeconds = since(t);
     }
     m->designLines = reliefDesignLines(m->tree);
@@ -195,7 +254,11 @@ InkDrawing InkSession::draw(const blobtree::Scene& scene, const InkOptions& o, s
     if (!keptCreases_) {
       t = std::chrono::steady_clock::now();
       m.creaseStats = {};
-      m.creases = traceCreases(field, particles, view, co, &m.creaseStats);
+      const bool useCarried = carry && std::abs(px - carriedPixel) <= 0.1 * carriedPixel &&
+                              co.angleDegrees == carriedOptions.angleDegrees && co.stepPx == carriedOptions.stepPx &&
+                              co.maxSteps == carriedOptions.maxSteps;
+      static const std::vector<SurfaceCurve> kNoCurves;
+      m.creases = traceCreases(field, particles, view, co, &m.creaseStats, useCarried ? carried : kNoCurves);
       m.creaseSeconds = since(t);
       m.haveCreases = true, m.creasePixel = px, m.creaseOptions = co;
     }

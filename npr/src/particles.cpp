@@ -79,8 +79,10 @@ struct LineResult {
 
 class LineCaster {
  public:
-  LineCaster(const Field& field, std::uint64_t seed) : field_(field), seed_(seed) {
-    const Box3& b = field.bounds();
+  // Lines through the field's bounding sphere, or through that of `region` (clipped to the
+  // field's bounds), sampled at the same step.
+  LineCaster(const Field& field, std::uint64_t seed, const Box3* region = nullptr) : field_(field), seed_(seed) {
+    const Box3 b = region ? region->intersected(field.bounds()) : field.bounds();
     center_ = b.center();
     radius_ = 0.5 * length(b.hi - b.lo) * 1.001 + 1e-12;
     box_ = b.grown(1e-6 * field.size());
@@ -144,13 +146,36 @@ std::uint64_t packCell(std::uint64_t x, std::uint64_t y, std::uint64_t z) {
   return (x << (2 * kCellBits)) | (y << kCellBits) | z;
 }
 
+// The particles being relaxed; fixed ones (kept from an earlier sampling, beside a changed
+// region) repel the others but neither move nor change, split or die.
 struct State {
   std::vector<Vec3> x;
   std::vector<double> sigma;
   std::vector<std::uint64_t> id;
+  std::vector<char> fixed;
   std::size_t size() const { return x.size(); }
-  void push(const Vec3& p, double s, std::uint64_t i) { x.push_back(p), sigma.push_back(s), id.push_back(i); }
+  void push(const Vec3& p, double s, std::uint64_t i, bool f = false) {
+    x.push_back(p), sigma.push_back(s), id.push_back(i), fixed.push_back(f);
+  }
 };
+
+// The relaxation's constants for one desired radius.
+struct Relaxation {
+  double sigmaHat = 0, sigmaSplit = 0, sigmaDie = 0, sigmaMax = 0, sigmaMin = 0, minGrad2 = 0;
+  std::size_t cap = 0;
+  std::uint64_t seed = 1;
+  int iterations = 0;
+  Relaxation(double sHat, std::size_t count, double size, std::uint64_t sd, int its)
+      : sigmaHat(sHat), sigmaSplit(sHat / std::sqrt(kDelta)), sigmaDie(sHat * std::sqrt(kDelta)),
+        sigmaMax(1.5 * sigmaSplit), sigmaMin(1e-3 * sHat), minGrad2((1e-2 / size) * (1e-2 / size)),
+        cap(2 * count), seed(sd), iterations(its) {}
+};
+
+void relax(const Field& field, State& s, const Relaxation& rx, std::uint64_t& nextId, ParticleStats& st);
+
+// Step 4: every free particle projected onto the surface by Newton steps in double, with its
+// outward normal; those whose projection fails are dropped.
+std::vector<Particle> finish(const Field& field, const State& s);
 
 }  // namespace
 
@@ -160,6 +185,195 @@ double particleCountFor(double area, double sigma) {
 }
 
 double sigmaFor(double area, double n) { return std::sqrt(2 * area / (std::sqrt(3.0) * n)) / kHexSpacing; }
+
+namespace {
+
+void relax(const Field& field, State& s, const Relaxation& rx, std::uint64_t& nextId, ParticleStats& st) {
+  const int fateFrom = 4, fateTo = int(0.8 * rx.iterations);
+  const double sigmaHat = rx.sigmaHat, sigmaSplit = rx.sigmaSplit, sigmaDie = rx.sigmaDie, sigmaMax = rx.sigmaMax,
+               sigmaMin = rx.sigmaMin, minGrad2 = rx.minGrad2;
+  const std::size_t cap = rx.cap;
+  std::vector<double> F, D, S, speed;
+  std::vector<Vec3> grad, u;
+  std::vector<float> fx, fy, fz, fv, gx, gy, gz;
+  tbb::enumerable_thread_specific<blobtree::Workspace> workspaces;
+  std::vector<std::pair<std::uint64_t, std::uint64_t>> order;  // (cell key, id) -> sorted
+  std::vector<std::uint32_t> index, free;
+  std::vector<std::uint64_t> cellKey;
+  std::vector<std::uint32_t> cellStart;
+  const Vec3 gridOrigin = field.bounds().lo;
+  for (int it = 0; it < rx.iterations; ++it) {
+    const std::size_t n = s.size();
+    // Hash grid: sort the particles by (cell, id).
+    const double sMax = *std::max_element(s.sigma.begin(), s.sigma.end());
+    const double cell = 3 * sMax, inv = 1 / cell;
+    auto coord = [&](double v, double o) {
+      const double c = std::floor((v - o) * inv) + 1;
+      return std::uint64_t(std::clamp(c, 0.0, double(kCellMask)));
+    };
+    order.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      const Vec3& p = s.x[i];
+      order[i] = {packCell(coord(p.x, gridOrigin.x), coord(p.y, gridOrigin.y), coord(p.z, gridOrigin.z)), i};
+    }
+    std::sort(order.begin(), order.end(), [&](const auto& a, const auto& b) {
+      return a.first != b.first ? a.first < b.first : s.id[a.second] < s.id[b.second];
+    });
+    {
+      State t;
+      t.x.reserve(n), t.sigma.reserve(n), t.id.reserve(n), t.fixed.reserve(n);
+      for (const auto& o : order) t.push(s.x[o.second], s.sigma[o.second], s.id[o.second], s.fixed[o.second]);
+      s = std::move(t);
+    }
+    cellKey.clear(), cellStart.clear();
+    for (std::size_t i = 0; i < n; ++i)
+      if (i == 0 || order[i].first != order[i - 1].first)
+        cellKey.push_back(order[i].first), cellStart.push_back(std::uint32_t(i));
+    cellStart.push_back(std::uint32_t(n));
+
+    F.resize(n), D.resize(n), S.resize(n), speed.resize(n), grad.resize(n), u.resize(n);
+    // Values and gradients from the compiled program (float) in fixed chunks of the sorted
+    // order: spatially coherent batches, and the same batches whatever the thread count.
+    // Only the free particles are evaluated (fixed ones keep their place).
+    free.clear();
+    for (std::size_t i = 0; i < n; ++i)
+      if (!s.fixed[i]) free.push_back(std::uint32_t(i));
+    const std::size_t nf = free.size();
+    fx.resize(nf), fy.resize(nf), fz.resize(nf), fv.resize(nf), gx.resize(nf), gy.resize(nf), gz.resize(nf);
+    for (std::size_t k = 0; k < nf; ++k) {
+      const Vec3& p = s.x[free[k]];
+      fx[k] = float(p.x), fy[k] = float(p.y), fz[k] = float(p.z);
+    }
+    const std::size_t chunks = (nf + blobtree::kBatchSize - 1) / blobtree::kBatchSize;
+    tbb::parallel_for(std::size_t(0), chunks, [&](std::size_t k) {
+      const std::size_t b = k * blobtree::kBatchSize, m = std::min(blobtree::kBatchSize, nf - b);
+      field.program().evaluate({fx.data() + b, fy.data() + b, fz.data() + b, m},
+                               {fv.data() + b, gx.data() + b, gy.data() + b, gz.data() + b}, workspaces.local());
+    });
+    for (std::size_t i = 0; i < n; ++i) F[i] = 0, grad[i] = {0, 0, 0};
+    for (std::size_t k = 0; k < nf; ++k) F[free[k]] = double(fv[k]) - Field::kIso, grad[free[k]] = {gx[k], gy[k], gz[k]};
+
+    // Repulsion and energies, gathered per particle over the 27 neighbouring cells.
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, cellKey.size(), 16), [&](const tbb::blocked_range<std::size_t>& r) {
+      std::pair<std::uint32_t, std::uint32_t> ranges[27];
+      for (std::size_t c = r.begin(); c != r.end(); ++c) {
+        const std::uint64_t key = cellKey[c];
+        const std::uint64_t cx = key >> (2 * kCellBits), cy = (key >> kCellBits) & kCellMask, cz = key & kCellMask;
+        int nr = 0;
+        for (int dx = -1; dx <= 1; ++dx)
+          for (int dy = -1; dy <= 1; ++dy)
+            for (int dz = -1; dz <= 1; ++dz) {
+              if ((cx == 0 && dx < 0) || (cy == 0 && dy < 0) || (cz == 0 && dz < 0)) continue;
+              if ((cx == kCellMask && dx > 0) || (cy == kCellMask && dy > 0) || (cz == kCellMask && dz > 0)) continue;
+              const std::uint64_t k = packCell(std::uint64_t(std::int64_t(cx) + dx), std::uint64_t(std::int64_t(cy) + dy),
+                                               std::uint64_t(std::int64_t(cz) + dz));
+              auto itc = std::lower_bound(cellKey.begin(), cellKey.end(), k);
+              if (itc == cellKey.end() || *itc != k) continue;
+              const std::size_t ci = std::size_t(itc - cellKey.begin());
+              ranges[nr++] = {cellStart[ci], cellStart[ci + 1]};
+            }
+        for (std::uint32_t i = cellStart[c]; i < cellStart[c + 1]; ++i) {
+          if (s.fixed[i]) continue;
+          const Vec3 xi = s.x[i];
+          const double si = s.sigma[i], si2 = si * si, cut2i = 9 * si2;
+          Vec3 ui{0, 0, 0};
+          double Di = 0, Si = 0;
+          for (int q = 0; q < nr; ++q)
+            for (std::uint32_t j = ranges[q].first; j < ranges[q].second; ++j) {
+              if (j == i) continue;
+              const Vec3 rij = xi - s.x[j];
+              const double r2 = dot(rij, rij);
+              if (r2 < cut2i) {
+                const double E = kAlpha * std::exp(-r2 / (2 * si2)) * (1 - r2 / cut2i);
+                Di += E;
+                Si += r2 * E;
+                ui += rij * E;
+              }
+              const double sj = s.sigma[j], sj2 = sj * sj, cut2j = 9 * sj2;
+              if (r2 < cut2j) {
+                const double E = kAlpha * std::exp(-r2 / (2 * sj2)) * (1 - r2 / cut2j);
+                ui += rij * (E * si2 / sj2);
+              }
+            }
+          u[i] = ui, D[i] = Di, S[i] = Si / (si2 * si);
+        }
+      }
+    });
+
+    // Constraint velocity, move, radius adaptation.
+    tbb::parallel_for(std::size_t(0), n, [&](std::size_t i) {
+      if (s.fixed[i]) return;
+      const Vec3& g = grad[i];
+      const double g2 = dot(g, g);
+      Vec3 v = u[i];
+      if (g2 > minGrad2) v -= g * ((dot(g, u[i]) + kPhi * F[i]) / g2);
+      const double vn = length(v), si = s.sigma[i];
+      speed[i] = vn;
+      const double h = vn * kDt > kMaxMove * si ? kMaxMove * si / vn : kDt;
+      s.x[i] += v * h;
+      const double dD = -kRho * (D[i] - kEnergyTarget);
+      const double dSigma = dD / (S[i] + kBeta / sigmaHat);
+      const double ns = std::abs(si + dSigma * kDt);
+      s.sigma[i] = std::clamp(ns, std::max(sigmaMin, 0.5 * si), std::min(sigmaMax, 2 * si));
+    });
+
+    // Fission and death, in a fixed order.
+    if (it >= fateFrom && it < fateTo) {
+      State t;
+      t.x.reserve(n + n / 4), t.sigma.reserve(n + n / 4), t.id.reserve(n + n / 4), t.fixed.reserve(n + n / 4);
+      std::size_t population = n;
+      for (std::size_t i = 0; i < n; ++i) {
+        const double si = s.sigma[i];
+        if (s.fixed[i]) {
+          t.push(s.x[i], si, s.id[i], true);
+          continue;
+        }
+        if (std::abs(F[i]) < kNearSurface && speed[i] < kGamma * si) {
+          Rng rng(rx.seed, kTagFate, s.id[i], std::uint64_t(it));
+          const bool split = si > sigmaMax || (D[i] > kNu * kEnergyTarget && si > sigmaSplit);
+          if (split && population < cap && dot(grad[i], grad[i]) > minGrad2) {
+            Vec3 e1, e2;
+            frame(normalize(grad[i]), e1, e2);
+            const double a = (rng.uniform() - 0.5) * si, b = (rng.uniform() - 0.5) * si;
+            const double sc = si / std::sqrt(2.0);
+            t.push(s.x[i], sc, s.id[i]);
+            t.push(s.x[i] + e1 * a + e2 * b, sc, nextId++);
+            ++population, ++st.fissions;
+            continue;
+          }
+          if (!split && si < sigmaDie && rng.uniform() > si / sigmaDie && population > 1) {
+            --population, ++st.deaths;
+            continue;
+          }
+        }
+        t.push(s.x[i], si, s.id[i]);
+      }
+      s = std::move(t);
+    }
+    ++st.iterations;
+  }
+}
+
+std::vector<Particle> finish(const Field& field, const State& s) {
+  const double size = field.size();
+  std::vector<std::optional<Particle>> outOpt(s.size());
+  tbb::parallel_for(std::size_t(0), s.size(), [&](std::size_t i) {
+    if (s.fixed[i]) return;
+    Vec3 q = s.x[i];
+    if (!projectToSurface(field, q, 1e-10 * size, 30)) return;
+    Vec3 g;
+    field.valueAndGradient(q, g);
+    if (!(dot(g, g) > 0)) return;
+    outOpt[i] = Particle{q, normalize(-g), s.sigma[i]};
+  });
+  std::vector<Particle> out;
+  out.reserve(s.size());
+  for (auto& p : outOpt)
+    if (p) out.push_back(*p);
+  return out;
+}
+
+}  // namespace
 
 std::vector<Particle> sampleSurface(const Field& field, const ParticleOptions& options, ParticleStats* stats) {
   const auto clock0 = std::chrono::steady_clock::now();
@@ -201,11 +415,7 @@ std::vector<Particle> sampleSurface(const Field& field, const ParticleOptions& o
   } else {
     sigmaHat = std::min(sigmaFor(area, double(count)), size / 4);
   }
-  const double sigmaSplit = sigmaHat / std::sqrt(kDelta), sigmaDie = sigmaHat * std::sqrt(kDelta);
-  const double sigmaMax = 1.5 * sigmaSplit, sigmaMin = 1e-3 * sigmaHat;
-  const std::size_t cap = 2 * count;
-  const double minGrad2 = (1e-2 / size) * (1e-2 / size);
-
+  const Relaxation rx(sigmaHat, count, size, options.seed, options.iterations);
   State s;
   const std::size_t fromHits = std::min(count, hits.size());
   for (std::size_t i = 0; i < fromHits; ++i) s.push(hits[i], sigmaHat, i);
@@ -234,172 +444,82 @@ std::vector<Particle> sampleSurface(const Field& field, const ParticleOptions& o
   st.initial = s.size();
   st.seedSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - clock0).count();
 
-  // 3. Relaxation.
-  const int fateFrom = 4, fateTo = int(0.8 * options.iterations);
-  std::vector<double> F, D, S, speed;
-  std::vector<Vec3> grad, u;
-  std::vector<float> fx, fy, fz, fv, gx, gy, gz;
-  tbb::enumerable_thread_specific<blobtree::Workspace> workspaces;
-  std::vector<std::pair<std::uint64_t, std::uint64_t>> order;  // (cell key, id) -> sorted
-  std::vector<std::uint32_t> index;
-  std::vector<std::uint64_t> cellKey;
-  std::vector<std::uint32_t> cellStart;
-  const Vec3 gridOrigin = field.bounds().lo;
-  for (int it = 0; it < options.iterations; ++it) {
-    const std::size_t n = s.size();
-    // Hash grid: sort the particles by (cell, id).
-    const double sMax = *std::max_element(s.sigma.begin(), s.sigma.end());
-    const double cell = 3 * sMax, inv = 1 / cell;
-    auto coord = [&](double v, double o) {
-      const double c = std::floor((v - o) * inv) + 1;
-      return std::uint64_t(std::clamp(c, 0.0, double(kCellMask)));
-    };
-    order.resize(n);
-    for (std::size_t i = 0; i < n; ++i) {
-      const Vec3& p = s.x[i];
-      order[i] = {packCell(coord(p.x, gridOrigin.x), coord(p.y, gridOrigin.y), coord(p.z, gridOrigin.z)), i};
-    }
-    std::sort(order.begin(), order.end(), [&](const auto& a, const auto& b) {
-      return a.first != b.first ? a.first < b.first : s.id[a.second] < s.id[b.second];
-    });
-    {
-      State t;
-      t.x.reserve(n), t.sigma.reserve(n), t.id.reserve(n);
-      for (const auto& o : order) t.push(s.x[o.second], s.sigma[o.second], s.id[o.second]);
-      s = std::move(t);
-    }
-    cellKey.clear(), cellStart.clear();
-    for (std::size_t i = 0; i < n; ++i)
-      if (i == 0 || order[i].first != order[i - 1].first)
-        cellKey.push_back(order[i].first), cellStart.push_back(std::uint32_t(i));
-    cellStart.push_back(std::uint32_t(n));
-
-    F.resize(n), D.resize(n), S.resize(n), speed.resize(n), grad.resize(n), u.resize(n);
-    // Values and gradients from the compiled program (float) in fixed chunks of the sorted
-    // order: spatially coherent batches, and the same batches whatever the thread count.
-    fx.resize(n), fy.resize(n), fz.resize(n), fv.resize(n), gx.resize(n), gy.resize(n), gz.resize(n);
-    for (std::size_t i = 0; i < n; ++i) fx[i] = float(s.x[i].x), fy[i] = float(s.x[i].y), fz[i] = float(s.x[i].z);
-    const std::size_t chunks = (n + blobtree::kBatchSize - 1) / blobtree::kBatchSize;
-    tbb::parallel_for(std::size_t(0), chunks, [&](std::size_t k) {
-      const std::size_t b = k * blobtree::kBatchSize, m = std::min(blobtree::kBatchSize, n - b);
-      field.program().evaluate({fx.data() + b, fy.data() + b, fz.data() + b, m},
-                               {fv.data() + b, gx.data() + b, gy.data() + b, gz.data() + b}, workspaces.local());
-    });
-    for (std::size_t i = 0; i < n; ++i) F[i] = double(fv[i]) - Field::kIso, grad[i] = {gx[i], gy[i], gz[i]};
-
-    // Repulsion and energies, gathered per particle over the 27 neighbouring cells.
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, cellKey.size(), 16), [&](const tbb::blocked_range<std::size_t>& r) {
-      std::pair<std::uint32_t, std::uint32_t> ranges[27];
-      for (std::size_t c = r.begin(); c != r.end(); ++c) {
-        const std::uint64_t key = cellKey[c];
-        const std::uint64_t cx = key >> (2 * kCellBits), cy = (key >> kCellBits) & kCellMask, cz = key & kCellMask;
-        int nr = 0;
-        for (int dx = -1; dx <= 1; ++dx)
-          for (int dy = -1; dy <= 1; ++dy)
-            for (int dz = -1; dz <= 1; ++dz) {
-              if ((cx == 0 && dx < 0) || (cy == 0 && dy < 0) || (cz == 0 && dz < 0)) continue;
-              if ((cx == kCellMask && dx > 0) || (cy == kCellMask && dy > 0) || (cz == kCellMask && dz > 0)) continue;
-              const std::uint64_t k = packCell(std::uint64_t(std::int64_t(cx) + dx), std::uint64_t(std::int64_t(cy) + dy),
-                                               std::uint64_t(std::int64_t(cz) + dz));
-              auto itc = std::lower_bound(cellKey.begin(), cellKey.end(), k);
-              if (itc == cellKey.end() || *itc != k) continue;
-              const std::size_t ci = std::size_t(itc - cellKey.begin());
-              ranges[nr++] = {cellStart[ci], cellStart[ci + 1]};
-            }
-        for (std::uint32_t i = cellStart[c]; i < cellStart[c + 1]; ++i) {
-          const Vec3 xi = s.x[i];
-          const double si = s.sigma[i], si2 = si * si, cut2i = 9 * si2;
-          Vec3 ui{0, 0, 0};
-          double Di = 0, Si = 0;
-          for (int q = 0; q < nr; ++q)
-            for (std::uint32_t j = ranges[q].first; j < ranges[q].second; ++j) {
-              if (j == i) continue;
-              const Vec3 rij = xi - s.x[j];
-              const double r2 = dot(rij, rij);
-              if (r2 < cut2i) {
-                const double E = kAlpha * std::exp(-r2 / (2 * si2)) * (1 - r2 / cut2i);
-                Di += E;
-                Si += r2 * E;
-                ui += rij * E;
-              }
-              const double sj = s.sigma[j], sj2 = sj * sj, cut2j = 9 * sj2;
-              if (r2 < cut2j) {
-                const double E = kAlpha * std::exp(-r2 / (2 * sj2)) * (1 - r2 / cut2j);
-                ui += rij * (E * si2 / sj2);
-              }
-            }
-          u[i] = ui, D[i] = Di, S[i] = Si / (si2 * si);
-        }
-      }
-    });
-
-    // Constraint velocity, move, radius adaptation.
-    tbb::parallel_for(std::size_t(0), n, [&](std::size_t i) {
-      const Vec3& g = grad[i];
-      const double g2 = dot(g, g);
-      Vec3 v = u[i];
-      if (g2 > minGrad2) v -= g * ((dot(g, u[i]) + kPhi * F[i]) / g2);
-      const double vn = length(v), si = s.sigma[i];
-      speed[i] = vn;
-      const double h = vn * kDt > kMaxMove * si ? kMaxMove * si / vn : kDt;
-      s.x[i] += v * h;
-      const double dD = -kRho * (D[i] - kEnergyTarget);
-      const double dSigma = dD / (S[i] + kBeta / sigmaHat);
-      const double ns = std::abs(si + dSigma * kDt);
-      s.sigma[i] = std::clamp(ns, std::max(sigmaMin, 0.5 * si), std::min(sigmaMax, 2 * si));
-    });
-
-    // Fission and death, in a fixed order.
-    if (it >= fateFrom && it < fateTo) {
-      State t;
-      t.x.reserve(n + n / 4), t.sigma.reserve(n + n / 4), t.id.reserve(n + n / 4);
-      std::size_t population = n;
-      for (std::size_t i = 0; i < n; ++i) {
-        const double si = s.sigma[i];
-        if (std::abs(F[i]) < kNearSurface && speed[i] < kGamma * si) {
-          Rng rng(options.seed, kTagFate, s.id[i], std::uint64_t(it));
-          const bool split = si > sigmaMax || (D[i] > kNu * kEnergyTarget && si > sigmaSplit);
-          if (split && population < cap && dot(grad[i], grad[i]) > minGrad2) {
-            Vec3 e1, e2;
-            frame(normalize(grad[i]), e1, e2);
-            const double a = (rng.uniform() - 0.5) * si, b = (rng.uniform() - 0.5) * si;
-            const double sc = si / std::sqrt(2.0);
-            t.push(s.x[i], sc, s.id[i]);
-            t.push(s.x[i] + e1 * a + e2 * b, sc, nextId++);
-            ++population, ++st.fissions;
-            continue;
-          }
-          if (!split && si < sigmaDie && rng.uniform() > si / sigmaDie && population > 1) {
-            --population, ++st.deaths;
-            continue;
-          }
-        }
-        t.push(s.x[i], si, s.id[i]);
-      }
-      s = std::move(t);
-    }
-    ++st.iterations;
-  }
-
-  // 4. Final projection and normals.
-  std::vector<std::optional<Particle>> outOpt(s.size());
-  tbb::parallel_for(std::size_t(0), s.size(), [&](std::size_t i) {
-    Vec3 q = s.x[i];
-    if (!projectToSurface(field, q, 1e-10 * size, 30)) return;
-    Vec3 g;
-    field.valueAndGradient(q, g);
-    if (!(dot(g, g) > 0)) return;
-    outOpt[i] = Particle{q, normalize(-g), s.sigma[i]};
-  });
-  std::vector<Particle> out;
-  out.reserve(s.size());
-  for (auto& p : outOpt)
-    if (p) out.push_back(*p);
+  // 3. Relaxation, 4. final projection.
+  relax(field, s, rx, nextId, st);
+  std::vector<Particle> out = finish(field, s);
 
   st.area = area;
   st.sigmaHat = sigmaHat;
   st.lines = lines;
   st.hits = crossings;
+  st.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - clock0).count();
+  if (stats) *stats = st;
+  return out;
+}
+
+std::vector<Particle> resampleSurface(const Field& field, const std::vector<Particle>& before, const Box3& changed,
+                                      double sigmaHat, const ParticleOptions& options, ParticleStats* stats) {
+  const auto clock0 = std::chrono::steady_clock::now();
+  if (!(sigmaHat > 0) || !std::isfinite(sigmaHat)) throw Error("resampling particles needs the earlier radius (> 0)");
+  if (options.iterations < 0) throw Error("particle iterations must not be negative");
+  ParticleStats st;
+  st.sigmaHat = sigmaHat;
+  const double size = field.size();
+  // 1. The zone whose particles are made afresh: the change, and two radii around it so that
+  //    the new particles settle among their neighbours; kept particles within reach of it
+  //    (6 of the largest radii) repel them but stay put; the rest are passed through.
+  double sMax = sigmaHat;
+  for (const Particle& p : before) sMax = std::max(sMax, p.sigma);
+  const Box3 zone = changed.grown(2 * sigmaHat), halo = zone.grown(6 * sMax);
+  State s;
+  std::vector<Particle> out;
+  for (std::size_t i = 0; i < before.size(); ++i) {
+    const Vec3& p = before[i].position;
+    if (zone.contains(p)) continue;
+    if (halo.contains(p)) s.push(p, before[i].sigma, i, true);
+    else out.push_back(before[i]);
+  }
+  const std::size_t kept = s.size();
+  // 2. New particles in the zone from random lines through it (Crofton's area of the surface
+  //    there gives their count at the desired radius).
+  const Box3 seedBox = zone.intersected(field.bounds());
+  if (!seedBox.isEmpty()) {
+    LineCaster caster(field, options.seed ^ 0x5eedull, &seedBox);
+    constexpr std::size_t kRound = 64, kMaxLines = std::size_t(1) << 14;
+    std::vector<Vec3> hits;
+    std::size_t crossings = 0, lines = 0;
+    std::vector<LineResult> round(kRound);
+    // Enough lines for the area to within a few per cent, and at least the hits to seed from.
+    auto enough = [&] {
+      if (lines == 0) return false;
+      const double area = double(crossings) * 2 * kPi * caster.radius() * caster.radius() / double(lines);
+      return hits.size() >= std::max<std::size_t>(std::size_t(particleCountFor(area, sigmaHat)), 256) || lines >= kMaxLines;
+    };
+    while (!enough()) {
+      tbb::parallel_for(std::size_t(0), kRound, [&](std::size_t k) { round[k] = caster.cast(lines + k); });
+      for (LineResult& r : round) {
+        crossings += r.crossings;
+        for (const Vec3& h : r.hits)
+          if (zone.contains(h)) hits.push_back(h);
+      }
+      lines += kRound;
+    }
+    const double area = double(crossings) * 2 * kPi * caster.radius() * caster.radius() / double(lines);
+    const std::size_t count = std::min(hits.size(), std::size_t(std::round(particleCountFor(area, sigmaHat))));
+    for (std::size_t i = 0; i < count; ++i) s.push(hits[i], sigmaHat, (std::uint64_t(1) << 40) + i);
+    st.area = area, st.lines = lines, st.hits = crossings;
+  }
+  st.initial = s.size() - kept;
+  st.seedSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - clock0).count();
+  // 3. Relaxation of the new particles among the kept ones, 4. their final projection.
+  if (s.size() > kept) {
+    std::uint64_t nextId = (std::uint64_t(1) << 41);
+    const Relaxation rx(sigmaHat, s.size(), size, options.seed, options.iterations);
+    relax(field, s, rx, nextId, st);
+  }
+  for (std::size_t i = 0; i < s.size(); ++i)
+    if (s.fixed[i]) out.push_back(before[s.id[i]]);
+  for (Particle& p : finish(field, s)) out.push_back(p);
   st.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - clock0).count();
   if (stats) *stats = st;
   return out;

@@ -30,9 +30,11 @@ struct CreaseStats {
 };
 
 // Crease curves on the surface near the given particles. `view` sets the trace step.
+// `known`: creases already traced on this surface (kept from a drawing of the model before an
+// edit elsewhere): they lead the result, and particles within their reach are not searched.
 std::vector<SurfaceCurve> traceCreases(const Field& field, const std::vector<Particle>& particles,
                                        const view::View& view, const CreaseOptions& options = {},
-                                       CreaseStats* stats = nullptr);
+                                       CreaseStats* stats = nullptr, const std::vector<SurfaceCurve>& known = {});
 
 // The design lines of the tree's reliefs (blobtree/relief.h): their feature lines and hard
 // bumps' rims, which the person drew as creases, laid on both sheets of each relief's shell in

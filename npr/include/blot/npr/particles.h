@@ -93,4 +93,14 @@ double sigmaFor(double area, double n);
 std::vector<Particle> sampleSurface(const Field& field, const ParticleOptions& options,
                                     ParticleStats* stats = nullptr);
 
+// The particles of `field` after a change confined to the world box `changed`, from `before`
+// (a sampling of the field as it was, with desired radius `sigmaHat`, e.g. sampleSurface's):
+// particles away from the change stay exactly where they are, since the surface there did not
+// move; those in the change and two radii around it are dropped, the zone is seeded afresh by
+// random lines through it (as many particles as its area holds at sigmaHat) and relaxed as in
+// sampleSurface, with the kept particles around it repelling but not moving, and births and
+// deaths only in the zone. `options` gives the seed and the steps (its target is not used).
+std::vector<Particle> resampleSurface(const Field& field, const std::vector<Particle>& before, const Box3& changed,
+                                      double sigmaHat, const ParticleOptions& options, ParticleStats* stats = nullptr);
+
 }  // namespace blot::npr
