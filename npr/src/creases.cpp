@@ -67,7 +67,7 @@ using detail::PointGrid;
 
 std::vector<SurfaceCurve> traceCreases(const Field& field, const std::vector<Particle>& particles,
                                        const view::View& view, const CreaseOptions& o, CreaseStats* stats,
-                                       const std::vector<SurfaceCurve>& known) {
+                                       const std::vector<SurfaceCurve>& known, const Box3* searchIn) {
   std::vector<SurfaceCurve> curves = known;
   CreaseStats st;
   if (particles.empty() || field.bounds().isEmpty()) return curves;
@@ -81,12 +81,15 @@ std::vector<SurfaceCurve> traceCreases(const Field& field, const std::vector<Par
   PointGrid traced(2 * s0);
   for (const SurfaceCurve& c : known)
     for (const Vec3& p : c.points) traced.add(p);
-  // 1. Detect, for all particles at once (but those a known crease explains): surface points
+  // 1. Detect, for all particles at once (but those a known crease explains, or outside the
+  //    search box): surface points
   //    1.5 sigma off either side in four tangent directions, projected in batches (float; the
   //    located crease is refined in double below), and their normals.
   std::vector<std::size_t> live;
   for (std::size_t i = 0; i < particles.size(); ++i)
-    if (known.empty() || !traced.near(particles[i].position, 1.5 * particles[i].sigma + 3 * s0)) live.push_back(i);
+    if ((!searchIn || searchIn->contains(particles[i].position)) &&
+        (known.empty() || !traced.near(particles[i].position, 1.5 * particles[i].sigma + 3 * s0)))
+      live.push_back(i);
   const std::size_t np = live.size();
   std::vector<Vec3> probe(np * 8);
   for (std::size_t j = 0; j < np; ++j) {

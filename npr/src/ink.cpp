@@ -258,7 +258,14 @@ InkDrawing InkSession::draw(const blobtree::Scene& scene, const InkOptions& o, s
                               co.angleDegrees == carriedOptions.angleDegrees && co.stepPx == carriedOptions.stepPx &&
                               co.maxSteps == carriedOptions.maxSteps;
       static const std::vector<SurfaceCurve> kNoCurves;
-      m.creases = traceCreases(field, particles, view, co, &m.creaseStats, useCarried ? carried : kNoCurves);
+      // With creases carried, only where they were dropped is searched again: the changed
+      // region and the trace reach around it, grown by the reach of a particle's probes
+      // (1.5 sigma, for the largest sigma), so that every dropped crease has particles there.
+      double sMax = 0;
+      for (const Particle& p : particles) sMax = std::max(sMax, p.sigma);
+      const Box3 searchIn = changed.grown(4 * co.stepPx * carriedPixel + 3 * sMax);
+      m.creases = traceCreases(field, particles, view, co, &m.creaseStats, useCarried ? carried : kNoCurves,
+                               useCarried ? &searchIn : nullptr);
       m.creaseSeconds = since(t);
       m.haveCreases = true, m.creasePixel = px, m.creaseOptions = co;
     }

@@ -31,10 +31,13 @@ struct CreaseStats {
 
 // Crease curves on the surface near the given particles. `view` sets the trace step.
 // `known`: creases already traced on this surface (kept from a drawing of the model before an
-// edit elsewhere): they lead the result, and particles within their reach are not searched.
+// edit elsewhere): they lead the result, and particles within their reach are not searched;
+// with `searchIn`, only particles in that box are (the region an edit changed: elsewhere the
+// earlier search already found every crease, which `known` holds).
 std::vector<SurfaceCurve> traceCreases(const Field& field, const std::vector<Particle>& particles,
                                        const view::View& view, const CreaseOptions& options = {},
-                                       CreaseStats* stats = nullptr, const std::vector<SurfaceCurve>& known = {});
+                                       CreaseStats* stats = nullptr, const std::vector<SurfaceCurve>& known = {},
+                                       const Box3* searchIn = nullptr);
 
 // The design lines of the tree's reliefs (blobtree/relief.h): their feature lines and hard
 // bumps' rims, which the person drew as creases, laid on both sheets of each relief's shell in
