@@ -16,6 +16,8 @@
 //     (ViewCamera, MeshView) in an EGL context without a display; N = 0 the CPU side
 //     (camera update + draw-call submission), 1 the whole frame on Mesa's llvmpipe.
 //   BM_OrbitCamera: the camera update and the frame's matrices alone, without GL.
+//   BM_ReliefStrokeToShell/N: a relief stroke (the cat mask's stroke N) to the first shell the
+//     worker publishes.
 //   BM_EditOnScreen/N: from a drag's pointer move (BM_DragGremlin/N) to the mesh on screen:
 //     the re-mesh, MeshView::upload and the frame drawn, to glFinish, on Mesa's llvmpipe.
 //   BM_TapGremlin/N: a tap on the gremlin (its camera, 1280x800, a pixel on the chest): the
@@ -37,6 +39,7 @@
 #include "blot/polygonize/mesher.h"
 #include "blot/render/renderer.h"
 #include "blot/sketch/sketcher.h"
+#include "blot/sketch/stroke_file.h"
 #include "blot/view/surface_query.h"
 
 #ifdef BLOT_BENCH_EGL
@@ -119,6 +122,44 @@ void BM_StrokeToMesh(benchmark::State& state) {
   state.counters["bricks_meshed"] = double(bricks);
 }
 BENCHMARK(BM_StrokeToMesh)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// A relief stroke in the modeler, to the first shell the worker publishes: the cat mask's
+// strokes before stroke N are replayed (not timed), then stroke N goes through the sketcher
+// (the relief's Poisson solve) and the worker meshes the result: the coarse first mesh when
+// the stroke made a new model (N = 0, the boundary in an empty scene), else the incremental
+// update. N = 0: the outer boundary; 1: a hole (another boundary stroke); 3: a hard bump;
+// 4: a soft bump; 8: a feature line.
+void BM_ReliefStrokeToShell(benchmark::State& state) {
+  const sketch::StrokeFile f = sketch::loadStrokeFile(std::string(BLOT_SOURCE_DIR) + "/scenes/relief/cat_mask.strokes.json");
+  const std::size_t n = std::size_t(state.range(0));
+  std::size_t bricks = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    Tree tree;
+    EditHistory history(tree);
+    sketch::Sketcher sketcher(history, f.view);
+    for (std::size_t i = 0; i < n; ++i) sketcher.apply(f.strokes[i], i);
+    std::unique_ptr<polygonize::Mesher> mesher;
+    if (n > 0) workerMesh(mesher, tree, Box3{});  // the mesh shown before the stroke
+    state.ResumeTiming();
+    const sketch::SketchResult r = sketcher.apply(f.strokes[n], n);
+    Tree request = tree;
+    std::shared_ptr<const polygonize::Mesh> shell;
+    if (mesher) {
+      shell = std::make_shared<const polygonize::Mesh>(mesher->update(request, r.dirty));
+      bricks = mesher->stats().bricksMeshed;
+    } else {
+      polygonize::MeshOptions o;
+      o.resolution = kResolution / 2;
+      polygonize::Mesher coarse(request, o);
+      shell = std::make_shared<const polygonize::Mesh>(coarse.remesh(request));
+      bricks = coarse.stats().bricksMeshed;
+    }
+    benchmark::DoNotOptimize(shell);
+  }
+  state.counters["bricks_meshed"] = double(bricks);
+}
+BENCHMARK(BM_ReliefStrokeToShell)->Arg(0)->Arg(1)->Arg(3)->Arg(4)->Arg(8)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_StrokeToCoarseMesh(benchmark::State& state) {
   view::View view;

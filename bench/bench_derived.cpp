@@ -5,10 +5,11 @@
 // 10 x 10). One part (the middle one) is moved by an edit transaction, as the modeler's move
 // handle does; what follows the edit should cost in proportion to that part, not to the model:
 //   BM_MoveSketchedPartCompile/N: the move and Program::compile of the edited tree.
-//   BM_MoveSketchedPartRemesh/N: the move, the worker's copy of the tree and the incremental
+//   BM_MoveSketchedPartRemesh/N/C: the move, the worker's copy of the tree and the incremental
 //     re-mesh (polygonize::Mesher::update, which compiles the program too) at the cell size of
 //     resolution 128 on the 100-part model, so that N = 25 and 400 mesh the moved part with
-//     the same cells (resolution 64 and 256 over their models).
+//     the same cells (resolution 64 and 256 over their models); C = 1 through the field caches
+//     (MeshOptions::cache), which keep the field of the parts the move did not touch.
 // Counters: parts, bricks_meshed (bricks the update re-meshed), updates_per_s.
 // Run: build/bench/bench_derived --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
@@ -106,6 +107,7 @@ void BM_MoveSketchedPartRemesh(benchmark::State& state) {
     return std::max({b.hi.x - b.lo.x, b.hi.y - b.lo.y, b.hi.z - b.lo.z}) / kResolution;
   }();
   o.cellSize = cell;
+  o.cache = state.range(1) == 1;
   polygonize::Mesher mesher(m.tree, o);
   mesher.remesh(m.tree);  // the mesh shown before the drag
   EditHistory h(m.tree);
@@ -126,7 +128,7 @@ void BM_MoveSketchedPartRemesh(benchmark::State& state) {
   state.counters["bricks_meshed"] = double(bricks);
   state.counters["updates_per_s"] = benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
 }
-BENCHMARK(BM_MoveSketchedPartRemesh)->Arg(25)->Arg(100)->Arg(400)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_MoveSketchedPartRemesh)->ArgsProduct({{25, 100, 400}, {0, 1}})->ArgNames({"parts", "cache"})->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 
