@@ -24,6 +24,17 @@ using namespace blot;
 
 namespace {
 
+// The time of each stage (ms) and the stroke count, as counters.
+void stageCounters(benchmark::State& state, const npr::InkStats& s) {
+  state.counters["mesh_ms"] = 1e3 * s.meshSeconds;
+  state.counters["particles_ms"] = 1e3 * s.particleSeconds;
+  state.counters["silhouettes_ms"] = 1e3 * s.silhouetteSeconds;
+  state.counters["creases_ms"] = 1e3 * s.creaseSeconds;
+  state.counters["hatching_ms"] = 1e3 * s.hatchSeconds;
+  state.counters["visibility_ms"] = 1e3 * s.visibilitySeconds;
+  state.counters["strokes"] = double(s.strokes);
+}
+
 void BM_InkGremlin(benchmark::State& state) {
   const blobtree::Scene scene = blobtree::loadScene(std::string(BLOT_SOURCE_DIR) + "/scenes/gremlin.json");
   npr::InkOptions o;
@@ -35,13 +46,7 @@ void BM_InkGremlin(benchmark::State& state) {
     s = d.stats;
     benchmark::DoNotOptimize(d.strokes.data());
   }
-  state.counters["mesh_ms"] = 1e3 * s.meshSeconds;
-  state.counters["particles_ms"] = 1e3 * s.particleSeconds;
-  state.counters["silhouettes_ms"] = 1e3 * s.silhouetteSeconds;
-  state.counters["creases_ms"] = 1e3 * s.creaseSeconds;
-  state.counters["hatching_ms"] = 1e3 * s.hatchSeconds;
-  state.counters["visibility_ms"] = 1e3 * s.visibilitySeconds;
-  state.counters["strokes"] = double(s.strokes);
+  stageCounters(state, s);
 }
 BENCHMARK(BM_InkGremlin)->Args({10000, 0})->Args({10000, 1})->Args({10000, 2})->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
 
@@ -89,13 +94,7 @@ void BM_InkPreviewGremlin(benchmark::State& state) {
     benchmark::DoNotOptimize(d.strokes.data());
   }
   if (!kept) state.SkipWithError("the session kept the model when it should not have, or the reverse");
-  state.counters["mesh_ms"] = 1e3 * s.meshSeconds;
-  state.counters["particles_ms"] = 1e3 * s.particleSeconds;
-  state.counters["silhouettes_ms"] = 1e3 * s.silhouetteSeconds;
-  state.counters["creases_ms"] = 1e3 * s.creaseSeconds;
-  state.counters["hatching_ms"] = 1e3 * s.hatchSeconds;
-  state.counters["visibility_ms"] = 1e3 * s.visibilitySeconds;
-  state.counters["strokes"] = double(s.strokes);
+  stageCounters(state, s);
 }
 BENCHMARK(BM_InkPreviewGremlin)->DenseRange(0, 3)->Unit(benchmark::kMillisecond)->UseRealTime();
 
