@@ -396,7 +396,10 @@ void Mesher::assemble() {
       if (!found) ++misses, missing[b].push_back(v);
     }
   });
-  Mesh m;
+  // Into the previous mesh's buffers: every element is overwritten below, and an update that
+  // changes a few bricks keeps the sizes about the same, so the arrays are neither reallocated
+  // nor cleared (a fresh mesh's zero-filling and page faults were a tenth of a 64-blob mesh).
+  Mesh& m = mesh_;
   m.origin = origin_;
   std::size_t nv = vOffset[nb];
   m.positions.resize(nv);
@@ -430,7 +433,6 @@ void Mesher::assemble() {
   });
   stats_.seamMisses = misses;
   stats_.bricks = nb;
-  mesh_ = std::move(m);
 }
 
 // ---- Entry points ------------------------------------------------------------------------------
