@@ -49,6 +49,13 @@ struct Mesher::BrickMesh {
   std::vector<Vec3f> pos, nrm, col;
   std::vector<std::array<std::uint32_t, 3>> tris;  // local vertex indices
   std::vector<std::pair<std::uint16_t, std::uint32_t>> byEdge;  // sorted: edge -> vertex
+  // Ownership, fixed by the brick alone (assemble): a vertex belongs to the brick holding its
+  // edge's lower end, unless the edge lies on the brick's upper face in another axis; then it
+  // belongs to the neighbour across (slot: bit 0 +x, 1 +y, 2 +z), as that one's edge `nedge`.
+  std::vector<std::int32_t> rank;    // the owned vertex's rank in the brick, or -1
+  std::vector<std::uint8_t> slot;    // 0 for owned vertices
+  std::vector<std::uint16_t> nedge;  // foreign vertices: the edge id in the neighbour
+  std::uint32_t owned = 0;
 };
 
 void checkResolution(long long resolution, const std::string& option) {
@@ -308,6 +315,17 @@ std::shared_ptr<const Mesher::BrickMesh> meshBrick(const Mesher::BrickKey& key, 
   out->byEdge.resize(nv);
   for (std::size_t v = 0; v < nv; ++v) out->byEdge[v] = {out->edge[v], std::uint32_t(v)};
   std::sort(out->byEdge.begin(), out->byEdge.end());
+  out->rank.assign(nv, -1), out->slot.assign(nv, 0), out->nedge.assign(nv, 0);
+  for (std::size_t v = 0; v < nv; ++v) {
+    int i, j, k, axis;
+    decodeEdge(out->edge[v], i, j, k, axis);
+    if (i < kB && j < kB && k < kB) {
+      out->rank[v] = std::int32_t(out->owned++);
+      continue;
+    }
+    out->slot[v] = std::uint8_t((i == kB ? 1 : 0) | (j == kB ? 2 : 0) | (k == kB ? 4 : 0));
+    out->nedge[v] = std::uint16_t(edgeId(i == kB ? 0 : i, j == kB ? 0 : j, k == kB ? 0 : k, axis));
+  }
   return out;
 }
 
@@ -341,55 +359,43 @@ void Mesher::assemble() {
   std::vector<const BrickMesh*> meshes;
   for (const auto& [k, m] : bricks_) keys.push_back(&k), meshes.push_back(m.get());
   const std::size_t nb = keys.size();
-  // A vertex belongs to the brick holding its edge's lower end, unless the edge lies on the
-  // brick's upper face in another axis: then it belongs to the neighbour across that face.
-  std::vector<std::vector<std::int32_t>> rank(nb);
+  // Offsets of each brick's owned vertices and its triangles, in brick order.
   std::vector<std::uint32_t> vOffset(nb + 1, 0), tOffset(nb + 1, 0);
-  tbb::parallel_for(std::size_t(0), nb, [&](std::size_t b) {
-    const BrickMesh& m = *meshes[b];
-    rank[b].assign(m.edge.size(), -1);
-    std::int32_t r = 0;
-    for (std::size_t v = 0; v < m.edge.size(); ++v) {
-      int i, j, k, axis;
-      decodeEdge(m.edge[v], i, j, k, axis);
-      if (i < kB && j < kB && k < kB) rank[b][v] = r++;
-    }
-  });
   for (std::size_t b = 0; b < nb; ++b) {
-    std::int32_t owned = 0;
-    for (std::int32_t r : rank[b]) owned += r >= 0;
-    vOffset[b + 1] = vOffset[b] + std::uint32_t(owned);
+    vOffset[b + 1] = vOffset[b] + meshes[b]->owned;
     tOffset[b + 1] = tOffset[b] + std::uint32_t(meshes[b]->tris.size());
   }
   auto brickIndex = [&](const BrickKey& k) -> std::int64_t {
     auto it = std::lower_bound(keys.begin(), keys.end(), k, [](const BrickKey* a, const BrickKey& x) { return *a < x; });
     return (it != keys.end() && **it == k) ? std::int64_t(it - keys.begin()) : -1;
   };
+  // Every vertex's global index: an owned one's from its rank; a foreign one's from its owner
+  // (the neighbours found once per brick), by its edge there.
   std::vector<std::vector<std::uint32_t>> global(nb);
   std::atomic<std::size_t> misses{0};
   std::vector<std::vector<std::size_t>> missing(nb);
   tbb::parallel_for(std::size_t(0), nb, [&](std::size_t b) {
     const BrickMesh& m = *meshes[b];
+    std::int64_t neighbour[8];
+    for (int q = 1; q < 8; ++q) {
+      BrickKey ok = *keys[b];
+      ok[0] += q & 1, ok[1] += (q >> 1) & 1, ok[2] += (q >> 2) & 1;
+      neighbour[q] = brickIndex(ok);
+    }
     global[b].resize(m.edge.size());
     for (std::size_t v = 0; v < m.edge.size(); ++v) {
-      if (rank[b][v] >= 0) {
-        global[b][v] = vOffset[b] + std::uint32_t(rank[b][v]);
+      if (m.rank[v] >= 0) {
+        global[b][v] = vOffset[b] + std::uint32_t(m.rank[v]);
         continue;
       }
-      int i, j, k, axis;
-      decodeEdge(m.edge[v], i, j, k, axis);
-      BrickKey ok = *keys[b];
-      if (i == kB) ok[0]++, i = 0;
-      if (j == kB) ok[1]++, j = 0;
-      if (k == kB) ok[2]++, k = 0;
-      std::int64_t ob = brickIndex(ok);
-      std::uint16_t oe = std::uint16_t(edgeId(i, j, k, axis));
+      const std::int64_t ob = neighbour[m.slot[v]];
+      const std::uint16_t oe = m.nedge[v];
       bool found = false;
       if (ob >= 0) {
-        const auto& be = meshes[std::size_t(ob)]->byEdge;
-        auto it = std::lower_bound(be.begin(), be.end(), std::pair<std::uint16_t, std::uint32_t>{oe, 0});
-        if (it != be.end() && it->first == oe) {
-          global[b][v] = vOffset[std::size_t(ob)] + std::uint32_t(rank[std::size_t(ob)][it->second]);
+        const BrickMesh& o = *meshes[std::size_t(ob)];
+        auto it = std::lower_bound(o.byEdge.begin(), o.byEdge.end(), std::pair<std::uint16_t, std::uint32_t>{oe, 0});
+        if (it != o.byEdge.end() && it->first == oe) {
+          global[b][v] = vOffset[std::size_t(ob)] + std::uint32_t(o.rank[it->second]);
           found = true;
         }
       }
@@ -409,7 +415,7 @@ void Mesher::assemble() {
   tbb::parallel_for(std::size_t(0), nb, [&](std::size_t b) {
     const BrickMesh& bm = *meshes[b];
     for (std::size_t v = 0; v < bm.edge.size(); ++v) {
-      if (rank[b][v] < 0) continue;
+      if (bm.rank[v] < 0) continue;
       std::uint32_t g = global[b][v];
       m.positions[g] = bm.pos[v];
       if (opt_.normals) m.normals[g] = bm.nrm[v];
