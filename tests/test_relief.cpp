@@ -149,6 +149,26 @@ TEST(Relief, FeatureLineMakesACreaseOfTheRequestedDepth) {
   }
 }
 
+// A feature line may run far out of the region (a stray point of a stroke, or a fuzzed file):
+// only the stretch over the grid counts, so it costs the grid it crosses, not its length (a
+// point at 1e6 once made ten million empty bins), and the crease inside is the one of the line
+// stopped just past the region's edge.
+TEST(Relief, AFeatureLineRunningFarOutCostsOnlyTheGrid) {
+  Node base = reliefNode({circle({0, 0}, 1)}, 0.5);
+  Node near = base, far = base;
+  near.feature_lines = {{{{-0.6, 0}, {0.6, 0}, {1.5, 0}}, 0.6, 0.1, {1, 0}}};
+  far.feature_lines = {{{{-0.6, 0}, {0.6, 0}, {1e6, 0}}, 0.6, 0.1, {1, 0}}};
+  auto rn = ReliefSurface::of(near), rf = ReliefSurface::of(far);
+  for (double x : {-0.4, 0.0, 0.4})
+    EXPECT_NEAR(rf->height({x, 0}), rn->height({x, 0}), 0.02 * std::abs(rn->height({x, 0}))) << x;
+  // The file the fuzzer found (a leaf whose last feature line has a point at x = 927515).
+  const Scene s = loadScene(std::string(BLOT_SOURCE_DIR) + "/tests/data/relief_far_feature_line.json");
+  MeshOptions mo;
+  mo.resolution = 64;
+  const TopologyReport t = analyzeTopology(polygonize(s.tree, mo));
+  EXPECT_TRUE(t.watertight());
+}
+
 TEST(Relief, RefineSetsTheBoundaryHeights) {
   // Boundary heights h(u) = 0.3 u along x over the whole disc: with f = 0 the harmonic
   // solution is the plane φ = 0.3 x.

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <map>
 #include <string>
 
 #include "blot/blobtree/error.h"
@@ -209,7 +210,9 @@ struct ReliefBuilder {
       double total = 0;
       for (std::size_t i = 0; i + 1 < l.points.size(); ++i) total += length(l.points[i + 1] - l.points[i]);
       const std::size_t bins = std::max<std::size_t>(1, std::size_t(std::lround(total / gamma)));
-      std::vector<std::vector<std::size_t>> on(bins), ring(bins);
+      // The bins that hold nodes only (a line running far outside the grid has many bins and
+      // few nodes).
+      std::map<std::size_t, std::vector<std::size_t>> on, ring;
       // Each node's nearest line point, stamped segment by segment over the nodes within
       // reach of that segment (so a long line costs its area, not nodes x segments); ties go
       // to the earlier segment.
@@ -241,18 +244,20 @@ struct ReliefBuilder {
         else if (!foot.atEnd && std::abs(foot.distance - gamma) <= 0.5 * w) ring[bin].push_back(k);
       }
       std::size_t onRegion = 0;
-      for (const auto& o : on) onRegion += o.size();
+      for (const auto& o : on) onRegion += o.second.size();
       if (onRegion == 0 && outsideRegion(l.points))
         throw outsideError("feature_lines", "feature_lines[" + std::to_string(std::size_t(&l - n.feature_lines.data())) + "]", "on");
-      for (std::size_t i = 0; i < bins; ++i) {
-        if (on[i].empty() || ring[i].empty()) continue;  // this stretch lies outside the region
+      for (auto& [i, onBin] : on) {
+        auto rb = ring.find(i);
+        if (onBin.empty() || rb == ring.end() || rb->second.empty()) continue;  // this stretch lies outside the region
+        const std::vector<std::size_t>& ringBin = rb->second;
         // The line's Laplacian integrates to p per unit length across it, whatever the
         // number of grid rows the band happens to hold: p L_bin over the bin's on-line nodes
         // (each h² of area), in units of S.
-        const double fon = l.value * (total / double(bins)) / (double(on[i].size()) * h * h) * S;
-        const double fring = -fon * double(on[i].size()) / double(ring[i].size());
-        for (std::size_t k : on[i]) f[k] += fon;
-        for (std::size_t k : ring[i]) f[k] += fring;
+        const double fon = l.value * (total / double(bins)) / (double(onBin.size()) * h * h) * S;
+        const double fring = -fon * double(onBin.size()) / double(ringBin.size());
+        for (std::size_t k : onBin) f[k] += fon;
+        for (std::size_t k : ringBin) f[k] += fring;
       }
     }
     // 2. Boundary heights g (world units): 0, or a refine profile h(u), u along its axis,
