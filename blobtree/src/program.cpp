@@ -436,6 +436,9 @@ struct SpecOut {
   std::size_t limit = SIZE_MAX;
   bool over = false;
   Box3 frame;  // the batch box in the current frame's coordinates
+  // Whether to drop primitives whose interval over the box is 0 (worth its interval tests for
+  // batches of many points; intervals and small batches skip it).
+  bool pruneZero = true;
 };
 
 // A field's range over a box.
@@ -464,7 +467,7 @@ bool specialise(const Program::Impl& p, std::uint32_t ni, const BatchBox& box, S
     case Op::Sketch:
       // A primitive whose box meets the batch's may still be 0 all over it (the corners of
       // a sphere's box, a sketch primitive's support inside its box).
-      if (primitiveInterval(n, out.frame).hi <= 0.f) return false;
+      if (out.pruneZero && primitiveInterval(n, out.frame).hi <= 0.f) return false;
       [[fallthrough]];
     case Op::External: tape.push_back({&n, StepKind::Exec, 0}); return true;
     case Op::Frame: {
@@ -929,12 +932,17 @@ void ensureCapacity(Workspace::Impl& ws) {
 // Specialises the program to a box into ws.tape and sizes the stacks for that tape (its
 // deepest value and frame stacks, not the whole program's: a batch near a few of many
 // thousand primitives needs a few slots). False if the field is 0 in the box, or if the tape
-// would be longer than `limit` (then *over is set and the tape is empty).
-bool specialiseRoot(const Program::Impl& p, const BatchBox& box, Workspace::Impl& ws, std::size_t limit = SIZE_MAX,
-                    bool* over = nullptr) {
+// would be longer than `limit` (then *over is set and the tape is empty). `points` is how
+// many points the tape is for (0: an interval); primitives that are 0 over the box are only
+// dropped for batches of at least kPruneBatch points. Values do not depend on it: a dropped
+// primitive is exactly 0 at every point of the box.
+constexpr std::size_t kPruneBatch = 32;
+bool specialiseRoot(const Program::Impl& p, const BatchBox& box, Workspace::Impl& ws, std::size_t points,
+                    std::size_t limit = SIZE_MAX, bool* over = nullptr) {
   ws.tape.clear();
   ensureCapacity(ws);
-  SpecOut out{ws.tape, ws.hits, limit, false, Box3{{box.lo[0], box.lo[1], box.lo[2]}, {box.hi[0], box.hi[1], box.hi[2]}}};
+  SpecOut out{ws.tape, ws.hits, limit, false, Box3{{box.lo[0], box.lo[1], box.lo[2]}, {box.hi[0], box.hi[1], box.hi[2]}},
+              points >= kPruneBatch};
   const bool live = p.root >= 0 && specialise(p, std::uint32_t(p.root), box, out);
   if (over) *over = out.over;
   if (out.over) ws.tape.clear();
@@ -1112,7 +1120,7 @@ void evaluateGroup(const Program::Impl& p, const PointsSoA& pts, std::uint32_t* 
   const BatchBox box = boxOf(pts, idx, m);
   // Points spread over much of a large scene: split without building the long tape.
   bool over = false;
-  specialiseRoot(p, worldBox(box, ws.origin), ws, m > 1 ? kMaxSteps : SIZE_MAX, &over);
+  specialiseRoot(p, worldBox(box, ws.origin), ws, m, m > 1 ? kMaxSteps : SIZE_MAX, &over);
   if (over || (m > 1 && ws.tape.size() > kSplitSteps)) {
     const std::size_t steps = over ? SIZE_MAX : ws.tape.size();
     int axis = 0;
@@ -1126,15 +1134,15 @@ void evaluateGroup(const Program::Impl& p, const PointsSoA& pts, std::uint32_t* 
       evaluateGroup(p, pts, idx + half, m - half, out, ws);
       return;
     }
-    specialiseRoot(p, worldBox(boxOf(pts, idx, half), ws.origin), ws);
+    specialiseRoot(p, worldBox(boxOf(pts, idx, half), ws.origin), ws, half);
     const std::size_t left = ws.tape.size();
-    specialiseRoot(p, worldBox(boxOf(pts, idx + half, m - half), ws.origin), ws);
+    specialiseRoot(p, worldBox(boxOf(pts, idx + half, m - half), ws.origin), ws, m - half);
     if (4 * std::max(left, ws.tape.size()) < 3 * steps) {
       evaluateGroup(p, pts, idx, half, out, ws);
       evaluateGroup(p, pts, idx + half, m - half, out, ws);
       return;
     }
-    specialiseRoot(p, worldBox(box, ws.origin), ws);
+    specialiseRoot(p, worldBox(box, ws.origin), ws, m);
   }
   for (std::size_t i = 0; i < m; ++i) {
     const std::uint32_t k = idx[i];
@@ -1154,7 +1162,7 @@ void evaluateCell(const Program::Impl& p, const Bins& bins, std::uint32_t c, con
   std::uint32_t b = bins.start[c], e = bins.start[c + 1];
   if (b == e) return;
   bool over = false;
-  specialiseRoot(p, worldBox(bins.box(c), ws.origin), ws, kMaxSteps, &over);
+  specialiseRoot(p, worldBox(bins.box(c), ws.origin), ws, e - b, kMaxSteps, &over);
   if (over || ws.tape.size() > kSplitSteps) {
     // A long tape for the cell: each batch over its own box, split further where that helps.
     for (std::uint32_t s = b; s < e; s += std::uint32_t(kB)) {
@@ -1208,7 +1216,7 @@ void Program::evaluate(const PointsSoA& pts, const FieldSoA& out, Workspace& wsO
       ws.frames[0].x[i] = q[0], ws.frames[0].y[i] = q[1], ws.frames[0].z[i] = q[2];
     }
     bool over = false;
-    specialiseRoot(p, worldBox(box, ws.origin), ws, n > 1 ? kMaxSteps : SIZE_MAX, &over);
+    specialiseRoot(p, worldBox(box, ws.origin), ws, n, n > 1 ? kMaxSteps : SIZE_MAX, &over);
     if (over || (n > 1 && ws.tape.size() > kSplitSteps)) {
       ws.group.resize(n);
       for (std::size_t i = 0; i < n; ++i) ws.group[i] = std::uint32_t(i);
@@ -1518,7 +1526,7 @@ void Program::prepareBox(const Box3& box, Workspace& wsOuter) const {
   Workspace::Impl& ws = *wsOuter.impl_;
   ws.tape.clear();
   if (p.root < 0) return;
-  specialiseRoot(p, toBatchBox(box), ws);
+  specialiseRoot(p, toBatchBox(box), ws, SIZE_MAX);  // prepared for many points
 }
 
 void Program::evaluatePrepared(const PointsSoA& pts, const FieldSoA& out, Workspace& wsOuter) const {
@@ -1538,7 +1546,9 @@ void Program::evaluatePrepared(const PointsSoA& pts, const FieldSoA& out, Worksp
 }
 
 void Program::evaluateInBox(const PointsSoA& pts, const FieldSoA& out, const Box3& box, Workspace& ws) const {
-  prepareBox(box, ws);
+  // prepareBox for this many points.
+  ws.impl_->tape.clear();
+  if (impl_->root >= 0) specialiseRoot(*impl_, toBatchBox(box), *ws.impl_, pts.n);
   evaluatePrepared(pts, out, ws);
 }
 
@@ -1570,7 +1580,7 @@ std::pair<float, float> Program::interval(const Box3& box, Workspace& wsOuter) c
   const Impl& p = *impl_;
   Workspace::Impl& ws = *wsOuter.impl_;
   if (p.root < 0 || box.isEmpty()) return {0.f, 0.f};
-  if (!specialiseRoot(p, toBatchBox(box), ws)) return {0.f, 0.f};
+  if (!specialiseRoot(p, toBatchBox(box), ws, 0)) return {0.f, 0.f};
   // Run the tape on intervals: a stack of field ranges and a stack of coordinate boxes.
   thread_local std::vector<Iv> stack;
   thread_local std::vector<Box3> frames;
