@@ -435,7 +435,7 @@ struct SpecOut {
   std::vector<std::uint32_t>& hits;
   std::size_t limit = SIZE_MAX;
   bool over = false;
-  Box3 frame;  // the batch box in the current frame's coordinates
+  Box3 frame;  // the batch box in the current frame's coordinates (kept when pruneZero)
   // Whether to drop primitives whose interval over the box is 0 (worth its interval tests for
   // batches of many points; intervals and small batches skip it).
   bool pruneZero = true;
@@ -473,7 +473,7 @@ bool specialise(const Program::Impl& p, std::uint32_t ni, const BatchBox& box, S
     case Op::Frame: {
       tape.push_back({&n, StepKind::Push, 0});
       const Box3 outer = out.frame;
-      out.frame = pushBox(n, outer);
+      if (out.pruneZero) out.frame = pushBox(n, outer);  // only the zero tests read it
       const bool live = specialise(p, p.kids[n.first], box, out);
       out.frame = outer;
       if (!live) {

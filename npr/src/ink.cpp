@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <optional>
 
 #include "blot/blobtree/error.h"
 
@@ -81,6 +82,24 @@ std::vector<Stroke> visibleStrokes(const SurfaceCurve& curve, const Visibility& 
   return strokesOf(curve, vis.data(), visibility.rays(), kind, width, hidden, widthScale);
 }
 
+namespace {
+
+// Creases traced with `options` at the view's pixel size `pixel` (at the model's centre):
+// they serve views whose pixel size there is within 10 % of it.
+struct CreaseSet {
+  double pixel = 0;
+  CreaseOptions options;
+  std::vector<SurfaceCurve> curves;
+  bool serves(double px, const CreaseOptions& o) const {
+    return std::abs(px - pixel) <= 0.1 * pixel && o.angleDegrees == options.angleDegrees &&
+           o.stepPx == options.stepPx && o.maxSteps == options.maxSteps;
+  }
+  // How far across a crease its points are located: a few trace steps.
+  double reach() const { return 4 * options.stepPx * pixel; }
+};
+
+}  // namespace
+
 // What a drawing keeps of its model between views (InkSession), and what it was made from.
 struct InkSession::Model {
   std::shared_ptr<const void> revision;  // the tree's root's derived data
@@ -95,11 +114,7 @@ struct InkSession::Model {
   ParticleStats particleStats;
   std::vector<SurfaceCurve> designLines;
   double meshSeconds = 0, particleSeconds = 0;
-  // Creases, traced at a pixel size with options.
-  bool haveCreases = false;
-  double creasePixel = 0;
-  CreaseOptions creaseOptions;
-  std::vector<SurfaceCurve> creases;
+  std::optional<CreaseSet> creases;
   CreaseStats creaseStats;
   double creaseSeconds = 0;
 
@@ -115,13 +130,13 @@ namespace {
 // trees, of every node whose record differs (parameters, transform, children) or that only
 // one of them has. A node's field outside its bounds is 0 whatever its parameters, and every
 // operator combines its children point by point, so the field is the same elsewhere. Empty
-// when the trees are equal; everything when their roots differ.
+// when the trees are equal; both trees' bounds when their roots differ.
 Box3 changedRegion(const blobtree::Tree& before, const blobtree::Tree& after) {
   Box3 out;
   if (before.empty() || after.empty() || before.root() != after.root()) {
     if (!before.empty()) out.extend(before.worldBounds());
     if (!after.empty()) out.extend(after.worldBounds());
-    return out.isEmpty() ? Box3{{-1e300, -1e300, -1e300}, {1e300, 1e300, 1e300}} : out;
+    return out;
   }
   for (blobtree::NodeId id : before.subtree(before.root()))
     if (!after.contains(id) || !(after.node(id) == before.node(id))) {
@@ -160,31 +175,28 @@ InkDrawing InkSession::draw(const blobtree::Scene& scene, const InkOptions& o, s
   //    seed and visibility rays are cast against, the field, the surface particles (whose
   //    relaxation does not depend on the view) and the reliefs' design lines.
   keptModel_ = model_ && model_->madeFor(scene.tree, o, mesh.get());
-  // After an edit, the particles and creases away from what changed are still on the surface:
-  // they are carried into the new model, and only the rest is made again (when the change is
-  // a small part of the model; a large one is drawn afresh).
-  std::vector<SurfaceCurve> carried;
-  bool carry = false;
-  double carriedPixel = 0;
-  CreaseOptions carriedOptions;
+  // After an edit (or with only the mesh or the mesh resolution changed), the particles and
+  // creases away from what changed are still on the surface: they are carried into the new
+  // model, and only the rest is made again (when the change is a small part of the model; a
+  // large one is drawn afresh).
+  std::optional<CreaseSet> carried;  // the creases away from the change
   std::vector<Particle> carriedParticles;
   double carriedSigma = 0;
   Box3 changed;
-  if (!keptModel_ && model_ && !scene.tree.empty()) {
+  if (!keptModel_ && model_) {
     changed = changedRegion(model_->tree, scene.tree);
     const Box3 all = scene.tree.worldBounds();
     auto volume = [](const Box3& b) { return b.isEmpty() ? 0.0 : b.size().x * b.size().y * b.size().z; };
-    const bool small = !changed.isEmpty() && changed.lo.x > -1e299 && volume(changed.intersected(all)) < 0.25 * volume(all);
+    const bool small = volume(changed.intersected(all)) < 0.25 * volume(all);
     if (small && model_->particleTarget == o.particles && model_->seed == o.seed && model_->particleStats.sigmaHat > 0)
       carriedParticles = std::move(model_->particles), carriedSigma = model_->particleStats.sigmaHat;
-    if (small && model_->haveCreases) {
-      // The reach of a trace step: a crease's points are located that far across it.
-      const double margin = 4 * model_->creaseOptions.stepPx * model_->creasePixel;
-      const Box3 near = changed.grown(margin);
-      for (const SurfaceCurve& c : model_->creases)
-        if (std::none_of(c.points.begin(), c.points.end(), [&](const Vec3& p) { return near.contains(p); }))
-          carried.push_back(c);
-      carry = true, carriedPixel = model_->creasePixel, carriedOptions = model_->creaseOptions;
+    // The creases were found from the particles: they are carried with them only.
+    if (carriedSigma > 0 && model_->creases) {
+      carried.emplace(*model_->creases);
+      const Box3 near = changed.grown(carried->reach());
+      std::erase_if(carried->curves, [&](const SurfaceCurve& c) {
+        return std::any_of(c.points.begin(), c.points.end(), [&](const Vec3& p) { return near.contains(p); });
+      });
     }
   }
   if (!keptModel_) {
@@ -248,31 +260,29 @@ InkDrawing InkSession::draw(const blobtree::Scene& scene, const InkOptions& o, s
   if (o.creases && !particles.empty()) {
     const double px = rays.pixelSize(field.bounds().center());
     const CreaseOptions& co = o.creaseOptions;
-    keptCreases_ = m.haveCreases && std::abs(px - m.creasePixel) <= 0.1 * m.creasePixel &&
-                   co.angleDegrees == m.creaseOptions.angleDegrees && co.stepPx == m.creaseOptions.stepPx &&
-                   co.maxSteps == m.creaseOptions.maxSteps;
+    keptCreases_ = m.creases && m.creases->serves(px, co);
     if (!keptCreases_) {
       t = std::chrono::steady_clock::now();
       m.creaseStats = {};
-      const bool useCarried = carry && std::abs(px - carriedPixel) <= 0.1 * carriedPixel &&
-                              co.angleDegrees == carriedOptions.angleDegrees && co.stepPx == carriedOptions.stepPx &&
-                              co.maxSteps == carriedOptions.maxSteps;
-      static const std::vector<SurfaceCurve> kNoCurves;
-      // With creases carried, only where they were dropped is searched again: the changed
-      // region and the trace reach around it, grown by the reach of a particle's probes
-      // (1.5 sigma, for the largest sigma), so that every dropped crease has particles there.
-      double sMax = 0;
-      for (const Particle& p : particles) sMax = std::max(sMax, p.sigma);
-      const Box3 searchIn = changed.grown(4 * co.stepPx * carriedPixel + 3 * sMax);
-      m.creases = traceCreases(field, particles, view, co, &m.creaseStats, useCarried ? carried : kNoCurves,
-                               useCarried ? &searchIn : nullptr);
+      CreaseSet traced{px, co, {}};
+      if (carried && carried->serves(px, co)) {
+        // With creases carried, only where they were dropped is searched again: the changed
+        // region and the trace reach around it, grown by the reach of a particle's probes
+        // (1.5 sigma, for the largest sigma), so that every dropped crease has particles there.
+        double sMax = 0;
+        for (const Particle& p : particles) sMax = std::max(sMax, p.sigma);
+        const Box3 searchIn = changed.grown(carried->reach() + 3 * sMax);
+        traced.curves = traceCreases(field, particles, view, co, &m.creaseStats, carried->curves, &searchIn);
+      } else {
+        traced.curves = traceCreases(field, particles, view, co, &m.creaseStats);
+      }
+      m.creases = std::move(traced);
       m.creaseSeconds = since(t);
-      m.haveCreases = true, m.creasePixel = px, m.creaseOptions = co;
     }
     d.stats.creases = m.creaseStats;
     d.stats.creaseSeconds = keptCreases_ ? 0 : m.creaseSeconds;
   }
-  const std::vector<SurfaceCurve>& creases = o.creases && !particles.empty() ? m.creases : kNone;
+  const std::vector<SurfaceCurve>& creases = o.creases && !particles.empty() ? m.creases->curves : kNone;
   // ... and the reliefs' design lines (feature lines, hard bumps' rims), which are creases
   // by the person's intent.
   const std::vector<SurfaceCurve>& designLines = o.creases ? m.designLines : kNone;

@@ -88,7 +88,15 @@ class LineCaster {
     box_ = b.grown(1e-6 * field.size());
     step_ = field.size() / kRaySteps;
   }
-  double radius() const { return radius_; }
+  // Crofton's formula: the area of the surface inside the sphere that `crossings` crossings
+  // of `lines` uniform random lines through it imply.
+  double area(std::size_t crossings, std::size_t lines) const {
+    return double(crossings) * 2 * kPi * radius_ * radius_ / double(lines);
+  }
+  // Lines first .. first + round.size() - 1, cast in parallel into round.
+  void castRound(std::size_t first, std::vector<LineResult>& round) const {
+    tbb::parallel_for(std::size_t(0), round.size(), [&](std::size_t k) { round[k] = cast(first + k); });
+  }
   double step() const { return step_; }
 
   LineResult cast(std::uint64_t index) const {
@@ -396,7 +404,7 @@ std::vector<Particle> sampleSurface(const Field& field, const ParticleOptions& o
   std::size_t crossings = 0, lines = 0;
   std::vector<LineResult> round(kRound);
   while (hits.size() < wantHits && lines < kMaxLines && !(crossings == 0 && lines >= kGiveUpLines)) {
-    tbb::parallel_for(std::size_t(0), kRound, [&](std::size_t k) { round[k] = caster.cast(lines + k); });
+    caster.castRound(lines, round);
     for (LineResult& r : round) {
       crossings += r.crossings;
       hits.insert(hits.end(), r.hits.begin(), r.hits.end());
@@ -404,7 +412,7 @@ std::vector<Particle> sampleSurface(const Field& field, const ParticleOptions& o
     lines += kRound;
   }
   if (hits.empty()) throw Error("cannot place particles: no surface found (the field never reaches 0.5)");
-  const double area = double(crossings) * 2 * kPi * caster.radius() * caster.radius() / double(lines);
+  const double area = caster.area(crossings, lines);
 
   // 2. Desired radius and count.
   std::size_t count = options.target;
@@ -492,11 +500,11 @@ std::vector<Particle> resampleSurface(const Field& field, const std::vector<Part
     // Enough lines for the area to within a few per cent, and at least the hits to seed from.
     auto enough = [&] {
       if (lines == 0) return false;
-      const double area = double(crossings) * 2 * kPi * caster.radius() * caster.radius() / double(lines);
+      const double area = caster.area(crossings, lines);
       return hits.size() >= std::max<std::size_t>(std::size_t(particleCountFor(area, sigmaHat)), 256) || lines >= kMaxLines;
     };
     while (!enough()) {
-      tbb::parallel_for(std::size_t(0), kRound, [&](std::size_t k) { round[k] = caster.cast(lines + k); });
+      caster.castRound(lines, round);
       for (LineResult& r : round) {
         crossings += r.crossings;
         for (const Vec3& h : r.hits)
@@ -504,7 +512,7 @@ std::vector<Particle> resampleSurface(const Field& field, const std::vector<Part
       }
       lines += kRound;
     }
-    const double area = double(crossings) * 2 * kPi * caster.radius() * caster.radius() / double(lines);
+    const double area = caster.area(crossings, lines);
     const std::size_t count = std::min(hits.size(), std::size_t(std::round(particleCountFor(area, sigmaHat))));
     for (std::size_t i = 0; i < count; ++i) s.push(hits[i], sigmaHat, (std::uint64_t(1) << 40) + i);
     st.area = area, st.lines = lines, st.hits = crossings;
