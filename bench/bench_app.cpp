@@ -19,7 +19,10 @@
 //   BM_ReliefStrokeToShell/N: a relief stroke (the cat mask's stroke N) to the first shell the
 //     worker publishes.
 //   BM_EditOnScreen/N: from a drag's pointer move (BM_DragGremlin/N) to the mesh on screen:
-//     the re-mesh, MeshView::upload and the frame drawn, to glFinish, on Mesa's llvmpipe.
+//     the re-mesh, the changed bricks' pieces (MeshPieces), MeshView::apply uploading their
+//     buffer ranges and the frame drawn, to glFinish, on Mesa's llvmpipe.
+//   BM_UploadAfterEdit/part/pieces: the UI thread's upload of an edit's result alone: the
+//     whole mesh (pieces:0, as before per-brick buffers) or the changed bricks' ranges.
 //   BM_TapGremlin/N: a tap on the gremlin (its camera, 1280x800, a pixel on the chest): the
 //     ray cast and the primitive under it, as Modeler::tapSelect does. N = 0: the first tap
 //     after an edit (the surface query is built: compile and tracer); 1: a later tap (the
@@ -366,7 +369,8 @@ void BM_OrbitFrame(benchmark::State& state) {
 BENCHMARK(BM_OrbitFrame)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMicrosecond)->UseRealTime();
 
 // From an edit to the updated mesh on screen: the drag's pointer move and incremental re-mesh
-// (GremlinDrag), the UI thread's upload of the published mesh (MeshView::upload) and one frame
+// (GremlinDrag), the worker's pieces of it, the UI thread's upload of their ranges
+// (MeshView::apply; counter uploaded_kB per edit) and one frame
 // drawn with it (frame:1; frame:0 stops after the upload), to glFinish (Mesa's llvmpipe
 // rasterizes on the CPU: a GPU would be faster).
 void BM_EditOnScreen(benchmark::State& state) {
@@ -381,15 +385,49 @@ void BM_EditOnScreen(benchmark::State& state) {
   app::gui::MeshView view;
   app::gui::ViewCamera camera(drag.s.camera);
   const Box3 bounds = drag.s.tree.worldBounds();
+  view.apply(app::gui::MeshPieces::changedIn(*drag.mesher));
+  double uploaded = 0;
   for (auto _ : state) {
     auto mesh = drag.step();
-    view.upload(*mesh);
+    // The worker's pieces of the update, and the UI thread's upload of their ranges.
+    view.apply(app::gui::MeshPieces::changedIn(*drag.mesher));
+    uploaded += double(view.uploadedBytes());
     if (frame) view.draw(camera, bounds, kW, kH, double(kW) / kH);
     glFinish();
   }
+  state.counters["uploaded_kB"] = uploaded / 1024 / double(state.iterations());
   state.SetLabel(gl.renderer);
 }
 BENCHMARK(BM_EditOnScreen)->ArgsProduct({{0, 1}, {0, 1}})->ArgNames({"part", "frame"})->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The UI thread's share of an edit: uploading the worker's result, as the whole mesh
+// (MeshView::upload, what the modeler did before per-brick buffers; pieces:0) or as the
+// changed bricks' ranges (MeshView::apply; pieces:1), to glFinish. The re-mesh is not timed.
+void BM_UploadAfterEdit(benchmark::State& state) {
+  constexpr int kW = 1280, kH = 800;
+  HeadlessGl gl(kW, kH);
+  if (!gl.error.empty()) {
+    state.SkipWithError(gl.error.c_str());
+    return;
+  }
+  GremlinDrag drag(int(state.range(0)));
+  const bool pieces = state.range(1) == 1;
+  app::gui::MeshView view;
+  view.apply(app::gui::MeshPieces::changedIn(*drag.mesher));
+  double uploaded = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    auto mesh = drag.step();
+    app::gui::MeshPieces p = app::gui::MeshPieces::changedIn(*drag.mesher);
+    state.ResumeTiming();
+    if (pieces) view.apply(p);
+    else view.upload(*mesh);
+    glFinish();
+    uploaded += double(view.uploadedBytes());
+  }
+  state.counters["uploaded_kB"] = uploaded / 1024 / double(state.iterations());
+}
+BENCHMARK(BM_UploadAfterEdit)->ArgsProduct({{0, 1}, {0, 1}})->ArgNames({"part", "pieces"})->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // The modeler's own CPU work per orbit frame without the driver: the camera update and the
 // matrices MeshView::draw hands to GL (view, projection bracketing the model, their product).

@@ -49,3 +49,7 @@ foreach(case strokes relief session edit operators holes script script_run draw 
   add_test(NAME app_${case} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/app_test.sh $<TARGET_FILE:blot> ${PROJECT_SOURCE_DIR} ${case})
   set_tests_properties(app_${case} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 180)
 endforeach()
+
+# The modeler's per-brick GPU buffers, without GL, on the app's source.
+target_sources(test_brick_buffers PRIVATE ${PROJECT_SOURCE_DIR}/app/src/gui/brick_buffers.cpp)
+target_include_directories(test_brick_buffers PRIVATE ${PROJECT_SOURCE_DIR}/app/src/gui)

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <set>
 
 #include "blot/blobtree/error.h"
 #include "blot/blobtree/json.h"
@@ -439,6 +440,104 @@ void Mesher::assemble() {
   });
   stats_.seamMisses = misses;
   stats_.bricks = nb;
+  noteChanges();
+}
+
+namespace {
+
+using BrickMap = std::map<Mesher::BrickKey, std::shared_ptr<const Mesher::BrickMesh>>;
+
+const Mesher::BrickMesh* findBrick(const BrickMap& m, const Mesher::BrickKey& k) {
+  auto it = m.find(k);
+  return it == m.end() ? nullptr : it->second.get();
+}
+
+// The vertex on local edge `e` of a brick, or -1.
+std::int64_t vertexOnEdge(const Mesher::BrickMesh* m, std::uint16_t e) {
+  if (!m) return -1;
+  auto it = std::lower_bound(m->byEdge.begin(), m->byEdge.end(), std::pair<std::uint16_t, std::uint32_t>{e, 0});
+  return it != m->byEdge.end() && it->first == e ? std::int64_t(it->second) : -1;
+}
+
+// The brick holding foreign vertex v of the brick at `key`.
+Mesher::BrickKey ownerOf(const Mesher::BrickKey& key, const Mesher::BrickMesh& m, std::size_t v) {
+  Mesher::BrickKey o = key;
+  o[0] += m.slot[v] & 1, o[1] += (m.slot[v] >> 1) & 1, o[2] += (m.slot[v] >> 2) & 1;
+  return o;
+}
+
+}  // namespace
+
+// Which pieces differ from the previous assembly's: a brick re-meshed or new has a new piece;
+// a brick kept as it was has a new piece only if a seam vertex it takes from a re-meshed
+// neighbour (at +x, +y, +z or their sums) moved, or appeared or went with that neighbour.
+void Mesher::noteChanges() {
+  changes_.all = false, changes_.changed.clear(), changes_.removed.clear();
+  std::vector<BrickKey> touched;  // re-meshed, new or gone
+  std::set<BrickKey> changed;
+  auto a = bricks_.begin(), b = assembled_.begin();
+  while (a != bricks_.end() || b != assembled_.end()) {
+    if (b == assembled_.end() || (a != bricks_.end() && a->first < b->first)) {
+      touched.push_back(a->first), changed.insert(a->first), ++a;
+    } else if (a == bricks_.end() || b->first < a->first) {
+      touched.push_back(b->first), changes_.removed.push_back(b->first), ++b;
+    } else {
+      if (a->second != b->second) touched.push_back(a->first), changed.insert(a->first);
+      ++a, ++b;
+    }
+  }
+  auto same = [&](const BrickMesh* x, std::int64_t i, const BrickMesh* y, std::int64_t j) {
+    if (i < 0 || j < 0) return i < 0 && j < 0;
+    const auto u = std::size_t(i), v = std::size_t(j);
+    return x->pos[u] == y->pos[v] && (x->nrm.empty() || x->nrm[u] == y->nrm[v]) &&
+           (x->col.empty() || x->col[u] == y->col[v]);
+  };
+  std::set<BrickKey> checked;
+  for (const BrickKey& k : touched)
+    for (int q = 1; q < 8; ++q) {
+      BrickKey below = k;
+      below[0] -= q & 1, below[1] -= (q >> 1) & 1, below[2] -= (q >> 2) & 1;
+      const BrickMesh* m = findBrick(bricks_, below);
+      if (!m || changed.count(below) || !checked.insert(below).second) continue;
+      for (std::size_t v = 0; v < m->edge.size() && !changed.count(below); ++v) {
+        if (m->rank[v] >= 0) continue;
+        const BrickKey owner = ownerOf(below, *m, v);
+        const BrickMesh *before = findBrick(assembled_, owner), *now = findBrick(bricks_, owner);
+        if (before == now) continue;
+        if (!same(before, vertexOnEdge(before, m->nedge[v]), now, vertexOnEdge(now, m->nedge[v]))) changed.insert(below);
+      }
+    }
+  changes_.changed.assign(changed.begin(), changed.end());
+  assembled_ = bricks_;
+}
+
+std::vector<Mesher::BrickKey> Mesher::bricks() const {
+  std::vector<BrickKey> keys;
+  keys.reserve(assembled_.size());
+  for (const auto& [k, m] : assembled_) keys.push_back(k);
+  return keys;
+}
+
+Mesh Mesher::piece(const BrickKey& key) const {
+  Mesh p;
+  p.origin = mesh_.origin;
+  const BrickMesh* m = findBrick(assembled_, key);
+  if (!m) return p;
+  // The brick's own vertices and triangles; a seam vertex it shares takes its owner's values,
+  // as in the assembled mesh (its own copy only where the owner lacks it, as there).
+  p.positions = m->pos, p.triangles = m->tris;
+  if (opt_.normals) p.normals = m->nrm;
+  if (opt_.colors) p.colors = m->col;
+  for (std::size_t v = 0; v < m->edge.size(); ++v) {
+    if (m->rank[v] >= 0) continue;
+    const BrickMesh* o = findBrick(assembled_, ownerOf(key, *m, v));
+    const std::int64_t j = vertexOnEdge(o, m->nedge[v]);
+    if (j < 0) continue;
+    p.positions[v] = o->pos[std::size_t(j)];
+    if (opt_.normals) p.normals[v] = o->nrm[std::size_t(j)];
+    if (opt_.colors) p.colors[v] = o->col[std::size_t(j)];
+  }
+  return p;
 }
 
 // ---- Entry points ------------------------------------------------------------------------------
@@ -467,6 +566,8 @@ const Mesh& Mesher::remesh(const blobtree::Tree& tree) {
     mesh_.origin = origin_;
     if (opt_.normals) mesh_.normals.clear();
     stats_ = {};
+    assembled_.clear();
+    changes_ = Changes{true, {}, {}};
     return mesh_;
   }
   // One cell of padding: the support's edge is where the field reaches 0, and the lattice
@@ -476,6 +577,7 @@ const Mesh& Mesher::remesh(const blobtree::Tree& tree) {
   std::vector<BrickKey> keys = discover(brickOf(b.lo - origin_, bs, false), brickOf(b.hi - origin_, bs, true));
   meshBricks(keys);
   assemble();
+  changes_.all = true;
   return mesh_;
 }
 
@@ -485,6 +587,7 @@ const Mesh& Mesher::update(const blobtree::Tree& tree, const Box3& dirty) {
   compile(tree);
   if (dirty.isEmpty()) {
     stats_.bricksMeshed = 0;
+    changes_ = Changes{};
     return mesh_;
   }
   const double bs = kB * h_;

@@ -131,35 +131,44 @@ MeshView::~MeshView() {
   glDeleteProgram(backgroundProgram_);
 }
 
-void MeshView::upload(const polygonize::Mesh& mesh) {
-  origin_ = mesh.origin;
-  // Interleave position, normal and colour; fill in what the mesh lacks.
-  const std::size_t n = mesh.positions.size();
-  std::vector<float> v(n * 9);
-  std::vector<polygonize::Vec3f> normals = mesh.normals;
-  if (normals.size() != n) {
-    normals.assign(n, {});
-    for (const auto& t : mesh.triangles) {
-      const auto &a = mesh.positions[t[0]], &b = mesh.positions[t[1]], &c = mesh.positions[t[2]];
-      float ux = b.x - a.x, uy = b.y - a.y, uz = b.z - a.z, wx = c.x - a.x, wy = c.y - a.y, wz = c.z - a.z;
-      polygonize::Vec3f f{uy * wz - uz * wy, uz * wx - ux * wz, ux * wy - uy * wx};
-      for (auto i : t) normals[i].x += f.x, normals[i].y += f.y, normals[i].z += f.z;
-    }
+void MeshView::upload(const polygonize::Mesh& mesh) { apply(MeshPieces::whole(mesh)); }
+
+namespace {
+
+// Uploads `data` into the bound buffer `target`: whole (reallocated with room to grow) when
+// the layout was rebuilt or outgrew the buffer, else only the changed ranges.
+template <class T>
+std::size_t uploadRanges(GLenum target, const std::vector<T>& data, const std::vector<BrickBuffers::Range>& ranges,
+                         bool whole, std::size_t& bufferBytes) {
+  const std::size_t bytes = data.size() * sizeof(T);
+  if (whole || bytes > bufferBytes) {
+    bufferBytes = bytes + bytes / 4;
+    glBufferData(target, GLsizeiptr(bufferBytes), nullptr, GL_DYNAMIC_DRAW);
+    glBufferSubData(target, 0, GLsizeiptr(bytes), data.data());
+    return bytes;
   }
-  for (std::size_t i = 0; i < n; ++i) {
-    const auto& p = mesh.positions[i];
-    const auto& q = normals[i];
-    polygonize::Vec3f c = mesh.colors.size() == n ? mesh.colors[i] : polygonize::Vec3f{0.8f, 0.8f, 0.8f};
-    float* o = &v[i * 9];
-    o[0] = p.x, o[1] = p.y, o[2] = p.z, o[3] = q.x, o[4] = q.y, o[5] = q.z, o[6] = c.x, o[7] = c.y, o[8] = c.z;
+  std::size_t sent = 0;
+  for (const auto& r : ranges) {
+    glBufferSubData(target, GLintptr(r.begin * sizeof(T)), GLsizeiptr((r.end - r.begin) * sizeof(T)), data.data() + r.begin);
+    sent += (r.end - r.begin) * sizeof(T);
   }
+  return sent;
+}
+
+}  // namespace
+
+void MeshView::apply(const MeshPieces& pieces) {
+  buffers_.apply(pieces);
   glBindVertexArray(vao_);
   glBindBuffer(GL_ARRAY_BUFFER, vbo_);
-  glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(v.size() * sizeof(float)), v.data(), GL_STATIC_DRAW);
-  glBufferData(GL_ELEMENT_ARRAY_BUFFER, GLsizeiptr(mesh.triangles.size() * sizeof(mesh.triangles[0])),
-               mesh.triangles.data(), GL_STATIC_DRAW);
+  uploaded_ = uploadRanges(GL_ARRAY_BUFFER, buffers_.vertices(), buffers_.vertexRanges(), buffers_.rebuilt(), vboBytes_);
+  uploaded_ += uploadRanges(GL_ELEMENT_ARRAY_BUFFER, buffers_.indices(), buffers_.indexRanges(), buffers_.rebuilt(), iboBytes_);
   glBindVertexArray(0);
-  indexCount_ = GLsizei(mesh.triangles.size() * 3);
+  counts_.clear(), offsets_.clear();
+  for (std::size_t i = 0; i < buffers_.drawFirst().size(); ++i) {
+    counts_.push_back(GLsizei(buffers_.drawCount()[i]));
+    offsets_.push_back(reinterpret_cast<const void*>(buffers_.drawFirst()[i] * sizeof(std::uint32_t)));
+  }
 }
 
 void MeshView::draw(const ViewCamera& camera, const blobtree::Box3& bounds, int fbWidth, int fbHeight, double aspect) {
@@ -176,16 +185,16 @@ void MeshView::draw(const ViewCamera& camera, const blobtree::Box3& bounds, int 
   glBindVertexArray(emptyVao_);
   glDrawArrays(GL_TRIANGLES, 0, 3);
   // 2. The model.
-  if (indexCount_ > 0) {
+  if (buffers_.triangles() > 0) {
     glEnable(GL_DEPTH_TEST);
     glDepthFunc(GL_LESS);
-    const Mat4 view = camera.viewMatrix(origin_);
+    const Mat4 view = camera.viewMatrix(buffers_.origin());
     const Mat4 mvp = multiply(camera.projectionMatrix(aspect, bounds), view);
     glUseProgram(meshProgram_);
     glUniformMatrix4fv(uMvp_, 1, GL_FALSE, mvp.data());
     glUniformMatrix4fv(uView_, 1, GL_FALSE, view.data());
     glBindVertexArray(vao_);
-    glDrawElements(GL_TRIANGLES, indexCount_, GL_UNSIGNED_INT, nullptr);
+    glMultiDrawElements(GL_TRIANGLES, counts_.data(), GL_UNSIGNED_INT, offsets_.data(), GLsizei(counts_.size()));
     glDisable(GL_DEPTH_TEST);
   }
   glBindVertexArray(0);

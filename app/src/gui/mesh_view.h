@@ -5,8 +5,10 @@
 #pragma once
 
 #include <cstddef>
+#include <vector>
 
 #include "blot/polygonize/mesh.h"
+#include "brick_buffers.h"
 #include "gl.h"
 #include "view_camera.h"
 
@@ -22,7 +24,11 @@ class MeshView {
   // Uploads a mesh (replacing the one shown). Meshes without normals or colours get flat
   // grey and normals from the triangles.
   void upload(const polygonize::Mesh& mesh);
-  std::size_t triangles() const { return indexCount_ / 3; }
+  // Updates the mesh shown brick by brick: only the changed bricks' buffer ranges are
+  // rewritten and uploaded (brick_buffers.h).
+  void apply(const MeshPieces& pieces);
+  std::size_t triangles() const { return buffers_.triangles(); }
+  std::size_t uploadedBytes() const { return uploaded_; }  // by the last upload or apply
 
   // Draws the background and the mesh into the current framebuffer (size in pixels).
   void draw(const ViewCamera& camera, const blobtree::Box3& bounds, int fbWidth, int fbHeight, double aspect);
@@ -31,8 +37,11 @@ class MeshView {
   GLuint meshProgram_ = 0, backgroundProgram_ = 0;
   GLuint vao_ = 0, vbo_ = 0, ibo_ = 0, emptyVao_ = 0;
   GLint uMvp_ = -1, uView_ = -1;
-  GLsizei indexCount_ = 0;
-  blobtree::Vec3 origin_{};  // of the uploaded mesh's vertices
+  BrickBuffers buffers_;
+  std::size_t vboBytes_ = 0, iboBytes_ = 0;  // the GL buffers' sizes
+  std::size_t uploaded_ = 0;
+  std::vector<GLsizei> counts_;       // glMultiDrawElements' runs of the live ranges
+  std::vector<const void*> offsets_;
 };
 
 }  // namespace blot::app::gui

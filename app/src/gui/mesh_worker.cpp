@@ -53,6 +53,31 @@ bool MeshWorker::idle() const {
   return !pending_ && !running_ && !done_;
 }
 
+void MeshWorker::publish(MeshResult&& r) {
+  // In order: the pieces of a result replaced unread, of results superseded since, and this
+  // result's own (a result without pieces failed: the next one re-meshes everything).
+  if (r.pieces) {
+    std::shared_ptr<MeshPieces> merged = done_ ? done_->pieces : nullptr;
+    if (unsent_) {
+      if (merged) merged->merge(std::move(*unsent_));
+      else merged = unsent_;
+    }
+    if (merged) merged->merge(std::move(*r.pieces)), r.pieces = std::move(merged);
+  }
+  unsent_.reset();
+  done_ = std::move(r);
+}
+
+namespace {
+
+Box3 boundsOf(const polygonize::Mesh& m) {
+  Box3 b;
+  for (const auto& p : m.positions) b.extend(m.origin + blobtree::Vec3{p.x, p.y, p.z});
+  return b;
+}
+
+}  // namespace
+
 void MeshWorker::loop() {
   std::unique_ptr<polygonize::Mesher> mesher;
   // What earlier, cancelled runs left undone (their bricks may have been dropped).
@@ -103,12 +128,14 @@ void MeshWorker::loop() {
           MeshResult pre;
           pre.generation = req.generation;
           pre.mesh = std::make_shared<const polygonize::Mesh>(coarse.remesh(req.tree));
+          pre.pieces = std::make_shared<MeshPieces>(MeshPieces::changedIn(coarse));
+          pre.bounds = boundsOf(*pre.mesh);
           pre.bricksMeshed = coarse.stats().bricksMeshed;
           pre.preview = true;
           pre.milliseconds = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
           {
             std::lock_guard lock(mutex_);
-            if (latest_ == req.generation) done_ = std::move(pre);
+            if (latest_ == req.generation) publish(std::move(pre));
           }
           finished_.notify_all();
         }
@@ -122,6 +149,8 @@ void MeshWorker::loop() {
       }
       res.bricksMeshed = mesher->stats().bricksMeshed;
       res.mesh = std::make_shared<const polygonize::Mesh>(*m);
+      res.pieces = std::make_shared<MeshPieces>(MeshPieces::changedIn(*mesher));
+      res.bounds = boundsOf(*m);
       carried = Box3{}, carriedFull = false;
     } catch (const Error& e) {
       std::lock_guard lock(mutex_);
@@ -143,8 +172,14 @@ void MeshWorker::loop() {
     {
       std::lock_guard lock(mutex_);
       running_ = false;
-      // 4. Publish unless superseded; an older unread result is replaced.
-      if (!cancelled && latest_ == req.generation) done_ = std::move(res);
+      // 4. Publish unless superseded; an older unread result is replaced. A superseded
+      //    result's pieces are kept for the next one (the mesher has moved past them).
+      if (!cancelled && latest_ == req.generation) {
+        publish(std::move(res));
+      } else if (res.pieces) {
+        if (unsent_) unsent_->merge(std::move(*res.pieces));
+        else unsent_ = std::move(res.pieces);
+      }
     }
     finished_.notify_all();
   }

@@ -8,7 +8,8 @@
 // so that a new volume is shaded sooner, then the full one. The newest request wins: a request that arrives while the worker is
 // meshing cancels that work through the mesher's progress hook, and the dirty boxes of
 // cancelled work are carried into the next run so nothing is missed. Finished meshes are
-// picked up by the UI thread with take() and swapped in there.
+// picked up by the UI thread with take() and swapped in there, with the bricks that changed
+// since the previous one taken (MeshPieces), so that the UI uploads only those.
 #pragma once
 
 #include <condition_variable>
@@ -21,11 +22,16 @@
 
 #include "blot/blobtree/node.h"
 #include "blot/polygonize/mesh.h"
+#include "brick_buffers.h"
 
 namespace blot::app::gui {
 
 struct MeshResult {
   std::shared_ptr<const polygonize::Mesh> mesh;
+  // What changed since the previous result taken, brick by brick (for MeshView::apply);
+  // results replaced before they were taken are merged in.
+  std::shared_ptr<MeshPieces> pieces;
+  blobtree::Box3 bounds;  // of the mesh's vertices (world)
   std::uint64_t generation = 0;  // the request it answers
   double milliseconds = 0;       // meshing time
   std::size_t bricksMeshed = 0;  // bricks (re)meshed by this run
@@ -57,6 +63,8 @@ class MeshWorker {
 
  private:
   void loop();
+  // Makes `r` the result to take (call with mutex_ held); pieces not taken yet are merged.
+  void publish(MeshResult&& r);
 
   struct Request {
     blobtree::Tree tree;
@@ -71,6 +79,7 @@ class MeshWorker {
   mutable std::condition_variable finished_;
   std::optional<Request> pending_;
   std::optional<MeshResult> done_;
+  std::shared_ptr<MeshPieces> unsent_;  // pieces of results superseded before publishing
   bool running_ = false, stop_ = false;
   std::uint64_t latest_ = 0;  // the newest generation requested
   std::thread thread_;        // last: starts after the members above exist

@@ -738,11 +738,11 @@ void Modeler::takeMesh() {
     report("meshing failed: " + r->error);
     return;
   }
-  meshView_.upload(*r->mesh);
+  if (r->pieces) meshView_.apply(*r->pieces);
+  else meshView_.upload(*r->mesh);
   shownMesh_ = r->mesh;
   shownMeshGeneration_ = r->preview ? 0 : r->generation;
-  meshBounds_ = Box3{};
-  for (const auto& p : r->mesh->positions) meshBounds_.extend(r->mesh->origin + Vec3{p.x, p.y, p.z});
+  meshBounds_ = r->bounds;
   triangles_ = r->mesh->triangleCount();
   meshMs_ = r->milliseconds;
   meshIncremental_ = r->incremental;

@@ -81,11 +81,27 @@ class Mesher {
   struct BrickMesh;
   using BrickKey = std::array<std::int32_t, 3>;  // brick index from the lattice's origin
 
+  // The mesh brick by brick, for viewers that keep it in per-brick ranges (the modeler's GPU
+  // buffers) and update only what changed. A brick's piece is its triangles with every vertex
+  // they use (its own and its upper neighbours' seam vertices, with the assembled mesh's
+  // values), indexed from 0; the pieces together are the mesh, seams shared bit for bit.
+  Mesh piece(const BrickKey& key) const;  // empty if the brick holds no surface
+  std::vector<BrickKey> bricks() const;   // the bricks holding surface, in order
+  // What the last remesh() or update() changed: the bricks whose pieces differ from before
+  // (re-meshed, or a neighbour whose seam vertices they use was) and those no longer holding
+  // surface. After remesh() every brick counts as changed (`all`).
+  struct Changes {
+    bool all = false;
+    std::vector<BrickKey> changed, removed;
+  };
+  const Changes& changes() const { return changes_; }
+
  private:
   void compile(const blobtree::Tree& tree);
   std::vector<BrickKey> discover(const BrickKey& lo, const BrickKey& hi);
   void meshBricks(const std::vector<BrickKey>& keys);
   void assemble();
+  void noteChanges();
 
   MeshOptions opt_;
   double h_ = 0;
@@ -93,6 +109,8 @@ class Mesher {
   blobtree::Program program_;
   std::unique_ptr<CacheSet> caches_;
   std::map<BrickKey, std::shared_ptr<const BrickMesh>> bricks_;
+  std::map<BrickKey, std::shared_ptr<const BrickMesh>> assembled_;  // what mesh_ was assembled from
+  Changes changes_;
   Mesh mesh_;
   MesherStats stats_;
 };
