@@ -3,7 +3,8 @@
 //                         (resolution 256), 4x4 packets, 2 threads; items = rays.
 //   BM_PrimaryShadowRays: the same plus one shadow ray per hit; items = all rays.
 //   BM_Render/<exact>:    a full shaded render (shadows, 8 AO rays per pixel) at 320x240,
-//                         mesh (0) and exact field (1), for their ratio.
+//                         mesh (0) and exact field (1), for their ratio; counter rays: all
+//                         rays (primary, shadow, AO) per second.
 // Run: build/bench/bench_render --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
@@ -68,6 +69,9 @@ void BM_Render(benchmark::State& state) {
   const auto lights = render::defaultLights(gremlin().camera);
   for (auto _ : state) benchmark::DoNotOptimize(r.render(view(320, 240), lights));
   state.counters["build_s"] = r.stats().buildSeconds;
+  // Primary, shadow and ambient-occlusion rays together, per second of rendering.
+  const auto& st = r.stats();
+  state.counters["rays"] = benchmark::Counter(double(st.primaryRays + st.shadowRays + st.aoRays), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_Render)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 

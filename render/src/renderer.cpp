@@ -239,39 +239,64 @@ struct Renderer::Impl {
     rtcReleaseGeometry(g);
   }
 
-  // Mesh path: one ray through Embree.
-  SurfaceHit intersectMesh(const Ray& r) const {
+  // Mesh path: up to 16 rays as one Embree packet (neighbouring pixels or one light's shadow
+  // rays from neighbouring hits are coherent, and a packet traverses the BVH once for all).
+  void intersectMesh16(const Ray* r, std::size_t n, SurfaceHit* out) const {
+    alignas(64) RTCRayHit16 rh;
+    alignas(64) int valid[16];
+    for (std::size_t k = 0; k < 16; ++k) {
+      const Ray& ray = r[std::min(k, n - 1)];
+      valid[k] = k < n ? -1 : 0;
+      const Vec3 o = ray.origin - mesh->origin;  // the mesh's vertices are relative to its origin
+      rh.ray.org_x[k] = float(o.x), rh.ray.org_y[k] = float(o.y), rh.ray.org_z[k] = float(o.z);
+      rh.ray.dir_x[k] = float(ray.dir.x), rh.ray.dir_y[k] = float(ray.dir.y), rh.ray.dir_z[k] = float(ray.dir.z);
+      rh.ray.tnear[k] = 0, rh.ray.tfar[k] = INFINITY, rh.ray.time[k] = 0;
+      rh.ray.mask[k] = ~0u, rh.ray.id[k] = unsigned(k), rh.ray.flags[k] = 0;
+      rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
+    }
     RTCIntersectContext ctx;
     rtcInitIntersectContext(&ctx);
-    RTCRayHit rh = rayHit(r, mesh->origin);
-    rtcIntersect1(scene, &ctx, &rh);
-    SurfaceHit h;
-    if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return h;
-    h.hit = true;
-    h.t = rh.ray.tfar;
-    h.point = r.at(h.t);
-    const auto& tri = mesh->triangles[rh.hit.primID];
-    const double u = rh.hit.u, v = rh.hit.v, w = 1 - u - v;
-    auto lerp = [&](const std::vector<polygonize::Vec3f>& a) {
-      const auto &p0 = a[tri[0]], &p1 = a[tri[1]], &p2 = a[tri[2]];
-      return Vec3{w * p0.x + u * p1.x + v * p2.x, w * p0.y + u * p1.y + v * p2.y, w * p0.z + u * p1.z + v * p2.z};
-    };
-    Vec3 ng = blobtree::normalize(Vec3{rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z});
-    h.normal = mesh->normals.empty() ? ng : blobtree::normalize(lerp(mesh->normals));
-    h.albedo = mesh->colors.empty() ? blobtree::kDefaultColor : lerp(mesh->colors);
-    return h;
+    ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+    rtcIntersect16(valid, scene, &ctx, &rh);
+    for (std::size_t k = 0; k < n; ++k) {
+      SurfaceHit& h = out[k];
+      h = {};
+      if (rh.hit.geomID[k] == RTC_INVALID_GEOMETRY_ID) continue;
+      h.hit = true;
+      h.t = rh.ray.tfar[k];
+      h.point = r[k].at(h.t);
+      // Normal and colour interpolated from the triangle's vertices (barycentric u, v).
+      const auto& tri = mesh->triangles[rh.hit.primID[k]];
+      const double u = rh.hit.u[k], v = rh.hit.v[k], w = 1 - u - v;
+      auto lerp = [&](const std::vector<polygonize::Vec3f>& a) {
+        const auto &p0 = a[tri[0]], &p1 = a[tri[1]], &p2 = a[tri[2]];
+        return Vec3{w * p0.x + u * p1.x + v * p2.x, w * p0.y + u * p1.y + v * p2.y, w * p0.z + u * p1.z + v * p2.z};
+      };
+      const Vec3 ng = blobtree::normalize(Vec3{rh.hit.Ng_x[k], rh.hit.Ng_y[k], rh.hit.Ng_z[k]});
+      h.normal = mesh->normals.empty() ? ng : blobtree::normalize(lerp(mesh->normals));
+      h.albedo = mesh->colors.empty() ? blobtree::kDefaultColor : lerp(mesh->colors);
+    }
   }
 
-  bool occludedMesh(const Vec3& o, const Vec3& d, double tmax) const {
+  // Mesh path: whether each of up to 16 rays (origin, unit direction, length) is blocked, as
+  // one packet; `coherent` for rays sharing a direction (shadows).
+  void occludedMesh16(const TraceRay* r, std::size_t n, char* out, bool coherent) const {
+    alignas(64) RTCRay16 ray;
+    alignas(64) int valid[16];
+    for (std::size_t k = 0; k < 16; ++k) {
+      const TraceRay& q = r[std::min(k, n - 1)];
+      valid[k] = k < n ? -1 : 0;
+      const Vec3 o = q.origin - mesh->origin;
+      ray.org_x[k] = float(o.x), ray.org_y[k] = float(o.y), ray.org_z[k] = float(o.z);
+      ray.dir_x[k] = float(q.dir.x), ray.dir_y[k] = float(q.dir.y), ray.dir_z[k] = float(q.dir.z);
+      ray.tnear[k] = 0, ray.tfar[k] = float(q.tmax), ray.time[k] = 0;
+      ray.mask[k] = ~0u, ray.id[k] = unsigned(k), ray.flags[k] = 0;
+    }
     RTCIntersectContext ctx;
     rtcInitIntersectContext(&ctx);
-    RTCRay ray{};
-    const Vec3 rel = o - mesh->origin;
-    ray.org_x = float(rel.x), ray.org_y = float(rel.y), ray.org_z = float(rel.z);
-    ray.dir_x = float(d.x), ray.dir_y = float(d.y), ray.dir_z = float(d.z);
-    ray.tnear = 0, ray.tfar = float(tmax), ray.mask = ~0u;
-    rtcOccluded1(scene, &ctx, &ray);
-    return ray.tfar < 0;
+    ctx.flags = coherent ? RTC_INTERSECT_CONTEXT_FLAG_COHERENT : RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
+    rtcOccluded16(valid, scene, &ctx, &ray);
+    for (std::size_t k = 0; k < n; ++k) out[k] = ray.tfar[k] < 0;
   }
 
   // Exact path, a batch of rays: Embree finds each ray's first leaf; the tracer marches the
@@ -318,19 +343,44 @@ struct Renderer::Impl {
     if (options.exact) {
       intersectExact(rays, out);
     } else {
-      out.reserve(rays.size());
-      for (const Ray& r : rays) out.push_back(intersectMesh(r));
+      out.resize(rays.size());
+      for (std::size_t i = 0; i < rays.size(); i += 16) intersectMesh16(&rays[i], std::min<std::size_t>(16, rays.size() - i), &out[i]);
     }
     return out;
   }
 
-  // Occlusion of secondary rays (origin, unit direction, length).
-  std::vector<char> occluded(const std::vector<TraceRay>& rays) {
+  // Mesh path: incoherent rays (ambient occlusion's random directions) as one Embree stream,
+  // which Embree regroups itself (faster than fixed packets of random rays here).
+  void occludedMeshStream(const std::vector<TraceRay>& rays, char* out) const {
+    std::vector<RTCRay> stream(rays.size());
+    for (std::size_t i = 0; i < rays.size(); ++i) {
+      const TraceRay& q = rays[i];
+      const Vec3 o = q.origin - mesh->origin;
+      RTCRay& ray = stream[i];
+      ray = RTCRay{};
+      ray.org_x = float(o.x), ray.org_y = float(o.y), ray.org_z = float(o.z);
+      ray.dir_x = float(q.dir.x), ray.dir_y = float(q.dir.y), ray.dir_z = float(q.dir.z);
+      ray.tnear = 0, ray.tfar = float(q.tmax), ray.mask = ~0u;
+    }
+    RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
+    rtcOccluded1M(scene, &ctx, stream.data(), unsigned(stream.size()), sizeof(RTCRay));
+    for (std::size_t i = 0; i < rays.size(); ++i) out[i] = stream[i].tfar < 0;
+  }
+
+  // Occlusion of secondary rays (origin, unit direction, length). The mesh path traces
+  // `coherent` rays (consecutive ones about parallel and close) in packets of 16, others as a
+  // stream.
+  std::vector<char> occluded(const std::vector<TraceRay>& rays, bool coherent = false) {
     std::vector<char> out(rays.size(), 0);
     if (options.exact) {
       occludedExact(rays, out);
+    } else if (!coherent) {
+      occludedMeshStream(rays, out.data());
     } else {
-      for (std::size_t i = 0; i < rays.size(); ++i) out[i] = occludedMesh(rays[i].origin, rays[i].dir, rays[i].tmax);
+      for (std::size_t i = 0; i < rays.size(); i += 16)
+        occludedMesh16(&rays[i], std::min<std::size_t>(16, rays.size() - i), &out[i], true);
     }
     return out;
   }
@@ -435,17 +485,29 @@ Image Renderer::render(const view::View& view, const std::vector<Light>& lights)
     std::vector<SurfaceHit> hits =
         m.tree->empty() ? std::vector<SurfaceHit>(prim.size()) : m.intersect(prim);
     primary += prim.size();
-    // 2. Secondary rays: shadows towards each shadowing light, ambient-occlusion samples.
-    std::vector<TraceRay> sec;
-    std::size_t shadowCount = 0;
+    // 2. Secondary rays: shadows towards each shadowing light, ambient-occlusion samples,
+    //    light by light and sample by sample over the tile's hits, so that consecutive rays
+    //    start near each other (and a light's shadow rays are parallel): they are traced as
+    //    packets of 16.
+    std::vector<std::uint32_t> hitIndex;  // the hits of the tile, in order
     for (std::size_t i = 0; i < hits.size(); ++i) {
       SurfaceHit& h = hits[i];
       if (!h.hit) continue;
       if (blobtree::dot(h.normal, prim[i].dir) > 0) h.normal = -h.normal;  // face the viewer
+      hitIndex.push_back(std::uint32_t(i));
+    }
+    const std::size_t nh = hitIndex.size();
+    std::vector<const Light*> shadowing;
+    if (o.shadows)
+      for (const Light& l : lights)
+        if (l.shadows) shadowing.push_back(&l);
+    std::vector<TraceRay> shadowRays(shadowing.size() * nh), aoRays(std::size_t(o.aoSamples) * nh);
+    for (std::size_t q = 0; q < nh; ++q) {
+      const std::size_t i = hitIndex[q];
+      const SurfaceHit& h = hits[i];
       const Vec3 o0 = h.point + h.normal * m.bias();
-      if (o.shadows)
-        for (const Light& l : lights)
-          if (l.shadows) sec.push_back({o0, blobtree::normalize(l.direction), 0, 4 * m.diag}), ++shadowCount;
+      for (std::size_t l = 0; l < shadowing.size(); ++l)
+        shadowRays[l * nh + q] = {o0, blobtree::normalize(shadowing[l]->direction), 0, 4 * m.diag};
       std::uint64_t rng = splitmix64(o.seed ^ splitmix64(std::uint64_t(i) + (std::uint64_t(x0 + 7919 * y0) << 20)));
       Vec3 t, b;
       basis(h.normal, t, b);
@@ -453,15 +515,15 @@ Image Renderer::render(const view::View& view, const std::vector<Light>& lights)
         // Cosine-weighted direction about the normal (Malley's method).
         double u1 = uniform(rng), u2 = uniform(rng), r = std::sqrt(u1), phi = 2 * std::numbers::pi * u2;
         Vec3 d = t * (r * std::cos(phi)) + b * (r * std::sin(phi)) + h.normal * std::sqrt(std::max(0.0, 1 - u1));
-        sec.push_back({o0, d, 0, aoRadius});
+        aoRays[std::size_t(k) * nh + q] = {o0, d, 0, aoRadius};
       }
     }
-    std::vector<char> occ = m.tree->empty() ? std::vector<char>() : m.occluded(sec);
-    // 3. Shade. Secondary rays are in order: per hit, its shadow rays (one per shadowing
-    //    light), then its AO rays.
-    std::size_t s = 0;
+    const std::vector<char> inShadow = nh ? m.occluded(shadowRays, /*coherent=*/true) : std::vector<char>();
+    const std::vector<char> aoBlocked = nh ? m.occluded(aoRays) : std::vector<char>();
+    const std::size_t shadowCount = shadowRays.size();
+    // 3. Shade.
     std::vector<Vec3> colour(prim.size());
-    for (std::size_t i = 0; i < hits.size(); ++i) {
+    for (std::size_t i = 0, q = 0; i < hits.size(); ++i) {
       const SurfaceHit& h = hits[i];
       if (!h.hit) {
         // Background: a vertical gradient in screen space.
@@ -472,28 +534,30 @@ Image Renderer::render(const view::View& view, const std::vector<Light>& lights)
       }
       const Vec3 v = -prim[i].dir;
       Vec3 c{0, 0, 0};
-      for (const Light& l : lights) {
-        const Vec3 ld = blobtree::normalize(l.direction);
+      for (std::size_t l = 0, sl = 0; l < lights.size(); ++l) {
+        const Light& light = lights[l];
+        const Vec3 ld = blobtree::normalize(light.direction);
         bool lit = true;
-        if (o.shadows && l.shadows) lit = !occ[s++];
+        if (o.shadows && light.shadows) lit = !inShadow[sl++ * nh + q];
         const double ndl = blobtree::dot(h.normal, ld);
         if (!lit || ndl <= 0) continue;
         // Lambert diffuse plus a Blinn-Phong highlight, tinted by the light.
         const Vec3 half = blobtree::normalize(ld + v);
         const double spec = 0.3 * std::pow(std::max(0.0, blobtree::dot(h.normal, half)), 48.0);
-        for (int ch = 0; ch < 3; ++ch) c[ch] += l.intensity * l.color[ch] * (h.albedo[ch] * ndl + spec);
+        for (int ch = 0; ch < 3; ++ch) c[ch] += light.intensity * light.color[ch] * (h.albedo[ch] * ndl + spec);
       }
       double open = 1;
       if (o.aoSamples > 0) {
         int blocked = 0;
-        for (int k = 0; k < o.aoSamples; ++k) blocked += occ[s++];
+        for (int k = 0; k < o.aoSamples; ++k) blocked += aoBlocked[std::size_t(k) * nh + q];
         open = 1 - double(blocked) / o.aoSamples;
       }
       const double ambient = 0.28 * open;
       colour[i] = c + Vec3{h.albedo.x * ambient, h.albedo.y * ambient, h.albedo.z * ambient};
+      ++q;
     }
     shadow += shadowCount;
-    ao += sec.size() - shadowCount;
+    ao += aoRays.size();
     // 4. Average the samples of each pixel.
     std::size_t k = 0;
     for (int y = y0; y < y1; ++y)
