@@ -159,6 +159,7 @@ print("none" if n is None or "transform" not in n else " ".join("%.2f" % v for v
     check_png "$s.png" 1280 800 $corners model:620,430 model:680,430 bg:860,420 bg:420,420 && ok "$s: screenshot (moved, deleted)" || fail "$s: screenshot"
     head -c 3 model.ply | grep -q ply && ok "export: the mesh (model.ply)" || fail "export: no mesh"
     check_png model.png 1280 800 bg:860,420 bg:420,420 && ok "export: the rendered image (model.png)" || fail "export: the image"
+    [ "$(od -An -tx1 -j25 -N1 model_clear.png | tr -d ' ')" = 06 ] && ok "export: a transparent image is RGBA (model_clear.png)" || fail "export: the transparent image"
     grep -q "<svg" model_ink.svg && grep -q "<path\|<polyline" model_ink.svg && ok "export: the pen-and-ink drawing (model_ink.svg)" || fail "export: the ink drawing"
   fi
   # The rotate and scale knobs (rotate_scale.json): a wide bar turned a quarter turn clockwise

@@ -315,6 +315,16 @@ if [ $? -eq 0 ] && [ ! -s "$tmp/out" ] && [ ! -s "$tmp/err" ] && [ -s "$tmp/quie
 else fail "render -q: stdout '$(head -c 200 "$tmp/out")' stderr '$(head -c 200 "$tmp/err")'"; fi
 "$blot" render "$sphere" -o "$tmp/plain.png" --width 16 --height 12 --no-shadows --ao 0 >/dev/null 2>"$tmp/err"
 [ $? -eq 0 ] && [ ! -s "$tmp/err" ] && echo "ok   render: nothing on stderr off a terminal" || fail "render wrote to stderr: $(head -c 200 "$tmp/err")"
+check "render --transparent --passes writes RGBA and the passes" 0 "^$tmp/clear\.depth\.png: depth [0-9.]+\.\.[0-9.]+ \(camera space\) as 0\.\.65535$" -- \
+  "$blot" render "$jug" -o "$tmp/clear.png" --width 32 --height 24 --transparent --passes depth,normal --background 1,1,1
+[ "$(od -An -tx1 -j25 -N1 "$tmp/clear.png" | tr -d ' ')" = 06 ] && echo "ok   render --transparent: an RGBA PNG" || fail "render --transparent: not RGBA"
+[ "$(od -An -tx1 -j24 -N2 "$tmp/clear.depth.png" | tr -d ' ')" = 1000 ] && echo "ok   render --passes: a 16-bit grey depth PNG" || fail "render --passes: the depth PNG is not 16-bit grey"
+[ -s "$tmp/clear.normal.png" ] && echo "ok   render --passes: the normal PNG" || fail "render --passes: no normal PNG"
+check_stderr "render: a bad --background" "^blot: --background must be R,G,B with each between 0 and 1 \(got '1,2'\)$" -- \
+  "$blot" render "$jug" -o "$tmp/bg.png" --width 8 --height 8 --background 1,2
+check_stderr "render: an unknown pass" "^blot: --passes takes depth and normal, separated by commas \(got 'albedo'\)$" -- \
+  "$blot" render "$jug" -o "$tmp/bg.png" --width 8 --height 8 --passes depth,albedo
+[ ! -e "$tmp/bg.png" ] && echo "ok   render: nothing written for bad compositing options" || fail "render wrote $tmp/bg.png"
 check "render of an empty scene" 0 "^$tmp/empty\.png: 8x6, mesh, " -- "$blot" render "$tmp/empty.json" -o "$tmp/empty.png" --width 8 --height 6
 # Errors: a message, a non-zero status, and the output left as it was (here a sentinel).
 render_fails() {  # render_fails NAME PATTERN -- blot render arguments...

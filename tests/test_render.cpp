@@ -4,6 +4,7 @@
 // them, determinism across runs and thread counts, scene lights and their errors, PNG output,
 // and option checks.
 #include <gtest/gtest.h>
+#include <png.h>
 #include <tbb/global_control.h>
 
 #include <algorithm>
@@ -11,6 +12,7 @@
 #include <cstring>
 #include <filesystem>
 #include <numbers>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -914,4 +916,158 @@ TEST(RenderOptionsCheck, ProgressAndCancel) {
   o.progress = [](double) { return false; };
   Renderer c(tree, o);
   EXPECT_THROW(c.render(view, blot::render::defaultLights(view.camera)), blot::Error);
+}
+
+// ---- Images for compositing: transparency, flat backgrounds, depth and normal passes -------
+
+namespace {
+
+// A 16-bit grey PNG's samples (libpng's own reader, no transforms).
+std::vector<std::uint16_t> readGray16(const std::string& bytes, int& w, int& h) {
+  png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
+  png_infop info = png_create_info_struct(png);
+  struct Source {
+    const std::string& b;
+    std::size_t at = 8;
+  } src{bytes};
+  EXPECT_EQ(png_sig_cmp(reinterpret_cast<png_const_bytep>(bytes.data()), 0, 8), 0);
+  png_set_read_fn(png, &src, [](png_structp p, png_bytep out, png_size_t n) {
+    auto* s = static_cast<Source*>(png_get_io_ptr(p));
+    std::memcpy(out, s->b.data() + s->at, n);
+    s->at += n;
+  });
+  png_set_sig_bytes(png, 8);
+  png_read_info(png, info);
+  w = int(png_get_image_width(png, info)), h = int(png_get_image_height(png, info));
+  EXPECT_EQ(png_get_bit_depth(png, info), 16);
+  EXPECT_EQ(png_get_color_type(png, info), PNG_COLOR_TYPE_GRAY);
+  std::vector<std::uint16_t> out;
+  std::vector<png_byte> row(png_get_rowbytes(png, info));
+  for (int y = 0; y < h; ++y) {
+    png_read_row(png, row.data(), nullptr);
+    for (int x = 0; x < w; ++x) out.push_back(std::uint16_t(row[2 * std::size_t(x)] << 8 | row[2 * std::size_t(x) + 1]));
+  }
+  png_destroy_read_struct(&png, &info, nullptr);
+  return out;
+}
+
+}  // namespace
+
+TEST(RenderCompositing, TransparentBackgroundIsTheCoverage) {
+  const double R = 1.5, r = kernelIsoRadius(Kernel::Wyvill) * R;
+  Tree tree = combineNodes(NodeType::Blend, {point({0, 0, 0}, R)});
+  View view = orthoView(120, 100, {0, 0, 6}, {0, 0, 0}, 3.0);
+  ViewRays rays(view);
+  const Vec2 cp = rays.project({0, 0, 0});
+  const double rpx = r / rays.pixelSize({0, 0, 0});
+  for (bool exact : {false, true}) {
+    SCOPED_TRACE(pathName(exact));
+    RenderOptions o = testOptions(view, exact);
+    o.supersample = 2;
+    const Image opaque = Renderer(tree, o).render(view, blot::render::defaultLights(view.camera));
+    o.transparent = true;
+    const Image clear = Renderer(tree, o).render(view, blot::render::defaultLights(view.camera));
+    EXPECT_TRUE(opaque.alpha.empty());
+    ASSERT_EQ(clear.alpha.size(), std::size_t(120 * 100));
+    double coverage = 0;
+    int partial = 0, wrongInside = 0, wrongOutside = 0;
+    for (int y = 0; y < view.height; ++y)
+      for (int x = 0; x < view.width; ++x) {
+        const float a = clear.alpha[std::size_t(y) * 120 + std::size_t(x)];
+        const double d = std::hypot(x + 0.5 - cp.x, y + 0.5 - cp.y);
+        coverage += a;
+        partial += a > 0 && a < 1;
+        if (d < rpx - 1) wrongInside += a != 1 || !(clear.at(x, y) == opaque.at(x, y));
+        if (d > rpx + 1) wrongOutside += a != 0 || !(clear.at(x, y) == Vec3{0, 0, 0});
+        if (a > 0 && a < 1) {
+          // An edge pixel: its colour is the surface's alone, not mixed with the background.
+          EXPECT_LT(std::abs(clear.at(x, y).x - clear.at(x, y).z), 0.9) << "no magenta mixed in";
+        }
+      }
+    EXPECT_EQ(wrongInside, 0) << "covered pixels: alpha 1 and the opaque image's colour";
+    EXPECT_EQ(wrongOutside, 0) << "background pixels: alpha 0";
+    EXPECT_GT(partial, 20) << "the outline is antialiased";
+    EXPECT_NEAR(coverage, kPi * rpx * rpx, 2 * kPi * rpx);
+  }
+}
+
+TEST(RenderCompositing, FlatBackground) {
+  Tree tree = combineNodes(NodeType::Blend, {point({0, 0, 0}, 1)});
+  View view = orthoView(40, 30, {0, 0, 6}, {0, 0, 0}, 3.0);
+  RenderOptions o = testOptions(view, false);
+  o.backgroundTop = o.backgroundBottom = {0.25, 0.5, 0.75};
+  const Image img = Renderer(tree, o).render(view, blot::render::defaultLights(view.camera));
+  for (auto [x, y] : {std::pair{0, 0}, {39, 0}, {0, 29}, {39, 29}}) EXPECT_EQ(img.at(x, y), (Vec3{0.25, 0.5, 0.75}));
+}
+
+TEST(RenderCompositing, DepthAndNormalPassesMatchTheSphere) {
+  const Vec3 c{0.2, -0.1, 0};
+  const double R = 1.5, r = kernelIsoRadius(Kernel::Wyvill) * R, D = 6;
+  Tree tree = combineNodes(NodeType::Blend, {point(c, R)});
+  View view = orthoView(120, 100, {c.x, c.y, D}, c, 3.0);
+  ViewRays rays(view);
+  const Vec2 cp = rays.project(c);
+  const double px = rays.pixelSize(c);
+  for (bool exact : {false, true}) {
+    SCOPED_TRACE(pathName(exact));
+    RenderOptions o = testOptions(view, exact);
+    o.passes = true;
+    Renderer renderer(tree, o);
+    const Image img = renderer.render(view, blot::render::defaultLights(view.camera));
+    ASSERT_EQ(img.depth.size(), std::size_t(120 * 100));
+    ASSERT_EQ(img.normal.size(), std::size_t(3 * 120 * 100));
+    double worstDepth = 0, worstNormal = 0;
+    int checked = 0, mismatched = 0;
+    for (int y = 0; y < view.height; ++y)
+      for (int x = 0; x < view.width; ++x) {
+        const std::size_t i = std::size_t(y) * 120 + std::size_t(x);
+        const bool hit = !isBackground(img, x, y);
+        mismatched += hit != std::isfinite(img.depth[i]) || hit != std::isfinite(img.normal[3 * i]);
+        // Analytic: in an orthographic view, the sphere at pixel offset (u, v) from its centre
+        // lies at depth D - sqrt(r^2 - rho^2) with the normal (u, -v, sqrt(r^2 - rho^2)) / r.
+        const double u = (x + 0.5 - cp.x) * px, v = (y + 0.5 - cp.y) * px, rho2 = u * u + v * v;
+        if (rho2 > 0.8 * r * r) continue;
+        const double h = std::sqrt(r * r - rho2);
+        worstDepth = std::max(worstDepth, std::abs(img.depth[i] - (D - h)));
+        worstNormal = std::max({worstNormal, std::abs(img.normal[3 * i] - u / r), std::abs(img.normal[3 * i + 1] + v / r),
+                                std::abs(img.normal[3 * i + 2] - h / r)});
+        ++checked;
+      }
+    EXPECT_EQ(mismatched, 0) << "passes are set exactly where the image shows the surface";
+    EXPECT_GT(checked, 1000);
+    EXPECT_LT(worstDepth, exact ? 1e-3 * R : 5e-3 * R);
+    EXPECT_LT(worstNormal, exact ? 0.01 : 0.03);
+    // The depth PNG: the range maps to 0..65535, the background is 65535.
+    const auto [nearD, farD] = blot::render::depthRange(tree.worldBounds(), view);
+    EXPECT_NEAR(nearD, D - R, 1e-9);
+    EXPECT_NEAR(farD, D + R, 1e-9);
+    int w = 0, h = 0;
+    const std::vector<std::uint16_t> d16 = readGray16(blot::render::encodeDepthPng(img, nearD, farD), w, h);
+    ASSERT_EQ(w, 120);
+    ASSERT_EQ(h, 100);
+    const std::size_t mid = std::size_t(cp.y) * 120 + std::size_t(cp.x);
+    EXPECT_EQ(d16[0], 65535);
+    EXPECT_NEAR(d16[mid], 65535 * (img.depth[mid] - nearD) / (farD - nearD), 0.51);
+  }
+}
+
+TEST(RenderPng, AlphaRoundTripAndPassErrors) {
+  Image img(9, 5);
+  std::mt19937 rng(4);
+  std::uniform_real_distribution<float> u(0.f, 1.f);
+  for (float& f : img.rgb) f = u(rng);
+  img.alpha.resize(45);
+  for (float& a : img.alpha) a = u(rng);
+  blot::test::TempDir dir("blot_render_alpha");
+  const std::string path = dir / "a.png";
+  blot::render::writePng(img, path);
+  Image back = blot::render::readPng(path);
+  ASSERT_EQ(back.alpha.size(), 45u);
+  for (std::size_t i = 0; i < 45; ++i) EXPECT_NEAR(back.alpha[i], img.alpha[i], 0.5 / 255 + 1e-6);
+  EXPECT_THROW(blot::render::encodeDepthPng(img, 0, 1), blot::Error) << "no depth pass";
+  EXPECT_THROW(blot::render::encodeNormalPng(img), blot::Error) << "no normal pass";
+  img.depth.assign(45, 1.f);
+  EXPECT_THROW(blot::render::encodeDepthPng(img, 1, 1), blot::Error) << "an empty depth range";
+  img.alpha.resize(3);
+  EXPECT_THROW(blot::render::encodePng(img), blot::Error) << "an alpha pass of the wrong size";
 }

@@ -742,15 +742,25 @@ void defineModule(py::module_& m) {
         return out;
       }, py::arg("resolution") = 128, "The marching-cubes mesh, with resolution cells along the longest side.")
       .def("render", [](PyScene& s, const std::string& path, int width, int height, bool exact, int resolution,
-                        int supersample) {
+                        int supersample, bool transparent, std::optional<std::array<double, 3>> background) {
         if (withSuffix(path, ".png", ".png").empty()) throw Error("render: the output must be a .png file");
         polygonize::checkResolution(resolution, "the mesh resolution");
         render::RenderOptions o;
         o.width = width, o.height = height, o.exact = exact, o.meshResolution = resolution, o.supersample = supersample;
+        o.transparent = transparent;
+        if (background) {
+          // As it shows in the image (sRGB-encoded), each in [0, 1].
+          for (double c : *background)
+            if (!(c >= 0 && c <= 1)) throw Error("render: background components must be between 0 and 1");
+          o.backgroundTop = o.backgroundBottom = render::linearFromSrgb({(*background)[0], (*background)[1], (*background)[2]});
+        }
         py::gil_scoped_release release;
         render::writePng(render::renderScene(*s.scene, o, nullptr, kWhere), path);
       }, py::arg("path"), py::arg("width") = 800, py::arg("height") = 600, py::arg("exact") = false,
-         py::arg("resolution") = 192, py::arg("supersample") = 1, "Ray-traces the scene from its camera into a PNG.")
+         py::arg("resolution") = 192, py::arg("supersample") = 1, py::arg("transparent") = false,
+         py::arg("background") = py::none(),
+         "Ray-traces the scene from its camera into a PNG (transparent: RGBA with the model's coverage as alpha; "
+         "background: a flat (r, g, b), each 0..1 as shown).")
       .def("ink", [](PyScene& s, const std::string& path, int width, int height, py::kwargs style) {
         const std::string kind = withSuffix(path, ".svg", ".png");
         if (kind.empty()) throw Error("ink: the output must be a .svg or .png file");

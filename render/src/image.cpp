@@ -18,6 +18,11 @@ std::uint8_t encodeSrgb(float linear) {
   return std::uint8_t(std::lround(s * 255));
 }
 
+Vec3 linearFromSrgb(const Vec3& shown) {
+  auto linear = [](double v) { return v <= 0.04045 ? v / 12.92 : std::pow((v + 0.055) / 1.055, 2.4); };
+  return {linear(shown.x), linear(shown.y), linear(shown.z)};
+}
+
 float decodeSrgb(std::uint8_t v) {
   float s = float(v) / 255;
   return s <= 0.04045f ? s / 12.92f : std::pow((s + 0.055f) / 1.055f, 2.4f);
@@ -37,10 +42,12 @@ void appendBytes(png_structp png, png_bytep data, png_size_t n) {
 }
 void noFlush(png_structp) {}
 
-}  // namespace
-
-std::string encodePng(const Image& image) {
-  if (image.width <= 0 || image.height <= 0) throw Error("cannot write an empty image");
+// PNG bytes of rows that `row(y, bytes)` fills: `channels` samples of `bitDepth` bits per
+// pixel (16-bit samples big-endian, as PNG stores them), with an sRGB chunk for colour.
+template <class Row>
+std::string encodeRows(int width, int height, int colorType, int bitDepth, std::size_t bytesPerPixel, bool srgb,
+                       Row&& row) {
+  if (width <= 0 || height <= 0) throw Error("cannot write an empty image");
   std::string out;
   png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, pngError, pngWarning);
   if (!png) throw Error("PNG: out of memory");
@@ -51,22 +58,70 @@ std::string encodePng(const Image& image) {
     ~Guard() { png_destroy_write_struct(&p, &i); }
   } guard{png, info};
   png_set_write_fn(png, &out, appendBytes, noFlush);
-  png_set_IHDR(png, info, png_uint_32(image.width), png_uint_32(image.height), 8, PNG_COLOR_TYPE_RGB,
-               PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
-  png_set_sRGB_gAMA_and_cHRM(png, info, PNG_sRGB_INTENT_PERCEPTUAL);
+  png_set_IHDR(png, info, png_uint_32(width), png_uint_32(height), bitDepth, colorType, PNG_INTERLACE_NONE,
+               PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+  if (srgb) png_set_sRGB_gAMA_and_cHRM(png, info, PNG_sRGB_INTENT_PERCEPTUAL);
   png_write_info(png, info);
-  std::vector<png_byte> row(std::size_t(image.width) * 3);
-  for (int y = 0; y < image.height; ++y) {
-    const float* src = &image.rgb[std::size_t(y) * std::size_t(image.width) * 3];
-    for (std::size_t i = 0; i < row.size(); ++i) row[i] = encodeSrgb(src[i]);
-    png_write_row(png, row.data());
+  std::vector<png_byte> bytes(std::size_t(width) * bytesPerPixel);
+  for (int y = 0; y < height; ++y) {
+    row(y, bytes.data());
+    png_write_row(png, bytes.data());
   }
   png_write_end(png, nullptr);
   return out;
 }
 
+void checkPass(const Image& image, std::size_t perPixel, const std::vector<float>& pass, const char* what) {
+  if (pass.size() != std::size_t(image.width) * std::size_t(image.height) * perPixel)
+    throw Error(std::string("the image has no ") + what + " pass (render with passes)");
+}
+
+}  // namespace
+
+std::string encodePng(const Image& image) {
+  const bool alpha = !image.alpha.empty();
+  if (alpha) checkPass(image, 1, image.alpha, "alpha");
+  const std::size_t w = std::size_t(image.width);
+  // Colour sRGB-encoded; alpha (straight, not premultiplied) is linear coverage.
+  return encodeRows(image.width, image.height, alpha ? PNG_COLOR_TYPE_RGBA : PNG_COLOR_TYPE_RGB, 8, alpha ? 4 : 3, true,
+                    [&](int y, png_byte* row) {
+                      const float* src = &image.rgb[std::size_t(y) * w * 3];
+                      for (std::size_t x = 0; x < w; ++x) {
+                        png_byte* o = row + x * (alpha ? 4 : 3);
+                        for (int c = 0; c < 3; ++c) o[c] = encodeSrgb(src[x * 3 + std::size_t(c)]);
+                        if (alpha)
+                          o[3] = png_byte(std::lround(255 * std::clamp(image.alpha[std::size_t(y) * w + x], 0.f, 1.f)));
+                      }
+                    });
+}
+
 void writePng(const Image& image, const std::string& path) {
   blobtree::writeFileAtomic(path, encodePng(image));
+}
+
+std::string encodeDepthPng(const Image& image, double nearDepth, double farDepth) {
+  checkPass(image, 1, image.depth, "depth");
+  if (!(farDepth > nearDepth)) throw Error("the depth range must not be empty");
+  const std::size_t w = std::size_t(image.width);
+  return encodeRows(image.width, image.height, PNG_COLOR_TYPE_GRAY, 16, 2, false, [&](int y, png_byte* row) {
+    for (std::size_t x = 0; x < w; ++x) {
+      const float d = image.depth[std::size_t(y) * w + x];
+      const double u = std::isfinite(d) ? std::clamp((d - nearDepth) / (farDepth - nearDepth), 0.0, 1.0) : 1.0;
+      const auto v = std::uint16_t(std::lround(65535 * u));
+      row[2 * x] = png_byte(v >> 8), row[2 * x + 1] = png_byte(v & 0xff);
+    }
+  });
+}
+
+std::string encodeNormalPng(const Image& image) {
+  checkPass(image, 3, image.normal, "normal");
+  const std::size_t w = std::size_t(image.width);
+  return encodeRows(image.width, image.height, PNG_COLOR_TYPE_RGB, 8, 3, false, [&](int y, png_byte* row) {
+    for (std::size_t i = 0; i < 3 * w; ++i) {
+      const float n = image.normal[std::size_t(y) * w * 3 + i];
+      row[i] = std::isfinite(n) ? png_byte(std::lround(127.5 * (std::clamp(n, -1.f, 1.f) + 1))) : png_byte(0);
+    }
+  });
 }
 
 Image readPng(const std::string& path) {
@@ -84,14 +139,19 @@ Image readPng(const std::string& path) {
   png_set_strip_16(png);
   png_set_palette_to_rgb(png);
   png_set_gray_to_rgb(png);
-  png_set_strip_alpha(png);
+  const bool alpha = (png_get_color_type(png, info) & PNG_COLOR_MASK_ALPHA) != 0 || png_get_valid(png, info, PNG_INFO_tRNS);
+  if (alpha) png_set_tRNS_to_alpha(png);
   png_read_update_info(png, info);
   Image img(int(png_get_image_width(png, info)), int(png_get_image_height(png, info)));
+  if (alpha) img.alpha.assign(std::size_t(img.width) * std::size_t(img.height), 1.f);
+  const std::size_t channels = alpha ? 4 : 3, w = std::size_t(img.width);
   std::vector<png_byte> row(png_get_rowbytes(png, info));
   for (int y = 0; y < img.height; ++y) {
     png_read_row(png, row.data(), nullptr);
-    for (int x = 0; x < img.width * 3; ++x)
-      img.rgb[std::size_t(y) * std::size_t(img.width) * 3 + std::size_t(x)] = decodeSrgb(row[std::size_t(x)]);
+    for (std::size_t x = 0; x < w; ++x) {
+      for (std::size_t c = 0; c < 3; ++c) img.rgb[(std::size_t(y) * w + x) * 3 + c] = decodeSrgb(row[x * channels + c]);
+      if (alpha) img.alpha[std::size_t(y) * w + x] = float(row[x * channels + 3]) / 255.f;
+    }
   }
   return img;
 }

@@ -465,6 +465,9 @@ Image Renderer::render(const view::View& view, const std::vector<Light>& lights)
                 " is out of range (1..16384 per side)");
   view::ViewRays rays(view);
   Image img(view.width, view.height);
+  const std::size_t pixels = std::size_t(view.width) * std::size_t(view.height);
+  if (o.transparent) img.alpha.assign(pixels, 0.f);
+  if (o.passes) img.depth.assign(pixels, INFINITY), img.normal.assign(3 * pixels, NAN);
   const int tile = 16, ss = o.supersample;
   const int tilesX = (view.width + tile - 1) / tile, tilesY = (view.height + tile - 1) / tile;
   const double aoRadius = o.aoRadius > 0 ? o.aoRadius : 0.15 * m.diag;
@@ -558,13 +561,36 @@ Image Renderer::render(const view::View& view, const std::vector<Light>& lights)
     }
     shadow += shadowCount;
     ao += aoRays.size();
-    // 4. Average the samples of each pixel.
+    // 4. Average the samples of each pixel. With a transparent background the colour is the
+    //    mean of the samples that hit (straight alpha) and the alpha their fraction; the passes
+    //    take the nearest sample that hit.
     std::size_t k = 0;
     for (int y = y0; y < y1; ++y)
       for (int x = x0; x < x1; ++x) {
-        Vec3 sum{0, 0, 0};
-        for (int q = 0; q < ss * ss; ++q) sum += colour[k++];
-        img.set(x, y, sum / double(ss * ss));
+        Vec3 sum{0, 0, 0}, hitSum{0, 0, 0};
+        int covered = 0;
+        const SurfaceHit* nearest = nullptr;
+        for (int q = 0; q < ss * ss; ++q, ++k) {
+          sum += colour[k];
+          if (!hits[k].hit) continue;
+          hitSum += colour[k], ++covered;
+          if (!nearest || hits[k].t < nearest->t) nearest = &hits[k];
+        }
+        const std::size_t px = std::size_t(y) * std::size_t(view.width) + std::size_t(x);
+        if (o.transparent) {
+          img.set(x, y, covered ? hitSum / double(covered) : Vec3{0, 0, 0});
+          img.alpha[px] = float(covered) / float(ss * ss);
+        } else {
+          img.set(x, y, sum / double(ss * ss));
+        }
+        if (o.passes && nearest) {
+          const Vec3 d = nearest->point - rays.eye();
+          img.depth[px] = float(blobtree::dot(d, rays.forward()));
+          const Vec3& n = nearest->normal;
+          img.normal[3 * px] = float(blobtree::dot(n, rays.right()));
+          img.normal[3 * px + 1] = float(blobtree::dot(n, rays.up()));
+          img.normal[3 * px + 2] = float(-blobtree::dot(n, rays.forward()));
+        }
       }
     if (o.progress) {
       std::lock_guard lock(progressMutex);  // counted under the lock, so progress never goes back
@@ -642,6 +668,20 @@ std::uint64_t Renderer::castRays(const view::View& view, const Vec3* shadowTo, s
   });
   if (shadowRays) *shadowRays = shadows;
   return hits;
+}
+
+std::pair<double, double> depthRange(const Box3& bounds, const view::View& view) {
+  if (bounds.isEmpty()) return {0, 1};
+  view::ViewRays rays(view);
+  double lo = INFINITY, hi = -INFINITY;
+  for (int c = 0; c < 8; ++c) {
+    const Vec3 p{c & 1 ? bounds.hi.x : bounds.lo.x, c & 2 ? bounds.hi.y : bounds.lo.y, c & 4 ? bounds.hi.z : bounds.lo.z};
+    const double d = blobtree::dot(p - rays.eye(), rays.forward());
+    lo = std::min(lo, d), hi = std::max(hi, d);
+  }
+  lo = std::max(lo, 0.0);
+  if (!(hi > lo)) hi = lo + 1;
+  return {lo, hi};
 }
 
 Image renderScene(const blobtree::Scene& scene, const RenderOptions& options, RenderStats* stats, const std::string& file) {

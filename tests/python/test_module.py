@@ -259,6 +259,20 @@ class Scenes(unittest.TestCase):
             with self.assertRaisesRegex(blot.Error, r"\.svg or \.png"):
                 scene.ink(os.path.join(d, "a.pdf"))
 
+    def test_render_transparent_and_flat_background(self):
+        scene = blot.Scene(blot.point(radius=2))
+        with tempfile.TemporaryDirectory() as d:
+            clear, flat = os.path.join(d, "clear.png"), os.path.join(d, "flat.png")
+            scene.render(clear, width=32, height=24, transparent=True)
+            with open(clear, "rb") as f:
+                head = f.read(26)
+            self.assertEqual(head[25], 6, "RGBA (colour type 6)")
+            scene.render(flat, width=32, height=24, background=(1, 1, 1))
+            with open(flat, "rb") as f:
+                self.assertEqual(f.read(26)[25], 2, "RGB (colour type 2)")
+            with self.assertRaisesRegex(blot.Error, r"between 0 and 1"):
+                scene.render(flat, background=(2, 0, 0))
+
 
 if __name__ == "__main__":
     unittest.main()

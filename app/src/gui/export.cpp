@@ -31,9 +31,10 @@ void Modeler::exportFile(const UiAction& a) {
     }
     polygonize::writeMesh(*m, a.text);
     setStatus("Exported the mesh to " + a.text + " (" + std::to_string(m->triangleCount()) + " triangles).");
-  } else if (a.action == "export-image") {
+  } else if (a.action == "export-image" || a.action == "export-image-transparent") {
     if (ext != ".png") throw Error("an image is exported as .png", FileLoc{a.text});
     render::RenderOptions ro;
+    ro.transparent = a.action == "export-image-transparent";
     ro.width = window_.width(), ro.height = window_.height();
     ro.meshResolution = opt_.resolution;
     render::writePng(render::renderScene(scene, ro, nullptr, a.text), a.text);

@@ -609,7 +609,8 @@ void Modeler::perform(const UiAction& a, bool record) {
       doc_.tree().node(a.node);  // throws for an unknown id
       tree_.select(a.node);
       handleHiddenFor_ = blobtree::kNoNode;
-    } else if (a.action == "export-mesh" || a.action == "export-image" || a.action == "export-ink") {
+    } else if (a.action == "export-mesh" || a.action == "export-image" || a.action == "export-image-transparent" ||
+               a.action == "export-ink") {
       exportFile(a);
     } else if (a.action == "stroke-options") {
       pendingOptions_ = a.options;

@@ -97,6 +97,7 @@ void Modeler::drawMenuBar() {
     };
     exportItem("Export mesh...", "export-mesh", ".ply");
     exportItem("Export image...", "export-image", ".png");
+    exportItem("Export image, transparent background...", "export-image-transparent", ".png");
     exportItem("Export pen and ink...", "export-ink", ".svg");
     ImGui::Separator();
     if (ImGui::MenuItem("Quit")) window_.requestClose();
@@ -151,7 +152,8 @@ void Modeler::drawFileDialog() {
   const char* title = exporting ? "Export" : fileDialogSave_ ? "Save scene" : "Open scene";
   if (ImGui::Begin(title, &open, ImGuiWindowFlags_NoCollapse | ImGuiWindowFlags_NoSavedSettings)) {
     ImGui::TextUnformatted(fileDialogExport_ == "export-mesh"    ? "Mesh file (.obj, .ply, .stl, .glb):"
-                           : fileDialogExport_ == "export-image" ? "Image file (.png):"
+                           : fileDialogExport_ == "export-image" || fileDialogExport_ == "export-image-transparent"
+                               ? "Image file (.png):"
                            : fileDialogExport_ == "export-ink"   ? "Drawing file (.svg, .png):"
                                                                  : "Scene file (.json):");
     ImGui::SetNextItemWidth(-1);

@@ -31,6 +31,7 @@ const std::vector<std::pair<std::string, std::set<std::string>>>& uiActions() {
       {"save", {"path"}},
       {"export-mesh", {"path"}},   // .obj, .ply, .stl, .glb
       {"export-image", {"path"}},  // .png
+      {"export-image-transparent", {"path"}},  // .png with alpha: the background transparent
       {"export-ink", {"path"}},    // .svg or .png
       {"select", {"node"}},
       {"shading", {"mode"}},       // shaded | ink

@@ -15,6 +15,10 @@ using blobtree::Vec3;
 struct Image {
   int width = 0, height = 0;
   std::vector<float> rgb;  // linear, row-major from the top row, 3 floats per pixel
+  // Optional, one value per pixel or empty: coverage in [0, 1] (an image with a transparent
+  // background); camera-space depth of the nearest surface (+inf where there is none); its
+  // camera-space unit normal (x right, y up, z towards the viewer; 3 floats, NaN for none).
+  std::vector<float> alpha, depth, normal;
 
   Image() = default;
   Image(int w, int h) : width(w), height(h), rgb(std::size_t(w) * std::size_t(h) * 3, 0.f) {}
@@ -28,6 +32,8 @@ struct Image {
   }
 };
 
+// A colour as it shows (sRGB-encoded components in [0, 1]) in linear RGB.
+Vec3 linearFromSrgb(const Vec3& shown);
 // Linear [0, 1] -> sRGB-encoded 8 bit (clamped).
 std::uint8_t encodeSrgb(float linear);
 float decodeSrgb(std::uint8_t v);
@@ -36,7 +42,14 @@ float decodeSrgb(std::uint8_t v);
 std::string encodePng(const Image& image);
 // Writes atomically (temporary file + rename); the target is untouched on failure.
 void writePng(const Image& image, const std::string& path);
-// Reads an 8-bit RGB or RGBA PNG back to linear RGB (for tests and tools). Throws blot::Error.
+// The depth pass as a 16-bit grey PNG: depths nearDepth..farDepth map linearly to 0..65535,
+// and pixels without a surface are 65535. Throws blot::Error without a depth pass.
+std::string encodeDepthPng(const Image& image, double nearDepth, double farDepth);
+// The normal pass as an 8-bit RGB PNG without an sRGB curve: each component n in [-1, 1] as
+// round(127.5 (n + 1)); pixels without a surface are black.
+std::string encodeNormalPng(const Image& image);
+// Reads an 8-bit RGB or RGBA PNG back to linear RGB (alpha, when the PNG has it, into `alpha`;
+// for tests and tools). Throws blot::Error.
 Image readPng(const std::string& path);
 
 }  // namespace blot::render

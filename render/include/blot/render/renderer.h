@@ -22,6 +22,7 @@
 #include <functional>
 #include <memory>
 #include <optional>
+#include <utility>
 #include <string>
 #include <vector>
 
@@ -57,7 +58,12 @@ struct RenderOptions {
   int aoSamples = 8;            // 0 disables ambient occlusion
   double aoRadius = 0;          // world units; 0 picks 15% of the scene's bounding diagonal
   int supersample = 1;          // N x N samples per pixel
-  Vec3 backgroundTop{0.82, 0.86, 0.92}, backgroundBottom{0.55, 0.58, 0.63};
+  Vec3 backgroundTop{0.82, 0.86, 0.92}, backgroundBottom{0.55, 0.58, 0.63};  // linear; equal: flat
+  // A transparent background: Image::alpha holds each pixel's coverage (antialiased by the
+  // supersampling) and the colour only the surface's.
+  bool transparent = false;
+  // Fill Image::depth and Image::normal (the nearest surface sample of each pixel).
+  bool passes = false;
   std::uint64_t seed = 1;       // ambient-occlusion sampling
   // Called with the fraction of tiles done (0..1); returning false cancels (blot::Error).
   std::function<bool(double)> progress;
@@ -115,6 +121,11 @@ class Renderer {
   std::unique_ptr<Impl> impl_;
   RenderStats stats_;
 };
+
+// The camera-space depths that the scene's bounds span in a view (its near side clamped to
+// the eye): the range a depth pass is written over, the same for every frame of a scene
+// whose bounds do not change.
+std::pair<double, double> depthRange(const blobtree::Box3& bounds, const view::View& view);
 
 // Renders a scene with its own camera and lights: the `blot render` command.
 Image renderScene(const blobtree::Scene& scene, const RenderOptions& options, RenderStats* stats = nullptr,
