@@ -35,6 +35,7 @@
 #include <cmath>
 #include <memory>
 #include <numbers>
+#include <optional>
 #include <random>
 
 #include "blot/blobtree/edit.h"
@@ -373,19 +374,33 @@ BENCHMARK(BM_OrbitFrame)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMicrosecond)-
 // (MeshView::apply; counter uploaded_kB per edit) and one frame
 // drawn with it (frame:1; frame:0 stops after the upload), to glFinish (Mesa's llvmpipe
 // rasterizes on the CPU: a GPU would be faster).
-void BM_EditOnScreen(benchmark::State& state) {
-  constexpr int kW = 1280, kH = 800;
-  HeadlessGl gl(kW, kH);
-  if (!gl.error.empty()) {
-    state.SkipWithError(gl.error.c_str());
-    return;
+// The drag of part range(0) with the modeler's mesh view in a headless context, the first mesh
+// shown; skips the benchmark without a context.
+struct DragOnScreen {
+  static constexpr int kW = 1280, kH = 800;
+  HeadlessGl gl{kW, kH};
+  std::optional<GremlinDrag> drag;
+  std::optional<app::gui::MeshView> view;
+  explicit DragOnScreen(benchmark::State& state) {
+    if (!gl.error.empty()) {
+      state.SkipWithError(gl.error.c_str());
+      return;
+    }
+    drag.emplace(int(state.range(0)));
+    view.emplace();
+    view->apply(app::gui::MeshPieces::changedIn(*drag->mesher));
   }
-  GremlinDrag drag(int(state.range(0)));
+};
+
+void BM_EditOnScreen(benchmark::State& state) {
+  DragOnScreen on(state);
+  if (!on.view) return;
+  constexpr int kW = DragOnScreen::kW, kH = DragOnScreen::kH;
+  GremlinDrag& drag = *on.drag;
+  app::gui::MeshView& view = *on.view;
   const bool frame = state.range(1) == 1;
-  app::gui::MeshView view;
   app::gui::ViewCamera camera(drag.s.camera);
   const Box3 bounds = drag.s.tree.worldBounds();
-  view.apply(app::gui::MeshPieces::changedIn(*drag.mesher));
   double uploaded = 0;
   for (auto _ : state) {
     auto mesh = drag.step();
@@ -396,7 +411,7 @@ void BM_EditOnScreen(benchmark::State& state) {
     glFinish();
   }
   state.counters["uploaded_kB"] = uploaded / 1024 / double(state.iterations());
-  state.SetLabel(gl.renderer);
+  state.SetLabel(on.gl.renderer);
 }
 BENCHMARK(BM_EditOnScreen)->ArgsProduct({{0, 1}, {0, 1}})->ArgNames({"part", "frame"})->Unit(benchmark::kMillisecond)->UseRealTime();
 
@@ -404,16 +419,11 @@ BENCHMARK(BM_EditOnScreen)->ArgsProduct({{0, 1}, {0, 1}})->ArgNames({"part", "fr
 // (MeshView::upload, what the modeler did before per-brick buffers; pieces:0) or as the
 // changed bricks' ranges (MeshView::apply; pieces:1), to glFinish. The re-mesh is not timed.
 void BM_UploadAfterEdit(benchmark::State& state) {
-  constexpr int kW = 1280, kH = 800;
-  HeadlessGl gl(kW, kH);
-  if (!gl.error.empty()) {
-    state.SkipWithError(gl.error.c_str());
-    return;
-  }
-  GremlinDrag drag(int(state.range(0)));
+  DragOnScreen on(state);
+  if (!on.view) return;
+  GremlinDrag& drag = *on.drag;
+  app::gui::MeshView& view = *on.view;
   const bool pieces = state.range(1) == 1;
-  app::gui::MeshView view;
-  view.apply(app::gui::MeshPieces::changedIn(*drag.mesher));
   double uploaded = 0;
   for (auto _ : state) {
     state.PauseTiming();

@@ -104,6 +104,17 @@ MeshOptions options(int resolution = 48) {
   return o;
 }
 
+// The gremlin meshed and in buffers.
+struct Shown {
+  Drag d;
+  Mesher m{d.s.tree, options()};
+  BrickBuffers b;
+  Shown() {
+    m.remesh(d.s.tree);
+    b.apply(MeshPieces::changedIn(m));
+  }
+};
+
 }  // namespace
 
 TEST(MeshPieces, ThePiecesTogetherAreTheMesh) {
@@ -148,11 +159,10 @@ TEST(MeshPieces, ChangesNameEveryBrickWhosePieceDiffers) {
 }
 
 TEST(BrickBuffers, UpdatedWithChangedPiecesTheyDrawAFullRemesh) {
-  Drag d;
-  Mesher m(d.s.tree, options());
-  m.remesh(d.s.tree);
-  BrickBuffers b;
-  b.apply(MeshPieces::changedIn(m));
+  Shown s;
+  Drag& d = s.d;
+  Mesher& m = s.m;
+  BrickBuffers& b = s.b;
   EXPECT_TRUE(b.rebuilt());
   EXPECT_EQ(trianglesOf(b), trianglesOf(m.mesh()));
   EXPECT_EQ(b.triangles(), m.mesh().triangleCount());
@@ -193,11 +203,9 @@ TEST(BrickBuffers, ASmallEditUploadsASmallPart) {
 }
 
 TEST(BrickBuffers, RemovedAndReturningBricksCompactTheLayout) {
-  Drag d;
-  Mesher m(d.s.tree, options());
-  m.remesh(d.s.tree);
-  BrickBuffers b;
-  b.apply(MeshPieces::changedIn(m));
+  Shown s;
+  Mesher& m = s.m;
+  BrickBuffers& b = s.b;
   const std::vector<Mesher::BrickKey> keys = m.bricks();
   // Half the bricks go (their ranges become dead room), then come back at the end: the dead
   // room outweighs the live triangles and the layout is rebuilt tightly.
@@ -222,11 +230,10 @@ TEST(BrickBuffers, RemovedAndReturningBricksCompactTheLayout) {
 
 TEST(BrickBuffers, MergedResultsDrawTheLatestMesh) {
   // The UI takes only the newest result: pieces of the ones it skipped are merged in order.
-  Drag d;
-  Mesher m(d.s.tree, options());
-  m.remesh(d.s.tree);
-  BrickBuffers b;
-  b.apply(MeshPieces::changedIn(m));
+  Shown s;
+  Drag& d = s.d;
+  Mesher& m = s.m;
+  BrickBuffers& b = s.b;
   MeshPieces pending;
   for (int step = 0; step < 6; ++step) {
     m.update(d.s.tree, d.step(0.2));
