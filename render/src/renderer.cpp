@@ -300,8 +300,9 @@ struct Renderer::Impl {
   }
 
   // Exact path, a batch of rays: Embree finds each ray's first leaf; the tracer marches the
-  // field from there to the end of the scene's box.
-  void intersectExact(const std::vector<Ray>& rays, std::vector<SurfaceHit>& out) {
+  // field from there to the end of the scene's box. `width` and `spread` are the rays'
+  // footprint (TraceRay).
+  void intersectExact(const std::vector<Ray>& rays, std::vector<SurfaceHit>& out, double width, double spread) {
     out.assign(rays.size(), {});
     std::vector<TraceRay> tr;
     std::vector<std::size_t> which;
@@ -315,7 +316,7 @@ struct Renderer::Impl {
       rtcIntersect1(scene, &ctx, &rh);
       if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) continue;
       // Start a little before the (float) box entry; the field is 0 there anyway.
-      tr.push_back({r.origin, r.dir, std::max(0.0, double(rh.ray.tfar) - bias()), b1});
+      tr.push_back({r.origin, r.dir, std::max(0.0, double(rh.ray.tfar) - bias()), b1, width, spread});
       which.push_back(i);
     }
     std::vector<TraceHit> hits(tr.size());
@@ -338,10 +339,12 @@ struct Renderer::Impl {
     for (std::size_t i = 0; i < rays.size(); ++i) out[i] = hits[i].hit;
   }
 
-  std::vector<SurfaceHit> intersect(const std::vector<Ray>& rays) {
+  // The first hits of rays; `width` and `spread`: their footprint (the exact path's steps
+  // and refinement follow it; 0: exact to float precision).
+  std::vector<SurfaceHit> intersect(const std::vector<Ray>& rays, double width = 0, double spread = 0) {
     std::vector<SurfaceHit> out;
     if (options.exact) {
-      intersectExact(rays, out);
+      intersectExact(rays, out, width, spread);
     } else {
       out.resize(rays.size());
       for (std::size_t i = 0; i < rays.size(); i += 16) intersectMesh16(&rays[i], std::min<std::size_t>(16, rays.size() - i), &out[i]);
@@ -471,6 +474,11 @@ Image Renderer::render(const view::View& view, const std::vector<Light>& lights)
   const int tile = 16, ss = o.supersample;
   const int tilesX = (view.width + tile - 1) / tile, tilesY = (view.height + tile - 1) / tile;
   const double aoRadius = o.aoRadius > 0 ? o.aoRadius : 0.15 * m.diag;
+  // A sample's footprint (ViewRays::pixelFootprint over the supersampling): the exact path
+  // resolves the surface to it, the secondary rays to the footprint at their hit.
+  double pixelWidth, pixelSpread;
+  rays.pixelFootprint(pixelWidth, pixelSpread);
+  pixelWidth /= ss, pixelSpread /= ss;
   std::atomic<std::uint64_t> primary{0}, shadow{0}, ao{0};
   std::atomic<int> done{0};
   std::atomic<bool> cancelled{false};
@@ -486,7 +494,7 @@ Image Renderer::render(const view::View& view, const std::vector<Light>& lights)
         for (int sy = 0; sy < ss; ++sy)
           for (int sx = 0; sx < ss; ++sx) prim.push_back(rays.ray(x + (sx + 0.5) / ss, y + (sy + 0.5) / ss));
     std::vector<SurfaceHit> hits =
-        m.tree->empty() ? std::vector<SurfaceHit>(prim.size()) : m.intersect(prim);
+        m.tree->empty() ? std::vector<SurfaceHit>(prim.size()) : m.intersect(prim, pixelWidth, pixelSpread);
     primary += prim.size();
     // 2. Secondary rays: shadows towards each shadowing light, ambient-occlusion samples,
     //    light by light and sample by sample over the tile's hits, so that consecutive rays
@@ -509,8 +517,9 @@ Image Renderer::render(const view::View& view, const std::vector<Light>& lights)
       const std::size_t i = hitIndex[q];
       const SurfaceHit& h = hits[i];
       const Vec3 o0 = h.point + h.normal * m.bias();
+      const double footprint = pixelWidth + pixelSpread * h.t;
       for (std::size_t l = 0; l < shadowing.size(); ++l)
-        shadowRays[l * nh + q] = {o0, blobtree::normalize(shadowing[l]->direction), 0, 4 * m.diag};
+        shadowRays[l * nh + q] = {o0, blobtree::normalize(shadowing[l]->direction), 0, 4 * m.diag, footprint};
       std::uint64_t rng = splitmix64(o.seed ^ splitmix64(std::uint64_t(i) + (std::uint64_t(x0 + 7919 * y0) << 20)));
       Vec3 t, b;
       basis(h.normal, t, b);
@@ -518,7 +527,7 @@ Image Renderer::render(const view::View& view, const std::vector<Light>& lights)
         // Cosine-weighted direction about the normal (Malley's method).
         double u1 = uniform(rng), u2 = uniform(rng), r = std::sqrt(u1), phi = 2 * std::numbers::pi * u2;
         Vec3 d = t * (r * std::cos(phi)) + b * (r * std::sin(phi)) + h.normal * std::sqrt(std::max(0.0, 1 - u1));
-        aoRays[std::size_t(k) * nh + q] = {o0, d, 0, aoRadius};
+        aoRays[std::size_t(k) * nh + q] = {o0, d, 0, aoRadius, footprint};
       }
     }
     const std::vector<char> inShadow = nh ? m.occluded(shadowRays, /*coherent=*/true) : std::vector<char>();

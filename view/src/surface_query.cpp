@@ -66,10 +66,13 @@ std::uint64_t FieldTracer::trace(const std::vector<TraceRay>& rays, std::vector<
         continue;
       }
       // The step may not leave the part whose bound it uses; a zero bound skips the part.
+      // Steps are at least half the ray's footprint: sphere tracing approaches the surface
+      // geometrically, and the last of those steps would resolve nothing the image shows.
       const int part = partOf(i);
       const double partEnd = t0s[i] + (part + 1) * dts[i];
       double step = L[part] > 0 ? (iso_ - f) / L[part] : partEnd - t[i];
-      step = std::max(std::min(step, partEnd - t[i]), minStep_);
+      const double least = std::max(minStep_, 0.5 * (rays[i].width + rays[i].spread * t[i]));
+      step = std::max(std::min(step, partEnd - t[i]), least);
       tprev[i] = t[i];
       t[i] += step;
       if (t[i] <= tend[i]) next.push_back(i);
@@ -78,20 +81,25 @@ std::uint64_t FieldTracer::trace(const std::vector<TraceRay>& rays, std::vector<
   }
   // 3. Bisect each crossing (the field is >= iso at t and < iso at tprev, or the ray started
   //    inside), all rays together.
+  //    A ray with a footprint stops once its bracket is a hundredth of it.
   std::vector<double> lo(rays.size()), hi(rays.size());
   for (std::uint32_t i : crossed) lo[i] = tprev[i], hi[i] = t[i];
-  for (int it = 0; it < 24 && !crossed.empty(); ++it) {
-    b.resize(crossed.size());
-    for (std::size_t k = 0; k < crossed.size(); ++k) {
-      const std::uint32_t i = crossed[k];
+  std::vector<std::uint32_t> bisecting = crossed;
+  for (int it = 0; it < 24 && !bisecting.empty(); ++it) {
+    b.resize(bisecting.size());
+    for (std::size_t k = 0; k < bisecting.size(); ++k) {
+      const std::uint32_t i = bisecting[k];
       b.set(k, rays[i].origin + rays[i].dir * (0.5 * (lo[i] + hi[i])));
     }
-    program_.evaluate({b.x.data(), b.y.data(), b.z.data(), crossed.size()}, {b.v.data()}, ws);
-    samples += crossed.size();
-    for (std::size_t k = 0; k < crossed.size(); ++k) {
-      const std::uint32_t i = crossed[k];
+    program_.evaluate({b.x.data(), b.y.data(), b.z.data(), bisecting.size()}, {b.v.data()}, ws);
+    samples += bisecting.size();
+    next.clear();
+    for (std::size_t k = 0; k < bisecting.size(); ++k) {
+      const std::uint32_t i = bisecting[k];
       (b.v[k] >= iso_ ? hi[i] : lo[i]) = 0.5 * (lo[i] + hi[i]);
+      if (hi[i] - lo[i] >= 0.01 * (rays[i].width + rays[i].spread * hi[i])) next.push_back(i);
     }
+    bisecting.swap(next);
   }
   for (std::uint32_t i : crossed) {
     out[i].hit = true;

@@ -47,6 +47,14 @@ Vec2 ViewRays::project(const Vec3& p) const {
   return {(nx + 1) * 0.5 * view_.width, (1 - ny) * 0.5 * view_.height};
 }
 
+void ViewRays::pixelFootprint(double& width, double& spread) const {
+  if (view_.camera.projection == Camera::Projection::Orthographic) {
+    width = view_.camera.height / view_.height, spread = 0;
+  } else {
+    width = 0, spread = 2 * tanHalf_ / view_.height;
+  }
+}
+
 double ViewRays::pixelSize(const Vec3& p) const {
   if (view_.camera.projection == Camera::Projection::Orthographic)
     return view_.camera.height / view_.height;

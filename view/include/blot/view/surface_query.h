@@ -29,6 +29,11 @@ using blobtree::NodeId;
 struct TraceRay {
   Vec3 origin, dir;  // dir is a unit vector
   double tmin = 0, tmax = 0;
+  // The ray's footprint (a pixel's width, world units) at t is width + spread * t. Features
+  // thinner than half of it may be stepped over (they are below the image's resolution) and
+  // hits are refined to a hundredth of it; 0 for both: the tracer's own minimum step, and
+  // hits refined to float precision.
+  double width = 0, spread = 0;
 };
 
 struct TraceHit {

@@ -40,6 +40,9 @@ class ViewRays {
   Vec2 project(const Vec3& p) const;
   // World length of one pixel on the view plane through p.
   double pixelSize(const Vec3& p) const;
+  // A pixel's width at the eye and its growth per unit distance (orthographic: the width
+  // only; perspective: the growth only), for rays' footprints.
+  void pixelFootprint(double& width, double& spread) const;
 
   // Camera basis: right, up and forward (towards the scene); the view planes' normal
   // towards the viewer is -forward = right x up.
