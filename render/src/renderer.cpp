@@ -398,6 +398,7 @@ Renderer::Renderer(const Tree& tree, std::shared_ptr<const polygonize::Mesh> mes
                 " is out of range (1..16384 per side)");
   if (options.supersample < 1 || options.supersample > 8) throw Error("supersampling must be 1..8 per axis");
   if (options.aoSamples < 0 || options.aoSamples > 256) throw Error("ambient-occlusion samples must be 0..256");
+  if (options.bandCells < 0 || options.bandCells > 1024) throw Error("surface band cells must be 0..1024");
   auto start = std::chrono::steady_clock::now();
   Impl& m = *impl_;
   m.options = options;
@@ -415,6 +416,9 @@ Renderer::Renderer(const Tree& tree, std::shared_ptr<const polygonize::Mesh> mes
     m.diag = m.bounds.isEmpty() ? 1 : std::max(1e-9, blobtree::length(m.bounds.hi - m.bounds.lo));
     if (options.exact) {
       m.tracer = std::make_unique<FieldTracer>(m.program, tree, m.bounds, 1e-5 * m.diag);
+      // Rays march only where the surface can be: the band's cells, a few pixels across.
+      const int cells = options.bandCells > 0 ? options.bandCells : std::clamp(std::max(options.width, options.height) / 5, 32, 128);
+      m.tracer->useBand(std::make_shared<view::SurfaceBand>(m.program, m.bounds, 0.5, cells));
       m.buildLeaves();
     } else {
       m.buildMesh(std::move(mesh));

@@ -19,27 +19,52 @@ struct Batch {
 std::uint64_t FieldTracer::trace(const std::vector<TraceRay>& rays, std::vector<TraceHit>& out, bool wantSurface) const {
   out.assign(rays.size(), {});
   std::uint64_t samples = 0;
-  // 1. Clip to the field's box; rays that miss it are done.
+  // 1. Clip to the field's box; rays that miss it are done. With a surface band, a ray
+  //    marches only its band segments (where it can cross the surface) and jumps between
+  //    them; one starting in a full cell is inside at once.
   std::vector<double> t(rays.size()), tend(rays.size()), tprev(rays.size());
-  std::vector<std::uint32_t> active;
+  std::vector<std::uint32_t> active, crossed;
   std::vector<double> t0s(rays.size()), dts(rays.size());
+  std::vector<std::pair<double, double>> segs;
+  std::vector<std::uint32_t> seg(rays.size()), segStop(rays.size());  // current, one past the last
   // Each clipped segment is cut into kParts equal parts; part k of every ray lies in
-  // region[k], the box of those parts' end points (segments are straight, boxes convex).
+  // region[k], the box of the points it evaluates there (segments are straight, boxes convex).
   constexpr int kParts = 16;
   Box3 region[kParts];
   for (std::size_t i = 0; i < rays.size(); ++i) {
     double t0 = rays[i].tmin, t1 = rays[i].tmax;
-    if (blobtree::clipRayToBox(rays[i].origin, rays[i].dir, bounds_, t0, t1)) {
-      t[i] = tprev[i] = t0s[i] = t0, tend[i] = t1;
-      dts[i] = (t1 - t0) / kParts;
-      active.push_back(std::uint32_t(i));
+    if (!blobtree::clipRayToBox(rays[i].origin, rays[i].dir, bounds_, t0, t1)) continue;
+    t[i] = tprev[i] = t0s[i] = t0, tend[i] = t1;
+    dts[i] = (t1 - t0) / kParts;
+    const Vec3 &o = rays[i].origin, &d = rays[i].dir;
+    // region[k] takes the ray's points over [a, e] in part k, the part a little wider so that
+    // a point on a part's end is in the regions of both parts (partOf may round either way).
+    auto cover = [&](double a, double e) {
+      const double slack = 1e-6 * dts[i];
       for (int k = 0; k < kParts; ++k) {
-        region[k].extend(rays[i].origin + rays[i].dir * (t0 + k * dts[i]));
-        region[k].extend(rays[i].origin + rays[i].dir * (t0 + (k + 1) * dts[i]));
+        const double p0 = std::max(a, t0 + k * dts[i] - slack), p1 = std::min(e, t0 + (k + 1) * dts[i] + slack);
+        if (p0 <= p1) region[k].extend(o + d * p0), region[k].extend(o + d * p1);
       }
+      if (dts[i] <= 0) region[kParts - 1].extend(o + d * a), region[kParts - 1].extend(o + d * e);
+    };
+    if (!band_) {
+      cover(t0, t1);
+      active.push_back(std::uint32_t(i));
+      continue;
     }
+    if (band_->at(o + d * t0) == SurfaceBand::Cell::Full) {
+      crossed.push_back(std::uint32_t(i));
+      continue;
+    }
+    seg[i] = std::uint32_t(segs.size());
+    band_->segments(o, d, t0, t1, segs);
+    segStop[i] = std::uint32_t(segs.size());
+    if (seg[i] == segStop[i]) continue;  // no band cell on the way: a miss
+    for (std::uint32_t q = seg[i]; q < segStop[i]; ++q) cover(segs[q].first, segs[q].second);
+    t[i] = tprev[i] = segs[seg[i]].first;
+    active.push_back(std::uint32_t(i));
   }
-  if (active.empty()) return 0;
+  if (active.empty() && crossed.empty()) return 0;
   // 1b. The Lipschitz bound of the field over each part's region (0: the field is 0 there,
   //     and the ray skips the part in one step).
   double L[kParts];
@@ -50,7 +75,7 @@ std::uint64_t FieldTracer::trace(const std::vector<TraceRay>& rays, std::vector<
   };
   blobtree::Workspace ws;
   Batch b;
-  std::vector<std::uint32_t> crossed, next;
+  std::vector<std::uint32_t> next;
   // 2. March all active rays together: one batched evaluation per step.
   for (int iter = 0; !active.empty() && iter < 200000; ++iter) {
     b.resize(active.size());
@@ -65,6 +90,16 @@ std::uint64_t FieldTracer::trace(const std::vector<TraceRay>& rays, std::vector<
         crossed.push_back(i);  // the surface lies in [tprev, t]
         continue;
       }
+      // At the end of a band segment (f < iso there, and the cells up to the next segment
+      // are empty): on to the next one, or a miss after the last.
+      const double segEnd = band_ ? segs[seg[i]].second : INFINITY;
+      if (t[i] >= segEnd) {
+        if (++seg[i] == segStop[i]) continue;
+        tprev[i] = t[i];
+        t[i] = segs[seg[i]].first;
+        next.push_back(i);
+        continue;
+      }
       // The step may not leave the part whose bound it uses; a zero bound skips the part.
       // Steps are at least half the ray's footprint: sphere tracing approaches the surface
       // geometrically, and the last of those steps would resolve nothing the image shows.
@@ -74,7 +109,7 @@ std::uint64_t FieldTracer::trace(const std::vector<TraceRay>& rays, std::vector<
       const double least = std::max(minStep_, 0.5 * (rays[i].width + rays[i].spread * t[i]));
       step = std::max(std::min(step, partEnd - t[i]), least);
       tprev[i] = t[i];
-      t[i] += step;
+      t[i] = std::min(t[i] + step, segEnd);  // the segment's end is evaluated before leaving it
       if (t[i] <= tend[i]) next.push_back(i);
     }
     active.swap(next);

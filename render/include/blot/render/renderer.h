@@ -7,9 +7,12 @@
 //          the mesh's per-vertex ones (from the field's gradient and colour), interpolated.
 //   exact  Embree user geometry whose leaves are the primitives' world boxes: the BVH finds
 //          where a ray first enters a primitive's support; from there the field is sphere
-//          traced with the tree's Lipschitz bound L (a step of (0.5 - f) / L cannot cross the
-//          surface) in batches of rays, and the crossing is refined by bisection. Normals and
-//          colours come from the field at the hit.
+//          traced with the tree's Lipschitz bound L over the ray's part (a step of
+//          (0.5 - f) / L cannot cross the surface) in batches of rays, only through the cells
+//          of a surface band (view/surface_band.h: where interval arithmetic cannot rule the
+//          surface out) and with steps of at least half a pixel's footprint, and the crossing
+//          is refined by bisection to a hundredth of it. Normals and colours come from the
+//          field at the hit.
 //
 // Shading: per light (scene "lights", or a default key/fill/rim set placed relative to the
 // camera) Lambert diffuse and Blinn-Phong specular, hard shadows by occlusion rays, ambient
@@ -54,6 +57,9 @@ struct RenderOptions {
   int width = 800, height = 600;
   bool exact = false;           // exact field instead of the mesh
   int meshResolution = 192;     // mesh path: cells along the longest side of the bounds
+  // Exact path: cells along the bounds' longest side of the grid that tells where the surface
+  // can be (view/surface_band.h; rays march only there); 0 picks one from the image size.
+  int bandCells = 0;
   bool shadows = true;
   int aoSamples = 8;            // 0 disables ambient occlusion
   double aoRadius = 0;          // world units; 0 picks 15% of the scene's bounding diagonal

@@ -14,11 +14,13 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <vector>
 
 #include "blot/blobtree/node.h"
 #include "blot/blobtree/program.h"
+#include "blot/view/surface_band.h"
 #include "blot/view/view.h"
 
 namespace blot::view {
@@ -49,6 +51,8 @@ class FieldTracer {
   FieldTracer(const blobtree::Program& program, const blobtree::Tree& tree, const Box3& bounds, double minStep,
               double iso = 0.5)
       : program_(program), tree_(tree), index_(tree), bounds_(bounds), minStep_(minStep), iso_(iso) {}
+  // Rays then march only the band's cells (built for this program, bounds and iso-value).
+  void useBand(std::shared_ptr<const SurfaceBand> band) { band_ = std::move(band); }
 
   // Traces every ray within [tmin, tmax] clipped to the bounds. With wantSurface the hits get
   // the field's outward normal and colour. Returns the number of field samples.
@@ -60,6 +64,7 @@ class FieldTracer {
   blobtree::LipschitzIndex index_;  // for the bounds per region
   Box3 bounds_;
   double minStep_, iso_;
+  std::shared_ptr<const SurfaceBand> band_;
 };
 
 // The surface of a tree for rays from a view: the compiled program and its tracer, built once
