@@ -84,9 +84,11 @@ TEST(SurfaceBand, SegmentsAreTheBandCellsAlongTheRay) {
       ASSERT_GE(segs[i].first, r.tmin);
       ASSERT_LE(segs[i].second, r.tmax);
     }
-    // Dense samples: in a band cell exactly when inside a segment (away from cell faces).
+    // Dense samples: in a band cell exactly when inside a segment (away from cell faces),
+    // up to the first full cell.
     const double h = band.cellSize();
     for (double t = r.tmin; t < r.tmax; t += 0.05 * h) {
+      if (band.at(r.origin + r.dir * t) == Cell::Full) break;
       bool inSeg = false, nearEnd = false;
       for (std::size_t i = 1; i < segs.size(); ++i) {
         inSeg = inSeg || (t > segs[i].first && t < segs[i].second);

@@ -94,10 +94,17 @@ void SurfaceBand::segments(const Vec3& o, const Vec3& d, double tmin, double tma
   }
   double t = t0;
   const std::size_t first = out.size();  // this ray's segments start here
+  // Cells by flat index: a step along an axis moves it by that axis's stride.
+  const std::ptrdiff_t stride[3] = {1, n_[0], std::ptrdiff_t(n_[0]) * n_[1]};
+  std::ptrdiff_t idx = c[0] + c[1] * stride[1] + c[2] * stride[2];
   for (;;) {
     const int axis = next[0] < next[1] ? (next[0] < next[2] ? 0 : 2) : (next[1] < next[2] ? 1 : 2);
     const double leave = std::min(next[axis], t1);
-    if (cell(c[0], c[1], c[2]) == Cell::Band) {
+    const Cell here = cells_[std::size_t(idx)];
+    // A full cell is reached only through the surface (or the ray starts in it): nothing
+    // beyond it can be the first crossing.
+    if (here == Cell::Full) return;
+    if (here == Cell::Band) {
       if (out.size() > first && out.back().second >= t) out.back().second = leave;
       else out.push_back({t, leave});
     }
@@ -105,6 +112,7 @@ void SurfaceBand::segments(const Vec3& o, const Vec3& d, double tmin, double tma
     t = next[axis];
     c[axis] += step[axis];
     if (c[axis] < 0 || c[axis] >= n_[axis]) return;
+    idx += step[axis] * stride[axis];
     next[axis] += delta[axis];
   }
 }

@@ -28,7 +28,8 @@ class SurfaceBand {
   Cell at(const blobtree::Vec3& p) const;
 
   // The parameter intervals within [tmin, tmax] over which the ray (unit direction) runs
-  // through band cells, in order, touching cells merged, appended to `out`.
+  // through band cells, in order, touching cells merged, appended to `out`; up to the first
+  // full cell (a ray gets there only through the surface, or starts inside).
   void segments(const blobtree::Vec3& origin, const blobtree::Vec3& dir, double tmin, double tmax,
                 std::vector<std::pair<double, double>>& out) const;
 
