@@ -41,7 +41,9 @@ std::uint64_t FieldTracer::trace(const std::vector<TraceRay>& rays, std::vector<
     // a point on a part's end is in the regions of both parts (partOf may round either way).
     auto cover = [&](double a, double e) {
       const double slack = 1e-6 * dts[i];
-      for (int k = 0; k < kParts; ++k) {
+      const int k0 = dts[i] > 0 ? std::clamp(int((a - t0) / dts[i]) - 1, 0, kParts - 1) : 0;
+      const int k1 = dts[i] > 0 ? std::clamp(int((e - t0) / dts[i]) + 1, 0, kParts - 1) : kParts - 1;
+      for (int k = k0; k <= k1; ++k) {
         const double p0 = std::max(a, t0 + k * dts[i] - slack), p1 = std::min(e, t0 + (k + 1) * dts[i] + slack);
         if (p0 <= p1) region[k].extend(o + d * p0), region[k].extend(o + d * p1);
       }
