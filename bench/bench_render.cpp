@@ -4,7 +4,8 @@
 //   BM_PrimaryShadowRays: the same plus one shadow ray per hit; items = all rays.
 //   BM_Render/<exact>:    a full shaded render (shadows, 8 AO rays per pixel) at 320x240,
 //                         mesh (0) and exact field (1), for their ratio; counter rays: all
-//                         rays (primary, shadow, AO) per second.
+//                         rays (primary, shadow, AO) per second; samples_per_ray: the exact
+//                         path's field samples per ray.
 // Run: build/bench/bench_render --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
@@ -72,6 +73,8 @@ void BM_Render(benchmark::State& state) {
   // Primary, shadow and ambient-occlusion rays together, per second of rendering.
   const auto& st = r.stats();
   state.counters["rays"] = benchmark::Counter(double(st.primaryRays + st.shadowRays + st.aoRays), benchmark::Counter::kIsRate);
+  // Exact path: field samples (march steps, bisection, normals) per ray traced.
+  if (o.exact) state.counters["samples_per_ray"] = double(st.fieldSamples) / double(st.primaryRays + st.shadowRays + st.aoRays);
 }
 BENCHMARK(BM_Render)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 

@@ -417,7 +417,7 @@ Renderer::Renderer(const Tree& tree, std::shared_ptr<const polygonize::Mesh> mes
     if (options.exact) {
       m.tracer = std::make_unique<FieldTracer>(m.program, tree, m.bounds, 1e-5 * m.diag);
       // Rays march only where the surface can be: the band's cells, a few pixels across.
-      const int cells = options.bandCells > 0 ? options.bandCells : std::clamp(std::max(options.width, options.height) / 5, 32, 128);
+      const int cells = options.bandCells > 0 ? options.bandCells : std::clamp(std::max(options.width, options.height) / 7, 24, 128);
       m.tracer->useBand(std::make_shared<view::SurfaceBand>(m.program, m.bounds, 0.5, cells));
       m.buildLeaves();
     } else {
@@ -522,6 +522,9 @@ Image Renderer::render(const view::View& view, const std::vector<Light>& lights)
       const SurfaceHit& h = hits[i];
       const Vec3 o0 = h.point + h.normal * m.bias();
       const double footprint = pixelWidth + pixelSpread * h.t;
+      // Ambient occlusion is soft: an occluder thinner than a 32nd of its reach changes it
+      // by less than its sampling noise, so its rays resolve no finer.
+      const double aoFootprint = std::max(footprint, aoRadius / 32);
       for (std::size_t l = 0; l < shadowing.size(); ++l)
         shadowRays[l * nh + q] = {o0, blobtree::normalize(shadowing[l]->direction), 0, 4 * m.diag, footprint};
       std::uint64_t rng = splitmix64(o.seed ^ splitmix64(std::uint64_t(i) + (std::uint64_t(x0 + 7919 * y0) << 20)));
@@ -531,7 +534,7 @@ Image Renderer::render(const view::View& view, const std::vector<Light>& lights)
         // Cosine-weighted direction about the normal (Malley's method).
         double u1 = uniform(rng), u2 = uniform(rng), r = std::sqrt(u1), phi = 2 * std::numbers::pi * u2;
         Vec3 d = t * (r * std::cos(phi)) + b * (r * std::sin(phi)) + h.normal * std::sqrt(std::max(0.0, 1 - u1));
-        aoRays[std::size_t(k) * nh + q] = {o0, d, 0, aoRadius, footprint};
+        aoRays[std::size_t(k) * nh + q] = {o0, d, 0, aoRadius, aoFootprint};
       }
     }
     const std::vector<char> inShadow = nh ? m.occluded(shadowRays, /*coherent=*/true) : std::vector<char>();
