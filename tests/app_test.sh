@@ -367,6 +367,12 @@ white = all(min(px(x, y)) >= 250 for x, y in [(240, 40), (1090, 40), (240, 760),
 dark = sum(1 for y in range(200, 640, 2) for x in range(400, 880, 2) if max(px(x, y)) < 100)
 sys.exit(not (white and dark > 200))' ink.png "$src/tests/app" && ok "ink preview: black strokes on white after the orbit" || fail "ink preview: the screenshot is not an ink drawing"
   fi
+  # The progressive exact render (exact_render.json): the same body, View > Exact render, an
+  # orbit; the run ends once the full-size exact image from the new view is shown.
+  if replay exact --replay "$sessions/exact_render.json" --screenshot exact.png; then
+    grep -q "^blot: exact render 1280x800 shown" "$tmp/exact.log" && ok "exact render: the full-size image is shown" || fail "exact render: never shown ($(tail -2 "$tmp/exact.log"))"
+    check_png exact.png 1280 800 $corners model:640,420 && ok "exact render: the model on the background" || fail "exact render: the screenshot"
+  fi
   # An export with nothing to export: the error names the action in the session file.
   printf '{"format": "blot-session", "version": 1, "view": {"width": 1280, "height": 800}, "events": [\n  {"type": "ui", "action": "export-image", "path": "x.jpg"}]}\n' >badexp.json
   if timeout 60 "$blot" --recovery-file "$tmp/bx.json" --replay badexp.json >bx.log 2>&1; then fail "export with nothing to export: exit 0"

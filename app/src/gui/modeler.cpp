@@ -58,7 +58,9 @@ Modeler::Modeler(const ModelerOptions& options, std::optional<Session> session)
   if (startScript) this->startScript(opt_.scene, FileLoc{}, true);
 }
 
-Modeler::~Modeler() = default;
+Modeler::~Modeler() {
+  if (exactTexture_) glDeleteTextures(1, &exactTexture_);
+}
 
 std::string Modeler::openedMessage() const {
   if (doc_.script().empty()) return "Opened " + doc_.path() + ".";
@@ -243,13 +245,14 @@ void Modeler::frame() {
   keyboard();
   // 2. Panels, widgets and the model.
   drawUi();
-  if (!drawInkCanvas())
+  if (!drawInkCanvas() && !drawExactCanvas())
     meshView_.draw(camera_, meshBounds_, window_.fbWidth(), window_.fbHeight(),
                    double(window_.width()) / std::max(1, window_.height()));
   window_.endFrame();
   // 3. Edits go to the mesh worker; autosave; the title.
   requestMesh();
   updateInk();
+  updateExact();
   bool autosaved = false;
   if (std::string err = recovery_.tick(doc_.scene(), doc_.revision(), doc_.modified(), window_.time(), false, &autosaved); !err.empty())
     report(err);
@@ -284,7 +287,7 @@ void Modeler::frame() {
 bool Modeler::batchDone() const {
   return opt_.batch() && finishFrames_ >= 0 && replayDone_ && !scriptJob_ && queue_.empty() && owner_ == Owner::None &&
          worker_.idle() && shownGeneration_ == requestedGeneration_ &&
-         (!inkMode_ || (!ink_.busy() && ink_.strokesFor(inkKey())));
+         (!inkMode_ || (!ink_.busy() && ink_.strokesFor(inkKey()))) && (!exactMode_ || exact_.settledFor(inkKey()));
 }
 
 void Modeler::finish() {
@@ -578,8 +581,10 @@ void Modeler::perform(const UiAction& a, bool record) {
       if (a.text == "fit") camera_.frame(doc_.tree().worldBounds());
       menu_.close(), pending_.clear();
     } else if (a.action == "shading") {
-      inkMode_ = a.text == "ink";
-      setStatus(inkMode_ ? "Pen-and-ink preview: the drawing follows the model and the view." : "Shaded view.");
+      inkMode_ = a.text == "ink", exactMode_ = a.text == "exact";
+      setStatus(inkMode_     ? "Pen-and-ink preview: the drawing follows the model and the view."
+                : exactMode_ ? "Exact render: the exact field ray traced, coarse first, refined when the view rests."
+                             : "Shaded view.");
     } else if (a.action == "orbit") {
       camera_.orbit(a.a, a.b);
     } else if (a.action == "zoom") {
@@ -652,6 +657,7 @@ void Modeler::keyboard() {
   else if (pressed(GLFW_KEY_7) || pressed(GLFW_KEY_KP_7)) a.action = "view", a.text = "top";
   else if (pressed(GLFW_KEY_F) || pressed(GLFW_KEY_HOME)) a.action = "view", a.text = "fit";
   else if (pressed(GLFW_KEY_I)) a.action = "shading", a.text = inkMode_ ? "shaded" : "ink";
+  else if (pressed(GLFW_KEY_E)) a.action = "shading", a.text = exactMode_ ? "shaded" : "exact";
   else if (pressed(GLFW_KEY_LEFT)) a.action = "orbit", a.a = -0.2618;
   else if (pressed(GLFW_KEY_RIGHT)) a.action = "orbit", a.a = 0.2618;
   else if (pressed(GLFW_KEY_UP)) a.action = "orbit", a.b = -0.2618;

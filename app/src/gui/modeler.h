@@ -13,6 +13,7 @@
 #include "blot/view/surface_query.h"
 #include "crossing_menu.h"
 #include "gestures.h"
+#include "exact_preview.h"
 #include "ink_preview.h"
 #include "document.h"
 #include "input.h"
@@ -122,6 +123,9 @@ class Modeler {
   InkPreview::Key inkKey() const;
   void updateInk();
   bool drawInkCanvas();  // the ink drawing instead of the mesh, when it is up to date
+  // The progressive exact render (exact_preview.h; exact_canvas.cpp), keyed as the ink one.
+  void updateExact();
+  bool drawExactCanvas();  // the exact image instead of the mesh, when there is one
 
   // File > Export (export.cpp): export-mesh, export-image, export-ink. Throws blot::Error.
   void exportFile(const UiAction& a);
@@ -202,6 +206,11 @@ class Modeler {
   // The pen-and-ink preview: on or off, and the drawings.
   bool inkMode_ = false;
   InkPreview ink_;
+  // The exact render: on or off, the renders and their texture.
+  bool exactMode_ = false;
+  ExactPreview exact_;
+  GLuint exactTexture_ = 0;
+  std::uint64_t exactAnnounced_ = 0;  // revision + 1 of the last full render announced
 
   // What is shown.
   std::shared_ptr<const polygonize::Mesh> shownMesh_;

@@ -115,6 +115,7 @@ void Modeler::drawMenuBar() {
     if (ImGui::MenuItem("Fit the model", "F")) a.action = "view", a.text = "fit";
     ImGui::Separator();
     if (ImGui::MenuItem("Pen-and-ink preview", "I", inkMode_)) a.action = "shading", a.text = inkMode_ ? "shaded" : "ink";
+    if (ImGui::MenuItem("Exact render", "E", exactMode_)) a.action = "shading", a.text = exactMode_ ? "shaded" : "exact";
     ImGui::EndMenu();
   }
   ImGui::EndMainMenuBar();
@@ -236,6 +237,10 @@ void Modeler::drawStatusBar() {
       std::snprintf(right, sizeof right, "drawing in ink...");
     else if (inkMode_)
       std::snprintf(right, sizeof right, "%zu ink strokes, drawn in %.0f ms", ink_.strokeCount(), ink_.milliseconds());
+    else if (exactMode_ && !exact_.settledFor(inkKey()))
+      std::snprintf(right, sizeof right, "exact render...");
+    else if (exactMode_)
+      std::snprintf(right, sizeof right, "exact render in %.0f ms", exact_.milliseconds());
     else
       std::snprintf(right, sizeof right, "%zu triangles, %s %.0f ms", triangles_, meshIncremental_ ? "updated in" : "meshed in", meshMs_);
     const float tw = ImGui::CalcTextSize(right).x;

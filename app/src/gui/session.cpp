@@ -34,7 +34,7 @@ const std::vector<std::pair<std::string, std::set<std::string>>>& uiActions() {
       {"export-image-transparent", {"path"}},  // .png with alpha: the background transparent
       {"export-ink", {"path"}},    // .svg or .png
       {"select", {"node"}},
-      {"shading", {"mode"}},       // shaded | ink
+      {"shading", {"mode"}},       // shaded | ink | exact
       {"set-param", {"node", "key", "value"}},
       {"set-name", {"node", "value"}},
       {"set-color", {"node", "value"}},
@@ -80,7 +80,8 @@ UiAction readUi(const Reader& r, const Value& e, const view::View& view, const s
       r.fail(*e.find("view"), what + ".view must be \"front\", \"side\", \"top\" or \"fit\"");
   } else if (a.action == "shading") {
     a.text = r.str(*e.find("mode"), what + ".mode");
-    if (a.text != "shaded" && a.text != "ink") r.fail(*e.find("mode"), what + ".mode must be \"shaded\" or \"ink\"");
+    if (a.text != "shaded" && a.text != "ink" && a.text != "exact")
+      r.fail(*e.find("mode"), what + ".mode must be \"shaded\", \"ink\" or \"exact\"");
   } else if (a.action == "orbit") {
     a.a = finite(r, *e.find("yaw"), what + ".yaw"), a.b = finite(r, *e.find("pitch"), what + ".pitch");
   } else if (a.action == "zoom") {
