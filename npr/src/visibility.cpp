@@ -40,6 +40,8 @@ Visibility::Visibility(const blobtree::Tree& tree, const view::View& view, const
       render::RenderOptions ro;
       ro.width = view.width, ro.height = view.height;
       ro.exact = true;
+      // A coarse surface band: hidden-line rays are few, so its build must stay cheap.
+      ro.bandCells = 32;
       exact_ = std::make_unique<render::Renderer>(tree, ro);
       break;
     }
