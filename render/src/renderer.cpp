@@ -522,9 +522,9 @@ Image Renderer::render(const view::View& view, const std::vector<Light>& lights)
       const SurfaceHit& h = hits[i];
       const Vec3 o0 = h.point + h.normal * m.bias();
       const double footprint = pixelWidth + pixelSpread * h.t;
-      // Ambient occlusion is soft: an occluder thinner than a 32nd of its reach changes it
+      // Ambient occlusion is soft: an occluder thinner than a 16th of its reach changes it
       // by less than its sampling noise, so its rays resolve no finer.
-      const double aoFootprint = std::max(footprint, aoRadius / 32);
+      const double aoFootprint = std::max(footprint, aoRadius / 16);
       for (std::size_t l = 0; l < shadowing.size(); ++l)
         shadowRays[l * nh + q] = {o0, blobtree::normalize(shadowing[l]->direction), 0, 4 * m.diag, footprint};
       std::uint64_t rng = splitmix64(o.seed ^ splitmix64(std::uint64_t(i) + (std::uint64_t(x0 + 7919 * y0) << 20)));
