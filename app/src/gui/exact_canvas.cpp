@@ -20,7 +20,10 @@ void Modeler::updateExact() {
       std::printf("blot: exact render %dx%d shown (%.0f ms)\n", window_.width(), window_.height(), exact_.milliseconds()),
           std::fflush(stdout);
   }
-  if (exactMode_) exact_.update(doc_.scene(), inkKey());
+  // A stale render stops at once; the next starts once the mesh is current (the two would
+  // compete for the cores, and a drag would start and cancel a render every frame).
+  exact_.cancelUnless(exactMode_ ? std::optional(inkKey()) : std::nullopt);
+  if (exactMode_ && worker_.idle() && shownGeneration_ == requestedGeneration_) exact_.update(doc_.scene(), inkKey());
 }
 
 bool Modeler::drawExactCanvas() {

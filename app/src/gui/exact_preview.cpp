@@ -14,10 +14,8 @@ ExactPreview::~ExactPreview() {
 }
 
 void ExactPreview::update(const blobtree::Scene& scene, const Key& key) {
-  if (running_.valid()) {
-    if (!(runningKey_ == key)) *cancel_ = true;  // superseded: stop it, start afresh after
-    return;
-  }
+  cancelUnless(key);  // superseded: stop it, start afresh after
+  if (running_.valid()) return;
   if (shown_ && *shown_ == key && full_) return;
   // Coarse first (a quarter of each side), the full size once the coarse one is shown.
   const bool full = shown_ && *shown_ == key;
@@ -42,6 +40,10 @@ void ExactPreview::update(const blobtree::Scene& scene, const Key& key) {
     r.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
     return r;
   });
+}
+
+void ExactPreview::cancelUnless(const std::optional<Key>& key) {
+  if (running_.valid() && !(key && runningKey_ == *key)) *cancel_ = true;
 }
 
 std::string ExactPreview::poll() {

@@ -25,6 +25,9 @@ class ExactPreview {
   // Starts the next stage for `key` (coarse, then full) unless one is running; a running one
   // for another key is cancelled.
   void update(const blobtree::Scene& scene, const Key& key);
+  // Cancels a running render that is not for `key` (or any, without a key): the model or the
+  // view moved on, or the exact render was turned off.
+  void cancelUnless(const std::optional<Key>& key);
   // Picks up a finished stage; returns an error message if it failed ("" otherwise).
   std::string poll();
   bool busy() const { return running_.valid(); }
