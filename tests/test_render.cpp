@@ -980,8 +980,10 @@ TEST(RenderCompositing, TransparentBackgroundIsTheCoverage) {
         if (d < rpx - 1) wrongInside += a != 1 || !(clear.at(x, y) == opaque.at(x, y));
         if (d > rpx + 1) wrongOutside += a != 0 || !(clear.at(x, y) == Vec3{0, 0, 0});
         if (a > 0 && a < 1) {
-          // An edge pixel: its colour is the surface's alone, not mixed with the background.
-          EXPECT_LT(std::abs(clear.at(x, y).x - clear.at(x, y).z), 0.9) << "no magenta mixed in";
+          // An edge pixel: its colour is the grey surface's alone; magenta mixed in would lift
+          // red and blue above green.
+          const Vec3 c = clear.at(x, y);
+          EXPECT_LT(std::max(c.x, c.z) - c.y, 0.05) << "no magenta mixed in at " << x << "," << y;
         }
       }
     EXPECT_EQ(wrongInside, 0) << "covered pixels: alpha 1 and the opaque image's colour";

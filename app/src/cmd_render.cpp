@@ -55,7 +55,6 @@ std::string passPath(const std::string& out, const std::string& pass) {
 
 int cmdRender(const RenderArgs& a) {
   requireOutputExtension(a.out, ".png", "blot render");
-  refuseOutputOverInputs(a.out, {a.scene}, "blot render");
   polygonize::checkResolution(a.resolution, "--resolution");
   bool depthPass = false, normalPass = false;
   for (std::size_t at = 0; !a.passes.empty() && at <= a.passes.size();) {

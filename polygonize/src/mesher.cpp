@@ -6,7 +6,6 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
-#include <set>
 
 #include "blot/blobtree/error.h"
 #include "blot/blobtree/json.h"
@@ -355,6 +354,31 @@ void Mesher::meshBricks(const std::vector<BrickKey>& keys) {
 
 // ---- Assembly: weld shared vertices by lattice edge, in brick order ---------------------------
 
+namespace {
+
+using BrickMap = std::map<Mesher::BrickKey, std::shared_ptr<const Mesher::BrickMesh>>;
+
+const Mesher::BrickMesh* findBrick(const BrickMap& m, const Mesher::BrickKey& k) {
+  auto it = m.find(k);
+  return it == m.end() ? nullptr : it->second.get();
+}
+
+// The vertex on local edge `e` of a brick, or -1.
+std::int64_t vertexOnEdge(const Mesher::BrickMesh* m, std::uint16_t e) {
+  if (!m) return -1;
+  auto it = std::lower_bound(m->byEdge.begin(), m->byEdge.end(), std::pair<std::uint16_t, std::uint32_t>{e, 0});
+  return it != m->byEdge.end() && it->first == e ? std::int64_t(it->second) : -1;
+}
+
+// The brick holding foreign vertex v of the brick at `key`.
+Mesher::BrickKey ownerOf(const Mesher::BrickKey& key, const Mesher::BrickMesh& m, std::size_t v) {
+  Mesher::BrickKey o = key;
+  o[0] += m.slot[v] & 1, o[1] += (m.slot[v] >> 1) & 1, o[2] += (m.slot[v] >> 2) & 1;
+  return o;
+}
+
+}  // namespace
+
 void Mesher::assemble() {
   std::vector<const BrickKey*> keys;
   std::vector<const BrickMesh*> meshes;
@@ -394,9 +418,8 @@ void Mesher::assemble() {
       bool found = false;
       if (ob >= 0) {
         const BrickMesh& o = *meshes[std::size_t(ob)];
-        auto it = std::lower_bound(o.byEdge.begin(), o.byEdge.end(), std::pair<std::uint16_t, std::uint32_t>{oe, 0});
-        if (it != o.byEdge.end() && it->first == oe) {
-          global[b][v] = vOffset[std::size_t(ob)] + std::uint32_t(o.rank[it->second]);
+        if (const std::int64_t j = vertexOnEdge(&o, oe); j >= 0) {
+          global[b][v] = vOffset[std::size_t(ob)] + std::uint32_t(o.rank[std::size_t(j)]);
           found = true;
         }
       }
@@ -443,71 +466,24 @@ void Mesher::assemble() {
   noteChanges();
 }
 
-namespace {
 
-using BrickMap = std::map<Mesher::BrickKey, std::shared_ptr<const Mesher::BrickMesh>>;
-
-const Mesher::BrickMesh* findBrick(const BrickMap& m, const Mesher::BrickKey& k) {
-  auto it = m.find(k);
-  return it == m.end() ? nullptr : it->second.get();
-}
-
-// The vertex on local edge `e` of a brick, or -1.
-std::int64_t vertexOnEdge(const Mesher::BrickMesh* m, std::uint16_t e) {
-  if (!m) return -1;
-  auto it = std::lower_bound(m->byEdge.begin(), m->byEdge.end(), std::pair<std::uint16_t, std::uint32_t>{e, 0});
-  return it != m->byEdge.end() && it->first == e ? std::int64_t(it->second) : -1;
-}
-
-// The brick holding foreign vertex v of the brick at `key`.
-Mesher::BrickKey ownerOf(const Mesher::BrickKey& key, const Mesher::BrickMesh& m, std::size_t v) {
-  Mesher::BrickKey o = key;
-  o[0] += m.slot[v] & 1, o[1] += (m.slot[v] >> 1) & 1, o[2] += (m.slot[v] >> 2) & 1;
-  return o;
-}
-
-}  // namespace
-
-// Which pieces differ from the previous assembly's: a brick re-meshed or new has a new piece;
-// a brick kept as it was has a new piece only if a seam vertex it takes from a re-meshed
-// neighbour (at +x, +y, +z or their sums) moved, or appeared or went with that neighbour.
+// Which pieces differ from the previous assembly's: those of the bricks re-meshed or new. A
+// kept brick's piece is as it was: its seam vertices from a re-meshed neighbour lie on their
+// shared face, which the dirty box can change only by meeting it, and then the kept brick's
+// closed box meets the dirty box too and it is re-meshed as well.
 void Mesher::noteChanges() {
   changes_.all = false, changes_.changed.clear(), changes_.removed.clear();
-  std::vector<BrickKey> touched;  // re-meshed, new or gone
-  std::set<BrickKey> changed;
   auto a = bricks_.begin(), b = assembled_.begin();
   while (a != bricks_.end() || b != assembled_.end()) {
     if (b == assembled_.end() || (a != bricks_.end() && a->first < b->first)) {
-      touched.push_back(a->first), changed.insert(a->first), ++a;
+      changes_.changed.push_back(a->first), ++a;
     } else if (a == bricks_.end() || b->first < a->first) {
-      touched.push_back(b->first), changes_.removed.push_back(b->first), ++b;
+      changes_.removed.push_back(b->first), ++b;
     } else {
-      if (a->second != b->second) touched.push_back(a->first), changed.insert(a->first);
+      if (a->second != b->second) changes_.changed.push_back(a->first);
       ++a, ++b;
     }
   }
-  auto same = [&](const BrickMesh* x, std::int64_t i, const BrickMesh* y, std::int64_t j) {
-    if (i < 0 || j < 0) return i < 0 && j < 0;
-    const auto u = std::size_t(i), v = std::size_t(j);
-    return x->pos[u] == y->pos[v] && (x->nrm.empty() || x->nrm[u] == y->nrm[v]) &&
-           (x->col.empty() || x->col[u] == y->col[v]);
-  };
-  std::set<BrickKey> checked;
-  for (const BrickKey& k : touched)
-    for (int q = 1; q < 8; ++q) {
-      BrickKey below = k;
-      below[0] -= q & 1, below[1] -= (q >> 1) & 1, below[2] -= (q >> 2) & 1;
-      const BrickMesh* m = findBrick(bricks_, below);
-      if (!m || changed.count(below) || !checked.insert(below).second) continue;
-      for (std::size_t v = 0; v < m->edge.size() && !changed.count(below); ++v) {
-        if (m->rank[v] >= 0) continue;
-        const BrickKey owner = ownerOf(below, *m, v);
-        const BrickMesh *before = findBrick(assembled_, owner), *now = findBrick(bricks_, owner);
-        if (before == now) continue;
-        if (!same(before, vertexOnEdge(before, m->nedge[v]), now, vertexOnEdge(now, m->nedge[v]))) changed.insert(below);
-      }
-    }
-  changes_.changed.assign(changed.begin(), changed.end());
   assembled_ = bricks_;
 }
 

@@ -18,15 +18,21 @@ std::uint8_t encodeSrgb(float linear) {
   return std::uint8_t(std::lround(s * 255));
 }
 
-Vec3 linearFromSrgb(const Vec3& shown) {
-  auto linear = [](double v) { return v <= 0.04045 ? v / 12.92 : std::pow((v + 0.055) / 1.055, 2.4); };
-  return {linear(shown.x), linear(shown.y), linear(shown.z)};
+namespace {
+
+// The sRGB decoding curve (IEC 61966-2-1), in the precision of T.
+template <class T>
+T srgbToLinear(T s) {
+  return s <= T(0.04045) ? s / T(12.92) : std::pow((s + T(0.055)) / T(1.055), T(2.4));
 }
 
-float decodeSrgb(std::uint8_t v) {
-  float s = float(v) / 255;
-  return s <= 0.04045f ? s / 12.92f : std::pow((s + 0.055f) / 1.055f, 2.4f);
+}  // namespace
+
+Vec3 linearFromSrgb(const Vec3& shown) {
+  return {srgbToLinear(shown.x), srgbToLinear(shown.y), srgbToLinear(shown.z)};
 }
+
+float decodeSrgb(std::uint8_t v) { return srgbToLinear(float(v) / 255); }
 
 namespace {
 

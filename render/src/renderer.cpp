@@ -134,6 +134,15 @@ RTCRayHit rayHit(const Ray& r, const Vec3& origin = {}) {
   return rh;
 }
 
+// Lane k of a packet of 16 rays: origin (relative to the geometry's origin), unit direction,
+// over [0, tfar].
+void setLane(RTCRay16& r, std::size_t k, const Vec3& origin, const Vec3& dir, float tfar) {
+  r.org_x[k] = float(origin.x), r.org_y[k] = float(origin.y), r.org_z[k] = float(origin.z);
+  r.dir_x[k] = float(dir.x), r.dir_y[k] = float(dir.y), r.dir_z[k] = float(dir.z);
+  r.tnear[k] = 0, r.tfar[k] = tfar, r.time[k] = 0;
+  r.mask[k] = ~0u, r.id[k] = unsigned(k), r.flags[k] = 0;
+}
+
 // Per-pixel random streams (splitmix64), independent of the tile order and thread count.
 using blobtree::splitmix64;
 double uniform(std::uint64_t& s) { return double((s = splitmix64(s)) >> 11) * 0x1.0p-53; }
@@ -247,11 +256,7 @@ struct Renderer::Impl {
     for (std::size_t k = 0; k < 16; ++k) {
       const Ray& ray = r[std::min(k, n - 1)];
       valid[k] = k < n ? -1 : 0;
-      const Vec3 o = ray.origin - mesh->origin;  // the mesh's vertices are relative to its origin
-      rh.ray.org_x[k] = float(o.x), rh.ray.org_y[k] = float(o.y), rh.ray.org_z[k] = float(o.z);
-      rh.ray.dir_x[k] = float(ray.dir.x), rh.ray.dir_y[k] = float(ray.dir.y), rh.ray.dir_z[k] = float(ray.dir.z);
-      rh.ray.tnear[k] = 0, rh.ray.tfar[k] = INFINITY, rh.ray.time[k] = 0;
-      rh.ray.mask[k] = ~0u, rh.ray.id[k] = unsigned(k), rh.ray.flags[k] = 0;
+      setLane(rh.ray, k, ray.origin - mesh->origin, ray.dir, INFINITY);  // the mesh's vertices are relative to its origin
       rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
     }
     RTCIntersectContext ctx;
@@ -286,11 +291,7 @@ struct Renderer::Impl {
     for (std::size_t k = 0; k < 16; ++k) {
       const TraceRay& q = r[std::min(k, n - 1)];
       valid[k] = k < n ? -1 : 0;
-      const Vec3 o = q.origin - mesh->origin;
-      ray.org_x[k] = float(o.x), ray.org_y[k] = float(o.y), ray.org_z[k] = float(o.z);
-      ray.dir_x[k] = float(q.dir.x), ray.dir_y[k] = float(q.dir.y), ray.dir_z[k] = float(q.dir.z);
-      ray.tnear[k] = 0, ray.tfar[k] = float(q.tmax), ray.time[k] = 0;
-      ray.mask[k] = ~0u, ray.id[k] = unsigned(k), ray.flags[k] = 0;
+      setLane(ray, k, q.origin - mesh->origin, q.dir, float(q.tmax));
     }
     RTCIntersectContext ctx;
     rtcInitIntersectContext(&ctx);
@@ -539,7 +540,6 @@ Image Renderer::render(const view::View& view, const std::vector<Light>& lights)
     }
     const std::vector<char> inShadow = nh ? m.occluded(shadowRays, /*coherent=*/true) : std::vector<char>();
     const std::vector<char> aoBlocked = nh ? m.occluded(aoRays) : std::vector<char>();
-    const std::size_t shadowCount = shadowRays.size();
     // 3. Shade.
     std::vector<Vec3> colour(prim.size());
     for (std::size_t i = 0, q = 0; i < hits.size(); ++i) {
@@ -575,7 +575,7 @@ Image Renderer::render(const view::View& view, const std::vector<Light>& lights)
       colour[i] = c + Vec3{h.albedo.x * ambient, h.albedo.y * ambient, h.albedo.z * ambient};
       ++q;
     }
-    shadow += shadowCount;
+    shadow += shadowRays.size();
     ao += aoRays.size();
     // 4. Average the samples of each pixel. With a transparent background the colour is the
     //    mean of the samples that hit (straight alpha) and the alpha their fraction; the passes
@@ -645,11 +645,7 @@ std::uint64_t Renderer::castRays(const view::View& view, const Vec3* shadowTo, s
           const int x = 4 * i + (k & 3), y = 4 * j + (k >> 2);
           valid[k] = x < view.width && y < view.height ? -1 : 0;
           Ray ray = rays.ray(x + 0.5, y + 0.5);
-          const Vec3 o = ray.origin - m.mesh->origin;  // the mesh's vertices are relative to its origin
-          rh.ray.org_x[k] = float(o.x), rh.ray.org_y[k] = float(o.y), rh.ray.org_z[k] = float(o.z);
-          rh.ray.dir_x[k] = float(ray.dir.x), rh.ray.dir_y[k] = float(ray.dir.y), rh.ray.dir_z[k] = float(ray.dir.z);
-          rh.ray.tnear[k] = 0, rh.ray.tfar[k] = INFINITY, rh.ray.time[k] = 0;
-          rh.ray.mask[k] = ~0u, rh.ray.id[k] = unsigned(k), rh.ray.flags[k] = 0;
+          setLane(rh.ray, std::size_t(k), ray.origin - m.mesh->origin, ray.dir, INFINITY);  // relative to the mesh's origin
           rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
         }
         RTCIntersectContext ctx;
@@ -673,10 +669,7 @@ std::uint64_t Renderer::castRays(const view::View& view, const Vec3* shadowTo, s
           if (blobtree::dot(n, Vec3{rh.ray.dir_x[k], rh.ray.dir_y[k], rh.ray.dir_z[k]}) > 0) n = -n;
           const Vec3 p = Vec3{rh.ray.org_x[k] + t * rh.ray.dir_x[k], rh.ray.org_y[k] + t * rh.ray.dir_y[k],
                               rh.ray.org_z[k] + t * rh.ray.dir_z[k]} + n * m.bias();
-          sr.org_x[k] = float(p.x), sr.org_y[k] = float(p.y), sr.org_z[k] = float(p.z);
-          sr.dir_x[k] = float(d.x), sr.dir_y[k] = float(d.y), sr.dir_z[k] = float(d.z);
-          sr.tnear[k] = 0, sr.tfar[k] = float(4 * m.diag), sr.time[k] = 0;
-          sr.mask[k] = ~0u, sr.id[k] = unsigned(k), sr.flags[k] = 0;
+          setLane(sr, std::size_t(k), p, d, float(4 * m.diag));
         }
         rtcOccluded16(sv, m.scene, &ctx, &sr);
       }

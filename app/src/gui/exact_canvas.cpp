@@ -13,8 +13,8 @@ namespace blot::app::gui {
 
 void Modeler::updateExact() {
   if (std::string err = exact_.poll(); !err.empty()) report("exact render: " + err);
-  if (exactMode_ && exact_.settledFor(inkKey()) && exactAnnounced_ != doc_.revision() + 1) {
-    exactAnnounced_ = doc_.revision() + 1;
+  if (exactMode_ && exact_.settledFor(inkKey()) && exactAnnounced_ != inkKey()) {
+    exactAnnounced_ = inkKey();
     // Batch runs say when the full render is shown (the tests wait for this line).
     if (opt_.batch())
       std::printf("blot: exact render %dx%d shown (%.0f ms)\n", window_.width(), window_.height(), exact_.milliseconds()),

@@ -53,22 +53,14 @@ bool MeshWorker::idle() const {
   return !pending_ && !running_ && !done_;
 }
 
-void MeshWorker::publish(MeshResult&& r) {
-  // In order: the pieces of a result replaced unread, of results superseded since, and this
-  // result's own (a result without pieces failed: the next one re-meshes everything).
-  if (r.pieces) {
-    std::shared_ptr<MeshPieces> merged = done_ ? done_->pieces : nullptr;
-    if (unsent_) {
-      if (merged) merged->merge(std::move(*unsent_));
-      else merged = unsent_;
-    }
-    if (merged) merged->merge(std::move(*r.pieces)), r.pieces = std::move(merged);
-  }
-  unsent_.reset();
-  done_ = std::move(r);
-}
-
 namespace {
+
+// `newer` after what `into` holds (nothing when null).
+void append(std::shared_ptr<MeshPieces>& into, std::shared_ptr<MeshPieces> newer) {
+  if (!newer) return;
+  if (into) into->merge(std::move(*newer));
+  else into = std::move(newer);
+}
 
 Box3 boundsOf(const polygonize::Mesh& m) {
   Box3 b;
@@ -77,6 +69,19 @@ Box3 boundsOf(const polygonize::Mesh& m) {
 }
 
 }  // namespace
+
+void MeshWorker::publish(MeshResult&& r) {
+  // In order: the pieces of a result replaced unread, of results superseded since, and this
+  // result's own (a result without pieces failed: the next one re-meshes everything).
+  if (r.pieces) {
+    std::shared_ptr<MeshPieces> merged = done_ ? done_->pieces : nullptr;
+    append(merged, std::move(unsent_));
+    append(merged, std::move(r.pieces));
+    r.pieces = std::move(merged);
+  }
+  unsent_.reset();
+  done_ = std::move(r);
+}
 
 void MeshWorker::loop() {
   std::unique_ptr<polygonize::Mesher> mesher;
@@ -176,9 +181,8 @@ void MeshWorker::loop() {
       //    result's pieces are kept for the next one (the mesher has moved past them).
       if (!cancelled && latest_ == req.generation) {
         publish(std::move(res));
-      } else if (res.pieces) {
-        if (unsent_) unsent_->merge(std::move(*res.pieces));
-        else unsent_ = std::move(res.pieces);
+      } else {
+        append(unsent_, std::move(res.pieces));
       }
     }
     finished_.notify_all();

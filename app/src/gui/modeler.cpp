@@ -745,8 +745,7 @@ void Modeler::takeMesh() {
     report("meshing failed: " + r->error);
     return;
   }
-  if (r->pieces) meshView_.apply(*r->pieces);
-  else meshView_.upload(*r->mesh);
+  meshView_.apply(*r->pieces);  // every finished mesh comes with its changed bricks
   shownMesh_ = r->mesh;
   shownMeshGeneration_ = r->preview ? 0 : r->generation;
   meshBounds_ = r->bounds;

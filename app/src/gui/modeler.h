@@ -210,7 +210,7 @@ class Modeler {
   bool exactMode_ = false;
   ExactPreview exact_;
   GLuint exactTexture_ = 0;
-  std::uint64_t exactAnnounced_ = 0;  // revision + 1 of the last full render announced
+  std::optional<ExactPreview::Key> exactAnnounced_;  // of the last full render announced
 
   // What is shown.
   std::shared_ptr<const polygonize::Mesh> shownMesh_;

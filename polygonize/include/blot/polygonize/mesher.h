@@ -88,8 +88,8 @@ class Mesher {
   Mesh piece(const BrickKey& key) const;  // empty if the brick holds no surface
   std::vector<BrickKey> bricks() const;   // the bricks holding surface, in order
   // What the last remesh() or update() changed: the bricks whose pieces differ from before
-  // (re-meshed, or a neighbour whose seam vertices they use was) and those no longer holding
-  // surface. After remesh() every brick counts as changed (`all`).
+  // (re-meshed or new) and those no longer holding surface. After remesh() every brick counts
+  // as changed (`all`).
   struct Changes {
     bool all = false;
     std::vector<BrickKey> changed, removed;
