@@ -218,6 +218,58 @@ TEST(ReferenceField, RegionLipschitzBoundHoldsInItsRegion) {
   EXPECT_GT(tighter, 40) << "the restricted bound should usually be tighter";
 }
 
+// A warp's stretch restricted to a region: sound for pairs of points in the region (with a
+// transform above the warp), and near the axis (twist, taper) or far from the bend's centre
+// much below the bound over the whole child.
+TEST(ReferenceField, WarpRegionLipschitzIsLocalAndSound) {
+  TreeGen g(11);
+  for (NodeType type : {NodeType::Twist, NodeType::Taper, NodeType::Bend}) {
+    // A bar along the warp's axis (y) with two blobs off it.
+    std::vector<Node> kids(3);
+    kids[0] = makeNode(NodeType::Segment);
+    kids[0].a = {0, -2, 0}, kids[0].b = {0, 2, 0}, kids[0].radius = 0.6;
+    kids[1] = makeNode(NodeType::Point);
+    kids[1].center = {2, 1, 0}, kids[1].radius = 0.8;
+    kids[2] = makeNode(NodeType::Point);
+    kids[2].center = {-2, -1, 0}, kids[2].radius = 0.8;
+    Tree t = blot::test::combineNodes(NodeType::Blend, kids);
+    Node w = makeNode(type);
+    w.id = t.allocateId();
+    w.axis = {0, 1, 0}, w.direction = {1, 0, 0};
+    w.rate = type == NodeType::Twist ? 1.5 : 0.3;
+    w.range_lo = -2, w.range_hi = 2;
+    w.children = {t.root()};
+    t.put(w);
+    Node top = makeNode(NodeType::Transform);
+    top.id = t.allocateId();
+    top.transform = Transform{{0.5, -1, 2}, normalize(Vec3{1, 2, 3}), 0.7, {1.5, 1.5, 1.5}};
+    top.children = {w.id};
+    t.put(top);
+    t.setRoot(top.id);
+    t.relink();
+    t.checkInvariants();
+    ReferenceEvaluator ev(t);
+    const double L = t.lipschitz(t.root());
+    // Near the warp's origin: the axis for twist and taper, a radius 1/k from the bend's centre.
+    const Vec3 o = top.transform->matrix().apply(Vec3{0, 0.3, 0});
+    const double Lo = t.lipschitz(t.root(), Box3{o, o}.grown(0.2));
+    EXPECT_LT(Lo, 0.6 * L) << nodeTypeName(type);
+    const Box3 b = t.worldBounds();
+    for (int r = 0; r < 40; ++r) {
+      const Vec3 c{g.uni(b.lo.x, b.hi.x), g.uni(b.lo.y, b.hi.y), g.uni(b.lo.z, b.hi.z)};
+      const Box3 region = Box3{c, c}.grown(g.uni(0.1, 0.8));
+      const double Lr = t.lipschitz(t.root(), region);
+      ASSERT_LE(Lr, L * (1 + 1e-12));
+      for (int i = 0; i < 300; ++i) {
+        const Vec3 p{g.uni(region.lo.x, region.hi.x), g.uni(region.lo.y, region.hi.y), g.uni(region.lo.z, region.hi.z)};
+        const Vec3 q = p + g.vec(0.02);
+        if (!(q.x >= region.lo.x && q.x <= region.hi.x && q.y >= region.lo.y && q.y <= region.hi.y && q.z >= region.lo.z && q.z <= region.hi.z)) continue;
+        ASSERT_LE(std::abs(ev.value(p) - ev.value(q)), Lr * length(p - q) * (1 + 1e-9) + 1e-12) << nodeTypeName(type);
+      }
+    }
+  }
+}
+
 TEST(ReferenceField, UnionOfSelfIsSelfAndDifferenceOfSelfIsEmpty) {
   for (unsigned seed = 1; seed <= 20; ++seed) {
     TreeGen g(seed);

@@ -141,28 +141,49 @@ Box3 bendForwardBox(const WarpFrame& f, double k, double lo, double hi, const Bo
   return fromFrame(f, out);
 }
 
-double twistLipschitzFactor(const WarpFrame& f, double k, const Box3& child) {
-  // J = rotation + a column k*(q1, -q0, 0): |J| <= 1 + |k| r.
+double twistLipschitzFactor(const WarpFrame& f, double k, const Box3& child, const Box3* out) {
+  // J = rotation + a column k*(q1, -q0, 0): |J| <= 1 + |k| r. A twist keeps each point's
+  // distance r from the axis, so r is bounded both over the child and over the output box.
   if (child.isEmpty()) return 1;
-  return 1 + std::abs(k) * maxRadial(f, child);
+  double r = maxRadial(f, child);
+  if (out && !out->isEmpty()) r = std::min(r, maxRadial(f, *out));
+  return 1 + std::abs(k) * r;
 }
 
-double taperLipschitzFactor(const WarpFrame& f, double k, const Box3& child) {
-  // J = diag(s, s, 1) + a column k*(p0, p1, 0) over the world region that reaches the child.
+double taperLipschitzFactor(const WarpFrame& f, double k, const Box3& child, const Box3* out) {
+  // J = diag(s, s, 1) + a column k*(p0, p1, 0) with p the output point: |J| <= max(s, 1) +
+  // |k| r_p. A taper keeps the height p2, so s ranges over the heights the child and the
+  // output box share; r_p is at most the child's radius over the least s, and at most the
+  // output box's radius.
   if (child.isEmpty()) return 1;
   Box3 fb = toFrame(f, child);
+  double zlo = fb.lo.z, zhi = fb.hi.z;
+  double rOut = std::numeric_limits<double>::infinity();
+  if (out && !out->isEmpty()) {
+    const Box3 ob = toFrame(f, *out);
+    zlo = std::max(zlo, ob.lo.z), zhi = std::min(zhi, ob.hi.z);
+    if (zlo > zhi) return 1;  // no point of the output box shows the child
+    rOut = maxRadial(f, *out);
+  }
   double smin = kTaperMinScale();
-  double s0 = std::max(1 + k * fb.lo.z, smin), s1 = std::max(1 + k * fb.hi.z, smin);
-  double rWorld = maxRadial(f, child) / std::min(s0, s1);
+  double s0 = std::max(1 + k * zlo, smin), s1 = std::max(1 + k * zhi, smin);
+  double rWorld = std::min(maxRadial(f, child) / std::min(s0, s1), rOut);
   return std::max(1.0, std::max(s0, s1)) + std::abs(k) * rWorld;
 }
 
-double bendLipschitzFactor(const WarpFrame& f, double k, const Box3& child) {
+double bendLipschitzFactor(const WarpFrame& f, double k, const Box3& child, const Box3* out) {
   // In the bent region the rows of J have norms 1/(k rho) and 1 and are orthogonal, with
-  // k rho = 1 - k z >= 1 - k zmax over the child.
+  // k rho = 1 - k z >= 1 - k zmax over the child (the rigid ends have |J| = 1). A bent point
+  // lies at distance rho from the bend's centre line (frame y = 0, z = 1/k, along e0), so
+  // rho is also at least the output box's distance from that line.
   if (child.isEmpty()) return 1;
   Box3 fb = toFrame(f, child);
   double m = 1 - k * fb.hi.z;
+  if (out && !out->isEmpty()) {
+    const Box3 ob = toFrame(f, *out);
+    const double dy = std::max({ob.lo.y, -ob.hi.y, 0.0}), dz = std::max({ob.lo.z - 1 / k, 1 / k - ob.hi.z, 0.0});
+    m = std::max(m, k * std::hypot(dy, dz));
+  }
   return std::max(1.0, 1 / std::max(m, 0.01));
 }
 
@@ -196,13 +217,13 @@ Box3 warpForwardBox(const Node& n, const Box3& child) {
   }
 }
 
-double warpLipschitzFactor(const Node& n, const Box3& child) {
+double warpLipschitzFactor(const Node& n, const Box3& child, const Box3* out) {
   WarpSetup w = warpSetup(n);
   if (w.identity) return 1;
   switch (n.type) {
-    case NodeType::Twist: return twistLipschitzFactor(w.frame, w.k, child);
-    case NodeType::Taper: return taperLipschitzFactor(w.frame, w.k, child);
-    case NodeType::Bend: return bendLipschitzFactor(w.frame, w.k, child);
+    case NodeType::Twist: return twistLipschitzFactor(w.frame, w.k, child, out);
+    case NodeType::Taper: return taperLipschitzFactor(w.frame, w.k, child, out);
+    case NodeType::Bend: return bendLipschitzFactor(w.frame, w.k, child, out);
     default: return 1;
   }
 }

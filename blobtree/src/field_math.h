@@ -184,10 +184,14 @@ Box3 twistForwardBox(const WarpFrame& f, double k, const Box3& child);
 Box3 taperForwardBox(const WarpFrame& f, double k, const Box3& child);
 Box3 bendForwardBox(const WarpFrame& f, double k, double lo, double hi, const Box3& child);
 
-// sup |J_w| over the region that can reach the child: the warp's Lipschitz factor.
-double twistLipschitzFactor(const WarpFrame& f, double k, const Box3& child);
-double taperLipschitzFactor(const WarpFrame& f, double k, const Box3& child);
-double bendLipschitzFactor(const WarpFrame& f, double k, const Box3& child);
+// sup |J_w| over the points whose field comes from the child: the warp's Lipschitz factor.
+// `out`, when given, is a box of the warp's output space (the warp node's local space, before
+// its own transform) outside which the bound is not needed; the supremum is then taken only
+// over the points in it, which for a region near the axis (twist, taper) or far from the
+// bend's centre is much smaller than over all of the child.
+double twistLipschitzFactor(const WarpFrame& f, double k, const Box3& child, const Box3* out = nullptr);
+double taperLipschitzFactor(const WarpFrame& f, double k, const Box3& child, const Box3* out = nullptr);
+double bendLipschitzFactor(const WarpFrame& f, double k, const Box3& child, const Box3* out = nullptr);
 
 // The frame of a warp node, with its rate sign normalised for bend (k > 0) and false when the
 // warp is the identity (|rate| tiny).
@@ -198,6 +202,6 @@ struct WarpSetup {
 };
 WarpSetup warpSetup(const Node& n);
 Box3 warpForwardBox(const Node& n, const Box3& child);
-double warpLipschitzFactor(const Node& n, const Box3& child);
+double warpLipschitzFactor(const Node& n, const Box3& child, const Box3* out = nullptr);
 
 }  // namespace blot::blobtree::detail

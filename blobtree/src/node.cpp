@@ -710,6 +710,27 @@ double Tree::lipschitz(NodeId id, const Box3& worldRegion, const LipschitzIndex&
   return lipschitzIn(id, &worldRegion, index.impl_.get());
 }
 
+namespace {
+
+// A world region expressed in the local space of node `id` (where a warp of the node acts,
+// before the node's own transform): the region through the inverses of the transforms from
+// the root down to the node. False when a warp above the node bends space, whose inverse
+// image of a box is not kept here.
+bool regionInLocalSpace(const Tree& t, NodeId id, const Box3& world, Box3& local) {
+  Affine toWorld{Mat3::identity(), Vec3{}};
+  for (NodeId a = id; a != kNoNode; a = t.parentOf(a)) {
+    const Node& an = t.node(a);
+    if (a != id && nodeClass(an.type) == NodeClass::Warp && an.type != NodeType::Transform &&
+        !detail::warpSetup(an).identity)
+      return false;
+    if (an.transform) toWorld = an.transform->matrix() * toWorld;
+  }
+  local = transformBox(toWorld.inverse(), world);
+  return true;
+}
+
+}  // namespace
+
 double Tree::lipschitzIn(NodeId id, const Box3* region, const LipschitzIndex::Impl* index) const {
   const Node& n = node(id);
   // A child's bound: for the whole field the one kept with the child (computed once per
@@ -797,8 +818,13 @@ double Tree::lipschitzIn(NodeId id, const Box3* region, const LipschitzIndex::Im
     case NodeType::Twist:
     case NodeType::Taper:
     case NodeType::Bend:
-      if (!n.children.empty())
-        L = childL(n.children[0]) * detail::warpLipschitzFactor(n, bounds(n.children[0]));
+      if (!n.children.empty()) {
+        // Restricted to a region, the warp's stretch is needed only over the region's part of
+        // its output space.
+        Box3 out;
+        const bool local = region && regionInLocalSpace(*this, id, *region, out);
+        L = childL(n.children[0]) * detail::warpLipschitzFactor(n, bounds(n.children[0]), local ? &out : nullptr);
+      }
       break;
   }
   if (n.transform) {
