@@ -201,7 +201,7 @@ Scene richScene() {
   prim(NodeType::Point, 19, "p19").center = {0, 2.5, 0};
   // The sketch primitives: a square with a square hole (two contours), off-axis for the
   // revolution (a torus-like solid), in a tilted plane.
-  add(NodeType::Union, 20, "sketches", {21, 22, 23, 24});
+  add(NodeType::Union, 20, "sketches", {21, 22, 23, 24, 25});
   auto sketch = [&](NodeType type, NodeId id, const char* name) -> Node& {
     Node& n = prim(type, id, name);
     n.curve = {{{1, 0}, {2, 0}, {2, 1}, {1, 1}}, {{1.25, 0.25}, {1.25, 0.75}, {1.75, 0.75}, {1.75, 0.25}}};
@@ -223,6 +223,14 @@ Scene richScene() {
   relief.hard_bumps = {{{{1.77, 0.05}, {1.98, 0.05}, {1.98, 0.95}, {1.77, 0.95}}, -1.5, 0.05, {1, 0}}};
   relief.feature_lines = {{{{1.1, 0.9}, {1.5, 0.95}, {1.9, 0.9}}, 0.3, 0.1, {1, 0}}};
   relief.refine = {{{{0, 0}, {0.5, 0.25}, {3, 0.5}}, 0, 0, {0.6, 0.8}}};
+  // A patch: a 5 x 6 net over [0, 2.25] x [0, 1], a saddle, trimmed to a triangle.
+  Node& patch = prim(NodeType::Patch, 25, "patch");
+  patch.patch_rows = 5, patch.patch_cols = 6, patch.span_u = 0.75, patch.span_v = 0.5;
+  for (int r = 0; r < 5; ++r)
+    for (int c = 0; c < 6; ++c) patch.points.push_back({0.5 * c, 0.4 * r, 0.1 * (c - 2) * (r - 1.5)});
+  patch.curve = {{{0.2, 0.1}, {1.3, 0.15}, {0.7, 0.45}}};
+  patch.thickness = 0.04;
+  patch.radius = 0.3;
   t.setRoot(1);
   t.relink();
   t.checkInvariants();

@@ -20,6 +20,10 @@ bool sameSurface(const Node& a, const Node& b) {
 }
 
 bool sameField(const Node& a, const Node& b) {
+  if (a.type == NodeType::Patch || b.type == NodeType::Patch)
+    return a.type == b.type && a.kernel == b.kernel && a.radius == b.radius && a.thickness == b.thickness &&
+           a.points == b.points && a.patch_rows == b.patch_rows && a.patch_cols == b.patch_cols &&
+           a.span_u == b.span_u && a.span_v == b.span_v && a.curve == b.curve;
   if (a.type != b.type || a.kernel != b.kernel || a.center != b.center || a.plane_x != b.plane_x ||
       a.plane_y != b.plane_y || !sameShape(a, b))
     return false;
@@ -49,7 +53,7 @@ const FieldSlot* fieldSlot(const Node& n) { return slotFor(n, &NodeDerived::fiel
 
 void renewDerived(Node& n, const Node* previous) {
   auto d = std::make_shared<NodeDerived>();
-  if (isPlanarPrimitive(n.type)) {
+  if (hasBuiltField(n.type)) {
     // The earlier revisions whose built objects may be kept: the record being replaced, and
     // the revision the node was copied from.
     const NodeDerived* olds[2] = {previous ? previous->derived.get() : nullptr, n.derived.get()};
@@ -73,7 +77,7 @@ void renewDerived(Node& n, const Node* previous) {
         d.get()->*member = std::move(s);
       }
     };
-    keepOrMake(&NodeDerived::shape, sameShape);
+    if (isPlanarPrimitive(n.type)) keepOrMake(&NodeDerived::shape, sameShape);
     if (n.type == NodeType::Relief) keepOrMake(&NodeDerived::surface, sameSurface);
     keepOrMake(&NodeDerived::field, sameField);
   }
@@ -87,7 +91,18 @@ std::shared_ptr<const NodeDerived> withFreshBounds(const NodeDerived* d) {
 }
 
 void buildDerived(const Node& n) {
-  if (!isPlanarPrimitive(n.type)) return;
+  if (!hasBuiltField(n.type)) return;
+  // A patch has no template: its field's errors are about the surface and its trim.
+  if (n.type == NodeType::Patch) {
+    try {
+      planarField(n);
+    } catch (const NodeError&) {
+      throw;
+    } catch (const Error& e) {
+      failNode(n, "trim", e.what());
+    }
+    return;
+  }
   // The template first: its errors are about the curve.
   try {
     sketchTemplate(n);

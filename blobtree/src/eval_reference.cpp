@@ -33,7 +33,7 @@ ReferenceEvaluator::ReferenceEvaluator(const Tree& tree) : tree_(tree) {
     r->localBox = tree.localBounds(id);
     r->warp = detail::warpSetup(n);
     r->tanAngle = std::tan(n.angle * std::numbers::pi / 180.0);
-    if (isPlanarPrimitive(n.type)) r->sketch = detail::planarField(n);
+    if (hasBuiltField(n.type)) r->sketch = detail::planarField(n);
     records_[id] = std::move(r);
   }
 }
@@ -136,7 +136,8 @@ FieldSample ReferenceEvaluator::evalRaw(const Record& r, const Vec3& q, bool gra
     case NodeType::Inflation:
     case NodeType::Sweep:
     case NodeType::Revolution:
-    case NodeType::Relief: {
+    case NodeType::Relief:
+    case NodeType::Patch: {
       FieldSample s;
       s.value = r.sketch->value(q, grad ? &s.gradient : nullptr);
       return s;

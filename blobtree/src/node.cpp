@@ -41,6 +41,7 @@ constexpr TypeName kTypes[] = {
     {NodeType::Sweep, "sweep", NodeClass::Primitive},
     {NodeType::Revolution, "revolution", NodeClass::Primitive},
     {NodeType::Relief, "relief", NodeClass::Primitive},
+    {NodeType::Patch, "patch", NodeClass::Primitive},
     {NodeType::Blend, "blend", NodeClass::Operator},
     {NodeType::Union, "union", NodeClass::Operator},
     {NodeType::Intersection, "intersection", NodeClass::Operator},
@@ -137,6 +138,20 @@ std::map<NodeType, std::vector<ParamSpec>> buildSpecs() {
           features("refine", &Node::refine,
                    "[{\"axis\": [ax, ay], \"profile\": [[u, h], ...]}, ...]: boundary heights h(u), u along axis "
                    "(world units, u monotonic)")});
+  prim(NodeType::Patch,
+       {{"control", ParamKind::PointList, &Node::points, true, -kMaxCoord, kMaxCoord, false, false,
+         std::vector<Vec3>{}, "the B-spline control net, rows x cols points [x, y, z], row by row (a row along u)"},
+        num("rows", &Node::patch_rows, true, 4, 64, false, false, 4, "control points along v (a whole number)"),
+        num("cols", &Node::patch_cols, true, 4, 64, false, false, 4, "control points along u (a whole number)"),
+        num("span_u", &Node::span_u, false, 0, kMaxCoord, true, false, 1.0,
+            "the knot spacing along u: u runs over [0, (cols - 3) span_u]"),
+        num("span_v", &Node::span_v, false, 0, kMaxCoord, true, false, 1.0,
+            "the knot spacing along v: v runs over [0, (rows - 3) span_v]"),
+        {"trim", ParamKind::Contours, &Node::curve, true, -kMaxCoord, kMaxCoord, false, false, Contours{},
+         "closed contours [[[u, v], ...], ...] in the surface's parameters: the part of the surface kept "
+         "(nested ones are holes)"},
+        num("thickness", &Node::thickness, false, 0, kMaxCoord, true, false, 0.05,
+            "the shell's thickness, in world units")});
   s[NodeType::Ricci] = {num("n", &Node::n, false, 1, 64, false, false, 2.0,
                             "exponent: 1 is the sum, large n approaches union")};
   s[NodeType::BoundedBlend] = {num("angle", &Node::angle, false, 0, 45, true, false, 25.0,
@@ -466,6 +481,31 @@ void validateNode(const Node& n) {
       }
       break;
     }
+    case NodeType::Patch: {
+      for (const char* key : {"rows", "cols"}) {
+        const double v = n.*std::get<double Node::*>(findParam(n.type, key)->member);
+        if (v != std::floor(v)) fail(n, key, std::string(key) + " = " + fmt(v) + " must be a whole number");
+      }
+      const std::size_t want = std::size_t(n.patch_rows) * std::size_t(n.patch_cols);
+      if (n.points.size() != want)
+        fail(n, "control", "control has " + std::to_string(n.points.size()) + " points; rows x cols = " +
+                               std::to_string(want));
+      if (n.curve.empty()) fail(n, "trim", "trim needs at least one closed contour");
+      std::size_t total = 0;
+      for (std::size_t i = 0; i < n.curve.size(); ++i) {
+        total += n.curve[i].size();
+        if (n.curve[i].size() < 3)
+          fail(n, "trim", "trim contour " + std::to_string(i) + " has " + std::to_string(n.curve[i].size()) +
+                              " points; a closed contour needs at least 3");
+      }
+      if (total > 20000) fail(n, "trim", "trim has " + std::to_string(total) + " points; at most 20000 are accepted");
+      try {
+        detail::checkContours(n.curve, "trim");
+      } catch (const Error& e) {
+        fail(n, "trim", e.what());
+      }
+      break;
+    }
     case NodeType::Bend: {
       if (length(n.axis) < 1e-12) fail(n, "axis", "axis must be non-zero");
       Vec3 a = normalize(n.axis);
@@ -632,7 +672,8 @@ Box3 Tree::computeLocalBounds(NodeId id) const {
     case NodeType::Inflation:
     case NodeType::Sweep:
     case NodeType::Revolution:
-    case NodeType::Relief: raw = detail::planarField(n)->bounds(); break;
+    case NodeType::Relief:
+    case NodeType::Patch: raw = detail::planarField(n)->bounds(); break;
     case NodeType::Blend:
     case NodeType::Union:
     case NodeType::Ricci:
@@ -770,7 +811,8 @@ double Tree::lipschitzIn(NodeId id, const Box3* region, const LipschitzIndex::Im
     case NodeType::Inflation:
     case NodeType::Sweep:
     case NodeType::Revolution:
-    case NodeType::Relief: L = detail::planarField(n)->lipschitz(); break;
+    case NodeType::Relief:
+    case NodeType::Patch: L = detail::planarField(n)->lipschitz(); break;
     case NodeType::Blend:
     case NodeType::Ricci: {
       // Sum: sum of the bounds. Ricci: an l_n norm of the children, bounded by the l_1 sum.

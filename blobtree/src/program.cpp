@@ -310,7 +310,8 @@ class Compiler {
       case NodeType::Inflation:
       case NodeType::Sweep:
       case NodeType::Revolution:
-      case NodeType::Relief: {
+      case NodeType::Relief:
+      case NodeType::Patch: {
         // Evaluated in double by the primitive itself, through the full affine map from
         // the current frame to node-local coordinates (no frame push needed).
         CNode c;

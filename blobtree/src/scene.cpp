@@ -261,7 +261,7 @@ void buildAll(const Reader& r, Pending& root) {
   while (!todo.empty()) {
     Pending* p = todo.back();
     todo.pop_back();
-    if (isPlanarPrimitive(p->node.type)) planar.push_back(p);
+    if (hasBuiltField(p->node.type)) planar.push_back(p);
     for (auto it = p->children.rbegin(); it != p->children.rend(); ++it) todo.push_back(&*it);
   }
   std::vector<std::optional<NodeError>> errors(planar.size());

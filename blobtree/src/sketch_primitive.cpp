@@ -8,6 +8,7 @@
 #include "blot/blobtree/error.h"
 #include "derived.h"
 #include "field_math.h"
+#include "patch_primitive.h"
 #include "relief_primitive.h"
 
 namespace blot::blobtree::detail {
@@ -132,6 +133,7 @@ std::shared_ptr<const Template2D> buildTemplate(const Node& n) {
 std::shared_ptr<const PlanarField> buildField(const Node& n) {
   derivedCounters().fields++;
   if (n.type == NodeType::Relief) return std::make_shared<const ReliefPrimitive>(n);
+  if (n.type == NodeType::Patch) return std::make_shared<const PatchPrimitive>(n);
   return std::make_shared<const SketchPrimitive>(n);
 }
 

@@ -43,6 +43,7 @@ enum class NodeType : std::uint8_t {
   Sweep = 7,
   Revolution = 8,
   Relief = 9,      // a Poisson height field over a sketched region (seed 000), as a thin shell
+  Patch = 10,      // a bicubic B-spline surface fitted to 3D strokes (seed 001), as a thin shell
   Blend = 20,
   Union = 21,
   Intersection = 22,
@@ -78,6 +79,9 @@ inline bool isSketchPrimitive(NodeType t) {
 }
 // Primitives defined by closed contours in a plane (curve, origin, x_axis, y_axis, grid).
 inline bool isPlanarPrimitive(NodeType t) { return isSketchPrimitive(t) || t == NodeType::Relief; }
+// Primitives whose field is a built object kept in the node's derived data (planar
+// primitives and patches): sketch_primitive.h's PlanarField.
+inline bool hasBuiltField(NodeType t) { return isPlanarPrimitive(t) || t == NodeType::Patch; }
 
 // One detail stroke of a relief (seed 000, RegionSketch), in the relief plane's 2D frame.
 // Which fields apply depends on the list it is in (see Node::soft_bumps ... Node::refine).
@@ -166,6 +170,13 @@ struct Node {
   ReliefFeatures hard_bumps;       // sub-regions raised by q with a sharp rim (zero net f)
   ReliefFeatures feature_lines;    // creases: p on the line, -p/2 at distance gamma
   ReliefFeatures refine;           // boundary heights h(u) along an axis (Dirichlet data)
+
+  // Patch (also uses thickness, in world units): a uniform bicubic B-spline surface
+  // (patch.h) with patch_rows x patch_cols control points (scene key "control", stored in
+  // `points`, row-major, a row along u), knot spans span_u and span_v, trimmed to the
+  // region of closed contours in (u, v) (scene key "trim", stored in `curve`).
+  double patch_rows = 4, patch_cols = 4;
+  double span_u = 1.0, span_v = 1.0;
 
   // Operators.
   double n = 2.0;                  // ricci exponent, >= 1
