@@ -29,3 +29,6 @@ target_link_libraries(make_blob64_scene PRIVATE blot_blobtree blot_warnings)
 # Writes the 40 spheres sketched and skeletal (for timing `blot mesh` on both).
 add_executable(make_sketch40_scenes make_sketch40_scenes.cpp)
 target_link_libraries(make_sketch40_scenes PRIVATE blot_blobtree blot_warnings)
+
+# bench_patch times the patch's field object (blobtree/src/patch_primitive.h) on its own.
+target_include_directories(bench_patch PRIVATE ${PROJECT_SOURCE_DIR}/blobtree/src)

@@ -1,6 +1,8 @@
-// blot strokes3d: 3D strokes (as VR drawing tools export them) into a scene of polyline tubes,
-// grouped by voting over a spatial grid (sketch/strokes3d.h; docs/strokes3d-format.md).
-//   blot strokes3d STROKES3D.json -o SCENE.json [--base SCENE.json] [--min-votes F] [-q]
+// blot strokes3d: 3D strokes (as VR drawing tools export them) into a scene of polyline tubes
+// or surface patches, grouped by voting over a spatial grid (sketch/strokes3d.h,
+// sketch/patch_fit.h; docs/strokes3d-format.md).
+//   blot strokes3d STROKES3D.json -o SCENE.json [--fit tubes|patches] [--base SCENE.json]
+//                  [--min-votes F] [-q]
 // On success one summary line goes to stdout (unless -q); nothing is written on failure.
 #include <cmath>
 #include <cstdio>
@@ -19,11 +21,13 @@ namespace {
 struct Strokes3DArgs {
   std::string strokes, out, base;
   double minVotes = 0.2;
+  std::string fit = "tubes";
   bool quiet = false;
 };
 
 int cmdStrokes3D(const Strokes3DArgs& a) {
   if (!(a.minVotes > 0 && a.minVotes <= 1)) throw Error("--min-votes must be in (0, 1]");
+  if (a.fit != "tubes" && a.fit != "patches") throw Error("--fit must be tubes or patches, not \"" + a.fit + "\"");
   requireOutputExtension(a.out, ".json", "blot strokes3d");
   refuseOutputOverInputs(a.out, {a.strokes, a.base}, "blot strokes3d");
   const sketch::Strokes3DFile f = sketch::loadStrokes3D(a.strokes);
@@ -31,6 +35,7 @@ int cmdStrokes3D(const Strokes3DArgs& a) {
   if (!a.base.empty()) scene = loadSceneArg(a.base, 0);
   sketch::GroupingOptions go;
   go.minVotes = a.minVotes;
+  go.fit = a.fit == "patches" ? sketch::StrokeFit::Patches : sketch::StrokeFit::Tubes;
   sketch::StrokeGrouper grouper(scene.tree, go);
   for (std::size_t i = 0; i < f.strokes.size(); ++i) {
     try {
@@ -53,9 +58,20 @@ int cmdStrokes3D(const Strokes3DArgs& a) {
     scene.camera = blobtree::clampCamera(scene.camera);
   }
   blobtree::saveScene(scene, a.out);
-  if (!a.quiet)
-    std::printf("%s: %zu strokes in %zu groups, %zu nodes\n", a.out.c_str(), f.strokes.size(), grouper.groupCount(),
-                scene.tree.size());
+  if (a.quiet) return 0;
+  std::printf("%s: %zu strokes in %zu groups, %zu nodes\n", a.out.c_str(), f.strokes.size(), grouper.groupCount(),
+              scene.tree.size());
+  if (go.fit == sketch::StrokeFit::Patches)
+    for (std::size_t g = 0; g < grouper.groupCount(); ++g) {
+      const sketch::StrokeGroup& grp = grouper.group(g);
+      if (grp.patch != blobtree::kNoNode) {
+        const blobtree::Node& n = scene.tree.node(grp.patch);
+        std::printf("  group %zu: a patch of %zu strokes (%g x %g Bézier patches, every sample within %.3g)\n", g + 1,
+                    grp.strokes.size(), n.patch_cols - 3, n.patch_rows - 3, grp.fitError);
+      } else if (!grp.strokes.empty()) {
+        std::printf("  group %zu: stays tubes: %s\n", g + 1, grp.tubesBecause.c_str());
+      }
+    }
   return 0;
 }
 
@@ -63,9 +79,10 @@ int cmdStrokes3D(const Strokes3DArgs& a) {
 
 void addStrokes3DCommand(CLI::App& app, Action& action) {
   auto a = std::make_shared<Strokes3DArgs>();
-  auto* cmd = app.add_subcommand("strokes3d", "Turn a file of 3D strokes into grouped, blended tubes");
+  auto* cmd = app.add_subcommand("strokes3d", "Turn a file of 3D strokes into grouped tubes or surface patches");
   cmd->add_option("STROKES3D", a->strokes, "3D stroke file (.json, format blot-strokes3d)")->required();
   cmd->add_option("-o,--output", a->out, "output scene file (.json)")->required();
+  cmd->add_option("--fit", a->fit, "what a group becomes: tubes (each stroke a tube, the default) or patches (one smooth surface fitted to the group's strokes)");
   cmd->add_option("--base", a->base, "scene whose root union's children are existing groups");
   cmd->add_option("--min-votes", a->minVotes, "fraction of a stroke's samples that must fall in a group's buffer zone to join it (default 0.2)");
   cmd->add_flag("-q,--quiet", a->quiet, "print nothing on success");

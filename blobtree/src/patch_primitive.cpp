@@ -84,12 +84,14 @@ PatchPrimitive::PatchPrimitive(const Node& n) : surf_(BSplineSurface::of(n)), tr
   gv_.assign(nodes, kNoGuess);
   occupied_.assign(std::size_t(on_[0]) * on_[1] * on_[2], 0);
   std::vector<float> best(nodes, std::numeric_limits<float>::infinity());
+  Box3 sampled;
   const int reachCells = int(std::ceil(rho / cell_));
   const double oc = kOccupancyCells * cell_, near = reach_ + gap;
   for (int b = 0; b <= nv; ++b)
     for (int a = 0; a <= nu; ++a) {
       const Vec2 uv{P.lo.x + a * du, P.lo.y + b * dv};
       const Vec3 s = surf_.point(uv);
+      sampled.extend(s);
       int c[3], o0[3], o1[3];
       for (int k = 0; k < 3; ++k) {
         c[k] = int(std::lround((s[k] - glo_[k]) / cell_));
@@ -108,6 +110,10 @@ PatchPrimitive::PatchPrimitive(const Node& n) : surf_(BSplineSurface::of(n)), tr
             if (d2 <= rho * rho && d2 < best[k]) best[k] = float(d2), gu_[k] = float(uv.x), gv_[k] = float(uv.y);
           }
     }
+  // The surface over P lies within `gap` of the samples: their box bounds the shell more
+  //    tightly than the control points (whose spans reach past the trim region).
+  const Box3 tight = sampled.grown(gap + reach_);
+  bounds_ = Box3{cwiseMax(bounds_.lo, tight.lo), cwiseMin(bounds_.hi, tight.hi)};
   // 5. Lipschitz: |grad d| <= sqrt(1 + J^2), with J >= |d(u*, v*)/dp| = |H^-1 [Su Sv]^T|,
   //    H = G - e II (first and second fundamental forms, |e| <= reach): J <= sqrt(lmax(G)) /
   //    (lmin(G) - reach |II|). Taken over a dense sampling of P, with a margin of 25 %.

@@ -5,13 +5,16 @@
 
 #include "blot/blobtree/json.h"
 #include "blot/blobtree/json_reader.h"
+#include "blot/sketch/patch_fit.h"
 
 namespace blot::sketch {
 
+using blobtree::Box2;
 using blobtree::Box3;
 using blobtree::Node;
 using blobtree::NodeId;
 using blobtree::NodeType;
+using blobtree::Vec2;
 using blobtree::Vec3;
 using json::Type;
 using json::Value;
@@ -161,10 +164,10 @@ StrokeGrouper::StrokeGrouper(const blobtree::Tree& base, GroupingOptions options
       tree_.put(b);
       c = b.id;
     }
-    groups_.push_back(c);
+    groups_.emplace_back().blend = c;
   }
   tree_.relink();
-  for (std::size_t g = 0; g < groups_.size(); ++g) pending_.push_back({tree_.worldBounds(groups_[g]), g});
+  for (std::size_t g = 0; g < groups_.size(); ++g) pending_.push_back({tree_.worldBounds(groups_[g].blend), g});
 }
 
 StrokeGrouper::Cell StrokeGrouper::cellOf(const Vec3& p) const {
@@ -184,6 +187,61 @@ void StrokeGrouper::registerBounds(std::size_t group, const Box3& box) {
         std::vector<std::size_t>& v = grid_[{x, y, z}];
         if (std::find(v.begin(), v.end(), group) == v.end()) v.push_back(group);
       }
+}
+
+void StrokeGrouper::unregister(std::size_t group) {
+  for (auto it = grid_.begin(); it != grid_.end();) {
+    std::vector<std::size_t>& v = it->second;
+    v.erase(std::remove(v.begin(), v.end(), group), v.end());
+    it = v.empty() ? grid_.erase(it) : std::next(it);
+  }
+}
+
+bool StrokeGrouper::refit(std::size_t g, double buffer, const std::optional<Vec3>& color) {
+  StrokeGroup& grp = groups_[g];
+  // The shell is as thick as the tubes, with their falloff; the trim region reaches the
+  // buffer beyond the strokes, and the domain leaves room for the shell to close inside it.
+  const double thickness = 2 * grp.radius, R = grp.radius / blobtree::kernelIsoRadius(blobtree::Kernel::Wyvill);
+  PatchFitOptions o;
+  o.trimGrowth = buffer;
+  o.border = (1 - blobtree::kernelIsoRadius(blobtree::Kernel::Wyvill)) * R + thickness + buffer;
+  o.degenerate = buffer;
+  std::string why;
+  const std::optional<PatchFit> fit = fitPatch(grp.strokes, o, &why);
+  if (!fit) {
+    grp.tubesBecause = why;
+    return false;
+  }
+  Node patch = patchNode(*fit, thickness, R);
+  patch.id = grp.patch != blobtree::kNoNode ? grp.patch : tree_.allocateId();
+  patch.name = "patch " + std::to_string(g + 1);
+  patch.color = grp.patch != blobtree::kNoNode ? tree_.node(grp.patch).color : color;
+  tree_.put(patch);
+  // The patch takes the tubes' place in the group's blend.
+  std::vector<NodeId>& kids = tree_.mutableNode(grp.blend).children;
+  for (NodeId t : grp.tubes) {
+    kids.erase(std::remove(kids.begin(), kids.end(), t), kids.end());
+    tree_.erase(t);
+  }
+  if (std::find(kids.begin(), kids.end(), patch.id) == kids.end()) kids.push_back(patch.id);
+  grp.tubes.clear();
+  grp.patch = patch.id;
+  grp.fitError = fit->maxError;
+  grp.tubesBecause.clear();
+  tree_.relink();
+  // Votes now go to the surface grown by the buffer: boxes round samples of the trimmed
+  // surface, a cell apart.
+  unregister(g);
+  Box2 tb;
+  for (const Vec2& q : fit->trim) tb.extend(q);
+  const double step = 0.5 * cell_;
+  for (double v = tb.lo.y; v <= tb.hi.y + step; v += step)
+    for (double u = tb.lo.x; u <= tb.hi.x + step; u += step) {
+      if (blobtree::contourSignedDistance({fit->trim}, {u, v}) > step) continue;
+      const Vec3 p = fit->surface.point({u, v});
+      registerBounds(g, Box3::of(p, p).grown(0.5 * thickness + buffer + step));
+    }
+  return true;
 }
 
 std::size_t StrokeGrouper::add(const Stroke3D& stroke, double defaultRadius, double bufferIn) {
@@ -222,7 +280,7 @@ std::size_t StrokeGrouper::add(const Stroke3D& stroke, double defaultRadius, dou
   tree_.put(tube);
   std::size_t group = best;
   if (join) {
-    tree_.mutableNode(groups_[best]).children.push_back(tube.id);
+    tree_.mutableNode(groups_[best].blend).children.push_back(tube.id);
   } else {
     Node b = blobtree::makeNode(NodeType::Blend);
     b.id = tree_.allocateId();
@@ -230,11 +288,21 @@ std::size_t StrokeGrouper::add(const Stroke3D& stroke, double defaultRadius, dou
     b.children = {tube.id};
     tree_.put(b);
     tree_.mutableNode(root_).children.push_back(b.id);
-    groups_.push_back(b.id);
+    groups_.emplace_back().blend = b.id;
     group = groups_.size() - 1;
   }
   tree_.relink();
-  // 5. The group's bounds grow by this stroke's segments, each with the buffer zone.
+  // 5. With patches, a group of two strokes or more is fitted again (the tube just made
+  //    gives way to the patch), unless its strokes have no surface.
+  StrokeGroup& grp = groups_[group];
+  grp.tubes.push_back(tube.id);
+  if (options_.fit == StrokeFit::Patches) {
+    grp.strokes.push_back(line);
+    if (grp.radius == 0) grp.radius = r;
+    if (grp.strokes.size() == 1) grp.tubesBecause = "a single stroke stays a tube";
+    if (grp.strokes.size() >= 2 && refit(group, buffer, stroke.color)) return group;
+  }
+  // 6. The group's bounds grow by this stroke's segments, each with the buffer zone.
   for (std::size_t i = 0; i + 1 < line.size(); ++i) {
     Box3 b;
     b.extend(line[i]);

@@ -9,7 +9,8 @@
 // buffer zone around a group within which a new stroke counts as touching it.
 //
 // Association: a uniform grid whose cells (of the buffer's size) record which groups' node
-// bounds — each tube segment's box, grown by the buffer zone — cover them. A new stroke,
+// bounds — each tube segment's box, grown by the buffer zone, or a patch's surface grown by
+// it — cover them. A new stroke,
 // resampled evenly along its length, lets each sample vote for the groups whose cells hold it;
 // the group with the most votes takes the stroke (blended under that group's blend node, so it
 // joins smoothly) when at least `minVotes` of the samples voted for it, otherwise the stroke
@@ -49,8 +50,26 @@ Strokes3DFile parseStrokes3D(std::string_view text, const std::string& file = "<
 Strokes3DFile loadStrokes3D(const std::string& path);
 std::string writeStrokes3D(const Strokes3DFile& f);
 
+// What a group of strokes becomes: blended tubes, or one surface patch fitted to them
+// (patch_fit.h; a group that has no surface, such as one stroke or strokes along a line,
+// stays tubes).
+enum class StrokeFit : std::uint8_t { Tubes, Patches };
+
 struct GroupingOptions {
   double minVotes = 0.2;  // fraction of a stroke's samples that must vote for a group
+  StrokeFit fit = StrokeFit::Tubes;
+};
+
+// One group as the grouper made it: its blend node, and with patches its strokes' samples,
+// its patch node (kNoNode while it stays tubes) and why it stays tubes.
+struct StrokeGroup {
+  blobtree::NodeId blend = blobtree::kNoNode;
+  std::vector<std::vector<blobtree::Vec3>> strokes;  // centre lines of the strokes added here
+  std::vector<blobtree::NodeId> tubes;               // their tubes, while the group has no patch
+  blobtree::NodeId patch = blobtree::kNoNode;
+  double radius = 0;                                 // the first stroke's tube radius
+  double fitError = 0;                               // the patch's largest sample distance
+  std::string tubesBecause;                          // empty once a patch fits
 };
 
 // Builds a scene's tree from 3D strokes, group by group. Keeps the state of the grid, so
@@ -67,16 +86,21 @@ class StrokeGrouper {
   std::size_t add(const Stroke3D& stroke, double defaultRadius, double buffer);
 
   std::size_t groupCount() const { return groups_.size(); }
+  const StrokeGroup& group(std::size_t i) const { return groups_.at(i); }
   const blobtree::Tree& tree() const { return tree_; }
 
  private:
   using Cell = std::array<std::int64_t, 3>;
   void registerBounds(std::size_t group, const blobtree::Box3& box);
+  void unregister(std::size_t group);
   Cell cellOf(const blobtree::Vec3& p) const;
+  // With patches: fits the group's strokes and puts the patch in place of its tubes (or of
+  // its previous patch); false when the group stays tubes.
+  bool refit(std::size_t group, double buffer, const std::optional<blobtree::Vec3>& color);
 
   GroupingOptions options_;
   blobtree::Tree tree_;
-  std::vector<blobtree::NodeId> groups_;  // each group's blend node
+  std::vector<StrokeGroup> groups_;
   blobtree::NodeId root_ = blobtree::kNoNode;
   double cell_ = 0;  // grid cell size (set by the first stroke's buffer)
   std::map<Cell, std::vector<std::size_t>> grid_;  // cell -> groups covering it
