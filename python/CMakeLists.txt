@@ -13,7 +13,7 @@ find_package(pybind11 CONFIG REQUIRED)
 add_library(blot_pymodule STATIC src/module.cpp src/convert.cpp)
 target_include_directories(blot_pymodule PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(blot_pymodule PUBLIC blot_npr blot_polygonize blot_blobtree pybind11::headers Python::Module
+target_link_libraries(blot_pymodule PUBLIC blot_npr blot_sketch blot_polygonize blot_blobtree pybind11::headers Python::Module
   PRIVATE blot_warnings blot_options)
 set_target_properties(blot_pymodule PROPERTIES POSITION_INDEPENDENT_CODE ON)
 

@@ -358,6 +358,11 @@ check "render: --width that is not a number" nz '.' -- "$blot" render "$sphere" 
 # ---- blot strokes3d --------------------------------------------------------------------------
 check "strokes3d: the flower in two groups" 0 '/flower\.json: 11 strokes in 2 groups, 14 nodes' -- "$blot" strokes3d scenes/strokes3d/flower.json -o "$tmp/flower.json"
 check "strokes3d: the tubes mesh watertight" 0 'check: 2 components, .* 0 boundary edges, 0 non-manifold edges' -- "$blot" mesh "$tmp/flower.json" -o "$tmp/flower.ply" --resolution 96 --check
+check "strokes3d: the boat's hull fits a patch" 0 'group 1: a patch of 10 strokes' -- "$blot" strokes3d scenes/strokes3d/boat.json -o "$tmp/boat.json" --fit patches
+check "strokes3d: the boat's mast stays a tube" 0 'group 2: stays tubes: a single stroke stays a tube' -- "$blot" strokes3d scenes/strokes3d/boat.json -o "$tmp/boat.json" --fit patches
+check "strokes3d: the boat's sail fits a patch" 0 'group 3: a patch of 6 strokes' -- "$blot" strokes3d scenes/strokes3d/boat.json -o "$tmp/boat.json" --fit patches
+check "strokes3d: the patches mesh watertight" 0 'check: 2 components, .* 0 boundary edges, 0 non-manifold edges' -- "$blot" mesh "$tmp/boat.json" -o "$tmp/boat.ply" --resolution 128 --check
+check "strokes3d: --fit takes tubes or patches" 1 'fit must be tubes or patches, not "nurbs"' -- "$blot" strokes3d scenes/strokes3d/boat.json -o "$tmp/boat2.json" --fit nurbs
 check "strokes3d: onto a base scene" 0 '/flower2\.json: 11 strokes in 2 groups, 15 nodes' -- "$blot" strokes3d scenes/strokes3d/flower.json -o "$tmp/flower2.json" --base "$sphere"
 printf '{"format": "blot-strokes3d", "version": 1, "strokes": [{"points": [[0, 0, 0]]}]}\n' >"$tmp/bad3d.json"
 check_stderr "strokes3d: a one-point stroke" '^blot: .*bad3d\.json:1:67: strokes\[0\]\.points needs at least 2 points' -- "$blot" strokes3d "$tmp/bad3d.json" -o "$tmp/never3d.json"

@@ -9,6 +9,7 @@
 
 #include "blot/blobtree/eval_reference.h"
 #include "blot/polygonize/mesher.h"
+#include "blot/blobtree/patch.h"
 #include "blot/sketch/strokes3d.h"
 #include "error_helpers.h"
 
@@ -175,4 +176,108 @@ TEST(Strokes3D, ResamplingIsEvenAndKeepsTheEnds) {
     EXPECT_LE(d, 0.5 + 1e-12);
     EXPECT_GT(d, 0.35) << "chords across the corner are a little shorter";
   }
+}
+
+// ---- patches ---------------------------------------------------------------------------------
+
+namespace {
+
+// A stroke across z = 0.1 sin(x) + c at height y = y0 (along x from x0 to x1), or along y at x = x0.
+Stroke3D alongX(double y0, double x0, double x1, double c = 0) {
+  Stroke3D s;
+  for (int i = 0; i <= 40; ++i) {
+    const double x = x0 + (x1 - x0) * i / 40;
+    s.points.push_back({x, y0, 0.1 * std::sin(x) + c});
+  }
+  return s;
+}
+Stroke3D alongY(double x0, double y0, double y1, double c = 0) {
+  Stroke3D s;
+  for (int i = 0; i <= 40; ++i) {
+    const double y = y0 + (y1 - y0) * i / 40;
+    s.points.push_back({x0, y, 0.1 * std::sin(x0) + c});
+  }
+  return s;
+}
+
+GroupingOptions patches() {
+  GroupingOptions o;
+  o.fit = StrokeFit::Patches;
+  return o;
+}
+
+}  // namespace
+
+TEST(Strokes3DPatches, StrokesOnAPatchJoinAndRefitItFarOnesStartAGroup) {
+  StrokeGrouper g(blobtree::Tree{}, patches());
+  const double r = 0.03, buffer = 0.1;
+  EXPECT_EQ(g.add(alongX(0, -1, 1), r, buffer), 0u);
+  EXPECT_EQ(g.group(0).patch, blobtree::kNoNode) << "one stroke stays a tube";
+  EXPECT_EQ(g.add(alongY(0, -0.8, 0.8), r, buffer), 0u) << "crosses the first";
+  ASSERT_NE(g.group(0).patch, blobtree::kNoNode) << "two crossing strokes make a patch";
+  const blobtree::Node first = g.tree().node(g.group(0).patch);
+  // A stroke on the surface, inside the patch's buffer zone but away from both strokes.
+  EXPECT_EQ(g.add(alongX(0.5, -0.9, 0.9), r, buffer), 0u) << "lies on the patch";
+  EXPECT_NE(g.tree().node(g.group(0).patch).points, first.points) << "refitted";
+  EXPECT_EQ(g.group(0).strokes.size(), 3u);
+  EXPECT_TRUE(g.group(0).tubes.empty());
+  // Far above the patch: a new group.
+  EXPECT_EQ(g.add(alongX(0, -1, 1, 2.0), r, buffer), 1u);
+  EXPECT_EQ(g.groupCount(), 2u);
+  const blobtree::Tree& t = g.tree();
+  t.checkInvariants();
+  // The first group's blend holds only the patch; its tubes are gone from the tree.
+  const blobtree::Node& blend = t.node(g.group(0).blend);
+  ASSERT_EQ(blend.children.size(), 1u);
+  EXPECT_EQ(t.node(blend.children[0]).type, blobtree::NodeType::Patch);
+  for (blobtree::NodeId id : t.subtree(g.group(0).blend)) EXPECT_NE(t.node(id).type, blobtree::NodeType::Polyline);
+}
+
+TEST(Strokes3DPatches, AStrokeOnTheZoneOfTwoPatchesGoesToTheOneWithMostVotes) {
+  StrokeGrouper g(blobtree::Tree{}, patches());
+  const double r = 0.03, buffer = 0.1;
+  // Two patches side by side, 0.5 apart along x.
+  g.add(alongX(0, -1.5, -0.25), r, buffer);
+  g.add(alongY(-0.9, -0.6, 0.6), r, buffer);
+  g.add(alongX(0, 0.25, 1.5), r, buffer);
+  g.add(alongY(0.9, -0.6, 0.6), r, buffer);
+  ASSERT_EQ(g.groupCount(), 2u);
+  ASSERT_NE(g.group(0).patch, blobtree::kNoNode);
+  ASSERT_NE(g.group(1).patch, blobtree::kNoNode);
+  // From deep in the right patch across the gap to just inside the left one: most of it
+  // lies on the right.
+  EXPECT_EQ(g.add(alongX(0.3, -0.5, 1.2), r, buffer), 1u);
+  EXPECT_EQ(g.add(alongX(-0.3, -1.2, 0.5), r, buffer), 0u);
+}
+
+TEST(Strokes3DPatches, ThePatchPassesThroughItsStrokesAndMeshesWatertight) {
+  StrokeGrouper g(blobtree::Tree{}, patches());
+  const double r = 0.04, buffer = 0.12;
+  std::vector<Stroke3D> drawn = {alongX(0, -1, 1), alongY(0, -0.8, 0.8), alongX(0.5, -0.9, 0.9), alongX(-0.5, -0.9, 0.9),
+                                 alongY(0.6, -0.7, 0.7)};
+  for (const Stroke3D& s : drawn) EXPECT_EQ(g.add(s, r, buffer), 0u);
+  const StrokeGroup& grp = g.group(0);
+  ASSERT_NE(grp.patch, blobtree::kNoNode);
+  const blobtree::Tree& t = g.tree();
+  blobtree::ReferenceEvaluator ref(t);
+  const blobtree::BSplineSurface surf = blobtree::BSplineSurface::of(t.node(grp.patch));
+  for (const Stroke3D& s : drawn)
+    for (const Vec3& p : s.points) {
+      EXPECT_GT(ref.value(p), 0.5) << "the stroke lies inside the shell";
+      // Its distance to the surface is within the fit's error.
+      double best = 1e300;
+      blobtree::Vec2 start;
+      const blobtree::Box2 D = surf.domain();
+      for (double u = D.lo.x; u <= D.hi.x; u += 0.05)
+        for (double v = D.lo.y; v <= D.hi.y; v += 0.05) {
+          const double d = blobtree::length(surf.point({u, v}) - p);
+          if (d < best) best = d, start = {u, v};
+        }
+      EXPECT_LE(std::sqrt(surf.closest(p, start).dist2), grp.fitError + 1e-9);
+    }
+  polygonize::MeshOptions mo;
+  mo.resolution = 128;
+  long euler = 0;
+  ASSERT_TRUE(closedManifold(polygonize::polygonize(t, mo), &euler));
+  EXPECT_EQ(euler, 2) << "one closed disc-like shell";
 }

@@ -4,7 +4,6 @@
 //   blot strokes3d STROKES3D.json -o SCENE.json [--fit tubes|patches] [--base SCENE.json]
 //                  [--min-votes F] [-q]
 // On success one summary line goes to stdout (unless -q); nothing is written on failure.
-#include <cmath>
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -31,39 +30,25 @@ int cmdStrokes3D(const Strokes3DArgs& a) {
   requireOutputExtension(a.out, ".json", "blot strokes3d");
   refuseOutputOverInputs(a.out, {a.strokes, a.base}, "blot strokes3d");
   const sketch::Strokes3DFile f = sketch::loadStrokes3D(a.strokes);
-  blobtree::Scene scene;
-  if (!a.base.empty()) scene = loadSceneArg(a.base, 0);
+  blobtree::Scene base;
+  if (!a.base.empty()) base = loadSceneArg(a.base, 0);
   sketch::GroupingOptions go;
   go.minVotes = a.minVotes;
   go.fit = a.fit == "patches" ? sketch::StrokeFit::Patches : sketch::StrokeFit::Tubes;
-  sketch::StrokeGrouper grouper(scene.tree, go);
-  for (std::size_t i = 0; i < f.strokes.size(); ++i) {
-    try {
-      grouper.add(f.strokes[i], f.radius, f.buffer);
-    } catch (const Error& e) {
-      throw Error("stroke " + std::to_string(i) + ": " + e.message(), FileLoc{a.strokes});
-    }
+  sketch::StrokesScene made;
+  try {
+    made = sketch::strokesScene(f, a.base.empty() ? nullptr : &base, go);
+  } catch (const Error& e) {
+    throw Error(e.message(), FileLoc{a.strokes});
   }
-  scene.tree = grouper.tree();
-  scene.tree.checkInvariants();
-  if (a.base.empty() && !scene.tree.empty()) {
-    // Frame the strokes: look at their bounds' centre from the front, a little above and to
-    // the right, far enough for the bounding sphere to fit the field of view.
-    const blobtree::Box3 b = scene.tree.worldBounds();
-    const blobtree::Vec3 c = (b.lo + b.hi) * 0.5;
-    const double r = 0.5 * blobtree::length(b.hi - b.lo);
-    const double d = 1.05 * r / std::sin(0.5 * scene.camera.fov * 3.14159265358979 / 180);
-    scene.camera.target = c;
-    scene.camera.eye = c + blobtree::normalize(blobtree::Vec3{0.35, 0.3, 1}) * d;
-    scene.camera = blobtree::clampCamera(scene.camera);
-  }
+  const blobtree::Scene& scene = made.scene;
   blobtree::saveScene(scene, a.out);
   if (a.quiet) return 0;
-  std::printf("%s: %zu strokes in %zu groups, %zu nodes\n", a.out.c_str(), f.strokes.size(), grouper.groupCount(),
+  std::printf("%s: %zu strokes in %zu groups, %zu nodes\n", a.out.c_str(), f.strokes.size(), made.groups.size(),
               scene.tree.size());
   if (go.fit == sketch::StrokeFit::Patches)
-    for (std::size_t g = 0; g < grouper.groupCount(); ++g) {
-      const sketch::StrokeGroup& grp = grouper.group(g);
+    for (std::size_t g = 0; g < made.groups.size(); ++g) {
+      const sketch::StrokeGroup& grp = made.groups[g];
       if (grp.patch != blobtree::kNoNode) {
         const blobtree::Node& n = scene.tree.node(grp.patch);
         std::printf("  group %zu: a patch of %zu strokes (%g x %g Bézier patches, every sample within %.3g)\n", g + 1,

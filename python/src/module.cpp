@@ -8,6 +8,7 @@
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 #include <numbers>
@@ -22,6 +23,8 @@
 #include "blot/polygonize/mesher.h"
 #include "blot/render/image.h"
 #include "blot/render/renderer.h"
+#include "blot/sketch/patch_fit.h"
+#include "blot/sketch/strokes3d.h"
 #include "convert.h"
 
 namespace blot::python {
@@ -606,6 +609,10 @@ void defineModule(py::module_& m) {
       {"revolution", {"curve"},
        "revolution(curve, *, origin, x_axis, y_axis, grid, ...): the curve's region revolved about the plane's "
        "y axis."},
+      {"patch", {"control", "rows", "cols", "trim"},
+       "patch(control, rows, cols, trim, *, span_u=1, span_v=1, thickness=0.05, radius, ...): the uniform bicubic "
+       "B-spline surface of the rows x cols net [[x, y, z], ...] (row by row), trimmed to the closed contours "
+       "[[[u, v], ...], ...], as a thin shell; fit_patch() makes one from 3D strokes."},
       {"relief", {"curve", "laplacian"},
        "relief(curve, laplacian=1, *, thickness=0.05, soft_bumps, hard_bumps, feature_lines, refine, origin, x_axis, "
        "y_axis, grid, ...): the Poisson height field -Δφ = laplacian over the curve's region (holes allowed) as a "
@@ -782,6 +789,50 @@ void defineModule(py::module_& m) {
       .def("__eq__", [](const PyScene& a, const PyScene& b) { return *a.scene == *b.scene; })
       .def("__repr__", [](const PyScene& s) { return "<blot.Scene with " + std::to_string(s.scene->tree.size()) + " nodes>"; });
 
+  m.def("fit_patch", [](py::sequence strokes, double thickness, double radius, double tolerance, double buffer) {
+    std::vector<std::vector<Vec3>> pts;
+    for (py::handle st : strokes) {
+      std::vector<Vec3>& line = pts.emplace_back();
+      for (py::handle q : py::reinterpret_borrow<py::sequence>(st)) {
+        const auto c = q.cast<std::vector<double>>();
+        if (c.size() != 3) throw Error("fit_patch: every stroke point must be [x, y, z]");
+        line.push_back({c[0], c[1], c[2]});
+      }
+    }
+    if (!(thickness > 0 && radius > 0)) throw Error("fit_patch: thickness and radius must be positive");
+    sketch::PatchFitOptions o;
+    o.tolerance = tolerance;
+    o.trimGrowth = buffer;
+    o.border = radius + thickness + buffer;
+    o.degenerate = buffer;
+    std::string why;
+    const auto fit = sketch::fitPatch(pts, o, &why);
+    if (!fit) throw Error("fit_patch: " + why);
+    blobtree::Node n = sketch::patchNode(*fit, thickness, radius);
+    blobtree::Scene one;
+    n.id = 1;
+    one.tree.put(n);
+    one.tree.setRoot(1);
+    one.tree.relink();
+    Value json = *blobtree::sceneToJson(one).find("root");
+    json.object.erase(std::remove_if(json.object.begin(), json.object.end(), [](const auto& kv) { return kv.first == "id"; }),
+                      json.object.end());
+    return PyNode{repOf(json)};
+  }, py::arg("strokes"), py::kw_only(), py::arg("thickness") = 0.05, py::arg("radius") = 0.1, py::arg("tolerance") = 0.0,
+        py::arg("buffer") = 0.0,
+        "A patch node fitted to 3D strokes [[[x, y, z], ...], ...] (seed 001): a bicubic B-spline surface by least "
+        "squares with parameter correction, refined until every sample is within tolerance (0: 0.5 % of the "
+        "strokes' size), trimmed to the strokes' hull grown by buffer. Raises blot.Error for strokes with no "
+        "surface (one stroke, strokes along a line).");
+  m.def("strokes3d", [](const std::string& path, const std::string& fit, double minVotes) {
+    if (fit != "tubes" && fit != "patches") throw Error("strokes3d: fit must be 'tubes' or 'patches', not '" + fit + "'");
+    sketch::GroupingOptions go;
+    go.minVotes = minVotes;
+    go.fit = fit == "patches" ? sketch::StrokeFit::Patches : sketch::StrokeFit::Tubes;
+    return sceneOf(sketch::strokesScene(sketch::loadStrokes3D(path), nullptr, go).scene);
+  }, py::arg("path"), py::arg("fit") = "tubes", py::arg("min_votes") = 0.2,
+        "The scene of a 3D stroke file (docs/strokes3d-format.md), as blot strokes3d makes it: groups of tubes, or "
+        "with fit='patches' a fitted surface patch per group of two or more strokes.");
   m.def("load", [](const std::string& path) { return sceneOf(blobtree::loadScene(path)); }, py::arg("path"),
         "Loads a scene file (.json).");
   m.def("loads", [](const std::string& text) { return sceneOf(blobtree::parseScene(text, "<string>")); },

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 #include "blot/blobtree/json.h"
 #include "blot/blobtree/json_reader.h"
@@ -310,6 +311,35 @@ std::size_t StrokeGrouper::add(const Stroke3D& stroke, double defaultRadius, dou
     registerBounds(group, b.grown(r + buffer));
   }
   return group;
+}
+
+StrokesScene strokesScene(const Strokes3DFile& f, const blobtree::Scene* base, GroupingOptions options) {
+  StrokesScene out;
+  if (base) out.scene = *base;
+  StrokeGrouper grouper(out.scene.tree, options);
+  for (std::size_t i = 0; i < f.strokes.size(); ++i) {
+    try {
+      grouper.add(f.strokes[i], f.radius, f.buffer);
+    } catch (const Error& e) {
+      throw Error("stroke " + std::to_string(i) + ": " + e.message());
+    }
+  }
+  out.scene.tree = grouper.tree();
+  out.scene.tree.checkInvariants();
+  for (std::size_t g = 0; g < grouper.groupCount(); ++g) out.groups.push_back(grouper.group(g));
+  if (!base && !out.scene.tree.empty()) {
+    // Frame the strokes: look at their bounds' centre from the front, a little above and to
+    // the right, far enough for the bounding sphere to fit the field of view.
+    blobtree::Camera& cam = out.scene.camera;
+    const Box3 b = out.scene.tree.worldBounds();
+    const Vec3 c = (b.lo + b.hi) * 0.5;
+    const double r = 0.5 * blobtree::length(b.hi - b.lo);
+    const double d = 1.05 * r / std::sin(0.5 * cam.fov * std::numbers::pi / 180);
+    cam.target = c;
+    cam.eye = c + blobtree::normalize(Vec3{0.35, 0.3, 1}) * d;
+    cam = blobtree::clampCamera(cam);
+  }
+  return out;
 }
 
 }  // namespace blot::sketch

@@ -107,6 +107,15 @@ class StrokeGrouper {
   std::vector<std::pair<blobtree::Box3, std::size_t>> pending_;  // bounds kept until the grid exists
 };
 
+// The scene of a 3D stroke file: its strokes grouped onto `base` (a copy; null for none)
+// and, without a base, a camera that frames them, with the groups as the grouper made them.
+// Throws blot::Error naming the stroke ("stroke 3: ...") for a degenerate one.
+struct StrokesScene {
+  blobtree::Scene scene;
+  std::vector<StrokeGroup> groups;
+};
+StrokesScene strokesScene(const Strokes3DFile& file, const blobtree::Scene* base, GroupingOptions options = {});
+
 // Resamples a polyline evenly, `spacing` apart (ends kept), after dropping repeated points.
 std::vector<blobtree::Vec3> resample3D(const std::vector<blobtree::Vec3>& points, double spacing);
 
