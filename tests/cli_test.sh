@@ -362,6 +362,7 @@ check "strokes3d: the boat's hull fits a patch" 0 'group 1: a patch of 10 stroke
 check "strokes3d: the boat's mast stays a tube" 0 'group 2: stays tubes: a single stroke stays a tube' -- "$blot" strokes3d scenes/strokes3d/boat.json -o "$tmp/boat.json" --fit patches
 check "strokes3d: the boat's sail fits a patch" 0 'group 3: a patch of 6 strokes' -- "$blot" strokes3d scenes/strokes3d/boat.json -o "$tmp/boat.json" --fit patches
 check "strokes3d: the patches mesh watertight" 0 'check: 2 components, .* 0 boundary edges, 0 non-manifold edges' -- "$blot" mesh "$tmp/boat.json" -o "$tmp/boat.ply" --resolution 128 --check
+check "strokes3d: a stroke on a base scene's patch fits it again" 0 'group 1: a patch of 11 strokes' -- "$blot" strokes3d tests/data/boat_extra_stroke.json --fit patches --base "$tmp/boat.json" -o "$tmp/boat3.json"
 check "strokes3d: --fit takes tubes or patches" 1 'fit must be tubes or patches, not "nurbs"' -- "$blot" strokes3d scenes/strokes3d/boat.json -o "$tmp/boat2.json" --fit nurbs
 check "strokes3d: onto a base scene" 0 '/flower2\.json: 11 strokes in 2 groups, 15 nodes' -- "$blot" strokes3d scenes/strokes3d/flower.json -o "$tmp/flower2.json" --base "$sphere"
 printf '{"format": "blot-strokes3d", "version": 1, "strokes": [{"points": [[0, 0, 0]]}]}\n' >"$tmp/bad3d.json"

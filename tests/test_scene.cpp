@@ -79,6 +79,7 @@ std::string paramText(const ParamValue& v) {
         else if constexpr (std::is_same_v<V, Contours>) os << x.size() << " contours";
         else if constexpr (std::is_same_v<V, std::vector<double>>) os << x.size() << " numbers";
         else if constexpr (std::is_same_v<V, ReliefFeatures>) os << x.size() << " features";
+        else if constexpr (std::is_same_v<V, PointLists>) os << x.size() << " polylines";
         else os << x.first << ".." << x.second;
         return os.str();
       },
@@ -231,6 +232,7 @@ Scene richScene() {
   patch.curve = {{{0.2, 0.1}, {1.3, 0.15}, {0.7, 0.45}}};
   patch.thickness = 0.04;
   patch.radius = 0.3;
+  patch.strokes = {{{0.1, 0.2, 0}, {1, 0.3, 0.05}}, {{0.5, 0, 0}, {0.6, 0.9, 0.02}, {0.7, 1.0, 0}}};
   t.setRoot(1);
   t.relink();
   t.checkInvariants();

@@ -51,8 +51,12 @@ int cmdStrokes3D(const Strokes3DArgs& a) {
       const sketch::StrokeGroup& grp = made.groups[g];
       if (grp.patch != blobtree::kNoNode) {
         const blobtree::Node& n = scene.tree.node(grp.patch);
-        std::printf("  group %zu: a patch of %zu strokes (%g x %g Bézier patches, every sample within %.3g)\n", g + 1,
-                    grp.strokes.size(), n.patch_cols - 3, n.patch_rows - 3, grp.fitError);
+        if (grp.fitError < 0)
+          std::printf("  group %zu: a patch of %zu strokes (%g x %g Bézier patches), unchanged\n", g + 1, grp.strokes.size(),
+                      n.patch_cols - 3, n.patch_rows - 3);
+        else
+          std::printf("  group %zu: a patch of %zu strokes (%g x %g Bézier patches, every sample within %.3g)\n", g + 1,
+                      grp.strokes.size(), n.patch_cols - 3, n.patch_rows - 3, grp.fitError);
       } else if (!grp.strokes.empty()) {
         std::printf("  group %zu: stays tubes: %s\n", g + 1, grp.tubesBecause.c_str());
       }

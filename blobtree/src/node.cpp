@@ -151,7 +151,10 @@ std::map<NodeType, std::vector<ParamSpec>> buildSpecs() {
          "closed contours [[[u, v], ...], ...] in the surface's parameters: the part of the surface kept "
          "(nested ones are holes)"},
         num("thickness", &Node::thickness, false, 0, kMaxCoord, true, false, 0.05,
-            "the shell's thickness, in world units")});
+            "the shell's thickness, in world units"),
+        {"strokes", ParamKind::PointLists, &Node::strokes, false, -kMaxCoord, kMaxCoord, false, false, PointLists{},
+         "optional: the 3D strokes [[[x, y, z], ...], ...] the surface was fitted to, kept to fit it again "
+         "(they do not change the field)"}});
   s[NodeType::Ricci] = {num("n", &Node::n, false, 1, 64, false, false, 2.0,
                             "exponent: 1 is the sum, large n approaches union")};
   s[NodeType::BoundedBlend] = {num("angle", &Node::angle, false, 0, 45, true, false, 25.0,
@@ -384,6 +387,16 @@ void validateNode(const Node& n) {
       case ParamKind::PointList:
         for (const auto& q : n.*std::get<std::vector<Vec3> Node::*>(p.member)) checkVec(n, p.key, q);
         break;
+      case ParamKind::PointLists: {
+        std::size_t total = 0;
+        for (const auto& c : n.*std::get<PointLists Node::*>(p.member)) {
+          total += c.size();
+          for (const auto& q : c) checkVec(n, p.key, q);
+        }
+        if (total > 200000)
+          fail(n, p.key, std::string(p.key) + " has " + std::to_string(total) + " points; at most 200000 are accepted");
+        break;
+      }
       case ParamKind::Contours:
         for (const auto& c : n.*std::get<Contours Node::*>(p.member))
           for (const auto& q : c) {

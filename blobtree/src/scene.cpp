@@ -79,6 +79,20 @@ void readParam(const Reader& r, Node& n, const ParamSpec& p, const Value& v) {
         pts.push_back(r.vec3(v.array[i], what + "[" + std::to_string(i) + "]"));
       break;
     }
+    case ParamKind::PointLists: {
+      // [[[x, y, z], ...], ...]: a list of 3D polylines.
+      r.expectType(v, Type::Array, what);
+      auto& ls = n.*std::get<PointLists Node::*>(p.member);
+      ls.clear();
+      for (std::size_t i = 0; i < v.array.size(); ++i) {
+        const std::string wi = what + "[" + std::to_string(i) + "]";
+        r.expectType(v.array[i], Type::Array, wi);
+        auto& pts = ls.emplace_back();
+        for (std::size_t j = 0; j < v.array[i].array.size(); ++j)
+          pts.push_back(r.vec3(v.array[i].array[j], wi + "[" + std::to_string(j) + "]"));
+      }
+      break;
+    }
     case ParamKind::NumberList: {
       // [r0, r1, ...]: each element a number, reported at its own place.
       r.expectType(v, Type::Array, what);
@@ -420,6 +434,13 @@ Value nodeJson(const Tree& tree, NodeId id) {
           } else if constexpr (std::is_same_v<V, Contours>) {
             x = Value::makeArray();
             for (const auto& c : val) x.push(points2Json(c));
+          } else if constexpr (std::is_same_v<V, PointLists>) {
+            x = Value::makeArray();
+            for (const auto& c : val) {
+              Value cj = Value::makeArray();
+              for (const auto& q : c) cj.push(vecJson(q));
+              x.push(std::move(cj));
+            }
           } else if constexpr (std::is_same_v<V, ReliefFeatures>) {
             const ReliefFeatureKeys& k = reliefFeatureKeys(p.key);
             x = Value::makeArray();

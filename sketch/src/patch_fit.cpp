@@ -206,6 +206,7 @@ std::optional<PatchFit> fitPatch(const std::vector<std::vector<Vec3>>& strokes, 
     worst = correct(s, P, uv, ms);
   }
   PatchFit fit;
+  fit.strokes = strokes;
   fit.surface = std::move(s);
   fit.params = uv;
   fit.maxError = worst;
@@ -226,6 +227,7 @@ blobtree::Node patchNode(const PatchFit& fit, double thickness, double radius) {
   n.curve = {fit.trim};
   n.thickness = thickness;
   n.radius = radius;
+  n.strokes = fit.strokes;
   return n;
 }
 

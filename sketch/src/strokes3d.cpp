@@ -168,7 +168,20 @@ StrokeGrouper::StrokeGrouper(const blobtree::Tree& base, GroupingOptions options
     groups_.emplace_back().blend = c;
   }
   tree_.relink();
-  for (std::size_t g = 0; g < groups_.size(); ++g) pending_.push_back({tree_.worldBounds(groups_[g].blend), g});
+  for (std::size_t g = 0; g < groups_.size(); ++g) {
+    pending_.push_back({tree_.worldBounds(groups_[g].blend), g});
+    // A group holding a patch that kept its strokes (and is not moved) is fitted again, with
+    // them, when strokes join it.
+    StrokeGroup& grp = groups_[g];
+    const Node& blend = tree_.node(grp.blend);
+    if (blend.transform || tree_.node(root_).transform) continue;
+    for (NodeId c : blend.children) {
+      const Node& n = tree_.node(c);
+      if (n.type != NodeType::Patch || n.transform || n.strokes.size() < 2) continue;
+      grp.patch = c, grp.strokes = n.strokes, grp.radius = 0.5 * n.thickness;
+      break;
+    }
+  }
 }
 
 StrokeGrouper::Cell StrokeGrouper::cellOf(const Vec3& p) const {

@@ -279,6 +279,8 @@ void TreePanel::drawParams(Document& doc, const std::function<void(const UiActio
       ImGui::Text("%s: %zu", spec.key, fs.size());
     } else if (spec.kind == ParamKind::PointList) {
       ImGui::Text("%s: %zu points", spec.key, std::get<std::vector<Vec3>>(v).size());
+    } else if (spec.kind == ParamKind::PointLists) {
+      ImGui::Text("%s: %zu", spec.key, std::get<blobtree::PointLists>(v).size());
     } else if (spec.kind == ParamKind::NumberList) {
       const auto& xs = std::get<std::vector<double>>(v);
       if (xs.empty()) ImGui::TextDisabled("%s: none", spec.key);

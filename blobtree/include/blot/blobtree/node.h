@@ -177,6 +177,9 @@ struct Node {
   // region of closed contours in (u, v) (scene key "trim", stored in `curve`).
   double patch_rows = 4, patch_cols = 4;
   double span_u = 1.0, span_v = 1.0;
+  // The 3D strokes the surface was fitted to (scene key "strokes"), kept so that a further
+  // stroke can fit it again; they do not change the field.
+  std::vector<std::vector<Vec3>> strokes;
 
   // Operators.
   double n = 2.0;                  // ricci exponent, >= 1
@@ -195,18 +198,20 @@ struct Node {
 
 // Scene-file parameter descriptions, one table per node type. The loader, the saver, edit
 // transactions (setParam) and the documentation all use this table.
-enum class ParamKind : std::uint8_t { Number, Vector, PointList, KernelName, Range, Contours, CapsName, NumberList, Features };
+enum class ParamKind : std::uint8_t { Number, Vector, PointList, KernelName, Range, Contours, CapsName, NumberList, Features, PointLists };
 using Contours = std::vector<std::vector<Vec2>>;
+using PointLists = std::vector<std::vector<Vec3>>;
 // A parameter's value: numbers, vectors, point lists, kernel names, [lo, hi] ranges, 2D
-// contour lists, cap styles, number lists (a polyline's radii) and relief feature lists.
+// contour lists, cap styles, number lists (a polyline's radii), relief feature lists and
+// lists of 3D polylines (a patch's strokes).
 using ParamValue = std::variant<double, Vec3, std::vector<Vec3>, Kernel, std::pair<double, double>,
-                                Contours, Caps, std::vector<double>, ReliefFeatures>;
+                                Contours, Caps, std::vector<double>, ReliefFeatures, PointLists>;
 struct ParamSpec {
   const char* key;
   ParamKind kind;
   std::variant<double Node::*, Vec3 Node::*, std::vector<Vec3> Node::*, Kernel Node::*,
                std::monostate, Contours Node::*, Caps Node::*, std::vector<double> Node::*,
-               ReliefFeatures Node::*>
+               ReliefFeatures Node::*, PointLists Node::*>
       member;           // monostate: Range (range_lo/range_hi)
   bool required;
   double min, max;      // Number, NumberList: valid range (inclusive unless minOpen/maxOpen)

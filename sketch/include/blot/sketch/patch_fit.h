@@ -30,6 +30,7 @@ struct PatchFit {
   blobtree::BSplineSurface surface;
   std::vector<blobtree::Vec2> trim;  // a closed convex contour in (u, v)
   std::vector<blobtree::Vec2> params;  // each sample's (u, v), in stroke order
+  std::vector<std::vector<blobtree::Vec3>> strokes;  // the strokes as given
   double rmsError = 0, maxError = 0;   // sample distances to the surface
   int spansU = 0, spansV = 0;
 };
@@ -40,7 +41,7 @@ struct PatchFit {
 std::optional<PatchFit> fitPatch(const std::vector<std::vector<blobtree::Vec3>>& strokes, const PatchFitOptions& options,
                                  std::string* why = nullptr);
 
-// A patch node for a fit: the net, spans and trim, with the shell's thickness and radius.
+// A patch node for a fit: the net, spans, trim and strokes, with the shell's thickness and radius.
 blobtree::Node patchNode(const PatchFit& fit, double thickness, double radius);
 
 // The convex hull of points (counter-clockwise, no repeated or collinear points), and a

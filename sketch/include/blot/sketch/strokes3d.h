@@ -68,7 +68,7 @@ struct StrokeGroup {
   std::vector<blobtree::NodeId> tubes;               // their tubes, while the group has no patch
   blobtree::NodeId patch = blobtree::kNoNode;
   double radius = 0;                                 // the first stroke's tube radius
-  double fitError = 0;                               // the patch's largest sample distance
+  double fitError = -1;                              // the patch's largest sample distance (-1: not fitted here)
   std::string tubesBecause;                          // empty once a patch fits
 };
 
