@@ -462,3 +462,104 @@ TEST(Sketcher, ABoundaryBesideOrAfterMovingTheReliefStartsANewOne) {
   EXPECT_EQ(s.tree.node(b).curve.size(), 1u);
   EXPECT_EQ(s.sketcher.currentRelief(), c);
 }
+
+// ---- patch strokes (3D strokes on a drawing board or the surface) ----------------------------
+
+namespace {
+
+// A wavy open stroke across the window, from (x0, y0) to (x1, y1), 80 samples.
+SketchStroke lineStroke(double x0, double y0, double x1, double y1, std::optional<DrawingBoard> board = {}) {
+  SketchStroke s;
+  s.action = Action::PatchStroke;
+  s.board = board;
+  for (int i = 0; i <= 80; ++i) {
+    const double t = i / 80.0;
+    s.points.push_back({x0 + (x1 - x0) * t, y0 + (y1 - y0) * t + 6 * std::sin(6 * t), 8.0 * i});
+  }
+  s.where = blot::FileLoc{"strokes.json", 4, 7};
+  return s;
+}
+
+}  // namespace
+
+TEST(Sketcher, PatchStrokesOnABoardBecomeAPatchThatEachNearStrokeFitsAgain) {
+  Session s(orthoView());
+  // A board through the origin facing the view, tilted a little so the strokes have depth.
+  const DrawingBoard board{{0, 0, 0}, normalize(Vec3{0.3, 0.2, 1})};
+  const NodeId tube = s.draw(lineStroke(300, 400, 700, 400, board));
+  ASSERT_EQ(s.tree.node(tube).type, NodeType::Polyline) << "one stroke waits as a tube";
+  // Every point of the tube lies on the board.
+  for (const Vec3& p : s.tree.node(tube).points) EXPECT_NEAR(dot(p - board.point, board.normal), 0, 1e-9);
+  const NodeId patch = s.draw(lineStroke(500, 250, 500, 550, board), 1);
+  ASSERT_EQ(s.tree.node(patch).type, NodeType::Patch) << "a stroke across the tube makes a patch";
+  EXPECT_FALSE(s.tree.contains(tube)) << "the patch takes the tube's place";
+  EXPECT_EQ(s.tree.node(patch).strokes.size(), 2u);
+  const Tree two = s.tree;
+  // A third stroke on the patch fits it again, with all three strokes.
+  const NodeId again = s.draw(lineStroke(350, 300, 650, 500, board), 2);
+  EXPECT_EQ(s.tree.node(again).type, NodeType::Patch);
+  EXPECT_EQ(s.tree.node(again).strokes.size(), 3u);
+  EXPECT_FALSE(s.tree.contains(patch));
+  // The shell holds every stroke's points (they lie on the board, and so does the fit).
+  ReferenceEvaluator ev(s.tree);
+  for (const auto& st : s.tree.node(again).strokes)
+    for (const Vec3& p : st) EXPECT_GT(ev.value(p), 0.5);
+  // One undo step per stroke: undo gives back the two-stroke patch exactly.
+  s.history.undo();
+  EXPECT_TRUE(s.tree == two);
+  s.history.redo();
+  // Far from the patch: a new tube, not a refit.
+  const NodeId far = s.draw(lineStroke(100, 700, 250, 720, board), 3);
+  EXPECT_EQ(s.tree.node(far).type, NodeType::Polyline);
+  EXPECT_TRUE(s.tree.contains(again));
+  // The patch meshes closed.
+  const TopologyReport t = analyzeTopology(meshOf(s.tree, 128));
+  EXPECT_TRUE(t.watertight());
+}
+
+TEST(Sketcher, PatchStrokesOnTheSurfaceAndTheirErrors) {
+  Session s(orthoView());
+  s.draw(ellipseStroke(Action::Inflate, 500, 400, 250, 200));
+  const std::size_t undo = s.history.undoCount();
+  const Tree before = s.tree;
+  // Off the model without a board.
+  SketchStroke off = lineStroke(20, 20, 200, 60);
+  std::string msg = errorOf([&] { s.sketcher.apply(off, 5); });
+  EXPECT_NE(msg.find("mostly off the model"), std::string::npos) << msg;
+  // A board seen edge-on.
+  SketchStroke edge = lineStroke(300, 400, 700, 400, DrawingBoard{{0, 0, 0}, {1, 0, 0}});
+  msg = errorOf([&] { s.sketcher.apply(edge, 6); });
+  EXPECT_NE(msg.find("edge-on"), std::string::npos) << msg;
+  EXPECT_TRUE(s.tree == before);
+  EXPECT_EQ(s.history.undoCount(), undo);
+  // Two crossing strokes on the body: a patch lying on its surface.
+  s.draw(lineStroke(350, 400, 650, 400), 7);
+  const NodeId p = s.draw(lineStroke(500, 280, 500, 520), 8);
+  ASSERT_EQ(s.tree.node(p).type, NodeType::Patch);
+  const ReferenceEvaluator body(before);
+  for (const auto& st : s.tree.node(p).strokes)
+    for (const Vec3& x : st) EXPECT_NEAR(body.value(x), 0.5, 1e-3) << "on the body's surface";
+}
+
+TEST(Sketcher, PatchStrokeFilesRoundTripAndCheckTheBoard) {
+  StrokeFile f;
+  f.view = orthoView();
+  f.strokes.push_back(lineStroke(300, 400, 700, 400, DrawingBoard{{0, 1, 2}, {0, 0, 1}}));
+  const StrokeFile back = parseStrokeFile(writeStrokeFile(f), "again.json");
+  ASSERT_EQ(back.strokes.size(), 1u);
+  EXPECT_EQ(back.strokes[0].action, Action::PatchStroke);
+  ASSERT_TRUE(back.strokes[0].board);
+  EXPECT_EQ(*back.strokes[0].board, (DrawingBoard{{0, 1, 2}, {0, 0, 1}}));
+  const std::string head = R"({"format": "blot-strokes", "version": 1, "view": {"width": 100, "height": 100},
+    "strokes": [{"points": [[0, 0], [50, 50]], )";
+  const std::pair<std::string, std::string> bad[] = {
+      {R"("action": "inflate", "board": {"point": [0, 0, 0], "normal": [0, 0, 1]}}]})", "applies to the \"patch-stroke\" action only"},
+      {R"("action": "patch-stroke", "board": {"point": [0, 0, 0], "normal": [0, 0, 0]}}]})", "board.normal must be non-zero"},
+      {R"("action": "patch-stroke", "board": {"point": [0, 0, 0]}}]})", "normal"},
+      {R"("action": "patch-stroke", "board": {"point": [0, 0, 0], "normal": [0, 0, 1], "size": 3}}]})", "size"},
+  };
+  for (const auto& [tail, part] : bad) {
+    const std::string m = errorOf([&] { parseStrokeFile(head + tail, "bad.json"); });
+    EXPECT_NE(m.find(part), std::string::npos) << m;
+  }
+}

@@ -6,6 +6,7 @@
 #include "blot/blobtree/error.h"
 #include "blot/blobtree/program.h"
 #include "blot/view/surface_query.h"
+#include "join_under.h"
 
 namespace blot::sketch {
 
@@ -65,17 +66,6 @@ std::optional<Vec3> hitPlane(const ViewRays& rays, const Vec2& px, const PlaneFr
   return r.at(t);
 }
 
-// Adds `prim` under an operator of type `op` that holds `target`: into target itself when it
-// is already such an operator (without a transform of its own), else by wrapping target.
-NodeId joinUnder(EditHistory& h, NodeId target, NodeType op, Node prim) {
-  const Tree& t = h.tree();
-  if (target == kNoNode) return h.add(kNoNode, std::move(prim)).id;
-  const Node& tn = t.node(target);
-  NodeId parent = target;
-  if (tn.type != op || tn.transform) parent = h.wrap(target, blobtree::makeNode(op)).id;
-  return h.add(parent, std::move(prim)).id;
-}
-
 }  // namespace
 
 Sketcher::Sketcher(EditHistory& history, const View& view, SketchOptions options)
@@ -109,6 +99,7 @@ SketchResult Sketcher::run(const SketchStroke& s, std::size_t index) {
   if (s.action == Action::SoftBump || s.action == Action::HardBump || s.action == Action::FeatureLine ||
       s.action == Action::Refine)
     return reliefDetail(s, index, f);
+  if (s.action == Action::PatchStroke) return patchStroke(s, f);
   requireClosedContour(f, index);
   const std::vector<Vec2> px = windowPoints(f);
   Box2 pb;
@@ -280,10 +271,10 @@ SketchResult Sketcher::run(const SketchStroke& s, std::size_t index) {
   // 7. Join the model: inflate, sweep and revolve unite with it; blend and cut act on the
   //    part under the stroke.
   switch (s.action) {
-    case Action::Blend: result.primitive = joinUnder(history_, part, NodeType::Blend, std::move(n)); break;
-    case Action::Cut: result.primitive = joinUnder(history_, part, NodeType::Difference, std::move(n)); break;
+    case Action::Blend: result.primitive = detail::joinUnder(history_, part, NodeType::Blend, std::move(n)); break;
+    case Action::Cut: result.primitive = detail::joinUnder(history_, part, NodeType::Difference, std::move(n)); break;
     default:
-      result.primitive = joinUnder(history_, tree.empty() ? kNoNode : tree.root(), NodeType::Union, std::move(n));
+      result.primitive = detail::joinUnder(history_, tree.empty() ? kNoNode : tree.root(), NodeType::Union, std::move(n));
       break;
   }
   last_ = result.primitive;

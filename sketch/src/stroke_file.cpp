@@ -21,7 +21,7 @@ constexpr struct {
                 {Action::Cut, "cut"},         {Action::Contour, "contour"},
                 {Action::ReliefBoundary, "relief-boundary"}, {Action::SoftBump, "soft-bump"},
                 {Action::HardBump, "hard-bump"}, {Action::FeatureLine, "feature-line"},
-                {Action::Refine, "refine"}};
+                {Action::Refine, "refine"}, {Action::PatchStroke, "patch-stroke"}};
 
 // The relief strokes' number options: key, the action it belongs to, its range, the member.
 struct ReliefKey {
@@ -68,7 +68,7 @@ SketchStroke readStroke(const Reader& r, const Value& v, std::size_t index) {
   const std::string what = "stroke " + std::to_string(index);
   r.expectType(v, Type::Object, what);
   r.onlyKeys(v, {"points", "action", "primitive", "width", "length", "caps", "radius", "axis", "color", "name",
-                 "place", "depth", "camera", "laplacian", "thickness", "f", "q", "band", "p", "gamma"},
+                 "place", "depth", "camera", "laplacian", "thickness", "f", "q", "band", "p", "gamma", "board"},
              what);
   SketchStroke s;
   s.where = FileLoc{r.file(), v.line, v.column};
@@ -142,6 +142,19 @@ SketchStroke readStroke(const Reader& r, const Value& v, std::size_t index) {
     if (v.find("place")) r.fail(*x, what + " has both \"place\" and \"depth\"; give one");
   }
   if (const Value* x = v.find("camera")) s.camera = blobtree::readCamera(r, *x);
+  if (const Value* x = v.find("board")) {
+    if (s.action != Action::PatchStroke) r.fail(*x, what + ".board applies to the \"patch-stroke\" action only");
+    r.expectType(*x, Type::Object, what + ".board");
+    r.onlyKeys(*x, {"point", "normal"}, what + ".board");
+    DrawingBoard b;
+    b.point = r.vec3(r.require(*x, "point", what + ".board"), what + ".board.point");
+    b.normal = r.vec3(r.require(*x, "normal", what + ".board"), what + ".board.normal");
+    for (int i = 0; i < 3; ++i)
+      if (!(std::abs(b.point[i]) <= 1e6)) r.fail(*x, what + ".board.point must be within 1e6");
+    if (!(blobtree::length(b.normal) > 1e-9)) r.fail(*x, what + ".board.normal must be non-zero");
+    b.normal = blobtree::normalize(b.normal);
+    s.board = b;
+  }
   return s;
 }
 
@@ -257,6 +270,12 @@ std::string writeStrokeFile(const StrokeFile& f) {
     if (s.camera) o.set("camera", cameraJson(*s.camera));
     for (const ReliefKey& k : kReliefKeys)
       if (s.*k.member) o.set(k.key, Value::makeNumber(*(s.*k.member)));
+    if (s.board) {
+      Value b = Value::makeObject();
+      b.set("point", vec({s.board->point.x, s.board->point.y, s.board->point.z}));
+      b.set("normal", vec({s.board->normal.x, s.board->normal.y, s.board->normal.z}));
+      o.set("board", std::move(b));
+    }
     strokes.push(std::move(o));
   }
   doc.set("strokes", std::move(strokes));

@@ -21,6 +21,7 @@ std::string actionLabel(Action a) {
     case Action::HardBump: return "Hard bump";
     case Action::FeatureLine: return "Crease";
     case Action::Refine: return "Refine";
+    case Action::PatchStroke: return "Surface patch";
   }
   return "?";
 }
@@ -40,6 +41,7 @@ std::string actionHint(Action a) {
     case Action::HardBump: return "raised with a sharp rim";
     case Action::FeatureLine: return "a ridge line on the relief";
     case Action::Refine: return "relief edge heights";
+    case Action::PatchStroke: return "fit with the strokes near it";
   }
   return "";
 }

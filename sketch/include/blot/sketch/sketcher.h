@@ -31,6 +31,7 @@ struct SketchResult {
   blobtree::NodeId primitive = blobtree::kNoNode;  // the node made (or edited, for contour)
   blobtree::Box3 dirty;                            // world box whose field changed
   bool overSurface = false;                        // placed at a surface depth
+  std::string note;                                // patch-stroke: what became of the stroke, for a status line
 };
 
 class Sketcher {
@@ -51,6 +52,9 @@ class Sketcher {
   SketchResult run(const SketchStroke& stroke, std::size_t index);
   // soft-bump, hard-bump, feature-line and refine strokes: a detail of the current relief.
   SketchResult reliefDetail(const SketchStroke& stroke, std::size_t index, const FilteredStroke& f);
+  // patch-stroke strokes (patch_stroke.cpp): a 3D stroke joining the patch or tube it lies
+  // near, or a new tube.
+  SketchResult patchStroke(const SketchStroke& stroke, const FilteredStroke& f);
   // Throws (naming the node as `what`) when node `id` or an ancestor has been moved or warped
   // since it was drawn, so its plane frame is no longer in world space.
   void requireInPlane(const blobtree::Tree& tree, blobtree::NodeId id, const std::string& what) const;

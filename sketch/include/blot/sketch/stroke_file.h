@@ -42,6 +42,10 @@ enum class Action : std::uint8_t {
   HardBump,        // a closed sub-region raised (q > 0) or sunk with a sharp rim
   FeatureLine,     // an open stroke: a crease (p > 0 ridge, p < 0 valley)
   Refine,          // an open stroke in a side view: the boundary's heights along it
+  // 3D strokes (seed 001; patch_fit.h): an open or closed stroke on the model's surface or on
+  // the drawing board. Near a patch or a tube it joins it, and the two or more strokes are
+  // fitted into a patch (fitted again with each further stroke); elsewhere it is a tube.
+  PatchStroke,
 };
 // Whether an action edits or makes a relief (these take relief-boundary's plane and frame).
 inline bool isReliefAction(Action a) {
@@ -60,6 +64,13 @@ enum class Placement : std::uint8_t {
 };
 std::string_view placementName(Placement p);
 std::optional<Placement> placementFromName(std::string_view name);
+
+// A drawing board (RegionSketch's, seed 000 §5): a plane through `point` with normal
+// `normal`, on which 3D strokes are drawn where there is no surface to draw on.
+struct DrawingBoard {
+  blobtree::Vec3 point{0, 0, 0}, normal{0, 0, 1};
+  bool operator==(const DrawingBoard&) const = default;
+};
 
 // One stroke and its options; unset options take the defaults of docs/stroke-format.md.
 struct SketchStroke {
@@ -83,6 +94,7 @@ struct SketchStroke {
   std::optional<double> f;                     // soft-bump
   std::optional<double> q, band;               // hard-bump
   std::optional<double> p, gamma;              // feature-line
+  std::optional<DrawingBoard> board;           // patch-stroke: drawn on this plane, not the surface
   std::string name;
   FileLoc where;                         // the stroke object in the file
 };
