@@ -337,6 +337,21 @@ p = walk(json.load(open(sys.argv[1]))["root"])["points"]
 sys.exit(not (len(p) >= 20 and all(q[2] > 0.1 for q in p) and p[0][0] < -0.2 < 0.2 < p[-1][0]))' tube.json \
       && ok "surface stroke: the centre line lies on the front of the body, left to right" || fail "surface stroke: the centre line"
   fi
+  # 3D strokes on a drawing board (patch_board.json): the board placed facing the view, one
+  # stroke waits as a tube, a second across it makes a surface patch of both, a third on it
+  # fits it again; undo gives back the two-stroke patch, redo the three.
+  if replay patch --replay "$sessions/patch_board.json"; then
+    strokes() { python3 -c 'import json,sys
+def walk(n):
+    yield n
+    for c in n.get("children", []): yield from walk(c)
+print(" ".join("%s:%d" % (n["type"], len(n.get("strokes", []))) for n in walk(json.load(open(sys.argv[1]))["root"])))' "$1"; }
+    [ "$(strokes patch_two.json)" = "patch:2" ] && [ "$(strokes patch_three.json)" = "patch:3" ] \
+      && [ "$(strokes patch_undone.json)" = "patch:2" ] && [ "$(strokes patch.json)" = "patch:3" ] \
+      && ok "drawing board: two crossing strokes make a patch, a third fits it again, undo and redo" \
+      || fail "drawing board: $(strokes patch_two.json) / $(strokes patch_three.json) / $(strokes patch_undone.json) / $(strokes patch.json)"
+    "$blot" mesh patch.json -o patch.ply --check -q >pm.log 2>&1 && ok "the board's patch meshes closed" || { fail "board patch: blot mesh --check"; tail -3 pm.log; }
+  fi
   # The tube's taper bar (tube_taper.json): the surface tube selected, its taper bar dragged
   # 96 px (taper 0.3: the ends at 0.7 of the radius, the middle at the radius), then its
   # radius bar 83 px (twice the radius, the radii with it); two undos take both back.

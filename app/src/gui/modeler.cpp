@@ -475,6 +475,28 @@ void Modeler::finishStroke(const std::vector<StrokeSample>& samples) {
       setStatus("Cross a target: a crease on the relief, its edge heights (drawn from the side), or a tube.");
       return;
     }
+    // A replayed patch stroke (a stroke file's, open or closed) goes to the sketcher as drawn.
+    if (pendingOptions_ && pendingOptions_->action == Action::PatchStroke) {
+      pending_ = samples;
+      fire(Action::PatchStroke);
+      return;
+    }
+    // With the drawing board up, an open stroke is a 3D stroke on it (a patch stroke); on the
+    // model beside a tube or patch, the menu asks whether it is a tube or joins the patch.
+    if (!f.closed && !pendingOptions_ && board_) {
+      pending_ = samples;
+      fire(Action::PatchStroke);
+      return;
+    }
+    if (!f.closed && !pendingOptions_ && hasPatchStrokeTarget() && overModel(samples)) {
+      Rect box{1e300, 1e300, -1e300, -1e300};
+      for (const auto& s : samples)
+        box.x0 = std::min(box.x0, s.x), box.y0 = std::min(box.y0, s.y), box.x1 = std::max(box.x1, s.x), box.y1 = std::max(box.y1, s.y);
+      pending_ = samples;
+      menu_.open({Action::PatchStroke}, box, canvasArea(), true);
+      setStatus("Cross a target: a tube along the surface, or a surface patch fitted with the strokes near it.");
+      return;
+    }
     if (!f.closed && !pendingOptions_ && surfaceTube(samples)) return;
     // A replayed crease or refine stroke with no relief yet goes to the sketcher, which says
     // what is missing.
@@ -522,6 +544,7 @@ void Modeler::fire(Action action) {
   sketch::SketchStroke s = pendingOptions_.value_or(sketch::SketchStroke{});
   s.points = pending_;
   s.action = action;
+  if (action == Action::PatchStroke && !s.board) s.board = board_;
   if (action != Action::Blend) s.primitive = Action::Inflate;
   const std::size_t index = strokeIndex_++;
   menu_.close();
@@ -532,7 +555,8 @@ void Modeler::fire(Action action) {
     tree_.select(r.primitive);
     handleHiddenFor_ = r.primitive;  // no handle under the next stroke (canvas_edit.cpp)
     setStatus(actionLabel(action) + ": " + std::string(blobtree::nodeTypeName(doc_.tree().node(r.primitive).type)) + " #" +
-              std::to_string(r.primitive) + (r.overSurface ? " on the surface" : "") + ".");
+              std::to_string(r.primitive) + (r.overSurface ? " on the surface" : "") +
+              (r.note.empty() ? "" : ", " + r.note) + ".");
   } catch (const Error& e) {
     report(e.what());
   }
@@ -585,6 +609,8 @@ void Modeler::perform(const UiAction& a, bool record) {
       setStatus(inkMode_     ? "Pen-and-ink preview: the drawing follows the model and the view."
                 : exactMode_ ? "Exact render: the exact field ray traced, coarse first, refined when the view rests."
                              : "Shaded view.");
+    } else if (a.action == "board") {
+      placeBoard(a.text);
     } else if (a.action == "orbit") {
       camera_.orbit(a.a, a.b);
     } else if (a.action == "zoom") {
@@ -658,6 +684,7 @@ void Modeler::keyboard() {
   else if (pressed(GLFW_KEY_F) || pressed(GLFW_KEY_HOME)) a.action = "view", a.text = "fit";
   else if (pressed(GLFW_KEY_I)) a.action = "shading", a.text = inkMode_ ? "shaded" : "ink";
   else if (pressed(GLFW_KEY_E)) a.action = "shading", a.text = exactMode_ ? "shaded" : "exact";
+  else if (pressed(GLFW_KEY_B)) a.action = "board", a.text = board_ ? "off" : "view";
   else if (pressed(GLFW_KEY_LEFT)) a.action = "orbit", a.a = -0.2618;
   else if (pressed(GLFW_KEY_RIGHT)) a.action = "orbit", a.a = 0.2618;
   else if (pressed(GLFW_KEY_UP)) a.action = "orbit", a.b = -0.2618;

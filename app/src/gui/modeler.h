@@ -118,6 +118,14 @@ class Modeler {
   // Surface strokes (surface_tube.cpp): an open stroke over the model becomes a tube on it.
   // False when the stroke is mostly off the model.
   bool surfaceTube(const std::vector<sketch::StrokeSample>& samples);
+  // The drawing board (drawing_board.cpp): placed through the surface point under the
+  // canvas centre (else the model's centre), facing the view or along a standard view, or
+  // put away ("off"); drawn under the strokes. Open strokes drawn while it is up are patch
+  // strokes on it.
+  void placeBoard(const std::string& how);
+  void drawBoard(ImDrawList* dl) const;
+  // Whether the tree holds a tube or patch that an open patch stroke could join.
+  bool hasPatchStrokeTarget() const;
 
   // The live pen-and-ink preview (ink_preview.h; drawn in modeler_ui.cpp).
   InkPreview::Key inkKey() const;
@@ -184,6 +192,7 @@ class Modeler {
   std::vector<sketch::StrokeSample> pending_;
   std::optional<sketch::SketchStroke> pendingOptions_;
   std::size_t strokeIndex_ = 0;
+  std::optional<sketch::DrawingBoard> board_;
 
   // The drag of the move handle in progress.
   struct Drag {

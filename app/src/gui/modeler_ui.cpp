@@ -116,6 +116,16 @@ void Modeler::drawMenuBar() {
     ImGui::Separator();
     if (ImGui::MenuItem("Pen-and-ink preview", "I", inkMode_)) a.action = "shading", a.text = inkMode_ ? "shaded" : "ink";
     if (ImGui::MenuItem("Exact render", "E", exactMode_)) a.action = "shading", a.text = exactMode_ ? "shaded" : "exact";
+    ImGui::Separator();
+    if (ImGui::BeginMenu("Drawing board")) {
+      // Open strokes drawn while a board is up are 3D strokes on it (patch strokes).
+      if (ImGui::MenuItem("Facing the view", "B")) a.action = "board", a.text = "view";
+      if (ImGui::MenuItem("Front (along z)")) a.action = "board", a.text = "front";
+      if (ImGui::MenuItem("Side (along x)")) a.action = "board", a.text = "side";
+      if (ImGui::MenuItem("Top (along y)")) a.action = "board", a.text = "top";
+      if (ImGui::MenuItem("Off", nullptr, false, board_.has_value())) a.action = "board", a.text = "off";
+      ImGui::EndMenu();
+    }
     ImGui::EndMenu();
   }
   ImGui::EndMainMenuBar();
@@ -255,6 +265,7 @@ void Modeler::drawOverlay() {
   // On the canvas, under the panels: the navigation column, the stroke being drawn (or the
   // one waiting for the menu), and the crossing menu.
   ImDrawList* dl = ImGui::GetBackgroundDrawList();
+  drawBoard(dl);
   nav_.draw(dl, pointer_, doc_.canUndo(), doc_.canRedo());
   auto polyline = [&](const std::vector<sketch::StrokeSample>& s, ImU32 col, float width) {
     if (s.size() < 2) return;
