@@ -36,6 +36,9 @@ sessions="$src/tests/app/sessions"
 check_png() { python3 "$src/tests/app/check_png.py" "$@"; }
 # same_scene A B: the two scene files hold the same document (as JSON values).
 same_scene() { python3 -c 'import json,sys; sys.exit(json.load(open(sys.argv[1])) != json.load(open(sys.argv[2])))' "$1" "$2"; }
+# same_tree A B: the same root (a replay whose strokes carry their own cameras leaves the app
+# at the last stroke's camera, where blot sketch keeps the file's view camera).
+same_tree() { python3 -c 'import json,sys; sys.exit(json.load(open(sys.argv[1]))["root"] != json.load(open(sys.argv[2]))["root"])' "$1" "$2"; }
 # by_type SCENE: "type=count ..." of `blot info --json`, sorted.
 by_type() { "$blot" info "$1" --json | python3 -c 'import json,sys; d=json.load(sys.stdin); print(" ".join("%s=%d" % kv for kv in sorted(d["by_type"].items())))'; }
 # replay NAME ARGS...: runs the modeler, its output in NAME.log; fails on a non-zero exit.
@@ -92,11 +95,12 @@ case "$case" in
 strokes)
   # Stroke files replayed in the app (each stroke drawn, its action chosen by crossing its
   # menu target) give exactly the scene `blot sketch` makes from them.
-  for f in inflate blend cut inflate_hole; do
+  for f in inflate blend cut inflate_hole fish_fin; do
     "$blot" sketch "$strokes/$f.json" -o "ref_$f.json" -q || { fail "blot sketch $f"; continue; }
     extra=(); [ "$f" = inflate ] && extra=(--screenshot inflate.png)
     replay "$f" --replay "$strokes/$f.json" --save "app_$f.json" "${extra[@]}" || continue
-    if same_scene "ref_$f.json" "app_$f.json"; then ok "replay of $f.json saves the scene blot sketch makes"
+    same=same_scene; [ "$f" = fish_fin ] && same=same_tree
+    if $same "ref_$f.json" "app_$f.json"; then ok "replay of $f.json saves the scene blot sketch makes"
     else fail "replay of $f.json: the saved scene differs from blot sketch's"; fi
   done
   # The screenshot: the two inflations where their strokes were drawn, background around.
@@ -340,17 +344,24 @@ sys.exit(not (len(p) >= 20 and all(q[2] > 0.1 for q in p) and p[0][0] < -0.2 < 0
   # 3D strokes on a drawing board (patch_board.json): the board placed facing the view, one
   # stroke waits as a tube, a second across it makes a surface patch of both, a third on it
   # fits it again; undo gives back the two-stroke patch, redo the three.
-  if replay patch --replay "$sessions/patch_board.json"; then
-    strokes() { python3 -c 'import json,sys
+  strokes() { python3 -c 'import json,sys
 def walk(n):
     yield n
     for c in n.get("children", []): yield from walk(c)
 print(" ".join("%s:%d" % (n["type"], len(n.get("strokes", []))) for n in walk(json.load(open(sys.argv[1]))["root"])))' "$1"; }
+  if replay patch --replay "$sessions/patch_board.json"; then
     [ "$(strokes patch_two.json)" = "patch:2" ] && [ "$(strokes patch_three.json)" = "patch:3" ] \
       && [ "$(strokes patch_undone.json)" = "patch:2" ] && [ "$(strokes patch.json)" = "patch:3" ] \
       && ok "drawing board: two crossing strokes make a patch, a third fits it again, undo and redo" \
       || fail "drawing board: $(strokes patch_two.json) / $(strokes patch_three.json) / $(strokes patch_undone.json) / $(strokes patch.json)"
     "$blot" mesh patch.json -o patch.ply --check -q >pm.log 2>&1 && ok "the board's patch meshes closed" || { fail "board patch: blot mesh --check"; tail -3 pm.log; }
+  fi
+  # 3D strokes on the surface (surface_patch.json): the first open stroke across a body is a
+  # tube at once; the second, across the tube, opens the menu, and crossing Surface patch
+  # fits both into a patch blended onto the body.
+  if replay surface_patch --replay "$sessions/surface_patch.json"; then
+    [ "$(strokes surface_patch.json)" = "blend:0 inflation:0 patch:2" ] && ok "surface patch: the menu's target fits the two strokes on the body" \
+      || fail "surface patch: $(strokes surface_patch.json)"
   fi
   # The tube's taper bar (tube_taper.json): the surface tube selected, its taper bar dragged
   # 96 px (taper 0.3: the ends at 0.7 of the radius, the middle at the radius), then its

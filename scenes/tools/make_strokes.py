@@ -152,6 +152,26 @@ def main():
         strokes.append({"action": "blend", "name": "antenna", "depth": depth, "color": dark_green,
                         "points": ellipse(1092, 372, 6, 55, n=48, angle=-40)})
     write("centipede.json", strokes)
+    # A fish with a dorsal fin drawn as 3D strokes (patch-stroke, seed 001), all seen from
+    # the fish's side (+x): the body inflated, then three strokes on a drawing board in its
+    # middle plane (x = 0) above its back: the front edge, the back edge and a line across
+    # them. The first waits as a tube, the second makes a patch with it, the third
+    # fits the patch again; the fin is blended onto the back.
+    blue, fin_color = [0.35, 0.55, 0.8], [0.85, 0.55, 0.3]
+    side = {"eye": [6, 0, 0], "target": [0, 0, 0], "up": [0, 1, 0], "projection": "perspective", "fov": 35}
+    board = {"point": [0, 0, 0], "normal": [1, 0, 0]}
+
+    def open_stroke(fn, n=60, jitter=0.3):
+        return [[round(fn(i / n)[0] + rng.uniform(-jitter, jitter), 2),
+                 round(fn(i / n)[1] + rng.uniform(-jitter, jitter), 2), 8 * i] for i in range(n + 1)]
+    strokes = [{"action": "inflate", "name": "body", "camera": side, "color": blue, "points": ellipse(640, 400, 260, 105)},
+               {"action": "patch-stroke", "name": "fin", "camera": side, "board": board, "color": fin_color,
+                "points": open_stroke(lambda u: (560 + 60 * u, 312 - 150 * math.sin(0.5 * math.pi * u)))},
+               {"action": "patch-stroke", "camera": side, "board": board,
+                "points": open_stroke(lambda u: (620 + 90 * u, 162 + 150 * u * u))},
+               {"action": "patch-stroke", "camera": side, "board": board,
+                "points": open_stroke(lambda u: (570 + 130 * u, 255 + 10 * math.sin(math.pi * u)))}]
+    write("fish_fin.json", strokes)
 
 
 if __name__ == "__main__":

@@ -26,6 +26,7 @@ using blobtree::NodeType;
 using blobtree::Tree;
 using blobtree::kNoNode;
 
+constexpr const char* kTubeName = "patch stroke";  // a waiting tube's name when the stroke has none
 constexpr double kTubeRadiusPx = 6;  // a new tube's radius where it is drawn (the modeler's surface tubes')
 // A stroke joins the node whose buffer zone holds most of its samples, if it holds this many:
 // a stroke drawn across a tube meets its zone over a few samples only, and that is a join.
@@ -130,7 +131,8 @@ SketchResult Sketcher::patchStroke(const SketchStroke& s, const FilteredStroke& 
     o.degenerate = buffer;
     if (const auto fit = fitPatch(strokes, o, &why)) {
       Node patch = patchNode(*fit, thickness, radius);
-      patch.name = b.type == NodeType::Patch ? b.name : "surface patch";
+      // A tube's own name (a patch stroke's "name") names the patch; the default does not.
+      patch.name = b.type == NodeType::Patch || (!b.name.empty() && b.name != kTubeName) ? b.name : "surface patch";
       patch.color = b.color ? b.color : s.color;
       const NodeId parent = tree.parentOf(best);
       std::size_t index = 0;
@@ -157,7 +159,7 @@ SketchResult Sketcher::patchStroke(const SketchStroke& s, const FilteredStroke& 
   tube.points = line;
   tube.radius = s.radius.value_or(kTubeRadiusPx * rays_.pixelSize(line[line.size() / 2]) /
                                   blobtree::kernelIsoRadius(tube.kernel));
-  tube.name = s.name.empty() ? "patch stroke" : s.name;
+  tube.name = s.name.empty() ? kTubeName : s.name;
   tube.color = s.color;
   result.primitive = detail::joinUnder(history_, tree.empty() ? kNoNode : tree.root(), NodeType::Blend, std::move(tube));
   result.note = why.empty() ? "a tube: the next stroke across it makes a patch" : "a tube (" + why + ")";

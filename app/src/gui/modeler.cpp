@@ -444,6 +444,18 @@ bool Modeler::overModel(const std::vector<StrokeSample>& samples) const {
   return std::any_of(hits.begin(), hits.end(), [](const view::TraceHit& h) { return h.hit; });
 }
 
+namespace {
+
+// The window box of a stroke's samples (where the crossing menu opens beside it).
+Rect strokeBox(const std::vector<StrokeSample>& samples) {
+  Rect box{1e300, 1e300, -1e300, -1e300};
+  for (const auto& s : samples)
+    box.x0 = std::min(box.x0, s.x), box.y0 = std::min(box.y0, s.y), box.x1 = std::max(box.x1, s.x), box.y1 = std::max(box.y1, s.y);
+  return box;
+}
+
+}  // namespace
+
 void Modeler::finishStroke(const std::vector<StrokeSample>& samples) {
   // A tap selects what is under it; a scribble erases the part it is drawn over (§5). A
   // stroke replayed from a stroke file (its options set first) is a sketch stroke whatever
@@ -467,34 +479,30 @@ void Modeler::finishStroke(const std::vector<StrokeSample>& samples) {
     const bool openRelief =
         pendingOptions_ && (pendingOptions_->action == Action::FeatureLine || pendingOptions_->action == Action::Refine);
     if (!f.closed && (!pendingOptions_ || openRelief) && doc_.hasRelief()) {
-      Rect box{1e300, 1e300, -1e300, -1e300};
-      for (const auto& s : samples)
-        box.x0 = std::min(box.x0, s.x), box.y0 = std::min(box.y0, s.y), box.x1 = std::max(box.x1, s.x), box.y1 = std::max(box.y1, s.y);
+      const Rect box = strokeBox(samples);
       pending_ = samples;
       menu_.open({Action::FeatureLine, Action::Refine}, box, canvasArea(), overModel(samples));
       setStatus("Cross a target: a crease on the relief, its edge heights (drawn from the side), or a tube.");
       return;
     }
-    // A replayed patch stroke (a stroke file's, open or closed) goes to the sketcher as drawn.
-    if (pendingOptions_ && pendingOptions_->action == Action::PatchStroke) {
-      pending_ = samples;
-      fire(Action::PatchStroke);
-      return;
-    }
-    // With the drawing board up, an open stroke is a 3D stroke on it (a patch stroke); on the
-    // model beside a tube or patch, the menu asks whether it is a tube or joins the patch.
-    if (!f.closed && !pendingOptions_ && board_) {
-      pending_ = samples;
-      fire(Action::PatchStroke);
-      return;
-    }
-    if (!f.closed && !pendingOptions_ && hasPatchStrokeTarget() && overModel(samples)) {
-      Rect box{1e300, 1e300, -1e300, -1e300};
-      for (const auto& s : samples)
-        box.x0 = std::min(box.x0, s.x), box.y0 = std::min(box.y0, s.y), box.x1 = std::max(box.x1, s.x), box.y1 = std::max(box.y1, s.y);
+    // 3D strokes. With the drawing board up an open stroke is a patch stroke on it; on the
+    // model beside a tube or patch, the menu asks whether it is a tube or joins the patch. A
+    // replayed patch stroke (a stroke file's, open or closed) goes to the sketcher as drawn,
+    // unless a person's stroke would open that menu, whose target the replay then crosses.
+    const bool replayedPatch = pendingOptions_ && pendingOptions_->action == Action::PatchStroke;
+    const bool open = !f.closed && (!pendingOptions_ || replayedPatch);
+    const bool patchMenu = open && !board_ && !(replayedPatch && pendingOptions_->board) && hasPatchStrokeTarget() &&
+                           overModel(samples);
+    if (patchMenu) {
+      const Rect box = strokeBox(samples);
       pending_ = samples;
       menu_.open({Action::PatchStroke}, box, canvasArea(), true);
       setStatus("Cross a target: a tube along the surface, or a surface patch fitted with the strokes near it.");
+      return;
+    }
+    if (replayedPatch || (open && board_)) {
+      pending_ = samples;
+      fire(Action::PatchStroke);
       return;
     }
     if (!f.closed && !pendingOptions_ && surfaceTube(samples)) return;
@@ -521,9 +529,7 @@ void Modeler::finishStroke(const std::vector<StrokeSample>& samples) {
   // Relief regions (seed 000): a boundary always; bumps once there is a relief to detail.
   actions.push_back(Action::ReliefBoundary);
   if (doc_.hasRelief()) actions.push_back(Action::SoftBump), actions.push_back(Action::HardBump);
-  Rect box{1e300, 1e300, -1e300, -1e300};
-  for (const auto& s : samples)
-    box.x0 = std::min(box.x0, s.x), box.y0 = std::min(box.y0, s.y), box.x1 = std::max(box.x1, s.x), box.y1 = std::max(box.y1, s.y);
+  const Rect box = strokeBox(samples);
   pending_ = samples;
   menu_.open(actions, box, canvasArea());
   setStatus("Cross a target (or tap it) to choose what the contour becomes; tap elsewhere to put it away.");
