@@ -281,3 +281,32 @@ TEST(Strokes3DPatches, ThePatchPassesThroughItsStrokesAndMeshesWatertight) {
   ASSERT_TRUE(closedManifold(polygonize::polygonize(t, mo), &euler));
   EXPECT_EQ(euler, 2) << "one closed disc-like shell";
 }
+
+TEST(Strokes3DPatches, OverlappingPatchesOfTwoGroupsAreBlended) {
+  StrokeGrouper g(blobtree::Tree{}, patches());
+  const double r = 0.03, buffer = 0.1;
+  g.add(alongX(0, -1.5, -0.2), r, buffer);
+  g.add(alongY(-0.9, -0.6, 0.6), r, buffer);
+  // A second group beside the first, its first samples just inside the first one's zone.
+  EXPECT_EQ(g.add(alongX(0, 0.0, 1.5), r, buffer), 1u);
+  EXPECT_EQ(g.add(alongY(0.9, -0.3, 0.9), r, buffer), 1u);
+  ASSERT_NE(g.group(0).patch, blobtree::kNoNode);
+  ASSERT_NE(g.group(1).patch, blobtree::kNoNode);
+  const blobtree::Tree& t = g.tree();
+  t.checkInvariants();
+  // Both group blends under one blend of the root union.
+  const blobtree::NodeId joint = t.parentOf(g.group(0).blend);
+  EXPECT_EQ(joint, t.parentOf(g.group(1).blend));
+  EXPECT_EQ(t.node(joint).type, blobtree::NodeType::Blend);
+  EXPECT_EQ(t.parentOf(joint), t.root());
+  // One closed shell.
+  polygonize::MeshOptions mo;
+  mo.resolution = 128;
+  long euler = 0;
+  ASSERT_TRUE(closedManifold(polygonize::polygonize(t, mo), &euler));
+  EXPECT_EQ(euler, 2);
+  // A group far away stays apart, under the union.
+  EXPECT_EQ(g.add(alongX(0, -1, 1, 3.0), r, buffer), 2u);
+  EXPECT_EQ(g.add(alongY(0, -0.6, 0.6, 3.0), r, buffer), 2u);
+  EXPECT_EQ(g.tree().parentOf(g.group(2).blend), g.tree().root());
+}

@@ -1,7 +1,11 @@
 // How a sketched primitive joins the model: shared by the sketcher's actions.
 #pragma once
 
+#include <algorithm>
+#include <vector>
+
 #include "blot/blobtree/edit.h"
+#include "blot/blobtree/eval_reference.h"
 
 namespace blot::sketch::detail {
 
@@ -16,6 +20,19 @@ inline blobtree::NodeId joinUnder(blobtree::EditHistory& h, blobtree::NodeId tar
   blobtree::NodeId parent = target;
   if (tn.type != op || tn.transform) parent = h.wrap(target, blobtree::makeNode(op)).id;
   return h.add(parent, std::move(prim)).id;
+}
+
+// How many of the points node n's own field reaches (is non-zero at): its buffer zone, for
+// a primitive whose support is about twice its surface's distance from its skeleton.
+inline std::size_t pointsInReach(const blobtree::Node& n, const std::vector<blobtree::Vec3>& points) {
+  blobtree::Tree one;
+  blobtree::Node c = n;
+  c.id = 1;
+  one.put(std::move(c));
+  one.setRoot(1);
+  one.relink();
+  const blobtree::ReferenceEvaluator ev(one);
+  return std::size_t(std::count_if(points.begin(), points.end(), [&](const blobtree::Vec3& p) { return ev.value(p) > 0; }));
 }
 
 }  // namespace blot::sketch::detail

@@ -10,7 +10,6 @@
 
 #include "blot/blobtree/edit.h"
 #include "blot/blobtree/error.h"
-#include "blot/blobtree/eval_reference.h"
 #include "blot/sketch/patch_fit.h"
 #include "blot/sketch/sketcher.h"
 #include "blot/view/surface_query.h"
@@ -40,18 +39,6 @@ bool unmoved(const Tree& t, NodeId id) {
       return false;
   }
   return true;
-}
-
-// The number of points where node n's own field is non-zero (its buffer zone).
-std::size_t votesFor(const Node& n, const std::vector<Vec3>& points) {
-  Tree one;
-  Node c = n;
-  c.id = 1;
-  one.put(std::move(c));
-  one.setRoot(1);
-  one.relink();
-  const blobtree::ReferenceEvaluator ev(one);
-  return std::size_t(std::count_if(points.begin(), points.end(), [&](const Vec3& p) { return ev.value(p) > 0; }));
 }
 
 // Where the rays first meet the surface, in order, repeated points dropped (misses left out).
@@ -96,7 +83,7 @@ SketchResult Sketcher::patchStroke(const SketchStroke& s, const FilteredStroke& 
       const Node& n = tree.node(id);
       if (!((n.type == NodeType::Patch && n.strokes.size() >= 2) || n.type == NodeType::Polyline) || !unmoved(tree, id))
         continue;
-      const std::size_t v = votesFor(n, line);
+      const std::size_t v = detail::pointsInReach(n, line);
       if (v > bestVotes) best = id, bestVotes = v;
     }
   // 3. Joined: the patch's or the tube's strokes and this one fitted into a patch, which takes

@@ -7,6 +7,7 @@
 #include "blot/blobtree/json.h"
 #include "blot/blobtree/json_reader.h"
 #include "blot/sketch/patch_fit.h"
+#include "join_under.h"
 
 namespace blot::sketch {
 
@@ -249,13 +250,54 @@ bool StrokeGrouper::refit(std::size_t g, double buffer, const std::optional<Vec3
   Box2 tb;
   for (const Vec2& q : fit->trim) tb.extend(q);
   const double step = 0.5 * cell_;
+  std::vector<Vec3> samples;
   for (double v = tb.lo.y; v <= tb.hi.y + step; v += step)
     for (double u = tb.lo.x; u <= tb.hi.x + step; u += step) {
       if (blobtree::contourSignedDistance({fit->trim}, {u, v}) > step) continue;
       const Vec3 p = fit->surface.point({u, v});
+      samples.push_back(p);
       registerBounds(g, Box3::of(p, p).grown(0.5 * thickness + buffer + step));
     }
+  blendOverlapping(g, samples);
   return true;
+}
+
+void StrokeGrouper::blendOverlapping(std::size_t g, const std::vector<Vec3>& samples) {
+  for (std::size_t h = 0; h < groups_.size(); ++h) {
+    if (h == g || groups_[h].patch == blobtree::kNoNode || !tree_.contains(groups_[h].patch)) continue;
+    if (detail::pointsInReach(tree_.node(groups_[h].patch), samples) == 0) continue;
+    // The two group blends under one blend of the root union: a new one, or the one that
+    // already holds either (the two merged when both have one).
+    const NodeId a = groups_[g].blend, b = groups_[h].blend;
+    const NodeId pa = tree_.parentOf(a), pb = tree_.parentOf(b);
+    if (pa == pb && pa != root_) continue;  // already blended together
+    auto detach = [&](NodeId parent, NodeId child) {
+      std::vector<NodeId>& kids = tree_.mutableNode(parent).children;
+      kids.erase(std::remove(kids.begin(), kids.end(), child), kids.end());
+    };
+    if (pa == root_ && pb == root_) {
+      Node joint = blobtree::makeNode(NodeType::Blend);
+      joint.id = tree_.allocateId();
+      joint.name = "blended patches";
+      joint.children = {b, a};
+      std::vector<NodeId>& kids = tree_.mutableNode(root_).children;
+      *std::find(kids.begin(), kids.end(), b) = joint.id;
+      detach(root_, a);
+      tree_.put(joint);
+    } else if (pa == root_) {
+      detach(root_, a);
+      tree_.mutableNode(pb).children.push_back(a);
+    } else if (pb == root_) {
+      detach(root_, b);
+      tree_.mutableNode(pa).children.push_back(b);
+    } else {
+      // Both already blended with others: pb's groups join pa's.
+      for (NodeId c : tree_.node(pb).children) tree_.mutableNode(pa).children.push_back(c);
+      detach(root_, pb);
+      tree_.erase(pb);
+    }
+    tree_.relink();
+  }
 }
 
 std::size_t StrokeGrouper::add(const Stroke3D& stroke, double defaultRadius, double bufferIn) {

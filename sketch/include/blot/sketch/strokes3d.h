@@ -97,6 +97,10 @@ class StrokeGrouper {
   // With patches: fits the group's strokes and puts the patch in place of its tubes (or of
   // its previous patch); false when the group stays tubes.
   bool refit(std::size_t group, double buffer, const std::optional<blobtree::Vec3>& color);
+  // With patches: group g's patch, whose surface samples are given, is blended with every
+  // other group's patch it overlaps (their group blends moved under one blend of the root
+  // union), so adjacent patches fuse smoothly instead of meeting at a crease.
+  void blendOverlapping(std::size_t g, const std::vector<blobtree::Vec3>& samples);
 
   GroupingOptions options_;
   blobtree::Tree tree_;
