@@ -14,7 +14,9 @@ namespace {
 
 constexpr float kNoGuess = std::numeric_limits<float>::quiet_NaN();
 // At most this many guess-grid nodes and surface samples: a patch's field costs a few MB.
-constexpr double kMaxGridNodes = 4e6, kMaxSamplesPerSide = 1500;
+// (The samples are capped too: each is splatted into about 9^3 grid nodes, so a patch whose
+// surface is long beside its shell's reach gets coarser cells, not seconds of building.)
+constexpr double kMaxGridNodes = 4e6, kMaxSamplesPerSide = 1500, kMaxSamples = 250000;
 // Guess-grid cells along an occupancy cell's side.
 constexpr int kOccupancyCells = 4;
 
@@ -62,10 +64,13 @@ PatchPrimitive::PatchPrimitive(const Node& n) : surf_(BSplineSurface::of(n)), tr
   // 3. Samples of the surface over P, about a grid cell apart, so that every surface point
   //    there is within `gap` of one.
   const Vec3 ext = bounds_.hi - bounds_.lo;
-  cell_ = std::max(length(ext) / 128, 0.5 * reach_);
-  while ((ext.x / cell_ + 2) * (ext.y / cell_ + 2) * (ext.z / cell_ + 2) > kMaxGridNodes) cell_ *= 1.25;
   double speedU, speedV;
   speedBounds(surf_, speedU, speedV);
+  cell_ = std::max(length(ext) / 128, 0.5 * reach_);
+  const double area = (P.hi.x - P.lo.x) * speedU * (P.hi.y - P.lo.y) * speedV;  // >= the samples' span, squared
+  while ((ext.x / cell_ + 2) * (ext.y / cell_ + 2) * (ext.z / cell_ + 2) > kMaxGridNodes ||
+         (area / (cell_ * cell_) + (P.hi.x - P.lo.x) * speedU / cell_ + (P.hi.y - P.lo.y) * speedV / cell_) > kMaxSamples)
+    cell_ *= 1.25;
   const int nu = int(std::clamp(std::ceil((P.hi.x - P.lo.x) * speedU / cell_), 1.0, kMaxSamplesPerSide));
   const int nv = int(std::clamp(std::ceil((P.hi.y - P.lo.y) * speedV / cell_), 1.0, kMaxSamplesPerSide));
   const double du = (P.hi.x - P.lo.x) / nu, dv = (P.hi.y - P.lo.y) / nv;
