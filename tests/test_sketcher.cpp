@@ -563,3 +563,23 @@ TEST(Sketcher, PatchStrokeFilesRoundTripAndCheckTheBoard) {
     EXPECT_NE(m.find(part), std::string::npos) << m;
   }
 }
+
+TEST(Sketcher, ANewViewKeepsThePreviousPrimitiveAndTheCurrentRelief) {
+  // A resized window gives the sketcher a new view; what later strokes need stays.
+  Session s(orthoView());
+  const NodeId relief = s.draw(ellipseStroke(Action::ReliefBoundary, 300, 400, 150, 120));
+  ASSERT_EQ(s.sketcher.currentRelief(), relief);
+  View wide = orthoView();
+  wide.width = 1400, wide.height = 900;
+  s.sketcher.setView(wide);
+  EXPECT_EQ(s.sketcher.currentRelief(), relief);
+  // A soft bump in the new view lands on the same relief, and a contour stroke still adds to
+  // the previous primitive.
+  SketchStroke bump = ellipseStroke(Action::SoftBump, 300 * 1.4 - 60, 400 * 900 / 800.0, 40, 40);
+  EXPECT_EQ(s.draw(bump, 1), relief);
+  EXPECT_EQ(s.tree.node(relief).soft_bumps.size(), 1u);
+  const NodeId ring = s.draw(ellipseStroke(Action::Inflate, 1000, 450, 200, 180), 2);
+  s.sketcher.setView(orthoView());
+  EXPECT_EQ(s.draw(ellipseStroke(Action::Contour, 1000 * 1000 / 1400.0, 450 * 800 / 900.0, 60, 50), 3), ring);
+  EXPECT_EQ(s.tree.node(ring).curve.size(), 2u);
+}

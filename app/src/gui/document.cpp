@@ -39,12 +39,15 @@ void Document::save(const std::string& path, const blobtree::Camera& camera) {
 
 sketch::SketchResult Document::sketch(sketch::SketchStroke stroke, std::size_t index, int width, int height,
                                       const blobtree::Camera& camera) {
-  // One sketcher per window size (it keeps the previous primitive for contours); the
-  // camera goes with each stroke, as a stroke file's per-stroke camera does.
-  if (!sketcher_ || width != sketchWidth_ || height != sketchHeight_) {
+  // One sketcher per scene (it keeps the previous primitive for contours and the current
+  // relief for details); a resized window only changes its view, and the camera goes with
+  // each stroke, as a stroke file's per-stroke camera does.
+  if (!sketcher_) {
     sketcher_ = std::make_unique<sketch::Sketcher>(history_, view::View{width, height, camera});
-    sketchWidth_ = width, sketchHeight_ = height;
+  } else if (width != sketchWidth_ || height != sketchHeight_) {
+    sketcher_->setView(view::View{width, height, camera});
   }
+  sketchWidth_ = width, sketchHeight_ = height;
   stroke.camera = camera;
   sketch::SketchResult r = sketcher_->apply(stroke, index);
   last_ = r.primitive;

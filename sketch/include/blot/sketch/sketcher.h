@@ -43,6 +43,9 @@ class Sketcher {
   SketchResult apply(const SketchStroke& stroke, std::size_t index);
 
   const ViewRays& rays() const { return rays_; }
+  // The window and camera later strokes are drawn in (a resized window): what the sketcher
+  // keeps for later strokes (the previous primitive, the current relief) stays.
+  void setView(const View& view) { rays_ = ViewRays(view); }
   // The relief that detail strokes edit (the last one made), or kNoNode.
   blobtree::NodeId currentRelief() const {
     return relief_ != blobtree::kNoNode && history_.tree().contains(relief_) ? relief_ : blobtree::kNoNode;
