@@ -583,3 +583,29 @@ TEST(Sketcher, ANewViewKeepsThePreviousPrimitiveAndTheCurrentRelief) {
   EXPECT_EQ(s.draw(ellipseStroke(Action::Contour, 1000 * 1000 / 1400.0, 450 * 800 / 900.0, 60, 50), 3), ring);
   EXPECT_EQ(s.tree.node(ring).curve.size(), 2u);
 }
+
+TEST(Sketcher, DetailStrokesGoToTheReliefUnderThemAnyReliefAndAReopenedOne) {
+  Session s(orthoView());
+  const NodeId left = s.draw(ellipseStroke(Action::ReliefBoundary, 300, 400, 150, 120));
+  const NodeId right = s.draw(ellipseStroke(Action::ReliefBoundary, 750, 400, 150, 120), 1);
+  ASSERT_NE(left, right);
+  EXPECT_EQ(s.sketcher.currentRelief(), right);
+  // Drawn over the left relief (not the last one made): it details the left one.
+  EXPECT_EQ(s.draw(ellipseStroke(Action::SoftBump, 300, 400, 40, 40), 2), left);
+  EXPECT_EQ(s.tree.node(left).soft_bumps.size(), 1u);
+  EXPECT_TRUE(s.tree.node(right).soft_bumps.empty());
+  EXPECT_EQ(s.sketcher.currentRelief(), left);
+  // The person selects the right one.
+  s.sketcher.setCurrentRelief(right);
+  EXPECT_EQ(s.sketcher.currentRelief(), right);
+  EXPECT_NE(errorOf([&] { s.sketcher.setCurrentRelief(999); }).find("not a relief"), std::string::npos);
+  // A reopened scene: a new sketcher on the saved tree details the relief it is drawn over.
+  Scene saved;
+  saved.tree = s.tree;
+  Tree reopened = parseScene(writeScene(saved), "again.json").tree;
+  EditHistory h(reopened);
+  Sketcher fresh(h, orthoView());
+  EXPECT_EQ(fresh.currentRelief(), kNoNode);
+  EXPECT_EQ(fresh.apply(ellipseStroke(Action::HardBump, 750, 400, 50, 40), 3).primitive, right);
+  EXPECT_EQ(reopened.node(right).hard_bumps.size(), 1u);
+}

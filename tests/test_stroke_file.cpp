@@ -192,7 +192,7 @@ TEST(StrokeFileErrors, UnknownKeys) {
       {"unknown key \"fov\" in view", "known keys: camera, height, width"});
   expectStrokeError(S("{\"action\": \"sweep\", " + P + ", \"lenght\": @2}"),
                     {"unknown key \"lenght\" in stroke 0",
-                     "known keys: action, axis, band, camera, caps, color, depth, f, gamma, laplacian, length, name, "
+                     "known keys: action, axis, band, board, camera, caps, color, depth, f, gamma, laplacian, length, name, "
                      "p, place, points, primitive, q, radius, thickness, width"});
   expectStrokeError(S("{\"action\": \"inflate\", " + P + ", \"colour\": @[1, 0, 0]}"),
                     {"unknown key \"colour\"", "color"});
@@ -596,7 +596,9 @@ TEST(StrokeFile, BundledFilesParse) {
     // A bundled file survives the writer too.
     expectSameStrokeFile(f, parseStrokeFile(writeStrokeFile(f)));
   }
-  EXPECT_EQ(actions.size(), 6u) << "between them the bundled files use every action";
+  // The six sketch actions and patch-stroke (the fish's fin); the relief actions are in
+  // scenes/relief/.
+  EXPECT_EQ(actions.size(), 7u) << "between them the bundled files use every action";
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 
 #include "blot/blobtree/error.h"
 #include "blot/blobtree/program.h"
@@ -306,11 +307,44 @@ std::vector<Vec2> Sketcher::ontoPlaneOf(const Tree& tree, NodeId id, const std::
   return out;
 }
 
+void Sketcher::setCurrentRelief(NodeId id) {
+  const Tree& tree = history_.tree();
+  if (!tree.contains(id) || tree.node(id).type != NodeType::Relief)
+    throw Error("node " + std::to_string(id) + " is not a relief of the model");
+  relief_ = id;
+}
+
+NodeId Sketcher::reliefUnder(const std::vector<Vec2>& px) const {
+  const Tree& tree = history_.tree();
+  if (tree.empty() || px.empty()) return kNoNode;
+  // Up to kPlacementRays of the stroke's samples vote for the relief their ray meets first.
+  std::vector<Ray> rays;
+  const std::size_t step = std::max<std::size_t>(1, px.size() / kPlacementRays);
+  for (std::size_t i = 0; i < px.size(); i += step) rays.push_back(rays_.ray(px[i].x, px[i].y));
+  const view::SurfaceQuery surface(tree);
+  std::map<NodeId, int> votes;
+  for (const view::TraceHit& h : surface.cast(rays)) {
+    if (!h.hit) continue;
+    const NodeId id = view::primitiveAt(tree, h.point, 1e-6 * (1 + blobtree::length(surface.bounds().hi - surface.bounds().lo)));
+    if (id != kNoNode && tree.node(id).type == NodeType::Relief) ++votes[id];
+  }
+  NodeId best = kNoNode;
+  int most = 0;
+  for (const auto& [id, n] : votes)
+    if (n > most) best = id, most = n;
+  return best;
+}
+
 SketchResult Sketcher::reliefDetail(const SketchStroke& s, std::size_t index, const FilteredStroke& f) {
   const Tree& tree = history_.tree();
+  // The relief under the stroke, else the current one; it becomes the current one. (A
+  // refine curve is drawn from the side, where the relief is edge-on: the current one.)
+  if (s.action != Action::Refine)
+    if (const NodeId under = reliefUnder(windowPoints(f)); under != kNoNode) relief_ = under;
   if (relief_ == kNoNode || !tree.contains(relief_))
     throw Error("a " + std::string(actionName(s.action)) +
-                " stroke details the current relief, and there is none; draw a relief-boundary first");
+                " stroke details the relief it is drawn on, or the current relief, and there is none; draw a "
+                "relief-boundary first or select a relief");
   const Node& rn = tree.node(relief_);
   const std::vector<Vec2> px = windowPoints(f);
   blobtree::ReliefFeature feat;

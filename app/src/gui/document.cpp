@@ -38,7 +38,7 @@ void Document::save(const std::string& path, const blobtree::Camera& camera) {
 }
 
 sketch::SketchResult Document::sketch(sketch::SketchStroke stroke, std::size_t index, int width, int height,
-                                      const blobtree::Camera& camera) {
+                                      const blobtree::Camera& camera, NodeId selected) {
   // One sketcher per scene (it keeps the previous primitive for contours and the current
   // relief for details); a resized window only changes its view, and the camera goes with
   // each stroke, as a stroke file's per-stroke camera does.
@@ -49,13 +49,22 @@ sketch::SketchResult Document::sketch(sketch::SketchStroke stroke, std::size_t i
   }
   sketchWidth_ = width, sketchHeight_ = height;
   stroke.camera = camera;
+  if (selected != blobtree::kNoNode && scene_.tree.contains(selected) && scene_.tree.node(selected).type == blobtree::NodeType::Relief)
+    sketcher_->setCurrentRelief(selected);
   sketch::SketchResult r = sketcher_->apply(stroke, index);
   last_ = r.primitive;
   changed(r.dirty);
   return r;
 }
 
-bool Document::hasRelief() const { return sketcher_ && sketcher_->currentRelief() != blobtree::kNoNode; }
+bool Document::hasRelief() const {
+  if (sketcher_ && sketcher_->currentRelief() != blobtree::kNoNode) return true;
+  const blobtree::Tree& t = scene_.tree;
+  if (t.empty()) return false;
+  for (NodeId id : t.subtree(t.root()))
+    if (t.node(id).type == blobtree::NodeType::Relief) return true;
+  return false;
+}
 
 NodeId Document::lastPrimitive() const {
   return last_ != blobtree::kNoNode && scene_.tree.contains(last_) && sketcher_ ? last_ : blobtree::kNoNode;

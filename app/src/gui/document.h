@@ -47,11 +47,14 @@ class Document {
 
   // Runs one stroke with its action through the sketcher, drawn in a window of the given
   // size with `camera`; `index` names the stroke in errors. One undo group; throws blot::Error (the tree is then unchanged).
+  // `selected`: the node selected in the modeler; a selected relief is the one detail
+  // strokes not drawn over a relief go to.
   sketch::SketchResult sketch(sketch::SketchStroke stroke, std::size_t index, int width, int height,
-                              const blobtree::Camera& camera);
+                              const blobtree::Camera& camera, NodeId selected = blobtree::kNoNode);
   // The primitive the last stroke made, if it is still in the tree (a contour adds to it).
   NodeId lastPrimitive() const;
-  // Whether the sketcher has a current relief (for the bump and crease actions).
+  // Whether there is a relief to detail (for the bump and crease actions): the sketcher's
+  // current one, or any relief of the scene (a reopened one, drawn over or selected).
   bool hasRelief() const;
 
   bool canUndo() const { return history_.canUndo(); }

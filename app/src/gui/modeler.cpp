@@ -557,7 +557,7 @@ void Modeler::fire(Action action) {
   pending_.clear();
   pendingOptions_.reset();
   try {
-    sketch::SketchResult r = doc_.sketch(s, index, window_.width(), window_.height(), camera_.camera());
+    sketch::SketchResult r = doc_.sketch(s, index, window_.width(), window_.height(), camera_.camera(), tree_.selected());
     tree_.select(r.primitive);
     handleHiddenFor_ = r.primitive;  // no handle under the next stroke (canvas_edit.cpp)
     setStatus(actionLabel(action) + ": " + std::string(blobtree::nodeTypeName(doc_.tree().node(r.primitive).type)) + " #" +

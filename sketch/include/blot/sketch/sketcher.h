@@ -46,15 +46,21 @@ class Sketcher {
   // The window and camera later strokes are drawn in (a resized window): what the sketcher
   // keeps for later strokes (the previous primitive, the current relief) stays.
   void setView(const View& view) { rays_ = ViewRays(view); }
-  // The relief that detail strokes edit (the last one made), or kNoNode.
+  // The relief that detail strokes edit when they are not drawn over one (the last one made,
+  // detailed or chosen), or kNoNode.
   blobtree::NodeId currentRelief() const {
     return relief_ != blobtree::kNoNode && history_.tree().contains(relief_) ? relief_ : blobtree::kNoNode;
   }
+  // Makes a relief of the tree the current one (the person selected it); throws for a node
+  // that is not a relief.
+  void setCurrentRelief(blobtree::NodeId id);
 
  private:
   SketchResult run(const SketchStroke& stroke, std::size_t index);
   // soft-bump, hard-bump, feature-line and refine strokes: a detail of the current relief.
   SketchResult reliefDetail(const SketchStroke& stroke, std::size_t index, const FilteredStroke& f);
+  // The relief most of the stroke's rays first meet (what is under the pen), or kNoNode.
+  blobtree::NodeId reliefUnder(const std::vector<Vec2>& px) const;
   // patch-stroke strokes (patch_stroke.cpp): a 3D stroke joining the patch or tube it lies
   // near, or a new tube.
   SketchResult patchStroke(const SketchStroke& stroke, const FilteredStroke& f);
