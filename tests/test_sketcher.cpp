@@ -553,7 +553,7 @@ TEST(Sketcher, PatchStrokeFilesRoundTripAndCheckTheBoard) {
   const std::string head = R"({"format": "blot-strokes", "version": 1, "view": {"width": 100, "height": 100},
     "strokes": [{"points": [[0, 0], [50, 50]], )";
   const std::pair<std::string, std::string> bad[] = {
-      {R"("action": "inflate", "board": {"point": [0, 0, 0], "normal": [0, 0, 1]}}]})", "applies to the \"patch-stroke\" action only"},
+      {R"("action": "contour", "board": {"point": [0, 0, 0], "normal": [0, 0, 1]}}]})", "board applies to the inflate, sweep"},
       {R"("action": "patch-stroke", "board": {"point": [0, 0, 0], "normal": [0, 0, 0]}}]})", "board.normal must be non-zero"},
       {R"("action": "patch-stroke", "board": {"point": [0, 0, 0]}}]})", "normal"},
       {R"("action": "patch-stroke", "board": {"point": [0, 0, 0], "normal": [0, 0, 1], "size": 3}}]})", "size"},
@@ -608,4 +608,26 @@ TEST(Sketcher, DetailStrokesGoToTheReliefUnderThemAnyReliefAndAReopenedOne) {
   EXPECT_EQ(fresh.currentRelief(), kNoNode);
   EXPECT_EQ(fresh.apply(ellipseStroke(Action::HardBump, 750, 400, 50, 40), 3).primitive, right);
   EXPECT_EQ(reopened.node(right).hard_bumps.size(), 1u);
+}
+
+TEST(Sketcher, PrimitivesAndReliefsDrawnOnABoardTakeItsPlane) {
+  Session s(orthoView());
+  // A board tilted 40 degrees about the vertical, through (0.3, 0, -0.5).
+  const double a = 40 * kPi / 180;
+  const DrawingBoard board{{0.3, 0, -0.5}, {std::sin(a), 0, std::cos(a)}};
+  for (Action act : {Action::Inflate, Action::ReliefBoundary, Action::Revolve}) {
+    SketchStroke st = ellipseStroke(act, 500, 400, 120, 90);
+    st.board = board;
+    const NodeId id = s.draw(st, 1);
+    const Node& n = s.tree.node(id);
+    const Vec3 ex = normalize(n.plane_x), ey = normalize(n.plane_y - ex * dot(n.plane_y, ex));
+    // The primitive's plane is the board's, its normal towards the viewer.
+    EXPECT_NEAR(dot(cross(ex, ey), board.normal), 1, 1e-9) << actionName(act);
+    EXPECT_NEAR(dot(n.center - board.point, board.normal), 0, 1e-9) << actionName(act);
+    s.history.undo();
+  }
+  // Edge-on, the board is refused.
+  SketchStroke edge = ellipseStroke(Action::Inflate, 500, 400, 120, 90);
+  edge.board = DrawingBoard{{0, 0, 0}, {1, 0, 0}};
+  EXPECT_NE(errorOf([&] { s.sketcher.apply(edge, 2); }).find("edge-on"), std::string::npos);
 }

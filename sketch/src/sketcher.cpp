@@ -217,8 +217,26 @@ SketchResult Sketcher::run(const SketchStroke& s, std::size_t index) {
     for (int c = 0; c < 8; ++c)
       cutLength = std::max(cutLength, 2 * std::abs(blobtree::dot(b.corner(c) - rays_.eye(), fw) - dp));
   }
-  const Vec3 centre = rays_.onViewPlane(centrePx.x, centrePx.y, planePoint);
-  PlaneFrame frame{centre, rays_.right(), rays_.up()};
+  // On a drawing board the plane is the board's: x along the view's right laid on it, and
+  // its normal turned towards the viewer (the frame's third axis).
+  std::optional<PlaneFrame> board;
+  if (s.board) {
+    Vec3 nv = blobtree::normalize(s.board->normal);
+    if (blobtree::dot(nv, fw) > 0) nv = -nv;
+    if (blobtree::dot(nv, fw) > -0.05) throw Error("the drawing board is edge-on to this view; turn the view or the board");
+    const Vec3 x = blobtree::normalize(rays_.right() - nv * blobtree::dot(rays_.right(), nv));
+    board = PlaneFrame{s.board->point, x, blobtree::cross(nv, x)};
+  }
+  // A window point on the plane the curve is drawn on: the board, or the view plane through
+  // planePoint.
+  auto onPlane = [&](const Vec2& p) {
+    if (!board) return rays_.onViewPlane(p.x, p.y, planePoint);
+    auto w = hitPlane(rays_, p, *board);
+    if (!w) throw Error("the stroke runs off the drawing board (behind the camera)");
+    return *w;
+  };
+  const Vec3 centre = onPlane(centrePx);
+  PlaneFrame frame{centre, board ? board->x : rays_.right(), board ? board->y : rays_.up()};
   const Action kind = s.action == Action::Blend ? s.primitive : s.action == Action::Cut ? Action::Sweep : s.action;
   if (kind == Action::Revolve) {
     // The axis: two window points (default: the vertical through the stroke's centre),
@@ -226,18 +244,18 @@ SketchResult Sketcher::run(const SketchStroke& s, std::size_t index) {
     // stroke's centre.
     Vec2 a = s.axis ? s.axis->first : Vec2{centrePx.x, centrePx.y + 1};
     Vec2 b = s.axis ? s.axis->second : Vec2{centrePx.x, centrePx.y - 1};
-    Vec3 wa = rays_.onViewPlane(a.x, a.y, planePoint), wb = rays_.onViewPlane(b.x, b.y, planePoint);
+    Vec3 wa = onPlane(a), wb = onPlane(b);
     Vec3 d = blobtree::normalize(wb - wa);
     if (blobtree::dot(d, rays_.up()) < -1e-9 ||
         (std::abs(blobtree::dot(d, rays_.up())) <= 1e-9 && blobtree::dot(d, rays_.right()) < 0))
       d = -d;
     Vec3 o = wa + d * blobtree::dot(centre - wa, d);
-    frame = PlaneFrame{o, blobtree::cross(d, -fw), d};
+    frame = PlaneFrame{o, blobtree::cross(d, board ? board->normal() : -fw), d};
   }
 
   // 5. The curve in the plane's frame.
   blobtree::Contours curve(1);
-  for (const auto& p : px) curve[0].push_back(frame.coords(rays_.onViewPlane(p.x, p.y, planePoint)));
+  for (const auto& p : px) curve[0].push_back(frame.coords(onPlane(p)));
   roundCurve(curve);
   Box2 cb;
   for (const auto& p : curve[0]) cb.extend(p);

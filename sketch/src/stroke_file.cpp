@@ -143,7 +143,9 @@ SketchStroke readStroke(const Reader& r, const Value& v, std::size_t index) {
   }
   if (const Value* x = v.find("camera")) s.camera = blobtree::readCamera(r, *x);
   if (const Value* x = v.find("board")) {
-    if (s.action != Action::PatchStroke) r.fail(*x, what + ".board applies to the \"patch-stroke\" action only");
+    if (!takesBoard(s.action))
+      r.fail(*x, what + ".board applies to the inflate, sweep, revolve, blend, cut, relief-boundary and patch-stroke "
+                        "actions only");
     r.expectType(*x, Type::Object, what + ".board");
     r.onlyKeys(*x, {"point", "normal"}, what + ".board");
     DrawingBoard b;

@@ -550,7 +550,8 @@ void Modeler::fire(Action action) {
   sketch::SketchStroke s = pendingOptions_.value_or(sketch::SketchStroke{});
   s.points = pending_;
   s.action = action;
-  if (action == Action::PatchStroke && !s.board) s.board = board_;
+  // Drawn while the drawing board is up: on the board (a replayed stroke keeps its own).
+  if (sketch::takesBoard(action) && !s.board && !pendingOptions_) s.board = board_;
   if (action != Action::Blend) s.primitive = Action::Inflate;
   const std::size_t index = strokeIndex_++;
   menu_.close();

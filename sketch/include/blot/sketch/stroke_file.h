@@ -47,6 +47,12 @@ enum class Action : std::uint8_t {
   // fitted into a patch (fitted again with each further stroke); elsewhere it is a tube.
   PatchStroke,
 };
+// Whether a stroke of the action may be drawn on a drawing board (`board`): those that make
+// a primitive in a plane of their own, and 3D strokes.
+inline bool takesBoard(Action a) {
+  return a == Action::Inflate || a == Action::Sweep || a == Action::Revolve || a == Action::Blend || a == Action::Cut ||
+         a == Action::ReliefBoundary || a == Action::PatchStroke;
+}
 // Whether an action edits or makes a relief (these take relief-boundary's plane and frame).
 inline bool isReliefAction(Action a) {
   return a == Action::ReliefBoundary || a == Action::SoftBump || a == Action::HardBump ||
@@ -94,7 +100,8 @@ struct SketchStroke {
   std::optional<double> f;                     // soft-bump
   std::optional<double> q, band;               // hard-bump
   std::optional<double> p, gamma;              // feature-line
-  std::optional<DrawingBoard> board;           // patch-stroke: drawn on this plane, not the surface
+  // Drawn on this plane (takesBoard): a primitive's plane, or a 3D stroke's points.
+  std::optional<DrawingBoard> board;
   std::string name;
   FileLoc where;                         // the stroke object in the file
 };
