@@ -166,7 +166,12 @@ Scene richScene() {
   taper.rate = -0.2;
   Node& xf = add(NodeType::Transform, 4, "transform caf\xC3\xA9", {5});
   xf.transform = Transform{{0.1, 0.2, 0.3}, {1, 1, 0}, 33.3, {2, 2, 2}};
-  add(NodeType::Blend, 5, "blend", {6, 9, 12, 15, 17, 20});
+  add(NodeType::Blend, 5, "blend", {6, 9, 12, 15, 17, 20, 26});
+  Node& mirror = add(NodeType::Mirror, 26, "mirror", {27});
+  mirror.center = {0.2, 0, 0};
+  mirror.normal = {1, 0.5, 0};
+  mirror.mirror_blend = 0;
+  prim(NodeType::Point, 27, "mirrored point").center = {0.8, 0.3, 0};
   Node& uni = add(NodeType::Union, 6, "union", {7, 8});
   uni.color = Color{0, 0, 1};
   Node& point = prim(NodeType::Point, 7, "point");

@@ -133,10 +133,15 @@ class TreeGen {
       n.angle = uni(5, 45);
     } else {
       static const NodeType warps[] = {NodeType::Transform, NodeType::Twist, NodeType::Taper,
-                                       NodeType::Bend};
-      n = makeNode(warps[pick(4)]);
+                                       NodeType::Bend, NodeType::Mirror};
+      n = makeNode(warps[pick(5)]);
       n.axis = unitVec();
       n.direction = unitVec();
+      if (n.type == NodeType::Mirror) {
+        n.normal = unitVec();
+        n.center = vec(0.5);
+        n.mirror_blend = pick(2);
+      }
       if (n.type == NodeType::Twist) n.rate = uni(-2, 2);
       if (n.type == NodeType::Taper) n.rate = uni(-0.4, 0.4);
       if (n.type == NodeType::Bend) {

@@ -15,6 +15,7 @@ struct ReferenceEvaluator::Record {
   Mat3 gradMap;       // (T^-1 linear)^T: local gradient -> parent gradient
   Box3 localBox;      // support of the raw field, in local space
   detail::WarpSetup warp;
+  Affine mirror;        // mirror: the reflection in its plane
   double tanAngle = 0;  // bounded blend
   std::shared_ptr<const detail::PlanarField> sketch;  // inflation, sweep, revolution, relief
 };
@@ -32,6 +33,7 @@ ReferenceEvaluator::ReferenceEvaluator(const Tree& tree) : tree_(tree) {
     }
     r->localBox = tree.localBounds(id);
     r->warp = detail::warpSetup(n);
+    if (n.type == NodeType::Mirror) r->mirror = detail::mirrorMap(n);
     r->tanAngle = std::tan(n.angle * std::numbers::pi / 180.0);
     if (hasBuiltField(n.type)) r->sketch = detail::planarField(n);
     records_[id] = std::move(r);
@@ -198,6 +200,14 @@ FieldSample ReferenceEvaluator::evalRaw(const Record& r, const Vec3& q, bool gra
       return s;
     }
     case NodeType::Transform: return eval(n.children[0], q, grad);
+    case NodeType::Mirror: {
+      // f(q) and f(R q); R is symmetric, so the image's gradient is R grad f(R q).
+      FieldSample a = eval(n.children[0], q, grad), b = eval(n.children[0], r.mirror.apply(q), grad);
+      b.gradient = r.mirror.linear * b.gradient;
+      if (n.mirror_blend == 0) return a.value >= b.value ? a : b;
+      const FieldSample sum{a.value + b.value, a.gradient + b.gradient};
+      return sum.value >= 1 ? FieldSample{1.0, {}} : sum;  // clamped as a blend's sum
+    }
     case NodeType::Twist:
     case NodeType::Taper:
     case NodeType::Bend: {
@@ -248,6 +258,11 @@ double ReferenceEvaluator::colorEval(NodeId id, const Vec3& p, Color& c) const {
     return colorEval(n.children[0], q, c), 0.0;
   }
   Vec3 cq = q;
+  if (n.type == NodeType::Mirror) {
+    // The colour of the copy whose field is larger there.
+    const Vec3 rq = r.mirror.apply(q);
+    return colorEval(n.children[0], eval(n.children[0], q, false).value >= eval(n.children[0], rq, false).value ? q : rq, c), v;
+  }
   if (nodeClass(n.type) == NodeClass::Warp && !r.warp.identity) {
     const detail::WarpFrame& f = r.warp.frame;
     double p0 = dot(f.e0, q), p1 = dot(f.e1, q), p2 = dot(f.e2, q), q0, q1, q2;

@@ -194,6 +194,8 @@ WarpSetup warpSetup(const Node& n) {
     orthonormalFrame(w.frame.e2, w.frame.e0, w.frame.e1);
     w.k = n.rate;
     w.identity = std::abs(n.rate) < 1e-12;
+  } else if (n.type == NodeType::Mirror) {
+    w.identity = false;  // never: it adds the child's reflection (no frame or rate)
   } else if (n.type == NodeType::Bend) {
     Vec3 e1 = normalize(n.axis);
     Vec3 e2 = normalize(n.direction - e1 * dot(n.direction, e1));
@@ -206,7 +208,22 @@ WarpSetup warpSetup(const Node& n) {
   return w;
 }
 
+Affine mirrorMap(const Node& n) {
+  // p - 2 ((p - c) . m) m for the unit normal m: (I - 2 m m^T) p + 2 (c . m) m.
+  const Vec3 m = normalize(n.normal);
+  Mat3 L = Mat3::identity();
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) L.m[3 * r + c] -= 2 * m[r] * m[c];
+  return {L, m * (2 * dot(n.center, m))};
+}
+
 Box3 warpForwardBox(const Node& n, const Box3& child) {
+  if (n.type == NodeType::Mirror) {
+    // The child's box and its reflection's.
+    Box3 b = child;
+    if (!child.isEmpty()) b.extend(transformBox(mirrorMap(n), child));
+    return b;
+  }
   WarpSetup w = warpSetup(n);
   if (w.identity || child.isEmpty()) return child;
   switch (n.type) {

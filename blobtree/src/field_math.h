@@ -201,6 +201,9 @@ struct WarpSetup {
   bool identity = true;
 };
 WarpSetup warpSetup(const Node& n);
+// A mirror node's reflection in its plane (node-local coordinates): an isometry, its own
+// inverse.
+Affine mirrorMap(const Node& n);
 Box3 warpForwardBox(const Node& n, const Box3& child);
 double warpLipschitzFactor(const Node& n, const Box3& child, const Box3* out = nullptr);
 

@@ -52,6 +52,7 @@ constexpr TypeName kTypes[] = {
     {NodeType::Twist, "twist", NodeClass::Warp},
     {NodeType::Taper, "taper", NodeClass::Warp},
     {NodeType::Bend, "bend", NodeClass::Warp},
+    {NodeType::Mirror, "mirror", NodeClass::Warp},
 };
 
 ParamSpec num(const char* key, double Node::*m, bool req, double lo, double hi, bool loOpen,
@@ -167,6 +168,11 @@ std::map<NodeType, std::vector<ParamSpec>> buildSpecs() {
       vec("axis", &Node::axis, false, {0, 0, 1}, "taper axis through the local origin"),
       num("rate", &Node::rate, true, -1e3, 1e3, false, false, 0.0,
           "the cross-section at height h is scaled by 1/(1 + rate*h)")};
+  s[NodeType::Mirror] = {
+      vec("point", &Node::center, false, {0, 0, 0}, "a point of the mirror plane"),
+      vec("normal", &Node::normal, false, {1, 0, 0}, "the mirror plane's normal (non-zero)"),
+      num("blend", &Node::mirror_blend, false, 0, 1, false, false, 1.0,
+          "1: the child and its reflection blend (a smooth join where they meet); 0: they unite")};
   s[NodeType::Bend] = {
       vec("axis", &Node::axis, false, {0, 1, 0}, "the axis that is bent"),
       vec("direction", &Node::direction, false, {0, 0, 1},
@@ -449,6 +455,11 @@ void validateNode(const Node& n) {
     case NodeType::Taper:
       if (length(n.axis) < 1e-12) fail(n, "axis", "axis must be non-zero");
       break;
+    case NodeType::Mirror:
+      if (length(n.normal) < 1e-12) fail(n, "normal", "normal must be non-zero");
+      if (n.mirror_blend != 0 && n.mirror_blend != 1)
+        fail(n, "blend", "blend = " + fmt(n.mirror_blend) + " must be 1 (blend) or 0 (union)");
+      break;
     case NodeType::Inflation:
     case NodeType::Sweep:
     case NodeType::Revolution:
@@ -704,6 +715,7 @@ Box3 Tree::computeLocalBounds(NodeId id) const {
     case NodeType::Twist:
     case NodeType::Taper:
     case NodeType::Bend:
+    case NodeType::Mirror:
       if (!n.children.empty()) raw = detail::warpForwardBox(n, bounds(n.children[0]));
       break;
   }
@@ -869,6 +881,15 @@ double Tree::lipschitzIn(NodeId id, const Box3* region, const LipschitzIndex::Im
       break;
     case NodeType::Transform:
       if (!n.children.empty()) L = childL(n.children[0]);
+      break;
+    case NodeType::Mirror:
+      // max(f, f∘R) has the child's bound; f + f∘R twice it where the child's box meets its
+      // reflection (R is an isometry).
+      if (!n.children.empty()) {
+        const Box3 c = bounds(n.children[0]);
+        const bool overlap = n.mirror_blend != 0 && c.overlaps(transformBox(detail::mirrorMap(n), c));
+        L = childL(n.children[0]) * (overlap ? 2 : 1);
+      }
       break;
     case NodeType::Twist:
     case NodeType::Taper:

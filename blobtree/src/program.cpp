@@ -374,6 +374,16 @@ class Compiler {
         return emit(c, world, ch);
       }
       case NodeType::Transform: return compile(n.children[0], localFromCur, inner);
+      case NodeType::Mirror: {
+        // The child twice, the second time through the reflection (folded into its
+        // primitives like a transform), blended or united.
+        std::vector<std::uint32_t> ch{compile(n.children[0], localFromCur, inner),
+                                      compile(n.children[0], detail::mirrorMap(n) * localFromCur, inner)};
+        CNode c;
+        c.op = n.mirror_blend != 0 ? Op::Blend : Op::Union;
+        if (n.color) set3(c.color, *n.color), c.hasColor = true;
+        return emit(c, world, ch);
+      }
       case NodeType::Twist:
       case NodeType::Taper:
       case NodeType::Bend: {

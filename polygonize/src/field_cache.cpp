@@ -451,7 +451,7 @@ bool isCompositeChild(const Tree& tree, NodeId child) {
   const Node* n = &tree.node(child);
   while (n->type == NodeType::Transform && !n->children.empty()) n = &tree.node(n->children[0]);
   return blobtree::nodeClass(n->type) == NodeClass::Operator || n->type == NodeType::Twist ||
-         n->type == NodeType::Taper || n->type == NodeType::Bend;
+         n->type == NodeType::Taper || n->type == NodeType::Bend || n->type == NodeType::Mirror;
 }
 
 CachePlan planCaches(const Tree& tree, double meshCellSize, const PlanOptions& options) {

@@ -642,6 +642,9 @@ void defineModule(py::module_& m) {
   const Warp warps[] = {
       {"twist", {"rate", "axis"}, "twist(child, rate, axis=[0, 0, 1], ...): rotates cross-sections by rate radians per unit."},
       {"taper", {"rate", "axis"}, "taper(child, rate, axis=[0, 0, 1], ...): scales cross-sections by 1 / (1 + rate h)."},
+      {"mirror", {"normal", "point"},
+       "mirror(child, normal=[1, 0, 0], point=[0, 0, 0], *, blend=1, ...): the child and its reflection in the plane "
+       "(blend=1 blends them, 0 unites them): symmetric ears, wings, legs."},
       {"bend", {"rate", "axis", "direction", "range"},
        "bend(child, rate, axis=[0, 1, 0], direction=[0, 0, 1], range=[-1, 1], ...): Barr's bend."},
   };

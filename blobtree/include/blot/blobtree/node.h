@@ -54,6 +54,7 @@ enum class NodeType : std::uint8_t {
   Twist = 41,
   Taper = 42,
   Bend = 43,
+  Mirror = 44,     // symmetry: the child and its reflection in a plane, blended or united
 };
 
 enum class Kernel : std::uint8_t {
@@ -190,6 +191,9 @@ struct Node {
   Vec3 direction{0, 0, 1};         // bend: the direction the axis curves towards
   double rate = 0.0;               // twist: rad/unit; taper: 1/unit; bend: curvature (rad/unit)
   double range_lo = -1.0, range_hi = 1.0;  // bend: extent along the axis that bends
+  // Mirror (also uses center, scene key "point", and normal: the plane): 1 blends the child
+  // with its reflection (their fields add), 0 unites them (the larger).
+  double mirror_blend = 1.0;
 
   DerivedData derived;  // not a parameter (see DerivedData)
 
