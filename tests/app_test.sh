@@ -363,6 +363,12 @@ print(" ".join("%s:%d" % (n["type"], len(n.get("strokes", []))) for n in walk(js
     [ "$(strokes surface_patch.json)" = "blend:0 inflation:0 patch:2" ] && ok "surface patch: the menu's target fits the two strokes on the body" \
       || fail "surface patch: $(strokes surface_patch.json)"
   fi
+  # Symmetric strokes (symmetric_ears.json): with View > Symmetric strokes on, a head and an ear
+  # blended on are each mirrored in x = 0: two ears, and the head as drawn.
+  if replay symmetric --replay "$sessions/symmetric_ears.json"; then
+    t=$(by_type symmetric.json); [ "$t" = "blend=1 inflation=2 mirror=2" ] && ok "symmetric strokes: each shape under a mirror node" || fail "symmetric strokes: '$t'"
+    "$blot" mesh symmetric.json -o symmetric.ply --check -q >sy.log 2>&1 && ok "the symmetric model meshes closed" || { fail "symmetric: blot mesh --check"; tail -3 sy.log; }
+  fi
   # The tube's taper bar (tube_taper.json): the surface tube selected, its taper bar dragged
   # 96 px (taper 0.3: the ends at 0.7 of the radius, the middle at the radius), then its
   # radius bar 83 px (twice the radius, the radii with it); two undos take both back.

@@ -631,3 +631,34 @@ TEST(Sketcher, PrimitivesAndReliefsDrawnOnABoardTakeItsPlane) {
   edge.board = DrawingBoard{{0, 0, 0}, {1, 0, 0}};
   EXPECT_NE(errorOf([&] { s.sketcher.apply(edge, 2); }).find("edge-on"), std::string::npos);
 }
+
+TEST(Sketcher, SymmetricStrokesMakeTheirMirrorImage) {
+  Session s(orthoView());
+  const DrawingBoard plane{{0, 0, 0}, {1, 0, 0}};
+  // A body across the plane, then an ear blended on to one side: both ears, and the body
+  // stays as drawn (its mirror image united with it).
+  SketchStroke body = ellipseStroke(Action::Inflate, 500, 450, 200, 150);
+  body.mirror = plane;
+  const NodeId b = s.draw(body);
+  SketchStroke ear = ellipseStroke(Action::Blend, 620, 280, 40, 70);
+  ear.mirror = plane;
+  const NodeId e = s.draw(ear, 1);
+  EXPECT_EQ(s.tree.node(s.tree.parentOf(e)).type, NodeType::Mirror);
+  EXPECT_EQ(s.tree.node(s.tree.parentOf(b)).type, NodeType::Mirror);
+  ReferenceEvaluator ev(s.tree);
+  // The ear's centre (its plane's origin) and its mirror image (x -> -x) are both inside.
+  const Vec3 c = s.tree.node(e).center;
+  EXPECT_GT(ev.value(c), 0.5);
+  EXPECT_GT(ev.value({-c.x, c.y, c.z}), 0.5);
+  for (double x = -1.5; x <= 1.5; x += 0.1)
+    for (double y = -1; y <= 1.5; y += 0.1) ASSERT_NEAR(ev.value({x, y, 0.1}), ev.value({-x, y, 0.1}), 1e-9);
+  // A contour stroke still adds to the mirrored primitive in its plane.
+  EXPECT_EQ(s.draw(ellipseStroke(Action::Contour, 620, 280, 12, 20), 2), e);
+  // One undo step each.
+  EXPECT_EQ(s.history.undoCount(), 3u);
+  // The stroke file keeps the plane.
+  StrokeFile f;
+  f.view = orthoView();
+  f.strokes.push_back(ear);
+  EXPECT_EQ(*parseStrokeFile(writeStrokeFile(f), "again.json").strokes[0].mirror, plane);
+}

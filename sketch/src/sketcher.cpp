@@ -296,6 +296,15 @@ SketchResult Sketcher::run(const SketchStroke& s, std::size_t index) {
       result.primitive = detail::joinUnder(history_, tree.empty() ? kNoNode : tree.root(), NodeType::Union, std::move(n));
       break;
   }
+  // Symmetric sketching: the new primitive under a mirror node, its reflection united with it
+  // (a part drawn across the plane stays as drawn where it is symmetric).
+  if (s.mirror) {
+    Node m = blobtree::makeNode(NodeType::Mirror);
+    m.center = s.mirror->point;
+    m.normal = s.mirror->normal;
+    m.mirror_blend = 0;
+    history_.wrap(result.primitive, std::move(m));
+  }
   last_ = result.primitive;
   if (kind == Action::ReliefBoundary) relief_ = result.primitive;
   return result;
@@ -304,9 +313,11 @@ SketchResult Sketcher::run(const SketchStroke& s, std::size_t index) {
 void Sketcher::requireInPlane(const Tree& tree, NodeId id, const std::string& what) const {
   // The plane frame is world space only while neither the node nor an ancestor has been
   // moved or warped since it was drawn.
+  // (A mirror above keeps the drawn copy where it was drawn.)
   for (NodeId a = id; a != kNoNode; a = tree.parentOf(a)) {
     const Node& an = tree.node(a);
-    if (an.transform || (an.type != NodeType::Transform && blobtree::nodeClass(an.type) == blobtree::NodeClass::Warp))
+    if (an.transform || (an.type != NodeType::Transform && an.type != NodeType::Mirror &&
+                         blobtree::nodeClass(an.type) == blobtree::NodeClass::Warp))
       throw Error(what + " has been moved or warped since it was drawn; this stroke can only be added to it "
                   "in its sketch plane");
   }

@@ -68,7 +68,7 @@ SketchStroke readStroke(const Reader& r, const Value& v, std::size_t index) {
   const std::string what = "stroke " + std::to_string(index);
   r.expectType(v, Type::Object, what);
   r.onlyKeys(v, {"points", "action", "primitive", "width", "length", "caps", "radius", "axis", "color", "name",
-                 "place", "depth", "camera", "laplacian", "thickness", "f", "q", "band", "p", "gamma", "board"},
+                 "place", "depth", "camera", "laplacian", "thickness", "f", "q", "band", "p", "gamma", "board", "mirror"},
              what);
   SketchStroke s;
   s.where = FileLoc{r.file(), v.line, v.column};
@@ -142,20 +142,30 @@ SketchStroke readStroke(const Reader& r, const Value& v, std::size_t index) {
     if (v.find("place")) r.fail(*x, what + " has both \"place\" and \"depth\"; give one");
   }
   if (const Value* x = v.find("camera")) s.camera = blobtree::readCamera(r, *x);
+  // A plane {"point", "normal"}: a drawing board, or a mirror plane.
+  auto plane = [&](const Value& x, const std::string& key) {
+    const std::string w = what + "." + key;
+    r.expectType(x, Type::Object, w);
+    r.onlyKeys(x, {"point", "normal"}, w);
+    DrawingBoard b;
+    b.point = r.vec3(r.require(x, "point", w), w + ".point");
+    b.normal = r.vec3(r.require(x, "normal", w), w + ".normal");
+    for (int i = 0; i < 3; ++i)
+      if (!(std::abs(b.point[i]) <= 1e6)) r.fail(x, w + ".point must be within 1e6");
+    if (!(blobtree::length(b.normal) > 1e-9)) r.fail(x, w + ".normal must be non-zero");
+    b.normal = blobtree::normalize(b.normal);
+    return b;
+  };
   if (const Value* x = v.find("board")) {
     if (!takesBoard(s.action))
       r.fail(*x, what + ".board applies to the inflate, sweep, revolve, blend, cut, relief-boundary and patch-stroke "
                         "actions only");
-    r.expectType(*x, Type::Object, what + ".board");
-    r.onlyKeys(*x, {"point", "normal"}, what + ".board");
-    DrawingBoard b;
-    b.point = r.vec3(r.require(*x, "point", what + ".board"), what + ".board.point");
-    b.normal = r.vec3(r.require(*x, "normal", what + ".board"), what + ".board.normal");
-    for (int i = 0; i < 3; ++i)
-      if (!(std::abs(b.point[i]) <= 1e6)) r.fail(*x, what + ".board.point must be within 1e6");
-    if (!(blobtree::length(b.normal) > 1e-9)) r.fail(*x, what + ".board.normal must be non-zero");
-    b.normal = blobtree::normalize(b.normal);
-    s.board = b;
+    s.board = plane(*x, "board");
+  }
+  if (const Value* x = v.find("mirror")) {
+    if (!takesBoard(s.action) || s.action == Action::PatchStroke)
+      r.fail(*x, what + ".mirror applies to the inflate, sweep, revolve, blend, cut and relief-boundary actions only");
+    s.mirror = plane(*x, "mirror");
   }
   return s;
 }
@@ -272,12 +282,13 @@ std::string writeStrokeFile(const StrokeFile& f) {
     if (s.camera) o.set("camera", cameraJson(*s.camera));
     for (const ReliefKey& k : kReliefKeys)
       if (s.*k.member) o.set(k.key, Value::makeNumber(*(s.*k.member)));
-    if (s.board) {
-      Value b = Value::makeObject();
-      b.set("point", vec({s.board->point.x, s.board->point.y, s.board->point.z}));
-      b.set("normal", vec({s.board->normal.x, s.board->normal.y, s.board->normal.z}));
-      o.set("board", std::move(b));
-    }
+    for (const auto& [key, pl] : {std::pair{"board", &s.board}, std::pair{"mirror", &s.mirror}})
+      if (*pl) {
+        Value b = Value::makeObject();
+        b.set("point", vec({(*pl)->point.x, (*pl)->point.y, (*pl)->point.z}));
+        b.set("normal", vec({(*pl)->normal.x, (*pl)->normal.y, (*pl)->normal.z}));
+        o.set(key, std::move(b));
+      }
     strokes.push(std::move(o));
   }
   doc.set("strokes", std::move(strokes));

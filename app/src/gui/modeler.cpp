@@ -550,8 +550,11 @@ void Modeler::fire(Action action) {
   sketch::SketchStroke s = pendingOptions_.value_or(sketch::SketchStroke{});
   s.points = pending_;
   s.action = action;
-  // Drawn while the drawing board is up: on the board (a replayed stroke keeps its own).
-  if (sketch::takesBoard(action) && !s.board && !pendingOptions_) s.board = board_;
+  // Drawn while the drawing board is up: on the board; with symmetric strokes on: also
+  // mirrored in x = 0 (a replayed stroke that names its own keeps it).
+  if (sketch::takesBoard(action) && !s.board) s.board = board_;
+  if (symmetric_ && sketch::takesBoard(action) && action != Action::PatchStroke && !s.mirror)
+    s.mirror = sketch::DrawingBoard{{0, 0, 0}, {1, 0, 0}};
   if (action != Action::Blend) s.primitive = Action::Inflate;
   const std::size_t index = strokeIndex_++;
   menu_.close();
@@ -618,6 +621,10 @@ void Modeler::perform(const UiAction& a, bool record) {
                              : "Shaded view.");
     } else if (a.action == "board") {
       placeBoard(a.text);
+    } else if (a.action == "symmetry") {
+      symmetric_ = a.text == "on";
+      setStatus(symmetric_ ? "Symmetric strokes: each shape drawn is also mirrored in the plane x = 0 (ears, wings, legs)."
+                           : "Symmetric strokes off.");
     } else if (a.action == "orbit") {
       camera_.orbit(a.a, a.b);
     } else if (a.action == "zoom") {
@@ -692,6 +699,7 @@ void Modeler::keyboard() {
   else if (pressed(GLFW_KEY_I)) a.action = "shading", a.text = inkMode_ ? "shaded" : "ink";
   else if (pressed(GLFW_KEY_E)) a.action = "shading", a.text = exactMode_ ? "shaded" : "exact";
   else if (pressed(GLFW_KEY_B)) a.action = "board", a.text = board_ ? "off" : "view";
+  else if (pressed(GLFW_KEY_M)) a.action = "symmetry", a.text = symmetric_ ? "off" : "on";
   else if (pressed(GLFW_KEY_LEFT)) a.action = "orbit", a.a = -0.2618;
   else if (pressed(GLFW_KEY_RIGHT)) a.action = "orbit", a.a = 0.2618;
   else if (pressed(GLFW_KEY_UP)) a.action = "orbit", a.b = -0.2618;

@@ -193,6 +193,7 @@ class Modeler {
   std::optional<sketch::SketchStroke> pendingOptions_;
   std::size_t strokeIndex_ = 0;
   std::optional<sketch::DrawingBoard> board_;
+  bool symmetric_ = false;  // View > Symmetric strokes: each shape also mirrored in x = 0
 
   // The drag of the move handle in progress.
   struct Drag {

@@ -117,6 +117,8 @@ void Modeler::drawMenuBar() {
     if (ImGui::MenuItem("Pen-and-ink preview", "I", inkMode_)) a.action = "shading", a.text = inkMode_ ? "shaded" : "ink";
     if (ImGui::MenuItem("Exact render", "E", exactMode_)) a.action = "shading", a.text = exactMode_ ? "shaded" : "exact";
     ImGui::Separator();
+    if (ImGui::MenuItem("Symmetric strokes (mirror in x = 0)", "M", symmetric_))
+      a.action = "symmetry", a.text = symmetric_ ? "off" : "on";
     if (ImGui::BeginMenu("Drawing board")) {
       // Open strokes drawn while a board is up are 3D strokes on it (patch strokes).
       if (ImGui::MenuItem("Facing the view", "B")) a.action = "board", a.text = "view";

@@ -36,6 +36,7 @@ const std::vector<std::pair<std::string, std::set<std::string>>>& uiActions() {
       {"select", {"node"}},
       {"shading", {"mode"}},       // shaded | ink | exact
       {"board", {"board"}},        // the drawing board: view | front | side | top | off
+      {"symmetry", {"mode"}},      // symmetric strokes (mirrored in x = 0): on | off
       {"set-param", {"node", "key", "value"}},
       {"set-name", {"node", "value"}},
       {"set-color", {"node", "value"}},
@@ -83,6 +84,9 @@ UiAction readUi(const Reader& r, const Value& e, const view::View& view, const s
     a.text = r.str(*e.find("mode"), what + ".mode");
     if (a.text != "shaded" && a.text != "ink" && a.text != "exact")
       r.fail(*e.find("mode"), what + ".mode must be \"shaded\", \"ink\" or \"exact\"");
+  } else if (a.action == "symmetry") {
+    a.text = r.str(*e.find("mode"), what + ".mode");
+    if (a.text != "on" && a.text != "off") r.fail(*e.find("mode"), what + ".mode must be \"on\" or \"off\"");
   } else if (a.action == "board") {
     a.text = r.str(*e.find("board"), what + ".board");
     if (a.text != "view" && a.text != "front" && a.text != "side" && a.text != "top" && a.text != "off")
@@ -314,6 +318,7 @@ void SessionRecorder::ui(const UiAction& a, double t_ms) {
   if (a.action == "view") v.set("view", Value::makeString(a.text));
   if (a.action == "shading") v.set("mode", Value::makeString(a.text));
   if (a.action == "board") v.set("board", Value::makeString(a.text));
+  if (a.action == "symmetry") v.set("mode", Value::makeString(a.text));
   if (a.action == "orbit") v.set("yaw", num(a.a)), v.set("pitch", num(a.b));
   if (a.action == "zoom") v.set("factor", num(a.a));
   if (a.action == "open" || a.action == "save" || a.action.starts_with("export-")) v.set("path", Value::makeString(a.text));

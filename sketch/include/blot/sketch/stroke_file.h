@@ -102,6 +102,9 @@ struct SketchStroke {
   std::optional<double> p, gamma;              // feature-line
   // Drawn on this plane (takesBoard): a primitive's plane, or a 3D stroke's points.
   std::optional<DrawingBoard> board;
+  // Symmetric sketching (takesBoard actions but patch-stroke): the primitive made is also
+  // mirrored in this plane (a mirror node, its reflection united with it).
+  std::optional<DrawingBoard> mirror;
   std::string name;
   FileLoc where;                         // the stroke object in the file
 };
