@@ -53,4 +53,15 @@ std::optional<Error> errorOf(F&& f) {
   return std::nullopt;
 }
 
+// f must throw blot::Error whose message holds `part` and names `place` (a file name and
+// its ':', say).
+template <class F>
+void expectErrorWith(F&& f, const std::string& part, const std::string& place) {
+  const auto err = errorOf(f);
+  ASSERT_TRUE(err);
+  const std::string msg = err->what();
+  EXPECT_NE(msg.find(part), std::string::npos) << "got: " << msg;
+  EXPECT_NE(msg.find(place), std::string::npos) << "no location in: " << msg;
+}
+
 }  // namespace blot::test

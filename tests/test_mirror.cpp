@@ -114,8 +114,7 @@ TEST(Mirror, SceneFileRoundTripAndErrors) {
       {head + R"("children": [{"type": "point"}, {"type": "point"}]}})", "child"},
   };
   for (const auto& [json, part] : bad) {
-    const auto err = blot::test::errorOf([&] { parseScene(json, "bad.json"); });
-    ASSERT_TRUE(err) << json;
-    EXPECT_NE(std::string(err->what()).find(part), std::string::npos) << err->what();
+    SCOPED_TRACE(json);
+    blot::test::expectErrorWith([&] { parseScene(json, "bad.json"); }, part, "bad.json:");
   }
 }

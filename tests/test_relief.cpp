@@ -309,11 +309,8 @@ TEST(Relief, SceneFileRoundTripAndErrors) {
        "contours 0 and 1 overlap along an edge"},
   };
   for (const Bad& b : bad) {
-    const auto err = blot::test::errorOf([&] { parseScene(b.json, "bad.json"); });
-    ASSERT_TRUE(err) << b.json;
-    const std::string msg = err->what();
-    EXPECT_NE(msg.find(b.message), std::string::npos) << "got: " << msg;
-    EXPECT_NE(msg.find("bad.json:"), std::string::npos) << "no location in: " << msg;
+    SCOPED_TRACE(b.json);
+    blot::test::expectErrorWith([&] { parseScene(b.json, "bad.json"); }, b.message, "bad.json:");
   }
 }
 

@@ -182,23 +182,18 @@ TEST(Strokes3D, ResamplingIsEvenAndKeepsTheEnds) {
 
 namespace {
 
-// A stroke across z = 0.1 sin(x) + c at height y = y0 (along x from x0 to x1), or along y at x = x0.
-Stroke3D alongX(double y0, double x0, double x1, double c = 0) {
+// A straight stroke in (x, y) from (x0, y0) to (x1, y1) on the surface z = 0.1 sin(x) + c,
+// and the ones along x (at y0) and along y (at x0).
+Stroke3D onWave(double x0, double y0, double x1, double y1, double c) {
   Stroke3D s;
   for (int i = 0; i <= 40; ++i) {
-    const double x = x0 + (x1 - x0) * i / 40;
-    s.points.push_back({x, y0, 0.1 * std::sin(x) + c});
+    const double x = x0 + (x1 - x0) * i / 40, y = y0 + (y1 - y0) * i / 40;
+    s.points.push_back({x, y, 0.1 * std::sin(x) + c});
   }
   return s;
 }
-Stroke3D alongY(double x0, double y0, double y1, double c = 0) {
-  Stroke3D s;
-  for (int i = 0; i <= 40; ++i) {
-    const double y = y0 + (y1 - y0) * i / 40;
-    s.points.push_back({x0, y, 0.1 * std::sin(x0) + c});
-  }
-  return s;
-}
+Stroke3D alongX(double y0, double x0, double x1, double c = 0) { return onWave(x0, y0, x1, y0, c); }
+Stroke3D alongY(double x0, double y0, double y1, double c = 0) { return onWave(x0, y0, x0, y1, c); }
 
 GroupingOptions patches() {
   GroupingOptions o;

@@ -7,6 +7,7 @@
 #include "blot/blobtree/error.h"
 #include "blot/blobtree/json.h"
 #include "field_math.h"
+#include "relief_primitive.h"
 
 namespace blot::blobtree::detail {
 
@@ -179,16 +180,9 @@ double PatchPrimitive::value(const Vec3& p, Vec3* grad) const {
   Vec2 gs;
   const double s = trimDistance(c.uv, &gs);
   if (s >= (1 - t0_) * R_) return 0;
-  // 3. The shell's distance with a rounded rim, as the relief's.
-  const double a = std::max(0.0, s + half_);
-  const double len = std::hypot(a, e);
-  const double d = len - half_;
-  const double t = t0_ + d / R_;
-  if (t >= 1) return 0;
-  if (t <= 0) return 1;
-  double dg2;
-  const double f = detail::kernel(kernel_, t * t, dg2);
-  if (grad && len > 0) {
+  // 3. The shell with its rounded rim, as the relief's.
+  const ShellField sh = shellField(kernel_, t0_, R_, half_, s, e);
+  if (grad && (sh.ds != 0 || sh.de != 0)) {
     // grad e = n at the foot; grad s = [Su Sv] H^-1 grad_uv s, with H = G - e II the
     // Hessian of |S - p|^2 / 2 there (the derivative of the foot's parameters is
     // H^-1 [Su Sv]^T).
@@ -200,10 +194,9 @@ double PatchPrimitive::value(const Vec3& p, Vec3* grad) const {
       const double w0 = (h11 * gs.x - h01 * gs.y) / det, w1 = (h00 * gs.y - h01 * gs.x) / det;
       gradS = j.du * w0 + j.dv * w1;
     }
-    const double k = 2 * t * dg2 / R_;  // dg/dd
-    *grad = (gradS * (a / len) + nrm * (e / len)) * k;
+    *grad = gradS * sh.ds + nrm * sh.de;
   }
-  return f;
+  return sh.f;
 }
 
 void PatchPrimitive::evaluateBatch(const double* A, const double* b, const PlanarBatch& q) const {

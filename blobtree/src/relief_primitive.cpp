@@ -47,27 +47,32 @@ double ReliefPrimitive::value(const Vec3& p, Vec3* grad) const {
   const double phi = surf_->height({x, y}, &gp, H);
   const double N = std::sqrt(1 + dot(gp, gp));
   const double e = (z - phi) / N;
-  // The distance to the shell with a rounded rim: the mid-surface over Ω shrunk by t/2, grown
-  // by a ball of radius t/2 (so the rim is a half-cylinder, and silhouettes run smoothly
-  // round it): d = |(max(0, s + t/2), e)| - t/2, which is |e| - t/2 inside.
-  const double a = std::max(0.0, s + half_);
-  const double len = std::hypot(a, e);
-  const double d = len - half_;
-  const double t = t0_ + d / R_;
-  if (t >= 1) return 0;
-  if (t <= 0) return 1;
-  double dg2;
-  const double f = detail::kernel(kernel_, t * t, dg2);
-  if (grad && len > 0) {
-    const double k = 2 * t * dg2 / R_;  // dg/dd
+  // The shell with its rounded rim.
+  const ShellField sh = shellField(kernel_, t0_, R_, half_, s, e);
+  if (grad && (sh.ds != 0 || sh.de != 0)) {
     // grad e = (-∇φ, 1) / N - (z - φ) / N² ∇N, with ∇N = H ∇φ / N.
     const double Nx = (H[0] * gp.x + H[1] * gp.y) / N, Ny = (H[1] * gp.x + H[2] * gp.y) / N;
     const double ex = -gp.x / N - (z - phi) / (N * N) * Nx, ey = -gp.y / N - (z - phi) / (N * N) * Ny;
-    // grad d = (a grad s + e grad e) / |(a, e)|.
-    const double wa = a / len, we = e / len;
-    *grad = (ex_ * (wa * gs.x + we * ex) + ey_ * (wa * gs.y + we * ey) + ez_ * (we / N)) * k;
+    *grad = ex_ * (sh.ds * gs.x + sh.de * ex) + ey_ * (sh.ds * gs.y + sh.de * ey) + ez_ * (sh.de / N);
   }
-  return f;
+  return sh.f;
+}
+
+ShellField shellField(Kernel kernel, double t0, double R, double half, double s, double e) {
+  const double a = std::max(0.0, s + half);
+  const double len = std::hypot(a, e);
+  const double t = t0 + (len - half) / R;
+  if (t >= 1) return {0, 0, 0};
+  if (t <= 0) return {1, 0, 0};
+  double dg2;
+  ShellField out;
+  out.f = detail::kernel(kernel, t * t, dg2);
+  if (len > 0) {
+    // grad d = (a grad s + e grad e) / |(a, e)|, and dg/dd = 2 t dg2 / R.
+    const double k = 2 * t * dg2 / R;
+    out.ds = k * a / len, out.de = k * e / len;
+  }
+  return out;
 }
 
 }  // namespace blot::blobtree::detail

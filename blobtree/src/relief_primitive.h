@@ -22,6 +22,17 @@
 
 namespace blot::blobtree::detail {
 
+// A thin shell's field (the relief's and the patch's), from s, the region's signed distance
+// (negative inside), and e, the signed distance to the mid-surface: the distance to the shell
+// with a rounded rim d = |(max(0, s + t/2), e)| - t/2 (the mid-surface over the region shrunk
+// by t/2, grown by a ball of radius t/2, so the rim is a half-cylinder and silhouettes run
+// smoothly round it), and f = g(clamp(t0 + d / R, 0, 1)). For the gradient,
+// grad f = ds * grad s + de * grad e (both 0 where f is constant).
+struct ShellField {
+  double f = 0, ds = 0, de = 0;
+};
+ShellField shellField(Kernel kernel, double t0, double R, double half, double s, double e);
+
 class ReliefPrimitive final : public PlanarField {
  public:
   // Throws blot::Error (from the height field's build) for an unusable relief.
