@@ -345,3 +345,47 @@ TEST(Relief, DesignLinesLieOnTheShellAndDrawOnlyWhereVisible) {
   EXPECT_GT(drawn, points / 4) << "the front copies are drawn";
   EXPECT_LT(drawn, 3 * points / 4) << "the back copies are hidden";
 }
+
+TEST(Relief, ASolidReliefIsTheHeightFieldDownToItsBase) {
+  // A disc of radius S = 1 with f = 2: φ = (1 - r²) / 2. The solid from φ down to the base
+  // plane z = -t S holds ∫φ dA + π S² t S = π f S³ / 8 + π t S³ (less a little at its rounded
+  // rims).
+  Node n = reliefNode({circle({0, 0}, 1)}, 2);
+  n.thickness = 0.2;
+  n.relief_solid = 1;
+  validateNode(n);
+  const Tree t = single(n);
+  ReferenceEvaluator e(t);
+  EXPECT_GT(e.value({0, 0, 0.2}), 0.5) << "inside, under the top";
+  EXPECT_GT(e.value({0.5, 0, -0.1}), 0.5) << "inside, above the base";
+  EXPECT_LT(e.value({0.5, 0, -0.3}), 0.5) << "below the base";
+  EXPECT_NEAR(e.value({0, 0, 0.5}), 0.5, 0.02) << "the top at φ(0) = 0.5";
+  MeshOptions o;
+  o.resolution = 128;
+  const Mesh m = polygonize(t, o);
+  const TopologyReport tr = analyzeTopology(m);
+  EXPECT_TRUE(tr.watertight());
+  EXPECT_EQ(tr.genus(), 0);
+  const double expected = kPi * 2 / 8 + kPi * 0.2;
+  EXPECT_NEAR(enclosedVolume(m), expected, 0.04 * expected);
+  // The compiled program (the batch kernels) agrees with value(), and the gradient with
+  // finite differences; |grad f| stays under the Lipschitz bound.
+  const Program prog = Program::compile(t);
+  const double L = t.lipschitz(t.root());
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1.3, 1.3), w(-0.6, 0.8);
+  int checked = 0;
+  for (int i = 0; i < 20000; ++i) {
+    const Vec3 p{u(rng), u(rng), w(rng)};
+    const FieldSample s = e.sample(p);
+    ASSERT_NEAR(prog.value(p), s.value, 2e-5);
+    ASSERT_LE(length(s.gradient), L);
+    if (s.value < 0.02 || s.value > 0.98 || checked >= 300) continue;
+    const Vec3 fd = blot::test::centralGradient([&](const Vec3& q) { return e.value(q); }, p, 1e-6);
+    if (length(fd - s.gradient) < 2e-3 * std::max(1.0, length(fd))) ++checked;
+  }
+  EXPECT_GE(checked, 250);
+  // A shell and a solid differ only by the key; 0.5 is neither.
+  n.relief_solid = 0.5;
+  EXPECT_THROW(validateNode(n), NodeError);
+}

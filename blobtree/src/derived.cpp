@@ -30,7 +30,7 @@ bool sameField(const Node& a, const Node& b) {
   switch (a.type) {
     case NodeType::Inflation: return a.width == b.width;
     case NodeType::Sweep: return a.length == b.length && a.caps == b.caps;
-    case NodeType::Relief: return a.thickness == b.thickness && sameSurface(a, b);
+    case NodeType::Relief: return a.thickness == b.thickness && a.relief_solid == b.relief_solid && sameSurface(a, b);
     default: return true;
   }
 }

@@ -127,7 +127,10 @@ std::map<NodeType, std::vector<ParamSpec>> buildSpecs() {
               "f = -Δφ over the region, in units of its size S: > 0 bulges towards the viewer "
               "(a disc of radius S rises S f / 4), < 0 dents"),
           num("thickness", &Node::thickness, false, 0, 1, true, false, 0.05,
-              "the shell's thickness, a fraction of S"),
+              "the shell's thickness, a fraction of S (solid: the base's depth below the region's plane)"),
+          num("solid", &Node::relief_solid, false, 0, 1, false, false, 0,
+              "1: a solid from the height field down to a base plane thickness S below the region's plane (a "
+              "plaque, a medal, a tile); 0: the thin shell"),
           features("soft_bumps", &Node::soft_bumps,
                    "[{\"curve\": [[x, y], ...], \"f\": F}, ...]: sub-regions with their own f"),
           features("hard_bumps", &Node::hard_bumps,
@@ -489,6 +492,8 @@ void validateNode(const Node& n) {
         fail(n, "curve", std::string("curve: ") + e.what());
       }
       if (n.type == NodeType::Relief) {
+        if (n.relief_solid != 0 && n.relief_solid != 1)
+          fail(n, "solid", "solid = " + fmt(n.relief_solid) + " must be 1 (a solid) or 0 (a thin shell)");
         // The Poisson factorisation grows faster than grid²: 0.6 s at 512, 4 s at 1024.
         if (n.grid > 512) fail(n, "grid", "grid = " + fmt(n.grid) + " is out of range [16, 512] for a relief");
         // Bump contours too: a self-crossing one has no consistent inside.

@@ -305,9 +305,26 @@ struct ReliefBatchKernels {
       const float gx = fu[i] * inv, gy = fw[i] * inv;
       const float N = std::sqrt(1 + gx * gx + gy * gy);
       const float dz = pz[i] - phi[i], e = dz / N;
-      const float a = std::max(0.f, s[i] + half);
-      const float len = std::sqrt(a * a + e * e);
-      const float t = t0 + (len - half) / R;
+      // The shell: d = |(a, e)| - t/2; a solid: the rounded box of the region and the height
+      // range [base, φ], base = -t S (ReliefPrimitive::value). wa, we weigh grad s and grad e
+      // (a solid's lower face: grad (base - z) = -e_z, then `top` is false).
+      float dd, wa, we;
+      bool top = true;
+      if (p.solid_) {
+        const float below = -2 * half - pz[i];
+        top = e >= below;
+        const float qx = s[i] + half, qy = std::max(e, below) + half;
+        const float ox = std::max(qx, 0.f), oy = std::max(qy, 0.f), len = std::sqrt(ox * ox + oy * oy);
+        dd = len + std::min(std::max(qx, qy), 0.f) - half;
+        const float il = len > 0.f ? 1 / len : 0.f;
+        wa = len > 0.f ? ox * il : (qx > qy ? 1.f : 0.f), we = len > 0.f ? oy * il : (qx > qy ? 0.f : 1.f);
+      } else {
+        const float a = std::max(0.f, s[i] + half), len = std::sqrt(a * a + e * e);
+        dd = len - half;
+        const float il = len > 0.f ? 1 / len : 0.f;
+        wa = a * il, we = e * il;
+      }
+      const float t = t0 + dd / R;
       const float tc = std::clamp(t, 0.f, 1.f);
       float dg2;
       const float f =
@@ -315,16 +332,15 @@ struct ReliefBatchKernels {
       const bool off = s[i] >= reach || t >= 1.f;
       q.v[i] = off ? 0.f : (t <= 0.f ? 1.f : f);
       if constexpr (G) {
-        const bool live = !off && t > 0.f && len > 0.f;
+        const bool live = !off && t > 0.f && (wa != 0.f || we != 0.f);
         const float k = live ? 2 * tc * dg2 / R : 0.f;
         const float i2 = inv * inv;
         const float hxx = fuu[i] * i2, hxy = fuw[i] * i2, hyy = fww[i] * i2;
         const float Nx = (hxx * gx + hxy * gy) / N, Ny = (hxy * gx + hyy * gy) / N;
-        const float ex = -gx / N - dz / (N * N) * Nx, ey = -gy / N - dz / (N * N) * Ny;
-        const float il = len > 0.f ? 1 / len : 0.f, wa = a * il, we = e * il;
+        const float ex = top ? -gx / N - dz / (N * N) * Nx : 0.f, ey = top ? -gy / N - dz / (N * N) * Ny : 0.f;
         gpx[i] = k * (wa * su[i] * inv + we * ex);
         gpy[i] = k * (wa * sw[i] * inv + we * ey);
-        gpz[i] = k * (we / N);
+        gpz[i] = k * (we * (top ? 1 / N : -1.f));
       }
     }
     if constexpr (G) map.gradients(gpx, gpy, gpz, q, m);

@@ -18,6 +18,7 @@ ReliefPrimitive::ReliefPrimitive(const Node& n)
   R_ = n.radius;
   t0_ = kernelIsoRadius(n.kernel);
   half_ = 0.5 * n.thickness * surf_->size();
+  solid_ = n.relief_solid != 0;
   const Template2D& tpl = surf_->region();
   region_ = PaddedGrid::of(tpl.nodeValues(), tpl.nx(), tpl.ny(), tpl.gridBox(), tpl.cellSize());
   heights_ = PaddedGrid::of(surf_->heights(), tpl.nx(), tpl.ny(), tpl.gridBox(), tpl.cellSize());
@@ -26,7 +27,8 @@ ReliefPrimitive::ReliefPrimitive(const Node& n)
   const double reach = half_ + (1 - t0_) * R_;
   const double N = std::sqrt(1 + surf_->maxSlope() * surf_->maxSlope());
   const Box2 sup = surf_->region().support();
-  const double z0 = surf_->minHeight() - N * reach, z1 = surf_->maxHeight() + N * reach;
+  double z0 = surf_->minHeight() - N * reach, z1 = surf_->maxHeight() + N * reach;
+  if (solid_) z0 = std::min(z0, -2 * half_ - reach);  // the base plane
   for (int i = 0; i < 8; ++i)
     bounds_.extend(origin_ + ex_ * (i & 1 ? sup.hi.x : sup.lo.x) + ey_ * (i & 2 ? sup.hi.y : sup.lo.y) +
                    ez_ * (i & 4 ? z1 : z0));
@@ -47,6 +49,19 @@ double ReliefPrimitive::value(const Vec3& p, Vec3* grad) const {
   const double phi = surf_->height({x, y}, &gp, H);
   const double N = std::sqrt(1 + dot(gp, gp));
   const double e = (z - phi) / N;
+  if (solid_) {
+    // The solid down to the base plane z = -t S, its edges rounded with radius t S / 2.
+    const SolidField so = solidField(kernel_, t0_, R_, half_, s, e, -2 * half_ - z);
+    if (grad && (so.ds != 0 || so.de != 0)) {
+      Vec3 ge = -ez_;
+      if (so.top) {
+        const double Nx = (H[0] * gp.x + H[1] * gp.y) / N, Ny = (H[1] * gp.x + H[2] * gp.y) / N;
+        ge = ex_ * (-gp.x / N - (z - phi) / (N * N) * Nx) + ey_ * (-gp.y / N - (z - phi) / (N * N) * Ny) + ez_ * (1 / N);
+      }
+      *grad = (ex_ * gs.x + ey_ * gs.y) * so.ds + ge * so.de;
+    }
+    return so.f;
+  }
   // The shell with its rounded rim.
   const ShellField sh = shellField(kernel_, t0_, R_, half_, s, e);
   if (grad && (sh.ds != 0 || sh.de != 0)) {
@@ -56,6 +71,23 @@ double ReliefPrimitive::value(const Vec3& p, Vec3* grad) const {
     *grad = ex_ * (sh.ds * gs.x + sh.de * ex) + ey_ * (sh.ds * gs.y + sh.de * ey) + ez_ * (sh.de / N);
   }
   return sh.f;
+}
+
+SolidField solidField(Kernel kernel, double t0, double R, double r, double s, double e, double below) {
+  SolidField out;
+  out.top = e >= below;
+  const double ez = std::max(e, below);
+  const double qx = s + r, qy = ez + r;
+  const double ox = std::max(qx, 0.0), oy = std::max(qy, 0.0), len = std::hypot(ox, oy);
+  const double t = t0 + (len + std::min(std::max(qx, qy), 0.0) - r) / R;
+  if (t >= 1) return out;
+  if (t <= 0) return out.f = 1, out;
+  double dg2;
+  out.f = detail::kernel(kernel, t * t, dg2);
+  const double k = 2 * t * dg2 / R;  // dg/dd
+  if (len > 0) out.ds = k * ox / len, out.de = k * oy / len;
+  else (qx > qy ? out.ds : out.de) = k;
+  return out;
 }
 
 ShellField shellField(Kernel kernel, double t0, double R, double half, double s, double e) {

@@ -32,6 +32,15 @@ struct ShellField {
   double f = 0, ds = 0, de = 0;
 };
 ShellField shellField(Kernel kernel, double t0, double R, double half, double s, double e);
+// A solid relief's field: the region {s < 0} times the height range [base, φ], its rim and
+// edges rounded with radius r: with ez = max(e, base - z) (e the distance above the height
+// surface), q = (s + r, ez + r), d = |max(q, 0)| + min(max(q), 0) - r (the rounded box's
+// distance). de weighs grad ez: the top's grad e when `top`, else -e_z.
+struct SolidField {
+  double f = 0, ds = 0, de = 0;
+  bool top = true;
+};
+SolidField solidField(Kernel kernel, double t0, double R, double r, double s, double e, double below);
 
 class ReliefPrimitive final : public PlanarField {
  public:
@@ -51,6 +60,7 @@ class ReliefPrimitive final : public PlanarField {
   PaddedGrid region_, heights_;  // the region's signed distance and φ, for evaluateBatch
   Vec3 origin_, ex_, ey_, ez_;
   double R_ = 1, t0_ = 0.5, half_ = 0.02;
+  bool solid_ = false;  // the solid down to the base plane z = -2 half_ (else the shell)
   Box3 bounds_;
   double lipschitz_ = 0;
 };

@@ -167,6 +167,7 @@ struct Node {
   // thickness), φ = 0 on the boundary unless refined; the solid is the shell |z - φ| <= t/2.
   double laplacian = 1.0;          // f over the region: > 0 bulges towards the viewer
   double thickness = 0.05;         // shell thickness, a fraction of S
+  double relief_solid = 0;         // 1: the solid between φ and a base plane t S below the region's plane
   ReliefFeatures soft_bumps;       // sub-regions with their own f
   ReliefFeatures hard_bumps;       // sub-regions raised by q with a sharp rim (zero net f)
   ReliefFeatures feature_lines;    // creases: p on the line, -p/2 at distance gamma
