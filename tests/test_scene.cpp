@@ -225,6 +225,7 @@ Scene richScene() {
   Node& relief = sketch(NodeType::Relief, 24, "relief");
   relief.laplacian = -0.75;
   relief.thickness = 0.1;
+  relief.relief_solid = 1;
   relief.soft_bumps = {{{{1.05, 0.05}, {1.2, 0.05}, {1.2, 0.2}}, 2.5, 0, {1, 0}}};
   relief.hard_bumps = {{{{1.77, 0.05}, {1.98, 0.05}, {1.98, 0.95}, {1.77, 0.95}}, -1.5, 0.05, {1, 0}}};
   relief.feature_lines = {{{{1.1, 0.9}, {1.5, 0.95}, {1.9, 0.9}}, 0.3, 0.1, {1, 0}}};

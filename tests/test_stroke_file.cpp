@@ -192,7 +192,7 @@ TEST(StrokeFileErrors, UnknownKeys) {
       {"unknown key \"fov\" in view", "known keys: camera, height, width"});
   expectStrokeError(S("{\"action\": \"sweep\", " + P + ", \"lenght\": @2}"),
                     {"unknown key \"lenght\" in stroke 0",
-                     "known keys: action, axis, band, board, camera, caps, color, depth, f, gamma, laplacian, length, name, "
+                     "known keys: action, axis, band, board, camera, caps, color, depth, f, gamma, laplacian, length, mirror, name, "
                      "p, place, points, primitive, q, radius, thickness, width"});
   expectStrokeError(S("{\"action\": \"inflate\", " + P + ", \"colour\": @[1, 0, 0]}"),
                     {"unknown key \"colour\"", "color"});
