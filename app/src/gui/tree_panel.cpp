@@ -4,6 +4,7 @@
 #include <imgui_stdlib.h>
 
 #include <algorithm>
+#include <string_view>
 #include <cmath>
 #include <limits>
 
@@ -239,7 +240,12 @@ void TreePanel::drawParams(Document& doc, const std::function<void(const UiActio
   for (const ParamSpec& spec : blobtree::paramSpecs(n.type)) {
     ParamValue v = blobtree::getParam(n, spec);
     ImGui::PushID(spec.key);
-    if (spec.kind == ParamKind::Number) {
+    // A patch's net size goes with its control points (a refit changes them together): shown.
+    const bool netSize = n.type == blobtree::NodeType::Patch && spec.kind == ParamKind::Number &&
+                         (std::string_view(spec.key) == "rows" || std::string_view(spec.key) == "cols");
+    if (netSize) {
+      ImGui::Text("%s: %g", spec.key, std::get<double>(v));
+    } else if (spec.kind == ParamKind::Number) {
       double x = std::get<double>(v);
       double lo = std::isfinite(spec.min) ? spec.min : -1e6, hi = std::isfinite(spec.max) ? spec.max : 1e6;
       if (spec.minOpen) lo = std::nextafter(lo, hi) + 1e-6 * std::abs(hi - lo);
