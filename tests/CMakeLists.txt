@@ -19,6 +19,10 @@ endforeach()
 # The VDB export is the one test of OpenVDB (blot_vdb; the blot executable runs blot-vdb).
 target_link_libraries(test_vdb_export PRIVATE blot_vdb OpenVDB::openvdb)
 
+# The modeler's document (its sketcher across window sizes), tested without a window.
+target_sources(test_document PRIVATE ${PROJECT_SOURCE_DIR}/app/src/gui/document.cpp)
+target_include_directories(test_document PRIVATE ${PROJECT_SOURCE_DIR}/app/src/gui)
+
 # The modeler's recovery files, tested without a window on the app's source.
 target_sources(test_recovery PRIVATE ${PROJECT_SOURCE_DIR}/app/src/gui/recovery.cpp)
 target_include_directories(test_recovery PRIVATE ${PROJECT_SOURCE_DIR}/app/src/gui)

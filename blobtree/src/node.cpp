@@ -199,6 +199,27 @@ std::string topKey(std::string_view path) { return std::string(path.substr(0, pa
 
 [[noreturn]] void fail(const Node& n, const std::string& key, const std::string& what) { detail::failNode(n, key, what); }
 
+// A node's closed contours under scene key `key` (a sketch primitive's curve, a patch's trim):
+// at least one, each of 3 points or more, at most 20000 points in all (the fit subsamples
+// beyond a few hundred anyway; this bounds the crossing checks and the file's size), and
+// simple and apart or nested (a check of the points, not a fit): a curve that crosses itself
+// has no inside.
+void checkClosedContours(const Node& n, const std::string& key, const Contours& curve) {
+  if (curve.empty()) fail(n, key, key + " needs at least one closed contour");
+  std::size_t total = 0;
+  for (const auto& c : curve) total += c.size();
+  if (total > 20000) fail(n, key, key + " has " + std::to_string(total) + " points; at most 20000 are accepted");
+  for (std::size_t i = 0; i < curve.size(); ++i)
+    if (curve[i].size() < 3)
+      fail(n, key, key + " contour " + std::to_string(i) + " has " + std::to_string(curve[i].size()) +
+                       " points; a closed contour needs at least 3");
+  try {
+    detail::checkContours(curve, key);
+  } catch (const Error& e) {
+    fail(n, key, e.what());
+  }
+}
+
 std::string fmt(double v) { return json::formatNumber(v); }
 
 void checkNumber(const Node& n, const char* key, double v, double lo, double hi, bool loOpen,
@@ -467,30 +488,13 @@ void validateNode(const Node& n) {
     case NodeType::Sweep:
     case NodeType::Revolution:
     case NodeType::Relief: {
-      if (n.curve.empty()) fail(n, "curve", "curve needs at least one closed contour");
-      std::size_t total = 0;
-      for (const auto& c : n.curve) total += c.size();
-      // The fit subsamples beyond a few hundred points anyway; this bounds the crossing
-      // checks and the file's size.
-      if (total > 20000)
-        fail(n, "curve", "curve has " + std::to_string(total) + " points; at most 20000 are accepted");
-      for (std::size_t i = 0; i < n.curve.size(); ++i)
-        if (n.curve[i].size() < 3)
-          fail(n, "curve", "curve contour " + std::to_string(i) + " has " + std::to_string(n.curve[i].size()) +
-                      " points; a closed contour needs at least 3");
+      checkClosedContours(n, "curve", n.curve);
       if (length(n.plane_x) < 1e-12 || length(n.plane_y) < 1e-12)
         fail(n, "x_axis", "x_axis and y_axis must be non-zero");
       Vec3 ex = normalize(n.plane_x);
       if (length(n.plane_y - ex * dot(n.plane_y, ex)) < 1e-6 * length(n.plane_y))
         fail(n, "y_axis", "y_axis must not be parallel to x_axis");
       if (n.grid != std::floor(n.grid)) fail(n, "grid", "grid = " + fmt(n.grid) + " must be a whole number");
-      // The contours must be simple and apart or nested (a check of the points, not a fit):
-      // a curve that crosses itself has no inside.
-      try {
-        detail::checkContours(n.curve);
-      } catch (const Error& e) {
-        fail(n, "curve", std::string("curve: ") + e.what());
-      }
       if (n.type == NodeType::Relief) {
         if (n.relief_solid != 0 && n.relief_solid != 1)
           fail(n, "solid", "solid = " + fmt(n.relief_solid) + " must be 1 (a solid) or 0 (a thin shell)");
@@ -519,20 +523,7 @@ void validateNode(const Node& n) {
       if (n.points.size() != want)
         fail(n, "control", "control has " + std::to_string(n.points.size()) + " points; rows x cols = " +
                                std::to_string(want));
-      if (n.curve.empty()) fail(n, "trim", "trim needs at least one closed contour");
-      std::size_t total = 0;
-      for (std::size_t i = 0; i < n.curve.size(); ++i) {
-        total += n.curve[i].size();
-        if (n.curve[i].size() < 3)
-          fail(n, "trim", "trim contour " + std::to_string(i) + " has " + std::to_string(n.curve[i].size()) +
-                              " points; a closed contour needs at least 3");
-      }
-      if (total > 20000) fail(n, "trim", "trim has " + std::to_string(total) + " points; at most 20000 are accepted");
-      try {
-        detail::checkContours(n.curve, "trim");
-      } catch (const Error& e) {
-        fail(n, "trim", e.what());
-      }
+      checkClosedContours(n, "trim", n.curve);
       break;
     }
     case NodeType::Bend: {

@@ -217,14 +217,10 @@ void PatchPrimitive::evaluateBatch(const double* A, const double* b, const Plana
 
 void PatchPrimitive::range(const double* A, const double* b, const Box3& box, double& lo, double& hi) const {
   PlanarField::range(A, b, box, lo, hi);
-  // The local image of the box: centre c, half extents h.
-  Vec3 m = (box.lo + box.hi) * 0.5, e = (box.hi - box.lo) * 0.5;
-  const Vec3 c{A[0] * m.x + A[1] * m.y + A[2] * m.z + b[0], A[3] * m.x + A[4] * m.y + A[5] * m.z + b[1],
-               A[6] * m.x + A[7] * m.y + A[8] * m.z + b[2]};
-  const Vec3 h{std::abs(A[0]) * e.x + std::abs(A[1]) * e.y + std::abs(A[2]) * e.z,
-               std::abs(A[3]) * e.x + std::abs(A[4]) * e.y + std::abs(A[5]) * e.z,
-               std::abs(A[6]) * e.x + std::abs(A[7]) * e.y + std::abs(A[8]) * e.z};
-  Box3 image{c - h, c + h};
+  // The local image of the box.
+  Vec3 c, h;
+  localBox(A, b, box, c, h);
+  const Box3 image{c - h, c + h};
   if (!image.overlaps(bounds_)) {
     lo = hi = 0;
     return;

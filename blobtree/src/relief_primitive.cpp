@@ -49,27 +49,22 @@ double ReliefPrimitive::value(const Vec3& p, Vec3* grad) const {
   const double phi = surf_->height({x, y}, &gp, H);
   const double N = std::sqrt(1 + dot(gp, gp));
   const double e = (z - phi) / N;
+  // grad e = (-∇φ, 1) / N - (z - φ) / N² ∇N, with ∇N = H ∇φ / N; grad s in the plane.
+  auto gradE = [&] {
+    const double Nx = (H[0] * gp.x + H[1] * gp.y) / N, Ny = (H[1] * gp.x + H[2] * gp.y) / N;
+    return ex_ * (-gp.x / N - (z - phi) / (N * N) * Nx) + ey_ * (-gp.y / N - (z - phi) / (N * N) * Ny) + ez_ * (1 / N);
+  };
+  const Vec3 gradS = ex_ * gs.x + ey_ * gs.y;
   if (solid_) {
-    // The solid down to the base plane z = -t S, its edges rounded with radius t S / 2.
+    // The solid down to the base plane z = -t S, its edges rounded with radius t S / 2 (the
+    // base's face has grad (base - z) = -e_z).
     const SolidField so = solidField(kernel_, t0_, R_, half_, s, e, -2 * half_ - z);
-    if (grad && (so.ds != 0 || so.de != 0)) {
-      Vec3 ge = -ez_;
-      if (so.top) {
-        const double Nx = (H[0] * gp.x + H[1] * gp.y) / N, Ny = (H[1] * gp.x + H[2] * gp.y) / N;
-        ge = ex_ * (-gp.x / N - (z - phi) / (N * N) * Nx) + ey_ * (-gp.y / N - (z - phi) / (N * N) * Ny) + ez_ * (1 / N);
-      }
-      *grad = (ex_ * gs.x + ey_ * gs.y) * so.ds + ge * so.de;
-    }
+    if (grad && (so.ds != 0 || so.de != 0)) *grad = gradS * so.ds + (so.top ? gradE() : -ez_) * so.de;
     return so.f;
   }
   // The shell with its rounded rim.
   const ShellField sh = shellField(kernel_, t0_, R_, half_, s, e);
-  if (grad && (sh.ds != 0 || sh.de != 0)) {
-    // grad e = (-∇φ, 1) / N - (z - φ) / N² ∇N, with ∇N = H ∇φ / N.
-    const double Nx = (H[0] * gp.x + H[1] * gp.y) / N, Ny = (H[1] * gp.x + H[2] * gp.y) / N;
-    const double ex = -gp.x / N - (z - phi) / (N * N) * Nx, ey = -gp.y / N - (z - phi) / (N * N) * Ny;
-    *grad = ex_ * (sh.ds * gs.x + sh.de * ex) + ey_ * (sh.ds * gs.y + sh.de * ey) + ez_ * (sh.de / N);
-  }
+  if (grad && (sh.ds != 0 || sh.de != 0)) *grad = gradS * sh.ds + gradE() * sh.de;
   return sh.f;
 }
 

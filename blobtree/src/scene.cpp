@@ -66,31 +66,26 @@ std::vector<Vec2> readPoints2(const Reader& r, const Value& c, const std::string
   return pts;
 }
 
+// [[x, y, z], ...]: 3D points, each reported at its own place.
+std::vector<Vec3> readPoints3(const Reader& r, const Value& v, const std::string& what) {
+  r.expectType(v, Type::Array, what);
+  std::vector<Vec3> pts;
+  for (std::size_t i = 0; i < v.array.size(); ++i) pts.push_back(r.vec3(v.array[i], what + "[" + std::to_string(i) + "]"));
+  return pts;
+}
+
 void readParam(const Reader& r, Node& n, const ParamSpec& p, const Value& v) {
   std::string what = std::string(p.key);
   switch (p.kind) {
     case ParamKind::Number: n.*std::get<double Node::*>(p.member) = r.number(v, what); break;
     case ParamKind::Vector: n.*std::get<Vec3 Node::*>(p.member) = r.vec3(v, what); break;
-    case ParamKind::PointList: {
-      r.expectType(v, Type::Array, what);
-      auto& pts = n.*std::get<std::vector<Vec3> Node::*>(p.member);
-      pts.clear();
-      for (std::size_t i = 0; i < v.array.size(); ++i)
-        pts.push_back(r.vec3(v.array[i], what + "[" + std::to_string(i) + "]"));
-      break;
-    }
+    case ParamKind::PointList: n.*std::get<std::vector<Vec3> Node::*>(p.member) = readPoints3(r, v, what); break;
     case ParamKind::PointLists: {
       // [[[x, y, z], ...], ...]: a list of 3D polylines.
       r.expectType(v, Type::Array, what);
       auto& ls = n.*std::get<PointLists Node::*>(p.member);
       ls.clear();
-      for (std::size_t i = 0; i < v.array.size(); ++i) {
-        const std::string wi = what + "[" + std::to_string(i) + "]";
-        r.expectType(v.array[i], Type::Array, wi);
-        auto& pts = ls.emplace_back();
-        for (std::size_t j = 0; j < v.array[i].array.size(); ++j)
-          pts.push_back(r.vec3(v.array[i].array[j], wi + "[" + std::to_string(j) + "]"));
-      }
+      for (std::size_t i = 0; i < v.array.size(); ++i) ls.push_back(readPoints3(r, v.array[i], what + "[" + std::to_string(i) + "]"));
       break;
     }
     case ParamKind::NumberList: {

@@ -292,8 +292,6 @@ double SketchPrimitive::value(const Vec3& p, Vec3* grad) const {
   }
 }
 
-namespace {
-
 // The centre of the box's image under local = A p + b and the half extents of that image's
 // bounding box.
 void localBox(const double* A, const double* b, const Box3& box, Vec3& c, Vec3& h) {
@@ -304,8 +302,6 @@ void localBox(const double* A, const double* b, const Box3& box, Vec3& c, Vec3& 
        std::abs(A[3]) * e.x + std::abs(A[4]) * e.y + std::abs(A[5]) * e.z,
        std::abs(A[6]) * e.x + std::abs(A[7]) * e.y + std::abs(A[8]) * e.z};
 }
-
-}  // namespace
 
 void PlanarField::range(const double* A, const double* b, const Box3& box, double& lo, double& hi) const {
   Vec3 c, h;

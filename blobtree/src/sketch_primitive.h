@@ -88,6 +88,10 @@ class PlanarField {
   virtual double lipschitz() const = 0;
 };
 
+// The centre of a box's image under local = A p + b (A row-major) and the half extents of that
+// image's bounding box: what the interval bounds (PlanarField::range) start from.
+void localBox(const double* A, const double* b, const Box3& box, Vec3& c, Vec3& h);
+
 // The field of a planar node (isPlanarPrimitive), from the node's derived data (built on first
 // use, then shared). Throws blot::Error as the constructors do.
 std::shared_ptr<const PlanarField> planarField(const Node& n);

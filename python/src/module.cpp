@@ -803,11 +803,8 @@ void defineModule(py::module_& m) {
       }
     }
     if (!(thickness > 0 && radius > 0)) throw Error("fit_patch: thickness and radius must be positive");
-    sketch::PatchFitOptions o;
+    sketch::PatchFitOptions o = sketch::shellFitOptions(thickness, radius, buffer);
     o.tolerance = tolerance;
-    o.trimGrowth = buffer;
-    o.border = radius + thickness + buffer;
-    o.degenerate = buffer;
     std::string why;
     const auto fit = sketch::fitPatch(pts, o, &why);
     if (!fit) throw Error("fit_patch: " + why);

@@ -217,6 +217,15 @@ std::optional<PatchFit> fitPatch(const std::vector<std::vector<Vec3>>& strokes, 
   return fit;
 }
 
+PatchFitOptions shellFitOptions(double thickness, double radius, double buffer, blobtree::Kernel k) {
+  PatchFitOptions o;
+  o.trimGrowth = buffer;
+  // The shell closes (1 - t0) R + t inside the domain's border (patch_primitive.h).
+  o.border = (1 - blobtree::kernelIsoRadius(k)) * radius + thickness + buffer;
+  o.degenerate = buffer;
+  return o;
+}
+
 blobtree::Node patchNode(const PatchFit& fit, double thickness, double radius) {
   blobtree::Node n = blobtree::makeNode(blobtree::NodeType::Patch);
   n.patch_rows = fit.surface.rows();

@@ -14,6 +14,7 @@
 #include "blot/sketch/sketcher.h"
 #include "blot/view/surface_query.h"
 #include "join_under.h"
+#include "plane_frame.h"
 
 namespace blot::sketch {
 
@@ -30,16 +31,6 @@ constexpr double kTubeRadiusPx = 6;  // a new tube's radius where it is drawn (t
 // A stroke joins the node whose buffer zone holds most of its samples, if it holds this many:
 // a stroke drawn across a tube meets its zone over a few samples only, and that is a join.
 constexpr std::size_t kMinVotes = 2;
-
-// Whether neither node `id` nor an ancestor is moved or warped, so its coordinates are world ones.
-bool unmoved(const Tree& t, NodeId id) {
-  for (NodeId a = id; a != kNoNode; a = t.parentOf(a)) {
-    const Node& an = t.node(a);
-    if (an.transform || (an.type != NodeType::Transform && blobtree::nodeClass(an.type) == blobtree::NodeClass::Warp))
-      return false;
-  }
-  return true;
-}
 
 // Where the rays first meet the surface, in order, repeated points dropped (misses left out).
 std::vector<Vec3> surfacePoints(const Tree& tree, const std::vector<Ray>& rays) {
@@ -59,13 +50,11 @@ SketchResult Sketcher::patchStroke(const SketchStroke& s, const FilteredStroke& 
   for (const auto& p : f.points) rays.push_back(rays_.ray(p.x, -p.y));
   std::vector<Vec3> line;
   if (s.board) {
-    const Vec3 n = blobtree::normalize(s.board->normal);
-    for (const Ray& r : rays) {
-      const double den = blobtree::dot(r.dir, n);
-      if (std::abs(den) < 1e-3) throw Error("the drawing board is edge-on to this view; turn the view or the board");
-      const double t = blobtree::dot(s.board->point - r.origin, n) / den;
-      if (!(t > 0)) throw Error("the drawing board is behind the camera");
-      line.push_back(r.at(t));
+    const detail::PlaneFrame board = detail::boardFrame(*s.board, rays_);
+    for (const auto& p : f.points) {
+      const auto w = detail::hitPlane(rays_, {p.x, -p.y}, board);
+      if (!w) throw Error("the stroke runs off the drawing board (behind the camera)");
+      line.push_back(*w);
     }
   } else {
     if (tree.empty()) throw Error("a patch stroke is drawn on the model's surface or on a drawing board, and there is neither");
@@ -75,14 +64,13 @@ SketchResult Sketcher::patchStroke(const SketchStroke& s, const FilteredStroke& 
                   "model (place a drawing board to draw in the air)");
     result.overSurface = true;
   }
-  // 2. The vote: every unmoved patch that kept its strokes, and every unmoved tube.
+  // 2. The vote: every patch stroke target still where it was drawn.
   NodeId best = kNoNode;
   std::size_t bestVotes = 0;
   if (!tree.empty())
     for (NodeId id : tree.subtree(tree.root())) {
       const Node& n = tree.node(id);
-      if (!((n.type == NodeType::Patch && n.strokes.size() >= 2) || n.type == NodeType::Polyline) || !unmoved(tree, id))
-        continue;
+      if (!isPatchStrokeTarget(n) || !detail::inWorldFrame(tree, id)) continue;
       const std::size_t v = detail::pointsInReach(n, line);
       if (v > bestVotes) best = id, bestVotes = v;
     }
@@ -111,12 +99,8 @@ SketchResult Sketcher::patchStroke(const SketchStroke& s, const FilteredStroke& 
       strokes = {b.points}, thickness = 2 * blobtree::kernelIsoRadius(b.kernel) * blobtree::polylineRadius(b, 0), radius = b.radius;
     }
     strokes.push_back(line);
-    const double buffer = thickness;  // twice the strokes' radius, as blot strokes3d's default
-    PatchFitOptions o;
-    o.trimGrowth = buffer;
-    o.border = radius + thickness + buffer;
-    o.degenerate = buffer;
-    if (const auto fit = fitPatch(strokes, o, &why)) {
+    // The buffer: twice the strokes' radius, as blot strokes3d's default.
+    if (const auto fit = fitPatch(strokes, shellFitOptions(thickness, radius, thickness, b.kernel), &why)) {
       Node patch = patchNode(*fit, thickness, radius);
       // A tube's own name (a patch stroke's "name") names the patch; the default does not.
       patch.name = b.type == NodeType::Patch || (!b.name.empty() && b.name != kTubeName) ? b.name : "surface patch";

@@ -8,6 +8,7 @@
 #include "blot/blobtree/program.h"
 #include "blot/view/surface_query.h"
 #include "join_under.h"
+#include "plane_frame.h"
 
 namespace blot::sketch {
 
@@ -20,6 +21,9 @@ using blobtree::NodeType;
 using blobtree::Program;
 using blobtree::Tree;
 using blobtree::kNoNode;
+
+using detail::hitPlane;
+using detail::PlaneFrame;
 
 // Rays cast per stroke for placement: the bounding-box centre and up to this many samples.
 constexpr std::size_t kPlacementRays = 48;
@@ -42,29 +46,6 @@ std::vector<Vec2> windowPoints(const FilteredStroke& f) {
   out.reserve(f.points.size());
   for (const auto& p : f.points) out.push_back({p.x, -p.y});
   return out;
-}
-
-// A plane in 3D with an orthonormal in-plane frame (the node's origin, x_axis, y_axis).
-struct PlaneFrame {
-  Vec3 origin, x, y;
-  // A planar node's frame: origin, x_axis and y_axis made orthonormal (Gram-Schmidt).
-  static PlaneFrame of(const Node& n) {
-    const Vec3 ex = blobtree::normalize(n.plane_x);
-    return {n.center, ex, blobtree::normalize(n.plane_y - ex * blobtree::dot(n.plane_y, ex))};
-  }
-  Vec3 normal() const { return blobtree::cross(x, y); }
-  Vec2 coords(const Vec3& w) const { return {blobtree::dot(w - origin, x), blobtree::dot(w - origin, y)}; }
-};
-
-// Where a pixel's ray meets a plane (any orientation); nothing if parallel or behind.
-std::optional<Vec3> hitPlane(const ViewRays& rays, const Vec2& px, const PlaneFrame& f) {
-  Ray r = rays.ray(px.x, px.y);
-  const Vec3 n = f.normal();
-  double den = blobtree::dot(r.dir, n);
-  if (std::abs(den) < 1e-9) return std::nullopt;
-  double t = blobtree::dot(f.origin - r.origin, n) / den;
-  if (!(t > 0)) return std::nullopt;
-  return r.at(t);
 }
 
 }  // namespace
@@ -220,13 +201,7 @@ SketchResult Sketcher::run(const SketchStroke& s, std::size_t index) {
   // On a drawing board the plane is the board's: x along the view's right laid on it, and
   // its normal turned towards the viewer (the frame's third axis).
   std::optional<PlaneFrame> board;
-  if (s.board) {
-    Vec3 nv = blobtree::normalize(s.board->normal);
-    if (blobtree::dot(nv, fw) > 0) nv = -nv;
-    if (blobtree::dot(nv, fw) > -0.05) throw Error("the drawing board is edge-on to this view; turn the view or the board");
-    const Vec3 x = blobtree::normalize(rays_.right() - nv * blobtree::dot(rays_.right(), nv));
-    board = PlaneFrame{s.board->point, x, blobtree::cross(nv, x)};
-  }
+  if (s.board) board = detail::boardFrame(*s.board, rays_);
   // A window point on the plane the curve is drawn on: the board, or the view plane through
   // planePoint.
   auto onPlane = [&](const Vec2& p) {
@@ -313,14 +288,9 @@ SketchResult Sketcher::run(const SketchStroke& s, std::size_t index) {
 void Sketcher::requireInPlane(const Tree& tree, NodeId id, const std::string& what) const {
   // The plane frame is world space only while neither the node nor an ancestor has been
   // moved or warped since it was drawn.
-  // (A mirror above keeps the drawn copy where it was drawn.)
-  for (NodeId a = id; a != kNoNode; a = tree.parentOf(a)) {
-    const Node& an = tree.node(a);
-    if (an.transform || (an.type != NodeType::Transform && an.type != NodeType::Mirror &&
-                         blobtree::nodeClass(an.type) == blobtree::NodeClass::Warp))
-      throw Error(what + " has been moved or warped since it was drawn; this stroke can only be added to it "
-                  "in its sketch plane");
-  }
+  if (!detail::inWorldFrame(tree, id))
+    throw Error(what + " has been moved or warped since it was drawn; this stroke can only be added to it "
+                "in its sketch plane");
 }
 
 std::vector<Vec2> Sketcher::ontoPlaneOf(const Tree& tree, NodeId id, const std::vector<Vec2>& px,

@@ -217,12 +217,8 @@ bool StrokeGrouper::refit(std::size_t g, double buffer, const std::optional<Vec3
   // The shell is as thick as the tubes, with their falloff; the trim region reaches the
   // buffer beyond the strokes, and the domain leaves room for the shell to close inside it.
   const double thickness = 2 * grp.radius, R = grp.radius / blobtree::kernelIsoRadius(blobtree::Kernel::Wyvill);
-  PatchFitOptions o;
-  o.trimGrowth = buffer;
-  o.border = (1 - blobtree::kernelIsoRadius(blobtree::Kernel::Wyvill)) * R + thickness + buffer;
-  o.degenerate = buffer;
   std::string why;
-  const std::optional<PatchFit> fit = fitPatch(grp.strokes, o, &why);
+  const std::optional<PatchFit> fit = fitPatch(grp.strokes, shellFitOptions(thickness, R, buffer), &why);
   if (!fit) {
     grp.tubesBecause = why;
     return false;
@@ -250,10 +246,11 @@ bool StrokeGrouper::refit(std::size_t g, double buffer, const std::optional<Vec3
   Box2 tb;
   for (const Vec2& q : fit->trim) tb.extend(q);
   const double step = 0.5 * cell_;
+  const std::vector<std::vector<Vec2>> trim{fit->trim};
   std::vector<Vec3> samples;
   for (double v = tb.lo.y; v <= tb.hi.y + step; v += step)
     for (double u = tb.lo.x; u <= tb.hi.x + step; u += step) {
-      if (blobtree::contourSignedDistance({fit->trim}, {u, v}) > step) continue;
+      if (blobtree::contourSignedDistance(trim, {u, v}) > step) continue;
       const Vec3 p = fit->surface.point({u, v});
       samples.push_back(p);
       registerBounds(g, Box3::of(p, p).grown(0.5 * thickness + buffer + step));

@@ -24,14 +24,14 @@ void Modeler::placeBoard(const std::string& how) {
   const view::ViewRays rays(v);
   Vec3 point{0, 0, 0};
   const blobtree::Box3 b = doc_.tree().worldBounds();
+  const view::Ray r = rays.ray(0.5 * (area.x0 + area.x1), 0.5 * (area.y0 + area.y1));
   if (!doc_.tree().empty()) {
-    const view::Ray r = rays.ray(0.5 * (area.x0 + area.x1), 0.5 * (area.y0 + area.y1));
     if (auto t = surface().cast(r)) point = r.at(*t);
     else if (!b.isEmpty()) point = (b.lo + b.hi) * 0.5;
   }
   // 2. Facing the view, or along a standard view's axis.
   Vec3 normal{0, 0, 1};
-  if (how == "view") normal = -rays.ray(0.5 * (area.x0 + area.x1), 0.5 * (area.y0 + area.y1)).dir;
+  if (how == "view") normal = -r.dir;
   if (how == "side") normal = {1, 0, 0};
   if (how == "top") normal = {0, 1, 0};
   board_ = sketch::DrawingBoard{point, blobtree::normalize(normal)};
@@ -64,10 +64,8 @@ void Modeler::drawBoard(ImDrawList* dl) const {
 bool Modeler::hasPatchStrokeTarget() const {
   const blobtree::Tree& t = doc_.tree();
   if (t.empty()) return false;
-  for (NodeId id : t.subtree(t.root())) {
-    const blobtree::Node& n = t.node(id);
-    if (n.type == blobtree::NodeType::Polyline || (n.type == blobtree::NodeType::Patch && n.strokes.size() >= 2)) return true;
-  }
+  for (NodeId id : t.subtree(t.root()))
+    if (sketch::isPatchStrokeTarget(t.node(id))) return true;
   return false;
 }
 

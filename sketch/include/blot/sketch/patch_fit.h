@@ -41,6 +41,12 @@ struct PatchFit {
 std::optional<PatchFit> fitPatch(const std::vector<std::vector<blobtree::Vec3>>& strokes, const PatchFitOptions& options,
                                  std::string* why = nullptr);
 
+// The options for strokes that make a shell `thickness` thick with support radius `radius`
+// (kernel k) and a buffer zone `buffer`: the trim grown by the buffer, the domain leaving
+// room for the shell to close inside its border, strokes within the buffer of a line refused.
+PatchFitOptions shellFitOptions(double thickness, double radius, double buffer,
+                                blobtree::Kernel k = blobtree::Kernel::Wyvill);
+
 // A patch node for a fit: the net, spans, trim and strokes, with the shell's thickness and radius.
 blobtree::Node patchNode(const PatchFit& fit, double thickness, double radius);
 

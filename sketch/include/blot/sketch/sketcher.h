@@ -80,6 +80,11 @@ class Sketcher {
   blobtree::NodeId relief_ = blobtree::kNoNode;  // the current relief (the last one made)
 };
 
+// Whether a patch stroke can join node n (a tube, or a patch that kept its strokes).
+inline bool isPatchStrokeTarget(const blobtree::Node& n) {
+  return n.type == blobtree::NodeType::Polyline || (n.type == blobtree::NodeType::Patch && n.strokes.size() >= 2);
+}
+
 // Plays a whole stroke file onto a scene (its camera becomes the file's view camera).
 // Throws at the first failing stroke; the scene is then unchanged.
 void playStrokes(const StrokeFile& file, blobtree::Scene& scene, SketchOptions options = {});

@@ -1,0 +1,63 @@
+// Planes the sketcher draws on: a node's sketch plane, a drawing board, and where a pixel's
+// ray meets them. Shared by the sketcher's actions.
+#pragma once
+
+#include <cmath>
+#include <optional>
+
+#include "blot/blobtree/error.h"
+#include "blot/blobtree/node.h"
+#include "blot/sketch/stroke_file.h"
+#include "blot/view/view.h"
+
+namespace blot::sketch::detail {
+
+// A plane in 3D with an orthonormal in-plane frame (the node's origin, x_axis, y_axis).
+struct PlaneFrame {
+  Vec3 origin, x, y;
+  // A planar node's frame: origin, x_axis and y_axis made orthonormal (Gram-Schmidt).
+  static PlaneFrame of(const blobtree::Node& n) {
+    const Vec3 ex = blobtree::normalize(n.plane_x);
+    return {n.center, ex, blobtree::normalize(n.plane_y - ex * blobtree::dot(n.plane_y, ex))};
+  }
+  Vec3 normal() const { return blobtree::cross(x, y); }
+  Vec2 coords(const Vec3& w) const { return {blobtree::dot(w - origin, x), blobtree::dot(w - origin, y)}; }
+};
+
+// Where a pixel's ray meets a plane (any orientation); nothing if parallel or behind.
+inline std::optional<Vec3> hitPlane(const ViewRays& rays, const Vec2& px, const PlaneFrame& f) {
+  Ray r = rays.ray(px.x, px.y);
+  const Vec3 n = f.normal();
+  double den = blobtree::dot(r.dir, n);
+  if (std::abs(den) < 1e-9) return std::nullopt;
+  double t = blobtree::dot(f.origin - r.origin, n) / den;
+  if (!(t > 0)) return std::nullopt;
+  return r.at(t);
+}
+
+// A drawing board's plane as a frame: x along the view's right laid on it, y completing a
+// frame whose normal (its third axis) faces the viewer. Throws blot::Error when the board is
+// seen edge-on.
+inline PlaneFrame boardFrame(const DrawingBoard& board, const ViewRays& rays) {
+  Vec3 nv = blobtree::normalize(board.normal);
+  if (blobtree::dot(nv, rays.forward()) > 0) nv = -nv;
+  if (blobtree::dot(nv, rays.forward()) > -0.05)
+    throw Error("the drawing board is edge-on to this view; turn the view or the board");
+  const Vec3 x = blobtree::normalize(rays.right() - nv * blobtree::dot(rays.right(), nv));
+  return {board.point, x, blobtree::cross(nv, x)};
+}
+
+// Whether neither node `id` nor an ancestor has been moved or warped since it was drawn, so
+// its coordinates (a sketch plane, a tube's points) are world ones. A mirror above keeps the
+// drawn copy where it was drawn.
+inline bool inWorldFrame(const blobtree::Tree& tree, blobtree::NodeId id) {
+  for (blobtree::NodeId a = id; a != blobtree::kNoNode; a = tree.parentOf(a)) {
+    const blobtree::Node& an = tree.node(a);
+    if (an.transform || (an.type != blobtree::NodeType::Transform && an.type != blobtree::NodeType::Mirror &&
+                         blobtree::nodeClass(an.type) == blobtree::NodeClass::Warp))
+      return false;
+  }
+  return true;
+}
+
+}  // namespace blot::sketch::detail
