@@ -590,6 +590,16 @@ relief)
     n=$(python3 -c 'import json,sys; r=json.load(open(sys.argv[1]))["root"]; r=[c for c in r["children"] if c["type"]=="relief"][0]; print(len(r.get("feature_lines", [])))' relief_open.json)
     [ "$n" = 1 ] && ok "relief: an open stroke crossed to Crease is a feature line" || fail "relief: $n feature lines, wanted 1"
   fi
+  # A detail's bars and rows (relief_details.json): a hard bump's q bar, shown after its
+  # stroke, dragged 240 px left turns the bump (q 2) into a dent (q -4); the band set from the
+  # tree panel's detail row; the detail deleted, and one undo brings it back.
+  if replay relief_details --replay "$sessions/relief_details.json"; then
+    hb() { python3 -c 'import json,sys; r=json.load(open(sys.argv[1]))["root"]; print(" ".join("%g/%g" % (b["q"], b.get("band", 0.04)) for b in r.get("hard_bumps", [])) or "none")' "$1"; }
+    got="$(hb rd_bump.json) $(hb rd_dent.json) $(hb rd_band.json) $(hb rd_deleted.json) $(hb rd_undone.json)"
+    want="2/0.04 -4/0.04 -4/0.08 none -4/0.08"
+    [ "$got" = "$want" ] && ok "relief details: the q bar makes a dent, the band is set, delete and undo" \
+      || fail "relief details: '$got', wanted '$want'"
+  fi
   ;;
 headless)
   # No display: the mesh, a rendered image and a pen-and-ink drawing instead of a window.
@@ -642,6 +652,10 @@ errors)
   chk "session: a bad stroke object" '^blot: bad3\.json:3:42: events\[0\]\.stroke\.action must be one of' --replay bad3.json
   printf '{"format": "blot-session", "version": 1,\n "view": {"width": 800, "height": 600},\n "events": [{"type": "ui", "action": "set-type", "node": 1, "value": "point"}]}\n' >bad6.json
   chk "session: set-type to a primitive" '^blot: bad6\.json:3:70: events\[0\]\.value must be "blend", "union"' --replay bad6.json
+  printf '{"format": "blot-session", "version": 1,\n "view": {"width": 800, "height": 600},\n "events": [{"type": "ui", "action": "set-detail", "node": 1, "list": "bumps", "index": 0, "key": "q", "value": 1}]}\n' >bad7.json
+  chk "session: a detail list that is not one" '^blot: bad7\.json:3:71: events\[0\]\.list must be "soft_bumps"' --replay bad7.json
+  printf '{"format": "blot-session", "version": 1,\n "view": {"width": 800, "height": 600},\n "events": [{"type": "ui", "action": "set-detail", "node": 1, "list": "soft_bumps", "index": 0, "key": "q", "value": 1}]}\n' >bad8.json
+  chk "session: a key the detail does not have" '^blot: bad8\.json:3:104: events\[0\]\.key must be "f" for a soft_bumps entry' --replay bad8.json
   chk "session: time going back" '^blot: bad4\.json:2:83: events\[1\]\.t goes back in time' --replay bad4.json
   chk "session: truncated JSON" '^blot: bad5\.json:1:[0-9]+: ' --replay bad5.json
   chk "session: missing file" '^blot: (.*)no-such-session\.json' --replay no-such-session.json

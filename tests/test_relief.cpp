@@ -13,6 +13,7 @@
 #include "blot/blobtree/eval_reference.h"
 #include "blot/blobtree/program.h"
 #include "blot/blobtree/relief.h"
+#include "blot/blobtree/relief_detail.h"
 #include "blot/blobtree/scene.h"
 #include "blot/npr/creases.h"
 #include "blot/npr/ink.h"
@@ -46,6 +47,14 @@ Node reliefNode(Contours curve, double f = 1) {
   return n;
 }
 
+
+// f must throw blot::Error whose message holds `part`.
+template <class F>
+void expectMessage(F&& f, const std::string& part) {
+  const auto err = blot::test::errorOf(f);
+  ASSERT_TRUE(err);
+  EXPECT_NE(std::string(err->what()).find(part), std::string::npos) << "got: " << err->what();
+}
 
 }  // namespace
 
@@ -388,4 +397,60 @@ TEST(Relief, ASolidReliefIsTheHeightFieldDownToItsBase) {
   // A shell and a solid differ only by the key; 0.5 is neither.
   n.relief_solid = 0.5;
   EXPECT_THROW(validateNode(n), NodeError);
+}
+
+TEST(ReliefDetail, EditsOneDetailOnTheKeptFactorisationAndUndoes) {
+  // A hard bump's q set negative through its reference turns the bump into a dent (the
+  // paper's bump/dent ambiguity settled by the sign), re-solving on the kept factorisation;
+  // its band and removal are one undoable edit each.
+  Node n = reliefNode({circle({0, 0}, 1)}, 0.5);
+  n.soft_bumps = {{circle({-0.5, 0}, 0.2), 2, 0, {1, 0}}};
+  n.hard_bumps = {{circle({0.3, 0}, 0.3), 3, 0.05, {1, 0}}};
+  n.feature_lines = {{{{-0.6, 0.5}, {0.6, 0.5}}, 0.5, 0.05, {1, 0}}};
+  Tree t = single(n);
+  const NodeId id = t.root();
+  const double before = ReliefSurface::of(t.node(id))->height({0.3, 0});
+  EditHistory h(t);
+  const ReliefDetailRef bump{id, "hard_bumps", 0};
+  EXPECT_EQ(detailLabel(bump), "hard bump 1");
+  EXPECT_EQ(reliefDetail(t, bump).value, 3);
+  setReliefDetail(h, bump, "q", -3);
+  auto r = ReliefSurface::of(t.node(id));
+  EXPECT_TRUE(r->stats().factor_reused) << "a detail's edit must re-solve on the kept factorisation";
+  EXPECT_LT(r->height({0.3, 0}), before - 0.1) << "q < 0 sinks the bump into a dent";
+  setReliefDetail(h, bump, "band", 0.1);
+  EXPECT_EQ(t.node(id).hard_bumps[0].width, 0.1);
+  // The crease's p and gamma; a soft bump's f.
+  setReliefDetail(h, {id, "feature_lines", 0}, "p", -0.7);
+  setReliefDetail(h, {id, "feature_lines", 0}, "gamma", 0.08);
+  setReliefDetail(h, {id, "soft_bumps", 0}, "f", -1);
+  EXPECT_EQ(t.node(id).feature_lines[0].value, -0.7);
+  EXPECT_EQ(t.node(id).feature_lines[0].width, 0.08);
+  EXPECT_EQ(t.node(id).soft_bumps[0].value, -1);
+  removeReliefDetail(h, {id, "soft_bumps", 0});
+  EXPECT_TRUE(t.node(id).soft_bumps.empty());
+  // Six edits, six undo steps, back to the original node.
+  EXPECT_EQ(h.undoCount(), 6u);
+  for (int i = 0; i < 6; ++i) h.undo();
+  EXPECT_EQ(t.node(id).hard_bumps, n.hard_bumps);
+  EXPECT_EQ(t.node(id).soft_bumps, n.soft_bumps);
+  EXPECT_EQ(t.node(id).feature_lines, n.feature_lines);
+}
+
+TEST(ReliefDetail, EachKindOfBadReferenceOrValueIsAnErrorThatChangesNothing) {
+  Node n = reliefNode({circle({0, 0}, 1)}, 0.5);
+  n.hard_bumps = {{circle({0.3, 0}, 0.3), 3, 0.05, {1, 0}}};
+  Tree t = single(n);
+  const NodeId id = t.root();
+  EditHistory h(t);
+  expectMessage([&] { reliefDetail(t, {id + 7, "hard_bumps", 0}); }, "is not a relief");
+  expectMessage([&] { reliefDetail(t, {id, "bumps", 0}); }, "not \"bumps\"");
+  expectMessage([&] { reliefDetail(t, {id, "hard_bumps", 1}); }, "has 1 hard_bumps, so no hard_bumps[1]");
+  expectMessage([&] { setReliefDetail(h, {id, "hard_bumps", 0}, "p", 1); }, "takes q or band");
+  expectMessage([&] { setReliefDetail(h, {id, "hard_bumps", 0}, "q", 101); }, "must be in [-100, 100]");
+  expectMessage([&] { setReliefDetail(h, {id, "hard_bumps", 0}, "q", NAN); }, "must be in [-100, 100]");
+  expectMessage([&] { setReliefDetail(h, {id, "hard_bumps", 0}, "band", 0); }, "must be in (0, 1]");
+  expectMessage([&] { removeReliefDetail(h, {id, "refine", 0}); }, "has 0 refine");
+  EXPECT_EQ(h.undoCount(), 0u);
+  EXPECT_EQ(t.node(id).hard_bumps, n.hard_bumps);
 }

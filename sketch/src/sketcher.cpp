@@ -405,8 +405,11 @@ SketchResult Sketcher::reliefDetail(const SketchStroke& s, std::size_t index, co
   list.push_back(std::move(feat));
   SketchResult result;
   result.primitive = history_.setParam(relief_, key, list).id;
+  result.detail = blobtree::ReliefDetailRef{relief_, key, list.size() - 1};
   return result;
 }
+
+bool inWorldFrame(const Tree& tree, NodeId id) { return detail::inWorldFrame(tree, id); }
 
 void playStrokes(const StrokeFile& file, blobtree::Scene& scene, SketchOptions options) {
   blobtree::Tree tree = scene.tree;

@@ -189,10 +189,10 @@ std::optional<P2> Modeler::handlePos() const {
 
 Modeler::HandlePart Modeler::handleHit(P2 p) const {
   // The move ring at the centre, the rotate knob above it, the scale knob at its lower right.
-  std::optional<P2> h = handlePos();
-  if (!h) return HandlePart::None;
   for (const ParamBar& b : paramBars())
     if (b.box.contains(p)) return HandlePart::Bar;
+  std::optional<P2> h = handlePos();
+  if (!h) return HandlePart::None;
   if (distance({h->x, h->y - kKnobOffset}, p) <= kKnobRadius + 6) return HandlePart::Rotate;
   if (distance({h->x + kKnobOffset * 0.7071, h->y + kKnobOffset * 0.7071}, p) <= kKnobRadius + 6) return HandlePart::Scale;
   if (distance(*h, p) <= kHandleRadius + 6) return HandlePart::Move;
@@ -302,6 +302,7 @@ void Modeler::endDrag(const std::vector<sketch::StrokeSample>& gesture) {
 void Modeler::drawHandle(ImDrawList* dl) const {
   // The handle: a ring with four arrowheads (move), a round knob above it on a stem
   // (rotate) and a square knob at its lower right (scale).
+  drawParamBars(dl);  // a selected detail's bars show without the handle
   std::optional<P2> h = handlePos();
   if (!h) return;
   const ImVec2 c(float(h->x), float(h->y));
@@ -329,7 +330,6 @@ void Modeler::drawHandle(ImDrawList* dl) const {
   dl->AddLine(ImVec2(c.x + (r + 4) * 0.7071f, c.y + (r + 4) * 0.7071f), ImVec2(sk.x - k, sk.y - k), colour(HandlePart::Scale), 2.f);
   dl->AddRectFilled(ImVec2(sk.x - k, sk.y - k), ImVec2(sk.x + k, sk.y + k), fill);
   dl->AddRect(ImVec2(sk.x - k, sk.y - k), ImVec2(sk.x + k, sk.y + k), colour(HandlePart::Scale), 0, 0, 2.5f);
-  drawParamBars(dl);
 }
 
 }  // namespace blot::app::gui

@@ -563,10 +563,12 @@ void Modeler::fire(Action action) {
   try {
     sketch::SketchResult r = doc_.sketch(s, index, window_.width(), window_.height(), camera_.camera(), tree_.selected());
     tree_.select(r.primitive);
+    // A detail stroke selects its detail, so its bars show at once (param_bars.cpp).
+    if (r.detail) tree_.selectDetail(*r.detail);
     handleHiddenFor_ = r.primitive;  // no handle under the next stroke (canvas_edit.cpp)
     setStatus(actionLabel(action) + ": " + std::string(blobtree::nodeTypeName(doc_.tree().node(r.primitive).type)) + " #" +
               std::to_string(r.primitive) + (r.overSurface ? " on the surface" : "") +
-              (r.note.empty() ? "" : ", " + r.note) + ".");
+              (r.note.empty() ? "" : ", " + r.note) + "." + (r.detail ? " " + selectedDetailHint() : ""));
   } catch (const Error& e) {
     report(e.what());
   }
@@ -668,6 +670,18 @@ void Modeler::perform(const UiAction& a, bool record) {
       applyEdit(doc_, a);
       tree_.select(a.node);
       setStatus("Edited #" + std::to_string(a.node) + ".");
+    } else if (a.action == "select-detail") {
+      blobtree::reliefDetail(doc_.tree(), a.detail);  // throws for one the relief lacks
+      tree_.selectDetail(a.detail);
+      setStatus(selectedDetailHint());
+    } else if (a.action == "set-detail") {
+      applyEdit(doc_, a);
+      tree_.selectDetail(a.detail);
+      setStatus("Edited the " + blobtree::detailLabel(a.detail) + " of relief #" + std::to_string(a.node) + ".");
+    } else if (a.action == "delete-detail") {
+      applyEdit(doc_, a);
+      tree_.select(a.node);
+      setStatus("Deleted the " + blobtree::detailLabel(a.detail) + " of relief #" + std::to_string(a.node) + " (one undo step).");
     }
   } catch (const Error& e) {
     // An action from a session file names its place in the file.
@@ -696,7 +710,10 @@ void Modeler::keyboard() {
   else if (pressed(GLFW_KEY_3) || pressed(GLFW_KEY_KP_3)) a.action = "view", a.text = "side";
   else if (pressed(GLFW_KEY_7) || pressed(GLFW_KEY_KP_7)) a.action = "view", a.text = "top";
   else if (pressed(GLFW_KEY_F) || pressed(GLFW_KEY_HOME)) a.action = "view", a.text = "fit";
-  else if (pressed(GLFW_KEY_I)) a.action = "shading", a.text = inkMode_ ? "shaded" : "ink";
+  else if ((pressed(GLFW_KEY_DELETE) || pressed(GLFW_KEY_BACKSPACE)) && tree_.detail(doc_.tree())) {
+    a.detail = *tree_.detail(doc_.tree());
+    a.action = "delete-detail", a.node = a.detail.relief;
+  } else if (pressed(GLFW_KEY_I)) a.action = "shading", a.text = inkMode_ ? "shaded" : "ink";
   else if (pressed(GLFW_KEY_E)) a.action = "shading", a.text = exactMode_ ? "shaded" : "exact";
   else if (pressed(GLFW_KEY_B)) a.action = "board", a.text = board_ ? "off" : "view";
   else if (pressed(GLFW_KEY_M)) a.action = "symmetry", a.text = symmetric_ ? "off" : "on";

@@ -91,16 +91,22 @@ class Modeler {
   // A parameter bar under the handle (param_bars.cpp): a node's size, or its blend's strength.
   struct ParamBar {
     NodeId node = blobtree::kNoNode;
-    std::string key;  // scene-file parameter key
+    std::string key;  // scene-file parameter key (of the detail's entry, for a detail's bar)
     double value = 0; // at the press (or now, when drawn)
     Rect box;         // window pixels
     bool toRicci = false;  // a plain blend's strength: the drag first makes it a Ricci blend (n = 1)
     double max = 1e300;    // the parameter's largest valid value (its ParamSpec's)
+    std::optional<blobtree::ReliefDetailRef> detail = std::nullopt;  // a relief detail's value or width
   };
   std::vector<ParamBar> paramBars() const;
   static double barValue(const ParamBar& bar, double dxPx);
   void dragBar(P2 p);
   void drawParamBars(ImDrawList* dl) const;
+  // The selected relief detail's curve in window pixels (on the relief's surface; a refine
+  // profile in its side plane), empty when none is selected or the relief has been moved.
+  std::vector<P2> detailOnScreen() const;
+  void drawDetail(ImDrawList* dl) const;
+  std::string selectedDetailHint() const;  // the status line for a selected detail
   HandlePart handleHit(P2 p) const;
   void beginDrag(P2 p, HandlePart part);
   blobtree::Transform dragTransform(P2 p) const;  // the node's transform for the pointer at p

@@ -1,8 +1,11 @@
-// Parameter bars on the canvas (issue 7): under the selection's handle, a bar for its size —
-// an inflation's width, a sweep's length, a skeletal primitive's radius — and, when it sits
-// in a Ricci or bounded blend, one for the blend's strength (the exponent n, the angle).
-// Dragging along a bar sets the value (one undo step per drag); the pointer's travel scales
-// a size by e^(dx / 120 px) and moves the blend's angle by 45 degrees per 160 px.
+// Parameter bars on the canvas: under the selection's handle, a bar for its size — an
+// inflation's width, a sweep's length, a skeletal primitive's radius, a relief's laplacian
+// and thickness — and, when it sits in a Ricci or bounded blend, one for the blend's strength
+// (the exponent n, the angle). A selected relief detail (a bump, a crease) has its own bars
+// at the canvas's foot: its signed value and its width. Dragging along a bar sets the value (one
+// undo step per drag); the pointer's travel scales a size by e^(dx / 120 px), moves the
+// blend's angle by 45 degrees per 160 px, and moves a signed value (a relief's f, q, p)
+// linearly by max(|v|, 0.5) per 80 px, through zero: a bump becomes a dent, a ridge a valley.
 #include <imgui.h>
 
 #include <algorithm>
@@ -10,6 +13,8 @@
 #include <cstdio>
 
 #include "blot/blobtree/error.h"
+#include "blot/blobtree/relief.h"
+#include "blot/sketch/sketcher.h"
 #include "modeler.h"
 
 namespace blot::app::gui {
@@ -20,6 +25,12 @@ constexpr double kBarHalfWidth = 80, kBarHalfHeight = 11;
 constexpr double kBarY0 = 84, kBarDy = 28;  // the first bar's centre below the handle's; the next ones
 constexpr double kGrowthPx = 120;           // a size doubles every 83 px (120 ln 2)
 constexpr double kMaxTaper = 0.95;          // the tube's ends keep 5 % of its radius
+constexpr double kSignedPx = 80;            // a signed value moves by max(|v|, 0.5) per 80 px
+constexpr double kDetailFoot = 28;          // a detail's bars: their centres above the canvas's foot
+constexpr double kDetailGap = 12;           // and the gap between them
+
+// Parameters that take either sign (a relief's Laplacians): their bars move linearly.
+bool isSigned(const std::string& k) { return k == "laplacian" || k == "f" || k == "q" || k == "p"; }
 
 // A tube's taper: its end radii are radius (1 - taper). Without radii it is 0.
 double tubeTaper(const blobtree::Node& n) {
@@ -56,11 +67,33 @@ const char* sizeKey(blobtree::NodeType t) {
 
 std::vector<Modeler::ParamBar> Modeler::paramBars() const {
   std::vector<ParamBar> bars;
+  const blobtree::Tree& t = doc_.tree();
+  // A selected relief detail: its value and width side by side at the foot of the canvas
+  // (where the next detail stroke rarely starts: they show right after the stroke), while
+  // its curve is drawn on the model.
+  if (const auto d = tree_.detail(t)) {
+    if (detailOnScreen().empty()) return bars;
+    const blobtree::ReliefFeature& f = blobtree::reliefDetail(t, *d);
+    for (const std::string_view k : {blobtree::detailValueKey(d->list), blobtree::detailWidthKey(d->list)}) {
+      if (k.empty()) continue;
+      ParamBar b{d->relief, std::string(k), k == blobtree::detailValueKey(d->list) ? f.value : f.width, Rect{}};
+      b.max = isSigned(b.key) ? 100 : 1;
+      b.detail = d;
+      bars.push_back(std::move(b));
+    }
+    const Rect c = canvasArea();
+    const double y = c.y1 - kDetailFoot, step = 2 * kBarHalfWidth + kDetailGap;
+    double x = 0.5 * (c.x0 + c.x1) - 0.5 * step * double(bars.size() - 1);
+    for (ParamBar& b : bars) b.box = {x - kBarHalfWidth, y - kBarHalfHeight, x + kBarHalfWidth, y + kBarHalfHeight}, x += step;
+    return bars;
+  }
   std::optional<P2> h = handlePos();
   if (!h) return bars;
-  const blobtree::Tree& t = doc_.tree();
   const blobtree::Node& n = t.node(tree_.selected());
   if (const char* k = sizeKey(n.type)) bars.push_back({n.id, k, 0, Rect{}});
+  // A relief: its own f (signed: a bulge or a dent) and its thickness.
+  if (n.type == blobtree::NodeType::Relief)
+    bars.push_back({n.id, "laplacian", 0, Rect{}}), bars.push_back({n.id, "thickness", 0, Rect{}});
   // A tube tapers towards its ends (not a scene key: the bar sets its radii).
   if (n.type == blobtree::NodeType::Polyline) bars.push_back({n.id, "taper", tubeTaper(n), Rect{}});
   const NodeId p = t.parentOf(n.id);
@@ -74,7 +107,7 @@ std::vector<Modeler::ParamBar> Modeler::paramBars() const {
   }
   for (std::size_t i = 0; i < bars.size(); ++i) {
     const blobtree::Node& bn = t.node(bars[i].node);
-    if (!bars[i].toRicci && bars[i].key != "taper") {
+    if (!bars[i].toRicci && bars[i].key != "taper") {  // (a detail's bars returned above)
       const blobtree::ParamSpec& spec = *blobtree::findParam(bn.type, bars[i].key);
       bars[i].value = std::get<double>(blobtree::getParam(bn, spec));
       bars[i].max = spec.max;
@@ -87,6 +120,10 @@ std::vector<Modeler::ParamBar> Modeler::paramBars() const {
 
 double Modeler::barValue(const ParamBar& bar, double dxPx) {
   const std::string& k = bar.key;
+  // A signed value moves linearly, through zero, at a rate that follows its size.
+  if (isSigned(k)) return std::clamp(bar.value + dxPx * std::max(std::abs(bar.value), 0.5) / kSignedPx, -100.0, 100.0);
+  // A detail's width (a rim band, a crease's half-width) scales within (0, 1].
+  if (k == "band" || k == "gamma") return std::clamp(bar.value * std::exp(dxPx / kGrowthPx), 1e-3, 1.0);
   // The blend angle moves linearly (0 is a wide blend, 45 a union); the rest scale.
   if (k == "angle") return std::clamp(bar.value + dxPx * 45 / (2 * kBarHalfWidth), 0.0, 45.0);
   // The taper moves 0.5 per bar width (160 px), from 0 (a plain tube) to 0.95.
@@ -111,7 +148,9 @@ void Modeler::dragBar(P2 p) {
       drag_.bar.toRicci = false;
     }
     const blobtree::Node& n = doc_.tree().node(drag_.bar.node);
-    if (drag_.bar.key == "taper") {
+    if (drag_.bar.detail) {
+      doc_.changed(blobtree::setReliefDetail(doc_.history(), *drag_.bar.detail, drag_.bar.key, v).dirty);
+    } else if (drag_.bar.key == "taper") {
       // The taper sets the tube's radii (none at 0: the plain tube).
       const std::vector<double> radii = v > 0 ? taperedRadii(n, v) : std::vector<double>{};
       doc_.changed(doc_.history().setParam(drag_.bar.node, "radii", radii).dirty);
@@ -129,6 +168,55 @@ void Modeler::dragBar(P2 p) {
   } catch (const Error& e) {
     abandonDrag(e);
   }
+}
+
+std::vector<P2> Modeler::detailOnScreen() const {
+  const blobtree::Tree& t = doc_.tree();
+  const auto d = tree_.detail(t);
+  if (!d || !sketch::inWorldFrame(t, d->relief)) return {};
+  const blobtree::Node& n = t.node(d->relief);
+  const blobtree::ReliefFeature& f = blobtree::reliefDetail(t, *d);
+  // The relief's plane frame, orthonormal as its field makes it; heights along its normal.
+  const blobtree::Vec3 ex = blobtree::normalize(n.plane_x);
+  const blobtree::Vec3 ey = blobtree::normalize(n.plane_y - ex * blobtree::dot(n.plane_y, ex));
+  const blobtree::Vec3 ez = blobtree::cross(ex, ey);
+  std::shared_ptr<const blobtree::ReliefSurface> surf;
+  try {
+    if (d->list != "refine") surf = blobtree::ReliefSurface::of(n);
+  } catch (const Error&) {
+    return {};
+  }
+  const view::ViewRays rays(view());
+  std::vector<P2> out;
+  for (const blobtree::Vec2& q : f.points) {
+    // A refine profile is (position u along its axis, height h); the rest lie on φ.
+    const blobtree::Vec3 w = surf ? n.center + ex * q.x + ey * q.y + ez * surf->height(q)
+                        : n.center + blobtree::normalize(ex * f.axis.x + ey * f.axis.y) * q.x + ez * q.y;
+    const blobtree::Vec2 s = rays.project(w);
+    if (!std::isfinite(s.x) || !std::isfinite(s.y)) return {};
+    out.push_back({s.x, s.y});
+  }
+  // Bumps are closed contours.
+  if ((d->list == "soft_bumps" || d->list == "hard_bumps") && !out.empty()) out.push_back(out.front());
+  return out;
+}
+
+void Modeler::drawDetail(ImDrawList* dl) const {
+  const std::vector<P2> px = detailOnScreen();
+  if (px.size() < 2) return;
+  std::vector<ImVec2> pts;
+  for (const P2& q : px) pts.emplace_back(float(q.x), float(q.y));
+  dl->AddPolyline(pts.data(), int(pts.size()), IM_COL32(255, 255, 255, 200), 0, 5.f);
+  dl->AddPolyline(pts.data(), int(pts.size()), IM_COL32(230, 120, 30, 255), 0, 2.5f);
+}
+
+std::string Modeler::selectedDetailHint() const {
+  const auto d = tree_.detail(doc_.tree());
+  if (!d) return {};
+  std::string s = blobtree::detailLabel(*d) + " of relief #" + std::to_string(d->relief);
+  if (!blobtree::detailValueKey(d->list).empty())
+    s += ": drag its bars (" + std::string(blobtree::detailValueKey(d->list)) + " > 0 raises, < 0 sinks)";
+  return s + "; Delete removes it.";
 }
 
 void Modeler::drawParamBars(ImDrawList* dl) const {

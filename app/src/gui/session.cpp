@@ -41,6 +41,9 @@ const std::vector<std::pair<std::string, std::set<std::string>>>& uiActions() {
       {"set-name", {"node", "value"}},
       {"set-color", {"node", "value"}},
       {"set-type", {"node", "value"}},  // an operator kind
+      {"select-detail", {"node", "list", "index"}},  // a relief's detail: soft_bumps, hard_bumps, feature_lines, refine
+      {"set-detail", {"node", "list", "index", "key", "value"}},  // key: f, q, p (its value) or band, gamma (its width)
+      {"delete-detail", {"node", "list", "index"}},
       {"stroke-options", {"stroke"}},
       {"cancel-script", {}},  // stops the scene script that runs (its modal's Cancel, Escape)
   };
@@ -105,7 +108,26 @@ UiAction readUi(const Reader& r, const Value& e, const view::View& view, const s
     if (!(id >= 1 && id <= 9e15 && id == std::floor(id))) r.fail(*n, what + ".node must be a node id (a positive whole number)");
     a.node = blobtree::NodeId(id);
   }
-  if (a.action == "set-param") {
+  if (a.action.ends_with("-detail")) {
+    a.detail.relief = a.node;
+    a.detail.list = r.str(*e.find("list"), what + ".list");
+    if (!blobtree::isReliefDetailList(a.detail.list))
+      r.fail(*e.find("list"), what + ".list must be \"soft_bumps\", \"hard_bumps\", \"feature_lines\" or \"refine\"");
+    const double i = r.number(*e.find("index"), what + ".index");
+    if (!(i >= 0 && i <= 1e6 && i == std::floor(i))) r.fail(*e.find("index"), what + ".index must be a whole number from 0");
+    a.detail.index = std::size_t(i);
+  }
+  if (a.action == "set-detail") {
+    a.text = r.str(*e.find("key"), what + ".key");
+    const std::string_view vk = blobtree::detailValueKey(a.detail.list), wk = blobtree::detailWidthKey(a.detail.list);
+    if (vk.empty() || (a.text != vk && a.text != wk))
+      r.fail(*e.find("key"), what + ".key must be " +
+                                 (vk.empty() ? "absent: a refine entry has no value to set" :
+                                  "\"" + std::string(vk) + "\"" + (wk.empty() ? "" : " or \"" + std::string(wk) + "\"")) +
+                                 " for a " + a.detail.list + " entry");
+    a.value = *e.find("value");
+    finite(r, a.value, what + ".value");
+  } else if (a.action == "set-param") {
     a.text = r.str(*e.find("key"), what + ".key");
     const Value& v = *e.find("value");
     if (v.type != Type::Number && !(v.type == Type::Array && v.array.size() == 3))
@@ -323,7 +345,9 @@ void SessionRecorder::ui(const UiAction& a, double t_ms) {
   if (a.action == "zoom") v.set("factor", num(a.a));
   if (a.action == "open" || a.action == "save" || a.action.starts_with("export-")) v.set("path", Value::makeString(a.text));
   if (a.node != blobtree::kNoNode) v.set("node", num(double(a.node)));
-  if (a.action == "set-param") v.set("key", Value::makeString(a.text)), v.set("value", a.value);
+  if (a.action == "set-param" || a.action == "set-detail") v.set("key", Value::makeString(a.text)), v.set("value", a.value);
+  if (a.action.ends_with("-detail"))
+    v.set("list", Value::makeString(a.detail.list)), v.set("index", num(double(a.detail.index)));
   if (a.action == "set-name" || a.action == "set-type") v.set("value", Value::makeString(a.text));
   if (a.action == "set-color") v.set("value", a.value);
   if (a.action == "stroke-options") v.set("stroke", a.optionsJson);

@@ -21,6 +21,7 @@
 
 #include "blot/blobtree/json.h"
 #include "blot/blobtree/node.h"
+#include "blot/blobtree/relief_detail.h"
 #include "blot/sketch/stroke_file.h"
 #include "input.h"
 
@@ -31,10 +32,11 @@ inline constexpr int kSessionVersion = 1;
 // One UI action (a menu item, a panel edit, a key accelerator).
 struct UiAction {
   std::string action;      // see kUiActions in session.cpp and docs/session-format.md
-  std::string text;        // view: front|side|top|fit; open/save: path; set-param: key; set-name: name
+  std::string text;        // view: front|side|top|fit; open/save: path; set-param, set-detail: key; set-name: name
   blobtree::NodeId node = blobtree::kNoNode;  // select, set-*
   json::Value value;       // set-param: a number or [x, y, z]; set-color: [r, g, b]
   double a = 0, b = 0;     // orbit: yaw, pitch (radians); zoom: factor
+  blobtree::ReliefDetailRef detail;  // select-detail, set-detail, delete-detail (its relief is `node`)
   // stroke-options: the options the next stroke takes (name, colour, placement, ...), as
   // set in a panel; its points are not used and its action is only what was meant.
   sketch::SketchStroke options;

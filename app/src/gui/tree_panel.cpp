@@ -40,7 +40,11 @@ std::string nodeLabel(const Node& n) {
 void applyEdit(Document& doc, const UiAction& a) {
   const Node& n = doc.tree().node(a.node);  // throws for an unknown id
   blobtree::EditResult r;
-  if (a.action == "set-name") {
+  if (a.action == "set-detail") {
+    r = blobtree::setReliefDetail(doc.history(), a.detail, a.text, a.value.number);
+  } else if (a.action == "delete-detail") {
+    r = blobtree::removeReliefDetail(doc.history(), a.detail);
+  } else if (a.action == "set-name") {
     r = doc.history().setName(a.node, a.text);
   } else if (a.action == "set-color") {
     r = doc.history().setColor(a.node, vecOf(a.value));
@@ -116,6 +120,16 @@ NodeId changeType(Document& doc, NodeId id, NodeType type) {
   }
 }
 
+std::optional<blobtree::ReliefDetailRef> TreePanel::detail(const blobtree::Tree& tree) const {
+  if (!detail_ || detail_->relief != selected_) return std::nullopt;
+  try {
+    blobtree::reliefDetail(tree, *detail_);
+    return detail_;
+  } catch (const Error&) {
+    return std::nullopt;  // undone, deleted, or the relief gone
+  }
+}
+
 void TreePanel::draw(Document& doc, const std::function<void(const UiAction&)>& record,
                      const std::function<void(const std::string&)>& status) {
   const blobtree::Tree& t = doc.tree();
@@ -141,8 +155,16 @@ void TreePanel::drawNode(const Document& doc, NodeId id, const std::function<voi
   const Node& n = doc.tree().node(id);
   ImGuiTreeNodeFlags flags = ImGuiTreeNodeFlags_OpenOnArrow | ImGuiTreeNodeFlags_DefaultOpen |
                              ImGuiTreeNodeFlags_SpanAvailWidth | ImGuiTreeNodeFlags_FramePadding;
-  if (n.children.empty()) flags |= ImGuiTreeNodeFlags_Leaf | ImGuiTreeNodeFlags_NoTreePushOnOpen;
-  if (id == selected_) flags |= ImGuiTreeNodeFlags_Selected;
+  // A relief's details are rows under it.
+  std::vector<blobtree::ReliefDetailRef> details;
+  if (n.type == NodeType::Relief)
+    for (const std::string& list : blobtree::reliefDetailLists()) {
+      const std::size_t count = blobtree::reliefDetails(n, list).size();
+      for (std::size_t i = 0; i < count; ++i) details.push_back({id, list, i});
+    }
+  if (n.children.empty() && details.empty()) flags |= ImGuiTreeNodeFlags_Leaf | ImGuiTreeNodeFlags_NoTreePushOnOpen;
+  const std::optional<blobtree::ReliefDetailRef> chosen = detail(doc.tree());
+  if (id == selected_ && !chosen) flags |= ImGuiTreeNodeFlags_Selected;
   ImGui::PushID(static_cast<int>(id));
   const bool open = ImGui::TreeNodeEx("node", flags, "%s", nodeLabel(n).c_str());
   if (ImGui::IsItemClicked() && !ImGui::IsItemToggledOpen()) {
@@ -151,17 +173,91 @@ void TreePanel::drawNode(const Document& doc, NodeId id, const std::function<voi
     a.action = "select", a.node = id;
     record(a);
   }
-  if (open && !n.children.empty()) {
+  if (open && !details.empty()) {
+    for (const blobtree::ReliefDetailRef& d : details) {
+      const blobtree::ReliefFeature& f = blobtree::reliefDetail(doc.tree(), d);
+      const std::string_view vk = blobtree::detailValueKey(d.list);
+      std::string label = blobtree::detailLabel(d);
+      if (!vk.empty()) label += "  " + std::string(vk) + " " + json::formatNumber(f.value);
+      ImGuiTreeNodeFlags df = ImGuiTreeNodeFlags_Leaf | ImGuiTreeNodeFlags_NoTreePushOnOpen | ImGuiTreeNodeFlags_SpanAvailWidth |
+                              ImGuiTreeNodeFlags_FramePadding;
+      if (chosen && *chosen == d) df |= ImGuiTreeNodeFlags_Selected;
+      ImGui::PushID((d.list + std::to_string(d.index)).c_str());
+      ImGui::TreeNodeEx("detail", df, "%s", label.c_str());
+      if (ImGui::IsItemClicked()) {
+        selectDetail(d);
+        UiAction a;
+        a.action = "select-detail", a.node = id, a.detail = d;
+        record(a);
+      }
+      ImGui::PopID();
+    }
+  }
+  if (open && (!n.children.empty() || !details.empty())) {
     for (NodeId c : n.children) drawNode(doc, c, record);
     ImGui::TreePop();
   }
   ImGui::PopID();
 }
 
+void TreePanel::drawDetail(Document& doc, const blobtree::ReliefDetailRef& d, const std::function<void(const UiAction&)>& record,
+                           const std::function<void(const std::string&)>& status) {
+  const blobtree::ReliefFeature f = blobtree::reliefDetail(doc.tree(), d);  // a copy
+  ImGui::Text("%s, %zu points", blobtree::detailLabel(d).c_str(), f.points.size());
+  // The value (signed: a bump or a dent, a ridge or a valley) and the width, each drag one
+  // undo group, recorded once when let go.
+  for (const std::string_view key : {blobtree::detailValueKey(d.list), blobtree::detailWidthKey(d.list)}) {
+    if (key.empty()) continue;
+    const bool isValue = key == blobtree::detailValueKey(d.list);
+    double x = isValue ? f.value : f.width;
+    const double lo = isValue ? -100 : 1e-3, hi = isValue ? 100 : 1;
+    const std::string k(key);
+    const bool ch = ImGui::DragScalar(k.c_str(), ImGuiDataType_Double, &x, isValue ? 0.01f : 0.001f, &lo, &hi, "%.4g",
+                                      ImGuiSliderFlags_AlwaysClamp);
+    if (ImGui::IsItemActivated() && !groupOpen_) doc.history().beginGroup(k), groupOpen_ = true;
+    if (ch) {
+      try {
+        doc.changed(blobtree::setReliefDetail(doc.history(), d, k, x).dirty);
+      } catch (const Error& e) {
+        status(e.what());
+        groupOpen_ = false;  // a failed edit abandons the group (EditHistory's guard)
+      }
+    }
+    if (ImGui::IsItemDeactivated() && groupOpen_) {
+      try {
+        doc.history().endGroup();
+      } catch (const Error&) {
+      }
+      groupOpen_ = false;
+      if (ImGui::IsItemDeactivatedAfterEdit()) {
+        const blobtree::ReliefFeature& now = blobtree::reliefDetail(doc.tree(), d);
+        UiAction a;
+        a.action = "set-detail", a.node = d.relief, a.detail = d, a.text = k;
+        a.value = json::Value::makeNumber(isValue ? now.value : now.width);
+        record(a);
+      }
+    }
+    if (ImGui::IsItemHovered())
+      ImGui::SetTooltip(isValue ? "> 0 raises (a bump, a ridge), < 0 sinks (a dent, a valley)" : "the rim band or crease half-width, a fraction of the relief's size");
+  }
+  if (ImGui::Button("Delete detail")) {
+    UiAction a;
+    a.action = "delete-detail", a.node = d.relief, a.detail = d;
+    try {
+      applyEdit(doc, a);
+      record(a);
+      select(d.relief);
+    } catch (const Error& e) {
+      status(e.what());
+    }
+  }
+}
+
 void TreePanel::drawParams(Document& doc, const std::function<void(const UiAction&)>& record,
                            const std::function<void(const std::string&)>& status) {
   const Node n = doc.tree().node(selected_);  // a copy: edits below change the tree
   ImGui::Text("%s #%llu", std::string(blobtree::nodeTypeName(n.type)).c_str(), static_cast<unsigned long long>(n.id));
+  if (const auto d = detail(doc.tree())) return drawDetail(doc, *d, record, status);
   // An operator's type: a combo of the operator kinds; a change is one undoable step and the
   // node is replaced (a new id), which the selection follows. A plain blend has no strength:
   // the button makes it a Ricci blend at n = 1 (the same shape), whose n is then edited.

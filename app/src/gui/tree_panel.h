@@ -5,6 +5,7 @@
 #pragma once
 
 #include <functional>
+#include <optional>
 #include <vector>
 
 #include "document.h"
@@ -20,20 +21,29 @@ class TreePanel {
             const std::function<void(const std::string&)>& status);
 
   NodeId selected() const { return selected_; }
-  void select(NodeId id) { selected_ = id; }
+  void select(NodeId id) { selected_ = id, detail_.reset(); }
+  // The relief detail selected (a row under its relief; the relief is then the selected
+  // node), while the tree still has it.
+  std::optional<blobtree::ReliefDetailRef> detail(const blobtree::Tree& tree) const;
+  void selectDetail(const blobtree::ReliefDetailRef& d) { selected_ = d.relief, detail_ = d; }
 
  private:
   void drawNode(const Document& doc, NodeId id, const std::function<void(const UiAction&)>& record);
+  // The selected detail's value and width, and its Delete button.
+  void drawDetail(Document& doc, const blobtree::ReliefDetailRef& d, const std::function<void(const UiAction&)>& record,
+                  const std::function<void(const std::string&)>& status);
   void drawParams(Document& doc, const std::function<void(const UiAction&)>& record,
                   const std::function<void(const std::string&)>& status);
 
   NodeId selected_ = blobtree::kNoNode;
+  std::optional<blobtree::ReliefDetailRef> detail_;
   bool groupOpen_ = false;   // a drag's edits are one undo group
   std::string nameBuffer_;
   NodeId nameFor_ = blobtree::kNoNode;
 };
 
-// Applies a set-param / set-name / set-color action to the document as one transaction.
+// Applies a set-param / set-name / set-color / set-detail / delete-detail action to the
+// document as one transaction.
 // Throws blot::Error (the document is then unchanged).
 void applyEdit(Document& doc, const UiAction& a);
 

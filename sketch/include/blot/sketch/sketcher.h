@@ -13,7 +13,10 @@
 // blot::Error at the stroke's location.
 #pragma once
 
+#include <optional>
+
 #include "blot/blobtree/edit.h"
+#include "blot/blobtree/relief_detail.h"
 #include "blot/blobtree/scene.h"
 #include "blot/sketch/stroke_file.h"
 #include "blot/view/view.h"
@@ -32,6 +35,7 @@ struct SketchResult {
   blobtree::Box3 dirty;                            // world box whose field changed
   bool overSurface = false;                        // placed at a surface depth
   std::string note;                                // patch-stroke: what became of the stroke, for a status line
+  std::optional<blobtree::ReliefDetailRef> detail; // a detail stroke: the detail it added to the relief
 };
 
 class Sketcher {
@@ -79,6 +83,11 @@ class Sketcher {
   blobtree::NodeId last_ = blobtree::kNoNode;  // the previous stroke's primitive
   blobtree::NodeId relief_ = blobtree::kNoNode;  // the current relief (the last one made)
 };
+
+// Whether node `id`'s own coordinates (its sketch plane, a tube's points) are still world
+// ones: neither it nor an ancestor has been moved or warped since it was drawn (a mirror
+// above keeps the drawn copy in place).
+bool inWorldFrame(const blobtree::Tree& tree, blobtree::NodeId id);
 
 // Whether a patch stroke can join node n (a tube, or a patch that kept its strokes).
 inline bool isPatchStrokeTarget(const blobtree::Node& n) {
