@@ -662,3 +662,74 @@ TEST(Sketcher, SymmetricStrokesMakeTheirMirrorImage) {
   f.strokes.push_back(ear);
   EXPECT_EQ(*parseStrokeFile(writeStrokeFile(f), "again.json").strokes[0].mirror, plane);
 }
+
+TEST(Sketcher, ABoundaryDrawnInOpenStrokesWhoseEndsMeetIsOneClosedRegion) {
+  // A disc of radius 200 px drawn as three open arcs: the first anticlockwise, the second
+  // from the first's end on, the third drawn backwards from the chain's start round to its
+  // other end. Only the last makes the relief, the same region as the disc in one stroke.
+  auto arcStroke = [](double a0, double a1) {
+    SketchStroke s;
+    s.action = Action::ReliefBoundary;
+    const int n = 60;
+    for (int i = 0; i <= n; ++i) {
+      const double a = a0 + (a1 - a0) * i / n;
+      s.points.push_back({500 + 200 * std::cos(a), 400 + 200 * std::sin(a), 8.0 * i});
+    }
+    return s;
+  };
+  Session s(orthoView());
+  SketchResult r1 = s.sketcher.apply(arcStroke(0, 0.7 * kPi), 0);
+  EXPECT_EQ(r1.primitive, kNoNode);
+  EXPECT_NE(r1.note.find("boundary piece 1"), std::string::npos) << r1.note;
+  SketchResult r2 = s.sketcher.apply(arcStroke(0.7 * kPi, 1.4 * kPi), 1);
+  EXPECT_EQ(r2.primitive, kNoNode);
+  EXPECT_EQ(s.sketcher.openBoundaryPieces(), 2u);
+  EXPECT_TRUE(s.tree.empty()) << "pieces change nothing until they close";
+  EXPECT_FALSE(s.history.canUndo());
+  EXPECT_TRUE(s.sketcher.continuesOpenBoundary(arcStroke(2 * kPi, 1.4 * kPi).points, orthoView().camera));
+  SketchStroke last = arcStroke(2 * kPi, 1.4 * kPi);  // backwards: from the start to the end
+  last.laplacian = 2;
+  SketchResult r3 = s.sketcher.apply(last, 2);
+  ASSERT_NE(r3.primitive, kNoNode);
+  EXPECT_NE(r3.note.find("closed from 3 open strokes"), std::string::npos) << r3.note;
+  EXPECT_EQ(s.sketcher.openBoundaryPieces(), 0u);
+  const Node& n = s.tree.node(r3.primitive);
+  EXPECT_EQ(n.type, NodeType::Relief);
+  EXPECT_EQ(n.laplacian, 2) << "the options of the piece that closed it";
+  ASSERT_EQ(n.curve.size(), 1u);
+  // The same disc as one closed stroke: every boundary point within 1 % of the radius (1
+  // world unit at 200 px per unit), and one undo step.
+  for (const Vec2& p : n.curve[0]) EXPECT_NEAR(length(p), 1.0, 0.02);
+  Session one(orthoView());
+  const Node& m = one.tree.node(one.draw(ellipseStroke(Action::ReliefBoundary, 500, 400, 200, 200)));
+  EXPECT_NEAR(ReliefSurface::of(n)->maxHeight() / 2, ReliefSurface::of(m)->maxHeight(), 0.02 * ReliefSurface::of(m)->maxHeight());
+  EXPECT_EQ(s.history.undoCount(), 1u);
+}
+
+TEST(Sketcher, OpenBoundaryPiecesThatDoNotMeetStartAfreshAndAnUnclosedFileIsAnError) {
+  auto line = [](Vec2 a, Vec2 b) { return openStroke(Action::ReliefBoundary, a, b); };
+  Session s(orthoView());
+  s.sketcher.apply(line({300, 300}, {700, 300}), 0);
+  // 100 px from either end: a new boundary, said so.
+  SketchResult far = s.sketcher.apply(line({300, 400}, {700, 400}), 1);
+  EXPECT_NE(far.note.find("meets neither end"), std::string::npos) << far.note;
+  EXPECT_EQ(s.sketcher.openBoundaryPieces(), 1u);
+  // A change of view starts afresh too.
+  SketchStroke turned = line({700, 400}, {700, 600});
+  Camera c = orthoView().camera;
+  c.eye = {0.5, 0, 6};
+  turned.camera = c;
+  EXPECT_NE(s.sketcher.apply(turned, 2).note.find("the view changed"), std::string::npos);
+  EXPECT_EQ(s.sketcher.openBoundaryPieces(), 1u);
+  // A stroke file that ends with pieces that never closed: an error, the scene unchanged.
+  StrokeFile f;
+  f.view = orthoView();
+  f.strokes = {line({300, 300}, {700, 300}), line({700, 300}, {500, 600})};
+  Scene scene;
+  EXPECT_NE(errorOf([&] { playStrokes(f, scene); }).find("2 open strokes whose ends never meet"), std::string::npos);
+  EXPECT_TRUE(scene.tree.empty());
+  // Closed by a third: a triangle.
+  f.strokes.push_back(line({500, 600}, {300, 300}));
+  playStrokes(f, scene);
+  EXPECT_EQ(scene.tree.node(scene.tree.root()).type, NodeType::Relief);
+}

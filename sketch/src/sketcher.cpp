@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <map>
 
 #include "blot/blobtree/error.h"
@@ -82,6 +83,7 @@ SketchResult Sketcher::run(const SketchStroke& s, std::size_t index) {
       s.action == Action::Refine)
     return reliefDetail(s, index, f);
   if (s.action == Action::PatchStroke) return patchStroke(s, f);
+  if (s.action == Action::ReliefBoundary && !f.closed) return boundaryPiece(s, index);
   requireClosedContour(f, index);
   const std::vector<Vec2> px = windowPoints(f);
   Box2 pb;
@@ -306,6 +308,88 @@ std::vector<Vec2> Sketcher::ontoPlaneOf(const Tree& tree, NodeId id, const std::
   return out;
 }
 
+namespace {
+
+double gap(const StrokeSample& a, const StrokeSample& b) { return std::hypot(a.x - b.x, a.y - b.y); }
+
+// How a piece joins a chain of samples: at the chain's back or front, reversed or not, and
+// the gap there (the smallest of the four).
+struct Join {
+  bool atBack = true, reversed = false;
+  double gap = INFINITY;
+};
+
+Join bestJoin(const std::vector<StrokeSample>& chain, const std::vector<StrokeSample>& piece) {
+  Join best;
+  for (const bool atBack : {true, false})
+    for (const bool reversed : {false, true}) {
+      const StrokeSample& end = atBack ? chain.back() : chain.front();
+      // Joined at the back, the piece's first sample (its last when reversed) meets it; at the
+      // front, its last (its first when reversed).
+      const StrokeSample& meets = atBack != reversed ? piece.front() : piece.back();
+      if (const double g = gap(end, meets); g < best.gap) best = {atBack, reversed, g};
+    }
+  return best;
+}
+
+}  // namespace
+
+bool Sketcher::continuesOpenBoundary(const std::vector<StrokeSample>& samples, const blobtree::Camera& camera) const {
+  View v = rays_.view();
+  v.camera = camera;
+  if (samples.empty() || !sameView(v)) return false;
+  return bestJoin(open_->samples, samples).gap <= StrokeFilterOptions{}.close_gap_px;
+}
+
+SketchResult Sketcher::boundaryPiece(const SketchStroke& s, std::size_t index) {
+  SketchResult result;
+  const double tol = StrokeFilterOptions{}.close_gap_px;
+  // Pieces join in window pixels: a change of view since the first one starts afresh.
+  if (open_ && !sameView(rays_.view())) {
+    open_.reset();
+    result.note = "the view changed, so this piece starts a new boundary; ";
+  }
+  std::vector<StrokeSample> piece = s.points;
+  if (open_) {
+    const Join j = bestJoin(open_->samples, piece);
+    if (j.gap > tol) {
+      char buf[96];
+      std::snprintf(buf, sizeof buf, "it meets neither end of the open boundary (%.0f px away), so it starts a new one; ", j.gap);
+      result.note = buf;
+      open_.reset();
+    } else {
+      // 1. Join the piece at that end, oriented to run on from it (its meeting sample
+      //    dropped: the chain's end stands for both).
+      if (j.reversed) std::reverse(piece.begin(), piece.end());
+      std::vector<StrokeSample>& c = open_->samples;
+      if (j.atBack) {
+        c.insert(c.end(), piece.begin() + 1, piece.end());
+      } else {
+        piece.pop_back();
+        c.insert(c.begin(), piece.begin(), piece.end());
+      }
+      ++open_->pieces;
+      // 2. Ends that meet close the boundary: made as one closed relief-boundary stroke (its
+      //    samples re-timed evenly, as the pieces' clocks differ), with this piece's options.
+      if (gap(c.front(), c.back()) <= tol) {
+        SketchStroke closed = s;
+        closed.points = std::move(c);
+        for (std::size_t i = 0; i < closed.points.size(); ++i) closed.points[i].t_ms = 8.0 * double(i);
+        const std::size_t pieces = open_->pieces;
+        open_.reset();
+        SketchResult r = run(closed, index);
+        r.note = result.note + "the boundary closed from " + std::to_string(pieces) + " open strokes";
+        return r;
+      }
+      result.note += "boundary piece " + std::to_string(open_->pieces) + ": go on from one of its ends";
+      return result;
+    }
+  }
+  open_ = OpenBoundary{std::move(piece), 1, rays_.view()};
+  result.note += "boundary piece 1: draw the next from one of its ends, until they meet";
+  return result;
+}
+
 void Sketcher::setCurrentRelief(NodeId id) {
   const Tree& tree = history_.tree();
   if (!tree.contains(id) || tree.node(id).type != NodeType::Relief)
@@ -416,6 +500,9 @@ void playStrokes(const StrokeFile& file, blobtree::Scene& scene, SketchOptions o
   EditHistory history(tree);
   Sketcher sketcher(history, file.view, options);
   for (std::size_t i = 0; i < file.strokes.size(); ++i) sketcher.apply(file.strokes[i], i);
+  if (sketcher.openBoundaryPieces() > 0)
+    throw Error("the file ends with a relief boundary of " + std::to_string(sketcher.openBoundaryPieces()) +
+                " open strokes whose ends never meet; draw the piece that closes it");
   scene.tree = std::move(tree);
   scene.camera = file.view.camera;
 }

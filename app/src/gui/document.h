@@ -56,6 +56,12 @@ class Document {
   // Whether there is a relief to detail (for the bump and crease actions): the sketcher's
   // current one, or any relief of the scene (a reopened one, drawn over or selected).
   bool hasRelief() const;
+  // A relief boundary being drawn in open strokes (sketcher.h): its pieces so far, and
+  // whether an open stroke drawn with `camera` continues it.
+  std::size_t openBoundaryPieces() const { return sketcher_ ? sketcher_->openBoundaryPieces() : 0; }
+  bool continuesOpenBoundary(const std::vector<sketch::StrokeSample>& samples, const blobtree::Camera& camera) const {
+    return sketcher_ && sketcher_->continuesOpenBoundary(samples, camera);
+  }
 
   bool canUndo() const { return history_.canUndo(); }
   bool canRedo() const { return history_.canRedo(); }

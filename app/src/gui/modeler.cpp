@@ -474,6 +474,14 @@ void Modeler::finishStroke(const std::vector<StrokeSample>& samples) {
     // An open stroke from and to the selected part's contour oversketches it
     // (oversketch.cpp); else, drawn on the model, it is a tube on its surface (surface_tube.cpp).
     if (!f.closed && !pendingOptions_ && oversketch(samples)) return;
+    // A relief boundary drawn in open strokes: a replayed piece, or a stroke from an end of
+    // the pieces so far, goes on with it.
+    const bool replayedPiece = pendingOptions_ && pendingOptions_->action == Action::ReliefBoundary;
+    if (!f.closed && (replayedPiece || (!pendingOptions_ && doc_.continuesOpenBoundary(samples, camera_.camera())))) {
+      pending_ = samples;
+      fire(Action::ReliefBoundary);
+      return;
+    }
     // With a relief to detail, an open stroke may be a crease or a refine curve as well as a
     // tube: the menu asks (a replayed crease or refine is chosen there as a person would).
     const bool openRelief =
@@ -481,8 +489,9 @@ void Modeler::finishStroke(const std::vector<StrokeSample>& samples) {
     if (!f.closed && (!pendingOptions_ || openRelief) && doc_.hasRelief()) {
       const Rect box = strokeBox(samples);
       pending_ = samples;
-      menu_.open({Action::FeatureLine, Action::Refine}, box, canvasArea(), overModel(samples));
-      setStatus("Cross a target: a crease on the relief, its edge heights (drawn from the side), or a tube.");
+      menu_.open({Action::FeatureLine, Action::Refine, Action::ReliefBoundary}, box, canvasArea(), overModel(samples));
+      setStatus("Cross a target: a crease on the relief, its edge heights (drawn from the side), the first piece of a "
+                "relief boundary drawn in open strokes, or a tube.");
       return;
     }
     // 3D strokes. With the drawing board up an open stroke is a patch stroke on it; on the
@@ -511,6 +520,15 @@ void Modeler::finishStroke(const std::vector<StrokeSample>& samples) {
     if (openRelief) {
       pending_ = samples;
       fire(pendingOptions_->action);
+      return;
+    }
+    // An open stroke off the model: it may start a relief boundary drawn in open strokes (the
+    // menu asks; a shape needs a closed contour).
+    if (!f.closed && !pendingOptions_) {
+      pending_ = samples;
+      menu_.open({Action::ReliefBoundary}, strokeBox(samples), canvasArea());
+      setStatus("An open stroke: cross Relief to start a relief boundary drawn in open strokes (go on from its ends "
+                "until they meet); a shape needs a closed contour.");
       return;
     }
     sketch::requireClosedContour(f, strokeIndex_);
@@ -562,6 +580,10 @@ void Modeler::fire(Action action) {
   pendingOptions_.reset();
   try {
     sketch::SketchResult r = doc_.sketch(s, index, window_.width(), window_.height(), camera_.camera(), tree_.selected());
+    if (r.primitive == blobtree::kNoNode) {  // a piece of a relief boundary drawn in open strokes
+      setStatus("Relief: " + r.note + ".");
+      return;
+    }
     tree_.select(r.primitive);
     // A detail stroke selects its detail, so its bars show at once (param_bars.cpp).
     if (r.detail) tree_.selectDetail(*r.detail);

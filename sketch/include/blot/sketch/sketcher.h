@@ -58,9 +58,21 @@ class Sketcher {
   // Makes a relief of the tree the current one (the person selected it); throws for a node
   // that is not a relief.
   void setCurrentRelief(blobtree::NodeId id);
+  // A relief boundary drawn in several open strokes (seed 000's boundary curves): an open
+  // relief-boundary stroke is a piece of it, kept here; the next piece starts or ends within
+  // the closing tolerance (StrokeFilterOptions::close_gap_px) of an end of the pieces so far
+  // and is joined there; when the joined ends meet, the closed boundary is made as if drawn
+  // in one stroke, with the options of the piece that closed it. A piece that meets neither
+  // end, or one drawn after the view changed, starts a new boundary.
+  std::size_t openBoundaryPieces() const { return open_ ? open_->pieces : 0; }
+  // Whether an open stroke (window pixels, drawn with `camera`) starts or ends at an end of
+  // the open boundary, so that it continues it.
+  bool continuesOpenBoundary(const std::vector<StrokeSample>& samples, const blobtree::Camera& camera) const;
 
  private:
   SketchResult run(const SketchStroke& stroke, std::size_t index);
+  // An open relief-boundary stroke: a piece of the open boundary (above).
+  SketchResult boundaryPiece(const SketchStroke& stroke, std::size_t index);
   // soft-bump, hard-bump, feature-line and refine strokes: a detail of the current relief.
   SketchResult reliefDetail(const SketchStroke& stroke, std::size_t index, const FilteredStroke& f);
   // The relief most of the stroke's rays first meet (what is under the pen), or kNoNode.
@@ -82,6 +94,16 @@ class Sketcher {
   SketchOptions options_;
   blobtree::NodeId last_ = blobtree::kNoNode;  // the previous stroke's primitive
   blobtree::NodeId relief_ = blobtree::kNoNode;  // the current relief (the last one made)
+  struct OpenBoundary {
+    std::vector<StrokeSample> samples;  // the pieces joined end to end, window pixels
+    std::size_t pieces = 0;
+    View view;                          // the window and camera they were drawn in
+  };
+  // Whether the open boundary was drawn in view v (its pieces join in window pixels).
+  bool sameView(const View& v) const {
+    return open_ && open_->view.camera == v.camera && open_->view.width == v.width && open_->view.height == v.height;
+  }
+  std::optional<OpenBoundary> open_;
 };
 
 // Whether node `id`'s own coordinates (its sketch plane, a tube's points) are still world
@@ -95,7 +117,8 @@ inline bool isPatchStrokeTarget(const blobtree::Node& n) {
 }
 
 // Plays a whole stroke file onto a scene (its camera becomes the file's view camera).
-// Throws at the first failing stroke; the scene is then unchanged.
+// Throws at the first failing stroke, or when the file ends with a relief boundary whose
+// open pieces never closed; the scene is then unchanged.
 void playStrokes(const StrokeFile& file, blobtree::Scene& scene, SketchOptions options = {});
 
 }  // namespace blot::sketch
