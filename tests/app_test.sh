@@ -574,7 +574,7 @@ relief)
   # The relief stroke files (scenes/relief) replayed in the app: boundaries and bumps chosen in
   # the menu's relief column, creases and the butterfly's refine (drawn from below, after its
   # stroke's camera) played onto the current relief; the saved scene is blot sketch's.
-  for f in cat_mask butterfly; do
+  for f in cat_mask butterfly gecko; do
     "$blot" sketch "$src/scenes/relief/$f.strokes.json" -o "ref_$f.json" -q || { fail "blot sketch $f"; continue; }
     replay "relief_$f" --replay "$src/scenes/relief/$f.strokes.json" --save "app_$f.json" || continue
     # The tree (the app saves its view as the camera: the butterfly's ends on the refine's).
@@ -582,7 +582,7 @@ relief)
         "ref_$f.json" "app_$f.json"; then ok "replay of relief $f saves the tree blot sketch makes"
     else fail "replay of relief $f: the saved tree differs from blot sketch's"; fi
   done
-  # Open strokes on a relief: the menu offers Tube, Crease and Refine; the session crosses
+  # Open strokes on a relief: the menu offers Tube, Crease, Refine and Relief; the session crosses
   # Tube for the first stroke and Crease for the second.
   if replay relief_open --replay "$sessions/relief_open_strokes.json" --save relief_open.json; then
     t=$(by_type relief_open.json); want="blend=1 polyline=1 relief=1"
