@@ -574,7 +574,7 @@ relief)
   # The relief stroke files (scenes/relief) replayed in the app: boundaries and bumps chosen in
   # the menu's relief column, creases and the butterfly's refine (drawn from below, after its
   # stroke's camera) played onto the current relief; the saved scene is blot sketch's.
-  for f in cat_mask butterfly gecko; do
+  for f in cat_mask butterfly gecko duck; do
     "$blot" sketch "$src/scenes/relief/$f.strokes.json" -o "ref_$f.json" -q || { fail "blot sketch $f"; continue; }
     replay "relief_$f" --replay "$src/scenes/relief/$f.strokes.json" --save "app_$f.json" || continue
     # The tree (the app saves its view as the camera: the butterfly's ends on the refine's).

@@ -282,13 +282,20 @@ TEST(Relief, SceneFileRoundTripAndErrors) {
     "soft_bumps": [{"curve": [[0.5,0.5],[1,0.5],[1,1]], "f": -1}],
     "hard_bumps": [{"curve": [[1,1],[1.6,1],[1.6,1.6],[1,1.6]], "q": 2}],
     "feature_lines": [{"points": [[0.2,1.8],[1.8,1.8]], "p": 0.4, "gamma": 0.08}],
-    "refine": [{"axis": [0, 1], "profile": [[0, 0], [2, 0.3]]}]}})";
-  Scene s = parseScene(good, "relief.json");
+    "refine": [{"axis": [0, 1], "profile": [[0, 0], [2, 0.3]], "select": [[-1,-1],[3,-1],[3,0.5],[-1,0.5]]}],
+    "align": [{"points": [[2, 1], [2, 2]], "select": [[1.5,0.5],[2.5,0.5],[2.5,2.5]]}, {"points": [[0, 0, 0.1], [1, 0, 0.2]]}]}})";
+  blot::test::expectErrorWith([&] { parseScene(good, "relief.json"); }, "align[0].points[0] must be [x, y, h]", "relief.json:");
+  const std::string fixed = std::string(good).replace(good.find("[[2, 1], [2, 2]]"), 16, "[[2, 1, 0.3], [2, 2, 0.4]]");
+  Scene s = parseScene(fixed, "relief.json");
   const Node& n = s.tree.node(s.tree.root());
   ASSERT_EQ(n.hard_bumps.size(), 1u);
   EXPECT_DOUBLE_EQ(n.hard_bumps[0].width, 0.04) << "band defaults";
   EXPECT_DOUBLE_EQ(n.feature_lines[0].width, 0.08);
   EXPECT_EQ(n.refine[0].axis, (Vec2{0, 1}));
+  EXPECT_EQ(n.refine[0].select.size(), 4u);
+  ASSERT_EQ(n.align.size(), 2u);
+  EXPECT_EQ(n.align[0].heights, (std::vector<double>{0.3, 0.4}));
+  EXPECT_EQ(n.align[0].select.size(), 3u);
   Scene back = parseScene(writeScene(s), "again.json");
   EXPECT_TRUE(back.tree.node(back.tree.root()) == n);
 
@@ -306,6 +313,10 @@ TEST(Relief, SceneFileRoundTripAndErrors) {
       {head + R"("refine": [{"profile": [[0,0],[1,1],[0.5,2]]}]}})", "monotonic"},
       {head + R"("refine": [{"axis": [0,0], "profile": [[0,0],[1,1]]}]}})", "axis must be non-zero"},
       {head + R"("thickness": 0}})", "thickness = 0"},
+      {head + R"("refine": [{"profile": [[0,0],[1,1]], "select": [[0,0],[1,1]]}]}})", "refine[0].select has 2 points"},
+      {head + R"("align": [{"points": [[0,0,1]]}]}})", "align[0].points has 1 points"},
+      {head + R"("align": [{"points": [[0,0,1],[1,0,1e9]]}]}})", "out of range"},
+      {head + R"("align": [{"points": [[0,0,1],[1,0,2]], "p": 1}]}})", "unknown key \"p\""},
       {head + R"("grid": 600}})", "grid = 600 is out of range [16, 512] for a relief"},
       {head + R"("laplacian": "big"}})", "laplacian must be"},
       // Details that would silently do nothing, or have no consistent inside.
@@ -453,4 +464,45 @@ TEST(ReliefDetail, EachKindOfBadReferenceOrValueIsAnErrorThatChangesNothing) {
   expectMessage([&] { removeReliefDetail(h, {id, "refine", 0}); }, "has 0 refine");
   EXPECT_EQ(h.undoCount(), 0u);
   EXPECT_EQ(t.node(id).hard_bumps, n.hard_bumps);
+}
+
+TEST(Relief, ASelectionCurveLimitsARefineToTheBoundaryInsideIt) {
+  // A refine lifting the whole span u in [-1, 1] by 0.4, but selected to the right half
+  // (x > 0.3): the left edge stays at 0, the right edge rises.
+  Node n = reliefNode({circle({0, 0}, 1)}, 0);
+  n.refine = {{{{-1.2, 0.4}, {1.2, 0.4}}, 0, 0, {1, 0}, {{0.3, -2}, {2, -2}, {2, 2}, {0.3, 2}}, {}}};
+  validateNode(n);
+  auto r = ReliefSurface::of(n);
+  EXPECT_NEAR(r->height({0.97, 0}), 0.4, 0.03) << "the selected edge takes the profile";
+  EXPECT_NEAR(r->height({-0.97, 0}), 0.0, 0.03) << "the edge outside the selection keeps φ = 0";
+  Node all = n;
+  all.refine[0].select.clear();
+  EXPECT_NEAR(ReliefSurface::of(all)->height({-0.97, 0}), 0.4, 0.03) << "without a selection the whole span is lifted";
+}
+
+TEST(Relief, AnAlignEntrySetsTheBoundaryHeightsAlongItsPolyline) {
+  // Heights 0 to 0.6 along the right half of a unit disc's edge: the edge follows them and
+  // the change spreads smoothly (harmonically) inside; a hard bump's own height is kept.
+  Node n = reliefNode({circle({0, 0}, 1)}, 0.5);
+  n.hard_bumps = {{circle({-0.2, 0}, 0.3), 3, 0.05, {1, 0}, {}, {}}};
+  const auto before = ReliefSurface::of(n);
+  blot::blobtree::ReliefFeature al;
+  for (int i = 0; i <= 40; ++i) {
+    const double a = -kPi / 2 + kPi * i / 40;
+    al.points.push_back({std::cos(a), std::sin(a)});
+    al.heights.push_back(0.3 + 0.3 * std::sin(a));
+  }
+  n.align = {al};
+  validateNode(n);
+  const auto after = ReliefSurface::of(n);
+  for (double a : {-1.2, -0.6, 0.0, 0.6, 1.2})
+    EXPECT_NEAR(after->height({0.97 * std::cos(a), 0.97 * std::sin(a)}), 0.3 + 0.3 * std::sin(a), 0.04) << "a = " << a;
+  EXPECT_NEAR(after->height({-0.97, 0}), before->height({-0.97, 0}), 0.02) << "the left edge is not aligned";
+  // The bump's rise over its rim: the same to 2 %.
+  auto rise = [](const ReliefSurface& s) {
+    double rim = 0;
+    for (int i = 0; i < 32; ++i) rim += s.height({-0.2 + 0.4 * std::cos(i * kPi / 16), 0.4 * std::sin(i * kPi / 16)}) / 32;
+    return s.height({-0.2, 0}) - rim;
+  };
+  EXPECT_NEAR(rise(*after), rise(*before), 0.02 * rise(*before));
 }

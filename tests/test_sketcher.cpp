@@ -733,3 +733,100 @@ TEST(Sketcher, OpenBoundaryPiecesThatDoNotMeetStartAfreshAndAnUnclosedFileIsAnEr
   playStrokes(f, scene);
   EXPECT_EQ(scene.tree.node(scene.tree.root()).type, NodeType::Relief);
 }
+
+TEST(Sketcher, AnAlignCurveMovesTheSelectedBoundaryOntoTheOtherSurfaceKeepingItsDetails) {
+  // Seed 000 Fig. 6 in miniature: a body (a sphere of radius 1 at the origin) and a wing (a
+  // relief disc of radius 0.5 at x = 1.8, in the plane z = 0) with a gap of 0.3 between them.
+  // A select-boundary stroke around the wing's inner edge, then an align stroke drawn down the
+  // sphere at x = 0.9: the selected edge moves onto the sphere.
+  Session s(orthoView());  // 200 px per unit, the origin at (500, 400)
+  Node body = makeNode(NodeType::Point);
+  body.radius = 1 / kernelIsoRadius(body.kernel);
+  s.history.add(kNoNode, body);
+  SketchStroke wing = ellipseStroke(Action::ReliefBoundary, 860, 400, 100, 100);
+  wing.place = Placement::Origin;
+  wing.laplacian = 0.6;
+  const NodeId id = s.draw(wing, 1);
+  SketchStroke bump = ellipseStroke(Action::HardBump, 880, 400, 30, 30);
+  bump.q = 3;
+  s.draw(bump, 2);
+  const Node before = s.tree.node(id);
+  ASSERT_NEAR(before.center.x, 1.8, 1e-3);
+  ASSERT_NEAR(before.plane_x.x, 1, 1e-12);
+  // The bump's rise over its rim, a profile of its shape.
+  auto rise = [](const Node& n) {
+    auto r = ReliefSurface::of(n);
+    const Vec2 c{1.9 - n.center.x, 0};  // the bump's centre in the plane's frame
+    double rim = 0;
+    for (int i = 0; i < 32; ++i) rim += r->height(c + Vec2{0.22 * std::cos(i * kPi / 16), 0.22 * std::sin(i * kPi / 16)}) / 32;
+    return r->height(c) - rim;
+  };
+  // 1. The selection: a closed stroke round the edge nearest the body (world x < 1.45).
+  SketchStroke sel = ellipseStroke(Action::SelectBoundary, 760, 400, 40, 90);
+  SketchResult sr = s.sketcher.apply(sel, 3);
+  EXPECT_EQ(sr.primitive, id);
+  const auto selection = s.sketcher.boundarySelection();
+  ASSERT_TRUE(selection);
+  ASSERT_GE(selection->points.size(), 5u);
+  EXPECT_FALSE(s.history.undoCount() > 3) << "a selection is not an edit";
+  // 2. The align curve, down the sphere's front at x = 0.9 (window x 680).
+  SketchStroke al = openStroke(Action::Align, {680, 320}, {680, 480});
+  SketchResult ar = s.sketcher.apply(al, 4);
+  ASSERT_EQ(ar.primitive, id);
+  ASSERT_TRUE(ar.detail);
+  EXPECT_EQ(ar.detail->list, "align");
+  EXPECT_FALSE(s.sketcher.boundarySelection()) << "the align ends the selection";
+  const Node& n = s.tree.node(id);
+  ASSERT_EQ(n.align.size(), 1u);
+  // Every selected boundary point now lies within one grid cell of the sphere: the curve
+  // points (same indices as before) that were inside the selection curve.
+  auto r = ReliefSurface::of(n);
+  const double cell = r->region().cellSize();
+  auto insideSel = [&](Vec2 q) {
+    bool in = false;
+    const auto& poly = selection->curve;
+    for (std::size_t i = 0, j = poly.size() - 1; i < poly.size(); j = i++)
+      if ((poly[i].y > q.y) != (poly[j].y > q.y) && q.x < poly[j].x + (poly[i].x - poly[j].x) * (q.y - poly[j].y) / (poly[i].y - poly[j].y))
+        in = !in;
+    return in;
+  };
+  ASSERT_EQ(n.curve[0].size(), before.curve[0].size());
+  std::size_t checked = 0, followed = 0;
+  for (std::size_t i = 0; i < n.curve[0].size(); ++i) {
+    const Vec2 p = n.curve[0][i];
+    if (!insideSel(before.curve[0][i])) {
+      followed += !(p == before.curve[0][i]);
+      continue;
+    }
+    const Vec3 w = n.center + normalize(n.plane_x) * p.x + normalize(n.plane_y) * p.y + Vec3{0, 0, 1} * r->height(p);
+    EXPECT_LE(std::abs(length(w) - 1), cell) << "boundary point " << i << " at " << p.x << ", " << p.y;
+    ++checked;
+  }
+  EXPECT_EQ(checked, selection->points.size());
+  EXPECT_GT(followed, 2u) << "the boundary beyond the stretch follows part of the way";
+  // The gap is closed: the point of the new edge nearest the body is on it.
+  double nearest = INFINITY;
+  for (const Vec2& p : n.curve[0]) nearest = std::min(nearest, n.center.x + p.x);
+  EXPECT_LT(nearest, 0.95);
+  // The bump keeps its shape to 5 %.
+  EXPECT_NEAR(rise(n), rise(before), 0.05 * rise(before));
+  // One undo step restores the wing.
+  s.history.undo();
+  EXPECT_TRUE(s.tree.node(id) == before);
+}
+
+TEST(Sketcher, AlignAndSelectStrokesThatCannotApplyAreExplained) {
+  Session s(orthoView());
+  EXPECT_NE(errorOf([&] { s.draw(ellipseStroke(Action::SelectBoundary, 500, 400, 50, 50)); }).find("there is no relief"),
+            std::string::npos);
+  const NodeId id = s.draw(ellipseStroke(Action::ReliefBoundary, 500, 400, 200, 200));
+  EXPECT_NE(errorOf([&] { s.draw(openStroke(Action::Align, {300, 400}, {700, 400}), 1); }).find("no boundary is selected"),
+            std::string::npos);
+  EXPECT_NE(errorOf([&] { s.draw(ellipseStroke(Action::SelectBoundary, 500, 400, 50, 50), 2); }).find("encloses none"),
+            std::string::npos);
+  s.draw(ellipseStroke(Action::SelectBoundary, 700, 400, 40, 60), 3);
+  // Over nothing but the relief itself: no other part to align to.
+  EXPECT_NE(errorOf([&] { s.draw(openStroke(Action::Align, {450, 380}, {550, 420}), 4); }).find("over no other part"),
+            std::string::npos);
+  EXPECT_TRUE(s.tree.node(id).align.empty());
+}

@@ -16,7 +16,7 @@ bool sameShape(const Node& a, const Node& b) {
 bool sameSurface(const Node& a, const Node& b) {
   return a.type == NodeType::Relief && b.type == NodeType::Relief && sameShape(a, b) && a.kernel == b.kernel &&
          a.laplacian == b.laplacian && a.soft_bumps == b.soft_bumps && a.hard_bumps == b.hard_bumps &&
-         a.feature_lines == b.feature_lines && a.refine == b.refine;
+         a.feature_lines == b.feature_lines && a.refine == b.refine && a.align == b.align;
 }
 
 bool sameField(const Node& a, const Node& b) {

@@ -140,8 +140,13 @@ std::map<NodeType, std::vector<ParamSpec>> buildSpecs() {
                    "[{\"points\": [[x, y], ...], \"p\": P, \"gamma\": 0.05}, ...]: creases, a ridge for p > 0 "
                    "and a valley for p < 0, gamma wide on each side (fraction of S)"),
           features("refine", &Node::refine,
-                   "[{\"axis\": [ax, ay], \"profile\": [[u, h], ...]}, ...]: boundary heights h(u), u along axis "
-                   "(world units, u monotonic)")});
+                   "[{\"axis\": [ax, ay], \"profile\": [[u, h], ...], \"select\": [[x, y], ...]}, ...]: boundary "
+                   "heights h(u), u along axis (world units, u monotonic), on the boundary inside the optional closed "
+                   "selection curve"),
+          features("align", &Node::align,
+                   "[{\"points\": [[x, y, h], ...]}, ...]: boundary heights h at boundary points (world units), "
+                   "interpolated along the polyline for the boundary within three grid cells of it; after refine "
+                   "(an align curve's result)")});
   prim(NodeType::Patch,
        {{"control", ParamKind::PointList, &Node::points, true, -kMaxCoord, kMaxCoord, false, false,
          std::vector<Vec3>{}, "the B-spline control net, rows x cols points [x, y, z], row by row (a row along u)"},
@@ -237,10 +242,11 @@ void checkVec(const Node& n, const char* key, const Vec3& v) {
 }
 
 // The relief feature lists (node.h ReliefFeatureKeys).
-const ReliefFeatureKeys kSoftBumps{"curve", "f", nullptr, 0, false, 3, -100, 100};
-const ReliefFeatureKeys kHardBumps{"curve", "q", "band", 0.04, false, 3, -100, 100};
-const ReliefFeatureKeys kFeatureLines{"points", "p", "gamma", 0.05, false, 2, -100, 100};
-const ReliefFeatureKeys kRefine{"profile", nullptr, nullptr, 0, true, 2, 0, 0};
+const ReliefFeatureKeys kSoftBumps{"curve", "f", nullptr, 0, false, 3, -100, 100, false, false};
+const ReliefFeatureKeys kHardBumps{"curve", "q", "band", 0.04, false, 3, -100, 100, false, false};
+const ReliefFeatureKeys kFeatureLines{"points", "p", "gamma", 0.05, false, 2, -100, 100, false, false};
+const ReliefFeatureKeys kRefine{"profile", nullptr, nullptr, 0, true, 2, 0, 0, true, false};
+const ReliefFeatureKeys kAlign{"points", nullptr, nullptr, 0, false, 2, 0, 0, true, true};
 
 void checkFeatures(const Node& n, const char* key, const ReliefFeatures& list) {
   const ReliefFeatureKeys& k = reliefFeatureKeys(key);
@@ -257,6 +263,24 @@ void checkFeatures(const Node& n, const char* key, const ReliefFeatures& list) {
     for (const auto& q : f.points) {
       checkNumber(n, pk.c_str(), q.x, -kMaxCoord, kMaxCoord, false, false);
       checkNumber(n, pk.c_str(), q.y, -kMaxCoord, kMaxCoord, false, false);
+    }
+    if (k.heights) {
+      if (f.heights.size() != f.points.size())
+        fail(n, key, pk + " has " + std::to_string(f.points.size()) + " points and " + std::to_string(f.heights.size()) +
+                         " heights; each point is [x, y, h]");
+      for (double hv : f.heights) checkNumber(n, pk.c_str(), hv, -kMaxCoord, kMaxCoord, false, false);
+    } else if (!f.heights.empty()) {
+      fail(n, key, at + " takes no heights");
+    }
+    if (!f.select.empty()) {
+      if (!k.select) fail(n, key, at + " takes no select curve");
+      if (f.select.size() < 3)
+        fail(n, key, at + ".select has " + std::to_string(f.select.size()) + " points; a closed curve needs at least 3");
+      total += f.select.size();
+      for (const auto& q : f.select) {
+        checkNumber(n, (at + ".select").c_str(), q.x, -kMaxCoord, kMaxCoord, false, false);
+        checkNumber(n, (at + ".select").c_str(), q.y, -kMaxCoord, kMaxCoord, false, false);
+      }
     }
     if (k.value) checkNumber(n, (at + "." + k.value).c_str(), f.value, k.value_lo, k.value_hi, false, false);
     if (k.width) checkNumber(n, (at + "." + k.width).c_str(), f.width, 0, 1, true, false);
@@ -292,6 +316,7 @@ const ReliefFeatureKeys& reliefFeatureKeys(std::string_view list_key) {
   if (list_key == "hard_bumps") return kHardBumps;
   if (list_key == "feature_lines") return kFeatureLines;
   if (list_key == "refine") return kRefine;
+  if (list_key == "align") return kAlign;
   throw Error("not a relief feature list: " + std::string(list_key));
 }
 

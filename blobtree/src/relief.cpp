@@ -270,6 +270,9 @@ struct ReliefBuilder {
       const double margin = 3 * h;
       for (std::size_t k = 0; k < N; ++k) {
         if (s[k] < 0) continue;
+        // A selection curve (seed 000 Fig. 5's purple curve) restricts it to the boundary
+        // inside it.
+        if (!rf.select.empty() && !insidePolygon(rf.select, pos(k))) continue;
         // The ends hold their heights a little beyond the profile (the Dirichlet nodes lie
         // up to a cell outside the boundary the person drew the profile to).
         const double u = dot(pos(k), ax);
@@ -281,6 +284,32 @@ struct ReliefBuilder {
         const Vec2 a = *(it - 1), c = *it;
         g[k] = a.y + (c.y - a.y) * (u - a.x) / (c.x - a.x);
       }
+    }
+    // 2b. Align curves' boundary heights (after the refines): each boundary node within three
+    // cells of an entry's polyline (and inside its selection curve, if any) takes the height
+    // at its nearest polyline point, interpolated along the segment. The solve then carries
+    // the change into Ω harmonically: φ is linear in g, so the details' own shapes (the part of
+    // φ their f makes) are kept, and the surface bends smoothly to meet its new edge (the
+    // effect of seed 000's shape-keeping Laplacian deformation, Eq. 3, on the height field).
+    for (const auto& al : n.align) {
+      const double reach = 3 * h;
+      Box2 ab = boxOf(al.points);
+      ab.lo = ab.lo - Vec2{reach, reach}, ab.hi = ab.hi + Vec2{reach, reach};
+      forBox(ab, [&](std::size_t k) {
+        if (s[k] < 0) return;
+        const Vec2 p = pos(k);
+        if (!al.select.empty() && !insidePolygon(al.select, p)) return;
+        double best = reach, hv = 0;
+        bool found = false;
+        for (std::size_t i = 0; i + 1 < al.points.size(); ++i) {
+          const Vec2 a = al.points[i], ab2 = al.points[i + 1] - a;
+          const double L2 = dot(ab2, ab2);
+          const double t = L2 > 0 ? std::clamp(dot(p - a, ab2) / L2, 0.0, 1.0) : 0.0;
+          const double d = length(p - (a + ab2 * t));
+          if (d <= best) best = d, hv = al.heights[i] + (al.heights[i + 1] - al.heights[i]) * t, found = true;
+        }
+        if (found) g[k] = hv;
+      });
     }
     r.stats_.rhs_ms = msSince(t0);
 

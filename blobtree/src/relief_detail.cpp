@@ -1,5 +1,6 @@
 #include "blot/blobtree/relief_detail.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "blot/blobtree/error.h"
@@ -7,7 +8,7 @@
 namespace blot::blobtree {
 
 const std::vector<std::string>& reliefDetailLists() {
-  static const std::vector<std::string> k = {"soft_bumps", "hard_bumps", "feature_lines", "refine"};
+  static const std::vector<std::string> k = {"soft_bumps", "hard_bumps", "feature_lines", "refine", "align"};
   return k;
 }
 
@@ -34,7 +35,8 @@ std::string detailLabel(const ReliefDetailRef& d) {
   const char* kind = d.list == "soft_bumps"      ? "soft bump"
                      : d.list == "hard_bumps"    ? "hard bump"
                      : d.list == "feature_lines" ? "crease"
-                                                 : "refine";
+                     : d.list == "refine"        ? "refine"
+                                                 : "align";
   return std::string(kind) + " " + std::to_string(d.index + 1);
 }
 
@@ -43,7 +45,8 @@ const ReliefFeatures& reliefDetails(const Node& n, std::string_view list) {
   if (list == "hard_bumps") return n.hard_bumps;
   if (list == "feature_lines") return n.feature_lines;
   if (list == "refine") return n.refine;
-  throw Error("a relief's details are in soft_bumps, hard_bumps, feature_lines or refine, not \"" + std::string(list) + "\"");
+  if (list == "align") return n.align;
+  throw Error("a relief's details are in soft_bumps, hard_bumps, feature_lines, refine or align, not \"" + std::string(list) + "\"");
 }
 
 namespace {
@@ -85,6 +88,26 @@ EditResult removeReliefDetail(EditHistory& history, const ReliefDetailRef& d) {
   ReliefFeatures l = checkedList(history.tree(), d);
   l.erase(l.begin() + std::ptrdiff_t(d.index));
   return history.setParam(d.relief, d.list, l);
+}
+
+double reliefSize(const Node& n) {
+  Box2 b;
+  for (const auto& c : n.curve)
+    for (const auto& q : c) b.extend(q);
+  return 0.5 * std::max(b.hi.x - b.lo.x, b.hi.y - b.lo.y);
+}
+
+void keepReliefDetailsInWorldUnits(Node& n, double oldSize) {
+  const double S = reliefSize(n);
+  if (!(oldSize > 0) || !(S > 0) || S == oldSize) return;
+  const double k = S / oldSize;
+  auto laplacian = [&](double v) { return std::clamp(v * k, -100.0, 100.0); };
+  auto length = [&](double v) { return std::clamp(v / k, 1e-6, 1.0); };
+  n.laplacian = laplacian(n.laplacian);
+  n.thickness = length(n.thickness);
+  for (auto& b : n.soft_bumps) b.value = laplacian(b.value);
+  for (auto& b : n.hard_bumps) b.value = laplacian(b.value), b.width = length(b.width);
+  for (auto& l : n.feature_lines) l.width = length(l.width);
 }
 
 }  // namespace blot::blobtree

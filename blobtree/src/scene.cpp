@@ -126,13 +126,30 @@ void readParam(const Reader& r, Node& n, const ParamSpec& p, const Value& v) {
       if (k.value) keys.insert(k.value);
       if (k.width) keys.insert(k.width);
       if (k.axis) keys.insert("axis");
+      if (k.select) keys.insert("select");
       for (std::size_t i = 0; i < v.array.size(); ++i) {
         const Value& e = v.array[i];
         const std::string we = what + "[" + std::to_string(i) + "]";
         r.expectType(e, Type::Object, we);
         r.onlyKeys(e, keys, we);
         ReliefFeature f;
-        f.points = readPoints2(r, r.require(e, k.points, we), we + "." + k.points);
+        if (k.heights) {
+          // [[x, y, h], ...]: boundary points with their heights.
+          const Value& pts = r.require(e, k.points, we);
+          const std::string wp = we + "." + k.points;
+          r.expectType(pts, Type::Array, wp);
+          for (std::size_t j = 0; j < pts.array.size(); ++j) {
+            const Value& q = pts.array[j];
+            const std::string wq = wp + "[" + std::to_string(j) + "]";
+            if (q.type != Type::Array || q.array.size() != 3) r.fail(q, wq + " must be [x, y, h]");
+            f.points.push_back({r.number(q.array[0], wq), r.number(q.array[1], wq)});
+            f.heights.push_back(r.number(q.array[2], wq));
+          }
+        } else {
+          f.points = readPoints2(r, r.require(e, k.points, we), we + "." + k.points);
+        }
+        if (k.select)
+          if (const Value* x = e.find("select")) f.select = readPoints2(r, *x, we + ".select");
         if (k.value) f.value = r.number(r.require(e, k.value, we), we + "." + k.value);
         if (k.width) {
           const Value* x = e.find(k.width);
@@ -441,7 +458,19 @@ Value nodeJson(const Tree& tree, NodeId id) {
             x = Value::makeArray();
             for (const auto& f : val) {
               Value fj = Value::makeObject();
-              fj.set(k.points, points2Json(f.points));
+              if (k.heights) {
+                Value pts = Value::makeArray();
+                for (std::size_t j = 0; j < f.points.size(); ++j) {
+                  Value q = Value::makeArray();
+                  q.push(Value::makeNumber(f.points[j].x)), q.push(Value::makeNumber(f.points[j].y));
+                  q.push(Value::makeNumber(j < f.heights.size() ? f.heights[j] : 0.0));
+                  pts.push(std::move(q));
+                }
+                fj.set(k.points, std::move(pts));
+              } else {
+                fj.set(k.points, points2Json(f.points));
+              }
+              if (k.select && !f.select.empty()) fj.set("select", points2Json(f.select));
               if (k.value) fj.set(k.value, Value::makeNumber(f.value));
               if (k.width) fj.set(k.width, Value::makeNumber(f.width));
               if (k.axis) fj.set("axis", points2Json({f.axis}).array[0]);

@@ -286,6 +286,34 @@ def butterfly_lace():
     return FRONT, strokes
 
 
+def duck():
+    # Seed 000 Fig. 6: a duck's body drawn in the front view, then a wing drawn on a drawing
+    # board in front of it (tilted: a gap opens between the wing's root and the body), its
+    # root edge selected and an align curve drawn on the body beside it: the edge moves onto
+    # the body and the wing bends to meet it, its feathers kept.
+    def sd(x, y):
+        d = ellipse_sd(x, y, 680, 460, 250, 140)
+        d = smooth_union(d, math.hypot(x - 440, y - 270) - 85, 50)
+        d = smooth_union(d, capsule(x, y, 380, 280, 300, 300, 30, 16), 12)  # the beak
+        d = smooth_union(d, capsule(x, y, 880, 420, 965, 340, 50, 14), 30)  # the tail
+        return d
+    strokes = [{"action": "relief-boundary", "name": "duck", "laplacian": 2.2, "thickness": 0.05,
+                "color": [0.95, 0.85, 0.35], "points": through(outline(sd, (200, 140, 1040, 640), 3.0, 360), True)},
+               {"action": "hard-bump", "q": -3.0, "band": 0.03, "points": ellipse(430, 250, 14, 14)},
+               {"action": "feature-line", "p": -0.4, "gamma": 0.03, "points": line([[300, 300], [380, 290]], 20)}]
+    # The wing, on a board in front of the body, tilted about the vertical (its tip raised).
+    board = {"point": [0.3, -0.05, 0.8], "normal": [-0.3, 0, 1]}
+    strokes.append({"action": "relief-boundary", "name": "wing", "laplacian": 1.0, "thickness": 0.06,
+                    "color": [0.92, 0.8, 0.3], "board": board, "points": ellipse(720, 440, 170, 62, -8, 160)})
+    for k in range(3):
+        strokes.append({"action": "feature-line", "p": -0.45, "gamma": 0.03,
+                        "points": line([[620 + 40 * k, 445 - 8 * k], [760 + 30 * k, 440 - 16 * k], [860, 418]], 30)})
+    # The root edge selected, then the align curve on the body just left of it.
+    strokes.append({"action": "select-boundary", "points": ellipse(560, 455, 45, 80)})
+    strokes.append({"action": "align", "points": line([[522, 408], [512, 440], [515, 475], [530, 502]], 40)})
+    return FRONT, strokes
+
+
 def leaf():
     # The outline: a pointed leaf 520 px long, fuller towards the stalk end.
     x0, x1, cy = 380, 900, 400
@@ -382,6 +410,7 @@ THREE_QUARTER = {"leaf": {"eye": [1.6, -2.6, 5.2], "target": [0, 0, 0], "up": [0
                  "gecko": {"eye": [0.8, -3.4, 4.6], "target": [0.2, 0, 0.1], "up": [0, 1, 0], "projection": "perspective", "fov": 35},
                  "baymax": {"eye": [1.7, -1.4, 6.6], "target": [0, -0.1, 0], "up": [0, 1, 0], "projection": "perspective", "fov": 35},
                  "bag": {"eye": [1.8, -1.6, 5.4], "target": [0, 0, 0], "up": [0, 1, 0], "projection": "perspective", "fov": 35},
+                 "duck": {"eye": [2.6, -2.2, 4.8], "target": [0.1, 0, 0.4], "up": [0, 1, 0], "projection": "perspective", "fov": 35},
                  "butterfly_lace": {"eye": [0.6, -3.2, 5.0], "target": [0, 0, 0], "up": [0, 1, 0], "projection": "perspective", "fov": 35}}
 
 
@@ -405,7 +434,8 @@ def main():
     out = os.path.join("scenes", "relief")
     os.makedirs(out, exist_ok=True)
     for name, make in (("leaf", leaf), ("butterfly", butterfly), ("cat_mask", cat_mask), ("gecko", gecko),
-                       ("baymax", baymax), ("bag", bag), ("butterfly_lace", butterfly_lace)):
+                       ("baymax", baymax), ("bag", bag), ("butterfly_lace", butterfly_lace),
+                       ("duck", duck)):
         camera, strokes = make()
         doc = {"format": "blot-strokes", "version": 1,
                "view": {"width": W, "height": H, "camera": camera}, "strokes": strokes}

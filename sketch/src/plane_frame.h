@@ -2,6 +2,7 @@
 // ray meets them. Shared by the sketcher's actions.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <optional>
 
@@ -22,7 +23,20 @@ struct PlaneFrame {
   }
   Vec3 normal() const { return blobtree::cross(x, y); }
   Vec2 coords(const Vec3& w) const { return {blobtree::dot(w - origin, x), blobtree::dot(w - origin, y)}; }
+  Vec3 point(const Vec2& c) const { return origin + x * c.x + y * c.y; }
 };
+
+// Rounds plane coordinates to 6 significant digits of the curve's size, so saved files stay
+// short and read back exactly (k / 10^d is the double nearest the decimal).
+inline void roundCurve(blobtree::Contours& curve) {
+  blobtree::Box2 b;
+  for (const auto& c : curve)
+    for (const auto& p : c) b.extend(p);
+  const double side = std::max({b.size().x, b.size().y, 1e-300});
+  const double inv = std::pow(10.0, 5 - std::floor(std::log10(side)));
+  for (auto& c : curve)
+    for (auto& p : c) p = {std::round(p.x * inv) / inv, std::round(p.y * inv) / inv};
+}
 
 // Where a pixel's ray meets a plane (any orientation); nothing if parallel or behind.
 inline std::optional<Vec3> hitPlane(const ViewRays& rays, const Vec2& px, const PlaneFrame& f) {

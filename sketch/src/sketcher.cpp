@@ -25,21 +25,10 @@ using blobtree::kNoNode;
 
 using detail::hitPlane;
 using detail::PlaneFrame;
+using detail::roundCurve;
 
 // Rays cast per stroke for placement: the bounding-box centre and up to this many samples.
 constexpr std::size_t kPlacementRays = 48;
-
-// Rounds plane coordinates to 6 significant digits of the curve's size, so saved files stay
-// short and read back exactly (k / 10^d is the double nearest the decimal).
-void roundCurve(blobtree::Contours& curve) {
-  Box2 b;
-  for (const auto& c : curve)
-    for (const auto& p : c) b.extend(p);
-  const double side = std::max({b.size().x, b.size().y, 1e-300});
-  const double inv = std::pow(10.0, 5 - std::floor(std::log10(side)));
-  for (auto& c : curve)
-    for (auto& p : c) p = {std::round(p.x * inv) / inv, std::round(p.y * inv) / inv};
-}
 
 // The filtered stroke as window pixels (the filter's sketch frame is y-up).
 std::vector<Vec2> windowPoints(const FilteredStroke& f) {
@@ -79,6 +68,11 @@ SketchResult Sketcher::run(const SketchStroke& s, std::size_t index) {
   // 1. Filter: resample, smooth, close, orient; a sketch primitive needs a simple closed
   //    contour.
   FilteredStroke f = filterStroke(s.points, {}, index);
+  if (s.action == Action::SelectBoundary) {
+    requireClosedContour(f, index);
+    return selectBoundary(windowPoints(f));
+  }
+  if (s.action == Action::Align) return align(windowPoints(f));
   if (s.action == Action::SoftBump || s.action == Action::HardBump || s.action == Action::FeatureLine ||
       s.action == Action::Refine)
     return reliefDetail(s, index, f);
@@ -105,9 +99,10 @@ SketchResult Sketcher::run(const SketchStroke& s, std::size_t index) {
   }
   // 2b. A boundary curve that overlaps the current relief is another contour of it (a hole
   // inside it, or a piece beside it); one elsewhere, or when the current relief cannot take a
-  // contour (moved, warped, or edge-on to this view), starts a new relief (below).
+  // contour (moved, warped, or edge-on to this view), starts a new relief (below); so does one
+  // drawn on a drawing board, which takes the board's plane.
   std::optional<std::vector<Vec2>> reliefContour;
-  if (s.action == Action::ReliefBoundary && relief_ != kNoNode && tree.contains(relief_)) {
+  if (s.action == Action::ReliefBoundary && !s.board && relief_ != kNoNode && tree.contains(relief_)) {
     try {
       reliefContour = ontoPlaneOf(tree, relief_, px, "the current relief");
     } catch (const Error&) {
@@ -462,6 +457,8 @@ SketchResult Sketcher::reliefDetail(const SketchStroke& s, std::size_t index, co
     if (mono.size() < 2) throw Error("a refine curve must run across the view (left to right or back)");
     feat.points = std::move(mono);
     feat.axis = {blobtree::dot(a, ex), blobtree::dot(a, ey)};
+    // A boundary selected on this relief: the refine applies to it only.
+    if (const auto sel = boundarySelection(); sel && sel->relief == relief_) feat.select = sel->curve;
     key = "refine";
   } else {
     feat.points = ontoPlaneOf(tree, relief_, px, "the current relief");

@@ -21,7 +21,8 @@ constexpr struct {
                 {Action::Cut, "cut"},         {Action::Contour, "contour"},
                 {Action::ReliefBoundary, "relief-boundary"}, {Action::SoftBump, "soft-bump"},
                 {Action::HardBump, "hard-bump"}, {Action::FeatureLine, "feature-line"},
-                {Action::Refine, "refine"}, {Action::PatchStroke, "patch-stroke"}};
+                {Action::Refine, "refine"}, {Action::SelectBoundary, "select-boundary"},
+                {Action::Align, "align"}, {Action::PatchStroke, "patch-stroke"}};
 
 // The relief strokes' number options: key, the action it belongs to, its range, the member.
 struct ReliefKey {

@@ -21,6 +21,8 @@ std::string actionLabel(Action a) {
     case Action::HardBump: return "Hard bump";
     case Action::FeatureLine: return "Crease";
     case Action::Refine: return "Refine";
+    case Action::SelectBoundary: return "Select edge";
+    case Action::Align: return "Align";
     case Action::PatchStroke: return "Surface patch";
   }
   return "?";
@@ -41,6 +43,8 @@ std::string actionHint(Action a) {
     case Action::HardBump: return "raised with a sharp rim";
     case Action::FeatureLine: return "a ridge line on the relief";
     case Action::Refine: return "relief edge heights";
+    case Action::SelectBoundary: return "for refine or align";
+    case Action::Align: return "selected edge onto this";
     case Action::PatchStroke: return "fit with the strokes near it";
   }
   return "";

@@ -58,6 +58,10 @@ class Document {
   bool hasRelief() const;
   // A relief boundary being drawn in open strokes (sketcher.h): its pieces so far, and
   // whether an open stroke drawn with `camera` continues it.
+  // The relief boundary a select-boundary stroke picked (sketcher.h), if any.
+  std::optional<sketch::Sketcher::BoundarySelection> boundarySelection() const {
+    return sketcher_ ? sketcher_->boundarySelection() : std::nullopt;
+  }
   std::size_t openBoundaryPieces() const { return sketcher_ ? sketcher_->openBoundaryPieces() : 0; }
   bool continuesOpenBoundary(const std::vector<sketch::StrokeSample>& samples, const blobtree::Camera& camera) const {
     return sketcher_ && sketcher_->continuesOpenBoundary(samples, camera);

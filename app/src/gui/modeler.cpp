@@ -484,12 +484,14 @@ void Modeler::finishStroke(const std::vector<StrokeSample>& samples) {
     }
     // With a relief to detail, an open stroke may be a crease or a refine curve as well as a
     // tube: the menu asks (a replayed crease or refine is chosen there as a person would).
-    const bool openRelief =
-        pendingOptions_ && (pendingOptions_->action == Action::FeatureLine || pendingOptions_->action == Action::Refine);
+    const bool openRelief = pendingOptions_ && (pendingOptions_->action == Action::FeatureLine ||
+                                                pendingOptions_->action == Action::Refine || pendingOptions_->action == Action::Align);
     if (!f.closed && (!pendingOptions_ || openRelief) && doc_.hasRelief()) {
       const Rect box = strokeBox(samples);
       pending_ = samples;
-      menu_.open({Action::FeatureLine, Action::Refine, Action::ReliefBoundary}, box, canvasArea(), overModel(samples));
+      std::vector<Action> open = {Action::FeatureLine, Action::Refine, Action::ReliefBoundary};
+      if (doc_.boundarySelection()) open.push_back(Action::Align);  // the selected edge onto the surface drawn on
+      menu_.open(open, box, canvasArea(), overModel(samples));
       setStatus("Cross a target: a crease on the relief, its edge heights (drawn from the side), the first piece of a "
                 "relief boundary drawn in open strokes, or a tube.");
       return;
@@ -546,7 +548,8 @@ void Modeler::finishStroke(const std::vector<StrokeSample>& samples) {
   if (doc_.lastPrimitive() != blobtree::kNoNode) actions.push_back(Action::Contour);
   // Relief regions (seed 000): a boundary always; bumps once there is a relief to detail.
   actions.push_back(Action::ReliefBoundary);
-  if (doc_.hasRelief()) actions.push_back(Action::SoftBump), actions.push_back(Action::HardBump);
+  if (doc_.hasRelief())
+    actions.push_back(Action::SoftBump), actions.push_back(Action::HardBump), actions.push_back(Action::SelectBoundary);
   const Rect box = strokeBox(samples);
   pending_ = samples;
   menu_.open(actions, box, canvasArea());

@@ -106,6 +106,7 @@ class Modeler {
   // profile in its side plane), empty when none is selected or the relief has been moved.
   std::vector<P2> detailOnScreen() const;
   void drawDetail(ImDrawList* dl) const;
+  void drawBoundarySelection(ImDrawList* dl) const;  // the selected relief boundary, purple
   std::string selectedDetailHint() const;  // the status line for a selected detail
   HandlePart handleHit(P2 p) const;
   void beginDrag(P2 p, HandlePart part);

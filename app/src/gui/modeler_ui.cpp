@@ -280,6 +280,7 @@ void Modeler::drawOverlay() {
   if (!pending_.empty()) polyline(pending_, IM_COL32(30, 35, 60, 200), 3.f);
   if (owner_ == Owner::Menu) polyline(gesture_, IM_COL32(220, 110, 40, 200), 3.f);
   drawDetail(dl);
+  drawBoundarySelection(dl);
   if (!menu_.isOpen() && owner_ != Owner::Canvas) drawHandle(dl);
   menu_.draw(dl, window_.largeFont(), pointer_);
 }

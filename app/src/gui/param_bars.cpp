@@ -170,35 +170,57 @@ void Modeler::dragBar(P2 p) {
   }
 }
 
-std::vector<P2> Modeler::detailOnScreen() const {
-  const blobtree::Tree& t = doc_.tree();
-  const auto d = tree_.detail(t);
-  if (!d || !sketch::inWorldFrame(t, d->relief)) return {};
-  const blobtree::Node& n = t.node(d->relief);
-  const blobtree::ReliefFeature& f = blobtree::reliefDetail(t, *d);
+namespace {
+
+// Points of a relief's plane frame in window pixels: on its height field φ, or, for a refine
+// profile (u, h) along `axis`, in its side plane. Empty when the relief has been moved or
+// warped (its frame is not world space), its field cannot be solved, or a point does not
+// project.
+std::vector<P2> reliefPointsOnScreen(const blobtree::Tree& t, NodeId id, const std::vector<blobtree::Vec2>& pts,
+                                     const std::optional<blobtree::Vec2>& profileAxis, const view::ViewRays& rays) {
+  if (!sketch::inWorldFrame(t, id)) return {};
+  const blobtree::Node& n = t.node(id);
   // The relief's plane frame, orthonormal as its field makes it; heights along its normal.
   const blobtree::Vec3 ex = blobtree::normalize(n.plane_x);
   const blobtree::Vec3 ey = blobtree::normalize(n.plane_y - ex * blobtree::dot(n.plane_y, ex));
   const blobtree::Vec3 ez = blobtree::cross(ex, ey);
   std::shared_ptr<const blobtree::ReliefSurface> surf;
   try {
-    if (d->list != "refine") surf = blobtree::ReliefSurface::of(n);
+    if (!profileAxis) surf = blobtree::ReliefSurface::of(n);
   } catch (const Error&) {
     return {};
   }
-  const view::ViewRays rays(view());
   std::vector<P2> out;
-  for (const blobtree::Vec2& q : f.points) {
-    // A refine profile is (position u along its axis, height h); the rest lie on φ.
+  for (const blobtree::Vec2& q : pts) {
     const blobtree::Vec3 w = surf ? n.center + ex * q.x + ey * q.y + ez * surf->height(q)
-                        : n.center + blobtree::normalize(ex * f.axis.x + ey * f.axis.y) * q.x + ez * q.y;
+                                  : n.center + blobtree::normalize(ex * profileAxis->x + ey * profileAxis->y) * q.x + ez * q.y;
     const blobtree::Vec2 s = rays.project(w);
     if (!std::isfinite(s.x) || !std::isfinite(s.y)) return {};
     out.push_back({s.x, s.y});
   }
+  return out;
+}
+
+}  // namespace
+
+std::vector<P2> Modeler::detailOnScreen() const {
+  const blobtree::Tree& t = doc_.tree();
+  const auto d = tree_.detail(t);
+  if (!d) return {};
+  const blobtree::ReliefFeature& f = blobtree::reliefDetail(t, *d);
+  std::vector<P2> out = reliefPointsOnScreen(t, d->relief, f.points, d->list == "refine" ? std::optional(f.axis) : std::nullopt,
+                                             view::ViewRays(view()));
   // Bumps are closed contours.
   if ((d->list == "soft_bumps" || d->list == "hard_bumps") && !out.empty()) out.push_back(out.front());
   return out;
+}
+
+void Modeler::drawBoundarySelection(ImDrawList* dl) const {
+  // The selected boundary points (seed 000 Fig. 5's purple selection), on the relief.
+  const auto sel = doc_.boundarySelection();
+  if (!sel) return;
+  for (const P2& q : reliefPointsOnScreen(doc_.tree(), sel->relief, sel->points, std::nullopt, view::ViewRays(view())))
+    dl->AddCircleFilled(ImVec2(float(q.x), float(q.y)), 4.f, IM_COL32(150, 60, 200, 230));
 }
 
 void Modeler::drawDetail(ImDrawList* dl) const {

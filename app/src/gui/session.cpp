@@ -112,7 +112,7 @@ UiAction readUi(const Reader& r, const Value& e, const view::View& view, const s
     a.detail.relief = a.node;
     a.detail.list = r.str(*e.find("list"), what + ".list");
     if (!blobtree::isReliefDetailList(a.detail.list))
-      r.fail(*e.find("list"), what + ".list must be \"soft_bumps\", \"hard_bumps\", \"feature_lines\" or \"refine\"");
+      r.fail(*e.find("list"), what + ".list must be \"soft_bumps\", \"hard_bumps\", \"feature_lines\", \"refine\" or \"align\"");
     const double i = r.number(*e.find("index"), what + ".index");
     if (!(i >= 0 && i <= 1e6 && i == std::floor(i))) r.fail(*e.find("index"), what + ".index must be a whole number from 0");
     a.detail.index = std::size_t(i);

@@ -87,10 +87,14 @@ inline bool hasBuiltField(NodeType t) { return isPlanarPrimitive(t) || t == Node
 // One detail stroke of a relief (seed 000, RegionSketch), in the relief plane's 2D frame.
 // Which fields apply depends on the list it is in (see Node::soft_bumps ... Node::refine).
 struct ReliefFeature {
-  std::vector<Vec2> points;  // bump: a closed contour; line: an open polyline; refine: (u, h)
+  std::vector<Vec2> points;  // bump: a closed contour; line: an open polyline; refine: (u, h);
+                             // align: boundary points (x, y) in the plane
   double value = 0;          // soft bump: f; hard bump: q; feature line: p
   double width = 0;          // hard bump: band width; feature line: gamma (fractions of the size)
   Vec2 axis{1, 0};           // refine: the in-plane direction u is measured along
+  std::vector<Vec2> select = {};  // refine, align: a closed selection curve in the plane; only the
+                             // boundary inside it takes the entry (empty: no restriction)
+  std::vector<double> heights = {};  // align: the boundary's height at each point (world units)
   bool operator==(const ReliefFeature&) const = default;
 };
 using ReliefFeatures = std::vector<ReliefFeature>;
@@ -172,6 +176,7 @@ struct Node {
   ReliefFeatures hard_bumps;       // sub-regions raised by q with a sharp rim (zero net f)
   ReliefFeatures feature_lines;    // creases: p on the line, -p/2 at distance gamma
   ReliefFeatures refine;           // boundary heights h(u) along an axis (Dirichlet data)
+  ReliefFeatures align;            // boundary heights at boundary points (Dirichlet data), after refine
 
   // Patch (also uses thickness, in world units): a uniform bicubic B-spline surface
   // (patch.h) with patch_rows x patch_cols control points (scene key "control", stored in
@@ -243,6 +248,8 @@ struct ReliefFeatureKeys {
   bool axis;               // has "axis" (refine)
   std::size_t min_points;  // 3 for a contour, 2 for a line or profile
   double value_lo, value_hi;
+  bool select;             // takes an optional "select" curve (refine, align)
+  bool heights;            // its points are [x, y, h] (align: heights)
 };
 // Throws blot::Error for a key that is not a Features parameter.
 const ReliefFeatureKeys& reliefFeatureKeys(std::string_view list_key);

@@ -1,5 +1,5 @@
-// The details of a relief (relief.h) one by one: each soft bump, hard bump, crease and refine
-// curve is an entry of one of the node's four detail lists, addressed by the list's scene key
+// The details of a relief (relief.h) one by one: each soft bump, hard bump, crease, refine
+// and align curve is an entry of one of the node's five detail lists, addressed by the list's scene key
 // and its index there. The modeler's tree panel lists them, its parameter bars edit them, and
 // sessions name them this way. Every edit is one EditHistory step on the relief's list, so
 // the relief re-solves on the factorisation kept for its boundary (details never change it).
@@ -16,16 +16,16 @@ namespace blot::blobtree {
 
 struct ReliefDetailRef {
   NodeId relief = kNoNode;
-  std::string list;       // soft_bumps, hard_bumps, feature_lines or refine
+  std::string list;       // soft_bumps, hard_bumps, feature_lines, refine or align
   std::size_t index = 0;  // in that list
   bool operator==(const ReliefDetailRef&) const = default;
 };
 
-// The four detail lists, in the order they are shown.
+// The five detail lists, in the order they are shown.
 const std::vector<std::string>& reliefDetailLists();
 bool isReliefDetailList(std::string_view list);
 // The scene keys of a list's entries: its signed value ("f", "q", "p"; none for refine) and
-// its width ("band", "gamma"; none for soft bumps and refine). Empty when there is none.
+// its width ("band", "gamma"; none for soft bumps, refine and align). Empty when there is none.
 std::string_view detailValueKey(std::string_view list);
 std::string_view detailWidthKey(std::string_view list);
 // A node's detail list by its key (throws blot::Error for another key).
@@ -42,5 +42,14 @@ const ReliefFeature& reliefDetail(const Tree& tree, const ReliefDetailRef& d);
 EditResult setReliefDetail(EditHistory& history, const ReliefDetailRef& d, std::string_view key, double value);
 // Removes the detail (the later ones in its list move up by one), as one undoable edit.
 EditResult removeReliefDetail(EditHistory& history, const ReliefDetailRef& d);
+
+// S, a relief's unit of size: half the larger side of its boundary curve's box (relief.h).
+double reliefSize(const Node& n);
+// After a relief's boundary changed its size S from `oldSize` (an align, an oversketch), the
+// parameters given in units of S — the laplacian, the bumps' f and q (Laplacians, ∝ S), the
+// bands, creases' gamma and the thickness (lengths, ∝ 1 / S) — rescaled so that every detail
+// keeps its shape in world units; lengths stay within (0, 1] and Laplacians within
+// [-100, 100]. Creases' p (a slope change) and refine and align heights (world units) keep.
+void keepReliefDetailsInWorldUnits(Node& n, double oldSize);
 
 }  // namespace blot::blobtree

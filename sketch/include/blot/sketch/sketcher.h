@@ -65,6 +65,17 @@ class Sketcher {
   // in one stroke, with the options of the piece that closed it. A piece that meets neither
   // end, or one drawn after the view changed, starts a new boundary.
   std::size_t openBoundaryPieces() const { return open_ ? open_->pieces : 0; }
+  // The boundary a select-boundary stroke picked (seed 000 Fig. 5's purple curve), while its
+  // relief is in the tree: the relief, the selection curve and the selected boundary points
+  // (the relief's curve points inside it), both in the relief's plane frame. A refine drawn
+  // next on that relief applies to the boundary inside the curve only; an align stroke moves
+  // those points onto the surface it is drawn on, and ends the selection.
+  struct BoundarySelection {
+    blobtree::NodeId relief = blobtree::kNoNode;
+    std::vector<Vec2> curve;
+    std::vector<Vec2> points;
+  };
+  std::optional<BoundarySelection> boundarySelection() const;
   // Whether an open stroke (window pixels, drawn with `camera`) starts or ends at an end of
   // the open boundary, so that it continues it.
   bool continuesOpenBoundary(const std::vector<StrokeSample>& samples, const blobtree::Camera& camera) const;
@@ -73,6 +84,9 @@ class Sketcher {
   SketchResult run(const SketchStroke& stroke, std::size_t index);
   // An open relief-boundary stroke: a piece of the open boundary (above).
   SketchResult boundaryPiece(const SketchStroke& stroke, std::size_t index);
+  // select-boundary and align strokes (relief_align.cpp).
+  SketchResult selectBoundary(const std::vector<Vec2>& px);
+  SketchResult align(const std::vector<Vec2>& px);
   // soft-bump, hard-bump, feature-line and refine strokes: a detail of the current relief.
   SketchResult reliefDetail(const SketchStroke& stroke, std::size_t index, const FilteredStroke& f);
   // The relief most of the stroke's rays first meet (what is under the pen), or kNoNode.
@@ -104,6 +118,7 @@ class Sketcher {
     return open_ && open_->view.camera == v.camera && open_->view.width == v.width && open_->view.height == v.height;
   }
   std::optional<OpenBoundary> open_;
+  std::optional<BoundarySelection> selection_;
 };
 
 // Whether node `id`'s own coordinates (its sketch plane, a tube's points) are still world

@@ -42,6 +42,8 @@ enum class Action : std::uint8_t {
   HardBump,        // a closed sub-region raised (q > 0) or sunk with a sharp rim
   FeatureLine,     // an open stroke: a crease (p > 0 ridge, p < 0 valley)
   Refine,          // an open stroke in a side view: the boundary's heights along it
+  SelectBoundary,  // a closed stroke around part of the relief's boundary: what refine and align apply to
+  Align,           // an open stroke on another part: the selected boundary moves onto its surface
   // 3D strokes (seed 001; patch_fit.h): an open or closed stroke on the model's surface or on
   // the drawing board. Near a patch or a tube it joins it, and the two or more strokes are
   // fitted into a patch (fitted again with each further stroke); elsewhere it is a tube.
@@ -56,7 +58,7 @@ inline bool takesBoard(Action a) {
 // Whether an action edits or makes a relief (these take relief-boundary's plane and frame).
 inline bool isReliefAction(Action a) {
   return a == Action::ReliefBoundary || a == Action::SoftBump || a == Action::HardBump ||
-         a == Action::FeatureLine || a == Action::Refine;
+         a == Action::FeatureLine || a == Action::Refine || a == Action::SelectBoundary || a == Action::Align;
 }
 std::string_view actionName(Action a);
 std::optional<Action> actionFromName(std::string_view name);
