@@ -600,6 +600,19 @@ relief)
     [ "$got" = "$want" ] && ok "relief details: the q bar makes a dent, the band is set, delete and undo" \
       || fail "relief details: '$got', wanted '$want'"
   fi
+  # Sketch reuse (copy_paste.json): a relief with a hard bump copied and pasted over empty
+  # space lands there with its bump, as a relief that takes a further detail stroke; two
+  # undos take the detail and the paste back.
+  if replay copy_paste --replay "$sessions/copy_paste.json"; then
+    rel() { python3 -c 'import json,sys
+def walk(n):
+    yield n
+    for c in n.get("children", []): yield from walk(c)
+print(" ".join("%s:%d/%d" % (n.get("name"), len(n.get("hard_bumps", [])), len(n.get("soft_bumps", []))) for n in walk(json.load(open(sys.argv[1]))["root"]) if n["type"] == "relief"))' "$1"; }
+    got="$(rel cp_pasted.json) | $(rel cp_detailed.json) | $(rel cp_undone.json)"
+    want="tile:1/0 tile copy:1/0 | tile:1/0 tile copy:1/1 | tile:1/0"
+    [ "$got" = "$want" ] && ok "copy and paste: the copy keeps its details and takes new ones; undo" || fail "copy and paste: '$got', wanted '$want'"
+  fi
   ;;
 headless)
   # No display: the mesh, a rendered image and a pen-and-ink drawing instead of a window.

@@ -229,7 +229,8 @@ Scene richScene() {
   relief.soft_bumps = {{{{1.05, 0.05}, {1.2, 0.05}, {1.2, 0.2}}, 2.5, 0, {1, 0}}};
   relief.hard_bumps = {{{{1.77, 0.05}, {1.98, 0.05}, {1.98, 0.95}, {1.77, 0.95}}, -1.5, 0.05, {1, 0}}};
   relief.feature_lines = {{{{1.1, 0.9}, {1.5, 0.95}, {1.9, 0.9}}, 0.3, 0.1, {1, 0}}};
-  relief.refine = {{{{0, 0}, {0.5, 0.25}, {3, 0.5}}, 0, 0, {0.6, 0.8}}};
+  relief.refine = {{{{0, 0}, {0.5, 0.25}, {3, 0.5}}, 0, 0, {0.6, 0.8}, {{-1, -1}, {4, -1}, {4, 4}}}};
+  relief.align = {{{{0, 0}, {0.5, 0.1}}, 0, 0, {1, 0}, {}, {0.125, -0.25}}};
   // A patch: a 5 x 6 net over [0, 2.25] x [0, 1], a saddle, trimmed to a triangle.
   Node& patch = prim(NodeType::Patch, 25, "patch");
   patch.patch_rows = 5, patch.patch_cols = 6, patch.span_u = 0.75, patch.span_v = 0.5;

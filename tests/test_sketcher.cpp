@@ -15,6 +15,7 @@
 #include "blot/blobtree/scene.h"
 #include "blot/polygonize/mesh_checks.h"
 #include "blot/polygonize/mesher.h"
+#include "blot/sketch/paste.h"
 #include "blot/sketch/sketcher.h"
 #include "blot/view/surface_query.h"
 #include "blot/sketch/stroke_file.h"
@@ -829,4 +830,48 @@ TEST(Sketcher, AlignAndSelectStrokesThatCannotApplyAreExplained) {
   EXPECT_NE(errorOf([&] { s.draw(openStroke(Action::Align, {450, 380}, {550, 420}), 4); }).find("over no other part"),
             std::string::npos);
   EXPECT_TRUE(s.tree.node(id).align.empty());
+}
+
+TEST(Sketcher, APastedCopyOfAReliefLandsUnderThePointerAndStaysEditable) {
+  Session s(orthoView());  // 200 px per unit, the origin at (500, 400)
+  const NodeId id = s.draw(ellipseStroke(Action::ReliefBoundary, 400, 400, 80, 80));
+  SketchStroke bump = ellipseStroke(Action::HardBump, 400, 400, 30, 30);
+  bump.q = 3;
+  s.draw(bump, 1);
+  const Node original = s.tree.node(id);
+  const std::size_t steps = s.history.undoCount();
+  // Pasted at window (750, 300): over empty space, so on the view plane through the
+  // original's centre, 1.75 units right and 0.5 up of it.
+  const Tree clipboard = s.tree;
+  const PasteResult r = pasteCopy(s.history, s.sketcher.rays(), clipboard, id, {750, 300});
+  EXPECT_FALSE(r.onSurface);
+  EXPECT_NEAR(r.offset.x, 1.75, 2e-3);
+  EXPECT_NEAR(r.offset.y, 0.5, 2e-3);
+  EXPECT_NEAR(r.offset.z, 0, 1e-6);
+  EXPECT_EQ(s.history.undoCount(), steps + 1) << "one undo step";
+  const Node& c = s.tree.node(r.copy);
+  EXPECT_EQ(c.type, NodeType::Relief);
+  EXPECT_EQ(c.hard_bumps, original.hard_bumps) << "the details come with it";
+  EXPECT_EQ(c.curve, original.curve);
+  EXPECT_FALSE(c.transform) << "a primitive moves its own plane, so it stays editable";
+  EXPECT_NEAR(length(c.center - original.center - r.offset), 0, 1e-12);
+  EXPECT_TRUE(s.tree.node(id) == original) << "the original is untouched";
+  // A detail stroke drawn over the copy details the copy.
+  EXPECT_EQ(s.draw(ellipseStroke(Action::SoftBump, 750, 300, 30, 30), 2), r.copy);
+  EXPECT_EQ(s.tree.node(r.copy).soft_bumps.size(), 1u);
+  EXPECT_TRUE(s.tree.node(id).soft_bumps.empty());
+  // Pasted over the model: on its surface (the ray through the copy's centre hits it).
+  const PasteResult onto = pasteCopy(s.history, s.sketcher.rays(), clipboard, id, {400, 400});
+  EXPECT_TRUE(onto.onSurface);
+  EXPECT_GT(onto.offset.z, 0.05) << "lifted to the surface in front";
+  // An operator's copy gets the move as its transform; undo takes the paste back.
+  const NodeId root = s.tree.root();
+  const std::size_t before = s.tree.size();
+  const PasteResult whole = pasteCopy(s.history, s.sketcher.rays(), s.tree, root, {500, 700});
+  ASSERT_TRUE(s.tree.node(whole.copy).transform);
+  EXPECT_NEAR(length(s.tree.node(whole.copy).transform->translate - whole.offset), 0, 1e-12);
+  s.history.undo();
+  EXPECT_EQ(s.tree.size(), before);
+  EXPECT_NE(errorOf([&] { pasteCopy(s.history, s.sketcher.rays(), s.tree, 999, {500, 400}); }).find("not in the copied model"),
+            std::string::npos);
 }

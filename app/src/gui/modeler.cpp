@@ -14,6 +14,7 @@
 #include "blot/blobtree/program.h"
 #include "blot/python/script.h"
 #include "blot/render/image.h"
+#include "blot/sketch/paste.h"
 #include "blot/sketch/stroke.h"
 #include "blot/view/view.h"
 
@@ -695,6 +696,19 @@ void Modeler::perform(const UiAction& a, bool record) {
       applyEdit(doc_, a);
       tree_.select(a.node);
       setStatus("Edited #" + std::to_string(a.node) + ".");
+    } else if (a.action == "copy") {
+      doc_.tree().node(a.node);  // throws for an unknown id
+      clipboard_ = Clipboard{doc_.tree(), a.node};
+      setStatus("Copied #" + std::to_string(a.node) + ": Edit > Paste part (Ctrl+V) puts a copy under the pointer.");
+    } else if (a.action == "paste") {
+      if (!clipboard_) throw Error("nothing to paste: copy a part first (Edit > Copy part, Ctrl+C)");
+      const sketch::PasteResult r =
+          sketch::pasteCopy(doc_.history(), view::ViewRays(view()), clipboard_->tree, clipboard_->node, {a.a, a.b});
+      doc_.changed(r.dirty);
+      tree_.select(r.copy);
+      handleHiddenFor_ = blobtree::kNoNode;  // its handle drags it where it goes
+      setStatus("Pasted #" + std::to_string(r.copy) + (r.onSurface ? " on the surface" : " on the view plane") +
+                ": drag its handle to place it (one undo step).");
     } else if (a.action == "select-detail") {
       blobtree::reliefDetail(doc_.tree(), a.detail);  // throws for one the relief lacks
       tree_.selectDetail(a.detail);
@@ -729,6 +743,12 @@ void Modeler::keyboard() {
   if (io.KeyCtrl && pressed(GLFW_KEY_Z)) a.action = io.KeyShift ? "redo" : "undo";
   else if (io.KeyCtrl && pressed(GLFW_KEY_Y)) a.action = "redo";
   else if (io.KeyCtrl && pressed(GLFW_KEY_S)) saveCommand(false);
+  else if (io.KeyCtrl && pressed(GLFW_KEY_C) && tree_.selected() != blobtree::kNoNode) a.action = "copy", a.node = tree_.selected();
+  else if (io.KeyCtrl && pressed(GLFW_KEY_V) && clipboard_) {
+    // Under the pointer when it is on the canvas, else at the canvas's centre.
+    const P2 at = canvasArea().contains(pointer_) ? pointer_ : canvasArea().center();
+    a.action = "paste", a.a = at.x, a.b = at.y;
+  }
   else if (io.KeyCtrl && pressed(GLFW_KEY_O)) fileDialog_ = true, fileDialogSave_ = false, fileDialogExport_.clear();
   else if (io.KeyCtrl) return;
   else if (pressed(GLFW_KEY_1) || pressed(GLFW_KEY_KP_1)) a.action = "view", a.text = "front";

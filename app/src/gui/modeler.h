@@ -201,6 +201,13 @@ class Modeler {
   std::size_t strokeIndex_ = 0;
   std::optional<sketch::DrawingBoard> board_;
   bool symmetric_ = false;  // View > Symmetric strokes: each shape also mirrored in x = 0
+  // Edit > Copy part: the model as it was and the part copied (pasted from this snapshot, so
+  // later edits or a deletion of the original do not change what is pasted).
+  struct Clipboard {
+    blobtree::Tree tree;
+    NodeId node = blobtree::kNoNode;
+  };
+  std::optional<Clipboard> clipboard_;
 
   // The drag of the move handle in progress.
   struct Drag {

@@ -106,6 +106,13 @@ void Modeler::drawMenuBar() {
   if (ImGui::BeginMenu("Edit")) {
     if (ImGui::MenuItem("Undo", "Ctrl+Z", false, doc_.canUndo())) a.action = "undo";
     if (ImGui::MenuItem("Redo", "Ctrl+Y", false, doc_.canRedo())) a.action = "redo";
+    ImGui::Separator();
+    // Sketch reuse: the selected part copied, a copy pasted at the canvas's centre (Ctrl+V:
+    // under the pointer), then dragged where it goes with its handle.
+    if (ImGui::MenuItem("Copy part", "Ctrl+C", false, tree_.selected() != blobtree::kNoNode))
+      a.action = "copy", a.node = tree_.selected();
+    if (ImGui::MenuItem("Paste part", "Ctrl+V", false, clipboard_.has_value()))
+      a.action = "paste", a.a = canvasArea().center().x, a.b = canvasArea().center().y;
     ImGui::EndMenu();
   }
   if (ImGui::BeginMenu("View")) {

@@ -44,6 +44,8 @@ const std::vector<std::pair<std::string, std::set<std::string>>>& uiActions() {
       {"select-detail", {"node", "list", "index"}},  // a relief's detail: soft_bumps, hard_bumps, feature_lines, refine
       {"set-detail", {"node", "list", "index", "key", "value"}},  // key: f, q, p (its value) or band, gamma (its width)
       {"delete-detail", {"node", "list", "index"}},
+      {"copy", {"node"}},        // Edit > Copy part
+      {"paste", {"x", "y"}},     // Edit > Paste part: the copy's centre under this window point
       {"stroke-options", {"stroke"}},
       {"cancel-script", {}},  // stops the scene script that runs (its modal's Cancel, Escape)
   };
@@ -96,6 +98,8 @@ UiAction readUi(const Reader& r, const Value& e, const view::View& view, const s
       r.fail(*e.find("board"), what + ".board must be \"view\", \"front\", \"side\", \"top\" or \"off\"");
   } else if (a.action == "orbit") {
     a.a = finite(r, *e.find("yaw"), what + ".yaw"), a.b = finite(r, *e.find("pitch"), what + ".pitch");
+  } else if (a.action == "paste") {
+    a.a = finite(r, *e.find("x"), what + ".x"), a.b = finite(r, *e.find("y"), what + ".y");
   } else if (a.action == "zoom") {
     a.a = finite(r, *e.find("factor"), what + ".factor");
     if (!(a.a > 0 && a.a <= 1e3)) r.fail(*e.find("factor"), what + ".factor must be in (0, 1000]");
@@ -343,6 +347,7 @@ void SessionRecorder::ui(const UiAction& a, double t_ms) {
   if (a.action == "symmetry") v.set("mode", Value::makeString(a.text));
   if (a.action == "orbit") v.set("yaw", num(a.a)), v.set("pitch", num(a.b));
   if (a.action == "zoom") v.set("factor", num(a.a));
+  if (a.action == "paste") v.set("x", num(a.a)), v.set("y", num(a.b));
   if (a.action == "open" || a.action == "save" || a.action.starts_with("export-")) v.set("path", Value::makeString(a.text));
   if (a.node != blobtree::kNoNode) v.set("node", num(double(a.node)));
   if (a.action == "set-param" || a.action == "set-detail") v.set("key", Value::makeString(a.text)), v.set("value", a.value);
