@@ -24,6 +24,8 @@
 #include "blot/render/image.h"
 #include "blot/render/renderer.h"
 #include "blot/sketch/patch_fit.h"
+#include "blot/sketch/sketcher.h"
+#include "blot/sketch/stroke_file.h"
 #include "blot/sketch/strokes3d.h"
 #include "convert.h"
 
@@ -614,7 +616,7 @@ void defineModule(py::module_& m) {
        "B-spline surface of the rows x cols net [[x, y, z], ...] (row by row), trimmed to the closed contours "
        "[[[u, v], ...], ...], as a thin shell; fit_patch() makes one from 3D strokes."},
       {"relief", {"curve", "laplacian"},
-       "relief(curve, laplacian=1, *, thickness=0.05, soft_bumps, hard_bumps, feature_lines, refine, origin, x_axis, "
+       "relief(curve, laplacian=1, *, thickness=0.05, solid=0, soft_bumps, hard_bumps, feature_lines, refine, align, origin, x_axis, "
        "y_axis, grid, ...): the Poisson height field -Δφ = laplacian over the curve's region (holes allowed) as a "
        "thin shell; detail lists as in the scene format, e.g. hard_bumps=[{'curve': [[x, y], ...], 'q': 2}]."},
   };
@@ -833,6 +835,18 @@ void defineModule(py::module_& m) {
   }, py::arg("path"), py::arg("fit") = "tubes", py::arg("min_votes") = 0.2,
         "The scene of a 3D stroke file (docs/strokes3d-format.md), as blot strokes3d makes it: groups of tubes, or "
         "with fit='patches' a fitted surface patch per group of two or more strokes.");
+  m.def("sketch", [](const std::string& path, const std::string& base, int grid) {
+    if (grid < 16 || grid > 1024) throw Error("sketch: grid must be between 16 and 1024 template nodes (got " + std::to_string(grid) + ")");
+    blobtree::Scene scene;
+    if (!base.empty()) scene = blobtree::loadScene(base);
+    sketch::SketchOptions o;
+    o.grid = grid;
+    sketch::playStrokes(sketch::loadStrokeFile(path), scene, o);
+    return sceneOf(std::move(scene));
+  }, py::arg("path"), py::arg("base") = "", py::arg("grid") = 128,
+        "The scene a stroke file (docs/stroke-format.md) makes, as blot sketch plays it: shapes, reliefs and their "
+        "details, boundaries of open strokes, boundary selections and align curves, patch strokes; onto the scene "
+        "file `base` if given.");
   m.def("load", [](const std::string& path) { return sceneOf(blobtree::loadScene(path)); }, py::arg("path"),
         "Loads a scene file (.json).");
   m.def("loads", [](const std::string& text) { return sceneOf(blobtree::parseScene(text, "<string>")); },

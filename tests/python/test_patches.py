@@ -1,5 +1,5 @@
-"""Patches from 3D strokes in the blot Python module (docs/python.md): the patch()
-constructor, fit_patch() and strokes3d(), run by ctest like test_module.py."""
+"""Patches from 3D strokes and stroke files in the blot Python module (docs/python.md): the
+patch() constructor, fit_patch(), strokes3d() and sketch(), run by ctest like test_module.py."""
 import math
 import os
 import unittest
@@ -56,6 +56,23 @@ class Patches(unittest.TestCase):
         self.assertEqual([n["type"] for n in _nodes(tubes)].count("patch"), 0)
         with self.assertRaisesRegex(ValueError, "fit must be"):
             blot.strokes3d(os.path.join(SRC, "scenes/strokes3d/boat.json"), fit="nurbs")
+
+
+class SketchTest(unittest.TestCase):
+    def test_sketch_plays_open_boundaries_and_align_curves(self):
+        # The gecko's outline is two open strokes: one relief. The duck's wing is aligned to
+        # its body: an align entry, its root edge moved.
+        gecko = [n for n in _nodes(blot.sketch(os.path.join(SRC, "scenes/relief/gecko.strokes.json"))) if n["type"] == "relief"]
+        self.assertEqual(len(gecko), 1)
+        self.assertEqual(len(gecko[0]["hard_bumps"]), 6)
+        duck = {n.get("name"): n for n in _nodes(blot.sketch(os.path.join(SRC, "scenes/relief/duck.strokes.json")))}
+        self.assertEqual(len(duck["wing"]["align"]), 1)
+        self.assertTrue(all(len(p) == 3 for p in duck["wing"]["align"][0]["points"]))
+        self.assertNotIn("align", duck["duck"])
+        with self.assertRaisesRegex(ValueError, "no-such.strokes.json"):
+            blot.sketch(os.path.join(SRC, "no-such.strokes.json"))
+        with self.assertRaisesRegex(ValueError, "grid must be"):
+            blot.sketch(os.path.join(SRC, "scenes/relief/gecko.strokes.json"), grid=4)
 
 
 def _nodes(scene):
