@@ -506,3 +506,37 @@ TEST(Relief, AnAlignEntrySetsTheBoundaryHeightsAlongItsPolyline) {
   };
   EXPECT_NEAR(rise(*after), rise(*before), 0.02 * rise(*before));
 }
+
+TEST(ReliefDetail, ANewCurveOfAnotherSizeKeepsTheDetailsWorldShapes) {
+  // The boundary grows from a unit disc (S = 1) to an ellipse 1.5 wide (S = 1.5): Laplacians
+  // in units of S scale by 1.5, widths by 1 / 1.5, in one undo step; the hard bump's rise
+  // (its shape in world units) stays within 5 %.
+  Node n = reliefNode({circle({0, 0}, 1)}, 0.5);
+  n.hard_bumps = {{circle({0, 0}, 0.3), 3, 0.06, {1, 0}, {}, {}}};
+  n.feature_lines = {{{{-0.6, 0.6}, {0.6, 0.6}}, 0.5, 0.09, {1, 0}, {}, {}}};
+  Tree t = single(n);
+  EditHistory h(t);
+  Contours wide{{}};
+  for (const Vec2& p : circle({0, 0}, 1)) wide[0].push_back({1.5 * p.x, p.y});
+  auto rise = [](const Node& m) {
+    auto r = ReliefSurface::of(m);
+    double rim = 0;
+    for (int i = 0; i < 32; ++i) rim += r->height({0.42 * std::cos(i * kPi / 16), 0.42 * std::sin(i * kPi / 16)}) / 32;
+    return r->height({0, 0}) - rim;
+  };
+  const double before = rise(t.node(t.root()));
+  setReliefCurve(h, t.root(), wide);
+  const Node& m = t.node(t.root());
+  EXPECT_DOUBLE_EQ(reliefSize(m), 1.5);
+  EXPECT_NEAR(m.laplacian, 0.75, 1e-12);
+  EXPECT_NEAR(m.hard_bumps[0].value, 4.5, 1e-12);
+  EXPECT_NEAR(m.hard_bumps[0].width, 0.04, 1e-12);
+  EXPECT_NEAR(m.feature_lines[0].width, 0.06, 1e-12);
+  EXPECT_EQ(m.feature_lines[0].value, 0.5) << "a crease's p is a slope change: it keeps";
+  EXPECT_NEAR(m.thickness, 0.1, 1e-12);
+  EXPECT_NEAR(rise(m), before, 0.05 * before);
+  EXPECT_EQ(h.undoCount(), 1u);
+  h.undo();
+  EXPECT_TRUE(t.node(t.root()).hard_bumps == n.hard_bumps);
+  EXPECT_EQ(t.node(t.root()).curve, n.curve);
+}

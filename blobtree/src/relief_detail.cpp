@@ -110,4 +110,30 @@ void keepReliefDetailsInWorldUnits(Node& n, double oldSize) {
   for (auto& l : n.feature_lines) l.width = length(l.width);
 }
 
+EditResult setReliefCurve(EditHistory& history, NodeId id, const Contours& curve) {
+  const Node old = history.tree().node(id);  // a copy; throws for an unknown id
+  if (old.type != NodeType::Relief) throw Error("#" + std::to_string(id) + " is not a relief");
+  Node next = old;
+  next.curve = curve;
+  keepReliefDetailsInWorldUnits(next, reliefSize(old));
+  history.beginGroup("relief curve");
+  try {
+    history.setParam(id, "curve", curve);
+    for (const char* key : {"laplacian", "thickness", "soft_bumps", "hard_bumps", "feature_lines"}) {
+      const ParamSpec& spec = *findParam(NodeType::Relief, key);
+      const ParamValue v = getParam(next, spec);
+      if (!(v == getParam(old, spec))) history.setParam(id, key, v);
+    }
+    EditResult r = history.endGroup();
+    r.id = id;
+    return r;
+  } catch (const Error&) {
+    try {
+      history.cancelGroup();  // (a failed edit may have abandoned the group already)
+    } catch (const Error&) {
+    }
+    throw;
+  }
+}
+
 }  // namespace blot::blobtree

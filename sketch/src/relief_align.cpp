@@ -227,17 +227,9 @@ SketchResult Sketcher::align(const std::vector<Vec2>& px) {
   // 5. The edits, one undo step (the stroke's group): the new boundary, the details rescaled
   //    so their shapes stay the same in world units although the region's size S (their
   //    unit) changed, and the align entry.
-  Node moved_node = rn;
-  moved_node.curve = curve;
-  blobtree::keepReliefDetailsInWorldUnits(moved_node, blobtree::reliefSize(rn));
   blobtree::ReliefFeatures list = rn.align;
   list.push_back(std::move(entry));
-  history_.setParam(id, "curve", curve);
-  for (const char* key : {"laplacian", "thickness", "soft_bumps", "hard_bumps", "feature_lines"}) {
-    const blobtree::ParamSpec& spec = *blobtree::findParam(NodeType::Relief, key);
-    const blobtree::ParamValue v = blobtree::getParam(moved_node, spec);
-    if (!(v == blobtree::getParam(rn, spec))) history_.setParam(id, key, v);
-  }
+  blobtree::setReliefCurve(history_, id, curve);
   history_.setParam(id, "align", list);
   selection_.reset();
   SketchResult r;

@@ -50,7 +50,11 @@ SketchResult Sketcher::apply(const SketchStroke& stroke, std::size_t index) {
     r.dirty = history_.endGroup().dirty;
     return r;
   } catch (const Error& e) {
-    history_.cancelGroup();
+    // A failed edit, or a nested group's cancel, may have ended the group already.
+    try {
+      history_.cancelGroup();
+    } catch (const Error&) {
+    }
     // Name the stroke and point at it in the file.
     std::string msg = e.message();
     const std::string label = "stroke " + std::to_string(index);

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "blot/blobtree/error.h"
+#include "blot/blobtree/relief_detail.h"
 #include "blot/view/view.h"
 #include "modeler.h"
 
@@ -79,7 +80,10 @@ bool Modeler::oversketch(const std::vector<sketch::StrokeSample>& samples) {
   curve[k0] = out;
   const NodeId id = n.id;
   try {
-    doc_.changed(doc_.history().setParam(id, "curve", curve).dirty);  // one undo step
+    // One undo step; a relief's details keep their world shapes if its size changes.
+    doc_.changed((n.type == blobtree::NodeType::Relief ? blobtree::setReliefCurve(doc_.history(), id, curve)
+                                                        : doc_.history().setParam(id, "curve", curve))
+                     .dirty);
   } catch (const Error& e) {
     report(std::string("oversketch: ") + e.what());
     return true;

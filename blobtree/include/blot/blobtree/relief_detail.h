@@ -51,5 +51,9 @@ double reliefSize(const Node& n);
 // keeps its shape in world units; lengths stay within (0, 1] and Laplacians within
 // [-100, 100]. Creases' p (a slope change) and refine and align heights (world units) keep.
 void keepReliefDetailsInWorldUnits(Node& n, double oldSize);
+// Sets relief `id`'s boundary curve with its size-relative parameters rescaled as above, as
+// one undoable step (a group of edits). Throws blot::Error and changes nothing for a curve the
+// relief cannot take.
+EditResult setReliefCurve(EditHistory& history, NodeId id, const Contours& curve);
 
 }  // namespace blot::blobtree
