@@ -68,6 +68,14 @@ def arc(cx, cy, r, a0, a1, n=40):
                              cy + r * math.sin(math.radians(a0 + (a1 - a0) * u))), n, False, jitter=0.25)
 
 
+def butterfly_radius(a):
+    """The butterflies' outline in polar form: four wings, the radius dipping at the horizontal
+    and the vertical; the upper wings (window y < 400) larger."""
+    lobe = abs(math.sin(2 * a)) ** 0.55
+    upper = 1.25 if math.sin(a) < 0 else 0.85
+    return 230 * (0.16 + 0.84 * lobe) * upper
+
+
 def smooth_union(a, b, k):
     """Polynomial smooth minimum of two signed distances (blend width k pixels)."""
     h = max(0.0, min(1.0, 0.5 + 0.5 * (b - a) / k))
@@ -261,10 +269,7 @@ def bag():
 def butterfly_lace():
     # The lace butterfly: the outline of the fig. 5 butterfly with nineteen cut-out holes, all
     # boundary strokes (one stroke type).
-    def r_of(a):
-        lobe = abs(math.sin(2 * a)) ** 0.55
-        upper = 1.25 if math.sin(a) < 0 else 0.85
-        return 230 * (0.16 + 0.84 * lobe) * upper
+    r_of = butterfly_radius
     strokes = [{"action": "relief-boundary", "name": "lace butterfly", "laplacian": 0.8, "thickness": 0.05,
                 "color": [0.3, 0.45, 0.8], "points": polar(640, 400, r_of, 320)}]
     holes = []
@@ -345,10 +350,7 @@ def leaf():
 def butterfly():
     # Four wings around a slim body: the radius dips at the horizontal and vertical; the
     # upper wings (window y < 400) are larger.
-    def r_of(a):
-        lobe = abs(math.sin(2 * a)) ** 0.55
-        upper = 1.25 if math.sin(a) < 0 else 0.85
-        return 230 * (0.16 + 0.84 * lobe) * upper
+    r_of = butterfly_radius
     strokes = [{"action": "relief-boundary", "name": "butterfly", "laplacian": 0.6, "thickness": 0.035,
                 "color": [0.85, 0.55, 0.2], "points": polar(640, 400, r_of, 320)}]
     # Wing spots (hard bumps, raised with a crisp rim) and the body (a ridge).

@@ -200,6 +200,29 @@ void TreePanel::drawNode(const Document& doc, NodeId id, const std::function<voi
   ImGui::PopID();
 }
 
+void TreePanel::liveEdit(Document& doc, const char* label, const std::function<blobtree::EditResult()>& edit,
+                         const std::function<UiAction()>& action, bool changed,
+                         const std::function<void(const UiAction&)>& record,
+                         const std::function<void(const std::string&)>& status) {
+  if (ImGui::IsItemActivated() && !groupOpen_) doc.history().beginGroup(label), groupOpen_ = true;
+  if (changed) {
+    try {
+      doc.changed(edit().dirty);
+    } catch (const Error& e) {
+      status(e.what());
+      groupOpen_ = false;  // a failed edit abandons the group (EditHistory's guard)
+    }
+  }
+  if (ImGui::IsItemDeactivated() && groupOpen_) {
+    try {
+      doc.history().endGroup();
+    } catch (const Error&) {
+    }
+    groupOpen_ = false;
+    if (ImGui::IsItemDeactivatedAfterEdit()) record(action());
+  }
+}
+
 void TreePanel::drawDetail(Document& doc, const blobtree::ReliefDetailRef& d, const std::function<void(const UiAction&)>& record,
                            const std::function<void(const std::string&)>& status) {
   const blobtree::ReliefFeature f = blobtree::reliefDetail(doc.tree(), d);  // a copy
@@ -214,29 +237,15 @@ void TreePanel::drawDetail(Document& doc, const blobtree::ReliefDetailRef& d, co
     const std::string k(key);
     const bool ch = ImGui::DragScalar(k.c_str(), ImGuiDataType_Double, &x, isValue ? 0.01f : 0.001f, &lo, &hi, "%.4g",
                                       ImGuiSliderFlags_AlwaysClamp);
-    if (ImGui::IsItemActivated() && !groupOpen_) doc.history().beginGroup(k), groupOpen_ = true;
-    if (ch) {
-      try {
-        doc.changed(blobtree::setReliefDetail(doc.history(), d, k, x).dirty);
-      } catch (const Error& e) {
-        status(e.what());
-        groupOpen_ = false;  // a failed edit abandons the group (EditHistory's guard)
-      }
-    }
-    if (ImGui::IsItemDeactivated() && groupOpen_) {
-      try {
-        doc.history().endGroup();
-      } catch (const Error&) {
-      }
-      groupOpen_ = false;
-      if (ImGui::IsItemDeactivatedAfterEdit()) {
-        const blobtree::ReliefFeature& now = blobtree::reliefDetail(doc.tree(), d);
-        UiAction a;
-        a.action = "set-detail", a.node = d.relief, a.detail = d, a.text = k;
-        a.value = json::Value::makeNumber(isValue ? now.value : now.width);
-        record(a);
-      }
-    }
+    liveEdit(doc, k.c_str(), [&] { return blobtree::setReliefDetail(doc.history(), d, k, x); },
+             [&] {
+               const blobtree::ReliefFeature& now = blobtree::reliefDetail(doc.tree(), d);
+               UiAction a;
+               a.action = "set-detail", a.node = d.relief, a.detail = d, a.text = k;
+               a.value = json::Value::makeNumber(isValue ? now.value : now.width);
+               return a;
+             },
+             ch, record, status);
     if (ImGui::IsItemHovered())
       ImGui::SetTooltip(isValue ? "> 0 raises (a bump, a ridge), < 0 sinks (a dent, a valley)" : "the rim band or crease half-width, a fraction of the relief's size");
   }
@@ -284,28 +293,8 @@ void TreePanel::drawParams(Document& doc, const std::function<void(const UiActio
     if (n.type == NodeType::Blend && ImGui::Button("add a strength (Ricci blend)")) setType(NodeType::Ricci);
     if (doc.tree().node(selected_).type != n.type) return;  // replaced: the rest next frame
   }
-  // Edits made while a widget is held are one undo group; the action is recorded once, with
-  // the final value, when the widget is let go.
   auto live = [&](const char* label, const std::function<blobtree::EditResult()>& edit, const std::function<UiAction()>& action,
-                  bool changed) {
-    if (ImGui::IsItemActivated() && !groupOpen_) doc.history().beginGroup(label), groupOpen_ = true;
-    if (changed) {
-      try {
-        doc.changed(edit().dirty);
-      } catch (const Error& e) {
-        status(e.what());
-        groupOpen_ = false;  // a failed edit abandons the group (EditHistory's guard)
-      }
-    }
-    if (ImGui::IsItemDeactivated() && groupOpen_) {
-      try {
-        doc.history().endGroup();
-      } catch (const Error&) {
-      }
-      groupOpen_ = false;
-      if (ImGui::IsItemDeactivatedAfterEdit()) record(action());
-    }
-  };
+                  bool changed) { liveEdit(doc, label, edit, action, changed, record, status); };
   // Name: committed with Enter or when the field loses focus.
   if (nameFor_ != n.id) nameBuffer_ = n.name, nameFor_ = n.id;
   if (ImGui::InputText("name", &nameBuffer_, ImGuiInputTextFlags_EnterReturnsTrue) || ImGui::IsItemDeactivatedAfterEdit()) {

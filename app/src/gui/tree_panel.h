@@ -35,6 +35,12 @@ class TreePanel {
   void drawParams(Document& doc, const std::function<void(const UiAction&)>& record,
                   const std::function<void(const std::string&)>& status);
 
+  // A widget's live edit: the edits made while it is held are one undo group, and the action
+  // is recorded once, with the final value, when it is let go. Call right after the widget.
+  void liveEdit(Document& doc, const char* label, const std::function<blobtree::EditResult()>& edit,
+                const std::function<UiAction()>& action, bool changed, const std::function<void(const UiAction&)>& record,
+                const std::function<void(const std::string&)>& status);
+
   NodeId selected_ = blobtree::kNoNode;
   std::optional<blobtree::ReliefDetailRef> detail_;
   bool groupOpen_ = false;   // a drag's edits are one undo group
