@@ -448,7 +448,7 @@ TEST(Sketcher, BadReliefStrokesAreExplainedAndChangeNothing) {
   EXPECT_TRUE(s.tree.node(id) == before);
 }
 
-TEST(Sketcher, ABoundaryBesideOrAfterMovingTheReliefStartsANewOne) {
+TEST(Sketcher, ABoundaryBesideTheReliefStartsANewOneAndAMovedReliefStillTakesItsStrokes) {
   Session s(orthoView());
   const NodeId a = s.draw(ellipseStroke(Action::ReliefBoundary, 300, 400, 100, 100));
   // Beside it (boxes apart): a second relief, which becomes the current one.
@@ -456,12 +456,34 @@ TEST(Sketcher, ABoundaryBesideOrAfterMovingTheReliefStartsANewOne) {
   EXPECT_NE(a, b);
   EXPECT_EQ(s.tree.node(b).type, NodeType::Relief);
   EXPECT_EQ(s.sketcher.currentRelief(), b);
-  // Moved, the current relief takes no contour: an overlapping boundary is a new relief.
-  s.history.setTransform(b, Transform{{0, 0, 0.5}, {0, 0, 1}, 0, {1, 1, 1}});
-  const NodeId c = s.draw(ellipseStroke(Action::ReliefBoundary, 700, 400, 40, 40), 2);
-  EXPECT_NE(c, b);
-  EXPECT_EQ(s.tree.node(b).curve.size(), 1u);
-  EXPECT_EQ(s.sketcher.currentRelief(), c);
+  const Vec3 origin = s.tree.node(b).center;  // about (1, 0, 0)
+  // Moved towards the viewer and turned a quarter about its normal (through its origin), it
+  // takes strokes where it now is: a hole drawn at world (1, 0.25), which is its own
+  // (0.25, 0) after the quarter turn.
+  Transform t;
+  t.axis = {0, 0, 1}, t.angle = 90;
+  t.translate = origin + Vec3{0, 0, 0.5} - Vec3{-origin.y, origin.x, 0};  // the turn about the origin
+  s.history.setTransform(b, t);
+  const NodeId c = s.draw(ellipseStroke(Action::ReliefBoundary, 200 * (origin.x) + 500, 350, 20, 20), 2);
+  EXPECT_EQ(c, b) << "a hole of the moved relief";
+  ASSERT_EQ(s.tree.node(b).curve.size(), 2u);
+  Vec2 mid{0, 0};
+  for (const Vec2& p : s.tree.node(b).curve[1]) mid = mid + p / double(s.tree.node(b).curve[1].size());
+  EXPECT_NEAR(mid.x, 0.25, 0.01);
+  EXPECT_NEAR(mid.y, 0.0, 0.01);
+  // A bump drawn at world (1.2, 0) lands at its own (0, -0.2).
+  SketchStroke bump = ellipseStroke(Action::HardBump, 200 * (origin.x + 0.2) + 500, 400, 25, 25);
+  EXPECT_EQ(s.draw(bump, 3), b);
+  Vec2 bm{0, 0};
+  for (const Vec2& p : s.tree.node(b).hard_bumps[0].points) bm = bm + p / double(s.tree.node(b).hard_bumps[0].points.size());
+  EXPECT_NEAR(bm.x, 0.0, 0.01);
+  EXPECT_NEAR(bm.y, -0.2, 0.01);
+  // Under a twist its plane is bent: a stroke cannot be laid on it, and says why.
+  Node tw = makeNode(NodeType::Twist);
+  tw.rate = 0.5;
+  s.history.wrap(b, tw);
+  EXPECT_NE(errorOf([&] { s.draw(ellipseStroke(Action::HardBump, 200 * (origin.x) + 500, 430, 20, 20), 4); }).find("twist, taper or bend"),
+            std::string::npos);
 }
 
 // ---- patch strokes (3D strokes on a drawing board or the surface) ----------------------------

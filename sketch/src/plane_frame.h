@@ -24,6 +24,7 @@ struct PlaneFrame {
   Vec3 normal() const { return blobtree::cross(x, y); }
   Vec2 coords(const Vec3& w) const { return {blobtree::dot(w - origin, x), blobtree::dot(w - origin, y)}; }
   Vec3 point(const Vec2& c) const { return origin + x * c.x + y * c.y; }
+  Vec3 point(const Vec2& c, double height) const { return point(c) + normal() * height; }
 };
 
 // Rounds plane coordinates to 6 significant digits of the curve's size, so saved files stay
@@ -60,6 +61,45 @@ inline PlaneFrame boardFrame(const DrawingBoard& board, const ViewRays& rays) {
   const Vec3 x = blobtree::normalize(rays.right() - nv * blobtree::dot(rays.right(), nv));
   return {board.point, x, blobtree::cross(nv, x)};
 }
+
+// The map from node `id`'s own coordinates to world space: the transforms of the node and of
+// its ancestors (transform nodes too) composed; nothing when a twist, taper or bend above it
+// bends space. A mirror above keeps the drawn copy where it was drawn, so it adds nothing.
+inline std::optional<blobtree::Affine> localToWorld(const blobtree::Tree& tree, blobtree::NodeId id) {
+  blobtree::Affine a{blobtree::Mat3::identity(), Vec3{0, 0, 0}};
+  for (blobtree::NodeId n = id; n != blobtree::kNoNode; n = tree.parentOf(n)) {
+    const blobtree::Node& an = tree.node(n);
+    if (n != id && blobtree::nodeClass(an.type) == blobtree::NodeClass::Warp && an.type != blobtree::NodeType::Transform &&
+        an.type != blobtree::NodeType::Mirror)
+      return std::nullopt;
+    if (an.transform) a = an.transform->matrix() * a;
+  }
+  return a;
+}
+
+// A node's sketch plane seen from world space: its frame in the node's own coordinates and
+// the maps between those and world space, so that a stroke meets the plane where the node
+// now is (moved, rotated or scaled since it was drawn) and lands in the node's own frame.
+struct WorldPlane {
+  PlaneFrame local;
+  blobtree::Affine toWorld, toLocal;
+  // The plane in world space (its axes mapped, so not unit under a scale; hitPlane needs
+  // only the plane).
+  PlaneFrame world() const { return {toWorld.apply(local.origin), toWorld.linear * local.x, toWorld.linear * local.y}; }
+  // The plane coordinates of a world point, and the world point of plane coordinates at a
+  // height along the plane's normal (both in the node's own units).
+  Vec2 coords(const Vec3& w) const { return local.coords(toLocal.apply(w)); }
+  Vec3 point(const Vec2& c, double height = 0) const { return toWorld.apply(local.point(c) + local.normal() * height); }
+  // A world direction in the node's own coordinates, unit length.
+  Vec3 direction(const Vec3& d) const { return blobtree::normalize(toLocal.linear * d); }
+  // Node `id`'s plane (a planar node's origin, x_axis and y_axis), or nothing under a warp
+  // that bends space.
+  static std::optional<WorldPlane> of(const blobtree::Tree& tree, blobtree::NodeId id) {
+    const auto a = localToWorld(tree, id);
+    if (!a) return std::nullopt;
+    return WorldPlane{PlaneFrame::of(tree.node(id)), *a, a->inverse()};
+  }
+};
 
 // Whether neither node `id` nor an ancestor has been moved or warped since it was drawn, so
 // its coordinates (a sketch plane, a tube's points) are world ones. A mirror above keeps the

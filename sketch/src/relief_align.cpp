@@ -28,7 +28,6 @@ using blobtree::NodeId;
 using blobtree::NodeType;
 using blobtree::Tree;
 using blobtree::Vec3;
-using detail::PlaneFrame;
 
 bool inside(const std::vector<Vec2>& poly, const Vec2& p) {
   bool in = false;
@@ -131,9 +130,9 @@ SketchResult Sketcher::align(const std::vector<Vec2>& px) {
     throw Error("an align stroke moves the selected relief boundary onto the surface it is drawn on, and no boundary "
                 "is selected; draw a select-boundary stroke around it first");
   const NodeId id = sel->relief;
-  requireInPlane(tree, id, "the selected relief");
+  // The relief's plane where it now is; targets are taken into its own coordinates.
+  const detail::WorldPlane plane = planeOf(tree, id, "the selected relief");
   const Node rn = tree.node(id);  // a copy: the edits below change the tree
-  const PlaneFrame frame = PlaneFrame::of(rn);
   // 1. The align curve: where each sample's ray first meets the model, on another part than
   //    the relief itself.
   const view::SurfaceQuery surface(tree);
@@ -156,7 +155,7 @@ SketchResult Sketcher::align(const std::vector<Vec2>& px) {
     throw Error("the selection holds fewer than two consecutive boundary points; select a longer stretch of the edge");
   const std::vector<Vec2>& contour = rn.curve[ci];
   std::vector<Vec3> stretch;  // the selected boundary points in world space, in contour order
-  for (std::size_t i = 0; i < run.second; ++i) stretch.push_back(frame.point(contour[(run.first + i) % contour.size()]));
+  for (std::size_t i = 0; i < run.second; ++i) stretch.push_back(plane.point(contour[(run.first + i) % contour.size()]));
   // 3. Pair them with the align curve by arc length, the curve turned the way that puts its
   //    ends nearer the stretch's.
   if (blobtree::length(stretch.front() - target.back()) + blobtree::length(stretch.back() - target.front()) <
@@ -171,14 +170,14 @@ SketchResult Sketcher::align(const std::vector<Vec2>& px) {
   //    where the selection ends.
   const std::size_t n = contour.size(), m = run.second;
   const auto phi = blobtree::ReliefSurface::of(rn);  // the boundary's heights before (its g)
-  const Vec3 nz = frame.normal();
+  const Vec3 nz = plane.local.normal();
   std::vector<Vec2> foot(m);
   std::vector<double> height(m);
   double moved = 0, stretchLength = 0;
   for (std::size_t i = 0; i < m; ++i) {
     const Vec3 t = at(target, ts, ss[i]);
-    foot[i] = frame.coords(t);
-    height[i] = blobtree::dot(t - frame.origin, nz);
+    foot[i] = plane.coords(t);
+    height[i] = blobtree::dot(plane.toLocal.apply(t) - plane.local.origin, nz);
     moved = std::max(moved, blobtree::length(t - stretch[i]));
     if (i > 0) stretchLength += blobtree::length(contour[(run.first + i) % n] - contour[(run.first + i - 1) % n]);
   }

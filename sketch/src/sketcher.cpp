@@ -286,23 +286,25 @@ SketchResult Sketcher::run(const SketchStroke& s, std::size_t index) {
   return result;
 }
 
-void Sketcher::requireInPlane(const Tree& tree, NodeId id, const std::string& what) const {
-  // The plane frame is world space only while neither the node nor an ancestor has been
-  // moved or warped since it was drawn.
-  if (!detail::inWorldFrame(tree, id))
-    throw Error(what + " has been moved or warped since it was drawn; this stroke can only be added to it "
-                "in its sketch plane");
+detail::WorldPlane Sketcher::planeOf(const Tree& tree, NodeId id, const std::string& what) const {
+  // The plane where the node is now: through its own transform and its ancestors'; a twist,
+  // taper or bend above it bends the plane, which a stroke cannot be laid on.
+  auto plane = detail::WorldPlane::of(tree, id);
+  if (!plane)
+    throw Error(what + " lies under a twist, taper or bend, which bends its sketch plane; draw this stroke "
+                "before the warp, or on a part without one");
+  return *plane;
 }
 
 std::vector<Vec2> Sketcher::ontoPlaneOf(const Tree& tree, NodeId id, const std::vector<Vec2>& px,
                                         const std::string& what) const {
-  requireInPlane(tree, id, what);
-  const PlaneFrame frame = PlaneFrame::of(tree.node(id));
+  const detail::WorldPlane plane = planeOf(tree, id, what);
+  const PlaneFrame world = plane.world();
   std::vector<Vec2> out;
   for (const auto& p : px) {
-    auto w = hitPlane(rays_, p, frame);
+    auto w = hitPlane(rays_, p, world);
     if (!w) throw Error(what + "'s plane is edge-on to this view; draw the stroke in its view");
-    out.push_back(frame.coords(*w));
+    out.push_back(plane.coords(*w));
   }
   return out;
 }
@@ -436,21 +438,23 @@ SketchResult Sketcher::reliefDetail(const SketchStroke& s, std::size_t index, co
     // sample is laid on the plane through the relief's origin spanned by its normal and the
     // in-plane direction a of the view's right vector; (u, h) = (position along a, height
     // above the plane) is the boundary-height profile h(u) (seed 000 §4, Fig. 5).
-    requireInPlane(tree, relief_, "the current relief");
-    const PlaneFrame plane = PlaneFrame::of(rn);
-    const Vec3 ex = plane.x, ey = plane.y, ez = plane.normal();
-    if (std::abs(blobtree::dot(rays_.forward(), ez)) > 0.85)
+    // All of it in the relief's own coordinates (it may have been moved since it was drawn).
+    const detail::WorldPlane plane = planeOf(tree, relief_, "the current relief");
+    const Vec3 ex = plane.local.x, ey = plane.local.y, ez = plane.local.normal();
+    if (std::abs(blobtree::dot(plane.direction(rays_.forward()), ez)) > 0.85)
       throw Error("a refine curve is drawn looking along the relief's plane (from the side), and this view "
                   "looks onto it; orbit to a side view first");
-    Vec3 a = rays_.right() - ez * blobtree::dot(rays_.right(), ez);
+    const Vec3 right = plane.direction(rays_.right());
+    Vec3 a = right - ez * blobtree::dot(right, ez);
     if (blobtree::length(a) < 1e-6) throw Error("the view's right direction is normal to the relief; orbit first");
     a = blobtree::normalize(a);
-    const PlaneFrame side{rn.center, a, ez};
+    const detail::WorldPlane side{PlaneFrame{rn.center, a, ez}, plane.toWorld, plane.toLocal};
+    const PlaneFrame sideWorld = side.world();
     // Keep the samples that advance along a in the stroke's main direction (a profile is a
     // function of u).
     std::vector<Vec2> prof;
     for (const auto& p : px) {
-      auto w = hitPlane(rays_, p, side);
+      auto w = hitPlane(rays_, p, sideWorld);
       if (!w) throw Error("the refine curve's plane is edge-on to this view");
       prof.push_back(side.coords(*w));
     }
@@ -495,6 +499,8 @@ SketchResult Sketcher::reliefDetail(const SketchStroke& s, std::size_t index, co
 }
 
 bool inWorldFrame(const Tree& tree, NodeId id) { return detail::inWorldFrame(tree, id); }
+
+std::optional<blobtree::Affine> localToWorld(const Tree& tree, NodeId id) { return detail::localToWorld(tree, id); }
 
 void playStrokes(const StrokeFile& file, blobtree::Scene& scene, SketchOptions options) {
   blobtree::Tree tree = scene.tree;

@@ -173,12 +173,13 @@ void Modeler::dragBar(P2 p) {
 namespace {
 
 // Points of a relief's plane frame in window pixels: on its height field φ, or, for a refine
-// profile (u, h) along `axis`, in its side plane. Empty when the relief has been moved or
-// warped (its frame is not world space), its field cannot be solved, or a point does not
-// project.
+// profile (u, h) along `axis`, in its side plane; through the relief's transforms and its
+// ancestors'. Empty under a twist, taper or bend, when its field cannot be solved, or when a
+// point does not project.
 std::vector<P2> reliefPointsOnScreen(const blobtree::Tree& t, NodeId id, const std::vector<blobtree::Vec2>& pts,
                                      const std::optional<blobtree::Vec2>& profileAxis, const view::ViewRays& rays) {
-  if (!sketch::inWorldFrame(t, id)) return {};
+  const auto toWorld = sketch::localToWorld(t, id);  // where the relief now is
+  if (!toWorld) return {};
   const blobtree::Node& n = t.node(id);
   // The relief's plane frame, orthonormal as its field makes it; heights along its normal.
   const blobtree::Vec3 ex = blobtree::normalize(n.plane_x);
@@ -194,7 +195,7 @@ std::vector<P2> reliefPointsOnScreen(const blobtree::Tree& t, NodeId id, const s
   for (const blobtree::Vec2& q : pts) {
     const blobtree::Vec3 w = surf ? n.center + ex * q.x + ey * q.y + ez * surf->height(q)
                                   : n.center + blobtree::normalize(ex * profileAxis->x + ey * profileAxis->y) * q.x + ez * q.y;
-    const blobtree::Vec2 s = rays.project(w);
+    const blobtree::Vec2 s = rays.project(toWorld->apply(w));
     if (!std::isfinite(s.x) || !std::isfinite(s.y)) return {};
     out.push_back({s.x, s.y});
   }

@@ -23,6 +23,10 @@
 
 namespace blot::sketch {
 
+namespace detail {
+struct WorldPlane;  // plane_frame.h
+}
+
 struct SketchOptions {
   // Template grid of new primitives (nodes along the longer side).
   int grid = 128;
@@ -94,12 +98,12 @@ class Sketcher {
   // patch-stroke strokes (patch_stroke.cpp): a 3D stroke joining the patch or tube it lies
   // near, or a new tube.
   SketchResult patchStroke(const SketchStroke& stroke, const FilteredStroke& f);
-  // Throws (naming the node as `what`) when node `id` or an ancestor has been moved or warped
-  // since it was drawn, so its plane frame is no longer in world space.
-  void requireInPlane(const blobtree::Tree& tree, blobtree::NodeId id, const std::string& what) const;
-  // Window points laid on the plane of node `id` (its frame's 2D coordinates); throws when
-  // the node or an ancestor has been moved or warped, or the plane is edge-on. `what` names
-  // the node in errors.
+  // Node `id`'s sketch plane where the node now is (through its transforms and its
+  // ancestors'); throws, naming the node as `what`, under a twist, taper or bend.
+  detail::WorldPlane planeOf(const blobtree::Tree& tree, blobtree::NodeId id, const std::string& what) const;
+  // Window points laid on the plane of node `id` (its frame's 2D coordinates, in the node's
+  // own units); throws as planeOf, and when the plane is edge-on. `what` names the node in
+  // errors.
   std::vector<Vec2> ontoPlaneOf(const blobtree::Tree& tree, blobtree::NodeId id, const std::vector<Vec2>& px,
                                 const std::string& what) const;
 
@@ -125,6 +129,9 @@ class Sketcher {
 // ones: neither it nor an ancestor has been moved or warped since it was drawn (a mirror
 // above keeps the drawn copy in place).
 bool inWorldFrame(const blobtree::Tree& tree, blobtree::NodeId id);
+// The map from node `id`'s own coordinates to world space (its transforms and its
+// ancestors'), or nothing under a twist, taper or bend, which bend space.
+std::optional<blobtree::Affine> localToWorld(const blobtree::Tree& tree, blobtree::NodeId id);
 
 // Whether a patch stroke can join node n (a tube, or a patch that kept its strokes).
 inline bool isPatchStrokeTarget(const blobtree::Node& n) {
