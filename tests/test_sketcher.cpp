@@ -897,3 +897,53 @@ TEST(Sketcher, APastedCopyOfAReliefLandsUnderThePointerAndStaysEditable) {
   EXPECT_NE(errorOf([&] { pasteCopy(s.history, s.sketcher.rays(), s.tree, 999, {500, 400}); }).find("not in the copied model"),
             std::string::npos);
 }
+
+TEST(Sketcher, OversketchStrokesRedrawAContourOfAMovedPartOrOneWithSkewAxes) {
+  // A disc of radius 0.5 (100 px) at the origin; an oversketch from its right end round its
+  // top to its left end, 40 px outside: the top half bulges out, one undo step.
+  auto arcOut = [](double cx, double cy, double r) {
+    SketchStroke s;
+    s.action = Action::Oversketch;
+    for (int i = 0; i <= 60; ++i) {
+      const double a = kPi * i / 60, rr = r + 40 * std::sin(a);
+      s.points.push_back({cx + rr * std::cos(a), cy - rr * std::sin(a), 8.0 * i});
+    }
+    return s;
+  };
+  for (const char* what : {"plain", "moved and turned", "skew axes"}) {
+    SCOPED_TRACE(what);
+    Session s(orthoView());  // 200 px per unit, the origin at (500, 400)
+    const NodeId id = s.draw(ellipseStroke(Action::Inflate, 500, 400, 100, 100));
+    double cx = 500, cy = 400;
+    if (std::string(what) == "moved and turned") {
+      Transform t;
+      t.axis = {0, 0, 1}, t.angle = 30, t.translate = {0.5, 0.25, 0};
+      s.history.setTransform(id, t);
+      cx = 600, cy = 350;
+    } else if (std::string(what) == "skew axes") {
+      // y_axis saved at an angle to x_axis: the field (and the sketcher) use it made
+      // perpendicular, so the plane is the same; the curve must land where it is drawn.
+      s.history.setParam(id, "y_axis", Vec3{0.4, 1, 0});
+    }
+    const std::size_t before = s.tree.node(id).curve[0].size();
+    SketchResult r = s.sketcher.apply(arcOut(cx, cy, 100), 1);
+    ASSERT_EQ(r.primitive, id);
+    const Node& n = s.tree.node(id);
+    EXPECT_NE(n.curve[0].size(), before);
+    // The top of the contour now reaches 140 px above the centre, on screen.
+    const auto toWorld = localToWorld(s.tree, id);
+    ASSERT_TRUE(toWorld);
+    const Vec3 ex = normalize(n.plane_x), ey = normalize(n.plane_y - ex * dot(n.plane_y, ex));
+    double top = 0;
+    for (const Vec2& p : n.curve[0]) {
+      const Vec2 q = s.sketcher.rays().project(toWorld->apply(n.center + ex * p.x + ey * p.y));
+      top = std::max(top, std::hypot(q.x - cx, q.y - cy));
+    }
+    EXPECT_NEAR(top, 140, 3);
+    s.history.undo();
+    EXPECT_EQ(s.tree.node(id).curve[0].size(), before);
+  }
+  Session s(orthoView());
+  s.draw(ellipseStroke(Action::Inflate, 500, 400, 100, 100));
+  EXPECT_NE(errorOf([&] { s.draw(arcOut(900, 400, 50), 1); }).find("not on one"), std::string::npos);
+}

@@ -22,7 +22,7 @@ constexpr struct {
                 {Action::ReliefBoundary, "relief-boundary"}, {Action::SoftBump, "soft-bump"},
                 {Action::HardBump, "hard-bump"}, {Action::FeatureLine, "feature-line"},
                 {Action::Refine, "refine"}, {Action::SelectBoundary, "select-boundary"},
-                {Action::Align, "align"}, {Action::PatchStroke, "patch-stroke"}};
+                {Action::Align, "align"}, {Action::Oversketch, "oversketch"}, {Action::PatchStroke, "patch-stroke"}};
 
 // The relief strokes' number options: key, the action it belongs to, its range, the member.
 struct ReliefKey {

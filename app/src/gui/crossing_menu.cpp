@@ -23,6 +23,7 @@ std::string actionLabel(Action a) {
     case Action::Refine: return "Refine";
     case Action::SelectBoundary: return "Select edge";
     case Action::Align: return "Align";
+    case Action::Oversketch: return "Oversketch";
     case Action::PatchStroke: return "Surface patch";
   }
   return "?";
@@ -45,6 +46,7 @@ std::string actionHint(Action a) {
     case Action::Refine: return "relief edge heights";
     case Action::SelectBoundary: return "for refine or align";
     case Action::Align: return "selected edge onto this";
+    case Action::Oversketch: return "redraw the contour";
     case Action::PatchStroke: return "fit with the strokes near it";
   }
   return "";

@@ -51,6 +51,7 @@ sketch::SketchResult Document::sketch(sketch::SketchStroke stroke, std::size_t i
   stroke.camera = camera;
   if (selected != blobtree::kNoNode && scene_.tree.contains(selected) && scene_.tree.node(selected).type == blobtree::NodeType::Relief)
     sketcher_->setCurrentRelief(selected);
+  sketcher_->setSelected(selected);
   sketch::SketchResult r = sketcher_->apply(stroke, index);
   if (r.primitive != blobtree::kNoNode) last_ = r.primitive;  // (a boundary piece makes none yet)
   changed(r.dirty);

@@ -475,6 +475,13 @@ void Modeler::finishStroke(const std::vector<StrokeSample>& samples) {
     // An open stroke from and to the selected part's contour oversketches it
     // (oversketch.cpp); else, drawn on the model, it is a tube on its surface (surface_tube.cpp).
     if (!f.closed && !pendingOptions_ && oversketch(samples)) return;
+    // A replayed oversketch stroke goes to the sketcher as drawn (which part it edits is the
+    // sketcher's to find).
+    if (pendingOptions_ && pendingOptions_->action == Action::Oversketch) {
+      pending_ = samples;
+      fire(Action::Oversketch);
+      return;
+    }
     // A relief boundary drawn in open strokes: a replayed piece, or a stroke from an end of
     // the pieces so far, goes on with it.
     const bool replayedPiece = pendingOptions_ && pendingOptions_->action == Action::ReliefBoundary;
@@ -591,7 +598,9 @@ void Modeler::fire(Action action) {
     tree_.select(r.primitive);
     // A detail stroke selects its detail, so its bars show at once (param_bars.cpp).
     if (r.detail) tree_.selectDetail(*r.detail);
-    handleHiddenFor_ = r.primitive;  // no handle under the next stroke (canvas_edit.cpp)
+    // No handle under the next stroke (canvas_edit.cpp); an oversketched part keeps its
+    // handle, so it can be oversketched again.
+    handleHiddenFor_ = action == Action::Oversketch ? blobtree::kNoNode : r.primitive;
     setStatus(actionLabel(action) + ": " + std::string(blobtree::nodeTypeName(doc_.tree().node(r.primitive).type)) + " #" +
               std::to_string(r.primitive) + (r.overSurface ? " on the surface" : "") +
               (r.note.empty() ? "" : ", " + r.note) + "." + (r.detail ? " " + selectedDetailHint() : ""));

@@ -80,6 +80,9 @@ class Sketcher {
     std::vector<Vec2> points;
   };
   std::optional<BoundarySelection> boundarySelection() const;
+  // The part an oversketch stroke edits first (the modeler's selection), or kNoNode; without
+  // it (or when the stroke is not on its contour), the previous primitive, then any part.
+  void setSelected(blobtree::NodeId id) { selected_ = id; }
   // Whether an open stroke (window pixels, drawn with `camera`) starts or ends at an end of
   // the open boundary, so that it continues it.
   bool continuesOpenBoundary(const std::vector<StrokeSample>& samples, const blobtree::Camera& camera) const;
@@ -91,6 +94,8 @@ class Sketcher {
   // select-boundary and align strokes (relief_align.cpp).
   SketchResult selectBoundary(const std::vector<Vec2>& px);
   SketchResult align(const std::vector<Vec2>& px);
+  // oversketch strokes (oversketch.cpp).
+  SketchResult oversketch(const SketchStroke& stroke);
   // soft-bump, hard-bump, feature-line and refine strokes: a detail of the current relief.
   SketchResult reliefDetail(const SketchStroke& stroke, std::size_t index, const FilteredStroke& f);
   // The relief most of the stroke's rays first meet (what is under the pen), or kNoNode.
@@ -123,7 +128,22 @@ class Sketcher {
   }
   std::optional<OpenBoundary> open_;
   std::optional<BoundarySelection> selection_;
+  blobtree::NodeId selected_ = blobtree::kNoNode;
 };
+
+// Where an open stroke (window pixels) oversketches a sketched part (ShapeShop §4): the first
+// of `candidates` (planar primitives and reliefs, seen through their transforms) one of whose
+// contours has a point within snapPx of each of the stroke's ends, two different points: the
+// part, the contour and the two points' indices. Nothing when none does.
+struct OversketchSpan {
+  blobtree::NodeId node = blobtree::kNoNode;
+  std::size_t contour = 0, first = 0, last = 0;
+};
+inline constexpr double kOversketchSnapPx = 24;
+std::optional<OversketchSpan> findOversketch(const blobtree::Tree& tree, const ViewRays& rays,
+                                             const std::vector<StrokeSample>& samples,
+                                             const std::vector<blobtree::NodeId>& candidates,
+                                             double snapPx = kOversketchSnapPx);
 
 // Whether node `id`'s own coordinates (its sketch plane, a tube's points) are still world
 // ones: neither it nor an ancestor has been moved or warped since it was drawn (a mirror

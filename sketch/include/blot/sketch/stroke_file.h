@@ -44,6 +44,9 @@ enum class Action : std::uint8_t {
   Refine,          // an open stroke in a side view: the boundary's heights along it
   SelectBoundary,  // a closed stroke around part of the relief's boundary: what refine and align apply to
   Align,           // an open stroke on another part: the selected boundary moves onto its surface
+  // An open stroke from and to a sketched part's contour (ShapeShop §4): it replaces that
+  // stretch of the contour (sketch primitives and reliefs).
+  Oversketch,
   // 3D strokes (seed 001; patch_fit.h): an open or closed stroke on the model's surface or on
   // the drawing board. Near a patch or a tube it joins it, and the two or more strokes are
   // fitted into a patch (fitted again with each further stroke); elsewhere it is a tube.
