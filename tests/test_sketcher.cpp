@@ -947,3 +947,95 @@ TEST(Sketcher, OversketchStrokesRedrawAContourOfAMovedPartOrOneWithSkewAxes) {
   s.draw(ellipseStroke(Action::Inflate, 500, 400, 100, 100));
   EXPECT_NE(errorOf([&] { s.draw(arcOut(900, 400, 50), 1); }).find("not on one"), std::string::npos);
 }
+
+TEST(Sketcher, SurfaceStrokesLayEachBrushAlongTheSurfaceAndPressureSetsTheRadius) {
+  // A sphere of radius 1 at the origin, seen from the front; a stroke across its front from
+  // x = -0.6 to 0.6 (window 380 to 620).
+  auto across = [](std::optional<Brush> brush, bool pressed) {
+    SketchStroke s;
+    s.action = Action::Surface;
+    s.brush = brush;
+    for (int i = 0; i <= 60; ++i)
+      s.points.push_back({380 + 4.0 * i, 400, 8.0 * i, pressed ? 0.2 + 0.6 * i / 60 : -1});
+    return s;
+  };
+  auto session = [] {
+    auto s = std::make_unique<Session>(orthoView());
+    Node body = makeNode(NodeType::Point);
+    body.radius = 1 / kernelIsoRadius(body.kernel);
+    s->history.add(kNoNode, body);
+    return s;
+  };
+  {
+    auto s = session();
+    const NodeId t = s->draw(across(std::nullopt, false));
+    const Node& n = s->tree.node(t);
+    ASSERT_EQ(n.type, NodeType::Polyline);
+    EXPECT_EQ(s->tree.node(s->tree.parentOf(t)).type, NodeType::Blend);
+    for (const Vec3& p : n.points) EXPECT_NEAR(length(p), 1, 0.01) << "the centre line lies on the sphere";
+    EXPECT_TRUE(n.radii.empty());
+  }
+  {
+    auto s = session();
+    const NodeId t = s->draw(across(Brush::Tube, true));
+    const Node& n = s->tree.node(t);
+    ASSERT_EQ(n.radii.size(), n.points.size());
+    EXPECT_LT(n.radii.front(), 0.5 * n.radius) << "light pressure: thin";
+    EXPECT_GT(n.radii.back(), 1.5 * n.radius) << "firm pressure: thick";
+  }
+  {
+    auto s = session();
+    const NodeId g = s->draw(across(Brush::Groove, false));
+    EXPECT_EQ(s->tree.node(s->tree.parentOf(g)).type, NodeType::Difference) << "a groove is cut in";
+    auto plain = session();
+    const auto t0 = blot::view::SurfaceQuery(plain->tree).cast(plain->sketcher.rays().ray(500, 400));
+    const auto t1 = blot::view::SurfaceQuery(s->tree).cast(s->sketcher.rays().ray(500, 400));
+    ASSERT_TRUE(t0 && t1);
+    EXPECT_GT(*t1, *t0 + 0.01) << "the groove sinks the surface under the stroke";
+  }
+  {
+    auto s = session();
+    const NodeId b = s->draw(across(Brush::Beads, false));
+    const Node& g = s->tree.node(b);
+    EXPECT_EQ(g.type, NodeType::Union);
+    ASSERT_GE(g.children.size(), 3u);
+    const double r = s->tree.node(g.children[0]).radius;
+    for (std::size_t i = 1; i < g.children.size(); ++i)
+      EXPECT_NEAR(length(s->tree.node(g.children[i]).center - s->tree.node(g.children[i - 1]).center), 3 * r, 0.05 * r)
+          << "beads every three radii";
+  }
+  {
+    auto s = session();
+    const NodeId b = s->draw(across(Brush::Ribbon, false));
+    for (NodeId c : s->tree.node(b).children) {
+      const Node& d = s->tree.node(c);
+      ASSERT_EQ(d.type, NodeType::Disc);
+      EXPECT_GT(dot(d.normal, normalize(d.center)), 0.99) << "the disc lies on the surface";
+    }
+  }
+  auto s = session();
+  SketchStroke off = across(std::nullopt, false);
+  for (auto& p : off.points) p.y = 50;  // above the sphere
+  EXPECT_NE(errorOf([&] { s->draw(off); }).find("mostly off it"), std::string::npos);
+}
+
+TEST(StrokeFile, PressureAndBrushesAreReadWrittenAndChecked) {
+  const std::string good = R"({"format": "blot-strokes", "version": 1, "view": {"width": 800, "height": 600},
+    "strokes": [{"action": "surface", "brush": "beads", "points": [[1, 2, 0, 0.25], [3, 4, 8, 1]]}]})";
+  const StrokeFile f = parseStrokeFile(good, "s.json");
+  ASSERT_EQ(f.strokes.size(), 1u);
+  EXPECT_EQ(f.strokes[0].brush, Brush::Beads);
+  EXPECT_EQ(f.strokes[0].points[0].pressure, 0.25);
+  const StrokeFile back = parseStrokeFile(writeStrokeFile(f), "again.json");
+  EXPECT_EQ(back.strokes[0].points[1].pressure, 1);
+  EXPECT_EQ(back.strokes[0].brush, Brush::Beads);
+  const std::string head = R"({"format": "blot-strokes", "version": 1, "view": {"width": 800, "height": 600}, "strokes": [)";
+  for (const auto& [bad, msg] : std::vector<std::pair<std::string, std::string>>{
+           {R"({"action": "surface", "points": [[1, 2, 0, 1.5], [3, 4]]}]})", "the pressure, must be in [0, 1]"},
+           {R"({"action": "surface", "points": [[1, 2, 0, 1, 5], [3, 4]]}]})", "or [x, y, t_ms, pressure]"},
+           {R"({"action": "surface", "brush": "spray", "points": [[1, 2], [3, 4]]}]})", "brush must be"},
+           {R"({"action": "inflate", "brush": "tube", "points": [[1, 2], [3, 4]]}]})", "applies to the \"surface\" action only"}}) {
+    SCOPED_TRACE(bad);
+    EXPECT_NE(errorOf([&] { parseStrokeFile(head + bad, "bad.json"); }).find(msg), std::string::npos);
+  }
+}

@@ -22,7 +22,13 @@ constexpr struct {
                 {Action::ReliefBoundary, "relief-boundary"}, {Action::SoftBump, "soft-bump"},
                 {Action::HardBump, "hard-bump"}, {Action::FeatureLine, "feature-line"},
                 {Action::Refine, "refine"}, {Action::SelectBoundary, "select-boundary"},
-                {Action::Align, "align"}, {Action::Oversketch, "oversketch"}, {Action::PatchStroke, "patch-stroke"}};
+                {Action::Align, "align"}, {Action::Oversketch, "oversketch"}, {Action::Surface, "surface"},
+                {Action::PatchStroke, "patch-stroke"}};
+
+constexpr struct {
+  Brush brush;
+  const char* name;
+} kBrushes[] = {{Brush::Tube, "tube"}, {Brush::Groove, "groove"}, {Brush::Beads, "beads"}, {Brush::Ribbon, "ribbon"}};
 
 // The relief strokes' number options: key, the action it belongs to, its range, the member.
 struct ReliefKey {
@@ -69,7 +75,8 @@ SketchStroke readStroke(const Reader& r, const Value& v, std::size_t index) {
   const std::string what = "stroke " + std::to_string(index);
   r.expectType(v, Type::Object, what);
   r.onlyKeys(v, {"points", "action", "primitive", "width", "length", "caps", "radius", "axis", "color", "name",
-                 "place", "depth", "camera", "laplacian", "thickness", "f", "q", "band", "p", "gamma", "board", "mirror"},
+                 "place", "depth", "camera", "laplacian", "thickness", "f", "q", "band", "p", "gamma", "board", "mirror",
+                 "brush"},
              what);
   SketchStroke s;
   s.where = FileLoc{r.file(), v.line, v.column};
@@ -82,10 +89,14 @@ SketchStroke readStroke(const Reader& r, const Value& v, std::size_t index) {
   for (std::size_t i = 0; i < pts.array.size(); ++i) {
     const Value& p = pts.array[i];
     const std::string wp = what + ".points[" + std::to_string(i) + "]";
-    if (p.type != Type::Array || p.array.size() < 2 || p.array.size() > 3)
-      r.fail(p, wp + " must be [x, y] or [x, y, t_ms]");
+    if (p.type != Type::Array || p.array.size() < 2 || p.array.size() > 4)
+      r.fail(p, wp + " must be [x, y], [x, y, t_ms] or [x, y, t_ms, pressure]");
     StrokeSample q{r.number(p.array[0], wp + "[0]"), r.number(p.array[1], wp + "[1]"),
-                   p.array.size() == 3 ? r.number(p.array[2], wp + "[2]") : 0.0};
+                   p.array.size() >= 3 ? r.number(p.array[2], wp + "[2]") : 0.0, -1};
+    if (p.array.size() == 4) {
+      q.pressure = r.number(p.array[3], wp + "[3]");
+      if (!(q.pressure >= 0 && q.pressure <= 1)) r.fail(p.array[3], wp + "[3], the pressure, must be in [0, 1]");
+    }
     s.points.push_back(q);
   }
   auto action = [&](const Value& a, const std::string& key) {
@@ -113,6 +124,11 @@ SketchStroke readStroke(const Reader& r, const Value& v, std::size_t index) {
   if (const Value* x = v.find("width")) s.width = positive(r, *x, what + ".width", 100);
   if (const Value* x = v.find("length")) s.length = positive(r, *x, what + ".length", 1e6);
   if (const Value* x = v.find("radius")) s.radius = positive(r, *x, what + ".radius", 1e6);
+  if (const Value* x = v.find("brush")) {
+    if (s.action != Action::Surface) r.fail(*x, what + ".brush applies to the \"surface\" action only");
+    s.brush = brushFromName(r.str(*x, what + ".brush"));
+    if (!s.brush) r.fail(*x, what + ".brush must be \"tube\", \"groove\", \"beads\" or \"ribbon\"");
+  }
   if (const Value* x = v.find("caps")) {
     auto c = blobtree::capsFromName(r.str(*x, what + ".caps"));
     if (!c) r.fail(*x, what + ".caps must be \"round\" or \"sharp\"");
@@ -177,6 +193,18 @@ std::string_view actionName(Action a) {
   for (const auto& e : kActions)
     if (e.action == a) return e.name;
   return "unknown";
+}
+
+std::string_view brushName(Brush b) {
+  for (const auto& e : kBrushes)
+    if (e.brush == b) return e.name;
+  return "unknown";
+}
+
+std::optional<Brush> brushFromName(std::string_view name) {
+  for (const auto& e : kBrushes)
+    if (name == e.name) return e.brush;
+  return std::nullopt;
 }
 
 std::optional<Action> actionFromName(std::string_view name) {
@@ -262,7 +290,7 @@ std::string writeStrokeFile(const StrokeFile& f) {
   for (const SketchStroke& s : f.strokes) {
     Value o = Value::makeObject();
     Value pts = Value::makeArray();
-    for (const auto& p : s.points) pts.push(vec({p.x, p.y, p.t_ms}));
+    for (const auto& p : s.points) pts.push(p.pressure >= 0 ? vec({p.x, p.y, p.t_ms, p.pressure}) : vec({p.x, p.y, p.t_ms}));
     o.set("points", std::move(pts));
     o.set("action", Value::makeString(std::string(actionName(s.action))));
     if (s.action == Action::Blend) o.set("primitive", Value::makeString(std::string(actionName(s.primitive))));
@@ -270,6 +298,7 @@ std::string writeStrokeFile(const StrokeFile& f) {
     if (s.length) o.set("length", Value::makeNumber(*s.length));
     if (s.caps) o.set("caps", Value::makeString(std::string(blobtree::capsName(*s.caps))));
     if (s.radius) o.set("radius", Value::makeNumber(*s.radius));
+    if (s.brush) o.set("brush", Value::makeString(std::string(brushName(*s.brush))));
     if (s.axis) {
       Value a = Value::makeArray();
       a.push(vec({s.axis->first.x, s.axis->first.y}));

@@ -24,6 +24,7 @@ std::string actionLabel(Action a) {
     case Action::SelectBoundary: return "Select edge";
     case Action::Align: return "Align";
     case Action::Oversketch: return "Oversketch";
+    case Action::Surface: return "Surface";
     case Action::PatchStroke: return "Surface patch";
   }
   return "?";
@@ -47,6 +48,7 @@ std::string actionHint(Action a) {
     case Action::SelectBoundary: return "for refine or align";
     case Action::Align: return "selected edge onto this";
     case Action::Oversketch: return "redraw the contour";
+    case Action::Surface: return "detail along the surface";
     case Action::PatchStroke: return "fit with the strokes near it";
   }
   return "";

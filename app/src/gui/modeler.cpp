@@ -475,6 +475,12 @@ void Modeler::finishStroke(const std::vector<StrokeSample>& samples) {
     // An open stroke from and to the selected part's contour oversketches it
     // (oversketch.cpp); else, drawn on the model, it is a tube on its surface (surface_tube.cpp).
     if (!f.closed && !pendingOptions_ && oversketch(samples)) return;
+    // A replayed surface stroke goes to the sketcher as drawn (a stroke file's brush with it).
+    if (pendingOptions_ && pendingOptions_->action == Action::Surface) {
+      pending_ = samples;
+      fire(Action::Surface);
+      return;
+    }
     // A replayed oversketch stroke goes to the sketcher as drawn (which part it edits is the
     // sketcher's to find).
     if (pendingOptions_ && pendingOptions_->action == Action::Oversketch) {
@@ -585,6 +591,7 @@ void Modeler::fire(Action action) {
   if (symmetric_ && sketch::takesBoard(action) && action != Action::PatchStroke && !s.mirror)
     s.mirror = sketch::DrawingBoard{{0, 0, 0}, {1, 0, 0}};
   if (action != Action::Blend) s.primitive = Action::Inflate;
+  if (action == Action::Surface && !s.brush) s.brush = brush_;  // View > Surface brush
   const std::size_t index = strokeIndex_++;
   menu_.close();
   pending_.clear();
@@ -658,6 +665,9 @@ void Modeler::perform(const UiAction& a, bool record) {
                              : "Shaded view.");
     } else if (a.action == "board") {
       placeBoard(a.text);
+    } else if (a.action == "brush") {
+      brush_ = *sketch::brushFromName(a.text);  // checked when read
+      setStatus("Surface brush: " + a.text + " (open strokes over the model).");
     } else if (a.action == "symmetry") {
       symmetric_ = a.text == "on";
       setStatus(symmetric_ ? "Symmetric strokes: each shape drawn is also mirrored in the plane x = 0 (ears, wings, legs)."

@@ -122,8 +122,8 @@ class Modeler {
   // primitive's contour replaces that stretch of it. False when it does not apply.
   bool oversketch(const std::vector<sketch::StrokeSample>& samples);
 
-  // Surface strokes (surface_tube.cpp): an open stroke over the model becomes a tube on it.
-  // False when the stroke is mostly off the model.
+  // Surface strokes (surface_tube.cpp): an open stroke over the model lays the surface brush
+  // along it (the sketcher's surface action). False when the stroke is mostly off the model.
   bool surfaceTube(const std::vector<sketch::StrokeSample>& samples);
   // The drawing board (drawing_board.cpp): placed through the surface point under the
   // canvas centre (else the model's centre), facing the view or along a standard view, or
@@ -201,6 +201,7 @@ class Modeler {
   std::size_t strokeIndex_ = 0;
   std::optional<sketch::DrawingBoard> board_;
   bool symmetric_ = false;  // View > Symmetric strokes: each shape also mirrored in x = 0
+  sketch::Brush brush_ = sketch::Brush::Tube;  // View > Surface brush: what surface strokes lay
   // Edit > Copy part: the model as it was and the part copied (pasted from this snapshot, so
   // later edits or a deletion of the original do not change what is pasted).
   struct Clipboard {

@@ -126,6 +126,12 @@ void Modeler::drawMenuBar() {
     ImGui::Separator();
     if (ImGui::MenuItem("Symmetric strokes (mirror in x = 0)", "M", symmetric_))
       a.action = "symmetry", a.text = symmetric_ ? "off" : "on";
+    if (ImGui::BeginMenu("Surface brush")) {
+      // What an open stroke over the model lays along the surface.
+      for (const char* b : {"tube", "groove", "beads", "ribbon"})
+        if (ImGui::MenuItem(b, nullptr, sketch::brushName(brush_) == b)) a.action = "brush", a.text = b;
+      ImGui::EndMenu();
+    }
     if (ImGui::BeginMenu("Drawing board")) {
       // Open strokes drawn while a board is up are 3D strokes on it (patch strokes).
       if (ImGui::MenuItem("Facing the view", "B")) a.action = "board", a.text = "view";

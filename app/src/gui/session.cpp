@@ -37,6 +37,7 @@ const std::vector<std::pair<std::string, std::set<std::string>>>& uiActions() {
       {"shading", {"mode"}},       // shaded | ink | exact
       {"board", {"board"}},        // the drawing board: view | front | side | top | off
       {"symmetry", {"mode"}},      // symmetric strokes (mirrored in x = 0): on | off
+      {"brush", {"brush"}},        // the surface brush: tube | groove | beads | ribbon
       {"set-param", {"node", "key", "value"}},
       {"set-name", {"node", "value"}},
       {"set-color", {"node", "value"}},
@@ -89,6 +90,9 @@ UiAction readUi(const Reader& r, const Value& e, const view::View& view, const s
     a.text = r.str(*e.find("mode"), what + ".mode");
     if (a.text != "shaded" && a.text != "ink" && a.text != "exact")
       r.fail(*e.find("mode"), what + ".mode must be \"shaded\", \"ink\" or \"exact\"");
+  } else if (a.action == "brush") {
+    a.text = r.str(*e.find("brush"), what + ".brush");
+    if (!sketch::brushFromName(a.text)) r.fail(*e.find("brush"), what + ".brush must be \"tube\", \"groove\", \"beads\" or \"ribbon\"");
   } else if (a.action == "symmetry") {
     a.text = r.str(*e.find("mode"), what + ".mode");
     if (a.text != "on" && a.text != "off") r.fail(*e.find("mode"), what + ".mode must be \"on\" or \"off\"");
@@ -345,6 +349,7 @@ void SessionRecorder::ui(const UiAction& a, double t_ms) {
   if (a.action == "shading") v.set("mode", Value::makeString(a.text));
   if (a.action == "board") v.set("board", Value::makeString(a.text));
   if (a.action == "symmetry") v.set("mode", Value::makeString(a.text));
+  if (a.action == "brush") v.set("brush", Value::makeString(a.text));
   if (a.action == "orbit") v.set("yaw", num(a.a)), v.set("pitch", num(a.b));
   if (a.action == "zoom") v.set("factor", num(a.a));
   if (a.action == "paste") v.set("x", num(a.a)), v.set("y", num(a.b));

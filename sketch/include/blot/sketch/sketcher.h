@@ -96,6 +96,8 @@ class Sketcher {
   SketchResult align(const std::vector<Vec2>& px);
   // oversketch strokes (oversketch.cpp).
   SketchResult oversketch(const SketchStroke& stroke);
+  // surface strokes (surface_stroke.cpp).
+  SketchResult surfaceStroke(const SketchStroke& stroke, std::size_t index);
   // soft-bump, hard-bump, feature-line and refine strokes: a detail of the current relief.
   SketchResult reliefDetail(const SketchStroke& stroke, std::size_t index, const FilteredStroke& f);
   // The relief most of the stroke's rays first meet (what is under the pen), or kNoNode.

@@ -31,6 +31,7 @@ using blobtree::CurveFitOptions;
 struct StrokeSample {
   double x = 0, y = 0;
   double t_ms = 0;
+  double pressure = -1;  // a pen's pressure in [0, 1]; -1 when the device gives none
 };
 
 struct StrokeFilterOptions {

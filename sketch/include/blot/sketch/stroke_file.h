@@ -47,6 +47,9 @@ enum class Action : std::uint8_t {
   // An open stroke from and to a sketched part's contour (ShapeShop §4): it replaces that
   // stretch of the contour (sketch primitives and reliefs).
   Oversketch,
+  // An open stroke over the model: surface detail along it with a brush (ShapeShop §4, "any
+  // BlobTree primitive can be used to add surface detail").
+  Surface,
   // 3D strokes (seed 001; patch_fit.h): an open or closed stroke on the model's surface or on
   // the drawing board. Near a patch or a tube it joins it, and the two or more strokes are
   // fitted into a patch (fitted again with each further stroke); elsewhere it is a tube.
@@ -65,6 +68,16 @@ inline bool isReliefAction(Action a) {
 }
 std::string_view actionName(Action a);
 std::optional<Action> actionFromName(std::string_view name);
+
+// The surface brushes: what a surface stroke lays along the surface.
+enum class Brush : std::uint8_t {
+  Tube,    // a tube blended onto the model
+  Groove,  // a tube subtracted from it: an engraved crease
+  Beads,   // a row of point blobs (beads, rivets), blended on
+  Ribbon,  // a flat stripe of discs lying on the surface, blended on
+};
+std::string_view brushName(Brush b);
+std::optional<Brush> brushFromName(std::string_view name);
 
 // Which plane a stroke is drawn on (all face the viewer).
 enum class Placement : std::uint8_t {
@@ -110,6 +123,7 @@ struct SketchStroke {
   // Symmetric sketching (takesBoard actions but patch-stroke): the primitive made is also
   // mirrored in this plane (a mirror node, its reflection united with it).
   std::optional<DrawingBoard> mirror;
+  std::optional<Brush> brush;  // surface only (default: tube)
   std::string name;
   FileLoc where;                         // the stroke object in the file
 };
