@@ -1039,3 +1039,33 @@ TEST(StrokeFile, PressureAndBrushesAreReadWrittenAndChecked) {
     EXPECT_NE(errorOf([&] { parseStrokeFile(head + bad, "bad.json"); }).find(msg), std::string::npos);
   }
 }
+
+TEST(Sketcher, ABlindCutGoesFromTheSurfaceIntoThePartByItsDepth) {
+  // A thick slab (a sweep 2 units deep, its front at z = 1) and a cut 0.6 deep drawn over
+  // it: the material is gone from the front surface to 0.6 behind it, and stays beyond.
+  Session s(orthoView());  // 200 px per unit, looking down -z
+  SketchStroke slab = polygonStroke(Action::Sweep, {{200, 150}, {800, 150}, {800, 650}, {200, 650}});
+  slab.length = 2;
+  s.draw(slab);
+  SketchStroke cut = ellipseStroke(Action::Cut, 500, 400, 60, 60);
+  cut.cutDepth = 0.6;
+  const NodeId c = s.draw(cut, 1);
+  const Node& n = s.tree.node(c);
+  ASSERT_EQ(n.type, NodeType::Sweep);
+  const blot::blobtree::ReferenceEvaluator ev(s.tree);
+  // The slab's front surface, where the cut starts, seen along the centre ray.
+  Tree plain = s.tree;
+  EditHistory h(plain);
+  h.remove(c);
+  const double front = 6 - *blot::view::SurfaceQuery(plain).cast(s.sketcher.rays().ray(500, 400));
+  EXPECT_LT(ev.value({0, 0, front - 0.3}), 0.5) << "hollow 0.3 into the part";
+  EXPECT_LT(ev.value({0, 0, front - 0.5}), 0.5) << "hollow 0.5 into the part";
+  EXPECT_GT(ev.value({0, 0, front - 0.9}), 0.5) << "material beyond the cut's depth";
+  EXPECT_GT(ev.value({0, 0, front - 1.5}), 0.5);
+  // Without cut_depth the cut goes right through.
+  Session t(orthoView());
+  t.draw(slab);
+  t.draw(ellipseStroke(Action::Cut, 500, 400, 60, 60), 1);
+  const blot::blobtree::ReferenceEvaluator through(t.tree);
+  EXPECT_LT(through.value({0, 0, front - 1.5}), 0.5);
+}

@@ -194,6 +194,15 @@ SketchResult Sketcher::run(const SketchStroke& s, std::size_t index) {
       planePoint = r.at(0.5 * (dmin + dmax) / blobtree::dot(r.dir, fw));
     }
   }
+  // A blind cut starts where the centre ray enters the part: its plane is the surface there.
+  std::optional<double> blindDepth;
+  if (s.action == Action::Cut && s.cutDepth) {
+    Ray r = rays_.ray(centrePx.x, centrePx.y);
+    const std::optional<double> tin = surface->cast(r);
+    if (!tin) throw Error("a blind cut (cut_depth) starts at the surface under the stroke's centre, and no part lies there");
+    planePoint = r.at(*tin);
+    blindDepth = s.cutDepth;
+  }
   if (s.action == Action::Cut) {
     // A cut passes right through the part whatever plane it is drawn on.
     Box3 b = tree.worldBounds(part);
@@ -261,6 +270,13 @@ SketchResult Sketcher::run(const SketchStroke& s, std::size_t index) {
     // and for a cut, long enough to pass through the part.
     n.length = s.length.value_or(s.action == Action::Cut ? cutLength + 4 * n.radius
                                                          : std::sqrt(cb.size().x * cb.size().y));
+    if (blindDepth) {
+      // A blind cut runs from 2 R in front of the surface (clearing its curve around the
+      // stroke) to cut_depth behind it: the sweep, centred on its plane, moves into the part.
+      const double margin = 2 * n.radius;
+      n.length = *blindDepth + margin;
+      n.center = n.center + fw * (0.5 * (*blindDepth - margin));
+    }
     n.caps = s.caps.value_or(s.action == Action::Cut ? blobtree::Caps::Sharp : blobtree::Caps::Round);
   }
   blobtree::validateNode(n);

@@ -75,7 +75,7 @@ SketchStroke readStroke(const Reader& r, const Value& v, std::size_t index) {
   const std::string what = "stroke " + std::to_string(index);
   r.expectType(v, Type::Object, what);
   r.onlyKeys(v, {"points", "action", "primitive", "width", "length", "caps", "radius", "axis", "color", "name",
-                 "place", "depth", "camera", "laplacian", "thickness", "f", "q", "band", "p", "gamma", "board", "mirror",
+                 "place", "depth", "cut_depth", "camera", "laplacian", "thickness", "f", "q", "band", "p", "gamma", "board", "mirror",
                  "brush"},
              what);
   SketchStroke s;
@@ -152,6 +152,10 @@ SketchStroke readStroke(const Reader& r, const Value& v, std::size_t index) {
     auto p = placementFromName(r.str(*x, what + ".place"));
     if (!p) r.fail(*x, what + ".place must be \"auto\", \"surface\", \"middle\" or \"origin\"");
     s.place = *p;
+  }
+  if (const Value* x = v.find("cut_depth")) {
+    if (s.action != Action::Cut) r.fail(*x, what + ".cut_depth applies to the \"cut\" action only");
+    s.cutDepth = positive(r, *x, what + ".cut_depth", 1e6);
   }
   if (const Value* x = v.find("depth")) {
     s.depth = r.number(*x, what + ".depth");
@@ -309,6 +313,7 @@ std::string writeStrokeFile(const StrokeFile& f) {
     if (!s.name.empty()) o.set("name", Value::makeString(s.name));
     if (s.place != Placement::Auto && !s.depth) o.set("place", Value::makeString(std::string(placementName(s.place))));
     if (s.depth) o.set("depth", Value::makeNumber(*s.depth));
+    if (s.cutDepth) o.set("cut_depth", Value::makeNumber(*s.cutDepth));
     if (s.camera) o.set("camera", cameraJson(*s.camera));
     for (const ReliefKey& k : kReliefKeys)
       if (s.*k.member) o.set(k.key, Value::makeNumber(*(s.*k.member)));

@@ -90,7 +90,14 @@ std::vector<Modeler::ParamBar> Modeler::paramBars() const {
   std::optional<P2> h = handlePos();
   if (!h) return bars;
   const blobtree::Node& n = t.node(tree_.selected());
-  if (const char* k = sizeKey(n.type)) bars.push_back({n.id, k, 0, Rect{}});
+  // A cutter (a sweep subtracted by a difference) has a depth bar: its length, with its
+  // front end (towards the viewer it was drawn from) held, so it cuts deeper or shallower
+  // from the surface instead of growing at both ends.
+  const NodeId up = t.parentOf(n.id);
+  const bool cutter = n.type == blobtree::NodeType::Sweep && up != blobtree::kNoNode &&
+                      t.node(up).type == blobtree::NodeType::Difference && t.node(up).children.front() != n.id;
+  if (cutter) bars.push_back({n.id, "depth", n.length, Rect{}});
+  else if (const char* k = sizeKey(n.type)) bars.push_back({n.id, k, 0, Rect{}});
   // A relief: its own f (signed: a bulge or a dent) and its thickness.
   if (n.type == blobtree::NodeType::Relief)
     bars.push_back({n.id, "laplacian", 0, Rect{}}), bars.push_back({n.id, "thickness", 0, Rect{}});
@@ -108,7 +115,7 @@ std::vector<Modeler::ParamBar> Modeler::paramBars() const {
   for (std::size_t i = 0; i < bars.size(); ++i) {
     const blobtree::Node& bn = t.node(bars[i].node);
     if (!bars[i].toRicci && bars[i].key != "taper") {  // (a detail's bars returned above)
-      const blobtree::ParamSpec& spec = *blobtree::findParam(bn.type, bars[i].key);
+      const blobtree::ParamSpec& spec = *blobtree::findParam(bn.type, bars[i].key == "depth" ? "length" : bars[i].key);
       bars[i].value = std::get<double>(blobtree::getParam(bn, spec));
       bars[i].max = spec.max;
     }
@@ -150,6 +157,15 @@ void Modeler::dragBar(P2 p) {
     const blobtree::Node& n = doc_.tree().node(drag_.bar.node);
     if (drag_.bar.detail) {
       doc_.changed(blobtree::setReliefDetail(doc_.history(), *drag_.bar.detail, drag_.bar.key, v).dirty);
+    } else if (drag_.bar.key == "depth") {
+      // The length changes and the sweep moves by half the change away from its front end
+      // (its plane's normal points to the viewer it was drawn from).
+      const blobtree::Vec3 ex = blobtree::normalize(n.plane_x);
+      const blobtree::Vec3 ey = blobtree::normalize(n.plane_y - ex * blobtree::dot(n.plane_y, ex));
+      const blobtree::Vec3 centre = n.center - blobtree::cross(ex, ey) * (0.5 * (v - n.length));
+      blobtree::EditHistory& h = doc_.history();
+      doc_.changed(h.setParam(drag_.bar.node, "length", v).dirty);
+      doc_.changed(h.setParam(drag_.bar.node, "origin", centre).dirty);
     } else if (drag_.bar.key == "taper") {
       // The taper sets the tube's radii (none at 0: the plain tube).
       const std::vector<double> radii = v > 0 ? taperedRadii(n, v) : std::vector<double>{};

@@ -111,6 +111,9 @@ struct SketchStroke {
   // Overrides `place`: the view plane at this signed distance from the world origin along
   // the view direction (positive is away from the viewer).
   std::optional<double> depth;
+  // cut only: a blind cut, from the surface under the stroke into the part by this much
+  // (world units), instead of right through it.
+  std::optional<double> cutDepth;
   // The view camera from this stroke on (the person orbited before drawing it).
   std::optional<blobtree::Camera> camera;
   // Relief strokes' parameters (docs/stroke-format.md), each for one action only.
