@@ -238,6 +238,17 @@ print(r["type"], r.get("name"), "n=%.2f" % r.get("n", 0), ",".join(c.get("name",
   if timeout 60 "$blot" --recovery-file "$tmp/bt.json" --replay badtype.json --save bt.json >bt.log 2>&1; then fail "set-type on a point: exit 0"
   else grep -q "badtype.json:3:3: #2 is a point: only the type of an operator" bt.log && [ "$(by_type bt.json)" = "blend=1 point=2" ] \
     && ok "set-type on a point: a located error, nothing changed" || fail "set-type on a point: $(head -2 bt.log), $(by_type bt.json)"; fi
+  # The blend bar right after a blend stroke (blend_bar.json): at the canvas's foot, dragged
+  # 200 px right it makes the blend a Ricci blend of n = e^(200/120) = 5.29; one undo.
+  if replay blend_bar --replay "$sessions/blend_bar.json"; then
+    ops() { python3 -c 'import json,sys
+def walk(n):
+    yield n
+    for c in n.get("children", []): yield from walk(c)
+print(" ".join("%s:%.2f" % (n["type"], n.get("n", 0)) for n in walk(json.load(open(sys.argv[1]))["root"]) if n["type"] in ("blend", "ricci")))' "$1"; }
+    got="$(ops bb_sum.json) $(ops bb_ricci.json) $(ops bb_undone.json)"
+    [ "$got" = "blend:0.00 ricci:5.29 blend:0.00" ] && ok "blend bar after a blend stroke: the sum blend to a Ricci blend, undone" || fail "blend bar: '$got'"
+  fi
   ;;
 holes)
   # Selecting a hole (hole_select.json): a body with two overlapping holes cut through it; a

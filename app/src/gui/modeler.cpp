@@ -608,6 +608,7 @@ void Modeler::fire(Action action) {
     // No handle under the next stroke (canvas_edit.cpp); an oversketched part keeps its
     // handle, so it can be oversketched again.
     handleHiddenFor_ = action == Action::Oversketch ? blobtree::kNoNode : r.primitive;
+    blendBarFor_ = action == Action::Blend ? r.primitive : blobtree::kNoNode;
     setStatus(actionLabel(action) + ": " + std::string(blobtree::nodeTypeName(doc_.tree().node(r.primitive).type)) + " #" +
               std::to_string(r.primitive) + (r.overSurface ? " on the surface" : "") +
               (r.note.empty() ? "" : ", " + r.note) + "." + (r.detail ? " " + selectedDetailHint() : ""));

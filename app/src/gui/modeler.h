@@ -227,6 +227,8 @@ class Modeler {
   // A part selected by sketching it shows no handle (the next stroke may start there); a
   // tap or the tree panel shows it.
   NodeId handleHiddenFor_ = blobtree::kNoNode;
+  // The part a blend stroke just made: its blend's strength bar shows at once (param_bars.cpp).
+  NodeId blendBarFor_ = blobtree::kNoNode;
 
   // The pen-and-ink preview: on or off, and the drawings.
   bool inkMode_ = false;

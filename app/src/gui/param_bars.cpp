@@ -87,6 +87,22 @@ std::vector<Modeler::ParamBar> Modeler::paramBars() const {
     for (ParamBar& b : bars) b.box = {x - kBarHalfWidth, y - kBarHalfHeight, x + kBarHalfWidth, y + kBarHalfHeight}, x += step;
     return bars;
   }
+  // Right after a blend stroke (its part selected, the handle kept out of the next stroke's
+  // way): the blend's strength bar at the canvas's foot, from the sum blend (n = 1) towards
+  // no blend (a large n: the union), live (ShapeShop's Fig. 8 extremes).
+  if (blendBarFor_ != blobtree::kNoNode && t.contains(blendBarFor_) && tree_.selected() == blendBarFor_ &&
+      handleHiddenFor_ == blendBarFor_) {
+    const NodeId p = t.parentOf(blendBarFor_);
+    const blobtree::NodeType pt = p == blobtree::kNoNode ? blobtree::NodeType::Union : t.node(p).type;
+    if (pt == blobtree::NodeType::Blend || pt == blobtree::NodeType::Ricci) {
+      ParamBar b{p, "n", pt == blobtree::NodeType::Ricci ? t.node(p).n : 1.0, Rect{}, pt == blobtree::NodeType::Blend};
+      const Rect c = canvasArea();
+      const double x = 0.5 * (c.x0 + c.x1), y = c.y1 - kDetailFoot;
+      b.box = {x - kBarHalfWidth, y - kBarHalfHeight, x + kBarHalfWidth, y + kBarHalfHeight};
+      bars.push_back(std::move(b));
+    }
+    return bars;
+  }
   std::optional<P2> h = handlePos();
   if (!h) return bars;
   const blobtree::Node& n = t.node(tree_.selected());
