@@ -1069,3 +1069,35 @@ TEST(Sketcher, ABlindCutGoesFromTheSurfaceIntoThePartByItsDepth) {
   const blot::blobtree::ReferenceEvaluator through(t.tree);
   EXPECT_LT(through.value({0, 0, front - 1.5}), 0.5);
 }
+
+TEST(Sketcher, AnAxisStrokeTurnsTheRevolutionsProfileAboutTheLineDrawn) {
+  // A circle of radius 0.3 at the origin revolved about its own vertical (a ball); then an
+  // axis drawn at x = -1 (window x 300, bottom to top): the same profile turned about that
+  // line is a ring of radius 1 round it.
+  Session s(orthoView());  // 200 px per unit, the origin at (500, 400)
+  const NodeId id = s.draw(ellipseStroke(Action::Revolve, 500, 400, 60, 60));
+  SketchStroke axis = openStroke(Action::Axis, {300, 600}, {300, 200});
+  SketchResult r = s.sketcher.apply(axis, 1);
+  ASSERT_EQ(r.primitive, id);
+  EXPECT_NE(r.note.find("a ring"), std::string::npos) << r.note;
+  const blot::blobtree::ReferenceEvaluator ev(s.tree);
+  EXPECT_GT(ev.value({0, 0, 0}), 0.5) << "the profile stays where it was drawn";
+  EXPECT_GT(ev.value({-2, 0, 0}), 0.5) << "and turns about the axis";
+  EXPECT_GT(ev.value({-1, 0, 1}), 0.5);
+  EXPECT_GT(ev.value({-1 + std::sqrt(0.5), 0.1, std::sqrt(0.5)}), 0.5);
+  EXPECT_LT(ev.value({-1, 0, 0}), 0.5) << "a ring: the axis is outside it";
+  EXPECT_LT(ev.value({-0.5, 0, 0}), 0.5);
+  // Across the profile: a solid again, and one undo step each.
+  SketchStroke across = openStroke(Action::Axis, {500, 600}, {500, 200});
+  EXPECT_NE(s.sketcher.apply(across, 2).note.find("solid"), std::string::npos);
+  const blot::blobtree::ReferenceEvaluator ball(s.tree);
+  EXPECT_GT(ball.value({0, 0, 0.2}), 0.5);
+  EXPECT_LT(ball.value({-2, 0, 0}), 0.5);
+  s.history.undo();
+  EXPECT_GT(blot::blobtree::ReferenceEvaluator(s.tree).value({-2, 0, 0}), 0.5);
+  // With no revolution to turn: an error that says so.
+  Session t(orthoView());
+  t.draw(ellipseStroke(Action::Inflate, 500, 400, 60, 60));
+  EXPECT_NE(errorOf([&] { t.draw(openStroke(Action::Axis, {300, 600}, {300, 200}), 1); }).find("draw a revolve stroke first"),
+            std::string::npos);
+}

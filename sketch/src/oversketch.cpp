@@ -1,4 +1,4 @@
-// Oversketching (ShapeShop, Schmidt, Wyvill, Sousa & Jorge, SBIM 2005, §4: "oversketch a
+// Oversketching, and redrawing a revolution's axis (ShapeShop, Schmidt, Wyvill, Sousa & Jorge, SBIM 2005, §4: "oversketch a
 // contour to edit it"; ALGORITHMS.md §5): an open stroke that starts and ends near a contour of
 // a sketched part replaces the stretch of contour between its ends; the curve is set as one
 // undoable edit and the part's template is rebuilt from it. The stroke is laid on the part's
@@ -92,6 +92,55 @@ SketchResult Sketcher::oversketch(const SketchStroke& s) {
   SketchResult r;
   r.primitive = id;
   r.note = "the contour of #" + std::to_string(id) + " oversketched";
+  return r;
+}
+
+SketchResult Sketcher::redrawAxis(const SketchStroke& s) {
+  const blobtree::Tree& tree = history_.tree();
+  // 1. The revolution: the selected one, else the previous stroke's primitive.
+  blobtree::NodeId id = blobtree::kNoNode;
+  for (const blobtree::NodeId c : {selected_, last_})
+    if (id == blobtree::kNoNode && c != blobtree::kNoNode && tree.contains(c) && tree.node(c).type == blobtree::NodeType::Revolution)
+      id = c;
+  if (id == blobtree::kNoNode)
+    throw Error("an axis stroke redraws the axis of the revolution just drawn (or selected), and there is none; draw "
+                "a revolve stroke first");
+  if (s.points.size() < 2) throw Error("an axis stroke needs two ends");
+  // 2. Its ends on the revolution's plane, in its own frame: the new axis runs through them,
+  //    pointing up the screen (as a revolve stroke's default axis does).
+  std::vector<Vec2> px{{s.points.front().x, s.points.front().y}, {s.points.back().x, s.points.back().y}};
+  if (std::hypot(px[1].x - px[0].x, px[1].y - px[0].y) < 8) throw Error("an axis stroke must be at least 8 px long");
+  if (px[1].y > px[0].y) std::swap(px[0], px[1]);  // from the lower end up the screen
+  const std::vector<Vec2> ends = ontoPlaneOf(tree, id, px, "the revolution");
+  const blobtree::Node& n = tree.node(id);
+  const detail::PlaneFrame old = detail::PlaneFrame::of(n);
+  const Vec2 d2 = ends[1] - ends[0];
+  const Vec3 dir = blobtree::normalize(old.x * d2.x + old.y * d2.y);  // the new y axis, in the node's own space
+  const Vec3 a = old.point(ends[0]);
+  // 3. The new frame: y along the axis, x in the plane across it (x, y, normal right-handed
+  //    as before), its origin the axis point nearest the old origin; the profile's points
+  //    are written again in it, so the profile stays where it was drawn.
+  const Vec3 normal = old.normal();
+  const Vec3 x = blobtree::cross(dir, normal);
+  const Vec3 origin = a + dir * blobtree::dot(old.origin - a, dir);
+  const detail::PlaneFrame frame{origin, x, dir};
+  blobtree::Contours curve = n.curve;
+  for (auto& c : curve)
+    for (Vec2& p : c) p = frame.coords(old.point(p));
+  detail::roundCurve(curve);
+  history_.setParam(id, "origin", origin);
+  history_.setParam(id, "x_axis", x);
+  history_.setParam(id, "y_axis", dir);
+  history_.setParam(id, "curve", curve);
+  bool crosses = false;
+  for (const auto& c : curve) {
+    bool neg = false, pos = false;
+    for (const Vec2& p : c) neg |= p.x < 0, pos |= p.x > 0;
+    crosses |= neg && pos;
+  }
+  SketchResult r;
+  r.primitive = id;
+  r.note = crosses ? "the axis crosses the profile: a solid of revolution" : "the profile beside the axis: a ring";
   return r;
 }
 

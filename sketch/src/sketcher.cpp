@@ -79,6 +79,7 @@ SketchResult Sketcher::run(const SketchStroke& s, std::size_t index) {
   if (s.action == Action::Align) return align(windowPoints(f));
   if (s.action == Action::Oversketch) return oversketch(s);
   if (s.action == Action::Surface) return surfaceStroke(s, index);
+  if (s.action == Action::Axis) return redrawAxis(s);
   if (s.action == Action::SoftBump || s.action == Action::HardBump || s.action == Action::FeatureLine ||
       s.action == Action::Refine)
     return reliefDetail(s, index, f);

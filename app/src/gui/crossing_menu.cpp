@@ -25,6 +25,7 @@ std::string actionLabel(Action a) {
     case Action::Align: return "Align";
     case Action::Oversketch: return "Oversketch";
     case Action::Surface: return "Surface";
+    case Action::Axis: return "Axis";
     case Action::PatchStroke: return "Surface patch";
   }
   return "?";
@@ -49,6 +50,7 @@ std::string actionHint(Action a) {
     case Action::Align: return "selected edge onto this";
     case Action::Oversketch: return "redraw the contour";
     case Action::Surface: return "detail along the surface";
+    case Action::Axis: return "turn the profile about this";
     case Action::PatchStroke: return "fit with the strokes near it";
   }
   return "";

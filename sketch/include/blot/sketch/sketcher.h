@@ -96,6 +96,8 @@ class Sketcher {
   SketchResult align(const std::vector<Vec2>& px);
   // oversketch strokes (oversketch.cpp).
   SketchResult oversketch(const SketchStroke& stroke);
+  // axis strokes (oversketch.cpp): the previous (or selected) revolution's axis redrawn.
+  SketchResult redrawAxis(const SketchStroke& stroke);
   // surface strokes (surface_stroke.cpp).
   SketchResult surfaceStroke(const SketchStroke& stroke, std::size_t index);
   // soft-bump, hard-bump, feature-line and refine strokes: a detail of the current relief.

@@ -47,6 +47,10 @@ enum class Action : std::uint8_t {
   // An open stroke from and to a sketched part's contour (ShapeShop §4): it replaces that
   // stretch of the contour (sketch primitives and reliefs).
   Oversketch,
+  // A straight open stroke after a revolve: the revolution's axis is redrawn along it, the
+  // profile kept where it was drawn (a profile beside the axis makes a ring, one across it a
+  // solid).
+  Axis,
   // An open stroke over the model: surface detail along it with a brush (ShapeShop §4, "any
   // BlobTree primitive can be used to add surface detail").
   Surface,
