@@ -15,6 +15,7 @@
 #include "blot/blobtree/scene.h"
 #include "blot/polygonize/mesh_checks.h"
 #include "blot/polygonize/mesher.h"
+#include "blot/sketch/gestures.h"
 #include "blot/sketch/paste.h"
 #include "blot/sketch/sketcher.h"
 #include "blot/view/surface_query.h"
@@ -1100,4 +1101,37 @@ TEST(Sketcher, AnAxisStrokeTurnsTheRevolutionsProfileAboutTheLineDrawn) {
   t.draw(ellipseStroke(Action::Inflate, 500, 400, 60, 60));
   EXPECT_NE(errorOf([&] { t.draw(openStroke(Action::Axis, {300, 600}, {300, 200}), 1); }).find("draw a revolve stroke first"),
             std::string::npos);
+}
+
+TEST(Gestures, TapsScribblesAndTheEraseActionTheyLeadTo) {
+  EXPECT_TRUE(isTap({{500, 400, 0}, {502, 401, 100}}));
+  EXPECT_FALSE(isTap({{500, 400, 0}, {520, 401, 100}})) << "moved too far";
+  EXPECT_FALSE(isTap({{500, 400, 0}, {501, 400, 400}})) << "held too long";
+  // A back-and-forth scribble, and a circle that is not one.
+  std::vector<StrokeSample> scribble;
+  for (int i = 0; i <= 120; ++i) {
+    const double u = i / 20.0;  // six strokes of 120 px back and forth
+    const double x = (int(u) % 2 == 0) ? 440 + 120 * (u - int(u)) : 560 - 120 * (u - int(u));
+    scribble.push_back({x, 380 + 6.0 * u, 8.0 * i});
+  }
+  EXPECT_GE(countReversals(scribble), 4);
+  EXPECT_TRUE(isScribble(scribble));
+  SketchStroke circle = ellipseStroke(Action::Inflate, 500, 400, 80, 80);
+  EXPECT_EQ(countReversals(circle.points), 0);
+  EXPECT_FALSE(isScribble(circle.points));
+  // The erase action: a scribble over the second of two parts removes it, one undo step.
+  Session s(orthoView());
+  s.draw(ellipseStroke(Action::Inflate, 300, 400, 60, 60));
+  const NodeId b = s.draw(ellipseStroke(Action::Inflate, 500, 400, 60, 60), 1);
+  SketchStroke e;
+  e.action = Action::Erase;
+  e.points = scribble;
+  const SketchResult r = s.sketcher.apply(e, 2);
+  EXPECT_FALSE(s.tree.contains(b));
+  EXPECT_NE(r.note.find("erased"), std::string::npos);
+  s.history.undo();
+  EXPECT_TRUE(s.tree.contains(b));
+  SketchStroke nothing = e;
+  for (auto& p : nothing.points) p.y -= 300;  // over empty space
+  EXPECT_NE(errorOf([&] { s.sketcher.apply(nothing, 3); }).find("no part lies under"), std::string::npos);
 }

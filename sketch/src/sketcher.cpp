@@ -80,6 +80,7 @@ SketchResult Sketcher::run(const SketchStroke& s, std::size_t index) {
   if (s.action == Action::Oversketch) return oversketch(s);
   if (s.action == Action::Surface) return surfaceStroke(s, index);
   if (s.action == Action::Axis) return redrawAxis(s);
+  if (s.action == Action::Erase) return erase(s);
   if (s.action == Action::SoftBump || s.action == Action::HardBump || s.action == Action::FeatureLine ||
       s.action == Action::Refine)
     return reliefDetail(s, index, f);
@@ -408,6 +409,28 @@ SketchResult Sketcher::boundaryPiece(const SketchStroke& s, std::size_t index) {
   open_ = OpenBoundary{std::move(piece), 1, rays_.view()};
   result.note += "boundary piece 1: draw the next from one of its ends, until they meet";
   return result;
+}
+
+SketchResult Sketcher::erase(const SketchStroke& s) {
+  // The part to erase: the primitive most of the stroke's samples (16 of them) land on, as
+  // the modeler's scribble picks it.
+  const Tree& tree = history_.tree();
+  std::map<NodeId, int> votes;
+  if (!tree.empty()) {
+    std::vector<Ray> rays;
+    const std::size_t step = std::max<std::size_t>(1, s.points.size() / 16);
+    for (std::size_t i = 0; i < s.points.size(); i += step) rays.push_back(rays_.ray(s.points[i].x, s.points[i].y));
+    const view::SurfaceQuery surface(tree);
+    for (const view::TraceHit& h : surface.cast(rays))
+      if (h.hit)
+        if (const NodeId id = view::primitiveAt(tree, h.point); id != kNoNode) ++votes[id];
+  }
+  if (votes.empty()) throw Error("an erase stroke (a scribble) removes the part under it, and no part lies under this one");
+  const NodeId target = std::max_element(votes.begin(), votes.end(), [](auto& a, auto& b) { return a.second < b.second; })->first;
+  SketchResult r;
+  r.note = std::string(blobtree::nodeTypeName(tree.node(target).type)) + " #" + std::to_string(target) + " erased";
+  history_.remove(target);
+  return r;
 }
 
 void Sketcher::setCurrentRelief(NodeId id) {

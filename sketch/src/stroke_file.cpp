@@ -22,7 +22,7 @@ constexpr struct {
                 {Action::ReliefBoundary, "relief-boundary"}, {Action::SoftBump, "soft-bump"},
                 {Action::HardBump, "hard-bump"}, {Action::FeatureLine, "feature-line"},
                 {Action::Refine, "refine"}, {Action::SelectBoundary, "select-boundary"},
-                {Action::Align, "align"}, {Action::Oversketch, "oversketch"}, {Action::Surface, "surface"}, {Action::Axis, "axis"},
+                {Action::Align, "align"}, {Action::Oversketch, "oversketch"}, {Action::Surface, "surface"}, {Action::Axis, "axis"}, {Action::Erase, "erase"},
                 {Action::PatchStroke, "patch-stroke"}};
 
 constexpr struct {

@@ -153,26 +153,17 @@ void Modeler::tapSelect(P2 p) {
 }
 
 bool Modeler::scribbleDelete(const std::vector<sketch::StrokeSample>& samples) {
-  // The part to erase: the primitive most of the scribble's samples land on (16 rays).
+  // The sketcher's erase action removes the part most of the scribble lands on (16 of its
+  // samples vote); a scribble over nothing is only explained.
   std::vector<P2> px;
   const std::size_t step = std::max<std::size_t>(1, samples.size() / 16);
   for (std::size_t i = 0; i < samples.size(); i += step) px.push_back({samples[i].x, samples[i].y});
-  std::map<NodeId, int> votes;
-  for (NodeId id : pickAt(px)) ++votes[id];
-  if (votes.empty()) {
+  if (pickAt(px).empty()) {
     setStatus("Scribble over a part of the model to delete it.");
     return false;
   }
-  NodeId target = std::max_element(votes.begin(), votes.end(), [](auto& a, auto& b) { return a.second < b.second; })->first;
-  const std::string what = std::string(blobtree::nodeTypeName(doc_.tree().node(target).type)) + " #" + std::to_string(target);
-  try {
-    doc_.changed(doc_.history().remove(target).dirty);  // one undo step
-  } catch (const Error& e) {
-    report(e.what());
-    return false;
-  }
-  if (!doc_.tree().contains(tree_.selected())) tree_.select(blobtree::kNoNode);
-  setStatus("Deleted " + what + " (Undo brings it back).");
+  pending_ = samples;
+  fire(sketch::Action::Erase);
   return true;
 }
 
@@ -295,7 +286,7 @@ void Modeler::endDrag(const std::vector<sketch::StrokeSample>& gesture) {
       setStatus(std::string(verb) + " #" + std::to_string(drag_.node) + " (one undo step).");
   }
   // A press and release on the handle without a drag is a tap on the model.
-  if (!drag_.moved && isTap(gesture)) tapSelect(drag_.start);
+  if (!drag_.moved && sketch::isTap(gesture)) tapSelect(drag_.start);
   drag_ = Drag{};
 }
 

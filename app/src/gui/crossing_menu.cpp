@@ -26,6 +26,7 @@ std::string actionLabel(Action a) {
     case Action::Oversketch: return "Oversketch";
     case Action::Surface: return "Surface";
     case Action::Axis: return "Axis";
+    case Action::Erase: return "Erase";
     case Action::PatchStroke: return "Surface patch";
   }
   return "?";
@@ -51,6 +52,7 @@ std::string actionHint(Action a) {
     case Action::Oversketch: return "redraw the contour";
     case Action::Surface: return "detail along the surface";
     case Action::Axis: return "turn the profile about this";
+    case Action::Erase: return "remove the part";
     case Action::PatchStroke: return "fit with the strokes near it";
   }
   return "";

@@ -409,7 +409,7 @@ void Modeler::handle(const PointerEvent& e, bool imguiHovered, double& imguiWhee
         moveDrag(p);
         endDrag(gesture_);
       } else if (o == Owner::Menu && !menuFired_) {
-        if (isTap(gesture_)) {
+        if (sketch::isTap(gesture_)) {
           // A tap on a target chooses it; a tap elsewhere puts the stroke away.
           if (const MenuTarget* t = menu_.at(p)) {
             choose(*t);
@@ -461,11 +461,11 @@ void Modeler::finishStroke(const std::vector<StrokeSample>& samples) {
   // A tap selects what is under it; a scribble erases the part it is drawn over (§5). A
   // stroke replayed from a stroke file (its options set first) is a sketch stroke whatever
   // its shape: a four-winged outline can wind like a scribble.
-  if (!pendingOptions_ && isTap(samples)) {
+  if (!pendingOptions_ && sketch::isTap(samples)) {
     if (!samples.empty()) tapSelect({samples.back().x, samples.back().y});
     return;
   }
-  if (!pendingOptions_ && isScribble(samples)) {
+  if (!pendingOptions_ && sketch::isScribble(samples)) {
     scribbleDelete(samples);
     return;
   }
@@ -489,6 +489,12 @@ void Modeler::finishStroke(const std::vector<StrokeSample>& samples) {
       menu_.open({Action::Axis}, strokeBox(samples), canvasArea(), overModel(samples));
       setStatus("Cross Axis to turn the last revolution's profile about this line (beside it: a ring; across it: a solid), "
                 "or Tube.");
+      return;
+    }
+    // A replayed erase stroke goes to the sketcher as drawn.
+    if (pendingOptions_ && pendingOptions_->action == Action::Erase) {
+      pending_ = samples;
+      fire(Action::Erase);
       return;
     }
     // A replayed surface stroke goes to the sketcher as drawn (a stroke file's brush with it).
@@ -614,8 +620,9 @@ void Modeler::fire(Action action) {
   pendingOptions_.reset();
   try {
     sketch::SketchResult r = doc_.sketch(s, index, window_.width(), window_.height(), camera_.camera(), tree_.selected());
-    if (r.primitive == blobtree::kNoNode) {  // a piece of a relief boundary drawn in open strokes
-      setStatus("Relief: " + r.note + ".");
+    if (r.primitive == blobtree::kNoNode) {  // a piece of a relief boundary drawn in open strokes, an erase
+      if (!doc_.tree().contains(tree_.selected())) tree_.select(blobtree::kNoNode);
+      setStatus(actionLabel(action) + ": " + r.note + (action == Action::Erase ? " (Undo brings it back)." : "."));
       return;
     }
     tree_.select(r.primitive);

@@ -10,9 +10,9 @@
 #include <string>
 #include <vector>
 
+#include "blot/sketch/gestures.h"
 #include "blot/view/surface_query.h"
 #include "crossing_menu.h"
-#include "gestures.h"
 #include "exact_preview.h"
 #include "ink_preview.h"
 #include "document.h"

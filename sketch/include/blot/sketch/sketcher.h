@@ -96,6 +96,8 @@ class Sketcher {
   SketchResult align(const std::vector<Vec2>& px);
   // oversketch strokes (oversketch.cpp).
   SketchResult oversketch(const SketchStroke& stroke);
+  // erase strokes: the part under a scribble removed.
+  SketchResult erase(const SketchStroke& stroke);
   // axis strokes (oversketch.cpp): the previous (or selected) revolution's axis redrawn.
   SketchResult redrawAxis(const SketchStroke& stroke);
   // surface strokes (surface_stroke.cpp).

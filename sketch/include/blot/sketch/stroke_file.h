@@ -47,6 +47,9 @@ enum class Action : std::uint8_t {
   // An open stroke from and to a sketched part's contour (ShapeShop §4): it replaces that
   // stretch of the contour (sketch primitives and reliefs).
   Oversketch,
+  // A scribble over a part (gestures.h): the part (the primitive most of its samples land on)
+  // is removed.
+  Erase,
   // A straight open stroke after a revolve: the revolution's axis is redrawn along it, the
   // profile kept where it was drawn (a profile beside the axis makes a ring, one across it a
   // solid).

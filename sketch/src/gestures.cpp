@@ -1,11 +1,9 @@
-#include "gestures.h"
+#include "blot/sketch/gestures.h"
 
 #include <algorithm>
 #include <cmath>
 
-namespace blot::app::gui {
-
-using sketch::StrokeSample;
+namespace blot::sketch {
 
 namespace {
 
@@ -72,4 +70,4 @@ bool isScribble(const std::vector<StrokeSample>& s) {
   return diagonal > 0 && pathLength(s) > 3 * diagonal && countReversals(s) >= 4;
 }
 
-}  // namespace blot::app::gui
+}  // namespace blot::sketch
