@@ -158,7 +158,7 @@ sketch_topology() {
     inflate_hole) echo "1 components, Euler characteristic 0, genus 1" ;;  # a contour hole
     sweep) echo "2 components, Euler characteristic 4, genus 0" ;;
     revolve) echo "2 components, Euler characteristic 2, genus 1" ;;   # a torus and a top
-    blend|dog|centipede|fish_fin) echo "1 components, Euler characteristic 2, genus 0" ;;
+    blend|dog|centipede|fish_fin|brushes) echo "1 components, Euler characteristic 2, genus 0" ;;
     cut) echo "1 components, Euler characteristic 0, genus 1" ;;       # a hole through a block
     *) echo "no expected topology for $1: add it to sketch_topology" ;;
   esac
