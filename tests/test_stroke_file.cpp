@@ -98,7 +98,9 @@ TEST(StrokeFile, ActionAndPlacementNames) {
     EXPECT_EQ(*back, p);
   }
   EXPECT_FALSE(actionFromName("Inflate")) << "names are case-sensitive";
-  EXPECT_FALSE(actionFromName("surface"));
+  EXPECT_FALSE(actionFromName("paint"));
+  for (Action a : {Action::Surface, Action::Oversketch, Action::Axis, Action::Erase, Action::SelectBoundary, Action::Align})
+    EXPECT_EQ(actionFromName(actionName(a)), a) << actionName(a);
   EXPECT_FALSE(placementFromName(""));
 }
 
@@ -192,7 +194,7 @@ TEST(StrokeFileErrors, UnknownKeys) {
       {"unknown key \"fov\" in view", "known keys: camera, height, width"});
   expectStrokeError(S("{\"action\": \"sweep\", " + P + ", \"lenght\": @2}"),
                     {"unknown key \"lenght\" in stroke 0",
-                     "known keys: action, axis, band, board, camera, caps, color, depth, f, gamma, laplacian, length, mirror, name, "
+                     "known keys: action, axis, band, board, brush, camera, caps, color, cut_depth, depth, f, gamma, laplacian, length, mirror, name, "
                      "p, place, points, primitive, q, radius, thickness, width"});
   expectStrokeError(S("{\"action\": \"inflate\", " + P + ", \"colour\": @[1, 0, 0]}"),
                     {"unknown key \"colour\"", "color"});
@@ -218,10 +220,11 @@ TEST(StrokeFileErrors, WrongTypes) {
 
 TEST(StrokeFileErrors, Points) {
   const std::string a = "{\"action\": \"inflate\", \"points\": ";
-  expectStrokeError(S(a + "[[1, 2], @[3]]}"), {"stroke 0.points[1] must be [x, y] or [x, y, t_ms]"});
-  expectStrokeError(S(a + "[@[]]}"), {"stroke 0.points[0] must be [x, y] or [x, y, t_ms]"});
-  expectStrokeError(S(a + "[[1, 2], [3, 4], @[5, 6, 7, 8]]}"), {"stroke 0.points[2] must be [x, y] or [x, y, t_ms]"});
-  expectStrokeError(S(a + "[@5, 6]}"), {"stroke 0.points[0] must be [x, y] or [x, y, t_ms]"});
+  expectStrokeError(S(a + "[[1, 2], @[3]]}"), {"stroke 0.points[1] must be [x, y], [x, y, t_ms] or [x, y, t_ms, pressure]"});
+  expectStrokeError(S(a + "[@[]]}"), {"stroke 0.points[0] must be [x, y], [x, y, t_ms] or [x, y, t_ms, pressure]"});
+  expectStrokeError(S(a + "[[1, 2], [3, 4], @[5, 6, 7, 8, 9]]}"), {"stroke 0.points[2] must be [x, y], [x, y, t_ms] or [x, y, t_ms, pressure]"});
+  expectStrokeError(S(a + "[[1, 2], [3, 4], [5, 6, 7, @8]]}"), {"stroke 0.points[2][3], the pressure, must be in [0, 1]"});
+  expectStrokeError(S(a + "[@5, 6]}"), {"stroke 0.points[0] must be [x, y], [x, y, t_ms] or [x, y, t_ms, pressure]"});
   expectStrokeError(S(a + "[@{\"x\": 1, \"y\": 2}]}"), {"points[0] must be [x, y]"});
   expectStrokeError(S(a + "[[1, @\"2\"]]}"), {"stroke 0.points[0][1] must be a number", "string"});
   expectStrokeError(S(a + "[[1, 2], [@null, 2]]}"), {"stroke 0.points[1][0] must be a number", "null"});
@@ -248,7 +251,7 @@ TEST(StrokeFileErrors, Action) {
   expectStrokeError(S("{\"action\": @\"push\", " + P + "}"),
                     {"stroke 0.action must be one of", "\"inflate\", \"sweep\", \"revolve\", \"blend\", \"cut\", \"contour\""});
   expectStrokeError(S("{\"action\": @\"Inflate\", " + P + "}"), {"stroke 0.action must be one of"});
-  expectStrokeError(S("{\"action\": @\"surface\", " + P + "}"), {"stroke 0.action must be one of"});
+  expectStrokeError(S("{\"action\": @\"paint\", " + P + "}"), {"stroke 0.action must be one of"});
   expectStrokeError(S("{\"action\": @\"\", " + P + "}"), {"stroke 0.action must be one of"});
 }
 
@@ -596,9 +599,9 @@ TEST(StrokeFile, BundledFilesParse) {
     // A bundled file survives the writer too.
     expectSameStrokeFile(f, parseStrokeFile(writeStrokeFile(f)));
   }
-  // The six sketch actions and patch-stroke (the fish's fin); the relief actions are in
-  // scenes/relief/.
-  EXPECT_EQ(actions.size(), 7u) << "between them the bundled files use every action";
+  // The six sketch actions, patch-stroke (the fish's fin) and surface (the brushes); the
+  // relief actions are in scenes/relief/.
+  EXPECT_EQ(actions.size(), 8u) << "between them the bundled files use every action";
 }
 
 }  // namespace
