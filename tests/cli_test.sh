@@ -372,6 +372,7 @@ check_stderr "strokes3d: a one-point stroke" '^blot: .*bad3d\.json:1:67: strokes
 # ---- scene scripts (.py) ------------------------------------------------------------------
 check "script: info on a Python scene" 0 '^scenes/python/jug\.py: 18 nodes \(14 primitives' -- "$blot" info scenes/python/jug.py
 check "script: mesh a Python scene" 0 'triangles' -- "$blot" mesh scenes/python/twist.py -o "$tmp/twist_py.ply" --resolution 48 --check
+check "script: the Murex shell meshes watertight" 0 '0 boundary edges, 0 non-manifold edges, 0 misoriented' -- "$blot" mesh scenes/python/murex.py -o "$tmp/murex.ply" --resolution 96 --check
 f0=$("$blot" eval scenes/python/twist.py 1.65 1.5 0.2 --frame 0 2>&1); f3=$("$blot" eval scenes/python/twist.py 1.65 1.5 0.2 --frame 3 2>&1)
 [ -n "$f0" ] && [ "$f0" != "$f3" ] && grep -q '^value' <<<"$f0" && echo "ok   script: --frame changes the twisted bar's field" || fail "script: --frame: '$f0' vs '$f3'"
 printf 'import blot\n\ndef part(r):\n    return blot.point(radius=r)\n\nscene = part(-2)\n' >"$tmp/bad_script.py"
