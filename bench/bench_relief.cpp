@@ -1,5 +1,5 @@
-// Relief regions (blobtree/relief.h, seed 000) built from the bundled examples of every row of
-// seed 000's Table 1, at the Table's vertex counts (the grid picked so the relief's unknowns
+// Relief regions (blobtree/relief.h) built from the bundled examples of every row of Table 1
+// of RegionSketch (Liu, Hou, Hao & Qin), at the Table's vertex counts (the grid picked so the relief's unknowns
 // match them). The Table reports, on a 4-core 3.6 GHz CPU, 2D meshing + height-field time per
 // model; the target is a fifth of that sum for the whole build here, and the first shell the
 // person sees (the build and the modeler's first mesh of it) within 100 ms.

@@ -806,14 +806,7 @@ TEST(Sketcher, AnAlignCurveMovesTheSelectedBoundaryOntoTheOtherSurfaceKeepingIts
   // points (same indices as before) that were inside the selection curve.
   auto r = ReliefSurface::of(n);
   const double cell = r->region().cellSize();
-  auto insideSel = [&](Vec2 q) {
-    bool in = false;
-    const auto& poly = selection->curve;
-    for (std::size_t i = 0, j = poly.size() - 1; i < poly.size(); j = i++)
-      if ((poly[i].y > q.y) != (poly[j].y > q.y) && q.x < poly[j].x + (poly[i].x - poly[j].x) * (q.y - poly[j].y) / (poly[i].y - poly[j].y))
-        in = !in;
-    return in;
-  };
+  auto insideSel = [&](Vec2 q) { return blot::blobtree::pointInPolygon(q, selection->curve); };
   ASSERT_EQ(n.curve[0].size(), before.curve[0].size());
   std::size_t checked = 0, followed = 0;
   for (std::size_t i = 0; i < n.curve[0].size(); ++i) {

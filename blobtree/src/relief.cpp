@@ -1,4 +1,4 @@
-// Relief height fields: the Poisson problem of seed 000 (RegionSketch) on the boundary's
+// Relief height fields: the Poisson problem of RegionSketch (Liu, Hou, Hao & Qin) on the boundary's
 // template grid. See blot/blobtree/relief.h for the model and the conventions.
 #include "blot/blobtree/relief.h"
 
@@ -9,8 +9,10 @@
 #include <map>
 #include <string>
 
+#include "blot/blobtree/curve2d.h"
 #include "blot/blobtree/error.h"
 #include "blot/blobtree/poisson2d.h"
+#include "blot/blobtree/relief_detail.h"
 #include "derived.h"
 #include "grid_interp.h"
 #include "sketch_primitive.h"
@@ -53,16 +55,6 @@ std::shared_ptr<const ReliefDomain> domainOf(const Node& n, bool fresh, bool& re
 
 // A detail that cannot be used: the error names its list's key.
 NodeError detailError(const char* list, const std::string& message) { return NodeError(message, list); }
-
-// Even-odd point-in-polygon test (the polygon closed implicitly).
-bool insidePolygon(const std::vector<Vec2>& poly, const Vec2& p) {
-  bool in = false;
-  for (std::size_t i = 0, j = poly.size() - 1; i < poly.size(); j = i++) {
-    const Vec2 &a = poly[i], &b = poly[j];
-    if ((a.y > p.y) != (b.y > p.y) && p.x < (b.x - a.x) * (p.y - a.y) / (b.y - a.y) + a.x) in = !in;
-  }
-  return in;
-}
 
 // Distance from p to a polyline (closed: also the segment from the last point to the first).
 double polylineDistance(const std::vector<Vec2>& pts, bool closed, const Vec2& p) {
@@ -122,10 +114,7 @@ struct ReliefBuilder {
     r.stats_.unknowns = dom->grid.unknowns();
     r.stats_.factor_reused = reused;
     r.stats_.nx = nx, r.stats_.ny = ny;
-    Box2 cb;
-    for (const auto& c : n.curve)
-      for (const auto& q : c) cb.extend(q);
-    const double S = 0.5 * std::max(cb.hi.x - cb.lo.x, cb.hi.y - cb.lo.y);
+    const double S = reliefSize(n);
     r.size_ = S;
 
     // 1. The right-hand side f (in units of S; see relief.h), inside Ω only.
@@ -163,7 +152,7 @@ struct ReliefBuilder {
       const ReliefFeature& b = n.soft_bumps[bi];
       std::size_t hit = 0;
       forBox(boxOf(b.points), [&](std::size_t k) {
-        if (s[k] < 0 && insidePolygon(b.points, pos(k))) f[k] = b.value, ++hit;
+        if (s[k] < 0 && pointInPolygon(pos(k), b.points)) f[k] = b.value, ++hit;
       });
       const std::string what = "soft_bumps[" + std::to_string(bi) + "].curve";
       if (hit == 0 && outsideRegion(b.points)) throw outsideError("soft_bumps", what, "inside");
@@ -180,7 +169,7 @@ struct ReliefBuilder {
       std::vector<std::size_t> rim, inner;
       forBox(boxOf(b.points), [&](std::size_t k) {
         const Vec2 p = pos(k);
-        if (s[k] >= 0 || !insidePolygon(b.points, p)) return;
+        if (s[k] >= 0 || !pointInPolygon(p, b.points)) return;
         (polylineDistance(b.points, true, p) <= band ? rim : inner).push_back(k);
       });
       if (rim.empty() && inner.empty() && outsideRegion(b.points))
@@ -270,9 +259,9 @@ struct ReliefBuilder {
       const double margin = 3 * h;
       for (std::size_t k = 0; k < N; ++k) {
         if (s[k] < 0) continue;
-        // A selection curve (seed 000 Fig. 5's purple curve) restricts it to the boundary
-        // inside it.
-        if (!rf.select.empty() && !insidePolygon(rf.select, pos(k))) continue;
+        // A selection curve (RegionSketch's purple curve, Liu et al., Fig. 5) restricts it to
+        // the boundary inside it.
+        if (!rf.select.empty() && !pointInPolygon(pos(k), rf.select)) continue;
         // The ends hold their heights a little beyond the profile (the Dirichlet nodes lie
         // up to a cell outside the boundary the person drew the profile to).
         const double u = dot(pos(k), ax);
@@ -290,7 +279,8 @@ struct ReliefBuilder {
     // at its nearest polyline point, interpolated along the segment. The solve then carries
     // the change into Ω harmonically: φ is linear in g, so the details' own shapes (the part of
     // φ their f makes) are kept, and the surface bends smoothly to meet its new edge (the
-    // effect of seed 000's shape-keeping Laplacian deformation, Eq. 3, on the height field).
+    // effect of RegionSketch's shape-keeping Laplacian deformation, Liu et al. Eq. 3, on the
+    // height field).
     for (const auto& al : n.align) {
       const double reach = 3 * h;
       Box2 ab = boxOf(al.points);
@@ -298,7 +288,7 @@ struct ReliefBuilder {
       forBox(ab, [&](std::size_t k) {
         if (s[k] < 0) return;
         const Vec2 p = pos(k);
-        if (!al.select.empty() && !insidePolygon(al.select, p)) return;
+        if (!al.select.empty() && !pointInPolygon(p, al.select)) return;
         double best = reach, hv = 0;
         bool found = false;
         for (std::size_t i = 0; i + 1 < al.points.size(); ++i) {

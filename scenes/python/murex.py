@@ -1,4 +1,5 @@
-"""A Murex sea shell after ShapeShop's pen-and-ink paper (seed 002, Fig. 4, Murex cabritii):
+"""A Murex sea shell after Wyvill, Foster, Jepp, Schmidt, Sousa & Jorge,
+"Sketch Based Construction and Rendering of Implicit Models", Fig. 4 (Murex cabritii):
 a spindle-shaped body turned about its axis (a revolution of the profile), long spiny varices
 along it (thin swept slabs and tapered tube spines), all twisted about the axis so the ridges
 wind up the shell, and blended onto the body.

@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Writes the bundled relief stroke files in scenes/relief/: a leaf, a butterfly and a cat mask
-after figures 7 (m), 5 and 7 (c) of seed 000 (RegionSketch), and the rest of its Table 1: a gecko
+after figures 7 (m), 5 and 7 (c) of RegionSketch (Liu, Hou, Hao & Qin), and the rest of its Table 1: a gecko
 (fig. 10 b, its outline drawn in two open strokes), Baymax (fig. 7 e), a bag (fig. 7 k, genus 3)
 and a lace butterfly (fig. 7 a, nineteen holes). Each is what a person would draw
 in a 1280x800 window looking at the origin: a boundary curve (with holes for the mask), detail

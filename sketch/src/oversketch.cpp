@@ -1,6 +1,6 @@
-// Oversketching, and redrawing a revolution's axis (ShapeShop, Schmidt, Wyvill, Sousa & Jorge, SBIM 2005, §4: "oversketch a
-// contour to edit it"; ALGORITHMS.md §5): an open stroke that starts and ends near a contour of
-// a sketched part replaces the stretch of contour between its ends; the curve is set as one
+// Oversketching, and redrawing a revolution's axis (ShapeShop, Schmidt, Wyvill, Sousa &
+// Jorge, SBIM 2005, §4: "oversketch a contour to edit it"): an open stroke that starts and ends
+// near a contour of a sketched part replaces the stretch of contour between its ends; the curve is set as one
 // undoable edit and the part's template is rebuilt from it. The stroke is laid on the part's
 // plane where the part now is (its transforms and its ancestors'), so a moved or rotated part
 // is oversketched in its own frame.

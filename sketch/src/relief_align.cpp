@@ -1,7 +1,7 @@
-// Boundary selection and align curves on reliefs (seed 000, RegionSketch §4, Figs. 5 and 6):
+// Boundary selection and align curves on reliefs (RegionSketch, Liu, Hou, Hao & Qin, §4, Figs. 5 and 6):
 // a closed select-boundary stroke picks the stretch of a relief's boundary that a refine or
 // an align applies to; an align stroke, drawn on another part's surface, moves that stretch
-// onto it. The seed moves the selected mesh vertices and solves its shape-keeping Laplacian
+// onto it. The paper moves the selected mesh vertices and solves its shape-keeping Laplacian
 // system (Eq. 3); here the relief is a height field over its plane, so the same move is two
 // edits of the relief's own data: the stretch's points move in the plane to the targets'
 // feet, and an align entry gives those boundary points the targets' heights. The Poisson
@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <numbers>
 
+#include "blot/blobtree/curve2d.h"
 #include "blot/blobtree/error.h"
 #include "blot/blobtree/relief.h"
 #include "blot/blobtree/relief_detail.h"
@@ -29,14 +30,7 @@ using blobtree::NodeType;
 using blobtree::Tree;
 using blobtree::Vec3;
 
-bool inside(const std::vector<Vec2>& poly, const Vec2& p) {
-  bool in = false;
-  for (std::size_t i = 0, j = poly.size() - 1; i < poly.size(); j = i++)
-    if ((poly[i].y > p.y) != (poly[j].y > p.y) &&
-        p.x < poly[j].x + (poly[i].x - poly[j].x) * (p.y - poly[j].y) / (poly[i].y - poly[j].y))
-      in = !in;
-  return in;
-}
+bool inside(const std::vector<Vec2>& poly, const Vec2& p) { return blobtree::pointInPolygon(p, poly); }
 
 // The longest run of consecutive points of a closed contour (cyclically) inside the
 // selection curve: its first index and length (the whole contour when all are inside).
@@ -166,7 +160,7 @@ SketchResult Sketcher::align(const std::vector<Vec2>& px) {
   //    (along the relief's normal) becomes the target's. The boundary beyond the stretch's
   //    ends follows part of the way, its move and height change fading with the arc length
   //    from the end (a raised cosine over the stretch's own length), as the free vertices of
-  //    the seed's Laplacian deformation follow the moved ones; without it the edge would step
+  //    the paper's Laplacian deformation follow the moved ones; without it the edge would step
   //    where the selection ends.
   const std::size_t n = contour.size(), m = run.second;
   const auto phi = blobtree::ReliefSurface::of(rn);  // the boundary's heights before (its g)

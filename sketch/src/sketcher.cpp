@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <map>
 
 #include "blot/blobtree/error.h"
@@ -414,21 +415,12 @@ SketchResult Sketcher::boundaryPiece(const SketchStroke& s, std::size_t index) {
 SketchResult Sketcher::erase(const SketchStroke& s) {
   // The part to erase: the primitive most of the stroke's samples (16 of them) land on, as
   // the modeler's scribble picks it.
-  const Tree& tree = history_.tree();
-  std::map<NodeId, int> votes;
-  if (!tree.empty()) {
-    std::vector<Ray> rays;
-    const std::size_t step = std::max<std::size_t>(1, s.points.size() / 16);
-    for (std::size_t i = 0; i < s.points.size(); i += step) rays.push_back(rays_.ray(s.points[i].x, s.points[i].y));
-    const view::SurfaceQuery surface(tree);
-    for (const view::TraceHit& h : surface.cast(rays))
-      if (h.hit)
-        if (const NodeId id = view::primitiveAt(tree, h.point); id != kNoNode) ++votes[id];
-  }
-  if (votes.empty()) throw Error("an erase stroke (a scribble) removes the part under it, and no part lies under this one");
-  const NodeId target = std::max_element(votes.begin(), votes.end(), [](auto& a, auto& b) { return a.second < b.second; })->first;
+  std::vector<Vec2> px;
+  for (const StrokeSample& q : s.points) px.push_back({q.x, q.y});
+  const NodeId target = primitiveUnder(px, 16, [](const Node&) { return true; });
+  if (target == kNoNode) throw Error("an erase stroke (a scribble) removes the part under it, and no part lies under this one");
   SketchResult r;
-  r.note = std::string(blobtree::nodeTypeName(tree.node(target).type)) + " #" + std::to_string(target) + " erased";
+  r.note = std::string(blobtree::nodeTypeName(history_.tree().node(target).type)) + " #" + std::to_string(target) + " erased";
   history_.remove(target);
   return r;
 }
@@ -440,25 +432,32 @@ void Sketcher::setCurrentRelief(NodeId id) {
   relief_ = id;
 }
 
-NodeId Sketcher::reliefUnder(const std::vector<Vec2>& px) const {
+NodeId Sketcher::primitiveUnder(const std::vector<Vec2>& px, std::size_t maxRays,
+                                 const std::function<bool(const Node&)>& accept) const {
   const Tree& tree = history_.tree();
   if (tree.empty() || px.empty()) return kNoNode;
-  // Up to kPlacementRays of the stroke's samples vote for the relief their ray meets first.
+  // Up to maxRays of the stroke's samples vote for the primitive their ray meets first (of
+  // those `accept` takes); the one with most votes wins.
   std::vector<Ray> rays;
-  const std::size_t step = std::max<std::size_t>(1, px.size() / kPlacementRays);
+  const std::size_t step = std::max<std::size_t>(1, px.size() / maxRays);
   for (std::size_t i = 0; i < px.size(); i += step) rays.push_back(rays_.ray(px[i].x, px[i].y));
   const view::SurfaceQuery surface(tree);
+  const double slack = 1e-6 * (1 + blobtree::length(surface.bounds().hi - surface.bounds().lo));
   std::map<NodeId, int> votes;
   for (const view::TraceHit& h : surface.cast(rays)) {
     if (!h.hit) continue;
-    const NodeId id = view::primitiveAt(tree, h.point, 1e-6 * (1 + blobtree::length(surface.bounds().hi - surface.bounds().lo)));
-    if (id != kNoNode && tree.node(id).type == NodeType::Relief) ++votes[id];
+    const NodeId id = view::primitiveAt(tree, h.point, slack);
+    if (id != kNoNode && accept(tree.node(id))) ++votes[id];
   }
   NodeId best = kNoNode;
   int most = 0;
   for (const auto& [id, n] : votes)
     if (n > most) best = id, most = n;
   return best;
+}
+
+NodeId Sketcher::reliefUnder(const std::vector<Vec2>& px) const {
+  return primitiveUnder(px, kPlacementRays, [](const Node& n) { return n.type == NodeType::Relief; });
 }
 
 SketchResult Sketcher::reliefDetail(const SketchStroke& s, std::size_t index, const FilteredStroke& f) {
@@ -479,7 +478,7 @@ SketchResult Sketcher::reliefDetail(const SketchStroke& s, std::size_t index, co
     // A refine curve is drawn in a view that sees the relief's plane from the side: each
     // sample is laid on the plane through the relief's origin spanned by its normal and the
     // in-plane direction a of the view's right vector; (u, h) = (position along a, height
-    // above the plane) is the boundary-height profile h(u) (seed 000 §4, Fig. 5).
+    // above the plane) is the boundary-height profile h(u) (RegionSketch, Liu et al., §4, Fig. 5).
     // All of it in the relief's own coordinates (it may have been moved since it was drawn).
     const detail::WorldPlane plane = planeOf(tree, relief_, "the current relief");
     const Vec3 ex = plane.local.x, ey = plane.local.y, ez = plane.local.normal();
@@ -539,8 +538,6 @@ SketchResult Sketcher::reliefDetail(const SketchStroke& s, std::size_t index, co
   result.detail = blobtree::ReliefDetailRef{relief_, key, list.size() - 1};
   return result;
 }
-
-bool inWorldFrame(const Tree& tree, NodeId id) { return detail::inWorldFrame(tree, id); }
 
 std::optional<blobtree::Affine> localToWorld(const Tree& tree, NodeId id) { return detail::localToWorld(tree, id); }
 

@@ -35,6 +35,18 @@ double pressureScale(double p) { return p < 0 ? 1.0 : std::max(0.1, 2 * std::cla
 
 }  // namespace
 
+std::vector<StrokeSample> surfaceStrokeSamples(const std::vector<StrokeSample>& points) {
+  std::vector<StrokeSample> out;
+  double lx = 1e300, ly = 1e300;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const StrokeSample& q = points[i];
+    if (i + 1 < points.size() && std::hypot(q.x - lx, q.y - ly) < kSpacingPx) continue;
+    lx = q.x, ly = q.y;
+    out.push_back(q);
+  }
+  return out;
+}
+
 SketchResult Sketcher::surfaceStroke(const SketchStroke& s, std::size_t index) {
   const blobtree::Tree& tree = history_.tree();
   if (tree.empty()) throw Error("a surface stroke is drawn over the model, and the model is empty");
@@ -42,11 +54,7 @@ SketchResult Sketcher::surfaceStroke(const SketchStroke& s, std::size_t index) {
   //    and the sample's pressure.
   std::vector<Ray> rays;
   std::vector<double> pressure;
-  double lx = 1e300, ly = 1e300;
-  for (std::size_t i = 0; i < s.points.size(); ++i) {
-    const StrokeSample& q = s.points[i];
-    if (i + 1 < s.points.size() && std::hypot(q.x - lx, q.y - ly) < kSpacingPx) continue;
-    lx = q.x, ly = q.y;
+  for (const StrokeSample& q : surfaceStrokeSamples(s.points)) {
     rays.push_back(rays_.ray(q.x, q.y));
     pressure.push_back(q.pressure);
   }
@@ -60,7 +68,7 @@ SketchResult Sketcher::surfaceStroke(const SketchStroke& s, std::size_t index) {
       normals.push_back(hits[i].normal);
       scale.push_back(pressureScale(pressure[i]));
     }
-  if (line.size() < 2 || 2 * line.size() < rays.size())
+  if (!surfaceStrokeOnModel(line.size(), rays.size()))
     throw Error("a surface stroke is drawn over the model, and this one is mostly off it");
   // 2. The brush's radius: 6 px at the depth of the line's middle (the support radius is the
   //    iso radius scaled up), or the stroke's own.

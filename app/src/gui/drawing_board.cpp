@@ -1,4 +1,4 @@
-// The drawing board (RegionSketch's, seed 000 §5: "semi-transparent drawing boards"): a plane
+// The drawing board (RegionSketch, Liu, Hou, Hao & Qin, §5: "semi-transparent drawing boards"): a plane
 // placed in the scene on which open strokes become 3D strokes (patch strokes, the sketcher's
 // patch-stroke action, seed 001), where there is no surface to draw on — a fin standing out of
 // a body, a sail beside a mast.

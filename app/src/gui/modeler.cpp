@@ -475,13 +475,18 @@ void Modeler::finishStroke(const std::vector<StrokeSample>& samples) {
     // An open stroke from and to the selected part's contour oversketches it
     // (oversketch.cpp); else, drawn on the model, it is a tube on its surface (surface_tube.cpp).
     if (!f.closed && !pendingOptions_ && oversketch(samples)) return;
-    // A straight open stroke after a revolve: its axis, redrawn (the menu asks; a replayed
-    // axis stroke goes to the sketcher as drawn).
-    if (!f.closed && pendingOptions_ && pendingOptions_->action == Action::Axis) {
-      pending_ = samples;
-      fire(Action::Axis);
-      return;
+    // A replayed stroke whose action needs no menu choice (an axis, an erase, a surface stroke
+    // with its brush, an oversketch: which part it edits is the sketcher's to find) goes to
+    // the sketcher as drawn.
+    if (pendingOptions_) {
+      const Action a = pendingOptions_->action;
+      if (a == Action::Axis || a == Action::Erase || a == Action::Surface || a == Action::Oversketch) {
+        pending_ = samples;
+        fire(a);
+        return;
+      }
     }
+    // A straight open stroke after a revolve: the menu offers to redraw its axis there.
     if (!f.closed && !pendingOptions_ && doc_.lastPrimitive() != blobtree::kNoNode &&
         doc_.tree().node(doc_.lastPrimitive()).type == blobtree::NodeType::Revolution && f.length > 0 &&
         std::hypot(samples.back().x - samples.front().x, samples.back().y - samples.front().y) >= 0.9 * f.length) {
@@ -489,25 +494,6 @@ void Modeler::finishStroke(const std::vector<StrokeSample>& samples) {
       menu_.open({Action::Axis}, strokeBox(samples), canvasArea(), overModel(samples));
       setStatus("Cross Axis to turn the last revolution's profile about this line (beside it: a ring; across it: a solid), "
                 "or Tube.");
-      return;
-    }
-    // A replayed erase stroke goes to the sketcher as drawn.
-    if (pendingOptions_ && pendingOptions_->action == Action::Erase) {
-      pending_ = samples;
-      fire(Action::Erase);
-      return;
-    }
-    // A replayed surface stroke goes to the sketcher as drawn (a stroke file's brush with it).
-    if (pendingOptions_ && pendingOptions_->action == Action::Surface) {
-      pending_ = samples;
-      fire(Action::Surface);
-      return;
-    }
-    // A replayed oversketch stroke goes to the sketcher as drawn (which part it edits is the
-    // sketcher's to find).
-    if (pendingOptions_ && pendingOptions_->action == Action::Oversketch) {
-      pending_ = samples;
-      fire(Action::Oversketch);
       return;
     }
     // A relief boundary drawn in open strokes: a replayed piece, or a stroke from an end of

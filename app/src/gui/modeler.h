@@ -99,6 +99,7 @@ class Modeler {
     std::optional<blobtree::ReliefDetailRef> detail = std::nullopt;  // a relief detail's value or width
   };
   std::vector<ParamBar> paramBars() const;
+  static std::vector<ParamBar> atFoot(std::vector<ParamBar> bars, const Rect& canvas);  // side by side, centred at the canvas's foot
   static double barValue(const ParamBar& bar, double dxPx);
   void dragBar(P2 p);
   void drawParamBars(ImDrawList* dl) const;

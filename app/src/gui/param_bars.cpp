@@ -26,7 +26,7 @@ constexpr double kBarY0 = 84, kBarDy = 28;  // the first bar's centre below the 
 constexpr double kGrowthPx = 120;           // a size doubles every 83 px (120 ln 2)
 constexpr double kMaxTaper = 0.95;          // the tube's ends keep 5 % of its radius
 constexpr double kSignedPx = 80;            // a signed value moves by max(|v|, 0.5) per 80 px
-constexpr double kDetailFoot = 28;          // a detail's bars: their centres above the canvas's foot
+constexpr double kDetailFoot = 28;          // bars at the canvas's foot: their centres above it
 constexpr double kDetailGap = 12;           // and the gap between them
 
 // Parameters that take either sign (a relief's Laplacians): their bars move linearly.
@@ -65,6 +65,13 @@ const char* sizeKey(blobtree::NodeType t) {
 
 }  // namespace
 
+std::vector<Modeler::ParamBar> Modeler::atFoot(std::vector<ParamBar> bars, const Rect& canvas) {
+  const double y = canvas.y1 - kDetailFoot, step = 2 * kBarHalfWidth + kDetailGap;
+  double x = 0.5 * (canvas.x0 + canvas.x1) - 0.5 * step * double(bars.empty() ? 0 : bars.size() - 1);
+  for (ParamBar& b : bars) b.box = {x - kBarHalfWidth, y - kBarHalfHeight, x + kBarHalfWidth, y + kBarHalfHeight}, x += step;
+  return bars;
+}
+
 std::vector<Modeler::ParamBar> Modeler::paramBars() const {
   std::vector<ParamBar> bars;
   const blobtree::Tree& t = doc_.tree();
@@ -81,11 +88,7 @@ std::vector<Modeler::ParamBar> Modeler::paramBars() const {
       b.detail = d;
       bars.push_back(std::move(b));
     }
-    const Rect c = canvasArea();
-    const double y = c.y1 - kDetailFoot, step = 2 * kBarHalfWidth + kDetailGap;
-    double x = 0.5 * (c.x0 + c.x1) - 0.5 * step * double(bars.size() - 1);
-    for (ParamBar& b : bars) b.box = {x - kBarHalfWidth, y - kBarHalfHeight, x + kBarHalfWidth, y + kBarHalfHeight}, x += step;
-    return bars;
+    return atFoot(bars, canvasArea());
   }
   // Right after a blend stroke (its part selected, the handle kept out of the next stroke's
   // way): the blend's strength bar at the canvas's foot, from the sum blend (n = 1) towards
@@ -95,13 +98,9 @@ std::vector<Modeler::ParamBar> Modeler::paramBars() const {
     const NodeId p = t.parentOf(blendBarFor_);
     const blobtree::NodeType pt = p == blobtree::kNoNode ? blobtree::NodeType::Union : t.node(p).type;
     if (pt == blobtree::NodeType::Blend || pt == blobtree::NodeType::Ricci) {
-      ParamBar b{p, "n", pt == blobtree::NodeType::Ricci ? t.node(p).n : 1.0, Rect{}, pt == blobtree::NodeType::Blend};
-      const Rect c = canvasArea();
-      const double x = 0.5 * (c.x0 + c.x1), y = c.y1 - kDetailFoot;
-      b.box = {x - kBarHalfWidth, y - kBarHalfHeight, x + kBarHalfWidth, y + kBarHalfHeight};
-      bars.push_back(std::move(b));
+      bars.push_back({p, "n", pt == blobtree::NodeType::Ricci ? t.node(p).n : 1.0, Rect{}, pt == blobtree::NodeType::Blend});
     }
-    return bars;
+    return atFoot(bars, canvasArea());
   }
   std::optional<P2> h = handlePos();
   if (!h) return bars;
@@ -249,7 +248,7 @@ std::vector<P2> Modeler::detailOnScreen() const {
 }
 
 void Modeler::drawBoundarySelection(ImDrawList* dl) const {
-  // The selected boundary points (seed 000 Fig. 5's purple selection), on the relief.
+  // The selected boundary points (RegionSketch's purple selection, Liu et al., Fig. 5), on the relief.
   const auto sel = doc_.boundarySelection();
   if (!sel) return;
   for (const P2& q : reliefPointsOnScreen(doc_.tree(), sel->relief, sel->points, std::nullopt, view::ViewRays(view())))

@@ -1,4 +1,4 @@
-// Sketch reuse (seed 000 §5, "sketch reuse"): a copy of a part, placed elsewhere in the model
+// Sketch reuse (RegionSketch, Liu, Hou, Hao & Qin, §5: "sketch reuse"): a copy of a part, placed elsewhere in the model
 // and as editable as the original. The app's Edit > Copy and Paste, and the sessions' copy and
 // paste actions, come here.
 #pragma once

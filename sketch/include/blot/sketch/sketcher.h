@@ -13,6 +13,7 @@
 // blot::Error at the stroke's location.
 #pragma once
 
+#include <functional>
 #include <optional>
 
 #include "blot/blobtree/edit.h"
@@ -62,14 +63,14 @@ class Sketcher {
   // Makes a relief of the tree the current one (the person selected it); throws for a node
   // that is not a relief.
   void setCurrentRelief(blobtree::NodeId id);
-  // A relief boundary drawn in several open strokes (seed 000's boundary curves): an open
+  // A relief boundary drawn in several open strokes (RegionSketch's boundary curves): an open
   // relief-boundary stroke is a piece of it, kept here; the next piece starts or ends within
   // the closing tolerance (StrokeFilterOptions::close_gap_px) of an end of the pieces so far
   // and is joined there; when the joined ends meet, the closed boundary is made as if drawn
   // in one stroke, with the options of the piece that closed it. A piece that meets neither
   // end, or one drawn after the view changed, starts a new boundary.
   std::size_t openBoundaryPieces() const { return open_ ? open_->pieces : 0; }
-  // The boundary a select-boundary stroke picked (seed 000 Fig. 5's purple curve), while its
+  // The boundary a select-boundary stroke picked (RegionSketch's purple curve, Fig. 5), while its
   // relief is in the tree: the relief, the selection curve and the selected boundary points
   // (the relief's curve points inside it), both in the relief's plane frame. A refine drawn
   // next on that relief applies to the boundary inside the curve only; an align stroke moves
@@ -106,6 +107,10 @@ class Sketcher {
   SketchResult reliefDetail(const SketchStroke& stroke, std::size_t index, const FilteredStroke& f);
   // The relief most of the stroke's rays first meet (what is under the pen), or kNoNode.
   blobtree::NodeId reliefUnder(const std::vector<Vec2>& px) const;
+  // What is under the pen: the primitive that `accept` takes which most of up to maxRays of
+  // the window points' rays meet first, or kNoNode.
+  blobtree::NodeId primitiveUnder(const std::vector<Vec2>& px, std::size_t maxRays,
+                                  const std::function<bool(const blobtree::Node&)>& accept) const;
   // patch-stroke strokes (patch_stroke.cpp): a 3D stroke joining the patch or tube it lies
   // near, or a new tube.
   SketchResult patchStroke(const SketchStroke& stroke, const FilteredStroke& f);
@@ -137,6 +142,12 @@ class Sketcher {
   blobtree::NodeId selected_ = blobtree::kNoNode;
 };
 
+// A surface stroke's samples: one every 6 px of the stroke (and its last), the points whose
+// rays meet the model along the centre line. A stroke is a surface stroke when at least two
+// of those rays, and at least half, hit the model (surfaceStrokeOnModel, from their hits).
+std::vector<StrokeSample> surfaceStrokeSamples(const std::vector<StrokeSample>& points);
+inline bool surfaceStrokeOnModel(std::size_t hits, std::size_t rays) { return hits >= 2 && 2 * hits >= rays; }
+
 // Where an open stroke (window pixels) oversketches a sketched part (ShapeShop §4): the first
 // of `candidates` (planar primitives and reliefs, seen through their transforms) one of whose
 // contours has a point within snapPx of each of the stroke's ends, two different points: the
@@ -151,10 +162,6 @@ std::optional<OversketchSpan> findOversketch(const blobtree::Tree& tree, const V
                                              const std::vector<blobtree::NodeId>& candidates,
                                              double snapPx = kOversketchSnapPx);
 
-// Whether node `id`'s own coordinates (its sketch plane, a tube's points) are still world
-// ones: neither it nor an ancestor has been moved or warped since it was drawn (a mirror
-// above keeps the drawn copy in place).
-bool inWorldFrame(const blobtree::Tree& tree, blobtree::NodeId id);
 // The map from node `id`'s own coordinates to world space (its transforms and its
 // ancestors'), or nothing under a twist, taper or bend, which bend space.
 std::optional<blobtree::Affine> localToWorld(const blobtree::Tree& tree, blobtree::NodeId id);
